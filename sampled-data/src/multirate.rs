@@ -1,0 +1,574 @@
+//! Multirate sampled-data models over one program period.
+//!
+//! Periods are integer multiples `N_l` of a base period `h_b`; the program
+//! period is `h_p = lcm(N_l) h_b`, `rho = h_p / h_b` base frames, and every
+//! sampler fires at the start of the program period.
+//!
+//! Two models live here:
+//! - [`ProgramModel`], the open loop with inputs partitioned into groups,
+//!   group `l` held for `N_l` frames (METHOD section 4):
+//!   `x(rho) = Phi_P x(0) + Lambda_P u_rho`, with the stacked input order
+//!   spelled out by [`ProgramModel::stacked`];
+//! - [`ClosedLoopProgram`], the loop closed by a [`MultirateLaw`]: groups of
+//!   state feedback `c_g = G_g v - H_g x`, each recomputed every `N_g`
+//!   frames and held, summed onto the inputs (`u = v - H x` convention),
+//!   optionally applied a whole number of frames late (computational
+//!   delay). [`simulate_law`] steps the same loop frame by frame; the two
+//!   must agree, which the tests check on random systems.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::c2d::phi_psi;
+use crate::error::{Error, Result};
+use crate::linalg::{check_finite, check_period, check_shape};
+use crate::statespace::{check_vector, Continuous, Discrete};
+
+/// Greatest common divisor.
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Least common multiple of positive integers, refusing overflow.
+fn lcm_all(mut ns: impl Iterator<Item = usize>) -> Result<usize> {
+    ns.try_fold(1usize, |acc, n| {
+        (acc / gcd(acc, n))
+            .checked_mul(n)
+            .ok_or_else(|| Error::invalid("multirate schedule", "the program period overflows"))
+    })
+}
+
+/// The integer `N` with `period = N base`, or an error naming the period.
+pub fn multiple_of(what: &str, period: f64, base: f64) -> Result<usize> {
+    check_period("base period", base)?;
+    check_period(what, period)?;
+    let ratio = period / base;
+    let n = ratio.round();
+    // A relative tolerance of a few hundred ulps accepts periods written in
+    // decimal (0.05 / 0.0125 = 4.000000000000001) and nothing coarser.
+    if n >= 1.0 && (ratio - n).abs() <= 1e-9 * n && n <= u32::MAX as f64 {
+        Ok(n as usize)
+    } else {
+        Err(Error::NonIntegerRatio {
+            what: what.to_string(),
+            period,
+            base,
+            ratio,
+        })
+    }
+}
+
+/// One group of inputs sampled and held together.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputGroup {
+    /// Period of the group in base periods, `N_l >= 1`.
+    pub multiple: usize,
+    /// Indices of the plant inputs in the group.
+    pub inputs: Vec<usize>,
+}
+
+/// A partition of the plant inputs into groups at integer multiples of a
+/// base period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    base_period: f64,
+    groups: Vec<InputGroup>,
+    frames: usize,
+}
+
+/// One entry of the stacked input vector `u_rho`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StackedEntry {
+    /// Group index (0-based, in schedule order).
+    pub group: usize,
+    /// Sample of that group within the program period, in time order.
+    pub sample: usize,
+    /// Plant input index.
+    pub input: usize,
+    /// First base frame during which this sample is held.
+    pub first_frame: usize,
+}
+
+impl Schedule {
+    /// A schedule over `inputs` plant inputs. Every input must belong to
+    /// exactly one group, and every multiple must be at least 1.
+    pub fn new(base_period: f64, groups: Vec<InputGroup>, inputs: usize) -> Result<Self> {
+        check_period("base period", base_period)?;
+        if groups.is_empty() {
+            return Err(Error::invalid("multirate schedule", "has no groups"));
+        }
+        let mut owner = vec![None; inputs];
+        for (g, group) in groups.iter().enumerate() {
+            if group.multiple == 0 {
+                return Err(Error::invalid(
+                    format!("group {g} of the multirate schedule"),
+                    "its multiple of the base period must be at least 1",
+                ));
+            }
+            for &i in &group.inputs {
+                let slot = owner.get_mut(i).ok_or_else(|| {
+                    Error::invalid(
+                        format!("group {g} of the multirate schedule"),
+                        format!("input {i} does not exist (the plant has {inputs} inputs)"),
+                    )
+                })?;
+                if let Some(other) = *slot {
+                    return Err(Error::invalid(
+                        format!("group {g} of the multirate schedule"),
+                        format!("input {i} is already in group {other}"),
+                    ));
+                }
+                *slot = Some(g);
+            }
+        }
+        if let Some(i) = owner.iter().position(Option::is_none) {
+            return Err(Error::invalid(
+                "multirate schedule",
+                format!("input {i} belongs to no group"),
+            ));
+        }
+        let frames = lcm_all(groups.iter().map(|g| g.multiple))?;
+        Ok(Schedule {
+            base_period,
+            groups,
+            frames,
+        })
+    }
+
+    /// A schedule from periods in seconds, each of which must be an integer
+    /// multiple of `base_period`.
+    pub fn from_periods(base_period: f64, groups: &[(f64, Vec<usize>)], inputs: usize) -> Result<Self> {
+        let groups = groups
+            .iter()
+            .enumerate()
+            .map(|(g, (period, ins))| {
+                Ok(InputGroup {
+                    multiple: multiple_of(&format!("period of group {g}"), *period, base_period)?,
+                    inputs: ins.clone(),
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Self::new(base_period, groups, inputs)
+    }
+
+    /// Base period `h_b` in seconds.
+    pub fn base_period(&self) -> f64 {
+        self.base_period
+    }
+    /// The groups, in the order given.
+    pub fn groups(&self) -> &[InputGroup] {
+        &self.groups
+    }
+    /// Base frames per program period, `rho = lcm(N_l)`.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+    /// Program period `h_p = rho h_b` in seconds.
+    pub fn program_period(&self) -> f64 {
+        self.frames as f64 * self.base_period
+    }
+
+    /// The stacked input vector's entries in order: group 0's samples in
+    /// time order (each sample listing the group's inputs in the order
+    /// given), then group 1's, and so on. For the F-4E policy this is
+    /// `[eta(0), eta(1), eta(2), eta(3), thrust(0)]`.
+    pub fn stacked(&self) -> Vec<StackedEntry> {
+        let mut out = Vec::new();
+        for (g, group) in self.groups.iter().enumerate() {
+            for sample in 0..self.frames / group.multiple {
+                for &input in &group.inputs {
+                    out.push(StackedEntry {
+                        group: g,
+                        sample,
+                        input,
+                        first_frame: sample * group.multiple,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The open-loop model over one program period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProgramModel {
+    schedule: Schedule,
+    stacked: Vec<StackedEntry>,
+    /// `Phi_P = Phi(h_b)^rho`.
+    pub phi_p: DMatrix<f64>,
+    /// `Lambda_P`: stacked inputs to the state at the end of the period.
+    pub lambda_p: DMatrix<f64>,
+    /// `X_P = C Phi^(rho-1)`: state at the start to the output at the last
+    /// base frame of the period.
+    pub x_p: DMatrix<f64>,
+    /// `Theta_P`: stacked inputs to the output at the last base frame.
+    pub theta_p: DMatrix<f64>,
+    c: DMatrix<f64>,
+    d0: DMatrix<f64>,
+}
+
+/// `Psi B_k`: which stacked entries are held during frame `k`, as a map
+/// from stacked inputs to plant inputs (`m x stacked`).
+fn held_selection(stacked: &[StackedEntry], schedule: &Schedule, k: usize, m: usize) -> DMatrix<f64> {
+    let mut sel = DMatrix::zeros(m, stacked.len());
+    for (col, e) in stacked.iter().enumerate() {
+        let n_l = schedule.groups[e.group].multiple;
+        if k / n_l == e.sample {
+            sel[(e.input, col)] = 1.0;
+        }
+    }
+    sel
+}
+
+impl ProgramModel {
+    /// Builds the program-period model of `plant` under `schedule`. The
+    /// plant must have as many inputs as the schedule covers.
+    pub fn new(plant: &Continuous, schedule: &Schedule) -> Result<Self> {
+        let m = plant.inputs();
+        let covered: usize = schedule.groups.iter().map(|g| g.inputs.len()).sum();
+        if covered != m {
+            return Err(Error::invalid(
+                "multirate schedule",
+                format!("covers {covered} inputs but the plant has {m}"),
+            ));
+        }
+        let (phi, psi) = phi_psi(plant.a(), plant.b(), schedule.base_period)?;
+        let n = plant.states();
+        let stacked = schedule.stacked();
+        let rho = schedule.frames;
+        // Propagate x(k) = M_k x(0) + L_k u_rho one base frame at a time:
+        // this is x(rho) = Phi^rho x(0) + Gamma [Phi^(rho-1) ... I] B_rho u_rho
+        // written as a recurrence, with Gamma B folded into Psi.
+        let mut mk = DMatrix::<f64>::identity(n, n);
+        let mut lk = DMatrix::<f64>::zeros(n, stacked.len());
+        let mut x_p = plant.c().clone();
+        let mut theta_p = plant.d() * held_selection(&stacked, schedule, 0, m);
+        let d0 = theta_p.clone();
+        for k in 0..rho {
+            if k == rho - 1 {
+                x_p = plant.c() * &mk;
+                theta_p = plant.c() * &lk + plant.d() * held_selection(&stacked, schedule, k, m);
+            }
+            let sel = held_selection(&stacked, schedule, k, m);
+            lk = &phi * lk + &psi * sel;
+            mk = &phi * mk;
+        }
+        Ok(ProgramModel {
+            schedule: schedule.clone(),
+            stacked,
+            phi_p: mk,
+            lambda_p: lk,
+            x_p,
+            theta_p,
+            c: plant.c().clone(),
+            d0,
+        })
+    }
+
+    /// The stacked input order (see [`Schedule::stacked`]).
+    pub fn stacked(&self) -> &[StackedEntry] {
+        &self.stacked
+    }
+
+    /// The schedule the model was built for.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
+    }
+
+    /// The program-period model as a discrete quadruple whose output is read
+    /// at the program instants themselves: `(Phi_P, Lambda_P, C, D B_0, h_p)`,
+    /// where `B_0` selects the samples held in frame 0. This is the form
+    /// whose w-plane map reproduces the source study's multirate `A_w`,
+    /// `B_w` and `D_w` (its `D_w` is `-(I + Phi_P)^-1 Lambda_P` for `C = I`).
+    pub fn at_program_instants(&self) -> Result<Discrete> {
+        Discrete::new(
+            self.phi_p.clone(),
+            self.lambda_p.clone(),
+            self.c.clone(),
+            self.d0.clone(),
+            self.schedule.program_period(),
+        )
+    }
+
+    /// The program-period model whose output is the one at the last base
+    /// frame of the period: `(Phi_P, Lambda_P, X_P, Theta_P, h_p)` as
+    /// METHOD section 4 writes it.
+    pub fn at_last_frame(&self) -> Result<Discrete> {
+        Discrete::new(
+            self.phi_p.clone(),
+            self.lambda_p.clone(),
+            self.x_p.clone(),
+            self.theta_p.clone(),
+            self.schedule.program_period(),
+        )
+    }
+}
+
+/// One group of a multirate control law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeedbackGroup {
+    /// Update period in base frames, `N_g >= 1`.
+    pub multiple: usize,
+    /// State feedback gain `H_g`, inputs x states.
+    pub gain: DMatrix<f64>,
+    /// Command mixing `G_g`, inputs x commands.
+    pub mixing: DMatrix<f64>,
+}
+
+/// A multirate state-feedback law: at frame `k`, each group with
+/// `k mod N_g = 0` recomputes `c_g = G_g v(k) - H_g x(k)` and holds it; the
+/// plant input is the sum of the held contributions, applied
+/// `delay_frames` frames after it was computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultirateLaw {
+    base_period: f64,
+    groups: Vec<FeedbackGroup>,
+    delay_frames: usize,
+    frames: usize,
+    states: usize,
+    inputs: usize,
+    commands: usize,
+}
+
+impl MultirateLaw {
+    /// Validates a law: at least one group, every multiple at least 1, all
+    /// gains `inputs x states` and all mixings `inputs x commands` with the
+    /// same shapes, finite entries.
+    pub fn new(base_period: f64, groups: Vec<FeedbackGroup>, delay_frames: usize) -> Result<Self> {
+        check_period("base period", base_period)?;
+        let first = groups
+            .first()
+            .ok_or_else(|| Error::invalid("multirate law", "has no groups"))?;
+        let (m, n) = first.gain.shape();
+        let p = first.mixing.ncols();
+        for (g, group) in groups.iter().enumerate() {
+            if group.multiple == 0 {
+                return Err(Error::invalid(
+                    format!("group {g} of the multirate law"),
+                    "its multiple of the base period must be at least 1",
+                ));
+            }
+            check_shape(&format!("H of group {g}"), &group.gain, m, n, "inputs x states")?;
+            check_shape(&format!("G of group {g}"), &group.mixing, m, p, "inputs x commands")?;
+            check_finite(&format!("H of group {g}"), &group.gain)?;
+            check_finite(&format!("G of group {g}"), &group.mixing)?;
+        }
+        let frames = lcm_all(groups.iter().map(|g| g.multiple))?;
+        Ok(MultirateLaw {
+            base_period,
+            groups,
+            delay_frames,
+            frames,
+            states: n,
+            inputs: m,
+            commands: p,
+        })
+    }
+
+    /// Base period in seconds.
+    pub fn base_period(&self) -> f64 {
+        self.base_period
+    }
+    /// The groups in order.
+    pub fn groups(&self) -> &[FeedbackGroup] {
+        &self.groups
+    }
+    /// Computational delay in base frames.
+    pub fn delay_frames(&self) -> usize {
+        self.delay_frames
+    }
+    /// Base frames per program period.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+    /// Number of commands `v`.
+    pub fn commands(&self) -> usize {
+        self.commands
+    }
+
+    fn check_plant(&self, plant: &Continuous) -> Result<()> {
+        if plant.states() != self.states || plant.inputs() != self.inputs {
+            return Err(Error::Dimension {
+                what: "gains of the multirate law".to_string(),
+                expected: format!(
+                    "{}x{} (plant inputs x plant states)",
+                    plant.inputs(),
+                    plant.states()
+                ),
+                rows: self.inputs,
+                cols: self.states,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The loop closed by a [`MultirateLaw`] over one program period:
+/// `z(rho) = Phi_cl z(0) + Gamma_cl [v(0); v(1); ...; v(rho-1)]`, where
+/// `z = [x; u(-d); ...; u(-1)]` holds the plant state followed by the
+/// inputs already computed but not yet applied (none without delay), and
+/// `v(k)` is the command at base frame `k`; a group reads `v(k)` only at
+/// its own update frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoopProgram {
+    /// Closed-loop transition over one program period.
+    pub phi_cl: DMatrix<f64>,
+    /// Stacked commands to the state at the end of the program period.
+    pub gamma_cl: DMatrix<f64>,
+    /// Base frames per program period.
+    pub frames: usize,
+    /// Program period in seconds.
+    pub period: f64,
+}
+
+impl ClosedLoopProgram {
+    /// Builds the closed-loop program model of `plant` under `law`.
+    pub fn new(plant: &Continuous, law: &MultirateLaw) -> Result<Self> {
+        law.check_plant(plant)?;
+        let (phi, psi) = phi_psi(plant.a(), plant.b(), law.base_period)?;
+        let (n, m, p) = (law.states, law.inputs, law.commands);
+        let (rho, d) = (law.frames, law.delay_frames);
+        let nz = n + d * m;
+        let nv = rho * p;
+        // Every quantity is an affine map of (z(0), V); each is stored as the
+        // pair of its matrices on z(0) and on V.
+        let mut x = (DMatrix::<f64>::zeros(n, nz), DMatrix::<f64>::zeros(n, nv));
+        x.0.view_mut((0, 0), (n, n)).fill_with_identity();
+        let mut held: Vec<(DMatrix<f64>, DMatrix<f64>)> =
+            vec![(DMatrix::zeros(m, nz), DMatrix::zeros(m, nv)); law.groups.len()];
+        let mut computed: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::with_capacity(rho);
+        for k in 0..rho {
+            for (g, group) in law.groups.iter().enumerate() {
+                if k % group.multiple == 0 {
+                    let mut on_v = -&group.gain * &x.1;
+                    let mut block = on_v.view_mut((0, k * p), (m, p));
+                    block += &group.mixing;
+                    held[g] = (-&group.gain * &x.0, on_v);
+                }
+            }
+            let mut u = (DMatrix::<f64>::zeros(m, nz), DMatrix::<f64>::zeros(m, nv));
+            for h in &held {
+                u.0 += &h.0;
+                u.1 += &h.1;
+            }
+            computed.push(u);
+            let applied = applied_input(k, d, m, nz, nv, &computed);
+            x = (&phi * &x.0 + &psi * &applied.0, &phi * &x.1 + &psi * &applied.1);
+        }
+        let mut phi_cl = DMatrix::zeros(nz, nz);
+        let mut gamma_cl = DMatrix::zeros(nz, nv);
+        phi_cl.view_mut((0, 0), (n, nz)).copy_from(&x.0);
+        gamma_cl.view_mut((0, 0), (n, nv)).copy_from(&x.1);
+        // The pending slots for the next period: slot j holds u(rho + j - d).
+        for j in 0..d {
+            let pending = applied_input(rho + j, d, m, nz, nv, &computed);
+            phi_cl.view_mut((n + j * m, 0), (m, nz)).copy_from(&pending.0);
+            gamma_cl.view_mut((n + j * m, 0), (m, nv)).copy_from(&pending.1);
+        }
+        Ok(ClosedLoopProgram {
+            phi_cl,
+            gamma_cl,
+            frames: rho,
+            period: rho as f64 * law.base_period,
+        })
+    }
+}
+
+/// The input applied at frame `k`, `u(k - d)`: from the pending slots of
+/// `z(0)` while `k < d`, else from the inputs computed this period.
+fn applied_input(
+    k: usize,
+    d: usize,
+    m: usize,
+    nz: usize,
+    nv: usize,
+    computed: &[(DMatrix<f64>, DMatrix<f64>)],
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    if k >= d {
+        computed[k - d].clone()
+    } else {
+        let n = nz - d * m;
+        let mut on_z = DMatrix::zeros(m, nz);
+        on_z.view_mut((0, n + k * m), (m, m)).fill_with_identity();
+        (on_z, DMatrix::zeros(m, nv))
+    }
+}
+
+/// Steps the loop of `plant` and `law` frame by frame from `x0`, with no
+/// input computed before the start (zero pending inputs), and returns the
+/// plant state at every frame `0..=commands.len()`. `commands[k]` is `v(k)`.
+pub fn simulate_law(
+    plant: &Continuous,
+    law: &MultirateLaw,
+    x0: &DVector<f64>,
+    commands: &[DVector<f64>],
+) -> Result<Vec<DVector<f64>>> {
+    law.check_plant(plant)?;
+    check_vector("x0", x0, law.states)?;
+    for (k, v) in commands.iter().enumerate() {
+        check_vector(&format!("command v({k})"), v, law.commands)?;
+    }
+    let (phi, psi) = phi_psi(plant.a(), plant.b(), law.base_period)?;
+    let m = law.inputs;
+    let mut held = vec![DVector::<f64>::zeros(m); law.groups.len()];
+    let mut pipeline = std::collections::VecDeque::from(vec![DVector::<f64>::zeros(m); law.delay_frames]);
+    let mut x = x0.clone();
+    let mut out = Vec::with_capacity(commands.len() + 1);
+    out.push(x.clone());
+    for (k, v) in commands.iter().enumerate() {
+        for (g, group) in law.groups.iter().enumerate() {
+            if k % group.multiple == 0 {
+                held[g] = &group.mixing * v - &group.gain * &x;
+            }
+        }
+        let u = held.iter().fold(DVector::zeros(m), |acc, c| acc + c);
+        pipeline.push_back(u);
+        let applied = pipeline.pop_front().unwrap_or_else(|| DVector::zeros(m));
+        x = &phi * &x + &psi * applied;
+        out.push(x.clone());
+    }
+    Ok(out)
+}
+
+/// The law of METHOD section 4 in its partitioned form, `u_l = v_l - H_l x`
+/// for each input group `l` of `schedule`, as a [`MultirateLaw`] whose
+/// commands are the plant inputs themselves. `gains[l]` is
+/// `|group l| x states`.
+pub fn partitioned_law(schedule: &Schedule, gains: &[DMatrix<f64>], states: usize) -> Result<MultirateLaw> {
+    if gains.len() != schedule.groups.len() {
+        return Err(Error::invalid(
+            "partitioned feedback",
+            format!(
+                "{} gains given for {} input groups",
+                gains.len(),
+                schedule.groups.len()
+            ),
+        ));
+    }
+    let m: usize = schedule.groups.iter().map(|g| g.inputs.len()).sum();
+    let groups = schedule
+        .groups
+        .iter()
+        .zip(gains)
+        .enumerate()
+        .map(|(l, (group, h))| {
+            check_shape(&format!("H_{l}"), h, group.inputs.len(), states, "group inputs x states")?;
+            let mut gain = DMatrix::zeros(m, states);
+            let mut mixing = DMatrix::zeros(m, m);
+            for (r, &i) in group.inputs.iter().enumerate() {
+                gain.row_mut(i).copy_from(&h.row(r));
+                mixing[(i, i)] = 1.0;
+            }
+            Ok(FeedbackGroup {
+                multiple: group.multiple,
+                gain,
+                mixing,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    MultirateLaw::new(schedule.base_period, groups, 0)
+}
