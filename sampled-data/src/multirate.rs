@@ -56,7 +56,9 @@ pub fn multiple_of(what: &str, period: f64, base: f64) -> Result<usize> {
             what: what.to_string(),
             period,
             base,
-            ratio,
+            // Rounded for the message: the point is that it is not an
+            // integer, not its last binary digits.
+            ratio: (ratio * 1e9).round() / 1e9,
         })
     }
 }
