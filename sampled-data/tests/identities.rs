@@ -63,7 +63,7 @@ fn close(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>, rel: f64) -> Resul
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
 
     #[test]
     fn c2d_steady_state_and_eigenvalue_maps(s in stable_system()) {

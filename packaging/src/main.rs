@@ -1,0 +1,115 @@
+//! `cargo xtask`: the project's automation.
+//!
+//! `cargo xtask test` is the one command that runs every test on a fresh
+//! machine: it creates (or refreshes) the Python virtual environment in
+//! `.venv` with the packages of `requirements.txt`, then runs
+//! `cargo test --workspace` with `DFC_PYTHON` pointing at that
+//! environment's interpreter, so the cross-checks against scipy (and later
+//! fmpy) find what they need. Arguments after `--` go to `cargo test`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "Project automation for the digital flight control suite")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run every test: Rust unit, property and integration tests and the
+    /// Python cross-checks, after preparing the Python environment.
+    Test {
+        /// Extra arguments passed to `cargo test` (after `--`).
+        #[arg(last = true)]
+        cargo_args: Vec<String>,
+    },
+    /// Only create or refresh the Python environment and print its
+    /// interpreter's path.
+    Venv,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("xtask: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let root = workspace_root()?;
+    match cli.command {
+        Cmd::Venv => {
+            let py = ensure_venv(&root)?;
+            println!("{}", py.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Test { cargo_args } => {
+            let py = ensure_venv(&root)?;
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let status = Command::new(cargo)
+                .current_dir(&root)
+                .args(["test", "--workspace"])
+                .args(&cargo_args)
+                .env("DFC_PYTHON", &py)
+                .status()
+                .context("could not start cargo test")?;
+            Ok(if status.success() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+    }
+}
+
+/// The workspace root: the parent of this crate's manifest directory.
+fn workspace_root() -> Result<PathBuf> {
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.parent()
+        .map(Path::to_path_buf)
+        .context("the packaging crate has no parent directory")
+}
+
+/// Creates `.venv` if needed and installs `requirements.txt` into it when
+/// the installed set differs from the file (a copy of the file in the venv
+/// records what was installed). Returns the interpreter's path.
+fn ensure_venv(root: &Path) -> Result<PathBuf> {
+    let venv = root.join(".venv");
+    let py = venv.join("bin").join("python");
+    let req = root.join("requirements.txt");
+    let wanted = std::fs::read_to_string(&req).with_context(|| format!("reading {}", req.display()))?;
+    if !py.exists() {
+        eprintln!("xtask: creating the Python environment in {}", venv.display());
+        let base = std::env::var("DFC_BASE_PYTHON").unwrap_or_else(|_| "python3".to_string());
+        run_checked(Command::new(&base).args(["-m", "venv"]).arg(&venv), &format!("{base} -m venv"))?;
+    }
+    let stamp = venv.join("requirements.installed");
+    let installed = std::fs::read_to_string(&stamp).unwrap_or_default();
+    if installed != wanted {
+        eprintln!("xtask: installing {} into {}", req.display(), venv.display());
+        run_checked(
+            Command::new(&py).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&req),
+            "pip install -r requirements.txt",
+        )?;
+        std::fs::write(&stamp, &wanted).with_context(|| format!("writing {}", stamp.display()))?;
+    }
+    Ok(py)
+}
+
+fn run_checked(cmd: &mut Command, what: &str) -> Result<()> {
+    let status = cmd.status().with_context(|| format!("could not start {what}"))?;
+    if !status.success() {
+        bail!("{what} failed ({status})");
+    }
+    Ok(())
+}
