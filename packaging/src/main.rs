@@ -14,7 +14,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "cargo xtask", about = "Project automation for the digital flight control suite")]
+#[command(
+    name = "cargo xtask",
+    about = "Project automation for the digital flight control suite"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -87,18 +90,38 @@ fn ensure_venv(root: &Path) -> Result<PathBuf> {
     let venv = root.join(".venv");
     let py = venv.join("bin").join("python");
     let req = root.join("requirements.txt");
-    let wanted = std::fs::read_to_string(&req).with_context(|| format!("reading {}", req.display()))?;
+    let wanted =
+        std::fs::read_to_string(&req).with_context(|| format!("reading {}", req.display()))?;
     if !py.exists() {
-        eprintln!("xtask: creating the Python environment in {}", venv.display());
+        eprintln!(
+            "xtask: creating the Python environment in {}",
+            venv.display()
+        );
         let base = std::env::var("DFC_BASE_PYTHON").unwrap_or_else(|_| "python3".to_string());
-        run_checked(Command::new(&base).args(["-m", "venv"]).arg(&venv), &format!("{base} -m venv"))?;
+        run_checked(
+            Command::new(&base).args(["-m", "venv"]).arg(&venv),
+            &format!("{base} -m venv"),
+        )?;
     }
     let stamp = venv.join("requirements.installed");
     let installed = std::fs::read_to_string(&stamp).unwrap_or_default();
     if installed != wanted {
-        eprintln!("xtask: installing {} into {}", req.display(), venv.display());
+        eprintln!(
+            "xtask: installing {} into {}",
+            req.display(),
+            venv.display()
+        );
         run_checked(
-            Command::new(&py).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&req),
+            Command::new(&py)
+                .args([
+                    "-m",
+                    "pip",
+                    "install",
+                    "--quiet",
+                    "--disable-pip-version-check",
+                    "-r",
+                ])
+                .arg(&req),
             "pip install -r requirements.txt",
         )?;
         std::fs::write(&stamp, &wanted).with_context(|| format!("writing {}", stamp.display()))?;
@@ -107,7 +130,9 @@ fn ensure_venv(root: &Path) -> Result<PathBuf> {
 }
 
 fn run_checked(cmd: &mut Command, what: &str) -> Result<()> {
-    let status = cmd.status().with_context(|| format!("could not start {what}"))?;
+    let status = cmd
+        .status()
+        .with_context(|| format!("could not start {what}"))?;
     if !status.success() {
         bail!("{what} failed ({status})");
     }

@@ -1,1 +1,87 @@
-fn main(){}
+//! Criterion benchmarks of the numerical core's heavy kernels: c2d (one
+//! augmented exponential) and the two Lyapunov solvers, at n = 4, 20, 100
+//! and 200 states with 2 inputs.
+//!
+//! The matrices come from the same 64-bit LCG as
+//! `benches/scipy_peer.py`, which times scipy's `cont2discrete`,
+//! `solve_continuous_lyapunov` and `solve_discrete_lyapunov` on identical
+//! inputs. Run both and get the ratios with
+//! `.venv/bin/python sampled-data/benches/scipy_peer.py --with-cargo`
+//! (see BENCHMARKS.md).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use sampled_data::c2d::phi_psi;
+use sampled_data::lyapunov::{solve_continuous, solve_discrete};
+use sampled_data::DMatrix;
+use std::hint::black_box;
+
+/// The benchmark systems; `scipy_peer.py` builds the same ones.
+fn system(n: usize) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let mut state = 0x5eed_0000_u64 + n as u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    // Row-major fill, as the Python script does.
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] = next() / (n as f64).sqrt();
+        }
+    }
+    for i in 0..n {
+        a[(i, i)] -= 1.5;
+    }
+    let mut b = DMatrix::zeros(n, 2);
+    for i in 0..n {
+        for j in 0..2 {
+            b[(i, j)] = next();
+        }
+    }
+    let mut l = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for j in 0..n {
+            l[(i, j)] = next();
+        }
+    }
+    let q = &l * l.transpose();
+    (a, b, q)
+}
+
+const H: f64 = 0.05;
+
+fn benches(c: &mut Criterion) {
+    let sizes = [4usize, 20, 100, 200];
+    let mut g = c.benchmark_group("c2d");
+    for &n in &sizes {
+        let (a, b, _) = system(n);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bench, _| {
+            bench.iter(|| phi_psi(black_box(&a), black_box(&b), H))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("lyap_continuous");
+    g.sample_size(20);
+    for &n in &sizes {
+        let (a, _, q) = system(n);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bench, _| {
+            bench.iter(|| solve_continuous(black_box(&a), black_box(&q)))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("lyap_discrete");
+    g.sample_size(20);
+    for &n in &sizes {
+        let (a, b, q) = system(n);
+        let (phi, _) = phi_psi(&a, &b, H).unwrap_or_else(|e| panic!("benchmark system: {e}"));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |bench, _| {
+            bench.iter(|| solve_discrete(black_box(&phi), black_box(&q)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(core, benches);
+criterion_main!(core);

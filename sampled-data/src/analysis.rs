@@ -69,7 +69,8 @@ impl PoleParameters {
             decrement_per_cycle: oscillatory.then(|| r0.powf(1.0 / phi0)),
             natural_frequency: natural,
             resonance_magnification: magnification,
-            resonance_frequency: (oscillatory && (-1.0..=1.0).contains(&arg_m)).then(|| arg_m.acos()),
+            resonance_frequency: (oscillatory && (-1.0..=1.0).contains(&arg_m))
+                .then(|| arg_m.acos()),
         })
     }
 }
@@ -158,7 +159,10 @@ impl MarginRule {
         let mut out = Vec::with_capacity(poles.len());
         for &s in poles {
             if !(s.re.is_finite() && s.im.is_finite()) {
-                return Err(Error::invalid("continuous pole", format!("{s} is not finite")));
+                return Err(Error::invalid(
+                    "continuous pole",
+                    format!("{s} is not finite"),
+                ));
             }
             out.push(PoleLimit {
                 s,
@@ -169,7 +173,9 @@ impl MarginRule {
         let max_period = out
             .iter()
             .filter_map(PoleLimit::limit)
-            .fold(None, |acc: Option<f64>, l| Some(acc.map_or(l, |a| a.min(l))));
+            .fold(None, |acc: Option<f64>, l| {
+                Some(acc.map_or(l, |a| a.min(l)))
+            });
         let fastest = poles.iter().map(|s| s.im.abs()).fold(0.0, f64::max);
         Ok(MarginReport {
             poles: out,

@@ -65,7 +65,12 @@ pub fn zoh_with_output_delay(sys: &Continuous, h: f64, delta: f64) -> Result<Dis
 /// `|A| |Psi| + (|Phi| + 1) |B|` (max-norms). It holds for any `A`, singular
 /// or not; the source study prints it with the wrong sign. A correct
 /// discretisation leaves a residual of a few machine epsilons.
-pub fn steady_state_residual(a: &DMatrix<f64>, b: &DMatrix<f64>, phi: &DMatrix<f64>, psi: &DMatrix<f64>) -> Result<f64> {
+pub fn steady_state_residual(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    phi: &DMatrix<f64>,
+    psi: &DMatrix<f64>,
+) -> Result<f64> {
     check_square("A", a)?;
     let n = a.nrows();
     check_shape("B", b, n, b.ncols(), "states x inputs")?;

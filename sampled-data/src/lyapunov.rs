@@ -78,10 +78,11 @@ fn solve_small(mut k: [[f64; 4]; 4], mut r: [f64; 4], n: usize, tol: f64) -> Opt
         }
         k.swap(col, piv);
         r.swap(col, piv);
+        let pivot_row = k[col];
         for row in col + 1..n {
-            let f = k[row][col] / k[col][col];
-            for c in col..n {
-                k[row][c] -= f * k[col][c];
+            let f = k[row][col] / pivot_row[col];
+            for (x, p) in k[row][col..n].iter_mut().zip(&pivot_row[col..n]) {
+                *x -= f * p;
             }
             r[row] -= f * r[col];
         }
@@ -106,7 +107,14 @@ fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>, kind: Kind) -> Result<DMatrix<f64>>
     // C = -U^T Q U; the equation in Y is T Y + Y T^T = C or T Y T^T - Y = C.
     let c = -(u.transpose() * q * &u);
     let blk = blocks(&t);
-    let tol = 64.0 * f64::EPSILON * t.amax().max(1.0) * if kind == Kind::Discrete { t.amax().max(1.0) } else { 1.0 };
+    let tol = 64.0
+        * f64::EPSILON
+        * t.amax().max(1.0)
+        * if kind == Kind::Discrete {
+            t.amax().max(1.0)
+        } else {
+            1.0
+        };
     let mut y = DMatrix::<f64>::zeros(n, n);
     for &(cj, sj) in blk.iter().rev() {
         let after = cj + sj;
@@ -160,7 +168,8 @@ fn solve(a: &DMatrix<f64>, q: &DMatrix<f64>, kind: Kind) -> Result<DMatrix<f64>>
                             let tj = tjj[(c1, c2)];
                             let entry = match kind {
                                 Kind::Continuous => {
-                                    (if c1 == c2 { tii } else { 0.0 }) + (if r1 == r2 { tj } else { 0.0 })
+                                    (if c1 == c2 { tii } else { 0.0 })
+                                        + (if r1 == r2 { tj } else { 0.0 })
                                 }
                                 Kind::Discrete => {
                                     tj * tii - if c1 == c2 && r1 == r2 { 1.0 } else { 0.0 }

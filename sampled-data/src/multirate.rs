@@ -142,7 +142,11 @@ impl Schedule {
 
     /// A schedule from periods in seconds, each of which must be an integer
     /// multiple of `base_period`.
-    pub fn from_periods(base_period: f64, groups: &[(f64, Vec<usize>)], inputs: usize) -> Result<Self> {
+    pub fn from_periods(
+        base_period: f64,
+        groups: &[(f64, Vec<usize>)],
+        inputs: usize,
+    ) -> Result<Self> {
         let groups = groups
             .iter()
             .enumerate()
@@ -215,7 +219,12 @@ pub struct ProgramModel {
 
 /// `Psi B_k`: which stacked entries are held during frame `k`, as a map
 /// from stacked inputs to plant inputs (`m x stacked`).
-fn held_selection(stacked: &[StackedEntry], schedule: &Schedule, k: usize, m: usize) -> DMatrix<f64> {
+fn held_selection(
+    stacked: &[StackedEntry],
+    schedule: &Schedule,
+    k: usize,
+    m: usize,
+) -> DMatrix<f64> {
     let mut sel = DMatrix::zeros(m, stacked.len());
     for (col, e) in stacked.iter().enumerate() {
         let n_l = schedule.groups[e.group].multiple;
@@ -354,8 +363,20 @@ impl MultirateLaw {
                     "its multiple of the base period must be at least 1",
                 ));
             }
-            check_shape(&format!("H of group {g}"), &group.gain, m, n, "inputs x states")?;
-            check_shape(&format!("G of group {g}"), &group.mixing, m, p, "inputs x commands")?;
+            check_shape(
+                &format!("H of group {g}"),
+                &group.gain,
+                m,
+                n,
+                "inputs x states",
+            )?;
+            check_shape(
+                &format!("G of group {g}"),
+                &group.mixing,
+                m,
+                p,
+                "inputs x commands",
+            )?;
             check_finite(&format!("H of group {g}"), &group.gain)?;
             check_finite(&format!("G of group {g}"), &group.mixing)?;
         }
@@ -459,7 +480,10 @@ impl ClosedLoopProgram {
             }
             computed.push(u);
             let applied = applied_input(k, d, m, nz, nv, &computed);
-            x = (&phi * &x.0 + &psi * &applied.0, &phi * &x.1 + &psi * &applied.1);
+            x = (
+                &phi * &x.0 + &psi * &applied.0,
+                &phi * &x.1 + &psi * &applied.1,
+            );
         }
         let mut phi_cl = DMatrix::zeros(nz, nz);
         let mut gamma_cl = DMatrix::zeros(nz, nv);
@@ -468,8 +492,12 @@ impl ClosedLoopProgram {
         // The pending slots for the next period: slot j holds u(rho + j - d).
         for j in 0..d {
             let pending = applied_input(rho + j, d, m, nz, nv, &computed);
-            phi_cl.view_mut((n + j * m, 0), (m, nz)).copy_from(&pending.0);
-            gamma_cl.view_mut((n + j * m, 0), (m, nv)).copy_from(&pending.1);
+            phi_cl
+                .view_mut((n + j * m, 0), (m, nz))
+                .copy_from(&pending.0);
+            gamma_cl
+                .view_mut((n + j * m, 0), (m, nv))
+                .copy_from(&pending.1);
         }
         Ok(ClosedLoopProgram {
             phi_cl,
@@ -517,7 +545,8 @@ pub fn simulate_law(
     let (phi, psi) = phi_psi(plant.a(), plant.b(), law.base_period)?;
     let m = law.inputs;
     let mut held = vec![DVector::<f64>::zeros(m); law.groups.len()];
-    let mut pipeline = std::collections::VecDeque::from(vec![DVector::<f64>::zeros(m); law.delay_frames]);
+    let mut pipeline =
+        std::collections::VecDeque::from(vec![DVector::<f64>::zeros(m); law.delay_frames]);
     let mut x = x0.clone();
     let mut out = Vec::with_capacity(commands.len() + 1);
     out.push(x.clone());
@@ -540,7 +569,11 @@ pub fn simulate_law(
 /// for each input group `l` of `schedule`, as a [`MultirateLaw`] whose
 /// commands are the plant inputs themselves. `gains[l]` is
 /// `|group l| x states`.
-pub fn partitioned_law(schedule: &Schedule, gains: &[DMatrix<f64>], states: usize) -> Result<MultirateLaw> {
+pub fn partitioned_law(
+    schedule: &Schedule,
+    gains: &[DMatrix<f64>],
+    states: usize,
+) -> Result<MultirateLaw> {
     if gains.len() != schedule.groups.len() {
         return Err(Error::invalid(
             "partitioned feedback",
@@ -558,7 +591,13 @@ pub fn partitioned_law(schedule: &Schedule, gains: &[DMatrix<f64>], states: usiz
         .zip(gains)
         .enumerate()
         .map(|(l, (group, h))| {
-            check_shape(&format!("H_{l}"), h, group.inputs.len(), states, "group inputs x states")?;
+            check_shape(
+                &format!("H_{l}"),
+                h,
+                group.inputs.len(),
+                states,
+                "group inputs x states",
+            )?;
             let mut gain = DMatrix::zeros(m, states);
             let mut mixing = DMatrix::zeros(m, m);
             for (r, &i) in group.inputs.iter().enumerate() {

@@ -16,11 +16,22 @@ use crate::linalg::{check_finite, check_period, check_shape, check_square, expm}
 
 /// `(Phi, Qd)` over one period `h` for `x' = A x + B_N w`, `w` white of
 /// intensity `Qc` (square, inputs x inputs of `B_N`).
-pub fn van_loan(a: &DMatrix<f64>, b_n: &DMatrix<f64>, qc: &DMatrix<f64>, h: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+pub fn van_loan(
+    a: &DMatrix<f64>,
+    b_n: &DMatrix<f64>,
+    qc: &DMatrix<f64>,
+    h: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     check_square("A", a)?;
     let n = a.nrows();
     check_shape("B_N", b_n, n, b_n.ncols(), "states x noise inputs")?;
-    check_shape("Qc", qc, b_n.ncols(), b_n.ncols(), "noise inputs x noise inputs")?;
+    check_shape(
+        "Qc",
+        qc,
+        b_n.ncols(),
+        b_n.ncols(),
+        "noise inputs x noise inputs",
+    )?;
     check_finite("B_N", b_n)?;
     check_finite("Qc", qc)?;
     let q = b_n * qc * b_n.transpose();
@@ -28,7 +39,11 @@ pub fn van_loan(a: &DMatrix<f64>, b_n: &DMatrix<f64>, qc: &DMatrix<f64>, h: f64)
 }
 
 /// [`van_loan`] with the state-space intensity `Q = B_N Qc B_N^T` given.
-pub fn van_loan_q(a: &DMatrix<f64>, q: &DMatrix<f64>, h: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+pub fn van_loan_q(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    h: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     check_square("A", a)?;
     let n = a.nrows();
     check_shape("Q", q, n, n, "states x states")?;
@@ -69,7 +84,10 @@ impl Resets {
         if self.period_of.len() != n {
             return Err(Error::invalid(
                 "covariance resets",
-                format!("list {} states but the system has {n}", self.period_of.len()),
+                format!(
+                    "list {} states but the system has {n}",
+                    self.period_of.len()
+                ),
             ));
         }
         if let Some(i) = self.period_of.iter().position(|p| *p == Some(0)) {
@@ -126,7 +144,13 @@ impl CovarianceHistory {
     }
 }
 
-fn check_history_args(a: &DMatrix<f64>, q: &DMatrix<f64>, g0: &DMatrix<f64>, record_period: f64, resets: &Resets) -> Result<()> {
+fn check_history_args(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    g0: &DMatrix<f64>,
+    record_period: f64,
+    resets: &Resets,
+) -> Result<()> {
     check_square("A", a)?;
     let n = a.nrows();
     check_shape("Q", q, n, n, "states x states")?;
@@ -221,7 +245,13 @@ fn start_history(g: &mut DMatrix<f64>, resets: &Resets, records: usize) -> Covar
     hist
 }
 
-fn record(hist: &mut CovarianceHistory, g: &mut DMatrix<f64>, resets: &Resets, k: usize, record_period: f64) {
+fn record(
+    hist: &mut CovarianceHistory,
+    g: &mut DMatrix<f64>,
+    resets: &Resets,
+    k: usize,
+    record_period: f64,
+) {
     hist.times.push(k as f64 * record_period);
     hist.variances.push(g.diagonal());
     resets.apply(g, k);

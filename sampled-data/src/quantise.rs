@@ -55,7 +55,13 @@ pub struct Quantiser {
 
 impl Quantiser {
     /// Validates `1 <= bits <= 32`, finite `min < max`.
-    pub fn new(bits: u32, min: f64, max: f64, rounding: Rounding, overflow: Overflow) -> Result<Self> {
+    pub fn new(
+        bits: u32,
+        min: f64,
+        max: f64,
+        rounding: Rounding,
+        overflow: Overflow,
+    ) -> Result<Self> {
         if !(1..=32).contains(&bits) {
             return Err(Error::invalid(
                 "wordlength W",
@@ -179,7 +185,10 @@ pub fn wordlength_for(lambda: f64, h: f64, sigma_x: f64) -> Result<f64> {
     if radicand <= 0.0 {
         return Err(Error::invalid(
             "mode lambda and period h",
-            format!("-lambda h = {} must be below 2 for the relation to hold", -lh),
+            format!(
+                "-lambda h = {} must be below 2 for the relation to hold",
+                -lh
+            ),
         ));
     }
     Ok((1.0 / (12f64.sqrt() * sigma_x * radicand.sqrt())).log2())

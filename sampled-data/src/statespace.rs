@@ -44,12 +44,7 @@ impl Continuous {
     /// Validates and wraps a quadruple. `A` must be square and non-empty;
     /// `B`, `C`, `D` must agree with it; every entry must be finite. A plant
     /// with no inputs or no outputs is allowed (zero columns or rows).
-    pub fn new(
-        a: DMatrix<f64>,
-        b: DMatrix<f64>,
-        c: DMatrix<f64>,
-        d: DMatrix<f64>,
-    ) -> Result<Self> {
+    pub fn new(a: DMatrix<f64>, b: DMatrix<f64>, c: DMatrix<f64>, d: DMatrix<f64>) -> Result<Self> {
         check_quadruple(["A", "B", "C", "D"], &a, &b, &c, &d)?;
         Ok(Continuous { a, b, c, d })
     }

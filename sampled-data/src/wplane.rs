@@ -85,7 +85,14 @@ impl PlaneModel {
     }
 
     /// Validates a model given by hand (shapes, finite entries, period).
-    pub fn new(plane: Plane, h: f64, a: DMatrix<f64>, b: DMatrix<f64>, c: DMatrix<f64>, d: DMatrix<f64>) -> Result<Self> {
+    pub fn new(
+        plane: Plane,
+        h: f64,
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+    ) -> Result<Self> {
         check_period("sampling period h", h)?;
         // A Continuous quadruple has exactly the same validity rules.
         let q = crate::statespace::Continuous::new(a, b, c, d)?;
@@ -181,7 +188,10 @@ pub fn transfer_at(
     what: &str,
 ) -> Result<DMatrix<Complex<f64>>> {
     if !(s.re.is_finite() && s.im.is_finite()) {
-        return Err(Error::invalid("evaluation point", format!("{s} is not finite")));
+        return Err(Error::invalid(
+            "evaluation point",
+            format!("{s} is not finite"),
+        ));
     }
     let n = a.nrows();
     let to_c = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));

@@ -7,7 +7,9 @@ use sampled_data::analysis::{MarginRule, PoleParameters};
 use sampled_data::c2d::{check_nyquist, continuous_poles, phi_psi, zoh, zoh_with_output_delay};
 use sampled_data::linalg::expm;
 use sampled_data::lyapunov::{solve_continuous, solve_discrete};
-use sampled_data::multirate::{multiple_of, FeedbackGroup, InputGroup, MultirateLaw, ProgramModel, Schedule};
+use sampled_data::multirate::{
+    multiple_of, FeedbackGroup, InputGroup, MultirateLaw, ProgramModel, Schedule,
+};
 use sampled_data::noise::{covariance_exact, van_loan, Resets};
 use sampled_data::quantise::{wordlength_for, Overflow, Quantiser, Rounding};
 use sampled_data::wplane::to_w;
@@ -43,20 +45,32 @@ fn mismatched_and_empty_matrices_name_the_matrix_and_both_shapes() {
         msg(Continuous::new(z(2, 3), z(2, 1), z(1, 3), z(1, 1))),
         "A must be square and non-empty, but is 2x3"
     );
-    assert_eq!(msg(expm(&z(2, 3))), "argument of expm must be square and non-empty, but is 2x3");
+    assert_eq!(
+        msg(expm(&z(2, 3))),
+        "argument of expm must be square and non-empty, but is 2x3"
+    );
 }
 
 #[test]
 fn non_finite_entries_are_located() {
     let mut a = z(2, 2);
     a[(1, 0)] = f64::NAN;
-    assert_eq!(msg(Continuous::new(a, z(2, 1), z(1, 2), z(1, 1))), "A[1,0] is not finite (NaN)");
+    assert_eq!(
+        msg(Continuous::new(a, z(2, 1), z(1, 2), z(1, 1))),
+        "A[1,0] is not finite (NaN)"
+    );
     let mut b = z(2, 1);
     b[(0, 0)] = f64::INFINITY;
-    assert_eq!(msg(phi_psi(&z(2, 2), &b, 0.1)), "B[0,0] is not finite (inf)");
+    assert_eq!(
+        msg(phi_psi(&z(2, 2), &b, 0.1)),
+        "B[0,0] is not finite (inf)"
+    );
     let mut q = DMatrix::identity(2, 2);
     q[(0, 1)] = f64::NEG_INFINITY;
-    assert_eq!(msg(solve_continuous(&(-DMatrix::identity(2, 2)), &q)), "Q[0,1] is not finite (-inf)");
+    assert_eq!(
+        msg(solve_continuous(&(-DMatrix::identity(2, 2)), &q)),
+        "Q[0,1] is not finite (-inf)"
+    );
 }
 
 #[test]
@@ -90,22 +104,53 @@ fn multirate_ratios_must_be_integers() {
         "period of group 1 = 0.02 s is not a positive integer multiple of the base period 0.0125 s (ratio 1.6)"
     );
     assert_eq!(
-        msg(Schedule::new(0.01, vec![InputGroup { multiple: 1, inputs: vec![0] }], 2)),
+        msg(Schedule::new(
+            0.01,
+            vec![InputGroup {
+                multiple: 1,
+                inputs: vec![0]
+            }],
+            2
+        )),
         "multirate schedule: input 1 belongs to no group"
     );
     assert_eq!(
         msg(Schedule::new(
             0.01,
-            vec![InputGroup { multiple: 1, inputs: vec![0] }, InputGroup { multiple: 2, inputs: vec![0, 1] }],
+            vec![
+                InputGroup {
+                    multiple: 1,
+                    inputs: vec![0]
+                },
+                InputGroup {
+                    multiple: 2,
+                    inputs: vec![0, 1]
+                }
+            ],
             2
         )),
         "group 1 of the multirate schedule: input 0 is already in group 0"
     );
     assert_eq!(
-        msg(Schedule::new(0.01, vec![InputGroup { multiple: 0, inputs: vec![0] }], 1)),
+        msg(Schedule::new(
+            0.01,
+            vec![InputGroup {
+                multiple: 0,
+                inputs: vec![0]
+            }],
+            1
+        )),
         "group 0 of the multirate schedule: its multiple of the base period must be at least 1"
     );
-    let schedule = Schedule::new(0.01, vec![InputGroup { multiple: 1, inputs: vec![0] }], 1).unwrap();
+    let schedule = Schedule::new(
+        0.01,
+        vec![InputGroup {
+            multiple: 1,
+            inputs: vec![0],
+        }],
+        1,
+    )
+    .unwrap();
     let sys = Continuous::with_state_output(-DMatrix::identity(2, 2), z(2, 2)).unwrap();
     assert_eq!(
         msg(ProgramModel::new(&sys, &schedule)),
@@ -120,7 +165,10 @@ fn multirate_laws_check_their_gains() {
         gain: z(m, n),
         mixing: z(m, 1),
     };
-    assert_eq!(msg(MultirateLaw::new(0.01, vec![], 0)), "multirate law: has no groups");
+    assert_eq!(
+        msg(MultirateLaw::new(0.01, vec![], 0)),
+        "multirate law: has no groups"
+    );
     assert_eq!(
         msg(MultirateLaw::new(0.01, vec![g(2, 4), g(2, 3)], 0)),
         "H of group 1 must be 2x4 (inputs x states), but is 2x3"
@@ -187,19 +235,40 @@ fn nyquist_ambiguity_is_detected_both_ways() {
 #[test]
 fn quantiser_and_wordlength_arguments() {
     assert_eq!(
-        msg(Quantiser::new(0, -1.0, 1.0, Rounding::Nearest, Overflow::Saturate)),
+        msg(Quantiser::new(
+            0,
+            -1.0,
+            1.0,
+            Rounding::Nearest,
+            Overflow::Saturate
+        )),
         "wordlength W: must be between 1 and 32 bits, got 0"
     );
     assert_eq!(
-        msg(Quantiser::new(33, -1.0, 1.0, Rounding::Nearest, Overflow::Saturate)),
+        msg(Quantiser::new(
+            33,
+            -1.0,
+            1.0,
+            Rounding::Nearest,
+            Overflow::Saturate
+        )),
         "wordlength W: must be between 1 and 32 bits, got 33"
     );
     assert_eq!(
-        msg(Quantiser::new(8, 1.0, 1.0, Rounding::Nearest, Overflow::Saturate)),
+        msg(Quantiser::new(
+            8,
+            1.0,
+            1.0,
+            Rounding::Nearest,
+            Overflow::Saturate
+        )),
         "quantiser range: needs finite min < max, got [1, 1]"
     );
     let q = Quantiser::new(8, -1.0, 1.0, Rounding::Nearest, Overflow::Saturate).unwrap();
-    assert_eq!(msg(q.quantise(f64::NAN)), "quantiser input[0,0] is not finite (NaN)");
+    assert_eq!(
+        msg(q.quantise(f64::NAN)),
+        "quantiser input[0,0] is not finite (NaN)"
+    );
     assert_eq!(
         msg(wordlength_for(-2.0, 1.5, 1e-3)),
         "mode lambda and period h: -lambda h = 3 must be below 2 for the relation to hold"
@@ -216,14 +285,32 @@ fn analysis_and_noise_arguments() {
         msg(PoleParameters::of(Complex::new(0.0, 0.0))),
         "discrete pole: 0+0i must be finite and non-zero"
     );
-    let rule = MarginRule { min_radius: 1.5, ..MarginRule::default() };
-    assert_eq!(msg(rule.apply(&[])), "margin rule min_radius: must be in (0, 1), got 1.5");
+    let rule = MarginRule {
+        min_radius: 1.5,
+        ..MarginRule::default()
+    };
     assert_eq!(
-        msg(van_loan(&(-DMatrix::identity(2, 2)), &z(2, 1), &z(2, 2), 0.1)),
+        msg(rule.apply(&[])),
+        "margin rule min_radius: must be in (0, 1), got 1.5"
+    );
+    assert_eq!(
+        msg(van_loan(
+            &(-DMatrix::identity(2, 2)),
+            &z(2, 1),
+            &z(2, 2),
+            0.1
+        )),
         "Qc must be 1x1 (noise inputs x noise inputs), but is 2x2"
     );
     assert_eq!(
-        msg(covariance_exact(&(-DMatrix::identity(2, 2)), &z(2, 2), &z(2, 2), 0.1, 3, &Resets::none(3))),
+        msg(covariance_exact(
+            &(-DMatrix::identity(2, 2)),
+            &z(2, 2),
+            &z(2, 2),
+            0.1,
+            3,
+            &Resets::none(3)
+        )),
         "covariance resets: list 3 states but the system has 2"
     );
 }

@@ -9,7 +9,9 @@ use std::f64::consts::PI;
 use sampled_data::analysis::PoleParameters;
 use sampled_data::c2d::phi_psi;
 use sampled_data::lyapunov::{solve_continuous, solve_discrete};
-use sampled_data::noise::{covariance_euler, covariance_exact, study_euler_step, van_loan_q, Resets};
+use sampled_data::noise::{
+    covariance_euler, covariance_exact, study_euler_step, van_loan_q, Resets,
+};
 use sampled_data::quantise::{wordlength_for, Overflow, Quantiser, Rounding};
 use sampled_data::{Complex, DMatrix};
 
@@ -17,7 +19,7 @@ fn ramp(q: &Quantiser, n: usize) -> impl Iterator<Item = f64> + '_ {
     // A slow ramp across the whole range, its increment incommensurate with
     // the step so the errors spread uniformly.
     let span = q.max() - q.min();
-    (0..n).map(move |k| q.min() + span * (k as f64 + 0.318) / n as f64)
+    (0..n).map(move |k| q.min() + span * (k as f64 + 0.3137) / n as f64)
 }
 
 #[test]
@@ -37,7 +39,10 @@ fn nearest_rounding_error_is_uniform_within_half_a_step() {
                 continue;
             }
             let e = s.value - x;
-            assert!(e.abs() <= q.step() / 2.0 * (1.0 + 1e-12), "error {e} at {x}");
+            assert!(
+                e.abs() <= q.step() / 2.0 * (1.0 + 1e-12),
+                "error {e} at {x}"
+            );
             sum2 += e * e;
             count += 1;
         }
@@ -55,7 +60,10 @@ fn floor_and_toward_zero_bound_the_error_on_their_side() {
         let e = f.quantise(x).unwrap().value - x;
         assert!(e <= 0.0 && e > -f.step(), "floor error {e} at {x}");
         let v = t.quantise(x).unwrap().value;
-        assert!(v.abs() <= x.abs() + 1e-15 && (v - x).abs() < t.step(), "toward zero {v} at {x}");
+        assert!(
+            v.abs() <= x.abs() + 1e-15 && (v - x).abs() < t.step(),
+            "toward zero {v} at {x}"
+        );
     }
 }
 
@@ -114,7 +122,10 @@ fn resonance_parameters_locate_the_peak_of_the_pole_pair() {
             }
         }
         assert!((p.resonance_frequency.unwrap() - arg).abs() < 1e-4, "phi_m");
-        assert!((p.resonance_magnification.unwrap() - best / gain(0.0)).abs() < 1e-6, "m_z");
+        assert!(
+            (p.resonance_magnification.unwrap() - best / gain(0.0)).abs() < 1e-6,
+            "m_z"
+        );
         assert!((p.samples_per_cycle.unwrap() - 2.0 * PI / phi0).abs() < 1e-12);
     }
     // On the unit circle the natural frequency is the envelope frequency.
@@ -127,7 +138,10 @@ fn f4e_a() -> DMatrix<f64> {
     DMatrix::from_row_slice(
         4,
         4,
-        &[-0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0, 1.0, 0.0],
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
     )
 }
 
@@ -185,9 +199,18 @@ fn resets_zero_the_sampled_states_and_keep_the_peak_in_the_record() {
     }
     // Until the first reset has had an effect the two histories coincide.
     assert_eq!(dual.variances[1], free.variances[1]);
-    assert_ne!(dual.variances[2][0], free.variances[2][0], "resetting w and q changes u through the coupling");
-    assert!(dual.variances[5][0] < dual.variances[4][0], "u was reset at record 4");
-    assert!(dual.last.row(1).iter().all(|v| *v == 0.0), "w was just reset");
+    assert_ne!(
+        dual.variances[2][0], free.variances[2][0],
+        "resetting w and q changes u through the coupling"
+    );
+    assert!(
+        dual.variances[5][0] < dual.variances[4][0],
+        "u was reset at record 4"
+    );
+    assert!(
+        dual.last.row(1).iter().all(|v| *v == 0.0),
+        "w was just reset"
+    );
     let t = dual.time_to_reach(0, dual.variances[3][0]).unwrap();
     assert!((t - 3.0 * 0.0125).abs() < 1e-12);
     assert_eq!(dual.time_to_reach(2, 1e9), None);

@@ -4,10 +4,18 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use proptest::prelude::*;
-use sampled_data::c2d::{discrete_poles, eigenvalues, phi_psi, sort_poles, steady_state_residual, zoh, zoh_with_output_delay};
+use sampled_data::c2d::{
+    discrete_poles, eigenvalues, phi_psi, sort_poles, steady_state_residual, zoh,
+    zoh_with_output_delay,
+};
 use sampled_data::linalg::inverse;
-use sampled_data::lyapunov::{continuous_residual, discrete_residual, solve_continuous, solve_discrete};
-use sampled_data::multirate::{simulate_law, ClosedLoopProgram, FeedbackGroup, InputGroup, MultirateLaw, ProgramModel, Schedule};
+use sampled_data::lyapunov::{
+    continuous_residual, discrete_residual, solve_continuous, solve_discrete,
+};
+use sampled_data::multirate::{
+    simulate_law, ClosedLoopProgram, FeedbackGroup, InputGroup, MultirateLaw, ProgramModel,
+    Schedule,
+};
 use sampled_data::noise::van_loan;
 use sampled_data::wplane::{to_w, to_w_prime, w_to_z};
 use sampled_data::{Complex, Continuous, DMatrix, DVector, Subsystems};
@@ -36,7 +44,11 @@ fn stable_system() -> impl Strategy<Value = Sys> {
         )
             .prop_map(move |(v, extra, scale)| {
                 let mut a = matrix(n, n, &v) * scale;
-                let shift = a.row_iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max) + 0.1;
+                let shift = a
+                    .row_iter()
+                    .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+                    .fold(0.0, f64::max)
+                    + 0.1;
                 for i in 0..n {
                     a[(i, i)] -= shift;
                 }
@@ -55,10 +67,18 @@ fn stable_system() -> impl Strategy<Value = Sys> {
     })
 }
 
-fn close(what: &str, got: &DMatrix<f64>, want: &DMatrix<f64>, rel: f64) -> Result<(), TestCaseError> {
+fn close(
+    what: &str,
+    got: &DMatrix<f64>,
+    want: &DMatrix<f64>,
+    rel: f64,
+) -> Result<(), TestCaseError> {
     let scale = want.amax().max(got.amax()).max(1e-300);
     let err = (got - want).amax() / scale;
-    prop_assert!(err <= rel, "{what}: relative error {err:e} > {rel:e}\ngot {got:.6}want {want:.6}");
+    prop_assert!(
+        err <= rel,
+        "{what}: relative error {err:e} > {rel:e}\ngot {got:.6}want {want:.6}"
+    );
     Ok(())
 }
 
@@ -280,7 +300,9 @@ fn lyapunov_handles_two_hundred_states() {
     let n = 200;
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     let mut a = DMatrix::from_fn(n, n, |_, _| next()) / (n as f64).sqrt();

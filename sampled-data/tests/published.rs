@@ -109,7 +109,11 @@ fn multirate_w_plane_matrices_match_the_study() {
     .unwrap();
     assert_eq!(schedule.frames(), 4);
     assert!((schedule.program_period() - 0.05).abs() < 1e-15);
-    let order: Vec<(usize, usize)> = schedule.stacked().iter().map(|e| (e.input, e.sample)).collect();
+    let order: Vec<(usize, usize)> = schedule
+        .stacked()
+        .iter()
+        .map(|e| (e.input, e.sample))
+        .collect();
     assert_eq!(order, vec![(0, 0), (0, 1), (0, 2), (0, 3), (1, 0)]);
     let model = ProgramModel::new(&f4e(), &schedule).unwrap();
     let w = to_w(&model.at_program_instants().unwrap()).unwrap();
@@ -189,7 +193,11 @@ fn exact_w_plane_closed_loop_has_the_poles_of_the_sampled_loop() {
     }
     // The exact short-period pole is -0.0378 +- j0.0423, visibly not the
     // study's -0.0367 +- j0.0429.
-    assert!((exact[0] - Complex::new(-0.0378, 0.0423)).norm() < 1e-4, "{}", exact[0]);
+    assert!(
+        (exact[0] - Complex::new(-0.0378, 0.0423)).norm() < 1e-4,
+        "{}",
+        exact[0]
+    );
 }
 
 #[test]
@@ -202,7 +210,8 @@ fn second_order_example_w_and_w_prime() {
     let w = to_w(&d).unwrap();
     // Printed to 4 decimals where the entry is small, to 3 significant
     // figures otherwise; each is checked to half a unit of what is printed.
-    let close = |g: f64, want: f64, half_unit: f64| assert!((g - want).abs() <= half_unit, "{g} vs {want}");
+    let close =
+        |g: f64, want: f64, half_unit: f64| assert!((g - want).abs() <= half_unit, "{g} vs {want}");
     close(w.a[(0, 0)], -0.0009, 0.5e-4);
     close(w.a[(0, 1)], 0.025, 0.5e-3);
     close(w.a[(1, 0)], -0.622, 0.5e-3);
@@ -226,10 +235,16 @@ fn z_plane_margin_gives_the_published_period_for_the_short_period() {
     // omega h <= pi / 4 binds: pi / (4 * 7.7453) = 0.1014 s.
     let h = report.max_period.unwrap();
     assert!((h - 0.1014).abs() < 0.5e-4, "{h}");
-    assert!(report.poles[0].by_radius.unwrap() > h, "the radius rule does not bind");
+    assert!(
+        report.poles[0].by_radius.unwrap() > h,
+        "the radius rule does not bind"
+    );
     let mut all = p.clone();
     all.sort_by(|a, b| a.re.total_cmp(&b.re));
-    assert_eq!(MarginRule::default().apply(&all).unwrap().max_period, report.max_period);
+    assert_eq!(
+        MarginRule::default().apply(&all).unwrap().max_period,
+        report.max_period
+    );
 }
 
 #[test]
@@ -239,7 +254,12 @@ fn decrement_per_cycle_is_independent_of_the_period() {
         let z = (s * h).exp();
         let pp = PoleParameters::of(z).unwrap();
         let gamma = pp.decrement_per_cycle.unwrap();
-        assert!((gamma - (s.re / s.im).exp()).abs() < 1e-12, "h {h}: {gamma}");
-        assert!((pp.samples_per_cycle.unwrap() - 2.0 * std::f64::consts::PI / (s.im * h)).abs() < 1e-9);
+        assert!(
+            (gamma - (s.re / s.im).exp()).abs() < 1e-12,
+            "h {h}: {gamma}"
+        );
+        assert!(
+            (pp.samples_per_cycle.unwrap() - 2.0 * std::f64::consts::PI / (s.im * h)).abs() < 1e-9
+        );
     }
 }

@@ -23,7 +23,10 @@ struct Lcg(u64);
 
 impl Lcg {
     fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
     fn matrix(&mut self, r: usize, c: usize) -> DMatrix<f64> {
@@ -40,7 +43,9 @@ struct Case {
 
 fn cases() -> Vec<Case> {
     let mut rng = Lcg(20261212);
-    let sizes = [1, 2, 3, 4, 4, 5, 6, 8, 10, 12, 15, 20, 20, 25, 30, 35, 40, 45, 50, 50, 7, 9, 16, 33];
+    let sizes = [
+        1, 2, 3, 4, 4, 5, 6, 8, 10, 12, 15, 20, 20, 25, 30, 35, 40, 45, 50, 50, 7, 9, 16, 33,
+    ];
     sizes
         .iter()
         .enumerate()
@@ -89,7 +94,9 @@ fn read_matrices(text: &str) -> Vec<DMatrix<f64>> {
     while let Some(r) = tok.next() {
         let r: usize = r.parse().unwrap();
         let c: usize = tok.next().unwrap().parse().unwrap();
-        let v: Vec<f64> = (0..r * c).map(|_| tok.next().unwrap().parse().unwrap()).collect();
+        let v: Vec<f64> = (0..r * c)
+            .map(|_| tok.next().unwrap().parse().unwrap())
+            .collect();
         out.push(DMatrix::from_row_slice(r, c, &v));
     }
     out
@@ -114,7 +121,12 @@ fn agrees_with_scipy_to_1e_11() {
     }
     std::fs::write(&input, text).unwrap();
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/crosscheck.py");
-    let status = Command::new(python()).arg(&script).arg(&input).arg(&output).status().unwrap();
+    let status = Command::new(python())
+        .arg(&script)
+        .arg(&input)
+        .arg(&output)
+        .status()
+        .unwrap();
     assert!(status.success(), "{} failed: {status}", script.display());
     let reference = read_matrices(&std::fs::read_to_string(&output).unwrap());
     std::fs::remove_dir_all(&dir).unwrap();
@@ -125,13 +137,29 @@ fn agrees_with_scipy_to_1e_11() {
         let (phi, psi) = phi_psi(&c.a, &c.b, c.h).unwrap();
         let xc = solve_continuous(&c.a, &c.q).unwrap();
         let xd = solve_discrete(&phi, &c.q).unwrap();
-        let errs = [rel(&e, &r[0]), rel(&phi, &r[1]), rel(&psi, &r[2]), rel(&xc, &r[3]), rel(&xd, &r[4])];
+        let errs = [
+            rel(&e, &r[0]),
+            rel(&phi, &r[1]),
+            rel(&psi, &r[2]),
+            rel(&xc, &r[3]),
+            rel(&xd, &r[4]),
+        ];
         for (w, e) in worst.iter_mut().zip(errs) {
             *w = w.max(e);
         }
-        let names = ["expm", "Phi", "Psi", "continuous Lyapunov", "discrete Lyapunov"];
+        let names = [
+            "expm",
+            "Phi",
+            "Psi",
+            "continuous Lyapunov",
+            "discrete Lyapunov",
+        ];
         for (name, e) in names.iter().zip(errs) {
-            assert!(e < 1e-11, "case {k} (n = {}): {name} differs from scipy by {e:e}", c.a.nrows());
+            assert!(
+                e < 1e-11,
+                "case {k} (n = {}): {name} differs from scipy by {e:e}",
+                c.a.nrows()
+            );
         }
     }
     eprintln!("worst relative differences from scipy (expm, Phi, Psi, clyap, dlyap): {worst:?}");
