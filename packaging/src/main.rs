@@ -7,8 +7,9 @@
 //! environment's interpreter, so the cross-checks against scipy (and later
 //! fmpy) find what they need. Arguments after `--` go to `cargo test`.
 
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::{Command, ExitCode, Stdio};
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -59,19 +60,76 @@ fn run() -> Result<ExitCode> {
         Cmd::Test { cargo_args } => {
             let py = ensure_venv(&root)?;
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-            let status = Command::new(cargo)
+            let mut child = Command::new(cargo)
                 .current_dir(&root)
                 .args(["test", "--workspace"])
                 .args(&cargo_args)
                 .env("DFC_PYTHON", &py)
-                .status()
+                .stdout(Stdio::piped())
+                .spawn()
                 .context("could not start cargo test")?;
+            // Pass the output through as it comes, and add up the per-binary
+            // summaries so the run ends with one line for the whole suite.
+            let mut totals = Totals::default();
+            if let Some(out) = child.stdout.take() {
+                for line in BufReader::new(out).lines() {
+                    let line = line.context("reading cargo test output")?;
+                    println!("{line}");
+                    totals.add(&line);
+                }
+            }
+            let status = child.wait().context("waiting for cargo test")?;
+            println!("tests: {} passed, {} failed", totals.passed, totals.failed);
             Ok(if status.success() {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::FAILURE
             })
         }
+    }
+}
+
+/// Passed and failed counts summed over `cargo test`'s per-binary lines
+/// (`test result: ok. 8 passed; 0 failed; ...`).
+#[derive(Default)]
+struct Totals {
+    passed: u64,
+    failed: u64,
+}
+
+impl Totals {
+    fn add(&mut self, line: &str) {
+        let Some(rest) = line.strip_prefix("test result: ") else {
+            return;
+        };
+        for part in rest.split(';') {
+            let mut words = part.split_whitespace().rev();
+            let (Some(kind), Some(count)) = (words.next(), words.next()) else {
+                continue;
+            };
+            let Ok(count) = count.parse::<u64>() else {
+                continue;
+            };
+            match kind {
+                "passed" => self.passed += count,
+                "failed" => self.failed += count,
+                _ => {}
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Totals;
+
+    #[test]
+    fn totals_add_up_cargo_test_summaries() {
+        let mut t = Totals::default();
+        t.add("test result: ok. 8 passed; 0 failed; 0 ignored; 0 measured; 0 filtered out; finished in 0.00s");
+        t.add("test result: FAILED. 3 passed; 2 failed; 0 ignored; 0 measured; 0 filtered out");
+        t.add("test foo ... ok");
+        assert_eq!((t.passed, t.failed), (11, 2));
     }
 }
 

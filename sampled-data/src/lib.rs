@@ -28,6 +28,26 @@
 //! dimensions and finiteness checked at every entry point, and every failure
 //! is an [`Error`] that names the matrix or argument at fault. Nothing here
 //! panics on user input.
+//!
+//! ## Example
+//!
+//! Discretise the F-4E short-period pair at 12.5 ms and read its damping
+//! back from the discrete poles:
+//!
+//! ```
+//! use sampled_data::analysis::damping_and_frequency;
+//! use sampled_data::c2d::{continuous_poles, eigenvalues, zoh};
+//! use sampled_data::{Continuous, DMatrix};
+//!
+//! let a = DMatrix::from_row_slice(2, 2, &[-2.1, 375.0, -0.16, -2.2]);
+//! let b = DMatrix::from_row_slice(2, 1, &[-77.0, -61.0]);
+//! let plant = Continuous::with_state_output(a, b)?;
+//! let d = zoh(&plant, 0.0125)?;
+//! let s = continuous_poles(&eigenvalues(d.phi(), "Phi")?, d.period())?;
+//! let (zeta, omega) = damping_and_frequency(s[0]);
+//! assert!((zeta - 0.27).abs() < 0.01 && (omega - 8.04).abs() < 0.01);
+//! # Ok::<(), sampled_data::Error>(())
+//! ```
 
 #![forbid(unsafe_code)]
 
