@@ -88,9 +88,32 @@ macro_rules! string_enum {
     };
 }
 
-string_enum!(Causality, "causality", Parameter = "parameter", CalculatedParameter = "calculatedParameter", Input = "input", Output = "output", Local = "local", Independent = "independent");
-string_enum!(Variability, "variability", Constant = "constant", Fixed = "fixed", Tunable = "tunable", Discrete = "discrete", Continuous = "continuous");
-string_enum!(Initial, "initial", Exact = "exact", Approx = "approx", Calculated = "calculated");
+string_enum!(
+    Causality,
+    "causality",
+    Parameter = "parameter",
+    CalculatedParameter = "calculatedParameter",
+    Input = "input",
+    Output = "output",
+    Local = "local",
+    Independent = "independent"
+);
+string_enum!(
+    Variability,
+    "variability",
+    Constant = "constant",
+    Fixed = "fixed",
+    Tunable = "tunable",
+    Discrete = "discrete",
+    Continuous = "continuous"
+);
+string_enum!(
+    Initial,
+    "initial",
+    Exact = "exact",
+    Approx = "approx",
+    Calculated = "calculated"
+);
 
 /// Kind of a dependency in the model structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -107,7 +130,15 @@ pub enum DependencyKind {
     Dependent,
 }
 
-string_enum!(DependencyKind, "dependenciesKind", Constant = "constant", Fixed = "fixed", Tunable = "tunable", Discrete = "discrete", Dependent = "dependent");
+string_enum!(
+    DependencyKind,
+    "dependenciesKind",
+    Constant = "constant",
+    Fixed = "fixed",
+    Tunable = "tunable",
+    Discrete = "discrete",
+    Dependent = "dependent"
+);
 
 /// The `<CoSimulation>` element.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -359,7 +390,9 @@ impl VariableKind {
     pub fn has_start(&self) -> bool {
         match self {
             VariableKind::Real { start, .. } => start.is_some(),
-            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => start.is_some(),
+            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+                start.is_some()
+            }
             VariableKind::Boolean { start, .. } => start.is_some(),
             VariableKind::String { start, .. } => start.is_some(),
         }
@@ -552,7 +585,10 @@ fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
             a = a.s("dependencies", &indices(d));
         }
         if let Some(k) = &u.dependencies_kind {
-            a = a.s("dependenciesKind", &k.iter().map(|k| k.as_str()).collect::<Vec<_>>().join(" "));
+            a = a.s(
+                "dependenciesKind",
+                &k.iter().map(|k| k.as_str()).collect::<Vec<_>>().join(" "),
+            );
         }
         let _ = writeln!(out, "      <Unknown{}/>", a.0);
     }
@@ -583,27 +619,62 @@ impl ModelDescription {
             let a = Attrs::new()
                 .s("modelIdentifier", &me.model_identifier)
                 .b("needsExecutionTool", me.needs_execution_tool, false)
-                .b("completedIntegratorStepNotNeeded", me.completed_integrator_step_not_needed, false)
-                .b("canBeInstantiatedOnlyOncePerProcess", me.can_be_instantiated_only_once_per_process, false)
-                .b("canNotUseMemoryManagementFunctions", me.can_not_use_memory_management_functions, false)
+                .b(
+                    "completedIntegratorStepNotNeeded",
+                    me.completed_integrator_step_not_needed,
+                    false,
+                )
+                .b(
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    me.can_be_instantiated_only_once_per_process,
+                    false,
+                )
+                .b(
+                    "canNotUseMemoryManagementFunctions",
+                    me.can_not_use_memory_management_functions,
+                    false,
+                )
                 .b("canGetAndSetFMUstate", me.can_get_and_set_fmu_state, false)
                 .b("canSerializeFMUstate", me.can_serialize_fmu_state, false)
-                .b("providesDirectionalDerivative", me.provides_directional_derivative, false);
+                .b(
+                    "providesDirectionalDerivative",
+                    me.provides_directional_derivative,
+                    false,
+                );
             let _ = writeln!(out, "  <ModelExchange{}/>", a.0);
         }
         if let Some(cs) = &self.co_simulation {
             let a = Attrs::new()
                 .s("modelIdentifier", &cs.model_identifier)
                 .b("needsExecutionTool", cs.needs_execution_tool, false)
-                .b("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size, false)
+                .b(
+                    "canHandleVariableCommunicationStepSize",
+                    cs.can_handle_variable_communication_step_size,
+                    false,
+                )
                 .b("canInterpolateInputs", cs.can_interpolate_inputs, false)
-                .i("maxOutputDerivativeOrder", (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order))
+                .i(
+                    "maxOutputDerivativeOrder",
+                    (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
+                )
                 .b("canRunAsynchronuously", cs.can_run_asynchronuously, false)
-                .b("canBeInstantiatedOnlyOncePerProcess", cs.can_be_instantiated_only_once_per_process, false)
-                .b("canNotUseMemoryManagementFunctions", cs.can_not_use_memory_management_functions, false)
+                .b(
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    cs.can_be_instantiated_only_once_per_process,
+                    false,
+                )
+                .b(
+                    "canNotUseMemoryManagementFunctions",
+                    cs.can_not_use_memory_management_functions,
+                    false,
+                )
                 .b("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state, false)
                 .b("canSerializeFMUstate", cs.can_serialize_fmu_state, false)
-                .b("providesDirectionalDerivative", cs.provides_directional_derivative, false);
+                .b(
+                    "providesDirectionalDerivative",
+                    cs.provides_directional_derivative,
+                    false,
+                );
             let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
         }
         if !self.unit_definitions.is_empty() {
@@ -615,7 +686,9 @@ impl ModelDescription {
                     for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
                         a = a.i(name, (e != 0).then_some(e));
                     }
-                    a = a.f("factor", (b.factor != 1.0).then_some(b.factor)).f("offset", (b.offset != 0.0).then_some(b.offset));
+                    a = a
+                        .f("factor", (b.factor != 1.0).then_some(b.factor))
+                        .f("offset", (b.offset != 0.0).then_some(b.offset));
                     let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
                 }
                 for d in &u.display_units {
@@ -632,21 +705,38 @@ impl ModelDescription {
         if !self.type_definitions.is_empty() {
             out.push_str("  <TypeDefinitions>\n");
             for t in &self.type_definitions {
-                let _ = writeln!(out, "    <SimpleType{}>", Attrs::new().s("name", &t.name).opt("description", &t.description).0);
+                let _ = writeln!(
+                    out,
+                    "    <SimpleType{}>",
+                    Attrs::new()
+                        .s("name", &t.name)
+                        .opt("description", &t.description)
+                        .0
+                );
                 match &t.kind {
                     TypeKind::Real(r) => {
                         let _ = writeln!(out, "      <Real{}/>", real_attrs(Attrs::new(), r).0);
                     }
                     TypeKind::Integer { quantity, min, max } => {
-                        let a = Attrs::new().opt("quantity", quantity).i("min", *min).i("max", *max);
+                        let a = Attrs::new()
+                            .opt("quantity", quantity)
+                            .i("min", *min)
+                            .i("max", *max);
                         let _ = writeln!(out, "      <Integer{}/>", a.0);
                     }
                     TypeKind::Boolean => out.push_str("      <Boolean/>\n"),
                     TypeKind::String => out.push_str("      <String/>\n"),
                     TypeKind::Enumeration { quantity, items } => {
-                        let _ = writeln!(out, "      <Enumeration{}>", Attrs::new().opt("quantity", quantity).0);
+                        let _ = writeln!(
+                            out,
+                            "      <Enumeration{}>",
+                            Attrs::new().opt("quantity", quantity).0
+                        );
                         for (name, value, description) in items {
-                            let a = Attrs::new().s("name", name).s("value", &value.to_string()).opt("description", description);
+                            let a = Attrs::new()
+                                .s("name", name)
+                                .s("value", &value.to_string())
+                                .opt("description", description);
                             let _ = writeln!(out, "        <Item{}/>", a.0);
                         }
                         out.push_str("      </Enumeration>\n");
@@ -659,7 +749,14 @@ impl ModelDescription {
         if !self.log_categories.is_empty() {
             out.push_str("  <LogCategories>\n");
             for c in &self.log_categories {
-                let _ = writeln!(out, "    <Category{}/>", Attrs::new().s("name", &c.name).opt("description", &c.description).0);
+                let _ = writeln!(
+                    out,
+                    "    <Category{}/>",
+                    Attrs::new()
+                        .s("name", &c.name)
+                        .opt("description", &c.description)
+                        .0
+                );
             }
             out.push_str("  </LogCategories>\n");
         }
@@ -680,31 +777,72 @@ impl ModelDescription {
                 .s("causality", v.causality.as_str())
                 .s("variability", v.variability.as_str())
                 .i("initial", v.initial.map(|i| i.as_str()))
-                .i("canHandleMultipleSetPerTimeInstant", v.can_handle_multiple_set_per_time_instant);
+                .i(
+                    "canHandleMultipleSetPerTimeInstant",
+                    v.can_handle_multiple_set_per_time_instant,
+                );
             let _ = writeln!(out, "    <!-- index {} -->", i + 1);
             let _ = writeln!(out, "    <ScalarVariable{}>", a.0);
             let inner = match &v.kind {
-                VariableKind::Real { declared_type, attributes, start, derivative, reinit } => {
+                VariableKind::Real {
+                    declared_type,
+                    attributes,
+                    start,
+                    derivative,
+                    reinit,
+                } => {
                     let a = real_attrs(Attrs::new().opt("declaredType", declared_type), attributes)
                         .f("start", *start)
                         .i("derivative", *derivative)
                         .b("reinit", *reinit, false);
                     format!("<Real{}/>", a.0)
                 }
-                VariableKind::Integer { declared_type, quantity, min, max, start } => {
-                    let a = Attrs::new().opt("declaredType", declared_type).opt("quantity", quantity).i("min", *min).i("max", *max).i("start", *start);
+                VariableKind::Integer {
+                    declared_type,
+                    quantity,
+                    min,
+                    max,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .opt("quantity", quantity)
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
                     format!("<Integer{}/>", a.0)
                 }
-                VariableKind::Boolean { declared_type, start } => {
-                    let a = Attrs::new().opt("declaredType", declared_type).i("start", *start);
+                VariableKind::Boolean {
+                    declared_type,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .i("start", *start);
                     format!("<Boolean{}/>", a.0)
                 }
-                VariableKind::String { declared_type, start } => {
-                    let a = Attrs::new().opt("declaredType", declared_type).opt("start", start);
+                VariableKind::String {
+                    declared_type,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .opt("start", start);
                     format!("<String{}/>", a.0)
                 }
-                VariableKind::Enumeration { declared_type, quantity, min, max, start } => {
-                    let a = Attrs::new().s("declaredType", declared_type).opt("quantity", quantity).i("min", *min).i("max", *max).i("start", *start);
+                VariableKind::Enumeration {
+                    declared_type,
+                    quantity,
+                    min,
+                    max,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .s("declaredType", declared_type)
+                        .opt("quantity", quantity)
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
                     format!("<Enumeration{}/>", a.0)
                 }
             };
@@ -715,7 +853,11 @@ impl ModelDescription {
         out.push_str("  <ModelStructure>\n");
         write_unknowns(&mut out, "Outputs", &self.model_structure.outputs);
         write_unknowns(&mut out, "Derivatives", &self.model_structure.derivatives);
-        write_unknowns(&mut out, "InitialUnknowns", &self.model_structure.initial_unknowns);
+        write_unknowns(
+            &mut out,
+            "InitialUnknowns",
+            &self.model_structure.initial_unknowns,
+        );
         out.push_str("  </ModelStructure>\n");
         out.push_str("</fmiModelDescription>\n");
         out
@@ -743,23 +885,31 @@ impl Element {
         }
     }
     fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
     }
     fn string(&self, name: &str) -> Option<String> {
         self.attr(name).map(str::to_string)
     }
     fn required(&self, name: &str) -> Result<String, ReadError> {
-        self.string(name)
-            .ok_or_else(|| self.err(format!("<{}> lacks the required attribute '{name}'", self.name)))
+        self.string(name).ok_or_else(|| {
+            self.err(format!(
+                "<{}> lacks the required attribute '{name}'",
+                self.name
+            ))
+        })
     }
     fn parse<T: FromStr>(&self, name: &str) -> Result<Option<T>, ReadError> {
         match self.attr(name) {
             None => Ok(None),
-            Some(v) => v
-                .trim()
-                .parse()
-                .map(Some)
-                .map_err(|_| self.err(format!("attribute {name}=\"{v}\" of <{}> is not a valid value", self.name))),
+            Some(v) => v.trim().parse().map(Some).map_err(|_| {
+                self.err(format!(
+                    "attribute {name}=\"{v}\" of <{}> is not a valid value",
+                    self.name
+                ))
+            }),
         }
     }
     fn real(&self, name: &str) -> Result<Option<f64>, ReadError> {
@@ -775,11 +925,16 @@ impl Element {
             None => Ok(default),
             Some("true") | Some("1") => Ok(true),
             Some("false") | Some("0") => Ok(false),
-            Some(v) => Err(self.err(format!("attribute {name}=\"{v}\" of <{}> is not a boolean", self.name))),
+            Some(v) => Err(self.err(format!(
+                "attribute {name}=\"{v}\" of <{}> is not a boolean",
+                self.name
+            ))),
         }
     }
     fn enumerated<T: FromStr<Err = String>>(&self, name: &str) -> Result<Option<T>, ReadError> {
-        self.attr(name).map(|v| v.parse::<T>().map_err(|e| self.err(e))).transpose()
+        self.attr(name)
+            .map(|v| v.parse::<T>().map_err(|e| self.err(e)))
+            .transpose()
     }
     fn child(&self, name: &str) -> Option<&Element> {
         self.children.iter().find(|c| c.name == name)
@@ -796,20 +951,39 @@ fn line_col(text: &str, pos: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn element(text: &str, reader: &Reader<&[u8]>, start: &BytesStart, pos: usize) -> Result<Element, ReadError> {
+fn element(
+    text: &str,
+    reader: &Reader<&[u8]>,
+    start: &BytesStart,
+    pos: usize,
+) -> Result<Element, ReadError> {
     let (line, column) = line_col(text, pos);
     let name = String::from_utf8_lossy(start.name().as_ref()).into_owned();
     let mut attrs = Vec::new();
     for a in start.attributes() {
-        let a = a.map_err(|e| ReadError { line, column, message: format!("bad attribute in <{name}>: {e}") })?;
+        let a = a.map_err(|e| ReadError {
+            line,
+            column,
+            message: format!("bad attribute in <{name}>: {e}"),
+        })?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
         let value = a
             .decode_and_unescape_value(reader.decoder())
-            .map_err(|e| ReadError { line, column, message: format!("bad value of {key} in <{name}>: {e}") })?
+            .map_err(|e| ReadError {
+                line,
+                column,
+                message: format!("bad value of {key} in <{name}>: {e}"),
+            })?
             .into_owned();
         attrs.push((key, value));
     }
-    Ok(Element { name, attrs, children: Vec::new(), line, column })
+    Ok(Element {
+        name,
+        attrs,
+        children: Vec::new(),
+        line,
+        column,
+    })
 }
 
 /// Parses the XML text into a tree of elements (text content is ignored:
@@ -822,10 +996,15 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
         let pos = reader.buffer_position() as usize;
         let ev = reader.read_event().map_err(|e| {
             let (line, column) = line_col(text, reader.error_position() as usize);
-            ReadError { line, column, message: format!("XML error: {e}") }
+            ReadError {
+                line,
+                column,
+                message: format!("XML error: {e}"),
+            }
         })?;
         // The event starts after any whitespace consumed before it.
-        let start_pos = pos + text[pos.min(text.len())..].len() - text[pos.min(text.len())..].trim_start().len();
+        let start_pos = pos + text[pos.min(text.len())..].len()
+            - text[pos.min(text.len())..].trim_start().len();
         match ev {
             Event::Start(s) => stack.push(element(text, &reader, &s, start_pos)?),
             Event::Empty(s) => {
@@ -838,7 +1017,11 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
             Event::End(_) => {
                 let e = stack.pop().ok_or_else(|| {
                     let (line, column) = line_col(text, pos);
-                    ReadError { line, column, message: "unbalanced closing tag".to_string() }
+                    ReadError {
+                        line,
+                        column,
+                        message: "unbalanced closing tag".to_string(),
+                    }
                 })?;
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(e),
@@ -852,7 +1035,11 @@ fn parse_tree(text: &str) -> Result<Element, ReadError> {
     if let Some(open) = stack.last() {
         return Err(open.err(format!("<{}> is never closed", open.name)));
     }
-    root.ok_or_else(|| ReadError { line: 1, column: 1, message: "the document has no root element".to_string() })
+    root.ok_or_else(|| ReadError {
+        line: 1,
+        column: 1,
+        message: "the document has no root element".to_string(),
+    })
 }
 
 fn read_real_attrs(e: &Element) -> Result<RealAttributes, ReadError> {
@@ -872,23 +1059,34 @@ fn read_indices(e: &Element, name: &str) -> Result<Option<Vec<u32>>, ReadError> 
     e.attr(name)
         .map(|v| {
             v.split_whitespace()
-                .map(|t| t.parse::<u32>().map_err(|_| e.err(format!("'{t}' in {name} is not an index"))))
+                .map(|t| {
+                    t.parse::<u32>()
+                        .map_err(|_| e.err(format!("'{t}' in {name} is not an index")))
+                })
                 .collect()
         })
         .transpose()
 }
 
 fn read_unknowns(parent: Option<&Element>) -> Result<Vec<Unknown>, ReadError> {
-    let Some(parent) = parent else { return Ok(Vec::new()) };
+    let Some(parent) = parent else {
+        return Ok(Vec::new());
+    };
     parent
         .children_named("Unknown")
         .map(|u| {
             let kinds = u
                 .attr("dependenciesKind")
-                .map(|v| v.split_whitespace().map(|t| t.parse::<DependencyKind>().map_err(|e| u.err(e))).collect::<Result<Vec<_>, _>>())
+                .map(|v| {
+                    v.split_whitespace()
+                        .map(|t| t.parse::<DependencyKind>().map_err(|e| u.err(e)))
+                        .collect::<Result<Vec<_>, _>>()
+                })
                 .transpose()?;
             Ok(Unknown {
-                index: u.parse("index")?.ok_or_else(|| u.err("<Unknown> lacks the required attribute 'index'"))?,
+                index: u
+                    .parse("index")?
+                    .ok_or_else(|| u.err("<Unknown> lacks the required attribute 'index'"))?,
                 dependencies: read_indices(u, "dependencies")?,
                 dependencies_kind: kinds,
             })
@@ -904,11 +1102,16 @@ impl ModelDescription {
     pub fn from_xml(text: &str) -> Result<Self, ReadError> {
         let root = parse_tree(text)?;
         if root.name != "fmiModelDescription" {
-            return Err(root.err(format!("the root element is <{}>, not <fmiModelDescription>", root.name)));
+            return Err(root.err(format!(
+                "the root element is <{}>, not <fmiModelDescription>",
+                root.name
+            )));
         }
         let fmi_version = root.required("fmiVersion")?;
         if fmi_version.trim() != "2.0" {
-            return Err(root.err(format!("fmiVersion is \"{fmi_version}\"; only FMI 2.0 is supported")));
+            return Err(root.err(format!(
+                "fmiVersion is \"{fmi_version}\"; only FMI 2.0 is supported"
+            )));
         }
         let model_exchange = root
             .child("ModelExchange")
@@ -916,12 +1119,16 @@ impl ModelDescription {
                 Ok(ModelExchange {
                     model_identifier: e.required("modelIdentifier")?,
                     needs_execution_tool: e.boolean("needsExecutionTool", false)?,
-                    completed_integrator_step_not_needed: e.boolean("completedIntegratorStepNotNeeded", false)?,
-                    can_be_instantiated_only_once_per_process: e.boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
-                    can_not_use_memory_management_functions: e.boolean("canNotUseMemoryManagementFunctions", false)?,
+                    completed_integrator_step_not_needed: e
+                        .boolean("completedIntegratorStepNotNeeded", false)?,
+                    can_be_instantiated_only_once_per_process: e
+                        .boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
+                    can_not_use_memory_management_functions: e
+                        .boolean("canNotUseMemoryManagementFunctions", false)?,
                     can_get_and_set_fmu_state: e.boolean("canGetAndSetFMUstate", false)?,
                     can_serialize_fmu_state: e.boolean("canSerializeFMUstate", false)?,
-                    provides_directional_derivative: e.boolean("providesDirectionalDerivative", false)?,
+                    provides_directional_derivative: e
+                        .boolean("providesDirectionalDerivative", false)?,
                 })
             })
             .transpose()?;
@@ -931,15 +1138,19 @@ impl ModelDescription {
                 Ok(CoSimulation {
                     model_identifier: e.required("modelIdentifier")?,
                     needs_execution_tool: e.boolean("needsExecutionTool", false)?,
-                    can_handle_variable_communication_step_size: e.boolean("canHandleVariableCommunicationStepSize", false)?,
+                    can_handle_variable_communication_step_size: e
+                        .boolean("canHandleVariableCommunicationStepSize", false)?,
                     can_interpolate_inputs: e.boolean("canInterpolateInputs", false)?,
                     max_output_derivative_order: e.parse("maxOutputDerivativeOrder")?.unwrap_or(0),
                     can_run_asynchronuously: e.boolean("canRunAsynchronuously", false)?,
-                    can_be_instantiated_only_once_per_process: e.boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
-                    can_not_use_memory_management_functions: e.boolean("canNotUseMemoryManagementFunctions", false)?,
+                    can_be_instantiated_only_once_per_process: e
+                        .boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
+                    can_not_use_memory_management_functions: e
+                        .boolean("canNotUseMemoryManagementFunctions", false)?,
                     can_get_and_set_fmu_state: e.boolean("canGetAndSetFMUstate", false)?,
                     can_serialize_fmu_state: e.boolean("canSerializeFMUstate", false)?,
-                    provides_directional_derivative: e.boolean("providesDirectionalDerivative", false)?,
+                    provides_directional_derivative: e
+                        .boolean("providesDirectionalDerivative", false)?,
                 })
             })
             .transpose()?;
@@ -953,7 +1164,11 @@ impl ModelDescription {
                         for (e, name) in exponents.iter_mut().zip(BASE_NAMES) {
                             *e = b.parse(name)?.unwrap_or(0);
                         }
-                        Ok(BaseUnit { exponents, factor: b.real("factor")?.unwrap_or(1.0), offset: b.real("offset")?.unwrap_or(0.0) })
+                        Ok(BaseUnit {
+                            exponents,
+                            factor: b.real("factor")?.unwrap_or(1.0),
+                            offset: b.real("offset")?.unwrap_or(0.0),
+                        })
                     })
                     .transpose()?;
                 let display_units = u
@@ -966,39 +1181,75 @@ impl ModelDescription {
                         })
                     })
                     .collect::<Result<_, ReadError>>()?;
-                unit_definitions.push(Unit { name: u.required("name")?, base_unit, display_units });
+                unit_definitions.push(Unit {
+                    name: u.required("name")?,
+                    base_unit,
+                    display_units,
+                });
             }
         }
         let mut type_definitions = Vec::new();
         if let Some(types) = root.child("TypeDefinitions") {
             for t in types.children_named("SimpleType") {
-                let inner = t.children.first().ok_or_else(|| t.err("<SimpleType> has no type element"))?;
+                let inner = t
+                    .children
+                    .first()
+                    .ok_or_else(|| t.err("<SimpleType> has no type element"))?;
                 let kind = match inner.name.as_str() {
                     "Real" => TypeKind::Real(read_real_attrs(inner)?),
-                    "Integer" => TypeKind::Integer { quantity: inner.string("quantity"), min: inner.parse("min")?, max: inner.parse("max")? },
+                    "Integer" => TypeKind::Integer {
+                        quantity: inner.string("quantity"),
+                        min: inner.parse("min")?,
+                        max: inner.parse("max")?,
+                    },
                     "Boolean" => TypeKind::Boolean,
                     "String" => TypeKind::String,
                     "Enumeration" => TypeKind::Enumeration {
                         quantity: inner.string("quantity"),
                         items: inner
                             .children_named("Item")
-                            .map(|i| Ok((i.required("name")?, i.parse("value")?.ok_or_else(|| i.err("<Item> lacks 'value'"))?, i.string("description"))))
+                            .map(|i| {
+                                Ok((
+                                    i.required("name")?,
+                                    i.parse("value")?
+                                        .ok_or_else(|| i.err("<Item> lacks 'value'"))?,
+                                    i.string("description"),
+                                ))
+                            })
                             .collect::<Result<_, ReadError>>()?,
                     },
                     other => return Err(inner.err(format!("unknown type element <{other}>"))),
                 };
-                type_definitions.push(SimpleType { name: t.required("name")?, description: t.string("description"), kind });
+                type_definitions.push(SimpleType {
+                    name: t.required("name")?,
+                    description: t.string("description"),
+                    kind,
+                });
             }
         }
         let log_categories = root
             .child("LogCategories")
-            .map(|c| c.children_named("Category").map(|e| Ok(LogCategory { name: e.required("name")?, description: e.string("description") })).collect::<Result<Vec<_>, ReadError>>())
+            .map(|c| {
+                c.children_named("Category")
+                    .map(|e| {
+                        Ok(LogCategory {
+                            name: e.required("name")?,
+                            description: e.string("description"),
+                        })
+                    })
+                    .collect::<Result<Vec<_>, ReadError>>()
+            })
             .transpose()?
             .unwrap_or_default();
         let default_experiment = root
             .child("DefaultExperiment")
             .map(|d| -> Result<_, ReadError> {
-                Ok(DefaultExperiment { start_time: d.real("startTime")?, stop_time: d.real("stopTime")?, tolerance: d.real("tolerance")?, step_size: d.real("stepSize")? })
+                Ok(DefaultExperiment {
+                    start_time: d.real("startTime")?,
+                    stop_time: d.real("stopTime")?,
+                    tolerance: d.real("tolerance")?,
+                    step_size: d.real("stepSize")?,
+                })
             })
             .transpose()?;
         let mut model_variables = Vec::new();
@@ -1007,8 +1258,18 @@ impl ModelDescription {
                 let inner = v
                     .children
                     .iter()
-                    .find(|c| matches!(c.name.as_str(), "Real" | "Integer" | "Boolean" | "String" | "Enumeration"))
-                    .ok_or_else(|| v.err(format!("<ScalarVariable name=\"{}\"> has no type element", v.attr("name").unwrap_or("?"))))?;
+                    .find(|c| {
+                        matches!(
+                            c.name.as_str(),
+                            "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
+                        )
+                    })
+                    .ok_or_else(|| {
+                        v.err(format!(
+                            "<ScalarVariable name=\"{}\"> has no type element",
+                            v.attr("name").unwrap_or("?")
+                        ))
+                    })?;
                 let kind = match inner.name.as_str() {
                     "Real" => VariableKind::Real {
                         declared_type: inner.string("declaredType"),
@@ -1026,9 +1287,15 @@ impl ModelDescription {
                     },
                     "Boolean" => VariableKind::Boolean {
                         declared_type: inner.string("declaredType"),
-                        start: inner.attr("start").map(|_| inner.boolean("start", false)).transpose()?,
+                        start: inner
+                            .attr("start")
+                            .map(|_| inner.boolean("start", false))
+                            .transpose()?,
                     },
-                    "String" => VariableKind::String { declared_type: inner.string("declaredType"), start: inner.string("start") },
+                    "String" => VariableKind::String {
+                        declared_type: inner.string("declaredType"),
+                        start: inner.string("start"),
+                    },
                     _ => VariableKind::Enumeration {
                         declared_type: inner.required("declaredType")?,
                         quantity: inner.string("quantity"),
@@ -1039,12 +1306,19 @@ impl ModelDescription {
                 };
                 model_variables.push(ScalarVariable {
                     name: v.required("name")?,
-                    value_reference: v.parse("valueReference")?.ok_or_else(|| v.err("<ScalarVariable> lacks the required attribute 'valueReference'"))?,
+                    value_reference: v.parse("valueReference")?.ok_or_else(|| {
+                        v.err("<ScalarVariable> lacks the required attribute 'valueReference'")
+                    })?,
                     description: v.string("description"),
                     causality: v.enumerated("causality")?.unwrap_or(Causality::Local),
-                    variability: v.enumerated("variability")?.unwrap_or(Variability::Continuous),
+                    variability: v
+                        .enumerated("variability")?
+                        .unwrap_or(Variability::Continuous),
                     initial: v.enumerated("initial")?,
-                    can_handle_multiple_set_per_time_instant: v.attr("canHandleMultipleSetPerTimeInstant").map(|_| v.boolean("canHandleMultipleSetPerTimeInstant", false)).transpose()?,
+                    can_handle_multiple_set_per_time_instant: v
+                        .attr("canHandleMultipleSetPerTimeInstant")
+                        .map(|_| v.boolean("canHandleMultipleSetPerTimeInstant", false))
+                        .transpose()?,
                     kind,
                 });
             }
@@ -1056,7 +1330,12 @@ impl ModelDescription {
             initial_unknowns: read_unknowns(structure.and_then(|s| s.child("InitialUnknowns")))?,
         };
         let count = model_variables.len() as u32;
-        for u in model_structure.outputs.iter().chain(&model_structure.derivatives).chain(&model_structure.initial_unknowns) {
+        for u in model_structure
+            .outputs
+            .iter()
+            .chain(&model_structure.derivatives)
+            .chain(&model_structure.initial_unknowns)
+        {
             if u.index == 0 || u.index > count {
                 let s = structure.map(|s| (s.line, s.column)).unwrap_or((1, 1));
                 return Err(ReadError { line: s.0, column: s.1, message: format!("ModelStructure refers to variable index {} but there are {count} variables", u.index) });
@@ -1088,7 +1367,10 @@ impl ModelDescription {
 
     /// The 1-based index of the variable named `name`.
     pub fn index_of(&self, name: &str) -> Option<u32> {
-        self.model_variables.iter().position(|v| v.name == name).map(|i| i as u32 + 1)
+        self.model_variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32 + 1)
     }
 }
 
@@ -1105,9 +1387,18 @@ pub fn guid_of(description: &ModelDescription) -> String {
     let mut b: u64 = 0x6c62_272e_07bb_0142;
     for &byte in text.as_bytes() {
         a = (a ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        b = (b ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(5);
+        b = (b ^ byte as u64)
+            .wrapping_mul(0x0000_0100_0000_01b3)
+            .rotate_left(5);
     }
     let h = ((a as u128) << 64) | b as u128;
     let hex = format!("{h:032x}");
-    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
 }

@@ -116,9 +116,16 @@ impl Phase {
         self as u8
     }
     fn from_code(c: u8) -> Option<Phase> {
-        [Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::Terminated, Phase::Error, Phase::Fatal]
-            .get(c as usize)
-            .copied()
+        [
+            Phase::Instantiated,
+            Phase::InitializationMode,
+            Phase::StepComplete,
+            Phase::Terminated,
+            Phase::Error,
+            Phase::Fatal,
+        ]
+        .get(c as usize)
+        .copied()
     }
 }
 
@@ -137,13 +144,17 @@ impl VarInfo {
         let exact_or_approx = matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx));
         let not_constant = self.variability != Variability::Constant;
         match phase {
-            Phase::Instantiated => not_constant && (exact_or_approx || self.causality == Causality::Input),
+            Phase::Instantiated => {
+                not_constant && (exact_or_approx || self.causality == Causality::Input)
+            }
             Phase::InitializationMode => {
-                not_constant && (self.initial == Some(Initial::Exact) || self.causality == Causality::Input)
+                not_constant
+                    && (self.initial == Some(Initial::Exact) || self.causality == Causality::Input)
             }
             Phase::StepComplete => {
                 self.causality == Causality::Input
-                    || (self.causality == Causality::Parameter && self.variability == Variability::Tunable)
+                    || (self.causality == Causality::Parameter
+                        && self.variability == Variability::Tunable)
             }
             _ => false,
         }
@@ -162,13 +173,22 @@ pub const LOG_CALLS: &str = "logCalls";
 /// The log categories of [`LOG_ERROR`] and friends, for descriptions.
 pub fn standard_log_categories() -> Vec<crate::description::LogCategory> {
     [
-        (LOG_ERROR, "Calls that failed: the reason, naming the variable or state at fault"),
+        (
+            LOG_ERROR,
+            "Calls that failed: the reason, naming the variable or state at fault",
+        ),
         (LOG_WARNING, "Calls that succeeded with a warning"),
-        (LOG_FATAL, "Internal failures (a panic) that make the instance unusable"),
+        (
+            LOG_FATAL,
+            "Internal failures (a panic) that make the instance unusable",
+        ),
         (LOG_CALLS, "Every call with its arguments (debug logging)"),
     ]
     .into_iter()
-    .map(|(n, d)| crate::description::LogCategory { name: n.to_string(), description: Some(d.to_string()) })
+    .map(|(n, d)| crate::description::LogCategory {
+        name: n.to_string(),
+        description: Some(d.to_string()),
+    })
     .collect()
 }
 
@@ -208,7 +228,12 @@ impl<M: Model> Instance<M> {
     /// warnings and fatals are always logged unless their category was
     /// explicitly switched off.
     fn log(&self, status: fmi2Status, category: &str, message: &str) {
-        let enabled = self.categories.iter().find(|(n, _)| n == category).map(|(_, on)| *on).unwrap_or(true);
+        let enabled = self
+            .categories
+            .iter()
+            .find(|(n, _)| n == category)
+            .map(|(_, on)| *on)
+            .unwrap_or(true);
         let wanted = match status {
             fmi2Status::fmi2OK | fmi2Status::fmi2Pending => self.debug_logging && enabled,
             _ => enabled,
@@ -237,16 +262,26 @@ impl<M: Model> Instance<M> {
     }
 
     fn lookup(&self, function: &str, base: BaseType, vr: u32) -> Result<&VarInfo, fmi2Status> {
-        self.vars
-            .get(&(base, vr))
-            .ok_or_else(|| self.error(&format!("{function}: unknown value reference {vr} for a {base:?} variable")))
+        self.vars.get(&(base, vr)).ok_or_else(|| {
+            self.error(&format!(
+                "{function}: unknown value reference {vr} for a {base:?} variable"
+            ))
+        })
     }
 }
 
 /// Sends one message through the master's logger, as `"%s"` with the
 /// message as its argument so that `%` in a message is never interpreted.
-fn emit(callbacks: &fmi2CallbackFunctions, name: &CStr, status: fmi2Status, category: &str, message: &str) {
-    let Some(logger) = callbacks.logger else { return };
+fn emit(
+    callbacks: &fmi2CallbackFunctions,
+    name: &CStr,
+    status: fmi2Status,
+    category: &str,
+    message: &str,
+) {
+    let Some(logger) = callbacks.logger else {
+        return;
+    };
     let clean = |s: &str| CString::new(s.replace('\0', " ")).unwrap_or_default();
     let (category, message) = (clean(category), clean(message));
     // SAFETY: the logger was supplied by the master for exactly this use;
@@ -273,7 +308,11 @@ unsafe fn c_str<'a>(p: fmi2String) -> Option<&'a str> {
         None
     } else {
         // SAFETY: non-null and NUL-terminated by the caller's contract.
-        Some(unsafe { CStr::from_ptr(p) }.to_str().unwrap_or("<invalid UTF-8>"))
+        Some(
+            unsafe { CStr::from_ptr(p) }
+                .to_str()
+                .unwrap_or("<invalid UTF-8>"),
+        )
     }
 }
 
@@ -313,7 +352,11 @@ pub fn path_from_uri(uri: &str) -> Option<PathBuf> {
 /// # Safety
 /// `c` is null or a pointer returned by [`instantiate`] for this `M` and
 /// not yet freed, used by one thread at a time (FMI 2.0 rule).
-unsafe fn with_instance<M: Model>(c: fmi2Component, function: &str, f: impl FnOnce(&mut Instance<M>) -> fmi2Status) -> fmi2Status {
+unsafe fn with_instance<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Status::fmi2Error;
     }
@@ -321,7 +364,9 @@ unsafe fn with_instance<M: Model>(c: fmi2Component, function: &str, f: impl FnOn
     // Instance<M> and is exclusively ours for the duration of the call.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     if inst.phase == Phase::Fatal && function != "fmi2FreeInstance" {
-        return inst.error(&format!("{function}: the instance is in the fatal state; only fmi2FreeInstance is allowed"));
+        return inst.error(&format!(
+            "{function}: the instance is in the fatal state; only fmi2FreeInstance is allowed"
+        ));
     }
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(status) => status,
@@ -332,7 +377,11 @@ unsafe fn with_instance<M: Model>(c: fmi2Component, function: &str, f: impl FnOn
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_string());
             inst.phase = Phase::Fatal;
-            inst.log(fmi2Status::fmi2Fatal, LOG_FATAL, &format!("{function}: internal error: {what}"));
+            inst.log(
+                fmi2Status::fmi2Fatal,
+                LOG_FATAL,
+                &format!("{function}: internal error: {what}"),
+            );
             fmi2Status::fmi2Fatal
         }
     }
@@ -362,7 +411,13 @@ pub unsafe fn instantiate<M: Model>(
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: each is null or a NUL-terminated string (FMI 2.0).
-        let (name, guid, location) = unsafe { (c_str(instance_name), c_str(fmu_guid), c_str(resource_location)) };
+        let (name, guid, location) = unsafe {
+            (
+                c_str(instance_name),
+                c_str(fmu_guid),
+                c_str(resource_location),
+            )
+        };
         let fail = |n: &str, msg: String| {
             let name = CString::new(n.replace('\0', " ")).unwrap_or_default();
             emit(&callbacks, &name, fmi2Status::fmi2Error, LOG_ERROR, &msg);
@@ -372,13 +427,20 @@ pub unsafe fn instantiate<M: Model>(
             return fail("?", "fmi2Instantiate: instanceName is NULL".to_string());
         };
         if fmu_type != fmi2Type::fmi2CoSimulation {
-            let kind = if fmu_type == fmi2Type::fmi2ModelExchange { "fmi2ModelExchange".to_string() } else { format!("{}", fmu_type.0) };
+            let kind = if fmu_type == fmi2Type::fmi2ModelExchange {
+                "fmi2ModelExchange".to_string()
+            } else {
+                format!("{}", fmu_type.0)
+            };
             return fail(name, format!("fmi2Instantiate: fmuType {kind} is not supported: this FMU implements Co-Simulation only"));
         }
         let Some(guid) = guid else {
             return fail(name, "fmi2Instantiate: fmuGUID is NULL".to_string());
         };
-        let ctx = InstantiateContext { instance_name: name, resource_dir: location.and_then(path_from_uri) };
+        let ctx = InstantiateContext {
+            instance_name: name,
+            resource_dir: location.and_then(path_from_uri),
+        };
         let (model, description) = match M::instantiate(&ctx) {
             Ok(x) => x,
             Err(e) => return fail(name, format!("fmi2Instantiate: {e}")),
@@ -395,7 +457,12 @@ pub unsafe fn instantiate<M: Model>(
             .map(|v| {
                 (
                     (v.kind.base_type(), v.value_reference),
-                    VarInfo { name: v.name.clone(), causality: v.causality, variability: v.variability, initial: v.initial },
+                    VarInfo {
+                        name: v.name.clone(),
+                        causality: v.causality,
+                        variability: v.variability,
+                        initial: v.initial,
+                    },
                 )
             })
             .collect();
@@ -410,11 +477,19 @@ pub unsafe fn instantiate<M: Model>(
             guid: description.guid.clone(),
             callbacks,
             debug_logging: logging_on != fmi2False,
-            categories: description.log_categories.iter().map(|c| (c.name.clone(), true)).collect(),
+            categories: description
+                .log_categories
+                .iter()
+                .map(|c| (c.name.clone(), true))
+                .collect(),
             vars,
             strings: Vec::new(),
         };
-        inst.log(fmi2Status::fmi2OK, LOG_CALLS, &format!("fmi2Instantiate: GUID {guid}"));
+        inst.log(
+            fmi2Status::fmi2OK,
+            LOG_CALLS,
+            &format!("fmi2Instantiate: GUID {guid}"),
+        );
         Box::into_raw(Box::new(inst)) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -441,7 +516,12 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 ///
 /// # Safety
 /// `categories` points to `n` strings when `n > 0`; see [`with_instance`].
-pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
@@ -453,12 +533,20 @@ pub unsafe fn set_debug_logging<M: Model>(c: fmi2Component, on: fmi2Boolean, n: 
                 // SAFETY: `categories` has `n` entries by the contract.
                 match c_str(*categories.add(i)) {
                     Some(s) => names.push(s.to_string()),
-                    None => return inst.error(&format!("fmi2SetDebugLogging: category {i} is NULL")),
+                    None => {
+                        return inst.error(&format!("fmi2SetDebugLogging: category {i} is NULL"))
+                    }
                 }
             }
-            if let Some(bad) = names.iter().find(|s| !inst.categories.iter().any(|(c, _)| c == *s)) {
+            if let Some(bad) = names
+                .iter()
+                .find(|s| !inst.categories.iter().any(|(c, _)| c == *s))
+            {
                 let known: Vec<&str> = inst.categories.iter().map(|(c, _)| c.as_str()).collect();
-                return inst.error(&format!("fmi2SetDebugLogging: unknown log category '{bad}' (known: {})", known.join(", ")));
+                return inst.error(&format!(
+                    "fmi2SetDebugLogging: unknown log category '{bad}' (known: {})",
+                    known.join(", ")
+                ));
             }
             let on = on != fmi2False;
             inst.debug_logging = on;
@@ -491,7 +579,9 @@ pub unsafe fn setup_experiment<M: Model>(
                 return s;
             }
             if !start_time.is_finite() {
-                return inst.error(&format!("fmi2SetupExperiment: startTime {start_time} is not finite"));
+                return inst.error(&format!(
+                    "fmi2SetupExperiment: startTime {start_time} is not finite"
+                ));
             }
             let stop = (stop_time_defined != fmi2False).then_some(stop_time);
             if let Some(stop) = stop {
@@ -502,7 +592,11 @@ pub unsafe fn setup_experiment<M: Model>(
             inst.start_time = start_time;
             inst.time = start_time;
             inst.stop_time = stop;
-            inst.log(fmi2Status::fmi2OK, LOG_CALLS, &format!("fmi2SetupExperiment: start {start_time}, stop {stop:?}"));
+            inst.log(
+                fmi2Status::fmi2OK,
+                LOG_CALLS,
+                &format!("fmi2SetupExperiment: start {start_time}, stop {stop:?}"),
+            );
             fmi2Status::fmi2OK
         })
     }
@@ -536,7 +630,8 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2ExitInitializationMode", |inst| {
-            if let Err(s) = inst.require("fmi2ExitInitializationMode", &[Phase::InitializationMode]) {
+            if let Err(s) = inst.require("fmi2ExitInitializationMode", &[Phase::InitializationMode])
+            {
                 return s;
             }
             if let Err(e) = inst.model.exit_initialization() {
@@ -583,7 +678,12 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     }
 }
 
-const GET_PHASES: [Phase; 4] = [Phase::InitializationMode, Phase::StepComplete, Phase::Terminated, Phase::Error];
+const GET_PHASES: [Phase; 4] = [
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::Terminated,
+    Phase::Error,
+];
 
 /// Shared body of the four getters.
 ///
@@ -646,7 +746,10 @@ unsafe fn set<M: Model, T: Copy>(
     unsafe {
         with_instance::<M>(c, function, |inst| {
             if matches!(inst.phase, Phase::Terminated | Phase::Error) {
-                return inst.error(&format!("{function} is not allowed in state '{}'", inst.phase.name()));
+                return inst.error(&format!(
+                    "{function} is not allowed in state '{}'",
+                    inst.phase.name()
+                ));
             }
             if n == 0 {
                 return fmi2Status::fmi2OK;
@@ -655,7 +758,10 @@ unsafe fn set<M: Model, T: Copy>(
                 return inst.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
             }
             // SAFETY: both arrays have `n` entries by the contract.
-            let (vrs, vals) = (std::slice::from_raw_parts(vr, n), std::slice::from_raw_parts(values, n));
+            let (vrs, vals) = (
+                std::slice::from_raw_parts(vr, n),
+                std::slice::from_raw_parts(values, n),
+            );
             for (&r, &v) in vrs.iter().zip(vals) {
                 let info = match inst.lookup(function, base, r) {
                     Ok(i) => i,
@@ -669,10 +775,15 @@ unsafe fn set<M: Model, T: Copy>(
                         }
                         _ => format!("its causality {} and variability {} do not allow it", info.causality.as_str(), info.variability.as_str()),
                     };
-                    return inst.error(&format!("{function}: cannot set '{}' in state '{}': {why}", info.name, inst.phase.name()));
+                    return inst.error(&format!(
+                        "{function}: cannot set '{}' in state '{}': {why}",
+                        info.name,
+                        inst.phase.name()
+                    ));
                 }
                 if let Err(e) = check(v) {
-                    return inst.error(&format!("{function}: '{}' {e}; nothing was set", info.name));
+                    return inst
+                        .error(&format!("{function}: '{}' {e}; nothing was set", info.name));
                 }
             }
             for (&r, &v) in vrs.iter().zip(vals) {
@@ -687,34 +798,71 @@ unsafe fn set<M: Model, T: Copy>(
 ///
 /// # Safety
 /// See [`get`].
-pub unsafe fn get_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Real,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { get::<M, f64>(c, "fmi2GetReal", BaseType::Real, vr, n, out, |i, r| i.model.get_real(r)) }
+    unsafe {
+        get::<M, f64>(c, "fmi2GetReal", BaseType::Real, vr, n, out, |i, r| {
+            i.model.get_real(r)
+        })
+    }
 }
 
 /// `fmi2GetInteger`.
 ///
 /// # Safety
 /// See [`get`].
-pub unsafe fn get_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Integer,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { get::<M, i32>(c, "fmi2GetInteger", BaseType::Integer, vr, n, out, |i, r| i.model.get_integer(r)) }
+    unsafe {
+        get::<M, i32>(
+            c,
+            "fmi2GetInteger",
+            BaseType::Integer,
+            vr,
+            n,
+            out,
+            |i, r| i.model.get_integer(r),
+        )
+    }
 }
 
 /// `fmi2GetBoolean`.
 ///
 /// # Safety
 /// See [`get`].
-pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2Boolean,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, fmi2Boolean>(c, "fmi2GetBoolean", BaseType::Boolean, vr, n, out, |i, r| {
-            if i.model.get_boolean(r) {
-                fmi2True
-            } else {
-                fmi2False
-            }
-        })
+        get::<M, fmi2Boolean>(
+            c,
+            "fmi2GetBoolean",
+            BaseType::Boolean,
+            vr,
+            n,
+            out,
+            |i, r| {
+                if i.model.get_boolean(r) {
+                    fmi2True
+                } else {
+                    fmi2False
+                }
+            },
+        )
     }
 }
 
@@ -723,7 +871,12 @@ pub unsafe fn get_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueRefere
 ///
 /// # Safety
 /// See [`get`].
-pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, out: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut fmi2String,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2GetString", |inst| {
@@ -733,7 +886,10 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
         get::<M, fmi2String>(c, "fmi2GetString", BaseType::String, vr, n, out, |i, r| {
             let s = CString::new(i.model.get_string(r).replace('\0', " ")).unwrap_or_default();
             i.strings.push(s);
-            i.strings.last().map(|s| s.as_ptr()).unwrap_or(std::ptr::null())
+            i.strings
+                .last()
+                .map(|s| s.as_ptr())
+                .unwrap_or(std::ptr::null())
         })
     }
 }
@@ -750,34 +906,87 @@ fn finite(v: f64) -> Result<(), String> {
 ///
 /// # Safety
 /// See [`set`].
-pub unsafe fn set_real<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Real,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { set::<M, f64>(c, "fmi2SetReal", BaseType::Real, vr, n, v, finite, |m, r, x| m.set_real(r, x)) }
+    unsafe {
+        set::<M, f64>(
+            c,
+            "fmi2SetReal",
+            BaseType::Real,
+            vr,
+            n,
+            v,
+            finite,
+            |m, r, x| m.set_real(r, x),
+        )
+    }
 }
 
 /// `fmi2SetInteger`.
 ///
 /// # Safety
 /// See [`set`].
-pub unsafe fn set_integer<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Integer,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { set::<M, i32>(c, "fmi2SetInteger", BaseType::Integer, vr, n, v, |_| Ok(()), |m, r, x| m.set_integer(r, x)) }
+    unsafe {
+        set::<M, i32>(
+            c,
+            "fmi2SetInteger",
+            BaseType::Integer,
+            vr,
+            n,
+            v,
+            |_| Ok(()),
+            |m, r, x| m.set_integer(r, x),
+        )
+    }
 }
 
 /// `fmi2SetBoolean`.
 ///
 /// # Safety
 /// See [`set`].
-pub unsafe fn set_boolean<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2Boolean,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { set::<M, fmi2Boolean>(c, "fmi2SetBoolean", BaseType::Boolean, vr, n, v, |_| Ok(()), |m, r, x| m.set_boolean(r, x != fmi2False)) }
+    unsafe {
+        set::<M, fmi2Boolean>(
+            c,
+            "fmi2SetBoolean",
+            BaseType::Boolean,
+            vr,
+            n,
+            v,
+            |_| Ok(()),
+            |m, r, x| m.set_boolean(r, x != fmi2False),
+        )
+    }
 }
 
 /// `fmi2SetString`.
 ///
 /// # Safety
 /// See [`set`]; every string is null or NUL-terminated.
-pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2String,
+) -> fmi2Status {
     // SAFETY: forwarded contract; strings are checked non-null before use.
     unsafe {
         set::<M, fmi2String>(
@@ -787,7 +996,13 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
             vr,
             n,
             v,
-            |s| if s.is_null() { Err("would be set from a NULL string".to_string()) } else { Ok(()) },
+            |s| {
+                if s.is_null() {
+                    Err("would be set from a NULL string".to_string())
+                } else {
+                    Ok(())
+                }
+            },
             |m, r, s| m.set_string(r, c_str(s).unwrap_or("")),
         )
     }
@@ -797,7 +1012,12 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 ///
 /// # Safety
 /// See [`with_instance`].
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2DoStep", |inst| {
@@ -805,7 +1025,9 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_
                 return s;
             }
             if !(h.is_finite() && h > 0.0) {
-                return inst.error(&format!("fmi2DoStep: communicationStepSize {h} must be positive and finite"));
+                return inst.error(&format!(
+                    "fmi2DoStep: communicationStepSize {h} must be positive and finite"
+                ));
             }
             // Communication points are compared with a tolerance relative to
             // the time scale: masters accumulate t in floating point.
@@ -817,7 +1039,11 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_
                 ));
             }
             if inst.debug_logging {
-                inst.log(fmi2Status::fmi2OK, LOG_CALLS, &format!("fmi2DoStep: t = {t}, h = {h}"));
+                inst.log(
+                    fmi2Status::fmi2OK,
+                    LOG_CALLS,
+                    &format!("fmi2DoStep: t = {t}, h = {h}"),
+                );
             }
             match inst.model.do_step(t, h) {
                 Ok(()) => {
@@ -839,7 +1065,11 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_
 /// See [`with_instance`].
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
     // SAFETY: forwarded contract.
-    unsafe { with_instance::<M>(c, function, |inst| inst.error(&format!("{function} is not supported: {why}"))) }
+    unsafe {
+        with_instance::<M>(c, function, |inst| {
+            inst.error(&format!("{function} is not supported: {why}"))
+        })
+    }
 }
 
 /// `fmi2GetStatus` and friends: only the real status (last successful
@@ -847,7 +1077,13 @@ pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str)
 ///
 /// # Safety
 /// `out` is valid for one write; see [`with_instance`].
-pub unsafe fn get_status<M: Model, T>(c: fmi2Component, function: &str, kind: fmi2StatusKind, out: *mut T, value: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>) -> fmi2Status {
+pub unsafe fn get_status<M: Model, T>(
+    c: fmi2Component,
+    function: &str,
+    kind: fmi2StatusKind,
+    out: *mut T,
+    value: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, function, |inst| {
@@ -861,7 +1097,14 @@ pub unsafe fn get_status<M: Model, T>(c: fmi2Component, function: &str, kind: fm
                     fmi2Status::fmi2OK
                 }
                 None => {
-                    inst.log(fmi2Status::fmi2Discard, LOG_WARNING, &format!("{function}: status kind {} is not available (steps are synchronous)", kind.0));
+                    inst.log(
+                        fmi2Status::fmi2Discard,
+                        LOG_WARNING,
+                        &format!(
+                            "{function}: status kind {} is not available (steps are synchronous)",
+                            kind.0
+                        ),
+                    );
                     fmi2Status::fmi2Discard
                 }
             }
@@ -879,7 +1122,12 @@ pub fn boolean_status<M: Model>(_inst: &Instance<M>, kind: fmi2StatusKind) -> Op
     (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
 }
 
-const STATE_PHASES: [Phase; 4] = [Phase::InitializationMode, Phase::StepComplete, Phase::Terminated, Phase::Error];
+const STATE_PHASES: [Phase; 4] = [
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::Terminated,
+    Phase::Error,
+];
 
 /// `fmi2GetFMUstate`: a new snapshot, or an update of the one given.
 ///
@@ -896,7 +1144,13 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
             if state.is_null() {
                 return inst.error("fmi2GetFMUstate: FMUstate is NULL");
             }
-            let snap = Snapshot { guid: inst.guid.clone(), model: inst.model.clone(), phase: inst.phase, time: inst.time, start_time: inst.start_time };
+            let snap = Snapshot {
+                guid: inst.guid.clone(),
+                model: inst.model.clone(),
+                phase: inst.phase,
+                time: inst.time,
+                start_time: inst.start_time,
+            };
             let old = *state;
             if old.is_null() {
                 *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
@@ -927,7 +1181,8 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
             // SAFETY: non-null states passed to us are our snapshots.
             let snap = &*(state as *const Snapshot<M>);
             if snap.guid != inst.guid {
-                return inst.error("fmi2SetFMUstate: the state belongs to an FMU with another GUID");
+                return inst
+                    .error("fmi2SetFMUstate: the state belongs to an FMU with another GUID");
             }
             inst.model = snap.model.clone();
             inst.phase = snap.phase;
@@ -974,7 +1229,11 @@ fn serialize_snapshot<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
 ///
 /// # Safety
 /// `state` is our snapshot; `size` is valid for one write.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
@@ -992,7 +1251,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2F
 ///
 /// # Safety
 /// `state` is our snapshot; `bytes` has room for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2SerializeFMUstate", |inst| {
@@ -1002,7 +1266,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
             // SAFETY: our snapshot by contract.
             let data = serialize_snapshot(&*(state as *const Snapshot<M>));
             if data.len() > size {
-                return inst.error(&format!("fmi2SerializeFMUstate: the buffer holds {size} bytes but the state needs {}", data.len()));
+                return inst.error(&format!(
+                    "fmi2SerializeFMUstate: the buffer holds {size} bytes but the state needs {}",
+                    data.len()
+                ));
             }
             // SAFETY: `bytes` has at least `size >= data.len()` bytes.
             std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
@@ -1015,7 +1282,12 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstat
 ///
 /// # Safety
 /// `bytes` has `size` readable bytes; `state` is valid for one write.
-pub unsafe fn de_serialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn de_serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
@@ -1029,7 +1301,9 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const f
                     *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
                     fmi2Status::fmi2OK
                 }
-                Ok(_) => inst.error("fmi2DeSerializeFMUstate: the state belongs to an FMU with another GUID"),
+                Ok(_) => inst.error(
+                    "fmi2DeSerializeFMUstate: the state belongs to an FMU with another GUID",
+                ),
                 Err(e) => inst.error(&format!("fmi2DeSerializeFMUstate: {e}")),
             }
         })
@@ -1044,16 +1318,32 @@ fn parse_snapshot<M: Model>(template: &M, data: &[u8]) -> Result<Snapshot<M>, St
     let mut pos = MAGIC.len();
     let len = u32::from_le_bytes(data[pos..pos + 4].try_into().map_err(|_| short())?) as usize;
     pos += 4;
-    let guid = std::str::from_utf8(data.get(pos..pos + len).ok_or_else(short)?).map_err(|_| "bad GUID in the serialized state".to_string())?.to_string();
+    let guid = std::str::from_utf8(data.get(pos..pos + len).ok_or_else(short)?)
+        .map_err(|_| "bad GUID in the serialized state".to_string())?
+        .to_string();
     pos += len;
-    let phase = Phase::from_code(*data.get(pos).ok_or_else(short)?).ok_or("bad state code in the serialized state")?;
+    let phase = Phase::from_code(*data.get(pos).ok_or_else(short)?)
+        .ok_or("bad state code in the serialized state")?;
     pos += 1;
-    let f = |p: usize| -> Result<f64, String> { Ok(f64::from_le_bytes(data.get(p..p + 8).ok_or_else(short)?.try_into().map_err(|_| short())?)) };
+    let f = |p: usize| -> Result<f64, String> {
+        Ok(f64::from_le_bytes(
+            data.get(p..p + 8)
+                .ok_or_else(short)?
+                .try_into()
+                .map_err(|_| short())?,
+        ))
+    };
     let time = f(pos)?;
     let start_time = f(pos + 8)?;
     pos += 16;
     let model = template.deserialize(&data[pos..])?;
-    Ok(Snapshot { guid, model, phase, time, start_time })
+    Ok(Snapshot {
+        guid,
+        model,
+        phase,
+        time,
+        start_time,
+    })
 }
 
 /// The typed view of a model's variable table that FMU crates build once:
@@ -1062,7 +1352,10 @@ pub fn description_is_consistent(d: &ModelDescription) -> Result<(), String> {
     let mut seen = HashMap::new();
     for v in &d.model_variables {
         if let Some(other) = seen.insert((v.kind.base_type(), v.value_reference), &v.name) {
-            return Err(format!("value reference {} is used by both '{other}' and '{}'", v.value_reference, v.name));
+            return Err(format!(
+                "value reference {} is used by both '{other}' and '{}'",
+                v.value_reference, v.name
+            ));
         }
     }
     Ok(())

@@ -36,6 +36,20 @@ enum Cmd {
     /// Only create or refresh the Python environment and print its
     /// interpreter's path.
     Venv,
+    /// Build the FMU binaries (release) and package FMUs into target/fmu:
+    /// with no option, every default FMU (Aircraft.fmu, the F-4E); with
+    /// --plant, the user's plant.
+    Fmu {
+        /// A plant configuration file (TOML) to package instead of the F-4E.
+        #[arg(long)]
+        plant: Option<PathBuf>,
+        /// The model name and identifier (default: the config's `name`).
+        #[arg(long)]
+        name: Option<String>,
+        /// Output folder (default: target/fmu).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -57,14 +71,33 @@ fn run() -> Result<ExitCode> {
             println!("{}", py.display());
             Ok(ExitCode::SUCCESS)
         }
+        Cmd::Fmu { plant, name, out } => {
+            let bin = build_fmu_binaries(&root)?;
+            let out = out.unwrap_or_else(|| root.join("target").join("fmu"));
+            let path = packaging::package_plant(
+                plant.as_deref(),
+                name.as_deref(),
+                &bin.join("libfmu_plant.so"),
+                &out,
+            )?;
+            println!("{}", path.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Test { cargo_args } => {
             let py = ensure_venv(&root)?;
+            let bin = build_fmu_binaries(&root)?;
+            let fmu_dir = root.join("target").join("fmu");
+            let aircraft =
+                packaging::package_plant(None, None, &bin.join("libfmu_plant.so"), &fmu_dir)?;
+            eprintln!("xtask: packaged {}", aircraft.display());
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut child = Command::new(cargo)
                 .current_dir(&root)
                 .args(["test", "--workspace"])
                 .args(&cargo_args)
                 .env("DFC_PYTHON", &py)
+                .env("DFC_FMU_DIR", &fmu_dir)
+                .env("DFC_BINARY_DIR", &bin)
                 .stdout(Stdio::piped())
                 .spawn()
                 .context("could not start cargo test")?;
@@ -125,6 +158,23 @@ fn workspace_root() -> Result<PathBuf> {
     here.parent()
         .map(Path::to_path_buf)
         .context("the packaging crate has no parent directory")
+}
+
+/// Builds the FMU crates' cdylibs in release mode; returns the folder that
+/// holds them.
+fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    run_checked(
+        Command::new(cargo).current_dir(root).args([
+            "build",
+            "--release",
+            "--quiet",
+            "-p",
+            "fmu-plant",
+        ]),
+        "cargo build --release -p fmu-plant",
+    )?;
+    Ok(root.join("target").join("release"))
 }
 
 /// Creates `.venv` if needed and installs `requirements.txt` into it when

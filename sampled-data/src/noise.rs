@@ -256,3 +256,109 @@ fn record(
     hist.variances.push(g.diagonal());
     resets.apply(g, k);
 }
+
+/// A small, seeded, portable source of standard normal numbers
+/// (xoshiro256++ for the bits, the Marsaglia polar method for the normals).
+/// The same seed gives the same sequence on every platform, so a noisy run
+/// is reproducible bit for bit; the whole state is `state()` and can be
+/// saved and restored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gaussian {
+    s: [u64; 4],
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    /// A generator seeded by expanding `seed` with SplitMix64 (any seed,
+    /// zero included, gives a valid non-zero state).
+    pub fn new(seed: u64) -> Self {
+        let mut x = seed;
+        let mut next = || {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        Gaussian {
+            s: [next(), next(), next(), next()],
+            spare: None,
+        }
+    }
+
+    /// The complete state: the four words and the cached second normal.
+    pub fn state(&self) -> ([u64; 4], Option<f64>) {
+        (self.s, self.spare)
+    }
+
+    /// Restores a state from [`Gaussian::state`].
+    pub fn from_state(s: [u64; 4], spare: Option<f64>) -> Self {
+        Gaussian { s, spare }
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// Uniform in (-1, 1).
+    fn uniform_pm1(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// One standard normal sample.
+    pub fn sample(&mut self) -> f64 {
+        if let Some(v) = self.spare.take() {
+            return v;
+        }
+        loop {
+            let (u, v) = (self.uniform_pm1(), self.uniform_pm1());
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let f = (-2.0 * s.ln() / s).sqrt();
+                self.spare = Some(v * f);
+                return u * f;
+            }
+        }
+    }
+}
+
+/// A factor `L` with `L L^T = Q` for a symmetric positive semidefinite
+/// `Q`, from its eigendecomposition (so a singular `Q`, as from noise
+/// entering through fewer channels than states, is fine). Eigenvalues below
+/// `-1e-12 max|Q|` mean `Q` is not semidefinite and are an error; smaller
+/// negative rounding is clipped to zero.
+pub fn psd_factor(what: &str, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+    check_square(what, q)?;
+    check_finite(what, q)?;
+    let scale = q.amax();
+    if (q - q.transpose()).amax() > 1e-12 * scale.max(f64::MIN_POSITIVE) {
+        return Err(Error::invalid(what, "must be symmetric"));
+    }
+    let eig = nalgebra::SymmetricEigen::new((q + q.transpose()) * 0.5);
+    let min = eig
+        .eigenvalues
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    if min < -1e-12 * scale {
+        return Err(Error::invalid(
+            what,
+            format!("must be positive semidefinite, but has the eigenvalue {min:e}"),
+        ));
+    }
+    let mut v = eig.eigenvectors;
+    for (j, lambda) in eig.eigenvalues.iter().enumerate() {
+        let s = lambda.max(0.0).sqrt();
+        v.column_mut(j).scale_mut(s);
+    }
+    Ok(v)
+}

@@ -234,3 +234,49 @@ fn sampling_does_not_change_the_steady_covariance() {
     let (phi, _) = phi_psi(&a, &DMatrix::zeros(4, 1), 1.0).unwrap();
     assert!(phi.amax().is_finite());
 }
+
+#[test]
+fn gaussian_generator_is_reproducible_and_standard() {
+    use sampled_data::noise::Gaussian;
+    let mut g = Gaussian::new(42);
+    let mut h = Gaussian::new(42);
+    let n = 200_000;
+    let (mut sum, mut sum2) = (0.0, 0.0);
+    for k in 0..n {
+        let x = g.sample();
+        assert_eq!(x.to_bits(), h.sample().to_bits());
+        if k == 1000 {
+            // Saving and restoring the state resumes the same sequence.
+            let (s, spare) = g.state();
+            let mut r = Gaussian::from_state(s, spare);
+            let mut g2 = g.clone();
+            assert_eq!(r.sample().to_bits(), g2.sample().to_bits());
+        }
+        sum += x;
+        sum2 += x * x;
+    }
+    let mean = sum / n as f64;
+    let var = sum2 / n as f64 - mean * mean;
+    assert!(mean.abs() < 0.01, "mean {mean}");
+    assert!((var - 1.0).abs() < 0.01, "variance {var}");
+    assert_ne!(Gaussian::new(1).sample(), Gaussian::new(2).sample());
+}
+
+#[test]
+fn psd_factor_reproduces_singular_covariances_and_rejects_indefinite_ones() {
+    use sampled_data::noise::psd_factor;
+    let b = DMatrix::from_row_slice(3, 1, &[1.0, -2.0, 0.5]);
+    let q = &b * b.transpose();
+    let l = psd_factor("Qd", &q).unwrap();
+    assert!((&l * l.transpose() - &q).amax() < 1e-12);
+    let bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+    assert_eq!(
+        psd_factor("Qc", &bad).unwrap_err().to_string(),
+        "Qc: must be positive semidefinite, but has the eigenvalue -1e0"
+    );
+    let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
+    assert_eq!(
+        psd_factor("Qc", &asym).unwrap_err().to_string(),
+        "Qc: must be symmetric"
+    );
+}

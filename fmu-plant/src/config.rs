@@ -1,0 +1,406 @@
+//! The plant's configuration file (TOML): names, units, matrices, initial
+//! state and optional process noise. [`PlantConfig::default`] is the F-4E
+//! case study at Mach 1.1, sea level.
+//!
+//! Parsing is strict: an unknown key is an error, and [`PlantConfig::validate`]
+//! checks every dimension, number and name, reporting the file, the key
+//! and the reason, before anything is built from it.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use sampled_data::{Continuous, DMatrix};
+
+/// A configuration problem: which file, which key, and why.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{file}: {key}: {reason}")]
+pub struct ConfigError {
+    /// The configuration file (or `<defaults>`).
+    pub file: String,
+    /// The key at fault, e.g. `B` or `inputs[1].name`.
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+/// One named signal: a state, an input or an output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Channel {
+    /// Variable name (inputs and outputs become FMI variables).
+    pub name: String,
+    /// Unit, e.g. `rad/s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Display unit, e.g. `deg` for `rad`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub display_unit: Option<String>,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+}
+
+/// Optional process noise: white noise of intensity `Qc` through `B_N`,
+/// added exactly per step with the discrete covariance `Qd(h)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseConfig {
+    /// Noise input matrix, states x noise channels.
+    #[serde(rename = "B_N")]
+    pub b_n: Vec<Vec<f64>>,
+    /// Intensity, noise channels x noise channels, symmetric PSD.
+    #[serde(rename = "Qc")]
+    pub qc: Vec<Vec<f64>>,
+    /// Seed of the generator (a run is reproducible bit for bit).
+    pub seed: u32,
+}
+
+/// The whole configuration file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantConfig {
+    /// Model name and FMI model identifier (a C identifier).
+    pub name: String,
+    /// What the model is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Default communication step for the DefaultExperiment, seconds.
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// Default stop time for the DefaultExperiment, seconds.
+    #[serde(default = "default_stop")]
+    pub stop_time: f64,
+    /// The states, in the order of the matrices.
+    pub states: Vec<Channel>,
+    /// The inputs, in the order of the columns of B and D.
+    pub inputs: Vec<Channel>,
+    /// The outputs, in the order of the rows of C and D.
+    pub outputs: Vec<Channel>,
+    /// State matrix, rows.
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    /// Input matrix, rows.
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    /// Output matrix, rows.
+    #[serde(rename = "C")]
+    pub c: Vec<Vec<f64>>,
+    /// Feedthrough matrix, rows.
+    #[serde(rename = "D")]
+    pub d: Vec<Vec<f64>>,
+    /// Initial state (zero when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x0: Option<Vec<f64>>,
+    /// Process noise (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseConfig>,
+}
+
+fn default_step() -> f64 {
+    0.0005
+}
+fn default_stop() -> f64 {
+    10.0
+}
+
+fn ch(name: &str, unit: &str, display: Option<&str>, description: &str) -> Channel {
+    Channel {
+        name: name.to_string(),
+        unit: Some(unit.to_string()),
+        display_unit: display.map(str::to_string),
+        description: Some(description.to_string()),
+    }
+}
+
+impl Default for PlantConfig {
+    /// The F-4E at Mach 1.1, sea level: states u, w (m/s), q (rad/s),
+    /// theta (rad); inputs elevator eta (rad) and thrust (N); C = I, D = 0.
+    fn default() -> Self {
+        PlantConfig {
+            name: "Aircraft".to_string(),
+            description: Some(
+                "F-4E longitudinal dynamics at Mach 1.1, sea level (rigid body, stability axes)"
+                    .to_string(),
+            ),
+            step: default_step(),
+            stop_time: default_stop(),
+            states: vec![
+                ch("u", "m/s", None, "forward speed perturbation"),
+                ch("w", "m/s", None, "normal speed perturbation"),
+                ch("q", "rad/s", Some("deg/s"), "pitch rate"),
+                ch("theta", "rad", Some("deg"), "pitch attitude"),
+            ],
+            inputs: vec![
+                ch("eta", "rad", Some("deg"), "elevator deflection"),
+                ch("thrust", "N", None, "thrust perturbation"),
+            ],
+            outputs: vec![
+                ch("u", "m/s", None, "forward speed perturbation"),
+                ch("w", "m/s", None, "normal speed perturbation"),
+                ch("q", "rad/s", Some("deg/s"), "pitch rate"),
+                ch("theta", "rad", Some("deg"), "pitch attitude"),
+            ],
+            a: vec![
+                vec![-0.068, -0.011, 0.0, -9.81],
+                vec![0.023, -2.1, 375.0, 0.0],
+                vec![0.011, -0.16, -2.2, 0.0],
+                vec![0.0, 0.0, 1.0, 0.0],
+            ],
+            b: vec![
+                vec![-0.41, 1.0],
+                vec![-77.0, -0.09],
+                vec![-61.0, -0.11],
+                vec![0.0, 0.0],
+            ],
+            c: (0..4)
+                .map(|i| (0..4).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+                .collect(),
+            d: vec![vec![0.0; 2]; 4],
+            x0: None,
+            noise: None,
+        }
+    }
+}
+
+/// A validated plant: everything the FMU needs, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    /// The configuration it came from.
+    pub config: PlantConfig,
+    /// The quadruple.
+    pub system: Continuous,
+    /// Initial state.
+    pub x0: Vec<f64>,
+    /// `(B_N, Qc, seed)` when noise is configured.
+    pub noise: Option<(DMatrix<f64>, DMatrix<f64>, u32)>,
+}
+
+/// Display units we know how to convert to: `(unit, display unit, factor)`,
+/// `display = factor * value`.
+pub const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
+    ("rad", "deg", 180.0 / std::f64::consts::PI),
+    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
+    ("m/s", "km/h", 3.6),
+];
+
+impl PlantConfig {
+    /// Parses TOML text; `file` names the source in errors.
+    pub fn from_toml(file: &str, text: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| {
+            let key = e.span().map(|s| {
+                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                format!("line {line}")
+            });
+            ConfigError {
+                file: file.to_string(),
+                key: key.unwrap_or_else(|| "(document)".to_string()),
+                reason: e.message().to_string(),
+            }
+        })
+    }
+
+    /// Reads and parses a file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+            file: file.clone(),
+            key: "(file)".to_string(),
+            reason: format!("cannot be read: {e}"),
+        })?;
+        Self::from_toml(&file, &text)
+    }
+
+    /// The configuration as TOML text (what the FMU ships in resources/).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks everything and builds the plant. `file` names the source in
+    /// errors.
+    pub fn validate(&self, file: &str) -> Result<Plant, ConfigError> {
+        let err = |key: &str, reason: String| ConfigError {
+            file: file.to_string(),
+            key: key.to_string(),
+            reason,
+        };
+        if !is_identifier(&self.name) {
+            return Err(err("name", format!("'{}' must be a C identifier (letters, digits, underscores; not starting with a digit), as it names the FMU binary", self.name)));
+        }
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(err(
+                "step",
+                format!("must be a positive number of seconds, got {}", self.step),
+            ));
+        }
+        if !(self.stop_time.is_finite() && self.stop_time > 0.0) {
+            return Err(err(
+                "stop_time",
+                format!(
+                    "must be a positive number of seconds, got {}",
+                    self.stop_time
+                ),
+            ));
+        }
+        let (n, m, p) = (self.states.len(), self.inputs.len(), self.outputs.len());
+        if n == 0 {
+            return Err(err(
+                "states",
+                "the plant needs at least one state".to_string(),
+            ));
+        }
+        let mut seen = std::collections::HashMap::new();
+        for (list, key) in [(&self.inputs, "inputs"), (&self.outputs, "outputs")] {
+            for (i, c) in list.iter().enumerate() {
+                let here = format!("{key}[{i}].name");
+                if !is_variable_name(&c.name) {
+                    return Err(err(&here, format!("'{}' is not a usable variable name (letters, digits and underscores, not starting with a digit)", c.name)));
+                }
+                if let Some(prev) = seen.insert(c.name.clone(), here.clone()) {
+                    return Err(err(
+                        &here,
+                        format!("duplicate name '{}' (also {prev})", c.name),
+                    ));
+                }
+            }
+        }
+        let mut state_names = std::collections::HashSet::new();
+        for (i, s) in self.states.iter().enumerate() {
+            if !state_names.insert(&s.name) {
+                return Err(err(
+                    &format!("states[{i}].name"),
+                    format!("duplicate state name '{}'", s.name),
+                ));
+            }
+        }
+        for (list, key) in [
+            (&self.states, "states"),
+            (&self.inputs, "inputs"),
+            (&self.outputs, "outputs"),
+        ] {
+            for (i, c) in list.iter().enumerate() {
+                if let Some(d) = &c.display_unit {
+                    let unit = c.unit.as_deref().unwrap_or("");
+                    if !DISPLAY_UNITS.iter().any(|(u, du, _)| *u == unit && du == d) {
+                        let known: Vec<String> = DISPLAY_UNITS
+                            .iter()
+                            .map(|(u, d, _)| format!("{d} for {u}"))
+                            .collect();
+                        return Err(err(
+                            &format!("{key}[{i}].display_unit"),
+                            format!(
+                                "'{d}' is not a known display unit of '{unit}' (known: {})",
+                                known.join(", ")
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        let a = matrix(file, "A", &self.a, n, n, "states x states")?;
+        let b = matrix(file, "B", &self.b, n, m, "states x inputs")?;
+        let c = matrix(file, "C", &self.c, p, n, "outputs x states")?;
+        let d = matrix(file, "D", &self.d, p, m, "outputs x inputs")?;
+        let x0 = match &self.x0 {
+            None => vec![0.0; n],
+            Some(v) => {
+                if v.len() != n {
+                    return Err(err(
+                        "x0",
+                        format!("has {} entries but there are {n} states", v.len()),
+                    ));
+                }
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(err(
+                        &format!("x0[{i}]"),
+                        format!("is not a finite number ({})", v[i]),
+                    ));
+                }
+                v.clone()
+            }
+        };
+        let noise = match &self.noise {
+            None => None,
+            Some(nc) => {
+                let k = nc.qc.len();
+                let bn = matrix(
+                    file,
+                    "noise.B_N",
+                    &nc.b_n,
+                    n,
+                    k,
+                    "states x noise channels (as many as the rows of Qc)",
+                )?;
+                let qc = matrix(
+                    file,
+                    "noise.Qc",
+                    &nc.qc,
+                    k,
+                    k,
+                    "noise channels x noise channels",
+                )?;
+                sampled_data::noise::psd_factor("Qc", &qc).map_err(|e| {
+                    err(
+                        "noise.Qc",
+                        e.to_string().trim_start_matches("Qc: ").to_string(),
+                    )
+                })?;
+                Some((bn, qc, nc.seed))
+            }
+        };
+        let system = Continuous::new(a, b, c, d).map_err(|e| err("matrices", e.to_string()))?;
+        Ok(Plant {
+            config: self.clone(),
+            system,
+            x0,
+            noise,
+        })
+    }
+}
+
+/// Builds a matrix from rows, checking the shape and every entry.
+fn matrix(
+    file: &str,
+    key: &str,
+    rows: &[Vec<f64>],
+    r: usize,
+    c: usize,
+    shape: &str,
+) -> Result<DMatrix<f64>, ConfigError> {
+    let err = |reason: String| ConfigError {
+        file: file.to_string(),
+        key: key.to_string(),
+        reason,
+    };
+    let got_cols = rows.first().map_or(0, Vec::len);
+    if rows.len() != r || rows.iter().any(|row| row.len() != c) {
+        let ragged = rows.iter().any(|row| row.len() != got_cols);
+        return Err(err(if ragged {
+            format!("must be {r}x{c} ({shape}), but its rows have different lengths")
+        } else {
+            format!(
+                "must be {r}x{c} ({shape}), but is {}x{got_cols}",
+                rows.len()
+            )
+        }));
+    }
+    for (i, row) in rows.iter().enumerate() {
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError {
+                file: file.to_string(),
+                key: format!("{key}[{}][{}]", i + 1, j + 1),
+                reason: format!("is not a finite number ({})", row[j]),
+            });
+        }
+    }
+    Ok(DMatrix::from_fn(r, c, |i, j| rows[i][j]))
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+fn is_variable_name(s: &str) -> bool {
+    is_identifier(s)
+}

@@ -1,0 +1,341 @@
+//! The one variable table of the Aircraft FMU. It is built from a validated
+//! [`Plant`] and is the source of BOTH the modelDescription.xml (through
+//! [`description`]) and the get/set dispatch (each entry's [`Slot`] says
+//! where its value lives), so the two cannot disagree.
+//!
+//! Value references: Reals are numbered in table order from 0 (inputs,
+//! outputs, then the parameters `A[i,j]`, `B[i,j]`, `C[i,j]`, `D[i,j]`,
+//! `x0[i]`, and with noise `B_N[i,j]`, `Qc[i,j]`); the noise seed is the
+//! Integer 0. Indices in names are 1-based, as FMI structured names are.
+
+use fmi2::description::{
+    BaseUnit, Causality, CoSimulation, DefaultExperiment, DisplayUnit, Initial, ModelDescription,
+    ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+};
+use fmi2::slave::standard_log_categories;
+
+use crate::config::{Channel, Plant, DISPLAY_UNITS};
+
+/// Which matrix a parameter belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Matrix {
+    /// State matrix.
+    A,
+    /// Input matrix.
+    B,
+    /// Output matrix.
+    C,
+    /// Feedthrough.
+    D,
+    /// Noise input matrix.
+    BN,
+    /// Noise intensity.
+    Qc,
+}
+
+/// Where a variable's value lives in the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// Input `i`.
+    Input(usize),
+    /// Output `i`.
+    Output(usize),
+    /// Entry `(i, j)` of a matrix (0-based).
+    Entry(Matrix, usize, usize),
+    /// Initial state entry `i`.
+    X0(usize),
+    /// The noise seed.
+    Seed,
+}
+
+/// One row of the table.
+#[derive(Debug, Clone)]
+pub struct Entry {
+    /// The FMI variable.
+    pub variable: ScalarVariable,
+    /// Where its value lives.
+    pub slot: Slot,
+}
+
+fn real(
+    name: String,
+    vr: u32,
+    description: Option<String>,
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+    unit: Option<&Channel>,
+    start: Option<f64>,
+) -> ScalarVariable {
+    ScalarVariable {
+        name,
+        value_reference: vr,
+        description,
+        causality,
+        variability,
+        initial,
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes {
+                unit: unit.and_then(|c| c.unit.clone()),
+                display_unit: unit.and_then(|c| c.display_unit.clone()),
+                ..RealAttributes::default()
+            },
+            start,
+            derivative: None,
+            reinit: false,
+        },
+    }
+}
+
+fn parameter(name: String, vr: u32, description: String, value: f64) -> ScalarVariable {
+    real(
+        name,
+        vr,
+        Some(description),
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        None,
+        Some(value),
+    )
+}
+
+/// Builds the table for a validated plant.
+pub fn table(plant: &Plant) -> Vec<Entry> {
+    let cfg = &plant.config;
+    let sys = &plant.system;
+    let mut out: Vec<Entry> = Vec::new();
+    let mut vr = 0u32;
+    let push =
+        |out: &mut Vec<Entry>, v: ScalarVariable, slot: Slot| out.push(Entry { variable: v, slot });
+    for (i, c) in cfg.inputs.iter().enumerate() {
+        push(
+            &mut out,
+            real(
+                c.name.clone(),
+                vr,
+                c.description.clone(),
+                Causality::Input,
+                Variability::Continuous,
+                None,
+                Some(c),
+                Some(0.0),
+            ),
+            Slot::Input(i),
+        );
+        vr += 1;
+    }
+    for (i, c) in cfg.outputs.iter().enumerate() {
+        push(
+            &mut out,
+            real(
+                c.name.clone(),
+                vr,
+                c.description.clone(),
+                Causality::Output,
+                Variability::Continuous,
+                Some(Initial::Calculated),
+                Some(c),
+                None,
+            ),
+            Slot::Output(i),
+        );
+        vr += 1;
+    }
+    let mats: [(Matrix, &str, &sampled_data::DMatrix<f64>, &str); 4] = [
+        (Matrix::A, "A", sys.a(), "state matrix"),
+        (Matrix::B, "B", sys.b(), "input matrix"),
+        (Matrix::C, "C", sys.c(), "output matrix"),
+        (Matrix::D, "D", sys.d(), "feedthrough matrix"),
+    ];
+    for (m, name, mat, what) in mats {
+        for i in 0..mat.nrows() {
+            for j in 0..mat.ncols() {
+                push(
+                    &mut out,
+                    parameter(
+                        format!("{name}[{},{}]", i + 1, j + 1),
+                        vr,
+                        format!("{what} entry ({}, {})", i + 1, j + 1),
+                        mat[(i, j)],
+                    ),
+                    Slot::Entry(m, i, j),
+                );
+                vr += 1;
+            }
+        }
+    }
+    for (i, s) in cfg.states.iter().enumerate() {
+        let mut v = parameter(
+            format!("x0[{}]", i + 1),
+            vr,
+            format!("initial value of state {} ({})", i + 1, s.name),
+            plant.x0[i],
+        );
+        if let VariableKind::Real { attributes, .. } = &mut v.kind {
+            attributes.unit = s.unit.clone();
+        }
+        push(&mut out, v, Slot::X0(i));
+        vr += 1;
+    }
+    if let Some((bn, qc, seed)) = &plant.noise {
+        for (m, name, mat, what) in [
+            (Matrix::BN, "B_N", bn, "noise input matrix"),
+            (Matrix::Qc, "Qc", qc, "noise intensity"),
+        ] {
+            for i in 0..mat.nrows() {
+                for j in 0..mat.ncols() {
+                    push(
+                        &mut out,
+                        parameter(
+                            format!("{name}[{},{}]", i + 1, j + 1),
+                            vr,
+                            format!("{what} entry ({}, {})", i + 1, j + 1),
+                            mat[(i, j)],
+                        ),
+                        Slot::Entry(m, i, j),
+                    );
+                    vr += 1;
+                }
+            }
+        }
+        push(
+            &mut out,
+            ScalarVariable {
+                name: "seed".to_string(),
+                value_reference: 0,
+                description: Some("seed of the process-noise generator".to_string()),
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Integer {
+                    declared_type: None,
+                    quantity: None,
+                    min: Some(0),
+                    max: None,
+                    start: Some(*seed as i32),
+                },
+            },
+            Slot::Seed,
+        );
+    }
+    out
+}
+
+/// SI decomposition of the units we know (exponents of kg, m, s, A, K,
+/// mol, cd, rad).
+fn base_unit(name: &str) -> Option<BaseUnit> {
+    let e = match name {
+        "m" => [0, 1, 0, 0, 0, 0, 0, 0],
+        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
+        "m/s" => [0, 1, -1, 0, 0, 0, 0, 0],
+        "m/s2" => [0, 1, -2, 0, 0, 0, 0, 0],
+        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
+        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
+        "N" => [1, 1, -2, 0, 0, 0, 0, 0],
+        "kg" => [1, 0, 0, 0, 0, 0, 0, 0],
+        _ => return None,
+    };
+    Some(BaseUnit {
+        exponents: e,
+        factor: 1.0,
+        offset: 0.0,
+    })
+}
+
+/// The modelDescription of a validated plant, GUID included.
+pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
+    let cfg = &plant.config;
+    // Units: every unit any channel uses, with the display units used with it.
+    let mut units: Vec<Unit> = Vec::new();
+    for c in cfg.states.iter().chain(&cfg.inputs).chain(&cfg.outputs) {
+        let Some(u) = &c.unit else { continue };
+        let pos = units.iter().position(|x| &x.name == u).unwrap_or_else(|| {
+            units.push(Unit {
+                name: u.clone(),
+                base_unit: base_unit(u),
+                display_units: Vec::new(),
+            });
+            units.len() - 1
+        });
+        if let Some(d) = &c.display_unit {
+            if !units[pos].display_units.iter().any(|x| &x.name == d) {
+                let factor = DISPLAY_UNITS
+                    .iter()
+                    .find(|(uu, dd, _)| uu == u && dd == d)
+                    .map_or(1.0, |x| x.2);
+                units[pos].display_units.push(DisplayUnit {
+                    name: d.clone(),
+                    factor,
+                    offset: 0.0,
+                });
+            }
+        }
+    }
+    let sys = &plant.system;
+    let n_in = cfg.inputs.len();
+    // Outputs depend directly on the inputs with a non-zero D entry; the
+    // indices are 1-based positions in the variable list (inputs first).
+    let outputs: Vec<Unknown> = entries
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| match e.slot {
+            Slot::Output(i) => Some(Unknown {
+                index: k as u32 + 1,
+                dependencies: Some(
+                    (0..n_in)
+                        .filter(|&j| sys.d()[(i, j)] != 0.0)
+                        .map(|j| j as u32 + 1)
+                        .collect(),
+                ),
+                dependencies_kind: None,
+            }),
+            _ => None,
+        })
+        .collect();
+    let initial_unknowns = outputs
+        .iter()
+        .map(|u| Unknown {
+            index: u.index,
+            dependencies: None,
+            dependencies_kind: None,
+        })
+        .collect();
+    let mut d = ModelDescription {
+        fmi_version: "2.0".to_string(),
+        model_name: cfg.name.clone(),
+        guid: String::new(),
+        description: cfg.description.clone(),
+        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("structured".to_string()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(CoSimulation {
+            model_identifier: cfg.name.clone(),
+            can_handle_variable_communication_step_size: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..CoSimulation::default()
+        }),
+        unit_definitions: units,
+        log_categories: standard_log_categories(),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(cfg.stop_time),
+            tolerance: None,
+            step_size: Some(cfg.step),
+        }),
+        model_variables: entries.iter().map(|e| e.variable.clone()).collect(),
+        model_structure: ModelStructure {
+            outputs,
+            derivatives: Vec::new(),
+            initial_unknowns,
+        },
+        ..ModelDescription::default()
+    };
+    d.guid = fmi2::description::guid_of(&d);
+    d
+}

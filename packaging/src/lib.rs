@@ -1,0 +1,195 @@
+//! # packaging: `.fmu` archives from FMU crates and configuration files
+//!
+//! ## Design note
+//!
+//! An FMU here is a generic binary (the crate's cdylib, whose behaviour is
+//! set by a configuration) plus the description generated from that
+//! configuration by the same code the binary runs at fmi2Instantiate. This
+//! crate writes the archive: `modelDescription.xml`,
+//! `binaries/linux64/<modelIdentifier>.so`, `resources/config.toml` and
+//! `documentation/index.html`. Everything is validated before a byte is
+//! written, and the archive is written to a temporary file renamed into
+//! place at the end, so a failure never leaves a partial `.fmu` behind.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use fmi2::description::{ModelDescription, VariableKind};
+use thiserror::Error;
+
+/// Why packaging failed.
+#[derive(Debug, Error)]
+pub enum PackageError {
+    /// The configuration is invalid (file, key, reason).
+    #[error("{0}")]
+    Config(String),
+    /// Reading the binary or writing the archive failed.
+    #[error("{what}: {source}")]
+    Io {
+        /// The file concerned.
+        what: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The zip writer failed.
+    #[error("writing {what}: {source}")]
+    Zip {
+        /// The archive.
+        what: String,
+        /// The zip error.
+        source: zip::result::ZipError,
+    },
+}
+
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> PackageError {
+    let what = what.into();
+    move |source| PackageError::Io { what, source }
+}
+
+/// The platform folder of the binaries in an FMU.
+pub const PLATFORM: &str = "linux64";
+
+/// Writes an `.fmu` archive at `out` (atomically: temporary file, then
+/// rename).
+pub fn write_fmu(
+    out: &Path,
+    description: &ModelDescription,
+    binary: &Path,
+    resources: &[(&str, Vec<u8>)],
+    documentation: &str,
+) -> Result<(), PackageError> {
+    let id = description
+        .co_simulation
+        .as_ref()
+        .map(|c| c.model_identifier.clone())
+        .unwrap_or_else(|| description.model_name.clone());
+    let so = std::fs::read(binary)
+        .map_err(io(format!("reading the FMU binary {}", binary.display())))?;
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).map_err(io(format!("creating {}", dir.display())))?;
+    }
+    let tmp = out.with_extension(format!("fmu.tmp{}", std::process::id()));
+    let result = (|| {
+        let file =
+            std::fs::File::create(&tmp).map_err(io(format!("creating {}", tmp.display())))?;
+        let mut zip = zip::ZipWriter::new(file);
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        let zerr = |source| PackageError::Zip {
+            what: out.display().to_string(),
+            source,
+        };
+        let mut add = |name: &str, bytes: &[u8]| -> Result<(), PackageError> {
+            zip.start_file(name, opts).map_err(zerr)?;
+            zip.write_all(bytes)
+                .map_err(io(format!("writing {name} into {}", out.display())))
+        };
+        add("modelDescription.xml", description.to_xml().as_bytes())?;
+        add(&format!("binaries/{PLATFORM}/{id}.so"), &so)?;
+        for (name, bytes) in resources {
+            add(&format!("resources/{name}"), bytes)?;
+        }
+        add("documentation/index.html", documentation.as_bytes())?;
+        zip.finish().map_err(zerr)?;
+        std::fs::rename(&tmp, out).map_err(io(format!("moving the archive to {}", out.display())))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The documentation page of an FMU: what it is, its equations and
+/// semantics (given as HTML), and a table of every variable.
+pub fn documentation(description: &ModelDescription, semantics_html: &str) -> String {
+    let mut rows = String::new();
+    for (i, v) in description.model_variables.iter().enumerate() {
+        let (unit, start) = match &v.kind {
+            VariableKind::Real {
+                attributes, start, ..
+            } => (
+                match (&attributes.unit, &attributes.display_unit) {
+                    (Some(u), Some(d)) => format!("{u} (shown in {d})"),
+                    (Some(u), None) => u.clone(),
+                    _ => String::new(),
+                },
+                start.map(|s| format!("{s:?}")).unwrap_or_default(),
+            ),
+            VariableKind::Integer { start, .. } => (
+                String::new(),
+                start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            _ => (String::new(), String::new()),
+        };
+        rows.push_str(&format!(
+            "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            i + 1,
+            html_escape(&v.name),
+            v.value_reference,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            html_escape(&unit),
+            html_escape(&start)
+        ));
+        if let Some(d) = &v.description {
+            rows.pop();
+            rows.push_str(&format!(
+                "<tr class=\"d\"><td></td><td colspan=\"6\">{}</td></tr>\n",
+                html_escape(d)
+            ));
+        }
+    }
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}td,th{{padding:2px 8px;text-align:left}}tr.d td{{color:#555;font-size:90%}}</style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>.</p>\n{semantics}\n<h2>Variables</h2>\n<table>\n<tr><th>#</th><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>unit</th><th>start</th></tr>\n{rows}</table>\n</body></html>\n",
+        name = html_escape(&description.model_name),
+        desc = html_escape(description.description.as_deref().unwrap_or("")),
+        guid = html_escape(&description.guid),
+        semantics = semantics_html,
+    )
+}
+
+/// The semantics section of the Aircraft documentation.
+const PLANT_SEMANTICS: &str = "<h2>Equations</h2>\n<p><code>x' = A x + B u (+ B_N w)</code>, <code>y = C x + D u</code>, with physical states. Each <code>fmi2DoStep(t, h)</code> advances the state exactly for the input held at its value at <code>t</code>: <code>x(t+h) = Phi(h) x(t) + Psi(h) u(t)</code>, <code>Phi = exp(A h)</code>, <code>Psi = (integral_0^h exp(A s) ds) B</code>, both from one exponential of <code>[[A h, B h], [0, 0]]</code> and cached per step size. Outputs are <code>y = C x + D u</code> at the current time and input; they depend directly on an input only where <code>D</code> is non-zero (declared in ModelStructure).</p>\n<p>With process noise configured, each step adds a sample of <code>N(0, Qd(h))</code>, <code>Qd(h) = integral_0^h exp(A s) B_N Qc B_N^T exp(A^T s) ds</code> (Van Loan), from a generator seeded by the parameter <code>seed</code>: a run is reproducible bit for bit, and the FMU state (get/set/serialize) includes the generator.</p>\n<p>Every matrix entry and initial state is a fixed parameter with a structured name (<code>A[2,3]</code>, <code>x0[1]</code>), settable before <code>fmi2ExitInitializationMode</code>.</p>\n";
+
+/// Packages a plant: from `config` (a TOML file) or the F-4E defaults,
+/// renamed to `name` if given, with the cdylib at `binary`, into
+/// `out_dir/<name>.fmu`. Returns the archive's path.
+pub fn package_plant(
+    config: Option<&Path>,
+    name: Option<&str>,
+    binary: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
+    use fmu_plant::config::PlantConfig;
+    let (mut cfg, file) = match config {
+        Some(p) => (
+            PlantConfig::from_file(p).map_err(|e| PackageError::Config(e.to_string()))?,
+            p.display().to_string(),
+        ),
+        None => (PlantConfig::default(), "<defaults>".to_string()),
+    };
+    if let Some(n) = name {
+        cfg.name = n.to_string();
+    }
+    let plant = cfg
+        .validate(&file)
+        .map_err(|e| PackageError::Config(e.to_string()))?;
+    let (_, description) = fmu_plant::Aircraft::new(&plant);
+    let out = out_dir.join(format!("{}.fmu", cfg.name));
+    let docs = documentation(&description, PLANT_SEMANTICS);
+    write_fmu(
+        &out,
+        &description,
+        binary,
+        &[("config.toml", cfg.to_toml().into_bytes())],
+        &docs,
+    )?;
+    Ok(out)
+}
