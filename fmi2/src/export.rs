@@ -371,6 +371,44 @@ macro_rules! export_fmu {
                     s::get_status::<M, fmi2String>(c, "fmi2GetStringStatus", s_, value, |_, _| None)
                 }
             }
+            // Every export has exactly its official type.
+            const _: () = {
+                use $crate::functions::*;
+                let _: fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
+                let _: fmi2GetVersionTYPE = fmi2GetVersion;
+                let _: fmi2SetDebugLoggingTYPE = fmi2SetDebugLogging;
+                let _: fmi2InstantiateTYPE = fmi2Instantiate;
+                let _: fmi2FreeInstanceTYPE = fmi2FreeInstance;
+                let _: fmi2SetupExperimentTYPE = fmi2SetupExperiment;
+                let _: fmi2ComponentOnlyTYPE = fmi2EnterInitializationMode;
+                let _: fmi2ComponentOnlyTYPE = fmi2ExitInitializationMode;
+                let _: fmi2ComponentOnlyTYPE = fmi2Terminate;
+                let _: fmi2ComponentOnlyTYPE = fmi2Reset;
+                let _: fmi2GetRealTYPE = fmi2GetReal;
+                let _: fmi2GetIntegerTYPE = fmi2GetInteger;
+                let _: fmi2GetBooleanTYPE = fmi2GetBoolean;
+                let _: fmi2GetStringTYPE = fmi2GetString;
+                let _: fmi2SetRealTYPE = fmi2SetReal;
+                let _: fmi2SetIntegerTYPE = fmi2SetInteger;
+                let _: fmi2SetBooleanTYPE = fmi2SetBoolean;
+                let _: fmi2SetStringTYPE = fmi2SetString;
+                let _: fmi2GetFMUstateTYPE = fmi2GetFMUstate;
+                let _: fmi2SetFMUstateTYPE = fmi2SetFMUstate;
+                let _: fmi2FreeFMUstateTYPE = fmi2FreeFMUstate;
+                let _: fmi2SerializedFMUstateSizeTYPE = fmi2SerializedFMUstateSize;
+                let _: fmi2SerializeFMUstateTYPE = fmi2SerializeFMUstate;
+                let _: fmi2DeSerializeFMUstateTYPE = fmi2DeSerializeFMUstate;
+                let _: fmi2GetDirectionalDerivativeTYPE = fmi2GetDirectionalDerivative;
+                let _: fmi2SetRealInputDerivativesTYPE = fmi2SetRealInputDerivatives;
+                let _: fmi2GetRealOutputDerivativesTYPE = fmi2GetRealOutputDerivatives;
+                let _: fmi2DoStepTYPE = fmi2DoStep;
+                let _: fmi2ComponentOnlyTYPE = fmi2CancelStep;
+                let _: fmi2GetStatusTYPE = fmi2GetStatus;
+                let _: fmi2GetRealStatusTYPE = fmi2GetRealStatus;
+                let _: fmi2GetIntegerStatusTYPE = fmi2GetIntegerStatus;
+                let _: fmi2GetBooleanStatusTYPE = fmi2GetBooleanStatus;
+                let _: fmi2GetStringStatusTYPE = fmi2GetStringStatus;
+            };
         }
     };
 }

@@ -17,6 +17,7 @@
 
 pub mod description;
 pub mod export;
+pub mod functions;
 pub mod slave;
 pub mod types;
 

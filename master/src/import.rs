@@ -1,0 +1,661 @@
+//! Importing an FMU: unzip, read the description, load the binary, and
+//! wrap the C API in a safe, typed Rust API.
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use fmi2::description::{ModelDescription, ReadError};
+use fmi2::functions::*;
+use fmi2::types::*;
+use thiserror::Error;
+
+/// Why an FMU could not be opened or instantiated.
+#[derive(Debug, Error)]
+pub enum ImportError {
+    /// The file is not a zip archive.
+    #[error("{file}: not an FMU (not a zip archive: {reason})")]
+    NotZip {
+        /// The FMU file.
+        file: String,
+        /// The zip error.
+        reason: String,
+    },
+    /// The archive has no modelDescription.xml.
+    #[error("{file}: no modelDescription.xml in the archive")]
+    NoDescription {
+        /// The FMU file.
+        file: String,
+    },
+    /// The description could not be read.
+    #[error("{file}: {source}")]
+    Xml {
+        /// The FMU file.
+        file: String,
+        /// Where and what.
+        source: ReadError,
+    },
+    /// The FMU does not support Co-Simulation.
+    #[error("{file}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")]
+    ModelExchangeOnly {
+        /// The FMU file.
+        file: String,
+    },
+    /// No binary for this platform.
+    #[error("{file}: no binary for this platform: {expected} is missing from the archive")]
+    NoBinary {
+        /// The FMU file.
+        file: String,
+        /// The path inside the archive that was expected.
+        expected: String,
+    },
+    /// The binary could not be loaded.
+    #[error("{file}: cannot load {binary}: {reason}")]
+    Load {
+        /// The FMU file.
+        file: String,
+        /// The binary.
+        binary: String,
+        /// The loader's message.
+        reason: String,
+    },
+    /// A required function is missing from the binary.
+    #[error("{file}: the binary does not export {symbol}")]
+    MissingSymbol {
+        /// The FMU file.
+        file: String,
+        /// The missing function.
+        symbol: String,
+    },
+    /// fmi2Instantiate returned NULL (a GUID mismatch, a bad resource...).
+    #[error("{file}: fmi2Instantiate failed{}", log_suffix(.log))]
+    Instantiate {
+        /// The FMU file.
+        file: String,
+        /// What the FMU logged.
+        log: Vec<LogRecord>,
+    },
+    /// File system trouble.
+    #[error("{what}: {source}")]
+    Io {
+        /// What was being done.
+        what: String,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+fn log_suffix(log: &[LogRecord]) -> String {
+    match log.last() {
+        Some(r) => format!(": {}", r.message),
+        None => String::new(),
+    }
+}
+
+/// A call that did not return fmi2OK.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{function} returned {status:?}{}", log_suffix(.log))]
+pub struct CallError {
+    /// The FMI function.
+    pub function: &'static str,
+    /// Its status.
+    pub status: fmi2Status,
+    /// The log lines it produced.
+    pub log: Vec<LogRecord>,
+}
+
+/// One line the FMU logged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRecord {
+    /// Status passed with the message.
+    pub status: fmi2Status,
+    /// Category.
+    pub category: String,
+    /// The message (the `%s` argument, or the format itself if the FMU did
+    /// not use `"%s"`).
+    pub message: String,
+}
+
+/// A private temporary folder, removed on drop.
+#[derive(Debug)]
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new() -> std::io::Result<Self> {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or(0);
+        let dir = std::env::temp_dir().join(format!(
+            "dfc-fmu-{}-{}-{nanos}",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir(&dir)?;
+        Ok(TempDir(dir))
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The resolved C API of one binary.
+#[allow(missing_docs)]
+pub struct Api {
+    _lib: libloading::Library,
+    pub get_types_platform: fmi2GetTypesPlatformTYPE,
+    pub get_version: fmi2GetVersionTYPE,
+    pub set_debug_logging: fmi2SetDebugLoggingTYPE,
+    pub instantiate: fmi2InstantiateTYPE,
+    pub free_instance: fmi2FreeInstanceTYPE,
+    pub setup_experiment: fmi2SetupExperimentTYPE,
+    pub enter_initialization_mode: fmi2ComponentOnlyTYPE,
+    pub exit_initialization_mode: fmi2ComponentOnlyTYPE,
+    pub terminate: fmi2ComponentOnlyTYPE,
+    pub reset: fmi2ComponentOnlyTYPE,
+    pub get_real: fmi2GetRealTYPE,
+    pub get_integer: fmi2GetIntegerTYPE,
+    pub get_boolean: fmi2GetBooleanTYPE,
+    pub get_string: fmi2GetStringTYPE,
+    pub set_real: fmi2SetRealTYPE,
+    pub set_integer: fmi2SetIntegerTYPE,
+    pub set_boolean: fmi2SetBooleanTYPE,
+    pub set_string: fmi2SetStringTYPE,
+    pub get_fmu_state: fmi2GetFMUstateTYPE,
+    pub set_fmu_state: fmi2SetFMUstateTYPE,
+    pub free_fmu_state: fmi2FreeFMUstateTYPE,
+    pub serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE,
+    pub serialize_fmu_state: fmi2SerializeFMUstateTYPE,
+    pub de_serialize_fmu_state: fmi2DeSerializeFMUstateTYPE,
+    pub get_directional_derivative: fmi2GetDirectionalDerivativeTYPE,
+    pub set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE,
+    pub get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE,
+    pub do_step: fmi2DoStepTYPE,
+    pub cancel_step: fmi2ComponentOnlyTYPE,
+    pub get_status: fmi2GetStatusTYPE,
+    pub get_real_status: fmi2GetRealStatusTYPE,
+    pub get_integer_status: fmi2GetIntegerStatusTYPE,
+    pub get_boolean_status: fmi2GetBooleanStatusTYPE,
+    pub get_string_status: fmi2GetStringStatusTYPE,
+}
+
+impl Api {
+    /// Loads a binary and resolves every function; `file` names the FMU in
+    /// errors.
+    pub fn load(file: &str, binary: &Path) -> Result<Api, ImportError> {
+        // SAFETY: loading a library runs its initialisers; an FMU binary is
+        // code the user asked us to run.
+        let lib = unsafe { libloading::Library::new(binary) }.map_err(|e| ImportError::Load {
+            file: file.to_string(),
+            binary: binary.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        macro_rules! sym {
+            ($name:literal) => {{
+                // SAFETY: the symbol is looked up by its official name and
+                // taken at its official type (fmi2FunctionTypes.h).
+                let s = unsafe { lib.get(concat!($name, "\0").as_bytes()) }.map_err(|_| {
+                    ImportError::MissingSymbol {
+                        file: file.to_string(),
+                        symbol: $name.to_string(),
+                    }
+                })?;
+                *s
+            }};
+        }
+        Ok(Api {
+            get_types_platform: sym!("fmi2GetTypesPlatform"),
+            get_version: sym!("fmi2GetVersion"),
+            set_debug_logging: sym!("fmi2SetDebugLogging"),
+            instantiate: sym!("fmi2Instantiate"),
+            free_instance: sym!("fmi2FreeInstance"),
+            setup_experiment: sym!("fmi2SetupExperiment"),
+            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
+            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
+            terminate: sym!("fmi2Terminate"),
+            reset: sym!("fmi2Reset"),
+            get_real: sym!("fmi2GetReal"),
+            get_integer: sym!("fmi2GetInteger"),
+            get_boolean: sym!("fmi2GetBoolean"),
+            get_string: sym!("fmi2GetString"),
+            set_real: sym!("fmi2SetReal"),
+            set_integer: sym!("fmi2SetInteger"),
+            set_boolean: sym!("fmi2SetBoolean"),
+            set_string: sym!("fmi2SetString"),
+            get_fmu_state: sym!("fmi2GetFMUstate"),
+            set_fmu_state: sym!("fmi2SetFMUstate"),
+            free_fmu_state: sym!("fmi2FreeFMUstate"),
+            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
+            de_serialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
+            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
+            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
+            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
+            do_step: sym!("fmi2DoStep"),
+            cancel_step: sym!("fmi2CancelStep"),
+            get_status: sym!("fmi2GetStatus"),
+            get_real_status: sym!("fmi2GetRealStatus"),
+            get_integer_status: sym!("fmi2GetIntegerStatus"),
+            get_boolean_status: sym!("fmi2GetBooleanStatus"),
+            get_string_status: sym!("fmi2GetStringStatus"),
+            _lib: lib,
+        })
+    }
+}
+
+/// An opened FMU: its extracted files, description and loaded binary.
+pub struct Fmu {
+    file: String,
+    dir: TempDir,
+    /// The parsed modelDescription.xml.
+    pub description: ModelDescription,
+    api: Arc<Api>,
+}
+
+impl Fmu {
+    /// Opens an `.fmu` archive.
+    pub fn open(path: &Path) -> Result<Fmu, ImportError> {
+        let file = path.display().to_string();
+        let f = std::fs::File::open(path).map_err(|e| ImportError::Io {
+            what: format!("opening {file}"),
+            source: e,
+        })?;
+        let mut zip = zip::ZipArchive::new(f).map_err(|e| ImportError::NotZip {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let dir = TempDir::new().map_err(|e| ImportError::Io {
+            what: "creating a temporary folder".to_string(),
+            source: e,
+        })?;
+        for i in 0..zip.len() {
+            let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
+                file: file.clone(),
+                reason: e.to_string(),
+            })?;
+            // enclosed_name refuses absolute paths and `..`, so an archive
+            // cannot write outside the temporary folder.
+            let Some(rel) = entry.enclosed_name() else {
+                continue;
+            };
+            let out = dir.0.join(rel);
+            if entry.is_dir() {
+                std::fs::create_dir_all(&out).map_err(|e| ImportError::Io {
+                    what: format!("extracting {file}"),
+                    source: e,
+                })?;
+                continue;
+            }
+            if let Some(parent) = out.parent() {
+                std::fs::create_dir_all(parent).map_err(|e| ImportError::Io {
+                    what: format!("extracting {file}"),
+                    source: e,
+                })?;
+            }
+            let mut w = std::fs::File::create(&out).map_err(|e| ImportError::Io {
+                what: format!("extracting {file}"),
+                source: e,
+            })?;
+            std::io::copy(&mut entry, &mut w).map_err(|e| ImportError::Io {
+                what: format!("extracting {file}"),
+                source: e,
+            })?;
+        }
+        let xml = std::fs::read_to_string(dir.0.join("modelDescription.xml"))
+            .map_err(|_| ImportError::NoDescription { file: file.clone() })?;
+        let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {
+            file: file.clone(),
+            source,
+        })?;
+        let Some(cs) = &description.co_simulation else {
+            return Err(ImportError::ModelExchangeOnly { file });
+        };
+        let rel = format!("binaries/linux64/{}.so", cs.model_identifier);
+        let binary = dir.0.join(&rel);
+        if !binary.exists() {
+            return Err(ImportError::NoBinary {
+                file,
+                expected: rel,
+            });
+        }
+        let api = Arc::new(Api::load(&file, &binary)?);
+        Ok(Fmu {
+            file,
+            dir,
+            description,
+            api,
+        })
+    }
+
+    /// The `file:` URI of the extracted `resources/` folder.
+    pub fn resource_uri(&self) -> String {
+        format!("file://{}", self.dir.0.join("resources").display())
+    }
+
+    /// The resolved C API, for tests that need to make raw calls.
+    pub fn api(&self) -> &Arc<Api> {
+        &self.api
+    }
+
+    /// Instantiates a Co-Simulation instance with the description's GUID.
+    pub fn instantiate(&self, name: &str, logging: bool) -> Result<Instance, ImportError> {
+        self.instantiate_with(name, &self.description.guid, logging)
+    }
+
+    /// Instantiates with an explicit GUID (to test GUID checking).
+    pub fn instantiate_with(
+        &self,
+        name: &str,
+        guid: &str,
+        logging: bool,
+    ) -> Result<Instance, ImportError> {
+        let sink = Box::new(LogSink::default());
+        let callbacks = Box::new(fmi2CallbackFunctions {
+            logger: Some(logger_entry()),
+            allocateMemory: Some(calloc_entry),
+            freeMemory: Some(free_entry),
+            stepFinished: None,
+            componentEnvironment: &*sink as *const LogSink as *mut c_void,
+        });
+        let cname = CString::new(name).unwrap_or_default();
+        let cguid = CString::new(guid).unwrap_or_default();
+        let curi = CString::new(self.resource_uri()).unwrap_or_default();
+        // SAFETY: every string is NUL-terminated and lives across the call;
+        // the callback structure and the sink are boxed, so their addresses
+        // stay valid for the instance's whole life (they move into it).
+        let c = unsafe {
+            (self.api.instantiate)(
+                cname.as_ptr(),
+                fmi2Type::fmi2CoSimulation,
+                cguid.as_ptr(),
+                curi.as_ptr(),
+                &*callbacks,
+                fmi2False,
+                if logging { fmi2True } else { fmi2False },
+            )
+        };
+        if c.is_null() {
+            return Err(ImportError::Instantiate {
+                file: self.file.clone(),
+                log: sink.take(),
+            });
+        }
+        Ok(Instance {
+            api: self.api.clone(),
+            c,
+            _callbacks: callbacks,
+            sink,
+        })
+    }
+}
+
+/// Where an instance's log lines go.
+#[derive(Default)]
+pub struct LogSink(Mutex<Vec<LogRecord>>);
+
+impl LogSink {
+    /// Takes every line logged so far.
+    pub fn take(&self) -> Vec<LogRecord> {
+        self.0
+            .lock()
+            .map(|mut v| std::mem::take(&mut *v))
+            .unwrap_or_default()
+    }
+}
+
+/// The logger we hand to FMUs. FMI declares it variadic; Rust cannot
+/// define a variadic function, so it is defined with the one argument that
+/// a `"%s"` format carries. On the platforms we load binaries for (x86-64
+/// and AArch64 Linux), variadic and fixed arguments are passed in the same
+/// registers, so this receives the message exactly; a message logged with
+/// another format is recorded as its format string, unexpanded.
+extern "C" fn logger(
+    env: fmi2ComponentEnvironment,
+    _name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    message: fmi2String,
+    arg: *const c_char,
+) {
+    if env.is_null() {
+        return;
+    }
+    // SAFETY: `env` is the LogSink we passed as componentEnvironment, alive
+    // as long as the instance; strings are NUL-terminated per FMI 2.0, and
+    // `arg` is read only when the format says it is a string.
+    unsafe {
+        let sink = &*(env as *const LogSink);
+        let text = |p: *const c_char| {
+            if p.is_null() {
+                String::new()
+            } else {
+                CStr::from_ptr(p).to_string_lossy().into_owned()
+            }
+        };
+        let fmt = text(message);
+        let message = if fmt == "%s" { text(arg) } else { fmt };
+        if let Ok(mut v) = sink.0.lock() {
+            v.push(LogRecord {
+                status,
+                category: text(category),
+                message,
+            });
+        }
+    }
+}
+
+fn logger_entry() -> unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+) {
+    let f: extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        *const c_char,
+    ) = logger;
+    // SAFETY: see `logger`: on our platforms a call through the variadic
+    // type passes the first variadic argument where `logger` reads `arg`.
+    unsafe { std::mem::transmute(f) }
+}
+
+unsafe extern "C" fn calloc_entry(n: usize, size: usize) -> *mut c_void {
+    // SAFETY: plain C allocation as FMI's allocateMemory asks.
+    unsafe { libc_calloc(n, size) }
+}
+
+unsafe extern "C" fn free_entry(p: *mut c_void) {
+    // SAFETY: frees what calloc_entry allocated.
+    unsafe { libc_free(p) }
+}
+
+extern "C" {
+    #[link_name = "calloc"]
+    fn libc_calloc(n: usize, size: usize) -> *mut c_void;
+    #[link_name = "free"]
+    fn libc_free(p: *mut c_void);
+}
+
+/// One instance with a safe, typed API; freed on drop.
+pub struct Instance {
+    api: Arc<Api>,
+    c: fmi2Component,
+    _callbacks: Box<fmi2CallbackFunctions>,
+    sink: Box<LogSink>,
+}
+
+// SAFETY: an FMI 2.0 instance may be used from any thread as long as calls
+// are not concurrent; &mut self on every call guarantees that.
+unsafe impl Send for Instance {}
+
+impl Instance {
+    fn check(&self, function: &'static str, status: fmi2Status) -> Result<(), CallError> {
+        if status == fmi2Status::fmi2OK {
+            Ok(())
+        } else {
+            Err(CallError {
+                function,
+                status,
+                log: self.sink.take(),
+            })
+        }
+    }
+
+    /// The raw component handle, for tests that make raw calls.
+    pub fn raw(&self) -> fmi2Component {
+        self.c
+    }
+
+    /// Log lines since the last call that returned them.
+    pub fn take_log(&self) -> Vec<LogRecord> {
+        self.sink.take()
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe {
+            (self.api.setup_experiment)(
+                self.c,
+                fmi2False,
+                0.0,
+                start,
+                stop.is_some() as fmi2Boolean,
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s)
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe { (self.api.enter_initialization_mode)(self.c) };
+        self.check("fmi2EnterInitializationMode", s)
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe { (self.api.exit_initialization_mode)(self.c) };
+        self.check("fmi2ExitInitializationMode", s)
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe { (self.api.terminate)(self.c) };
+        self.check("fmi2Terminate", s)
+    }
+
+    /// `fmi2Reset`.
+    pub fn reset(&mut self) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe { (self.api.reset)(self.c) };
+        self.check("fmi2Reset", s)
+    }
+
+    /// `fmi2SetReal`.
+    pub fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
+        let n = vr.len().min(values.len());
+        // SAFETY: both slices have at least `n` entries.
+        let s = unsafe { (self.api.set_real)(self.c, vr.as_ptr(), n, values.as_ptr()) };
+        self.check("fmi2SetReal", s)
+    }
+
+    /// `fmi2GetReal` into `out` (as many values as `vr`).
+    pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
+        let n = vr.len().min(out.len());
+        // SAFETY: both slices have at least `n` entries.
+        let s = unsafe { (self.api.get_real)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) };
+        self.check("fmi2GetReal", s)
+    }
+
+    /// `fmi2SetInteger`.
+    pub fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
+        let n = vr.len().min(values.len());
+        // SAFETY: both slices have at least `n` entries.
+        let s = unsafe { (self.api.set_integer)(self.c, vr.as_ptr(), n, values.as_ptr()) };
+        self.check("fmi2SetInteger", s)
+    }
+
+    /// `fmi2GetInteger`.
+    pub fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
+        let n = vr.len().min(out.len());
+        // SAFETY: both slices have at least `n` entries.
+        let s = unsafe { (self.api.get_integer)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) };
+        self.check("fmi2GetInteger", s)
+    }
+
+    /// `fmi2DoStep`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
+        // SAFETY: `c` is our live instance.
+        let s = unsafe { (self.api.do_step)(self.c, t, h, fmi2False) };
+        self.check("fmi2DoStep", s)
+    }
+
+    /// Saves the FMU state and serializes it.
+    pub fn save_state(&mut self) -> Result<Vec<u8>, CallError> {
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `state` is a valid out-pointer; the FMU allocates it and
+        // we free it below with the same instance.
+        unsafe {
+            let s = (self.api.get_fmu_state)(self.c, &mut state);
+            self.check("fmi2GetFMUstate", s)?;
+            let mut size = 0usize;
+            let s = (self.api.serialized_fmu_state_size)(self.c, state, &mut size);
+            let result = self.check("fmi2SerializedFMUstateSize", s).and_then(|()| {
+                let mut buf = vec![0u8; size];
+                let s = (self.api.serialize_fmu_state)(
+                    self.c,
+                    state,
+                    buf.as_mut_ptr() as *mut fmi2Byte,
+                    size,
+                );
+                self.check("fmi2SerializeFMUstate", s).map(|()| buf)
+            });
+            let s = (self.api.free_fmu_state)(self.c, &mut state);
+            let freed = self.check("fmi2FreeFMUstate", s);
+            let buf = result?;
+            freed.map(|()| buf)
+        }
+    }
+
+    /// Restores a state serialized by [`Instance::save_state`].
+    pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), CallError> {
+        let mut state: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: `bytes` is readable for its length; the state the FMU
+        // allocates is freed before returning.
+        unsafe {
+            let s = (self.api.de_serialize_fmu_state)(
+                self.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut state,
+            );
+            self.check("fmi2DeSerializeFMUstate", s)?;
+            let s = (self.api.set_fmu_state)(self.c, state);
+            let set = self.check("fmi2SetFMUstate", s);
+            let s = (self.api.free_fmu_state)(self.c, &mut state);
+            set.and_then(|()| self.check("fmi2FreeFMUstate", s))
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // SAFETY: `c` is our live instance and is not used after this.
+        unsafe { (self.api.free_instance)(self.c) }
+    }
+}

@@ -1,0 +1,13 @@
+//! # master: the FMI 2.0 importer (and, to come, master and CLI)
+//!
+//! ## Design note
+//!
+//! [`import`] opens any FMI 2.0 Co-Simulation `.fmu`: it unzips the archive
+//! into a private temporary folder (removed when the [`import::Fmu`] is
+//! dropped), reads modelDescription.xml with the fmi2 crate's reader, loads
+//! `binaries/linux64/<modelIdentifier>.so`, resolves all 34 functions, and
+//! wraps the C API in [`import::Instance`], whose calls return `Result`s
+//! carrying the FMU's status and its log lines. This crate and fmi2 are the
+//! only ones with `unsafe`; each block has a `// SAFETY:` comment.
+
+pub mod import;

@@ -1,0 +1,63 @@
+//! Shared helpers of the integration tests: where the packaged FMUs and
+//! binaries are (set by `cargo xtask test`), a private scratch folder, and
+//! running the project's Python scripts with the test environment.
+//!
+//! Every helper fails with a message saying how to get what is missing:
+//! an integration test that silently skipped would prove nothing.
+
+#![allow(clippy::expect_used, clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn env_path(var: &str) -> PathBuf {
+    match std::env::var_os(var) {
+        Some(p) => PathBuf::from(p),
+        None => panic!("{var} is not set: run the README's test command (cargo xtask test), which builds and packages the FMUs and sets it"),
+    }
+}
+
+/// The folder with the packaged default FMUs (`Aircraft.fmu`, ...).
+pub fn fmu_dir() -> PathBuf {
+    env_path("DFC_FMU_DIR")
+}
+
+/// The folder with the release cdylibs (`libfmu_plant.so`, ...).
+pub fn binary_dir() -> PathBuf {
+    env_path("DFC_BINARY_DIR")
+}
+
+/// The Python interpreter of the test environment (numpy, scipy, fmpy).
+pub fn python() -> PathBuf {
+    env_path("DFC_PYTHON")
+}
+
+/// A scratch folder unique to one test, emptied first.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dfc-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `tests/python/<script>` with arguments; returns stdout, panicking
+/// with stderr on failure.
+pub fn run_python(script: &str, args: &[&str]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("python")
+        .join(script);
+    let out = Command::new(python())
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{} failed ({}):\n{}\n{}",
+        path.display(),
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}

@@ -1,0 +1,532 @@
+//! The Aircraft FMU through its C ABI, loaded by our importer: exact
+//! stepping against the numerical core, every bad call with its log line,
+//! FMU state round trips, and concurrent instances.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use fmi2::types::*;
+use integration_tests::fmu_dir;
+use master::import::{Fmu, Instance};
+use sampled_data::c2d::phi_psi;
+use sampled_data::{DMatrix, DVector};
+
+fn aircraft() -> Fmu {
+    Fmu::open(&fmu_dir().join("Aircraft.fmu")).unwrap()
+}
+
+fn vr(fmu: &Fmu, name: &str) -> u32 {
+    fmu.description
+        .model_variables
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .value_reference
+}
+
+fn f4e() -> (DMatrix<f64>, DMatrix<f64>) {
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    (a, b)
+}
+
+fn initialised(fmu: &Fmu) -> Instance {
+    let mut i = fmu.instantiate("plant", false).unwrap();
+    i.setup_experiment(0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    i
+}
+
+fn outputs(fmu: &Fmu, i: &mut Instance) -> [f64; 4] {
+    let vrs = ["u", "w", "q", "theta"].map(|n| vr(fmu, n));
+    let mut y = [0.0; 4];
+    i.get_real(&vrs, &mut y).unwrap();
+    y
+}
+
+/// Steps with a doublet on eta and a thrust step, at several step sizes,
+/// and compares every communication point with Phi/Psi from the core.
+#[test]
+fn steps_exactly_for_the_held_input_at_any_step_size() {
+    let fmu = aircraft();
+    let (a, b) = f4e();
+    let (eta, thrust) = (vr(&fmu, "eta"), vr(&fmu, "thrust"));
+    for h in [0.0005, 0.0125, 0.05, 0.3] {
+        let mut inst = initialised(&fmu);
+        let (phi, psi) = phi_psi(&a, &b, h).unwrap();
+        let mut x = DVector::<f64>::zeros(4);
+        let steps = (2.0 / h).round() as usize;
+        let mut worst: f64 = 0.0;
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let u = DVector::from_vec(vec![
+                if (0.5..1.0).contains(&t) {
+                    0.1
+                } else if (1.0..1.5).contains(&t) {
+                    -0.1
+                } else {
+                    0.0
+                },
+                if t >= 0.2 { 100.0 } else { 0.0 },
+            ]);
+            inst.set_real(&[eta, thrust], u.as_slice()).unwrap();
+            inst.do_step(t, h).unwrap();
+            x = &phi * x + &psi * u;
+            let y = outputs(&fmu, &mut inst);
+            for i in 0..4 {
+                worst = worst.max((y[i] - x[i]).abs() / x.amax().max(1e-300));
+            }
+        }
+        assert!(worst < 1e-12, "h = {h}: relative difference {worst:e}");
+    }
+}
+
+#[test]
+fn a_wrong_guid_is_refused_with_both_guids_in_the_log() {
+    let fmu = aircraft();
+    let err = fmu
+        .instantiate_with("plant", "{00000000-0000-0000-0000-000000000000}", false)
+        .err()
+        .unwrap();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("GUID mismatch: the FMU's description has"),
+        "{msg}"
+    );
+    assert!(msg.contains(&fmu.description.guid), "{msg}");
+    assert!(
+        msg.contains("but the master passed {00000000-0000-0000-0000-000000000000}"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn bad_values_are_refused_and_leave_the_instance_unchanged() {
+    let fmu = aircraft();
+    let mut i = initialised(&fmu);
+    let eta = vr(&fmu, "eta");
+    i.set_real(&[eta], &[0.05]).unwrap();
+    // NaN input: refused, named, and the earlier value kept.
+    let e = i.set_real(&[eta], &[f64::NAN]).unwrap_err();
+    assert_eq!(e.status, fmi2Status::fmi2Error);
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetReal: 'eta' would be set to NaN, which is not finite; nothing was set"
+    );
+    let mut v = [0.0];
+    i.get_real(&[eta], &mut v).unwrap();
+    assert_eq!(v[0], 0.05);
+    // Unknown value reference.
+    let e = i.set_real(&[9999], &[1.0]).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetReal: unknown value reference 9999 for a Real variable"
+    );
+    let e = i.get_real(&[9999], &mut v).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2GetReal: unknown value reference 9999 for a Real variable"
+    );
+    // A fixed parameter after initialisation.
+    let a23 = vr(&fmu, "A[2,3]");
+    let e = i.set_real(&[a23], &[1.0]).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetReal: cannot set 'A[2,3]' in state 'step complete': it is a fixed parameter, settable only before fmi2ExitInitializationMode"
+    );
+    // An output is never settable.
+    let e = i.set_real(&[vr(&fmu, "q")], &[1.0]).unwrap_err();
+    assert_eq!(e.log.last().unwrap().message, "fmi2SetReal: cannot set 'q' in state 'step complete': its causality is output, which the master cannot set");
+    // A multi-value set with one bad value sets nothing.
+    let thrust = vr(&fmu, "thrust");
+    let e = i
+        .set_real(&[thrust, eta], &[5.0, f64::INFINITY])
+        .unwrap_err();
+    assert!(e
+        .log
+        .last()
+        .unwrap()
+        .message
+        .contains("'eta' would be set to inf"));
+    i.get_real(&[thrust], &mut v).unwrap();
+    assert_eq!(v[0], 0.0, "thrust must not have been set");
+    // Steps of non-positive size and at the wrong time.
+    let e = i.do_step(0.0, 0.0).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep: communicationStepSize 0 must be positive and finite"
+    );
+    let e = i.do_step(0.0, -0.1).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep: communicationStepSize -0.1 must be positive and finite"
+    );
+    let e = i.do_step(0.5, 0.01).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep: currentCommunicationPoint 0.5 does not match the FMU's time 0"
+    );
+    // After all that, the instance still steps normally.
+    i.do_step(0.0, 0.01).unwrap();
+    i.do_step(0.01, 0.01).unwrap();
+}
+
+#[test]
+fn a_nan_parameter_is_refused_before_initialisation() {
+    let fmu = aircraft();
+    let mut i = fmu.instantiate("plant", false).unwrap();
+    let e = i.set_real(&[vr(&fmu, "B[2,1]")], &[f64::NAN]).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetReal: 'B[2,1]' would be set to NaN, which is not finite; nothing was set"
+    );
+    // A finite one is accepted and changes the dynamics.
+    i.set_real(&[vr(&fmu, "x0[4]")], &[0.01]).unwrap();
+    i.setup_experiment(0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let mut theta = [0.0];
+    i.get_real(&[vr(&fmu, "theta")], &mut theta).unwrap();
+    assert_eq!(theta[0], 0.01);
+}
+
+#[test]
+fn every_wrong_state_call_is_refused_with_the_state_named() {
+    let fmu = aircraft();
+    let mut i = fmu.instantiate("plant", false).unwrap();
+    let mut v = [0.0];
+    let e = i.do_step(0.0, 0.1).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep is not allowed in state 'instantiated' (allowed in: step complete)"
+    );
+    let e = i.get_real(&[0], &mut v).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2GetReal is not allowed in state 'instantiated' (allowed in: initialization mode, step complete, terminated, error)"
+    );
+    let e = i.exit_initialization_mode().unwrap_err();
+    assert_eq!(e.log.last().unwrap().message, "fmi2ExitInitializationMode is not allowed in state 'instantiated' (allowed in: initialization mode)");
+    let e = i.terminate().unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2Terminate is not allowed in state 'instantiated' (allowed in: step complete, error)"
+    );
+    i.enter_initialization_mode().unwrap();
+    let e = i.setup_experiment(0.0, None).unwrap_err();
+    assert_eq!(e.log.last().unwrap().message, "fmi2SetupExperiment is not allowed in state 'initialization mode' (allowed in: instantiated)");
+    let e = i.enter_initialization_mode().unwrap_err();
+    assert_eq!(e.log.last().unwrap().message, "fmi2EnterInitializationMode is not allowed in state 'initialization mode' (allowed in: instantiated)");
+    let e = i.do_step(0.0, 0.1).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep is not allowed in state 'initialization mode' (allowed in: step complete)"
+    );
+    i.exit_initialization_mode().unwrap();
+    let e = i.enter_initialization_mode().unwrap_err();
+    assert_eq!(e.log.last().unwrap().message, "fmi2EnterInitializationMode is not allowed in state 'step complete' (allowed in: instantiated)");
+    i.do_step(0.0, 0.1).unwrap();
+    i.terminate().unwrap();
+    let e = i.do_step(0.1, 0.1).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2DoStep is not allowed in state 'terminated' (allowed in: step complete)"
+    );
+    let e = i.set_real(&[0], &[1.0]).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetReal is not allowed in state 'terminated'"
+    );
+    i.get_real(&[0], &mut v).unwrap();
+    // Reset returns to the freshly instantiated state.
+    i.reset().unwrap();
+    let e = i.do_step(0.0, 0.1).unwrap_err();
+    assert!(e
+        .log
+        .last()
+        .unwrap()
+        .message
+        .contains("state 'instantiated'"));
+    i.setup_experiment(0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    i.do_step(0.0, 0.1).unwrap();
+}
+
+/// Raw calls with pointers our safe wrapper never passes.
+#[test]
+fn null_and_model_exchange_instantiation_return_null_without_crashing() {
+    let fmu = aircraft();
+    let api = fmu.api().clone();
+    let name = c"plant";
+    let guid = std::ffi::CString::new(fmu.description.guid.clone()).unwrap();
+    let uri = std::ffi::CString::new(fmu.resource_uri()).unwrap();
+    // SAFETY: every pointer is null or valid for the call; the FMU must
+    // refuse the null ones without dereferencing them.
+    unsafe {
+        let c = (api.instantiate)(
+            name.as_ptr(),
+            fmi2Type::fmi2CoSimulation,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            std::ptr::null(),
+            fmi2False,
+            fmi2False,
+        );
+        assert!(c.is_null(), "null callbacks");
+        let cb = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let c = (api.instantiate)(
+            name.as_ptr(),
+            fmi2Type::fmi2CoSimulation,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &cb,
+            fmi2False,
+            fmi2False,
+        );
+        assert!(c.is_null(), "null logger");
+        (api.free_instance)(std::ptr::null_mut());
+        assert_eq!(
+            (api.do_step)(std::ptr::null_mut(), 0.0, 0.1, fmi2False),
+            fmi2Status::fmi2Error
+        );
+    }
+    // Model Exchange through the safe path is impossible by construction,
+    // so check it with a raw call that logs into our sink: the importer's
+    // instantiate_with always asks for Co-Simulation; here we flip it.
+    let err = master_model_exchange(&fmu);
+    assert_eq!(err, "fmi2Instantiate: fmuType fmi2ModelExchange is not supported: this FMU implements Co-Simulation only");
+}
+
+/// Instantiates as Model Exchange and returns the error logged.
+fn master_model_exchange(fmu: &Fmu) -> String {
+    use std::ffi::{c_char, c_void, CStr};
+    use std::sync::Mutex;
+    static LAST: Mutex<String> = Mutex::new(String::new());
+    extern "C" fn log(
+        _e: *mut c_void,
+        _n: fmi2String,
+        _s: fmi2Status,
+        _c: fmi2String,
+        fmt: fmi2String,
+        arg: *const c_char,
+    ) {
+        // SAFETY: the FMU passes NUL-terminated strings and "%s" with one
+        // string argument (the importer's logger documents the convention).
+        unsafe {
+            assert_eq!(CStr::from_ptr(fmt).to_str().unwrap(), "%s");
+            *LAST.lock().unwrap() = CStr::from_ptr(arg).to_string_lossy().into_owned();
+        }
+    }
+    let f: extern "C" fn(
+        *mut c_void,
+        fmi2String,
+        fmi2Status,
+        fmi2String,
+        fmi2String,
+        *const c_char,
+    ) = log;
+    // SAFETY: see master::import::logger for the variadic convention.
+    let logger = unsafe {
+        std::mem::transmute::<
+            _,
+            unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(f)
+    };
+    let cb = fmi2CallbackFunctions {
+        logger: Some(logger),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let guid = std::ffi::CString::new(fmu.description.guid.clone()).unwrap();
+    let uri = std::ffi::CString::new(fmu.resource_uri()).unwrap();
+    // SAFETY: valid pointers for the call.
+    let c = unsafe {
+        (fmu.api().instantiate)(
+            c"me".as_ptr(),
+            fmi2Type::fmi2ModelExchange,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &cb,
+            fmi2False,
+            fmi2False,
+        )
+    };
+    assert!(c.is_null());
+    let s = LAST.lock().unwrap().clone();
+    s
+}
+
+#[test]
+fn saved_state_resumes_the_same_trajectory_bit_for_bit() {
+    for fmu_path in [fmu_dir().join("Aircraft.fmu"), noisy_fmu()] {
+        let fmu = Fmu::open(&fmu_path).unwrap();
+        let mut i = initialised(&fmu);
+        let eta = vr(&fmu, "eta");
+        let h = 0.0125;
+        let mut t = 0.0;
+        for k in 0..40 {
+            i.set_real(&[eta], &[0.01 * (k % 7) as f64]).unwrap();
+            i.do_step(t, h).unwrap();
+            t += h;
+        }
+        let saved = i.save_state().unwrap();
+        let run = |i: &mut Instance, t0: f64| -> Vec<u64> {
+            let mut t = t0;
+            let mut out = Vec::new();
+            for k in 0..40 {
+                i.set_real(&[eta], &[-0.02 * (k % 5) as f64]).unwrap();
+                i.do_step(t, h).unwrap();
+                t += h;
+                out.extend(outputs(&fmu, i).map(f64::to_bits));
+            }
+            out
+        };
+        let first = run(&mut i, t);
+        i.restore_state(&saved).unwrap();
+        let again = run(&mut i, t);
+        assert_eq!(first, again, "{}", fmu_path.display());
+        // The bytes also restore into a fresh instance.
+        let mut j = initialised(&fmu);
+        j.restore_state(&saved).unwrap();
+        assert_eq!(run(&mut j, t), first);
+        // Garbage is refused with a reason.
+        let e = j.restore_state(&saved[..10]).unwrap_err();
+        assert!(
+            e.log
+                .last()
+                .unwrap()
+                .message
+                .starts_with("fmi2DeSerializeFMUstate: "),
+            "{:?}",
+            e.log
+        );
+    }
+}
+
+/// An FMU with process noise, packaged once per test process.
+fn noisy_fmu() -> PathBuf {
+    static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = integration_tests::scratch("noisy");
+        let cfg = dir.join("noisy.toml");
+        let mut text = fmu_plant::config::PlantConfig::default().to_toml();
+        text = text.replace("name = \"Aircraft\"", "name = \"NoisyAircraft\"");
+        text.push_str("\n[noise]\nB_N = [[0.0], [1.0], [0.0], [0.0]]\nQc = [[0.5]]\nseed = 7\n");
+        std::fs::write(&cfg, text).unwrap();
+        packaging::package_plant(
+            Some(&cfg),
+            None,
+            &integration_tests::binary_dir().join("libfmu_plant.so"),
+            &dir,
+        )
+        .unwrap()
+    })
+    .clone()
+}
+
+#[test]
+fn noise_is_reproducible_and_has_the_exact_discrete_covariance() {
+    let fmu = Fmu::open(&noisy_fmu()).unwrap();
+    let h = 0.05;
+    let (a, _) = f4e();
+    let b_n = DMatrix::from_row_slice(4, 1, &[0.0, 1.0, 0.0, 0.0]);
+    let qc = DMatrix::from_element(1, 1, 0.5);
+    let (phi, qd) = sampled_data::noise::van_loan(&a, &b_n, &qc, h).unwrap();
+    let run = |seed: i32| -> Vec<DVector<f64>> {
+        let mut i = fmu.instantiate("noisy", false).unwrap();
+        i.set_integer(&[0], &[seed]).unwrap();
+        i.setup_experiment(0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut xs = vec![DVector::zeros(4)];
+        for k in 0..4000 {
+            i.do_step(k as f64 * h, h).unwrap();
+            xs.push(DVector::from_row_slice(&outputs(&fmu, &mut i)));
+        }
+        xs
+    };
+    let xs = run(7);
+    let bits = |v: &[DVector<f64>]| {
+        v.iter()
+            .flat_map(|x| x.iter().map(|e| e.to_bits()).collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&xs), bits(&run(7)), "same seed, same run bit for bit");
+    assert_ne!(xs[10], run(8)[10], "another seed, another run");
+    // The increments w(k) = x(k+1) - Phi x(k) must have covariance Qd(h).
+    let mut cov = DMatrix::<f64>::zeros(4, 4);
+    for k in 0..xs.len() - 1 {
+        let w = &xs[k + 1] - &phi * &xs[k];
+        cov += &w * w.transpose();
+    }
+    cov /= (xs.len() - 1) as f64;
+    for i in 0..4 {
+        if qd[(i, i)] > 1e-6 * qd.amax() {
+            let rel = (cov[(i, i)] / qd[(i, i)] - 1.0).abs();
+            assert!(
+                rel < 0.1,
+                "variance of state {i}: {} vs Qd {} ({rel})",
+                cov[(i, i)],
+                qd[(i, i)]
+            );
+        }
+    }
+}
+
+#[test]
+fn sixteen_instances_in_eight_threads_match_sequential_runs() {
+    let fmu = std::sync::Arc::new(aircraft());
+    let eta = vr(&fmu, "eta");
+    let run = |fmu: &Fmu, k: usize| -> Vec<u64> {
+        let mut i = initialised(fmu);
+        let mut out = Vec::new();
+        let h = 0.0125;
+        for s in 0..200 {
+            i.set_real(&[eta], &[0.001 * ((s + k) % 11) as f64])
+                .unwrap();
+            i.do_step(s as f64 * h, h).unwrap();
+            out.extend(outputs(fmu, &mut i).map(f64::to_bits));
+        }
+        out
+    };
+    let sequential: Vec<Vec<u64>> = (0..16).map(|k| run(&fmu, k)).collect();
+    let mut parallel: Vec<Option<Vec<u64>>> = vec![None; 16];
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..8)
+            .map(|t| {
+                let fmu = fmu.clone();
+                s.spawn(move || [2 * t, 2 * t + 1].map(|k| (k, run(&fmu, k))))
+            })
+            .collect();
+        for h in handles {
+            for (k, r) in h.join().unwrap() {
+                parallel[k] = Some(r);
+            }
+        }
+    });
+    for k in 0..16 {
+        assert_eq!(
+            parallel[k].as_ref().unwrap(),
+            &sequential[k],
+            "instance {k}"
+        );
+    }
+}
