@@ -22,6 +22,9 @@ macro_rules! export_fmu {
             // SAFETY (all functions below): the FMI 2.0 standard is the
             // contract; each pointer argument is null or valid as it
             // requires, and `crate::slave` checks nulls before any use.
+            // (The packaging tool reads the functions between the two
+            // marker lines to generate the C header; keep them there.)
+            // --- exports begin ---
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> fmi2String {
@@ -371,6 +374,7 @@ macro_rules! export_fmu {
                     s::get_status::<M, fmi2String>(c, "fmi2GetStringStatus", s_, value, |_, _| None)
                 }
             }
+            // --- exports end ---
             // Every export has exactly its official type.
             const _: () = {
                 use $crate::functions::*;

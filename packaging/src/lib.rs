@@ -11,6 +11,8 @@
 //! written, and the archive is written to a temporary file renamed into
 //! place at the end, so a failure never leaves a partial `.fmu` behind.
 
+pub mod header;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

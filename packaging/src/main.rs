@@ -39,6 +39,9 @@ enum Cmd {
     /// Build the FMU binaries (release) and package FMUs into target/fmu:
     /// with no option, every default FMU (Aircraft.fmu, the F-4E); with
     /// --plant, the user's plant.
+    /// Generate the C header of the FMU exports (cbindgen) into
+    /// target/fmu/include/dfc_fmi2.h and print its path.
+    Header,
     Fmu {
         /// A plant configuration file (TOML) to package instead of the F-4E.
         #[arg(long)]
@@ -71,6 +74,11 @@ fn run() -> Result<ExitCode> {
             println!("{}", py.display());
             Ok(ExitCode::SUCCESS)
         }
+        Cmd::Header => {
+            let path = write_header(&root)?;
+            println!("{}", path.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Fmu { plant, name, out } => {
             let bin = build_fmu_binaries(&root)?;
             let out = out.unwrap_or_else(|| root.join("target").join("fmu"));
@@ -90,6 +98,7 @@ fn run() -> Result<ExitCode> {
             let aircraft =
                 packaging::package_plant(None, None, &bin.join("libfmu_plant.so"), &fmu_dir)?;
             eprintln!("xtask: packaged {}", aircraft.display());
+            let header = write_header(&root)?;
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut child = Command::new(cargo)
                 .current_dir(&root)
@@ -98,6 +107,7 @@ fn run() -> Result<ExitCode> {
                 .env("DFC_PYTHON", &py)
                 .env("DFC_FMU_DIR", &fmu_dir)
                 .env("DFC_BINARY_DIR", &bin)
+                .env("DFC_HEADER", &header)
                 .stdout(Stdio::piped())
                 .spawn()
                 .context("could not start cargo test")?;
@@ -158,6 +168,16 @@ fn workspace_root() -> Result<PathBuf> {
     here.parent()
         .map(Path::to_path_buf)
         .context("the packaging crate has no parent directory")
+}
+
+/// Writes the generated C header; returns its path.
+fn write_header(root: &Path) -> Result<PathBuf> {
+    let text = packaging::header::generate().map_err(anyhow::Error::msg)?;
+    let dir = root.join("target").join("fmu").join("include");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join("dfc_fmi2.h");
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
 }
 
 /// Builds the FMU crates' cdylibs in release mode; returns the folder that

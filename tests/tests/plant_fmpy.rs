@@ -28,9 +28,22 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
     let dir = scratch("validate");
     let cfg = dir.join("small.toml");
     std::fs::write(&cfg, SMALL).unwrap();
-    let small = packaging::package_plant(Some(&cfg), None, &binary_dir().join("libfmu_plant.so"), &dir).unwrap();
+    let small = packaging::package_plant(
+        Some(&cfg),
+        None,
+        &binary_dir().join("libfmu_plant.so"),
+        &dir,
+    )
+    .unwrap();
     let aircraft = fmu_dir().join("Aircraft.fmu");
-    let out = run_python("fmpy_plant.py", &["validate", aircraft.to_str().unwrap(), small.to_str().unwrap()]);
+    let out = run_python(
+        "fmpy_plant.py",
+        &[
+            "validate",
+            aircraft.to_str().unwrap(),
+            small.to_str().unwrap(),
+        ],
+    );
     assert_eq!(out, "", "fmpy found problems");
     // D != 0 only for (rate, force): rate depends directly on the input
     // (index 1), pos does not.
@@ -40,9 +53,17 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
         .model_structure
         .outputs
         .iter()
-        .map(|u| (d.model_variables[u.index as usize - 1].name.clone(), u.dependencies.clone().unwrap()))
+        .map(|u| {
+            (
+                d.model_variables[u.index as usize - 1].name.clone(),
+                u.dependencies.clone().unwrap(),
+            )
+        })
         .collect();
-    assert_eq!(deps, vec![("pos".to_string(), vec![]), ("rate".to_string(), vec![1])]);
+    assert_eq!(
+        deps,
+        vec![("pos".to_string(), vec![]), ("rate".to_string(), vec![1])]
+    );
 }
 
 fn doublet(t: f64) -> f64 {
@@ -57,14 +78,33 @@ fn doublet(t: f64) -> f64 {
 
 #[test]
 fn fmpy_simulate_fmu_matches_the_exact_discrete_response() {
-    let a = DMatrix::from_row_slice(4, 4, &[-0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
     let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
     let dir = scratch("simulate");
     for h in [0.0005, 0.0125, 0.05] {
         let csv = dir.join(format!("h{h}.csv"));
-        run_python("fmpy_plant.py", &["simulate", fmu_dir().join("Aircraft.fmu").to_str().unwrap(), &h.to_string(), csv.to_str().unwrap()]);
+        run_python(
+            "fmpy_plant.py",
+            &[
+                "simulate",
+                fmu_dir().join("Aircraft.fmu").to_str().unwrap(),
+                &h.to_string(),
+                csv.to_str().unwrap(),
+            ],
+        );
         let text = std::fs::read_to_string(&csv).unwrap();
-        let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
         let (phi, psi) = phi_psi(&a, &b, h).unwrap();
         // fmpy records the outputs at t_k, then sets the input of t_k
         // (after any jump at t_k) and steps: x(k+1) = Phi x(k) + Psi u(t_k).
@@ -79,7 +119,10 @@ fn fmpy_simulate_fmu_matches_the_exact_discrete_response() {
         assert!(scale > 0.1, "the doublet must excite the plant");
         let mut worst: f64 = 0.0;
         for (k, (row, want)) in rows.iter().zip(&reference).enumerate() {
-            assert!((row[0] - k as f64 * h).abs() < 1e-9, "time stamps at h = {h}");
+            assert!(
+                (row[0] - k as f64 * h).abs() < 1e-9,
+                "time stamps at h = {h}"
+            );
             for i in 0..4 {
                 worst = worst.max((row[i + 1] - want[i]).abs() / scale);
             }

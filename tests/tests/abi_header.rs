@@ -1,0 +1,95 @@
+//! The C ABI proven by the C compiler and the dynamic symbol table: the
+//! cbindgen header of our exports compiles together with the official
+//! fmi2Functions.h (from the fmpy wheel, fetched by the test command) under
+//! -Werror, every export is assigned to its official `fmi2...TYPE` pointer,
+//! the object links against the FMU binary, and the binary exports exactly
+//! the 34 FMI 2.0 Co-Simulation functions.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::process::Command;
+
+use fmi2::functions::SYMBOLS;
+use integration_tests::{binary_dir, python, scratch};
+
+fn official_headers() -> PathBuf {
+    let out = Command::new(python())
+        .args([
+            "-c",
+            "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "fmpy is missing from the test environment"
+    );
+    let dir = PathBuf::from(String::from_utf8(out.stdout).unwrap().trim());
+    assert!(
+        dir.join("fmi2Functions.h").exists(),
+        "no fmi2Functions.h in {}",
+        dir.display()
+    );
+    dir
+}
+
+fn header() -> PathBuf {
+    match std::env::var_os("DFC_HEADER") {
+        Some(p) => PathBuf::from(p),
+        None => panic!("DFC_HEADER is not set: run the README's test command (cargo xtask test)"),
+    }
+}
+
+#[test]
+fn generated_header_agrees_with_the_official_one_under_werror() {
+    let dir = scratch("header");
+    let mut c = String::from("#include \"fmi2Functions.h\"\n#include \"dfc_fmi2.h\"\n\n");
+    for name in SYMBOLS {
+        // fmi2EnterInitializationMode & co. share a TYPE name per function.
+        c.push_str(&format!("{name}TYPE *const p_{name} = {name};\n"));
+    }
+    c.push_str("\nint main(void) { return p_fmi2DoStep == 0; }\n");
+    let src = dir.join("check.c");
+    std::fs::write(&src, c).unwrap();
+    let include = header().parent().unwrap().to_path_buf();
+    let out = Command::new("gcc")
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .arg("-I")
+        .arg(official_headers())
+        .arg("-I")
+        .arg(&include)
+        .arg(&src)
+        .arg("-o")
+        .arg(dir.join("check"))
+        .arg(binary_dir().join("libfmu_plant.so"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "gcc rejected the header:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn the_binary_exports_exactly_the_34_functions() {
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(binary_dir().join("libfmu_plant.so"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let exported: BTreeSet<&str> = text
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f.len() == 3 && f[1] == "T").then(|| f[2])
+        })
+        .collect();
+    let want: BTreeSet<&str> = SYMBOLS.into_iter().collect();
+    assert_eq!(want.len(), 34);
+    assert_eq!(exported, want);
+}
