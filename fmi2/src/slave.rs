@@ -732,6 +732,7 @@ unsafe fn get<M: Model, T>(
 ///
 /// # Safety
 /// `vr` and `values` have `n` entries when `n > 0`; see [`with_instance`].
+#[allow(clippy::too_many_arguments)]
 unsafe fn set<M: Model, T: Copy>(
     c: fmi2Component,
     function: &str,

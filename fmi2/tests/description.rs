@@ -21,7 +21,12 @@ fn full() -> ModelDescription {
         generation_date_and_time: Some("2026-12-12T00:00:00Z".into()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(2),
-        model_exchange: Some(ModelExchange { model_identifier: "full".into(), completed_integrator_step_not_needed: true, provides_directional_derivative: true, ..Default::default() }),
+        model_exchange: Some(ModelExchange {
+            model_identifier: "full".into(),
+            completed_integrator_step_not_needed: true,
+            provides_directional_derivative: true,
+            ..Default::default()
+        }),
         co_simulation: Some(CoSimulation {
             model_identifier: "full".into(),
             can_handle_variable_communication_step_size: true,
@@ -32,33 +37,244 @@ fn full() -> ModelDescription {
             ..Default::default()
         }),
         unit_definitions: vec![
-            Unit { name: "rad".into(), base_unit: Some(BaseUnit { exponents: [0, 0, 0, 0, 0, 0, 0, 1], factor: 1.0, offset: 0.0 }), display_units: vec![DisplayUnit { name: "deg".into(), factor: 57.29577951308232, offset: 0.0 }] },
-            Unit { name: "degC".into(), base_unit: Some(BaseUnit { exponents: [0, 0, 0, 0, 1, 0, 0, 0], factor: 1.0, offset: 273.15 }), display_units: vec![] },
-            Unit { name: "bare".into(), base_unit: None, display_units: vec![] },
+            Unit {
+                name: "rad".into(),
+                base_unit: Some(BaseUnit {
+                    exponents: [0, 0, 0, 0, 0, 0, 0, 1],
+                    factor: 1.0,
+                    offset: 0.0,
+                }),
+                display_units: vec![DisplayUnit {
+                    name: "deg".into(),
+                    factor: 57.29577951308232,
+                    offset: 0.0,
+                }],
+            },
+            Unit {
+                name: "degC".into(),
+                base_unit: Some(BaseUnit {
+                    exponents: [0, 0, 0, 0, 1, 0, 0, 0],
+                    factor: 1.0,
+                    offset: 273.15,
+                }),
+                display_units: vec![],
+            },
+            Unit {
+                name: "bare".into(),
+                base_unit: None,
+                display_units: vec![],
+            },
         ],
         type_definitions: vec![
-            SimpleType { name: "Angle".into(), description: Some("an angle".into()), kind: TypeKind::Real(RealAttributes { quantity: Some("Angle".into()), unit: Some("rad".into()), display_unit: Some("deg".into()), min: Some(-3.2), max: Some(3.2), nominal: Some(1.0), ..Default::default() }) },
-            SimpleType { name: "Count".into(), description: None, kind: TypeKind::Integer { quantity: None, min: Some(0), max: Some(10) } },
-            SimpleType { name: "Mode".into(), description: None, kind: TypeKind::Enumeration { quantity: None, items: vec![("off".into(), 1, Some("nothing".into())), ("on".into(), 2, None)] } },
-            SimpleType { name: "Flag".into(), description: None, kind: TypeKind::Boolean },
-            SimpleType { name: "Text".into(), description: None, kind: TypeKind::String },
+            SimpleType {
+                name: "Angle".into(),
+                description: Some("an angle".into()),
+                kind: TypeKind::Real(RealAttributes {
+                    quantity: Some("Angle".into()),
+                    unit: Some("rad".into()),
+                    display_unit: Some("deg".into()),
+                    min: Some(-3.2),
+                    max: Some(3.2),
+                    nominal: Some(1.0),
+                    ..Default::default()
+                }),
+            },
+            SimpleType {
+                name: "Count".into(),
+                description: None,
+                kind: TypeKind::Integer {
+                    quantity: None,
+                    min: Some(0),
+                    max: Some(10),
+                },
+            },
+            SimpleType {
+                name: "Mode".into(),
+                description: None,
+                kind: TypeKind::Enumeration {
+                    quantity: None,
+                    items: vec![
+                        ("off".into(), 1, Some("nothing".into())),
+                        ("on".into(), 2, None),
+                    ],
+                },
+            },
+            SimpleType {
+                name: "Flag".into(),
+                description: None,
+                kind: TypeKind::Boolean,
+            },
+            SimpleType {
+                name: "Text".into(),
+                description: None,
+                kind: TypeKind::String,
+            },
         ],
-        log_categories: vec![LogCategory { name: "logAll".into(), description: Some("everything".into()) }],
-        default_experiment: Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(10.0), tolerance: Some(1e-6), step_size: Some(0.0125) }),
+        log_categories: vec![LogCategory {
+            name: "logAll".into(),
+            description: Some("everything".into()),
+        }],
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(10.0),
+            tolerance: Some(1e-6),
+            step_size: Some(0.0125),
+        }),
         model_variables: vec![
-            ScalarVariable { name: "x".into(), value_reference: 0, description: None, causality: Causality::Local, variability: Variability::Continuous, initial: Some(Initial::Exact), can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Real { declared_type: Some("Angle".into()), attributes: RealAttributes::default(), start: Some(0.1), derivative: None, reinit: true } },
-            ScalarVariable { name: "der(x)".into(), value_reference: 1, description: None, causality: Causality::Local, variability: Variability::Continuous, initial: None, can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Real { declared_type: None, attributes: RealAttributes { unbounded: true, relative_quantity: true, ..Default::default() }, start: None, derivative: Some(1), reinit: false } },
-            ScalarVariable { name: "u".into(), value_reference: 2, description: Some("input".into()), causality: Causality::Input, variability: Variability::Continuous, initial: None, can_handle_multiple_set_per_time_instant: Some(false), kind: VariableKind::Real { declared_type: None, attributes: RealAttributes { min: Some(f64::NEG_INFINITY), max: Some(1e300), ..Default::default() }, start: Some(-0.0), derivative: None, reinit: false } },
-            ScalarVariable { name: "n".into(), value_reference: 0, description: None, causality: Causality::Parameter, variability: Variability::Fixed, initial: Some(Initial::Exact), can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Integer { declared_type: Some("Count".into()), quantity: None, min: None, max: None, start: Some(-3) } },
-            ScalarVariable { name: "b".into(), value_reference: 0, description: None, causality: Causality::Output, variability: Variability::Discrete, initial: Some(Initial::Approx), can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Boolean { declared_type: None, start: Some(true) } },
-            ScalarVariable { name: "s".into(), value_reference: 0, description: None, causality: Causality::Parameter, variability: Variability::Tunable, initial: Some(Initial::Exact), can_handle_multiple_set_per_time_instant: None, kind: VariableKind::String { declared_type: None, start: Some("a <b> & \"c\"".into()) } },
-            ScalarVariable { name: "m".into(), value_reference: 1, description: None, causality: Causality::Parameter, variability: Variability::Fixed, initial: Some(Initial::Exact), can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Enumeration { declared_type: "Mode".into(), quantity: None, min: None, max: None, start: Some(2) } },
-            ScalarVariable { name: "time".into(), value_reference: 3, description: None, causality: Causality::Independent, variability: Variability::Continuous, initial: None, can_handle_multiple_set_per_time_instant: None, kind: VariableKind::Real { declared_type: None, attributes: RealAttributes::default(), start: None, derivative: None, reinit: false } },
+            ScalarVariable {
+                name: "x".into(),
+                value_reference: 0,
+                description: None,
+                causality: Causality::Local,
+                variability: Variability::Continuous,
+                initial: Some(Initial::Exact),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Real {
+                    declared_type: Some("Angle".into()),
+                    attributes: RealAttributes::default(),
+                    start: Some(0.1),
+                    derivative: None,
+                    reinit: true,
+                },
+            },
+            ScalarVariable {
+                name: "der(x)".into(),
+                value_reference: 1,
+                description: None,
+                causality: Causality::Local,
+                variability: Variability::Continuous,
+                initial: None,
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Real {
+                    declared_type: None,
+                    attributes: RealAttributes {
+                        unbounded: true,
+                        relative_quantity: true,
+                        ..Default::default()
+                    },
+                    start: None,
+                    derivative: Some(1),
+                    reinit: false,
+                },
+            },
+            ScalarVariable {
+                name: "u".into(),
+                value_reference: 2,
+                description: Some("input".into()),
+                causality: Causality::Input,
+                variability: Variability::Continuous,
+                initial: None,
+                can_handle_multiple_set_per_time_instant: Some(false),
+                kind: VariableKind::Real {
+                    declared_type: None,
+                    attributes: RealAttributes {
+                        min: Some(f64::NEG_INFINITY),
+                        max: Some(1e300),
+                        ..Default::default()
+                    },
+                    start: Some(-0.0),
+                    derivative: None,
+                    reinit: false,
+                },
+            },
+            ScalarVariable {
+                name: "n".into(),
+                value_reference: 0,
+                description: None,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Integer {
+                    declared_type: Some("Count".into()),
+                    quantity: None,
+                    min: None,
+                    max: None,
+                    start: Some(-3),
+                },
+            },
+            ScalarVariable {
+                name: "b".into(),
+                value_reference: 0,
+                description: None,
+                causality: Causality::Output,
+                variability: Variability::Discrete,
+                initial: Some(Initial::Approx),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Boolean {
+                    declared_type: None,
+                    start: Some(true),
+                },
+            },
+            ScalarVariable {
+                name: "s".into(),
+                value_reference: 0,
+                description: None,
+                causality: Causality::Parameter,
+                variability: Variability::Tunable,
+                initial: Some(Initial::Exact),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::String {
+                    declared_type: None,
+                    start: Some("a <b> & \"c\"".into()),
+                },
+            },
+            ScalarVariable {
+                name: "m".into(),
+                value_reference: 1,
+                description: None,
+                causality: Causality::Parameter,
+                variability: Variability::Fixed,
+                initial: Some(Initial::Exact),
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Enumeration {
+                    declared_type: "Mode".into(),
+                    quantity: None,
+                    min: None,
+                    max: None,
+                    start: Some(2),
+                },
+            },
+            ScalarVariable {
+                name: "time".into(),
+                value_reference: 3,
+                description: None,
+                causality: Causality::Independent,
+                variability: Variability::Continuous,
+                initial: None,
+                can_handle_multiple_set_per_time_instant: None,
+                kind: VariableKind::Real {
+                    declared_type: None,
+                    attributes: RealAttributes::default(),
+                    start: None,
+                    derivative: None,
+                    reinit: false,
+                },
+            },
         ],
         model_structure: ModelStructure {
-            outputs: vec![Unknown { index: 5, dependencies: Some(vec![]), dependencies_kind: Some(vec![]) }],
-            derivatives: vec![Unknown { index: 2, dependencies: Some(vec![1, 3]), dependencies_kind: Some(vec![DependencyKind::Dependent, DependencyKind::Fixed]) }],
-            initial_unknowns: vec![Unknown { index: 2, dependencies: None, dependencies_kind: None }, Unknown { index: 5, dependencies: None, dependencies_kind: None }],
+            outputs: vec![Unknown {
+                index: 5,
+                dependencies: Some(vec![]),
+                dependencies_kind: Some(vec![]),
+            }],
+            derivatives: vec![Unknown {
+                index: 2,
+                dependencies: Some(vec![1, 3]),
+                dependencies_kind: Some(vec![DependencyKind::Dependent, DependencyKind::Fixed]),
+            }],
+            initial_unknowns: vec![
+                Unknown {
+                    index: 2,
+                    dependencies: None,
+                    dependencies_kind: None,
+                },
+                Unknown {
+                    index: 5,
+                    dependencies: None,
+                    dependencies_kind: None,
+                },
+            ],
         },
     }
 }
@@ -124,7 +340,11 @@ fn another_tools_description_reads_with_defaults_and_extras_skipped() {
     assert!(cs.can_handle_variable_communication_step_size);
     assert!(!cs.can_get_and_set_fmu_state);
     assert_eq!(d.model_variables.len(), 3);
-    assert_eq!(d.model_variables[1].variability, Variability::Continuous, "the default");
+    assert_eq!(
+        d.model_variables[1].variability,
+        Variability::Continuous,
+        "the default"
+    );
     assert_eq!(d.model_variables[0].value_reference, 7);
     assert_eq!(d.model_structure.outputs[0].dependencies, Some(vec![1, 2]));
     assert_eq!(d.index_of("out"), Some(3));
@@ -134,17 +354,28 @@ fn another_tools_description_reads_with_defaults_and_extras_skipped() {
 fn errors_carry_line_and_column() {
     let bad = FOREIGN.replace("causality=\"input\"", "causality=\"sideways\"");
     let e = ModelDescription::from_xml(&bad).unwrap_err();
-    assert_eq!(e.to_string(), "modelDescription.xml, line 16, column 5: unknown causality 'sideways'");
+    assert_eq!(
+        e.to_string(),
+        "modelDescription.xml, line 16, column 5: unknown causality 'sideways'"
+    );
     let bad = FOREIGN.replace("<Real start=\"2\"/>", "<Real start=\"two\"/>");
     let e = ModelDescription::from_xml(&bad).unwrap_err();
     assert_eq!((e.line, e.column), (13, 7));
     assert!(e.message.contains("start=\"two\""), "{}", e.message);
     let e = ModelDescription::from_xml(&FOREIGN.replace("index=\"3\"", "index=\"9\"")).unwrap_err();
-    assert_eq!(e.message, "ModelStructure refers to variable index 9 but there are 3 variables");
+    assert_eq!(
+        e.message,
+        "ModelStructure refers to variable index 9 but there are 3 variables"
+    );
     let e = ModelDescription::from_xml(&FOREIGN.replace("</ModelVariables>", "")).unwrap_err();
     assert!(e.message.starts_with("XML error"), "{}", e.message);
-    let e = ModelDescription::from_xml(&FOREIGN.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"")).unwrap_err();
-    assert_eq!(e.message, "fmiVersion is \"3.0\"; only FMI 2.0 is supported");
+    let e =
+        ModelDescription::from_xml(&FOREIGN.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""))
+            .unwrap_err();
+    assert_eq!(
+        e.message,
+        "fmiVersion is \"3.0\"; only FMI 2.0 is supported"
+    );
 }
 
 fn text() -> impl Strategy<Value = String> {
@@ -152,26 +383,51 @@ fn text() -> impl Strategy<Value = String> {
 }
 
 fn variable() -> impl Strategy<Value = ScalarVariable> {
-    let real = (any::<f64>().prop_filter("finite", |v| v.is_finite()), prop::option::of(text())).prop_map(|(start, unit)| VariableKind::Real {
+    let real = (
+        any::<f64>().prop_filter("finite", |v| v.is_finite()),
+        prop::option::of(text()),
+    )
+        .prop_map(|(start, unit)| VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes {
+                unit,
+                ..Default::default()
+            },
+            start: Some(start),
+            derivative: None,
+            reinit: false,
+        });
+    let int = any::<i32>().prop_map(|v| VariableKind::Integer {
         declared_type: None,
-        attributes: RealAttributes { unit, ..Default::default() },
-        start: Some(start),
-        derivative: None,
-        reinit: false,
+        quantity: None,
+        min: None,
+        max: None,
+        start: Some(v),
     });
-    let int = any::<i32>().prop_map(|v| VariableKind::Integer { declared_type: None, quantity: None, min: None, max: None, start: Some(v) });
-    let boolean = any::<bool>().prop_map(|b| VariableKind::Boolean { declared_type: None, start: Some(b) });
-    let string = text().prop_map(|s| VariableKind::String { declared_type: None, start: Some(s) });
-    (text(), any::<u32>(), prop::option::of(text()), prop_oneof![real, int, boolean, string]).prop_map(|(name, vr, description, kind)| ScalarVariable {
-        name,
-        value_reference: vr,
-        description,
-        causality: Causality::Parameter,
-        variability: Variability::Tunable,
-        initial: Some(Initial::Exact),
-        can_handle_multiple_set_per_time_instant: None,
-        kind,
-    })
+    let boolean = any::<bool>().prop_map(|b| VariableKind::Boolean {
+        declared_type: None,
+        start: Some(b),
+    });
+    let string = text().prop_map(|s| VariableKind::String {
+        declared_type: None,
+        start: Some(s),
+    });
+    (
+        text(),
+        any::<u32>(),
+        prop::option::of(text()),
+        prop_oneof![real, int, boolean, string],
+    )
+        .prop_map(|(name, vr, description, kind)| ScalarVariable {
+            name,
+            value_reference: vr,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            initial: Some(Initial::Exact),
+            can_handle_multiple_set_per_time_instant: None,
+            kind,
+        })
 }
 
 proptest! {

@@ -163,8 +163,19 @@ impl Aircraft {
     pub fn advance(&mut self, h: f64) -> Result<(), String> {
         let i = self.step_for(h)?;
         let s = &self.cache[i];
-        self.scratch.gemv(1.0, &s.phi, &self.x, 0.0);
-        self.scratch.gemv(1.0, &s.psi, &self.u, 1.0);
+        // x+ = Phi x + Psi u. Plants of up to 8 states take a path with the
+        // dimension fixed at compile time (unrolled, no set-up cost); larger
+        // ones the general product.
+        if !sampled_data::linalg::affine_step_small(
+            s.phi.as_slice(),
+            s.psi.as_slice(),
+            self.x.as_slice(),
+            self.u.as_slice(),
+            self.scratch.as_mut_slice(),
+        ) {
+            self.scratch.gemv(1.0, &s.phi, &self.x, 0.0);
+            self.scratch.gemv(1.0, &s.psi, &self.u, 1.0);
+        }
         if let Some(l) = &s.noise {
             // w ~ N(0, Qd(h)) as L z with z standard normal, drawn in place.
             for w in self.white.iter_mut() {

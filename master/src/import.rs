@@ -522,6 +522,20 @@ impl Instance {
         self.sink.take()
     }
 
+    /// `fmi2SetDebugLogging` for the named categories (all when empty).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), CallError> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap_or_default())
+            .collect();
+        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `ptrs` holds `ptrs.len()` valid strings alive for the call.
+        let s = unsafe {
+            (self.api.set_debug_logging)(self.c, on as fmi2Boolean, ptrs.len(), ptrs.as_ptr())
+        };
+        self.check("fmi2SetDebugLogging", s)
+    }
+
     /// `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
         // SAFETY: `c` is our live instance.

@@ -294,6 +294,44 @@ pub fn power(m: &DMatrix<f64>, mut k: usize) -> DMatrix<f64> {
     result
 }
 
+/// `out = phi x + psi u` for column-major `phi` (n x n) and `psi`
+/// (n x m) with `n <= 8`, with the dimension fixed at compile time so the
+/// loops unroll; returns `false` (doing nothing) for larger `n` or slices
+/// of inconsistent lengths, leaving the caller to use a general product.
+/// This is the inner loop of every plant step.
+pub fn affine_step_small(phi: &[f64], psi: &[f64], x: &[f64], u: &[f64], out: &mut [f64]) -> bool {
+    fn fixed<const N: usize>(phi: &[f64], psi: &[f64], x: &[f64], u: &[f64], out: &mut [f64]) {
+        let mut acc = [0.0f64; N];
+        for (col, &xj) in phi.chunks_exact(N).zip(x) {
+            for i in 0..N {
+                acc[i] += col[i] * xj;
+            }
+        }
+        for (col, &uk) in psi.chunks_exact(N).zip(u) {
+            for i in 0..N {
+                acc[i] += col[i] * uk;
+            }
+        }
+        out.copy_from_slice(&acc);
+    }
+    let n = x.len();
+    if phi.len() != n * n || out.len() != n || psi.len() != n * u.len() {
+        return false;
+    }
+    match n {
+        1 => fixed::<1>(phi, psi, x, u, out),
+        2 => fixed::<2>(phi, psi, x, u, out),
+        3 => fixed::<3>(phi, psi, x, u, out),
+        4 => fixed::<4>(phi, psi, x, u, out),
+        5 => fixed::<5>(phi, psi, x, u, out),
+        6 => fixed::<6>(phi, psi, x, u, out),
+        7 => fixed::<7>(phi, psi, x, u, out),
+        8 => fixed::<8>(phi, psi, x, u, out),
+        _ => return false,
+    }
+    true
+}
+
 /// Induced 1-norm (largest absolute column sum).
 pub fn norm1(m: &DMatrix<f64>) -> f64 {
     m.column_iter()
@@ -555,6 +593,31 @@ mod tests {
                 "n = {n}: {}",
                 (&got - &x).amax()
             );
+        }
+    }
+
+    #[test]
+    fn affine_step_small_matches_the_general_product() {
+        for n in 1..=9 {
+            let phi = DMatrix::from_fn(n, n, |i, j| (i as f64 + 1.0) * 0.1 - j as f64 * 0.03);
+            let psi = DMatrix::from_fn(n, 2, |i, j| i as f64 - j as f64 * 0.5);
+            let x = DMatrix::from_fn(n, 1, |i, _| 1.0 / (i as f64 + 1.0));
+            let u = DMatrix::from_column_slice(2, 1, &[0.3, -0.2]);
+            let mut out = vec![0.0; n];
+            let done = affine_step_small(
+                phi.as_slice(),
+                psi.as_slice(),
+                x.as_slice(),
+                u.as_slice(),
+                &mut out,
+            );
+            assert_eq!(done, n <= 8);
+            if done {
+                let want = &phi * &x + &psi * &u;
+                for i in 0..n {
+                    assert!((out[i] - want[i]).abs() < 1e-14);
+                }
+            }
         }
     }
 

@@ -91,6 +91,31 @@ fn steps_exactly_for_the_held_input_at_any_step_size() {
 }
 
 #[test]
+fn debug_logging_follows_the_categories_set() {
+    let fmu = aircraft();
+    let mut i = initialised(&fmu);
+    i.do_step(0.0, 0.1).unwrap();
+    assert!(i.take_log().is_empty(), "no debug lines with logging off");
+    i.set_debug_logging(true, &["logCalls"]).unwrap();
+    i.do_step(0.1, 0.1).unwrap();
+    let log = i.take_log();
+    assert_eq!(log.len(), 1);
+    assert_eq!(
+        (log[0].category.as_str(), log[0].message.as_str()),
+        ("logCalls", "fmi2DoStep: t = 0.1, h = 0.1")
+    );
+    // A message with a % sign goes through "%s" untouched.
+    let e = i.set_debug_logging(true, &["log%sCalls"]).unwrap_err();
+    assert_eq!(
+        e.log.last().unwrap().message,
+        "fmi2SetDebugLogging: unknown log category 'log%sCalls' (known: logStatusError, logStatusWarning, logStatusFatal, logCalls)"
+    );
+    i.set_debug_logging(false, &[]).unwrap();
+    i.do_step(0.2, 0.1).unwrap();
+    assert!(i.take_log().is_empty());
+}
+
+#[test]
 fn a_wrong_guid_is_refused_with_both_guids_in_the_log() {
     let fmu = aircraft();
     let err = fmu
@@ -344,7 +369,14 @@ fn master_model_exchange(fmu: &Fmu) -> String {
     // SAFETY: see master::import::logger for the variadic convention.
     let logger = unsafe {
         std::mem::transmute::<
-            _,
+            extern "C" fn(
+                *mut c_void,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                *const c_char,
+            ),
             unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
         >(f)
     };
