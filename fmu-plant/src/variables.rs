@@ -57,6 +57,7 @@ pub struct Entry {
     pub slot: Slot,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn real(
     name: String,
     vr: u32,
