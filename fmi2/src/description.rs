@@ -1374,6 +1374,46 @@ impl ModelDescription {
     }
 }
 
+/// The fixed parameters `name[i,j]` (1-based, row by row) holding the
+/// entries of a `rows x cols` matrix, with value references from
+/// `first_vr` on; `entry(i, j)` gives each 0-based entry's start value and
+/// `what` describes the matrix. Structured names like these let any master
+/// change a matrix entry before initialisation.
+pub fn matrix_parameters(
+    name: &str,
+    what: &str,
+    rows: usize,
+    cols: usize,
+    first_vr: u32,
+    entry: impl Fn(usize, usize) -> f64,
+) -> Vec<(ScalarVariable, (usize, usize))> {
+    let mut out = Vec::with_capacity(rows * cols);
+    for i in 0..rows {
+        for j in 0..cols {
+            out.push((
+                ScalarVariable {
+                    name: format!("{name}[{},{}]", i + 1, j + 1),
+                    value_reference: first_vr + (i * cols + j) as u32,
+                    description: Some(format!("{what} entry ({}, {})", i + 1, j + 1)),
+                    causality: Causality::Parameter,
+                    variability: Variability::Fixed,
+                    initial: Some(Initial::Exact),
+                    can_handle_multiple_set_per_time_instant: None,
+                    kind: VariableKind::Real {
+                        declared_type: None,
+                        attributes: RealAttributes::default(),
+                        start: Some(entry(i, j)),
+                        derivative: None,
+                        reinit: false,
+                    },
+                },
+                (i, j),
+            ));
+        }
+    }
+    out
+}
+
 /// A reproducible GUID for a description: a 128-bit FNV-1a hash of its XML
 /// written with an empty `guid`, formatted as `{8-4-4-4-12}` hex digits.
 /// Any change to the description (a variable, a start value, a flag)

@@ -103,6 +103,28 @@ fn parameter(name: String, vr: u32, description: String, value: f64) -> ScalarVa
     )
 }
 
+/// Appends the structured parameters of one matrix.
+fn push_matrix(
+    out: &mut Vec<Entry>,
+    vr: &mut u32,
+    m: Matrix,
+    name: &str,
+    what: &str,
+    mat: &sampled_data::DMatrix<f64>,
+) {
+    for (variable, (i, j)) in
+        fmi2::description::matrix_parameters(name, what, mat.nrows(), mat.ncols(), *vr, |i, j| {
+            mat[(i, j)]
+        })
+    {
+        out.push(Entry {
+            variable,
+            slot: Slot::Entry(m, i, j),
+        });
+    }
+    *vr += mat.len() as u32;
+}
+
 /// Builds the table for a validated plant.
 pub fn table(plant: &Plant) -> Vec<Entry> {
     let cfg = &plant.config;
@@ -152,21 +174,7 @@ pub fn table(plant: &Plant) -> Vec<Entry> {
         (Matrix::D, "D", sys.d(), "feedthrough matrix"),
     ];
     for (m, name, mat, what) in mats {
-        for i in 0..mat.nrows() {
-            for j in 0..mat.ncols() {
-                push(
-                    &mut out,
-                    parameter(
-                        format!("{name}[{},{}]", i + 1, j + 1),
-                        vr,
-                        format!("{what} entry ({}, {})", i + 1, j + 1),
-                        mat[(i, j)],
-                    ),
-                    Slot::Entry(m, i, j),
-                );
-                vr += 1;
-            }
-        }
+        push_matrix(&mut out, &mut vr, m, name, what, mat);
     }
     for (i, s) in cfg.states.iter().enumerate() {
         let mut v = parameter(
@@ -182,26 +190,15 @@ pub fn table(plant: &Plant) -> Vec<Entry> {
         vr += 1;
     }
     if let Some((bn, qc, seed)) = &plant.noise {
-        for (m, name, mat, what) in [
-            (Matrix::BN, "B_N", bn, "noise input matrix"),
-            (Matrix::Qc, "Qc", qc, "noise intensity"),
-        ] {
-            for i in 0..mat.nrows() {
-                for j in 0..mat.ncols() {
-                    push(
-                        &mut out,
-                        parameter(
-                            format!("{name}[{},{}]", i + 1, j + 1),
-                            vr,
-                            format!("{what} entry ({}, {})", i + 1, j + 1),
-                            mat[(i, j)],
-                        ),
-                        Slot::Entry(m, i, j),
-                    );
-                    vr += 1;
-                }
-            }
-        }
+        push_matrix(
+            &mut out,
+            &mut vr,
+            Matrix::BN,
+            "B_N",
+            "noise input matrix",
+            bn,
+        );
+        push_matrix(&mut out, &mut vr, Matrix::Qc, "Qc", "noise intensity", qc);
         push(
             &mut out,
             ScalarVariable {

@@ -41,7 +41,8 @@ fn steps_allocate(config: &PlantConfig) -> usize {
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut t = 0.0125;
     for k in 0..1000 {
-        m.do_step(t, if k % 2 == 0 { 0.0005 } else { 0.0125 }).unwrap();
+        m.do_step(t, if k % 2 == 0 { 0.0005 } else { 0.0125 })
+            .unwrap();
         t += 0.01;
     }
     ALLOCATIONS.load(Ordering::Relaxed) - before
@@ -52,12 +53,27 @@ fn fixed_step_runs_allocate_nothing_after_the_first_step() {
     assert_eq!(steps_allocate(&PlantConfig::default()), 0);
     // Also on the general (more than 8 states) path, and with noise.
     let mut big = PlantConfig::default();
-    big.states = (0..10).map(|i| fmu_plant::config::Channel { name: format!("s{i}"), unit: None, display_unit: None, description: None }).collect();
+    big.states = (0..10)
+        .map(|i| fmu_plant::config::Channel {
+            name: format!("s{i}"),
+            unit: None,
+            display_unit: None,
+            description: None,
+        })
+        .collect();
     big.outputs = big.states.clone();
-    big.a = (0..10).map(|i| (0..10).map(|j| if i == j { -1.0 } else { 0.01 }).collect()).collect();
+    big.a = (0..10)
+        .map(|i| (0..10).map(|j| if i == j { -1.0 } else { 0.01 }).collect())
+        .collect();
     big.b = vec![vec![1.0, 0.0]; 10];
-    big.c = (0..10).map(|i| (0..10).map(|j| if i == j { 1.0 } else { 0.0 }).collect()).collect();
+    big.c = (0..10)
+        .map(|i| (0..10).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+        .collect();
     big.d = vec![vec![0.0, 0.0]; 10];
-    big.noise = Some(fmu_plant::config::NoiseConfig { b_n: vec![vec![1.0]; 10], qc: vec![vec![0.1]], seed: 3 });
+    big.noise = Some(fmu_plant::config::NoiseConfig {
+        b_n: vec![vec![1.0]; 10],
+        qc: vec![vec![0.1]],
+        seed: 3,
+    });
     assert_eq!(steps_allocate(&big), 0);
 }

@@ -61,3 +61,15 @@ pub fn run_python(script: &str, args: &[&str]) -> String {
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
+
+/// The test doublet on the elevator: +0.1 rad on [0.5, 1) s, -0.1 rad on
+/// [1, 1.5) s, zero elsewhere (right-continuous at the switches).
+pub fn doublet(t: f64) -> f64 {
+    if (0.5..1.0).contains(&t) {
+        0.1
+    } else if (1.0..1.5).contains(&t) {
+        -0.1
+    } else {
+        0.0
+    }
+}

@@ -69,13 +69,7 @@ fn steps_exactly_for_the_held_input_at_any_step_size() {
         for k in 0..steps {
             let t = k as f64 * h;
             let u = DVector::from_vec(vec![
-                if (0.5..1.0).contains(&t) {
-                    0.1
-                } else if (1.0..1.5).contains(&t) {
-                    -0.1
-                } else {
-                    0.0
-                },
+                integration_tests::doublet(t),
                 if t >= 0.2 { 100.0 } else { 0.0 },
             ]);
             inst.set_real(&[eta, thrust], u.as_slice()).unwrap();

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use fmi2::description::ModelDescription;
-use integration_tests::{binary_dir, fmu_dir, run_python, scratch};
+use integration_tests::{binary_dir, doublet, fmu_dir, run_python, scratch};
 use sampled_data::c2d::phi_psi;
 use sampled_data::{DMatrix, DVector};
 
@@ -64,16 +64,6 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
         deps,
         vec![("pos".to_string(), vec![]), ("rate".to_string(), vec![1])]
     );
-}
-
-fn doublet(t: f64) -> f64 {
-    if (0.5..1.0).contains(&t) {
-        0.1
-    } else if (1.0..1.5).contains(&t) {
-        -0.1
-    } else {
-        0.0
-    }
 }
 
 #[test]
