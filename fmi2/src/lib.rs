@@ -15,6 +15,7 @@
 //! block carries a `// SAFETY:` comment. FMU crates implement
 //! [`slave::Model`] without any and call [`export_fmu!`] once.
 
+pub mod config;
 pub mod description;
 pub mod export;
 pub mod functions;

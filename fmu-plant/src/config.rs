@@ -7,21 +7,11 @@
 //! and the reason, before anything is built from it.
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 use sampled_data::{Continuous, DMatrix};
 
-/// A configuration problem: which file, which key, and why.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[error("{file}: {key}: {reason}")]
-pub struct ConfigError {
-    /// The configuration file (or `<defaults>`).
-    pub file: String,
-    /// The key at fault, e.g. `B` or `inputs[1].name`.
-    pub key: String,
-    /// What is wrong.
-    pub reason: String,
-}
+pub use fmi2::config::ConfigError;
+use fmi2::config::{check_model_name, is_identifier, matrix_rows, toml_error};
 
 /// One named signal: a state, an input or an output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,17 +176,7 @@ pub const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
 impl PlantConfig {
     /// Parses TOML text; `file` names the source in errors.
     pub fn from_toml(file: &str, text: &str) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| {
-            let key = e.span().map(|s| {
-                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                format!("line {line}")
-            });
-            ConfigError {
-                file: file.to_string(),
-                key: key.unwrap_or_else(|| "(document)".to_string()),
-                reason: e.message().to_string(),
-            }
-        })
+        toml::from_str(text).map_err(|e| toml_error(file, text, e.message(), e.span()))
     }
 
     /// Reads and parses a file.
@@ -223,9 +203,7 @@ impl PlantConfig {
             key: key.to_string(),
             reason,
         };
-        if !is_identifier(&self.name) {
-            return Err(err("name", format!("'{}' must be a C identifier (letters, digits, underscores; not starting with a digit), as it names the FMU binary", self.name)));
-        }
+        check_model_name(file, &self.name)?;
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(err(
                 "step",
@@ -366,39 +344,11 @@ fn matrix(
     c: usize,
     shape: &str,
 ) -> Result<DMatrix<f64>, ConfigError> {
-    let err = |reason: String| ConfigError {
-        file: file.to_string(),
-        key: key.to_string(),
-        reason,
-    };
-    let got_cols = rows.first().map_or(0, Vec::len);
-    if rows.len() != r || rows.iter().any(|row| row.len() != c) {
-        let ragged = rows.iter().any(|row| row.len() != got_cols);
-        return Err(err(if ragged {
-            format!("must be {r}x{c} ({shape}), but its rows have different lengths")
-        } else {
-            format!(
-                "must be {r}x{c} ({shape}), but is {}x{got_cols}",
-                rows.len()
-            )
-        }));
-    }
-    for (i, row) in rows.iter().enumerate() {
-        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-            return Err(ConfigError {
-                file: file.to_string(),
-                key: format!("{key}[{}][{}]", i + 1, j + 1),
-                reason: format!("is not a finite number ({})", row[j]),
-            });
-        }
-    }
-    Ok(DMatrix::from_fn(r, c, |i, j| rows[i][j]))
-}
-
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    Ok(DMatrix::from_row_slice(
+        r,
+        c,
+        &matrix_rows(file, key, rows, r, c, shape)?,
+    ))
 }
 
 fn is_variable_name(s: &str) -> bool {

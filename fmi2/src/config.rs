@@ -1,0 +1,100 @@
+//! Helpers every configuration-driven FMU shares: the error that names the
+//! file, the key and the reason, matrix parsing from TOML rows, and name
+//! checks.
+
+use thiserror::Error;
+
+/// A configuration problem: which file, which key, and why.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{file}: {key}: {reason}")]
+pub struct ConfigError {
+    /// The configuration file (or `<defaults>`).
+    pub file: String,
+    /// The key at fault, e.g. `B` or `inputs[1].name`.
+    pub key: String,
+    /// What is wrong.
+    pub reason: String,
+}
+
+impl ConfigError {
+    /// Builds an error.
+    pub fn new(file: &str, key: &str, reason: impl Into<String>) -> Self {
+        ConfigError {
+            file: file.to_string(),
+            key: key.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Checks a matrix given as rows: exactly `r x c`, every entry finite.
+/// Returns the entries row by row. Entry keys in errors are 1-based,
+/// `key[i][j]`.
+pub fn matrix_rows(
+    file: &str,
+    key: &str,
+    rows: &[Vec<f64>],
+    r: usize,
+    c: usize,
+    shape: &str,
+) -> Result<Vec<f64>, ConfigError> {
+    let got_cols = rows.first().map_or(0, Vec::len);
+    if rows.len() != r || rows.iter().any(|row| row.len() != c) {
+        let ragged = rows.iter().any(|row| row.len() != got_cols);
+        return Err(ConfigError::new(
+            file,
+            key,
+            if ragged {
+                format!("must be {r}x{c} ({shape}), but its rows have different lengths")
+            } else {
+                format!(
+                    "must be {r}x{c} ({shape}), but is {}x{got_cols}",
+                    rows.len()
+                )
+            },
+        ));
+    }
+    for (i, row) in rows.iter().enumerate() {
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(ConfigError::new(
+                file,
+                &format!("{key}[{}][{}]", i + 1, j + 1),
+                format!("is not a finite number ({})", row[j]),
+            ));
+        }
+    }
+    Ok(rows.iter().flatten().copied().collect())
+}
+
+/// Whether `s` is a C identifier (letters, digits, underscores, not
+/// starting with a digit): model identifiers and our variable names.
+pub fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Checks a model name usable as an FMI model identifier.
+pub fn check_model_name(file: &str, name: &str) -> Result<(), ConfigError> {
+    if is_identifier(name) {
+        Ok(())
+    } else {
+        Err(ConfigError::new(file, "name", format!("'{name}' must be a C identifier (letters, digits, underscores; not starting with a digit), as it names the FMU binary")))
+    }
+}
+
+/// Turns a TOML parse error into a [`ConfigError`] with the line.
+pub fn toml_error(
+    file: &str,
+    text: &str,
+    message: &str,
+    span: Option<std::ops::Range<usize>>,
+) -> ConfigError {
+    let key = span.map(|s| {
+        format!(
+            "line {}",
+            text[..s.start.min(text.len())].matches('\n').count() + 1
+        )
+    });
+    ConfigError::new(file, key.as_deref().unwrap_or("(document)"), message)
+}
