@@ -613,3 +613,45 @@ pub fn partitioned_law(
         .collect::<Result<Vec<_>>>()?;
     MultirateLaw::new(schedule.base_period, groups, 0)
 }
+
+/// The number of sample instants `offset + k period` (`k >= 0`) in the
+/// tick interval `[a, b)`. A `period` of 0 means "at every communication
+/// point", which this function counts as one instant at `a` when `a < b`.
+/// Everything is in integer ticks, so no instant is lost or doubled by
+/// floating-point time.
+pub fn instants_in(a: u64, b: u64, offset: u64, period: u64) -> u64 {
+    if b <= a {
+        return 0;
+    }
+    if period == 0 {
+        return 1;
+    }
+    // The count of instants below t is ceil((t - offset) / period) for
+    // t > offset, zero otherwise.
+    let below = |t: u64| if t <= offset { 0 } else { (t - offset).div_ceil(period) };
+    below(b) - below(a)
+}
+
+/// Whether tick `t` is a sample instant `offset + k period` (always, for a
+/// period of 0).
+pub fn is_instant(t: u64, offset: u64, period: u64) -> bool {
+    if period == 0 {
+        true
+    } else {
+        t >= offset && (t - offset) % period == 0
+    }
+}
+
+/// A duration in seconds as a whole number of ticks, or an error naming
+/// it when it is not one (to a relative 1e-9).
+pub fn to_ticks(what: &str, seconds: f64, tick: f64) -> Result<u64> {
+    check_period("tick", tick)?;
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(Error::invalid(what, format!("must be a non-negative finite number of seconds, got {seconds}")));
+    }
+    let n = (seconds / tick).round();
+    if (n * tick - seconds).abs() > 1e-9 * seconds.max(tick) || n > 9.0e15 {
+        return Err(Error::invalid(what, format!("{seconds} s is not a whole number of ticks of {tick} s")));
+    }
+    Ok(n as u64)
+}

@@ -280,3 +280,30 @@ fn psd_factor_reproduces_singular_covariances_and_rejects_indefinite_ones() {
         "Qc: must be symmetric"
     );
 }
+
+#[test]
+fn sample_instants_are_counted_exactly_in_ticks() {
+    use sampled_data::multirate::{instants_in, is_instant, to_ticks};
+    // Period 25, offset 5: instants 5, 30, 55, 80, ...
+    assert_eq!(instants_in(0, 5, 5, 25), 0);
+    assert_eq!(instants_in(0, 6, 5, 25), 1);
+    assert_eq!(instants_in(5, 30, 5, 25), 1);
+    assert_eq!(instants_in(6, 80, 5, 25), 2);
+    assert_eq!(instants_in(6, 81, 5, 25), 3);
+    assert_eq!(instants_in(10, 10, 5, 25), 0);
+    assert_eq!(instants_in(3, 4, 0, 0), 1);
+    assert!(is_instant(55, 5, 25) && !is_instant(54, 5, 25) && !is_instant(0, 5, 25));
+    // Brute force over a range.
+    for a in 0..60u64 {
+        for b in a..90 {
+            let brute = (a..b).filter(|&t| is_instant(t, 7, 11)).count() as u64;
+            assert_eq!(instants_in(a, b, 7, 11), brute, "[{a}, {b})");
+        }
+    }
+    assert_eq!(to_ticks("h", 0.0125, 1e-6).unwrap(), 12_500);
+    assert_eq!(to_ticks("h", 0.05, 1e-6).unwrap(), 50_000);
+    assert_eq!(
+        to_ticks("step", 0.0000015, 1e-6).unwrap_err().to_string(),
+        "step: 0.0000015 s is not a whole number of ticks of 0.000001 s"
+    );
+}

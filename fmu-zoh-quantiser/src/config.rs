@@ -1,0 +1,236 @@
+//! The ZohQuantiser's configuration file (TOML): one entry per channel with
+//! its sampling period and offset, wordlength, range, rounding and
+//! overflow. [`ZohConfig::adc`] and [`ZohConfig::dac`] are the F-4E case
+//! study's converters.
+
+use serde::{Deserialize, Serialize};
+
+pub use fmi2::config::ConfigError;
+use fmi2::config::{check_model_name, is_identifier, toml_error};
+use sampled_data::multirate::to_ticks;
+use sampled_data::quantise::{Overflow, Quantiser, Rounding};
+
+/// A wordlength: a number of bits, or `"none"` for the ideal sampler.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Bits {
+    /// W bits, 1 to 32.
+    Bits(u32),
+    /// `"none"`: the classical ideal sampler and hold.
+    Ideal(IdealTag),
+}
+
+/// The literal `"none"`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IdealTag {
+    /// No quantisation.
+    None,
+}
+
+/// Rounding names in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoundingName {
+    /// Nearest level.
+    Nearest,
+    /// Level at or below.
+    Floor,
+    /// Level toward zero.
+    TowardZero,
+}
+
+/// Overflow names in the file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OverflowName {
+    /// Clamp.
+    Saturate,
+    /// Wrap modulo 2^W.
+    Wrap,
+}
+
+/// One channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelConfig {
+    /// Input name; the outputs are `<name>_out` and `<name>_code`.
+    pub name: String,
+    /// Unit of the signal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Sampling period in seconds; 0 samples at every communication point.
+    pub period: f64,
+    /// Offset of the first sample after the start, seconds (non-synchronous
+    /// sampling).
+    #[serde(default)]
+    pub offset: f64,
+    /// Wordlength.
+    pub bits: Bits,
+    /// Bottom of the range (level 0).
+    pub min: f64,
+    /// Top of the range (excluded).
+    pub max: f64,
+    /// Rounding.
+    #[serde(default = "nearest")]
+    pub rounding: RoundingName,
+    /// Overflow.
+    #[serde(default = "saturate")]
+    pub overflow: OverflowName,
+}
+
+fn nearest() -> RoundingName {
+    RoundingName::Nearest
+}
+fn saturate() -> OverflowName {
+    OverflowName::Saturate
+}
+fn default_tick() -> f64 {
+    1e-6
+}
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZohConfig {
+    /// Model name and identifier.
+    pub name: String,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Time resolution in seconds: every period, offset and step is a
+    /// whole number of ticks.
+    #[serde(default = "default_tick")]
+    pub tick: f64,
+    /// The channels.
+    pub channels: Vec<ChannelConfig>,
+}
+
+fn channel(name: &str, unit: &str, period: f64, min: f64, max: f64, description: &str) -> ChannelConfig {
+    ChannelConfig {
+        name: name.to_string(),
+        unit: Some(unit.to_string()),
+        description: Some(description.to_string()),
+        period,
+        offset: 0.0,
+        bits: Bits::Bits(12),
+        min,
+        max,
+        rounding: RoundingName::Nearest,
+        overflow: OverflowName::Saturate,
+    }
+}
+
+impl ZohConfig {
+    /// The case-study ADC: the four F-4E states, w and q every 12.5 ms, u
+    /// and theta every 50 ms, 12 bits. Ranges: u [-50, 50) m/s, w [-100,
+    /// 100) m/s, q [-2, 2) rad/s, theta [-1, 1) rad, wider than the
+    /// responses to the 0.1 rad step and doublet of the case study.
+    pub fn adc() -> Self {
+        ZohConfig {
+            name: "ADC".to_string(),
+            description: Some("Analogue-to-digital converters of the F-4E flight control computer".to_string()),
+            tick: default_tick(),
+            channels: vec![
+                channel("u", "m/s", 0.05, -50.0, 50.0, "forward speed"),
+                channel("w", "m/s", 0.0125, -100.0, 100.0, "normal speed"),
+                channel("q", "rad/s", 0.0125, -2.0, 2.0, "pitch rate"),
+                channel("theta", "rad", 0.05, -1.0, 1.0, "pitch attitude"),
+            ],
+        }
+    }
+
+    /// The case-study DAC: elevator every 12.5 ms over [-0.5, 0.5) rad,
+    /// thrust every 50 ms over [-5000, 5000) N, 12 bits.
+    pub fn dac() -> Self {
+        ZohConfig {
+            name: "DAC".to_string(),
+            description: Some("Digital-to-analogue converters of the F-4E flight control computer".to_string()),
+            tick: default_tick(),
+            channels: vec![channel("eta", "rad", 0.0125, -0.5, 0.5, "elevator command"), channel("thrust", "N", 0.05, -5000.0, 5000.0, "thrust command")],
+        }
+    }
+
+    /// Parses TOML text; `file` names the source in errors.
+    pub fn from_toml(file: &str, text: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| toml_error(file, text, e.message(), e.span()))
+    }
+
+    /// Reads and parses a file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+        Self::from_toml(&file, &text)
+    }
+
+    /// The configuration as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks everything; returns the channels ready to run.
+    pub fn validate(&self, file: &str) -> Result<Vec<Channel>, ConfigError> {
+        check_model_name(file, &self.name)?;
+        if !(self.tick.is_finite() && self.tick > 0.0) {
+            return Err(ConfigError::new(file, "tick", format!("must be a positive number of seconds, got {}", self.tick)));
+        }
+        if self.channels.is_empty() {
+            return Err(ConfigError::new(file, "channels", "at least one channel is needed"));
+        }
+        let mut names = std::collections::HashSet::new();
+        let mut out = Vec::new();
+        for (i, c) in self.channels.iter().enumerate() {
+            let key = |k: &str| format!("channels[{i}].{k}");
+            if !is_identifier(&c.name) {
+                return Err(ConfigError::new(file, &key("name"), format!("'{}' is not a usable variable name", c.name)));
+            }
+            if !names.insert(c.name.clone()) {
+                return Err(ConfigError::new(file, &key("name"), format!("duplicate channel name '{}'", c.name)));
+            }
+            let period = to_ticks("", c.period, self.tick).map_err(|e| ConfigError::new(file, &key("period"), e.to_string().trim_start_matches(": ").to_string()))?;
+            let offset = to_ticks("", c.offset, self.tick).map_err(|e| ConfigError::new(file, &key("offset"), e.to_string().trim_start_matches(": ").to_string()))?;
+            if period > 0 && offset >= period {
+                return Err(ConfigError::new(file, &key("offset"), format!("{} s must be less than the period {} s", c.offset, c.period)));
+            }
+            let quantiser = match c.bits {
+                Bits::Ideal(_) => None,
+                Bits::Bits(w) => {
+                    let rounding = match c.rounding {
+                        RoundingName::Nearest => Rounding::Nearest,
+                        RoundingName::Floor => Rounding::Floor,
+                        RoundingName::TowardZero => Rounding::TowardZero,
+                    };
+                    let overflow = match c.overflow {
+                        OverflowName::Saturate => Overflow::Saturate,
+                        OverflowName::Wrap => Overflow::Wrap,
+                    };
+                    if !(1..=32).contains(&w) {
+                        return Err(ConfigError::new(file, &key("bits"), format!("must be between 1 and 32, or \"none\", got {w}")));
+                    }
+                    Some(Quantiser::new(w, c.min, c.max, rounding, overflow).map_err(|e| ConfigError::new(file, &key("min"), e.to_string()))?)
+                }
+            };
+            if !(c.min.is_finite() && c.max.is_finite() && c.min < c.max) {
+                return Err(ConfigError::new(file, &key("min"), format!("the range needs finite min < max, got [{}, {}]", c.min, c.max)));
+            }
+            out.push(Channel { name: c.name.clone(), period, offset, quantiser });
+        }
+        Ok(out)
+    }
+}
+
+/// A validated channel, in ticks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Input name.
+    pub name: String,
+    /// Period in ticks (0: every communication point).
+    pub period: u64,
+    /// Offset in ticks.
+    pub offset: u64,
+    /// The quantiser, `None` for the ideal sampler.
+    pub quantiser: Option<Quantiser>,
+}

@@ -1,0 +1,179 @@
+//! The sample-and-hold quantiser, with no FFI.
+//!
+//! Time is an integer tick counter from the experiment start. At a sample
+//! instant that falls on a communication point, the outputs read before
+//! `fmi2DoStep` already show the quantised input of that instant (direct
+//! feedthrough); `fmi2DoStep` then commits that sample and holds it. A
+//! sample instant strictly inside a step samples the input held over that
+//! step, which is the input set at the start of the step: the FMU cannot
+//! know the signal between communication points.
+
+use std::sync::Arc;
+
+use fmi2::description::ModelDescription;
+use sampled_data::multirate::{instants_in, is_instant, to_ticks};
+use sampled_data::quantise::Sample;
+
+use crate::config::{Channel, ZohConfig};
+use crate::variables::Slot;
+
+/// One ZohQuantiser instance.
+#[derive(Debug, Clone)]
+pub struct ZohQuantiser {
+    channels: Arc<Vec<Channel>>,
+    slots: Arc<Vec<Slot>>,
+    n_real: usize,
+    tick: f64,
+    now: u64,
+    inputs: Vec<f64>,
+    held: Vec<Sample>,
+    saturations: u64,
+}
+
+impl ZohQuantiser {
+    /// A fresh instance and its description.
+    pub fn new(cfg: &ZohConfig, channels: Vec<Channel>) -> (Self, ModelDescription) {
+        let table = crate::variables::table(cfg);
+        let description = crate::variables::description(cfg, &table);
+        let n = channels.len();
+        let model = ZohQuantiser {
+            slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
+            n_real: 2 * n,
+            channels: Arc::new(channels),
+            tick: cfg.tick,
+            now: 0,
+            inputs: vec![0.0; n],
+            held: vec![Sample { value: 0.0, code: 0, overflowed: false }; n],
+            saturations: 0,
+        };
+        (model, description)
+    }
+
+    /// Quantises the current input of channel `i`.
+    fn sample(&self, i: usize) -> Sample {
+        let x = self.inputs[i];
+        match &self.channels[i].quantiser {
+            None => Sample { value: x, code: 0, overflowed: false },
+            // Inputs are finite (the framework checks), so this cannot fail.
+            Some(q) => q.quantise(x).unwrap_or(Sample { value: x, code: 0, overflowed: false }),
+        }
+    }
+
+    /// What channel `i` shows now: a live sample at an uncommitted sample
+    /// instant, the held one otherwise.
+    pub fn current(&self, i: usize) -> Sample {
+        let c = &self.channels[i];
+        if is_instant(self.now, c.offset, c.period) {
+            self.sample(i)
+        } else {
+            self.held[i]
+        }
+    }
+
+    /// Advances by `ticks`, committing every sample instant in
+    /// `[now, now + ticks)` with the input held over the step.
+    pub fn advance(&mut self, ticks: u64) {
+        let end = self.now + ticks;
+        for i in 0..self.channels.len() {
+            let c = &self.channels[i];
+            let count = instants_in(self.now, end, c.offset, c.period);
+            if count > 0 {
+                let s = self.sample(i);
+                if s.overflowed {
+                    self.saturations += count;
+                }
+                self.held[i] = s;
+            }
+        }
+        self.now = end;
+    }
+
+    /// The count of overflowed samples so far.
+    pub fn saturations(&self) -> u64 {
+        self.saturations
+    }
+
+    /// Sets input `i` (for in-process use; the FMI path is `set_real`).
+    pub fn set_input(&mut self, i: usize, v: f64) {
+        self.inputs[i] = v;
+    }
+}
+
+impl fmi2::Model for ZohQuantiser {
+    fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+        let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
+        let path = dir.join("config.toml");
+        let cfg = ZohConfig::from_file(&path).map_err(|e| e.to_string())?;
+        let channels = cfg.validate(&path.display().to_string()).map_err(|e| e.to_string())?;
+        Ok(ZohQuantiser::new(&cfg, channels))
+    }
+
+    fn get_real(&self, vr: u32) -> f64 {
+        match self.slots.get(vr as usize) {
+            Some(Slot::Input(i)) => self.inputs[*i],
+            Some(Slot::Output(i)) => self.current(*i).value,
+            _ => 0.0,
+        }
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) {
+        if let Some(Slot::Input(i)) = self.slots.get(vr as usize) {
+            self.inputs[*i] = value;
+        }
+    }
+
+    fn get_integer(&self, vr: u32) -> i32 {
+        match self.slots.get(self.n_real + vr as usize) {
+            Some(Slot::Code(i)) => self.current(*i).code as i32,
+            Some(Slot::Saturations) => self.saturations.min(i32::MAX as u64) as i32,
+            _ => 0,
+        }
+    }
+
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        // Ticks count from the experiment start: samplers fire at start +
+        // offset + k period.
+        let _ = start_time;
+        self.now = 0;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        let ticks = to_ticks("communicationStepSize", h, self.tick).map_err(|e| e.to_string())?;
+        self.advance(ticks);
+        Ok(())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.now.to_le_bytes());
+        out.extend_from_slice(&self.saturations.to_le_bytes());
+        for (x, s) in self.inputs.iter().zip(&self.held) {
+            out.extend_from_slice(&x.to_le_bytes());
+            out.extend_from_slice(&s.value.to_le_bytes());
+            out.extend_from_slice(&s.code.to_le_bytes());
+            out.push(s.overflowed as u8);
+        }
+    }
+
+    fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
+        let n = self.inputs.len();
+        let want = 16 + n * 25;
+        if bytes.len() != want {
+            return Err(format!("the serialized state has {} bytes, but this quantiser's state takes {want}", bytes.len()));
+        }
+        let word = |p: usize| u64::from_le_bytes(bytes[p..p + 8].try_into().unwrap_or([0; 8]));
+        let mut m = self.clone();
+        m.now = word(0);
+        m.saturations = word(8);
+        for i in 0..n {
+            let p = 16 + i * 25;
+            m.inputs[i] = f64::from_bits(word(p));
+            m.held[i] = Sample { value: f64::from_bits(word(p + 8)), code: word(p + 16), overflowed: bytes[p + 24] != 0 };
+        }
+        Ok(m)
+    }
+}

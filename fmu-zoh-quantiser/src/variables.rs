@@ -1,0 +1,118 @@
+//! The one variable table of the ZohQuantiser FMU, source of both the
+//! description and the dispatch. Reals: the inputs (value references
+//! 0..N), then the held outputs `<name>_out` (N..2N). Integers: the codes
+//! `<name>_code` (0..N), then `saturations` (N).
+
+use fmi2::description::{Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind};
+use fmi2::slave::standard_log_categories;
+
+use crate::config::ZohConfig;
+
+/// Where a variable lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// Channel input.
+    Input(usize),
+    /// Channel held output.
+    Output(usize),
+    /// Channel code.
+    Code(usize),
+    /// Count of overflowed samples.
+    Saturations,
+}
+
+/// The table: each variable with its slot.
+pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
+    let n = cfg.channels.len();
+    let real = |name: String, vr: usize, description: Option<String>, causality: Causality, unit: &Option<String>| ScalarVariable {
+        name,
+        value_reference: vr as u32,
+        description,
+        causality,
+        variability: if causality == Causality::Input { Variability::Continuous } else { Variability::Discrete },
+        initial: (causality == Causality::Output).then_some(Initial::Calculated),
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes { unit: unit.clone(), ..RealAttributes::default() },
+            start: (causality == Causality::Input).then_some(0.0),
+            derivative: None,
+            reinit: false,
+        },
+    };
+    let integer = |name: String, vr: usize, description: String| ScalarVariable {
+        name,
+        value_reference: vr as u32,
+        description: Some(description),
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Integer { declared_type: None, quantity: None, min: Some(0), max: None, start: None },
+    };
+    let mut out = Vec::new();
+    for (i, c) in cfg.channels.iter().enumerate() {
+        out.push((real(c.name.clone(), i, c.description.clone(), Causality::Input, &c.unit), Slot::Input(i)));
+    }
+    for (i, c) in cfg.channels.iter().enumerate() {
+        out.push((real(format!("{}_out", c.name), n + i, Some(format!("sampled, quantised and held {}", c.name)), Causality::Output, &c.unit), Slot::Output(i)));
+    }
+    for (i, c) in cfg.channels.iter().enumerate() {
+        out.push((integer(format!("{}_code", c.name), i, format!("converter code of {} (0 for an ideal channel)", c.name)), Slot::Code(i)));
+    }
+    out.push((integer("saturations".to_string(), n, "samples that fell outside a channel's range (saturated or wrapped)".to_string()), Slot::Saturations));
+    out
+}
+
+/// The description, GUID included.
+pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
+    let mut units: Vec<Unit> = Vec::new();
+    for c in &cfg.channels {
+        if let Some(u) = &c.unit {
+            if !units.iter().any(|x| &x.name == u) {
+                units.push(Unit { name: u.clone(), base_unit: None, display_units: Vec::new() });
+            }
+        }
+    }
+    // The held output and the code of channel i depend directly on input i
+    // (a sample instant on a communication point takes that instant's
+    // input); the saturation count only on committed samples.
+    let outputs: Vec<Unknown> = table
+        .iter()
+        .enumerate()
+        .filter_map(|(k, (_, slot))| {
+            let deps = match slot {
+                Slot::Output(i) | Slot::Code(i) => vec![*i as u32 + 1],
+                Slot::Saturations => vec![],
+                Slot::Input(_) => return None,
+            };
+            Some(Unknown { index: k as u32 + 1, dependencies: Some(deps), dependencies_kind: None })
+        })
+        .collect();
+    let initial_unknowns = outputs.iter().map(|u| Unknown { index: u.index, dependencies: None, dependencies_kind: None }).collect();
+    let step = cfg.channels.iter().map(|c| c.period).filter(|p| *p > 0.0).fold(f64::INFINITY, f64::min);
+    let mut d = ModelDescription {
+        fmi_version: "2.0".to_string(),
+        model_name: cfg.name.clone(),
+        description: cfg.description.clone(),
+        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("structured".to_string()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(CoSimulation {
+            model_identifier: cfg.name.clone(),
+            can_handle_variable_communication_step_size: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..CoSimulation::default()
+        }),
+        unit_definitions: units,
+        log_categories: standard_log_categories(),
+        default_experiment: Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(10.0), tolerance: None, step_size: step.is_finite().then_some(step) }),
+        model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
+        model_structure: ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns },
+        ..ModelDescription::default()
+    };
+    d.guid = fmi2::description::guid_of(&d);
+    d
+}
