@@ -1,0 +1,248 @@
+//! The MultirateController's configuration file (TOML): base period,
+//! measured inputs, commands, outputs with limits, and the groups of the
+//! law. [`ControllerConfig::default`] is the F-4E case-study law.
+
+use serde::{Deserialize, Serialize};
+
+pub use fmi2::config::ConfigError;
+use fmi2::config::{check_model_name, is_identifier, matrix_rows, toml_error};
+use sampled_data::multirate::to_ticks;
+use sampled_data::DMatrix;
+
+/// A named input (measurement or command).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Signal {
+    /// Variable name.
+    pub name: String,
+    /// Unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+}
+
+/// An output with optional limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Variable name.
+    pub name: String,
+    /// Unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Lower limit (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// Upper limit (none when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+}
+
+/// One group of the law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupConfig {
+    /// Name, for messages and documentation.
+    pub name: String,
+    /// Update period in base frames.
+    pub multiple: u32,
+    /// The measured inputs it reads, by name.
+    pub inputs: Vec<String>,
+    /// Gain onto the outputs: outputs x group inputs.
+    #[serde(rename = "H")]
+    pub h: Vec<Vec<f64>>,
+    /// Command mixing: outputs x commands.
+    #[serde(rename = "G")]
+    pub g: Vec<Vec<f64>>,
+    /// Computational delay in base frames.
+    #[serde(default)]
+    pub delay: u32,
+}
+
+fn default_tick() -> f64 {
+    1e-6
+}
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// Model name and identifier.
+    pub name: String,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Time resolution in seconds.
+    #[serde(default = "default_tick")]
+    pub tick: f64,
+    /// Base frame period h_b in seconds.
+    pub base_period: f64,
+    /// Measured inputs y.
+    pub measurements: Vec<Signal>,
+    /// Commands v.
+    pub commands: Vec<Signal>,
+    /// Outputs u.
+    pub outputs: Vec<Output>,
+    /// The groups.
+    pub groups: Vec<GroupConfig>,
+}
+
+fn sig(name: &str, unit: &str, description: &str) -> Signal {
+    Signal { name: name.to_string(), unit: Some(unit.to_string()), description: Some(description.to_string()) }
+}
+
+impl Default for ControllerConfig {
+    /// The F-4E law: stability augmentation every 12.5 ms (H1, eta = ... +
+    /// 0.12 q), speed/attitude decoupling every 50 ms (H2) carrying the
+    /// pilot's commands (mixing I; the study does not publish it), no delay.
+    /// u = v - H y. Outputs limited to the DAC ranges.
+    fn default() -> Self {
+        let states = ["u", "w", "q", "theta"];
+        ControllerConfig {
+            name: "MultirateController".to_string(),
+            description: Some("F-4E dual-rate flight control law (stability augmentation at 80 Hz, decoupling at 20 Hz)".to_string()),
+            tick: default_tick(),
+            base_period: 0.0125,
+            measurements: vec![sig("u", "m/s", "measured forward speed"), sig("w", "m/s", "measured normal speed"), sig("q", "rad/s", "measured pitch rate"), sig("theta", "rad", "measured pitch attitude")],
+            commands: vec![sig("eta_cmd", "rad", "pilot elevator command"), sig("thrust_cmd", "N", "thrust command")],
+            outputs: vec![
+                Output { name: "eta".to_string(), unit: Some("rad".to_string()), description: Some("elevator demand".to_string()), min: Some(-0.5), max: Some(0.5) },
+                Output { name: "thrust".to_string(), unit: Some("N".to_string()), description: Some("thrust demand".to_string()), min: Some(-5000.0), max: Some(5000.0) },
+            ],
+            groups: vec![
+                GroupConfig {
+                    name: "stability_augmentation".to_string(),
+                    multiple: 1,
+                    inputs: states.iter().map(|s| s.to_string()).collect(),
+                    h: vec![vec![0.0, 0.0, -0.12, 0.0], vec![0.0, 0.0, 0.0, 0.0]],
+                    g: vec![vec![0.0, 0.0], vec![0.0, 0.0]],
+                    delay: 0,
+                },
+                GroupConfig {
+                    name: "decoupling".to_string(),
+                    multiple: 4,
+                    inputs: states.iter().map(|s| s.to_string()).collect(),
+                    h: vec![vec![0.0, 0.0, -0.034, -1.27], vec![0.23, 0.0, 0.0, 0.0]],
+                    g: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
+                    delay: 0,
+                },
+            ],
+        }
+    }
+}
+
+/// A validated group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Group {
+    /// Name.
+    pub name: String,
+    /// Period in frames.
+    pub multiple: u64,
+    /// Indices of the measurements it reads.
+    pub inputs: Vec<usize>,
+    /// outputs x inputs.
+    pub h: DMatrix<f64>,
+    /// outputs x commands.
+    pub g: DMatrix<f64>,
+    /// Delay in frames.
+    pub delay: usize,
+}
+
+/// A validated law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Law {
+    /// Ticks per frame.
+    pub frame_ticks: u64,
+    /// The groups.
+    pub groups: Vec<Group>,
+    /// (min, max) per output.
+    pub limits: Vec<(f64, f64)>,
+}
+
+impl ControllerConfig {
+    /// Parses TOML text.
+    pub fn from_toml(file: &str, text: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| toml_error(file, text, e.message(), e.span()))
+    }
+
+    /// Reads and parses a file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+        Self::from_toml(&file, &text)
+    }
+
+    /// The configuration as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Checks everything; returns the law ready to run.
+    pub fn validate(&self, file: &str) -> Result<Law, ConfigError> {
+        check_model_name(file, &self.name)?;
+        let frame_ticks = to_ticks("", self.base_period, self.tick).map_err(|e| ConfigError::new(file, "base_period", e.to_string().trim_start_matches(": ").to_string()))?;
+        if frame_ticks == 0 {
+            return Err(ConfigError::new(file, "base_period", "must be positive"));
+        }
+        let mut names = std::collections::HashMap::new();
+        let lists: [(&str, Vec<&str>); 3] = [
+            ("measurements", self.measurements.iter().map(|s| s.name.as_str()).collect()),
+            ("commands", self.commands.iter().map(|s| s.name.as_str()).collect()),
+            ("outputs", self.outputs.iter().map(|s| s.name.as_str()).collect()),
+        ];
+        for (list, items) in &lists {
+            for (i, n) in items.iter().enumerate() {
+                let key = format!("{list}[{i}].name");
+                if !is_identifier(n) {
+                    return Err(ConfigError::new(file, &key, format!("'{n}' is not a usable variable name")));
+                }
+                if let Some(prev) = names.insert(n.to_string(), key.clone()) {
+                    return Err(ConfigError::new(file, &key, format!("duplicate name '{n}' (also {prev})")));
+                }
+            }
+        }
+        let (m, p) = (self.outputs.len(), self.commands.len());
+        if m == 0 {
+            return Err(ConfigError::new(file, "outputs", "at least one output is needed"));
+        }
+        if self.groups.is_empty() {
+            return Err(ConfigError::new(file, "groups", "at least one group is needed"));
+        }
+        let mut limits = Vec::new();
+        for (i, o) in self.outputs.iter().enumerate() {
+            let (lo, hi) = (o.min.unwrap_or(f64::NEG_INFINITY), o.max.unwrap_or(f64::INFINITY));
+            if lo.is_nan() || hi.is_nan() || lo >= hi {
+                return Err(ConfigError::new(file, &format!("outputs[{i}].min"), format!("the limits need min < max, got [{lo}, {hi}]")));
+            }
+            limits.push((lo, hi));
+        }
+        let mut groups = Vec::new();
+        for (gi, g) in self.groups.iter().enumerate() {
+            let key = |k: &str| format!("groups[{gi}].{k}");
+            if g.multiple == 0 {
+                return Err(ConfigError::new(file, &key("multiple"), "must be a positive whole number of base periods, got 0"));
+            }
+            let inputs = g
+                .inputs
+                .iter()
+                .enumerate()
+                .map(|(j, n)| {
+                    self.measurements.iter().position(|s| &s.name == n).ok_or_else(|| {
+                        let known: Vec<&str> = self.measurements.iter().map(|s| s.name.as_str()).collect();
+                        ConfigError::new(file, &format!("groups[{gi}].inputs[{j}]"), format!("unknown measurement '{n}' (known: {})", known.join(", ")))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let k = inputs.len();
+            let h = DMatrix::from_row_slice(m, k, &matrix_rows(file, &key("H"), &g.h, m, k, "outputs x group inputs")?);
+            let gm = DMatrix::from_row_slice(m, p, &matrix_rows(file, &key("G"), &g.g, m, p, "outputs x commands")?);
+            groups.push(Group { name: g.name.clone(), multiple: g.multiple as u64, inputs, h, g: gm, delay: g.delay as usize });
+        }
+        Ok(Law { frame_ticks, groups, limits })
+    }
+}

@@ -1,0 +1,251 @@
+//! The multirate control law, with no FFI.
+//!
+//! At base frame `n` each group with `n mod N_g = 0` recomputes
+//! `c_g = G_g v - H_g y_g` from the inputs at that frame and holds it; the
+//! contribution applied at frame `n` is the one computed at frame `n - d_g`
+//! (zero before the first), and each output is the sum of the applied
+//! contributions, limited. Frames are integer ticks from the start. As for
+//! the converters, outputs read at an uncommitted frame instant already
+//! show that frame's law (direct feedthrough for undelayed groups), and
+//! `fmi2DoStep` commits it; a frame strictly inside a step uses the inputs
+//! held over that step.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use fmi2::description::ModelDescription;
+use sampled_data::multirate::to_ticks;
+use sampled_data::{DMatrix, DVector};
+
+use crate::config::{ControllerConfig, Law};
+use crate::variables::{Gain, Slot};
+
+/// Per-group state.
+#[derive(Debug, Clone)]
+struct GroupState {
+    h: DMatrix<f64>,
+    g: DMatrix<f64>,
+    held: DVector<f64>,
+    applied: DVector<f64>,
+    pipeline: VecDeque<DVector<f64>>,
+    measured: DVector<f64>,
+}
+
+/// One MultirateController instance.
+#[derive(Debug, Clone)]
+pub struct MultirateController {
+    law: Arc<Law>,
+    slots: Arc<Vec<Slot>>,
+    tick: f64,
+    now: u64,
+    y: DVector<f64>,
+    v: DVector<f64>,
+    groups: Vec<GroupState>,
+    scratch: DVector<f64>,
+}
+
+impl MultirateController {
+    /// A fresh instance and its description.
+    pub fn new(cfg: &ControllerConfig, law: Law) -> (Self, ModelDescription) {
+        let table = crate::variables::table(cfg, &law);
+        let description = crate::variables::description(cfg, &law, &table);
+        let m = cfg.outputs.len();
+        let groups = law
+            .groups
+            .iter()
+            .map(|g| GroupState {
+                h: g.h.clone(),
+                g: g.g.clone(),
+                held: DVector::zeros(m),
+                applied: DVector::zeros(m),
+                pipeline: (0..g.delay).map(|_| DVector::zeros(m)).collect(),
+                measured: DVector::zeros(g.inputs.len()),
+            })
+            .collect();
+        let model = MultirateController {
+            slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
+            tick: cfg.tick,
+            now: 0,
+            y: DVector::zeros(cfg.measurements.len()),
+            v: DVector::zeros(cfg.commands.len()),
+            groups,
+            scratch: DVector::zeros(m),
+            law: Arc::new(law),
+        };
+        (model, description)
+    }
+
+    /// The frame index if the current tick is a frame instant.
+    fn frame_now(&self) -> Option<u64> {
+        (self.now % self.law.frame_ticks == 0).then(|| self.now / self.law.frame_ticks)
+    }
+
+    /// `G v - H y_g` of group `g` into `out`.
+    fn contribution(&self, g: usize, out: &mut DVector<f64>, measured: &mut DVector<f64>) {
+        let spec = &self.law.groups[g];
+        let st = &self.groups[g];
+        for (slot, &j) in measured.iter_mut().zip(&spec.inputs) {
+            *slot = self.y[j];
+        }
+        out.gemv(1.0, &st.g, &self.v, 0.0);
+        out.gemv(-1.0, &st.h, measured, 1.0);
+    }
+
+    /// Output `i` as it reads now.
+    pub fn output(&self, i: usize) -> f64 {
+        let frame = self.frame_now();
+        let mut sum = 0.0;
+        for (g, st) in self.groups.iter().enumerate() {
+            let spec = &self.law.groups[g];
+            let value = match frame {
+                Some(n) if spec.delay == 0 => {
+                    if n % spec.multiple == 0 {
+                        // Live: the law of this frame on the current inputs.
+                        let mut measured = st.measured.clone();
+                        let mut out = st.held.clone();
+                        self.contribution(g, &mut out, &mut measured);
+                        out[i]
+                    } else {
+                        st.held[i]
+                    }
+                }
+                Some(_) => st.pipeline.front().map_or(0.0, |v| v[i]),
+                None => st.applied[i],
+            };
+            sum += value;
+        }
+        let (lo, hi) = self.law.limits[i];
+        sum.clamp(lo, hi)
+    }
+
+    /// Commits frame `n` with the current inputs.
+    fn commit(&mut self, n: u64) {
+        for g in 0..self.groups.len() {
+            if n % self.law.groups[g].multiple == 0 {
+                let mut out = std::mem::take(&mut self.scratch);
+                let mut measured = std::mem::take(&mut self.groups[g].measured);
+                self.contribution(g, &mut out, &mut measured);
+                self.groups[g].measured = measured;
+                self.groups[g].held.copy_from(&out);
+                self.scratch = out;
+            }
+            let st = &mut self.groups[g];
+            match st.pipeline.pop_front() {
+                None => st.applied.copy_from(&st.held),
+                Some(mut oldest) => {
+                    st.applied.copy_from(&oldest);
+                    oldest.copy_from(&st.held);
+                    st.pipeline.push_back(oldest);
+                }
+            }
+        }
+    }
+
+    /// Advances by `ticks`, committing every frame in `[now, now + ticks)`.
+    pub fn advance(&mut self, ticks: u64) {
+        let end = self.now + ticks;
+        let ft = self.law.frame_ticks;
+        let mut f = self.now.div_ceil(ft) * ft;
+        while f < end {
+            self.commit(f / ft);
+            f += ft;
+        }
+        self.now = end;
+    }
+
+    /// Sets measurement `i` (in-process use).
+    pub fn set_measurement(&mut self, i: usize, v: f64) {
+        self.y[i] = v;
+    }
+
+    /// Sets command `i` (in-process use).
+    pub fn set_command(&mut self, i: usize, v: f64) {
+        self.v[i] = v;
+    }
+
+    fn gain(&mut self, g: usize, which: Gain) -> &mut DMatrix<f64> {
+        match which {
+            Gain::H => &mut self.groups[g].h,
+            Gain::G => &mut self.groups[g].g,
+        }
+    }
+}
+
+impl fmi2::Model for MultirateController {
+    fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+        let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
+        let path = dir.join("config.toml");
+        let cfg = ControllerConfig::from_file(&path).map_err(|e| e.to_string())?;
+        let law = cfg.validate(&path.display().to_string()).map_err(|e| e.to_string())?;
+        Ok(MultirateController::new(&cfg, law))
+    }
+
+    fn get_real(&self, vr: u32) -> f64 {
+        match self.slots.get(vr as usize) {
+            Some(Slot::Measurement(i)) => self.y[*i],
+            Some(Slot::Command(i)) => self.v[*i],
+            Some(Slot::Output(i)) => self.output(*i),
+            Some(Slot::Entry(g, Gain::H, i, j)) => self.groups[*g].h[(*i, *j)],
+            Some(Slot::Entry(g, Gain::G, i, j)) => self.groups[*g].g[(*i, *j)],
+            None => 0.0,
+        }
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) {
+        match self.slots.get(vr as usize).copied() {
+            Some(Slot::Measurement(i)) => self.y[i] = value,
+            Some(Slot::Command(i)) => self.v[i] = value,
+            Some(Slot::Entry(g, which, i, j)) => self.gain(g, which)[(i, j)] = value,
+            _ => {}
+        }
+    }
+
+    fn enter_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+        self.now = 0;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        let ticks = to_ticks("communicationStepSize", h, self.tick).map_err(|e| e.to_string())?;
+        self.advance(ticks);
+        Ok(())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
+        put(f64::from_bits(self.now));
+        self.y.iter().chain(self.v.iter()).for_each(|v| put(*v));
+        for st in &self.groups {
+            st.h.iter().chain(st.g.iter()).chain(st.held.iter()).chain(st.applied.iter()).for_each(|v| put(*v));
+            for p in &st.pipeline {
+                p.iter().for_each(|v| put(*v));
+            }
+        }
+    }
+
+    fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
+        let mut m = self.clone();
+        let mut count = 1 + m.y.len() + m.v.len();
+        for st in &m.groups {
+            count += st.h.len() + st.g.len() + st.held.len() + st.applied.len() + st.pipeline.iter().map(|p| p.len()).sum::<usize>();
+        }
+        if bytes.len() != 8 * count {
+            return Err(format!("the serialized state has {} bytes, but this controller's state takes {}", bytes.len(), 8 * count));
+        }
+        let mut words = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
+        let mut next = || words.next().unwrap_or(0.0);
+        m.now = next().to_bits();
+        m.y.iter_mut().chain(m.v.iter_mut()).for_each(|v| *v = next());
+        for st in &mut m.groups {
+            st.h.iter_mut().chain(st.g.iter_mut()).chain(st.held.iter_mut()).chain(st.applied.iter_mut()).for_each(|v| *v = next());
+            for p in &mut st.pipeline {
+                p.iter_mut().for_each(|v| *v = next());
+            }
+        }
+        Ok(m)
+    }
+}

@@ -1,0 +1,135 @@
+//! The one variable table of the MultirateController FMU. Reals: the
+//! measurements, the commands, the outputs, then every gain entry as a
+//! fixed parameter `<group>.H[i,j]` and `<group>.G[i,j]`.
+
+use fmi2::description::{matrix_parameters, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind};
+use fmi2::slave::standard_log_categories;
+
+use crate::config::{ControllerConfig, Law};
+
+/// Which matrix of a group.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gain {
+    /// State feedback H.
+    H,
+    /// Command mixing G.
+    G,
+}
+
+/// Where a variable lives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    /// Measurement `i`.
+    Measurement(usize),
+    /// Command `i`.
+    Command(usize),
+    /// Output `i`.
+    Output(usize),
+    /// Entry `(i, j)` of a gain of group `g`.
+    Entry(usize, Gain, usize, usize),
+}
+
+fn signal(name: &str, vr: usize, unit: &Option<String>, description: &Option<String>, causality: Causality) -> ScalarVariable {
+    ScalarVariable {
+        name: name.to_string(),
+        value_reference: vr as u32,
+        description: description.clone(),
+        causality,
+        variability: if causality == Causality::Input { Variability::Continuous } else { Variability::Discrete },
+        initial: (causality == Causality::Output).then_some(Initial::Calculated),
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes { unit: unit.clone(), ..RealAttributes::default() },
+            start: (causality == Causality::Input).then_some(0.0),
+            derivative: None,
+            reinit: false,
+        },
+    }
+}
+
+/// The table.
+pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
+    let mut out = Vec::new();
+    let mut vr = 0;
+    for (i, s) in cfg.measurements.iter().enumerate() {
+        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Input), Slot::Measurement(i)));
+        vr += 1;
+    }
+    for (i, s) in cfg.commands.iter().enumerate() {
+        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Input), Slot::Command(i)));
+        vr += 1;
+    }
+    for (i, s) in cfg.outputs.iter().enumerate() {
+        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Output), Slot::Output(i)));
+        vr += 1;
+    }
+    for (g, group) in law.groups.iter().enumerate() {
+        for (which, mat, what) in [(Gain::H, &group.h, "state feedback gain"), (Gain::G, &group.g, "command mixing")] {
+            let name = format!("{}.{}", group.name, if which == Gain::H { "H" } else { "G" });
+            for (v, (i, j)) in matrix_parameters(&name, &format!("{} {what}", group.name), mat.nrows(), mat.ncols(), vr as u32, |i, j| mat[(i, j)]) {
+                out.push((v, Slot::Entry(g, which, i, j)));
+            }
+            vr += mat.len();
+        }
+    }
+    out
+}
+
+/// The description, GUID included.
+pub fn description(cfg: &ControllerConfig, law: &Law, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
+    let mut units: Vec<Unit> = Vec::new();
+    let all_units = cfg.measurements.iter().map(|s| &s.unit).chain(cfg.commands.iter().map(|s| &s.unit)).chain(cfg.outputs.iter().map(|s| &s.unit));
+    for u in all_units.flatten() {
+        if !units.iter().any(|x| &x.name == u) {
+            units.push(Unit { name: u.clone(), base_unit: None, display_units: Vec::new() });
+        }
+    }
+    let k = cfg.measurements.len();
+    // Output i depends directly on what an undelayed group reads with a
+    // non-zero coefficient onto it.
+    let outputs: Vec<Unknown> = table
+        .iter()
+        .enumerate()
+        .filter_map(|(idx, (_, slot))| {
+            let Slot::Output(i) = slot else { return None };
+            let mut deps = Vec::new();
+            for (j, _) in cfg.measurements.iter().enumerate() {
+                if law.groups.iter().any(|g| g.delay == 0 && g.inputs.iter().enumerate().any(|(c, &m)| m == j && g.h[(*i, c)] != 0.0)) {
+                    deps.push(j as u32 + 1);
+                }
+            }
+            for (c, _) in cfg.commands.iter().enumerate() {
+                if law.groups.iter().any(|g| g.delay == 0 && g.g[(*i, c)] != 0.0) {
+                    deps.push((k + c) as u32 + 1);
+                }
+            }
+            Some(Unknown { index: idx as u32 + 1, dependencies: Some(deps), dependencies_kind: None })
+        })
+        .collect();
+    let initial_unknowns = outputs.iter().map(|u| Unknown { index: u.index, dependencies: None, dependencies_kind: None }).collect();
+    let mut d = ModelDescription {
+        fmi_version: "2.0".to_string(),
+        model_name: cfg.name.clone(),
+        description: cfg.description.clone(),
+        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
+        variable_naming_convention: Some("structured".to_string()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(CoSimulation {
+            model_identifier: cfg.name.clone(),
+            can_handle_variable_communication_step_size: true,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..CoSimulation::default()
+        }),
+        unit_definitions: units,
+        log_categories: standard_log_categories(),
+        default_experiment: Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(10.0), tolerance: None, step_size: Some(cfg.base_period) }),
+        model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
+        model_structure: ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns },
+        ..ModelDescription::default()
+    };
+    d.guid = fmi2::description::guid_of(&d);
+    d
+}
