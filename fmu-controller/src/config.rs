@@ -93,7 +93,11 @@ pub struct ControllerConfig {
 }
 
 fn sig(name: &str, unit: &str, description: &str) -> Signal {
-    Signal { name: name.to_string(), unit: Some(unit.to_string()), description: Some(description.to_string()) }
+    Signal {
+        name: name.to_string(),
+        unit: Some(unit.to_string()),
+        description: Some(description.to_string()),
+    }
 }
 
 impl Default for ControllerConfig {
@@ -173,7 +177,8 @@ impl ControllerConfig {
     /// Reads and parses a file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
         Self::from_toml(&file, &text)
     }
 
@@ -185,39 +190,77 @@ impl ControllerConfig {
     /// Checks everything; returns the law ready to run.
     pub fn validate(&self, file: &str) -> Result<Law, ConfigError> {
         check_model_name(file, &self.name)?;
-        let frame_ticks = to_ticks("", self.base_period, self.tick).map_err(|e| ConfigError::new(file, "base_period", e.to_string().trim_start_matches(": ").to_string()))?;
+        let frame_ticks = to_ticks("", self.base_period, self.tick).map_err(|e| {
+            ConfigError::new(
+                file,
+                "base_period",
+                e.to_string().trim_start_matches(": ").to_string(),
+            )
+        })?;
         if frame_ticks == 0 {
             return Err(ConfigError::new(file, "base_period", "must be positive"));
         }
         let mut names = std::collections::HashMap::new();
         let lists: [(&str, Vec<&str>); 3] = [
-            ("measurements", self.measurements.iter().map(|s| s.name.as_str()).collect()),
-            ("commands", self.commands.iter().map(|s| s.name.as_str()).collect()),
-            ("outputs", self.outputs.iter().map(|s| s.name.as_str()).collect()),
+            (
+                "measurements",
+                self.measurements.iter().map(|s| s.name.as_str()).collect(),
+            ),
+            (
+                "commands",
+                self.commands.iter().map(|s| s.name.as_str()).collect(),
+            ),
+            (
+                "outputs",
+                self.outputs.iter().map(|s| s.name.as_str()).collect(),
+            ),
         ];
         for (list, items) in &lists {
             for (i, n) in items.iter().enumerate() {
                 let key = format!("{list}[{i}].name");
                 if !is_identifier(n) {
-                    return Err(ConfigError::new(file, &key, format!("'{n}' is not a usable variable name")));
+                    return Err(ConfigError::new(
+                        file,
+                        &key,
+                        format!("'{n}' is not a usable variable name"),
+                    ));
                 }
                 if let Some(prev) = names.insert(n.to_string(), key.clone()) {
-                    return Err(ConfigError::new(file, &key, format!("duplicate name '{n}' (also {prev})")));
+                    return Err(ConfigError::new(
+                        file,
+                        &key,
+                        format!("duplicate name '{n}' (also {prev})"),
+                    ));
                 }
             }
         }
         let (m, p) = (self.outputs.len(), self.commands.len());
         if m == 0 {
-            return Err(ConfigError::new(file, "outputs", "at least one output is needed"));
+            return Err(ConfigError::new(
+                file,
+                "outputs",
+                "at least one output is needed",
+            ));
         }
         if self.groups.is_empty() {
-            return Err(ConfigError::new(file, "groups", "at least one group is needed"));
+            return Err(ConfigError::new(
+                file,
+                "groups",
+                "at least one group is needed",
+            ));
         }
         let mut limits = Vec::new();
         for (i, o) in self.outputs.iter().enumerate() {
-            let (lo, hi) = (o.min.unwrap_or(f64::NEG_INFINITY), o.max.unwrap_or(f64::INFINITY));
+            let (lo, hi) = (
+                o.min.unwrap_or(f64::NEG_INFINITY),
+                o.max.unwrap_or(f64::INFINITY),
+            );
             if lo.is_nan() || hi.is_nan() || lo >= hi {
-                return Err(ConfigError::new(file, &format!("outputs[{i}].min"), format!("the limits need min < max, got [{lo}, {hi}]")));
+                return Err(ConfigError::new(
+                    file,
+                    &format!("outputs[{i}].min"),
+                    format!("the limits need min < max, got [{lo}, {hi}]"),
+                ));
             }
             limits.push((lo, hi));
         }
@@ -225,24 +268,55 @@ impl ControllerConfig {
         for (gi, g) in self.groups.iter().enumerate() {
             let key = |k: &str| format!("groups[{gi}].{k}");
             if g.multiple == 0 {
-                return Err(ConfigError::new(file, &key("multiple"), "must be a positive whole number of base periods, got 0"));
+                return Err(ConfigError::new(
+                    file,
+                    &key("multiple"),
+                    "must be a positive whole number of base periods, got 0",
+                ));
             }
             let inputs = g
                 .inputs
                 .iter()
                 .enumerate()
                 .map(|(j, n)| {
-                    self.measurements.iter().position(|s| &s.name == n).ok_or_else(|| {
-                        let known: Vec<&str> = self.measurements.iter().map(|s| s.name.as_str()).collect();
-                        ConfigError::new(file, &format!("groups[{gi}].inputs[{j}]"), format!("unknown measurement '{n}' (known: {})", known.join(", ")))
-                    })
+                    self.measurements
+                        .iter()
+                        .position(|s| &s.name == n)
+                        .ok_or_else(|| {
+                            let known: Vec<&str> =
+                                self.measurements.iter().map(|s| s.name.as_str()).collect();
+                            ConfigError::new(
+                                file,
+                                &format!("groups[{gi}].inputs[{j}]"),
+                                format!("unknown measurement '{n}' (known: {})", known.join(", ")),
+                            )
+                        })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
             let k = inputs.len();
-            let h = DMatrix::from_row_slice(m, k, &matrix_rows(file, &key("H"), &g.h, m, k, "outputs x group inputs")?);
-            let gm = DMatrix::from_row_slice(m, p, &matrix_rows(file, &key("G"), &g.g, m, p, "outputs x commands")?);
-            groups.push(Group { name: g.name.clone(), multiple: g.multiple as u64, inputs, h, g: gm, delay: g.delay as usize });
+            let h = DMatrix::from_row_slice(
+                m,
+                k,
+                &matrix_rows(file, &key("H"), &g.h, m, k, "outputs x group inputs")?,
+            );
+            let gm = DMatrix::from_row_slice(
+                m,
+                p,
+                &matrix_rows(file, &key("G"), &g.g, m, p, "outputs x commands")?,
+            );
+            groups.push(Group {
+                name: g.name.clone(),
+                multiple: g.multiple as u64,
+                inputs,
+                h,
+                g: gm,
+                delay: g.delay as usize,
+            });
         }
-        Ok(Law { frame_ticks, groups, limits })
+        Ok(Law {
+            frame_ticks,
+            groups,
+            limits,
+        })
     }
 }

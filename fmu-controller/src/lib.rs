@@ -9,12 +9,10 @@
 //! same law in the numerical core (`sampled_data::multirate::MultirateLaw`)
 //! gives the closed-loop model the co-simulation is checked against. Shape
 //! as every FMU crate: [`config`] (defaults: the F-4E law), [`variables`],
-//! [`model`], and the one export call.
+//! [`model`], and the one export call in `export/`.
 
 pub mod config;
 pub mod model;
 pub mod variables;
 
 pub use model::MultirateController;
-
-fmi2::export_fmu!(crate::model::MultirateController);

@@ -176,7 +176,9 @@ impl fmi2::Model for MultirateController {
         let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
         let path = dir.join("config.toml");
         let cfg = ControllerConfig::from_file(&path).map_err(|e| e.to_string())?;
-        let law = cfg.validate(&path.display().to_string()).map_err(|e| e.to_string())?;
+        let law = cfg
+            .validate(&path.display().to_string())
+            .map_err(|e| e.to_string())?;
         Ok(MultirateController::new(&cfg, law))
     }
 
@@ -220,7 +222,11 @@ impl fmi2::Model for MultirateController {
         put(f64::from_bits(self.now));
         self.y.iter().chain(self.v.iter()).for_each(|v| put(*v));
         for st in &self.groups {
-            st.h.iter().chain(st.g.iter()).chain(st.held.iter()).chain(st.applied.iter()).for_each(|v| put(*v));
+            st.h.iter()
+                .chain(st.g.iter())
+                .chain(st.held.iter())
+                .chain(st.applied.iter())
+                .for_each(|v| put(*v));
             for p in &st.pipeline {
                 p.iter().for_each(|v| put(*v));
             }
@@ -231,17 +237,33 @@ impl fmi2::Model for MultirateController {
         let mut m = self.clone();
         let mut count = 1 + m.y.len() + m.v.len();
         for st in &m.groups {
-            count += st.h.len() + st.g.len() + st.held.len() + st.applied.len() + st.pipeline.iter().map(|p| p.len()).sum::<usize>();
+            count += st.h.len()
+                + st.g.len()
+                + st.held.len()
+                + st.applied.len()
+                + st.pipeline.iter().map(|p| p.len()).sum::<usize>();
         }
         if bytes.len() != 8 * count {
-            return Err(format!("the serialized state has {} bytes, but this controller's state takes {}", bytes.len(), 8 * count));
+            return Err(format!(
+                "the serialized state has {} bytes, but this controller's state takes {}",
+                bytes.len(),
+                8 * count
+            ));
         }
-        let mut words = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
+        let mut words = bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
         let mut next = || words.next().unwrap_or(0.0);
         m.now = next().to_bits();
-        m.y.iter_mut().chain(m.v.iter_mut()).for_each(|v| *v = next());
+        m.y.iter_mut()
+            .chain(m.v.iter_mut())
+            .for_each(|v| *v = next());
         for st in &mut m.groups {
-            st.h.iter_mut().chain(st.g.iter_mut()).chain(st.held.iter_mut()).chain(st.applied.iter_mut()).for_each(|v| *v = next());
+            st.h.iter_mut()
+                .chain(st.g.iter_mut())
+                .chain(st.held.iter_mut())
+                .chain(st.applied.iter_mut())
+                .for_each(|v| *v = next());
             for p in &mut st.pipeline {
                 p.iter_mut().for_each(|v| *v = next());
             }

@@ -2,7 +2,10 @@
 //! measurements, the commands, the outputs, then every gain entry as a
 //! fixed parameter `<group>.H[i,j]` and `<group>.G[i,j]`.
 
-use fmi2::description::{matrix_parameters, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind};
+use fmi2::description::{
+    matrix_parameters, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription,
+    ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+};
 use fmi2::slave::standard_log_categories;
 
 use crate::config::{ControllerConfig, Law};
@@ -29,18 +32,31 @@ pub enum Slot {
     Entry(usize, Gain, usize, usize),
 }
 
-fn signal(name: &str, vr: usize, unit: &Option<String>, description: &Option<String>, causality: Causality) -> ScalarVariable {
+fn signal(
+    name: &str,
+    vr: usize,
+    unit: &Option<String>,
+    description: &Option<String>,
+    causality: Causality,
+) -> ScalarVariable {
     ScalarVariable {
         name: name.to_string(),
         value_reference: vr as u32,
         description: description.clone(),
         causality,
-        variability: if causality == Causality::Input { Variability::Continuous } else { Variability::Discrete },
+        variability: if causality == Causality::Input {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
         initial: (causality == Causality::Output).then_some(Initial::Calculated),
         can_handle_multiple_set_per_time_instant: None,
         kind: VariableKind::Real {
             declared_type: None,
-            attributes: RealAttributes { unit: unit.clone(), ..RealAttributes::default() },
+            attributes: RealAttributes {
+                unit: unit.clone(),
+                ..RealAttributes::default()
+            },
             start: (causality == Causality::Input).then_some(0.0),
             derivative: None,
             reinit: false,
@@ -53,21 +69,44 @@ pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
     let mut out = Vec::new();
     let mut vr = 0;
     for (i, s) in cfg.measurements.iter().enumerate() {
-        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Input), Slot::Measurement(i)));
+        out.push((
+            signal(&s.name, vr, &s.unit, &s.description, Causality::Input),
+            Slot::Measurement(i),
+        ));
         vr += 1;
     }
     for (i, s) in cfg.commands.iter().enumerate() {
-        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Input), Slot::Command(i)));
+        out.push((
+            signal(&s.name, vr, &s.unit, &s.description, Causality::Input),
+            Slot::Command(i),
+        ));
         vr += 1;
     }
     for (i, s) in cfg.outputs.iter().enumerate() {
-        out.push((signal(&s.name, vr, &s.unit, &s.description, Causality::Output), Slot::Output(i)));
+        out.push((
+            signal(&s.name, vr, &s.unit, &s.description, Causality::Output),
+            Slot::Output(i),
+        ));
         vr += 1;
     }
     for (g, group) in law.groups.iter().enumerate() {
-        for (which, mat, what) in [(Gain::H, &group.h, "state feedback gain"), (Gain::G, &group.g, "command mixing")] {
-            let name = format!("{}.{}", group.name, if which == Gain::H { "H" } else { "G" });
-            for (v, (i, j)) in matrix_parameters(&name, &format!("{} {what}", group.name), mat.nrows(), mat.ncols(), vr as u32, |i, j| mat[(i, j)]) {
+        for (which, mat, what) in [
+            (Gain::H, &group.h, "state feedback gain"),
+            (Gain::G, &group.g, "command mixing"),
+        ] {
+            let name = format!(
+                "{}.{}",
+                group.name,
+                if which == Gain::H { "H" } else { "G" }
+            );
+            for (v, (i, j)) in matrix_parameters(
+                &name,
+                &format!("{} {what}", group.name),
+                mat.nrows(),
+                mat.ncols(),
+                vr as u32,
+                |i, j| mat[(i, j)],
+            ) {
                 out.push((v, Slot::Entry(g, which, i, j)));
             }
             vr += mat.len();
@@ -77,12 +116,25 @@ pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
 }
 
 /// The description, GUID included.
-pub fn description(cfg: &ControllerConfig, law: &Law, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
+pub fn description(
+    cfg: &ControllerConfig,
+    law: &Law,
+    table: &[(ScalarVariable, Slot)],
+) -> ModelDescription {
     let mut units: Vec<Unit> = Vec::new();
-    let all_units = cfg.measurements.iter().map(|s| &s.unit).chain(cfg.commands.iter().map(|s| &s.unit)).chain(cfg.outputs.iter().map(|s| &s.unit));
+    let all_units = cfg
+        .measurements
+        .iter()
+        .map(|s| &s.unit)
+        .chain(cfg.commands.iter().map(|s| &s.unit))
+        .chain(cfg.outputs.iter().map(|s| &s.unit));
     for u in all_units.flatten() {
         if !units.iter().any(|x| &x.name == u) {
-            units.push(Unit { name: u.clone(), base_unit: None, display_units: Vec::new() });
+            units.push(Unit {
+                name: u.clone(),
+                base_unit: None,
+                display_units: Vec::new(),
+            });
         }
     }
     let k = cfg.measurements.len();
@@ -95,19 +147,40 @@ pub fn description(cfg: &ControllerConfig, law: &Law, table: &[(ScalarVariable, 
             let Slot::Output(i) = slot else { return None };
             let mut deps = Vec::new();
             for (j, _) in cfg.measurements.iter().enumerate() {
-                if law.groups.iter().any(|g| g.delay == 0 && g.inputs.iter().enumerate().any(|(c, &m)| m == j && g.h[(*i, c)] != 0.0)) {
+                if law.groups.iter().any(|g| {
+                    g.delay == 0
+                        && g.inputs
+                            .iter()
+                            .enumerate()
+                            .any(|(c, &m)| m == j && g.h[(*i, c)] != 0.0)
+                }) {
                     deps.push(j as u32 + 1);
                 }
             }
             for (c, _) in cfg.commands.iter().enumerate() {
-                if law.groups.iter().any(|g| g.delay == 0 && g.g[(*i, c)] != 0.0) {
+                if law
+                    .groups
+                    .iter()
+                    .any(|g| g.delay == 0 && g.g[(*i, c)] != 0.0)
+                {
                     deps.push((k + c) as u32 + 1);
                 }
             }
-            Some(Unknown { index: idx as u32 + 1, dependencies: Some(deps), dependencies_kind: None })
+            Some(Unknown {
+                index: idx as u32 + 1,
+                dependencies: Some(deps),
+                dependencies_kind: None,
+            })
         })
         .collect();
-    let initial_unknowns = outputs.iter().map(|u| Unknown { index: u.index, dependencies: None, dependencies_kind: None }).collect();
+    let initial_unknowns = outputs
+        .iter()
+        .map(|u| Unknown {
+            index: u.index,
+            dependencies: None,
+            dependencies_kind: None,
+        })
+        .collect();
     let mut d = ModelDescription {
         fmi_version: "2.0".to_string(),
         model_name: cfg.name.clone(),
@@ -125,9 +198,18 @@ pub fn description(cfg: &ControllerConfig, law: &Law, table: &[(ScalarVariable, 
         }),
         unit_definitions: units,
         log_categories: standard_log_categories(),
-        default_experiment: Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(10.0), tolerance: None, step_size: Some(cfg.base_period) }),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(10.0),
+            tolerance: None,
+            step_size: Some(cfg.base_period),
+        }),
         model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
-        model_structure: ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns },
+        model_structure: ModelStructure {
+            outputs,
+            derivatives: Vec::new(),
+            initial_unknowns,
+        },
         ..ModelDescription::default()
     };
     d.guid = fmi2::description::guid_of(&d);

@@ -11,7 +11,7 @@
 //! - [`variables`]: the one variable table, source of the XML and of the
 //!   get/set dispatch;
 //! - [`model`]: the equations, no FFI;
-//! - this file: the one export call.
+//! - `export/`: the cdylib, whose lib.rs is the one export call.
 //!
 //! The binary reads `resources/config.toml` at fmi2Instantiate, rebuilds the
 //! description from it and checks the master's GUID against its hash, so a
@@ -23,5 +23,3 @@ pub mod model;
 pub mod variables;
 
 pub use model::Aircraft;
-
-fmi2::export_fmu!(crate::model::Aircraft);

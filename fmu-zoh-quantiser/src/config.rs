@@ -109,7 +109,14 @@ pub struct ZohConfig {
     pub channels: Vec<ChannelConfig>,
 }
 
-fn channel(name: &str, unit: &str, period: f64, min: f64, max: f64, description: &str) -> ChannelConfig {
+fn channel(
+    name: &str,
+    unit: &str,
+    period: f64,
+    min: f64,
+    max: f64,
+    description: &str,
+) -> ChannelConfig {
     ChannelConfig {
         name: name.to_string(),
         unit: Some(unit.to_string()),
@@ -132,7 +139,9 @@ impl ZohConfig {
     pub fn adc() -> Self {
         ZohConfig {
             name: "ADC".to_string(),
-            description: Some("Analogue-to-digital converters of the F-4E flight control computer".to_string()),
+            description: Some(
+                "Analogue-to-digital converters of the F-4E flight control computer".to_string(),
+            ),
             tick: default_tick(),
             channels: vec![
                 channel("u", "m/s", 0.05, -50.0, 50.0, "forward speed"),
@@ -148,9 +157,14 @@ impl ZohConfig {
     pub fn dac() -> Self {
         ZohConfig {
             name: "DAC".to_string(),
-            description: Some("Digital-to-analogue converters of the F-4E flight control computer".to_string()),
+            description: Some(
+                "Digital-to-analogue converters of the F-4E flight control computer".to_string(),
+            ),
             tick: default_tick(),
-            channels: vec![channel("eta", "rad", 0.0125, -0.5, 0.5, "elevator command"), channel("thrust", "N", 0.05, -5000.0, 5000.0, "thrust command")],
+            channels: vec![
+                channel("eta", "rad", 0.0125, -0.5, 0.5, "elevator command"),
+                channel("thrust", "N", 0.05, -5000.0, 5000.0, "thrust command"),
+            ],
         }
     }
 
@@ -162,7 +176,8 @@ impl ZohConfig {
     /// Reads and parses a file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
         Self::from_toml(&file, &text)
     }
 
@@ -175,25 +190,57 @@ impl ZohConfig {
     pub fn validate(&self, file: &str) -> Result<Vec<Channel>, ConfigError> {
         check_model_name(file, &self.name)?;
         if !(self.tick.is_finite() && self.tick > 0.0) {
-            return Err(ConfigError::new(file, "tick", format!("must be a positive number of seconds, got {}", self.tick)));
+            return Err(ConfigError::new(
+                file,
+                "tick",
+                format!("must be a positive number of seconds, got {}", self.tick),
+            ));
         }
         if self.channels.is_empty() {
-            return Err(ConfigError::new(file, "channels", "at least one channel is needed"));
+            return Err(ConfigError::new(
+                file,
+                "channels",
+                "at least one channel is needed",
+            ));
         }
         let mut names = std::collections::HashSet::new();
         let mut out = Vec::new();
         for (i, c) in self.channels.iter().enumerate() {
             let key = |k: &str| format!("channels[{i}].{k}");
             if !is_identifier(&c.name) {
-                return Err(ConfigError::new(file, &key("name"), format!("'{}' is not a usable variable name", c.name)));
+                return Err(ConfigError::new(
+                    file,
+                    &key("name"),
+                    format!("'{}' is not a usable variable name", c.name),
+                ));
             }
             if !names.insert(c.name.clone()) {
-                return Err(ConfigError::new(file, &key("name"), format!("duplicate channel name '{}'", c.name)));
+                return Err(ConfigError::new(
+                    file,
+                    &key("name"),
+                    format!("duplicate channel name '{}'", c.name),
+                ));
             }
-            let period = to_ticks("", c.period, self.tick).map_err(|e| ConfigError::new(file, &key("period"), e.to_string().trim_start_matches(": ").to_string()))?;
-            let offset = to_ticks("", c.offset, self.tick).map_err(|e| ConfigError::new(file, &key("offset"), e.to_string().trim_start_matches(": ").to_string()))?;
+            let period = to_ticks("", c.period, self.tick).map_err(|e| {
+                ConfigError::new(
+                    file,
+                    &key("period"),
+                    e.to_string().trim_start_matches(": ").to_string(),
+                )
+            })?;
+            let offset = to_ticks("", c.offset, self.tick).map_err(|e| {
+                ConfigError::new(
+                    file,
+                    &key("offset"),
+                    e.to_string().trim_start_matches(": ").to_string(),
+                )
+            })?;
             if period > 0 && offset >= period {
-                return Err(ConfigError::new(file, &key("offset"), format!("{} s must be less than the period {} s", c.offset, c.period)));
+                return Err(ConfigError::new(
+                    file,
+                    &key("offset"),
+                    format!("{} s must be less than the period {} s", c.offset, c.period),
+                ));
             }
             let quantiser = match c.bits {
                 Bits::Ideal(_) => None,
@@ -208,15 +255,34 @@ impl ZohConfig {
                         OverflowName::Wrap => Overflow::Wrap,
                     };
                     if !(1..=32).contains(&w) {
-                        return Err(ConfigError::new(file, &key("bits"), format!("must be between 1 and 32, or \"none\", got {w}")));
+                        return Err(ConfigError::new(
+                            file,
+                            &key("bits"),
+                            format!("must be between 1 and 32, or \"none\", got {w}"),
+                        ));
                     }
-                    Some(Quantiser::new(w, c.min, c.max, rounding, overflow).map_err(|e| ConfigError::new(file, &key("min"), e.to_string()))?)
+                    Some(
+                        Quantiser::new(w, c.min, c.max, rounding, overflow)
+                            .map_err(|e| ConfigError::new(file, &key("min"), e.to_string()))?,
+                    )
                 }
             };
             if !(c.min.is_finite() && c.max.is_finite() && c.min < c.max) {
-                return Err(ConfigError::new(file, &key("min"), format!("the range needs finite min < max, got [{}, {}]", c.min, c.max)));
+                return Err(ConfigError::new(
+                    file,
+                    &key("min"),
+                    format!(
+                        "the range needs finite min < max, got [{}, {}]",
+                        c.min, c.max
+                    ),
+                ));
             }
-            out.push(Channel { name: c.name.clone(), period, offset, quantiser });
+            out.push(Channel {
+                name: c.name.clone(),
+                period,
+                offset,
+                quantiser,
+            });
         }
         Ok(out)
     }

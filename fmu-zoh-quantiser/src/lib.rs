@@ -8,12 +8,10 @@
 //! hold. Sample instants are integer ticks, never accumulated floating-point
 //! time. Same shape as every FMU crate: [`config`] (defaults: the F-4E ADC
 //! and DAC), [`variables`] (the one table), [`model`] (no FFI), and the one
-//! export call below.
+//! export call in `export/` (the cdylib).
 
 pub mod config;
 pub mod model;
 pub mod variables;
 
 pub use model::ZohQuantiser;
-
-fmi2::export_fmu!(crate::model::ZohQuantiser);

@@ -43,7 +43,14 @@ impl ZohQuantiser {
             tick: cfg.tick,
             now: 0,
             inputs: vec![0.0; n],
-            held: vec![Sample { value: 0.0, code: 0, overflowed: false }; n],
+            held: vec![
+                Sample {
+                    value: 0.0,
+                    code: 0,
+                    overflowed: false
+                };
+                n
+            ],
             saturations: 0,
         };
         (model, description)
@@ -53,9 +60,17 @@ impl ZohQuantiser {
     fn sample(&self, i: usize) -> Sample {
         let x = self.inputs[i];
         match &self.channels[i].quantiser {
-            None => Sample { value: x, code: 0, overflowed: false },
+            None => Sample {
+                value: x,
+                code: 0,
+                overflowed: false,
+            },
             // Inputs are finite (the framework checks), so this cannot fail.
-            Some(q) => q.quantise(x).unwrap_or(Sample { value: x, code: 0, overflowed: false }),
+            Some(q) => q.quantise(x).unwrap_or(Sample {
+                value: x,
+                code: 0,
+                overflowed: false,
+            }),
         }
     }
 
@@ -104,7 +119,9 @@ impl fmi2::Model for ZohQuantiser {
         let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
         let path = dir.join("config.toml");
         let cfg = ZohConfig::from_file(&path).map_err(|e| e.to_string())?;
-        let channels = cfg.validate(&path.display().to_string()).map_err(|e| e.to_string())?;
+        let channels = cfg
+            .validate(&path.display().to_string())
+            .map_err(|e| e.to_string())?;
         Ok(ZohQuantiser::new(&cfg, channels))
     }
 
@@ -163,7 +180,10 @@ impl fmi2::Model for ZohQuantiser {
         let n = self.inputs.len();
         let want = 16 + n * 25;
         if bytes.len() != want {
-            return Err(format!("the serialized state has {} bytes, but this quantiser's state takes {want}", bytes.len()));
+            return Err(format!(
+                "the serialized state has {} bytes, but this quantiser's state takes {want}",
+                bytes.len()
+            ));
         }
         let word = |p: usize| u64::from_le_bytes(bytes[p..p + 8].try_into().unwrap_or([0; 8]));
         let mut m = self.clone();
@@ -172,7 +192,11 @@ impl fmi2::Model for ZohQuantiser {
         for i in 0..n {
             let p = 16 + i * 25;
             m.inputs[i] = f64::from_bits(word(p));
-            m.held[i] = Sample { value: f64::from_bits(word(p + 8)), code: word(p + 16), overflowed: bytes[p + 24] != 0 };
+            m.held[i] = Sample {
+                value: f64::from_bits(word(p + 8)),
+                code: word(p + 16),
+                overflowed: bytes[p + 24] != 0,
+            };
         }
         Ok(m)
     }

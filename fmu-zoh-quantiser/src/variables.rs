@@ -3,7 +3,10 @@
 //! 0..N), then the held outputs `<name>_out` (N..2N). Integers: the codes
 //! `<name>_code` (0..N), then `saturations` (N).
 
-use fmi2::description::{Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind};
+use fmi2::description::{
+    Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure,
+    RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+};
 use fmi2::slave::standard_log_categories;
 
 use crate::config::ZohConfig;
@@ -24,17 +27,28 @@ pub enum Slot {
 /// The table: each variable with its slot.
 pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
     let n = cfg.channels.len();
-    let real = |name: String, vr: usize, description: Option<String>, causality: Causality, unit: &Option<String>| ScalarVariable {
+    let real = |name: String,
+                vr: usize,
+                description: Option<String>,
+                causality: Causality,
+                unit: &Option<String>| ScalarVariable {
         name,
         value_reference: vr as u32,
         description,
         causality,
-        variability: if causality == Causality::Input { Variability::Continuous } else { Variability::Discrete },
+        variability: if causality == Causality::Input {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
         initial: (causality == Causality::Output).then_some(Initial::Calculated),
         can_handle_multiple_set_per_time_instant: None,
         kind: VariableKind::Real {
             declared_type: None,
-            attributes: RealAttributes { unit: unit.clone(), ..RealAttributes::default() },
+            attributes: RealAttributes {
+                unit: unit.clone(),
+                ..RealAttributes::default()
+            },
             start: (causality == Causality::Input).then_some(0.0),
             derivative: None,
             reinit: false,
@@ -48,19 +62,57 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
         variability: Variability::Discrete,
         initial: Some(Initial::Calculated),
         can_handle_multiple_set_per_time_instant: None,
-        kind: VariableKind::Integer { declared_type: None, quantity: None, min: Some(0), max: None, start: None },
+        kind: VariableKind::Integer {
+            declared_type: None,
+            quantity: None,
+            min: Some(0),
+            max: None,
+            start: None,
+        },
     };
     let mut out = Vec::new();
     for (i, c) in cfg.channels.iter().enumerate() {
-        out.push((real(c.name.clone(), i, c.description.clone(), Causality::Input, &c.unit), Slot::Input(i)));
+        out.push((
+            real(
+                c.name.clone(),
+                i,
+                c.description.clone(),
+                Causality::Input,
+                &c.unit,
+            ),
+            Slot::Input(i),
+        ));
     }
     for (i, c) in cfg.channels.iter().enumerate() {
-        out.push((real(format!("{}_out", c.name), n + i, Some(format!("sampled, quantised and held {}", c.name)), Causality::Output, &c.unit), Slot::Output(i)));
+        out.push((
+            real(
+                format!("{}_out", c.name),
+                n + i,
+                Some(format!("sampled, quantised and held {}", c.name)),
+                Causality::Output,
+                &c.unit,
+            ),
+            Slot::Output(i),
+        ));
     }
     for (i, c) in cfg.channels.iter().enumerate() {
-        out.push((integer(format!("{}_code", c.name), i, format!("converter code of {} (0 for an ideal channel)", c.name)), Slot::Code(i)));
+        out.push((
+            integer(
+                format!("{}_code", c.name),
+                i,
+                format!("converter code of {} (0 for an ideal channel)", c.name),
+            ),
+            Slot::Code(i),
+        ));
     }
-    out.push((integer("saturations".to_string(), n, "samples that fell outside a channel's range (saturated or wrapped)".to_string()), Slot::Saturations));
+    out.push((
+        integer(
+            "saturations".to_string(),
+            n,
+            "samples that fell outside a channel's range (saturated or wrapped)".to_string(),
+        ),
+        Slot::Saturations,
+    ));
     out
 }
 
@@ -70,7 +122,11 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
     for c in &cfg.channels {
         if let Some(u) = &c.unit {
             if !units.iter().any(|x| &x.name == u) {
-                units.push(Unit { name: u.clone(), base_unit: None, display_units: Vec::new() });
+                units.push(Unit {
+                    name: u.clone(),
+                    base_unit: None,
+                    display_units: Vec::new(),
+                });
             }
         }
     }
@@ -86,11 +142,27 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
                 Slot::Saturations => vec![],
                 Slot::Input(_) => return None,
             };
-            Some(Unknown { index: k as u32 + 1, dependencies: Some(deps), dependencies_kind: None })
+            Some(Unknown {
+                index: k as u32 + 1,
+                dependencies: Some(deps),
+                dependencies_kind: None,
+            })
         })
         .collect();
-    let initial_unknowns = outputs.iter().map(|u| Unknown { index: u.index, dependencies: None, dependencies_kind: None }).collect();
-    let step = cfg.channels.iter().map(|c| c.period).filter(|p| *p > 0.0).fold(f64::INFINITY, f64::min);
+    let initial_unknowns = outputs
+        .iter()
+        .map(|u| Unknown {
+            index: u.index,
+            dependencies: None,
+            dependencies_kind: None,
+        })
+        .collect();
+    let step = cfg
+        .channels
+        .iter()
+        .map(|c| c.period)
+        .filter(|p| *p > 0.0)
+        .fold(f64::INFINITY, f64::min);
     let mut d = ModelDescription {
         fmi_version: "2.0".to_string(),
         model_name: cfg.name.clone(),
@@ -108,9 +180,18 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         }),
         unit_definitions: units,
         log_categories: standard_log_categories(),
-        default_experiment: Some(DefaultExperiment { start_time: Some(0.0), stop_time: Some(10.0), tolerance: None, step_size: step.is_finite().then_some(step) }),
+        default_experiment: Some(DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(10.0),
+            tolerance: None,
+            step_size: step.is_finite().then_some(step),
+        }),
         model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
-        model_structure: ModelStructure { outputs, derivatives: Vec::new(), initial_unknowns },
+        model_structure: ModelStructure {
+            outputs,
+            derivatives: Vec::new(),
+            initial_unknowns,
+        },
         ..ModelDescription::default()
     };
     d.guid = fmi2::description::guid_of(&d);

@@ -13,6 +13,8 @@
 
 pub mod header;
 
+pub use fmu_zoh_quantiser::config::ZohConfig as QuantiserConfig;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -160,6 +162,48 @@ pub fn documentation(description: &ModelDescription, semantics_html: &str) -> St
 /// The semantics section of the Aircraft documentation.
 const PLANT_SEMANTICS: &str = "<h2>Equations</h2>\n<p><code>x' = A x + B u (+ B_N w)</code>, <code>y = C x + D u</code>, with physical states. Each <code>fmi2DoStep(t, h)</code> advances the state exactly for the input held at its value at <code>t</code>: <code>x(t+h) = Phi(h) x(t) + Psi(h) u(t)</code>, <code>Phi = exp(A h)</code>, <code>Psi = (integral_0^h exp(A s) ds) B</code>, both from one exponential of <code>[[A h, B h], [0, 0]]</code> and cached per step size. Outputs are <code>y = C x + D u</code> at the current time and input; they depend directly on an input only where <code>D</code> is non-zero (declared in ModelStructure).</p>\n<p>With process noise configured, each step adds a sample of <code>N(0, Qd(h))</code>, <code>Qd(h) = integral_0^h exp(A s) B_N Qc B_N^T exp(A^T s) ds</code> (Van Loan), from a generator seeded by the parameter <code>seed</code>: a run is reproducible bit for bit, and the FMU state (get/set/serialize) includes the generator.</p>\n<p>Every matrix entry and initial state is a fixed parameter with a structured name (<code>A[2,3]</code>, <code>x0[1]</code>), settable before <code>fmi2ExitInitializationMode</code>.</p>\n";
 
+/// The semantics section of the ZohQuantiser documentation.
+const QUANTISER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Each channel samples its input at <code>offset + k period</code> (integer ticks from the experiment start; a period of 0 samples at every communication point), quantises it with <code>W</code> bits over <code>[min, max)</code> (levels <code>min + k q</code>, <code>q = (max - min) / 2^W</code>; rounding nearest, floor or toward zero; overflow saturates or wraps; <code>bits = \"none\"</code> is the ideal sampler) and holds it. Outputs per channel: <code>&lt;name&gt;_out</code> (the held value) and <code>&lt;name&gt;_code</code>; <code>saturations</code> counts samples outside the range.</p>\n<p>At a sample instant that falls on a communication point, the outputs already show the quantised input of that instant (direct feedthrough, declared in ModelStructure): set the input, then read the output. A sample instant strictly inside a communication step uses the input held over that step, i.e. the value set at the start of the step, since the FMU knows nothing of the signal between communication points. Steps must be whole numbers of ticks.</p>\n";
+
+/// The semantics section of the MultirateController documentation.
+const CONTROLLER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Base frames at multiples of <code>base_period</code> from the start. At frame <code>n</code> each group with <code>n mod N_g = 0</code> recomputes <code>c_g = G_g v - H_g y_g</code> (commands <code>v</code>, the group's measurements <code>y_g</code>) and holds it; the contribution applied at frame <code>n</code> is the one computed at frame <code>n - d_g</code> (its computational delay; zero before the first), and each output is the sum of the applied contributions of all groups, clamped to its limits. Convention: <code>u = v - H y</code>.</p>\n<p>At a frame instant on a communication point the outputs already show that frame's law on the current inputs (direct feedthrough for undelayed groups, declared in ModelStructure); a frame strictly inside a communication step uses the inputs held over the step. Every gain entry is a fixed parameter <code>&lt;group&gt;.H[i,j]</code>, <code>&lt;group&gt;.G[i,j]</code>.</p>\n";
+
+/// Writes an FMU from its validated parts into `out_dir/<name>.fmu`.
+fn finish(
+    out_dir: &Path,
+    name: &str,
+    description: &ModelDescription,
+    binary: &Path,
+    config_toml: String,
+    semantics: &str,
+) -> Result<PathBuf, PackageError> {
+    let out = out_dir.join(format!("{name}.fmu"));
+    let docs = documentation(description, semantics);
+    write_fmu(
+        &out,
+        description,
+        binary,
+        &[("config.toml", config_toml.into_bytes())],
+        &docs,
+    )?;
+    Ok(out)
+}
+
+/// Reads a config file with the FMU crate's reader, or takes the default.
+fn load<C>(
+    config: Option<&Path>,
+    default: C,
+    read: impl Fn(&Path) -> Result<C, String>,
+) -> Result<(C, String), PackageError> {
+    match config {
+        Some(p) => Ok((
+            read(p).map_err(PackageError::Config)?,
+            p.display().to_string(),
+        )),
+        None => Ok((default, "<defaults>".to_string())),
+    }
+}
+
 /// Packages a plant: from `config` (a TOML file) or the F-4E defaults,
 /// renamed to `name` if given, with the cdylib at `binary`, into
 /// `out_dir/<name>.fmu`. Returns the archive's path.
@@ -170,13 +214,9 @@ pub fn package_plant(
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
     use fmu_plant::config::PlantConfig;
-    let (mut cfg, file) = match config {
-        Some(p) => (
-            PlantConfig::from_file(p).map_err(|e| PackageError::Config(e.to_string()))?,
-            p.display().to_string(),
-        ),
-        None => (PlantConfig::default(), "<defaults>".to_string()),
-    };
+    let (mut cfg, file) = load(config, PlantConfig::default(), |p| {
+        PlantConfig::from_file(p).map_err(|e| e.to_string())
+    })?;
     if let Some(n) = name {
         cfg.name = n.to_string();
     }
@@ -184,14 +224,92 @@ pub fn package_plant(
         .validate(&file)
         .map_err(|e| PackageError::Config(e.to_string()))?;
     let (_, description) = fmu_plant::Aircraft::new(&plant);
-    let out = out_dir.join(format!("{}.fmu", cfg.name));
-    let docs = documentation(&description, PLANT_SEMANTICS);
-    write_fmu(
-        &out,
+    finish(
+        out_dir,
+        &cfg.name,
         &description,
         binary,
-        &[("config.toml", cfg.to_toml().into_bytes())],
-        &docs,
-    )?;
-    Ok(out)
+        cfg.to_toml(),
+        PLANT_SEMANTICS,
+    )
+}
+
+/// Packages a ZohQuantiser (ADC or DAC) from `config` or `default`.
+pub fn package_quantiser(
+    config: Option<&Path>,
+    default: fmu_zoh_quantiser::config::ZohConfig,
+    name: Option<&str>,
+    binary: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
+    use fmu_zoh_quantiser::config::ZohConfig;
+    let (mut cfg, file) = load(config, default, |p| {
+        ZohConfig::from_file(p).map_err(|e| e.to_string())
+    })?;
+    if let Some(n) = name {
+        cfg.name = n.to_string();
+    }
+    let channels = cfg
+        .validate(&file)
+        .map_err(|e| PackageError::Config(e.to_string()))?;
+    let (_, description) = fmu_zoh_quantiser::ZohQuantiser::new(&cfg, channels);
+    finish(
+        out_dir,
+        &cfg.name,
+        &description,
+        binary,
+        cfg.to_toml(),
+        QUANTISER_SEMANTICS,
+    )
+}
+
+/// Packages a MultirateController from `config` or the F-4E law.
+pub fn package_controller(
+    config: Option<&Path>,
+    name: Option<&str>,
+    binary: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
+    use fmu_controller::config::ControllerConfig;
+    let (mut cfg, file) = load(config, ControllerConfig::default(), |p| {
+        ControllerConfig::from_file(p).map_err(|e| e.to_string())
+    })?;
+    if let Some(n) = name {
+        cfg.name = n.to_string();
+    }
+    let law = cfg
+        .validate(&file)
+        .map_err(|e| PackageError::Config(e.to_string()))?;
+    let (_, description) = fmu_controller::MultirateController::new(&cfg, law);
+    finish(
+        out_dir,
+        &cfg.name,
+        &description,
+        binary,
+        cfg.to_toml(),
+        CONTROLLER_SEMANTICS,
+    )
+}
+
+/// Packages every default FMU of the case study (Aircraft, ADC, DAC,
+/// MultirateController) from the cdylibs in `binary_dir`.
+pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
+    use fmu_zoh_quantiser::config::ZohConfig;
+    let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
+    Ok(vec![
+        package_plant(
+            None,
+            None,
+            &binary_dir.join("libfmu_plant_export.so"),
+            out_dir,
+        )?,
+        package_quantiser(None, ZohConfig::adc(), None, &q, out_dir)?,
+        package_quantiser(None, ZohConfig::dac(), None, &q, out_dir)?,
+        package_controller(
+            None,
+            None,
+            &binary_dir.join("libfmu_controller_export.so"),
+            out_dir,
+        )?,
+    ])
 }

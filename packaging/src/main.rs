@@ -36,16 +36,23 @@ enum Cmd {
     /// Only create or refresh the Python environment and print its
     /// interpreter's path.
     Venv,
-    /// Build the FMU binaries (release) and package FMUs into target/fmu:
-    /// with no option, every default FMU (Aircraft.fmu, the F-4E); with
-    /// --plant, the user's plant.
     /// Generate the C header of the FMU exports (cbindgen) into
     /// target/fmu/include/dfc_fmi2.h and print its path.
     Header,
+    /// Build the FMU binaries (release) and package FMUs into target/fmu:
+    /// with no option, every default FMU of the case study (Aircraft, ADC,
+    /// DAC, MultirateController); with --plant, --quantiser or
+    /// --controller, the user's configuration.
     Fmu {
-        /// A plant configuration file (TOML) to package instead of the F-4E.
-        #[arg(long)]
+        /// A plant configuration file (TOML).
+        #[arg(long, conflicts_with_all = ["quantiser", "controller"])]
         plant: Option<PathBuf>,
+        /// A ZohQuantiser (ADC/DAC) configuration file (TOML).
+        #[arg(long, conflicts_with = "controller")]
+        quantiser: Option<PathBuf>,
+        /// A MultirateController configuration file (TOML).
+        #[arg(long)]
+        controller: Option<PathBuf>,
         /// The model name and identifier (default: the config's `name`).
         #[arg(long)]
         name: Option<String>,
@@ -79,25 +86,58 @@ fn run() -> Result<ExitCode> {
             println!("{}", path.display());
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Fmu { plant, name, out } => {
+        Cmd::Fmu {
+            plant,
+            quantiser,
+            controller,
+            name,
+            out,
+        } => {
             let bin = build_fmu_binaries(&root)?;
             let out = out.unwrap_or_else(|| root.join("target").join("fmu"));
-            let path = packaging::package_plant(
-                plant.as_deref(),
-                name.as_deref(),
-                &bin.join("libfmu_plant.so"),
-                &out,
-            )?;
-            println!("{}", path.display());
+            let name = name.as_deref();
+            let paths = if let Some(p) = plant {
+                vec![packaging::package_plant(
+                    Some(&p),
+                    name,
+                    &bin.join("libfmu_plant_export.so"),
+                    &out,
+                )?]
+            } else if let Some(p) = quantiser {
+                // A quantiser file is complete; the ADC default is never used.
+                let so = bin.join("libfmu_zoh_quantiser_export.so");
+                vec![packaging::package_quantiser(
+                    Some(&p),
+                    packaging::QuantiserConfig::adc(),
+                    name,
+                    &so,
+                    &out,
+                )?]
+            } else if let Some(p) = controller {
+                vec![packaging::package_controller(
+                    Some(&p),
+                    name,
+                    &bin.join("libfmu_controller_export.so"),
+                    &out,
+                )?]
+            } else {
+                if name.is_some() {
+                    anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser or --controller");
+                }
+                packaging::package_defaults(&bin, &out)?
+            };
+            for p in paths {
+                println!("{}", p.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Test { cargo_args } => {
             let py = ensure_venv(&root)?;
             let bin = build_fmu_binaries(&root)?;
             let fmu_dir = root.join("target").join("fmu");
-            let aircraft =
-                packaging::package_plant(None, None, &bin.join("libfmu_plant.so"), &fmu_dir)?;
-            eprintln!("xtask: packaged {}", aircraft.display());
+            for p in packaging::package_defaults(&bin, &fmu_dir)? {
+                eprintln!("xtask: packaged {}", p.display());
+            }
             let header = write_header(&root)?;
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut child = Command::new(cargo)
@@ -184,15 +224,20 @@ fn write_header(root: &Path) -> Result<PathBuf> {
 /// holds them.
 fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let crates = [
+        "fmu-plant-export",
+        "fmu-zoh-quantiser-export",
+        "fmu-controller-export",
+    ];
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root)
+        .args(["build", "--release", "--quiet"]);
+    for c in crates {
+        cmd.args(["-p", c]);
+    }
     run_checked(
-        Command::new(cargo).current_dir(root).args([
-            "build",
-            "--release",
-            "--quiet",
-            "-p",
-            "fmu-plant",
-        ]),
-        "cargo build --release -p fmu-plant",
+        &mut cmd,
+        &format!("cargo build --release -p {}", crates.join(" -p ")),
     )?;
     Ok(root.join("target").join("release"))
 }

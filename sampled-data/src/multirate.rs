@@ -628,7 +628,13 @@ pub fn instants_in(a: u64, b: u64, offset: u64, period: u64) -> u64 {
     }
     // The count of instants below t is ceil((t - offset) / period) for
     // t > offset, zero otherwise.
-    let below = |t: u64| if t <= offset { 0 } else { (t - offset).div_ceil(period) };
+    let below = |t: u64| {
+        if t <= offset {
+            0
+        } else {
+            (t - offset).div_ceil(period)
+        }
+    };
     below(b) - below(a)
 }
 
@@ -647,11 +653,17 @@ pub fn is_instant(t: u64, offset: u64, period: u64) -> bool {
 pub fn to_ticks(what: &str, seconds: f64, tick: f64) -> Result<u64> {
     check_period("tick", tick)?;
     if !(seconds.is_finite() && seconds >= 0.0) {
-        return Err(Error::invalid(what, format!("must be a non-negative finite number of seconds, got {seconds}")));
+        return Err(Error::invalid(
+            what,
+            format!("must be a non-negative finite number of seconds, got {seconds}"),
+        ));
     }
     let n = (seconds / tick).round();
     if (n * tick - seconds).abs() > 1e-9 * seconds.max(tick) || n > 9.0e15 {
-        return Err(Error::invalid(what, format!("{seconds} s is not a whole number of ticks of {tick} s")));
+        return Err(Error::invalid(
+            what,
+            format!("{seconds} s is not a whole number of ticks of {tick} s"),
+        ));
     }
     Ok(n as u64)
 }

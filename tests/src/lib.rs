@@ -22,7 +22,7 @@ pub fn fmu_dir() -> PathBuf {
     env_path("DFC_FMU_DIR")
 }
 
-/// The folder with the release cdylibs (`libfmu_plant.so`, ...).
+/// The folder with the release cdylibs (`libfmu_plant_export.so`, ...).
 pub fn binary_dir() -> PathBuf {
     env_path("DFC_BINARY_DIR")
 }

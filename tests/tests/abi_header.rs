@@ -63,7 +63,7 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
         .arg(&src)
         .arg("-o")
         .arg(dir.join("check"))
-        .arg(binary_dir().join("libfmu_plant.so"))
+        .arg(binary_dir().join("libfmu_plant_export.so"))
         .output()
         .unwrap();
     assert!(
@@ -77,7 +77,7 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
 fn the_binary_exports_exactly_the_34_functions() {
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
-        .arg(binary_dir().join("libfmu_plant.so"))
+        .arg(binary_dir().join("libfmu_plant_export.so"))
         .output()
         .unwrap();
     assert!(out.status.success());

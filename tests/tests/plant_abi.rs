@@ -460,7 +460,7 @@ fn noisy_fmu() -> PathBuf {
         packaging::package_plant(
             Some(&cfg),
             None,
-            &integration_tests::binary_dir().join("libfmu_plant.so"),
+            &integration_tests::binary_dir().join("libfmu_plant_export.so"),
             &dir,
         )
         .unwrap()

@@ -27,7 +27,7 @@ fn reject(name: &str, text: &str) -> String {
     let err = packaging::package_plant(
         Some(&cfg),
         None,
-        &binary_dir().join("libfmu_plant.so"),
+        &binary_dir().join("libfmu_plant_export.so"),
         &out,
     )
     .unwrap_err()
@@ -52,7 +52,7 @@ fn the_good_config_packages() {
     let fmu = packaging::package_plant(
         Some(&cfg),
         Some("Renamed"),
-        &binary_dir().join("libfmu_plant.so"),
+        &binary_dir().join("libfmu_plant_export.so"),
         &dir,
     )
     .unwrap();

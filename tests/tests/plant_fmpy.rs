@@ -31,7 +31,7 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
     let small = packaging::package_plant(
         Some(&cfg),
         None,
-        &binary_dir().join("libfmu_plant.so"),
+        &binary_dir().join("libfmu_plant_export.so"),
         &dir,
     )
     .unwrap();
