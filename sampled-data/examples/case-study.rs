@@ -70,8 +70,9 @@ fn print_matrix(name: &str, m: &DMatrix<f64>) {
     }
 }
 
-/// A law with the SAS every `n1` base frames and the decoupling every `n2`,
-/// the pilot command entering with the SAS group.
+/// A law with the SAS every `n1` base frames and the decoupling every `n2`;
+/// the pilot's commands enter with the decoupling group (mixing I), the SAS
+/// only augments (the cascade u = v_sas - H1 x, v_sas = v - H2 x).
 fn law(base: f64, n1: usize, n2: usize) -> Result<MultirateLaw, Box<dyn Error>> {
     Ok(MultirateLaw::new(
         base,
@@ -79,12 +80,12 @@ fn law(base: f64, n1: usize, n2: usize) -> Result<MultirateLaw, Box<dyn Error>> 
             FeedbackGroup {
                 multiple: n1,
                 gain: sas_gain(),
-                mixing: DMatrix::identity(2, 2),
+                mixing: DMatrix::zeros(2, 2),
             },
             FeedbackGroup {
                 multiple: n2,
                 gain: decoupling_gain(),
-                mixing: DMatrix::zeros(2, 2),
+                mixing: DMatrix::identity(2, 2),
             },
         ],
         0,

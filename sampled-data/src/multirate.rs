@@ -339,6 +339,7 @@ pub struct MultirateLaw {
     base_period: f64,
     groups: Vec<FeedbackGroup>,
     delay_frames: usize,
+    hold: Vec<usize>,
     frames: usize,
     states: usize,
     inputs: usize,
@@ -385,11 +386,39 @@ impl MultirateLaw {
             base_period,
             groups,
             delay_frames,
+            hold: vec![1; m],
             frames,
             states: n,
             inputs: m,
             commands: p,
         })
+    }
+
+    /// The same law with each plant input sampled and held by its converter
+    /// (DAC) every `hold[i]` base frames: input `i` takes the law's output
+    /// at frames `k` with `k mod hold[i] = 0` and holds it in between. The
+    /// default, 1 for every input, applies the law's output at every frame.
+    pub fn with_input_hold(mut self, hold: Vec<usize>) -> Result<Self> {
+        if hold.len() != self.inputs {
+            return Err(Error::invalid(
+                "input hold",
+                format!("gives {} multiples for {} inputs", hold.len(), self.inputs),
+            ));
+        }
+        if let Some(i) = hold.iter().position(|&h| h == 0) {
+            return Err(Error::invalid(
+                "input hold",
+                format!("input {i} has a multiple of 0"),
+            ));
+        }
+        self.frames = lcm_all(
+            self.groups
+                .iter()
+                .map(|g| g.multiple)
+                .chain(hold.iter().copied()),
+        )?;
+        self.hold = hold;
+        Ok(self)
     }
 
     /// Base period in seconds.
@@ -464,6 +493,7 @@ impl ClosedLoopProgram {
         let mut held: Vec<(DMatrix<f64>, DMatrix<f64>)> =
             vec![(DMatrix::zeros(m, nz), DMatrix::zeros(m, nv)); law.groups.len()];
         let mut computed: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::with_capacity(rho);
+        let mut dac = (DMatrix::<f64>::zeros(m, nz), DMatrix::<f64>::zeros(m, nv));
         for k in 0..rho {
             for (g, group) in law.groups.iter().enumerate() {
                 if k % group.multiple == 0 {
@@ -480,10 +510,16 @@ impl ClosedLoopProgram {
             }
             computed.push(u);
             let applied = applied_input(k, d, m, nz, nv, &computed);
-            x = (
-                &phi * &x.0 + &psi * &applied.0,
-                &phi * &x.1 + &psi * &applied.1,
-            );
+            // Converter hold: input i follows the law only at its own
+            // frames. Every input updates at frame 0, so nothing is carried
+            // across program periods.
+            for i in 0..m {
+                if k % law.hold[i] == 0 {
+                    dac.0.row_mut(i).copy_from(&applied.0.row(i));
+                    dac.1.row_mut(i).copy_from(&applied.1.row(i));
+                }
+            }
+            x = (&phi * &x.0 + &psi * &dac.0, &phi * &x.1 + &psi * &dac.1);
         }
         let mut phi_cl = DMatrix::zeros(nz, nz);
         let mut gamma_cl = DMatrix::zeros(nz, nv);
@@ -548,6 +584,7 @@ pub fn simulate_law(
     let mut pipeline =
         std::collections::VecDeque::from(vec![DVector::<f64>::zeros(m); law.delay_frames]);
     let mut x = x0.clone();
+    let mut dac = DVector::<f64>::zeros(m);
     let mut out = Vec::with_capacity(commands.len() + 1);
     out.push(x.clone());
     for (k, v) in commands.iter().enumerate() {
@@ -559,7 +596,12 @@ pub fn simulate_law(
         let u = held.iter().fold(DVector::zeros(m), |acc, c| acc + c);
         pipeline.push_back(u);
         let applied = pipeline.pop_front().unwrap_or_else(|| DVector::zeros(m));
-        x = &phi * &x + &psi * applied;
+        for i in 0..m {
+            if k % law.hold[i] == 0 {
+                dac[i] = applied[i];
+            }
+        }
+        x = &phi * &x + &psi * &dac;
         out.push(x.clone());
     }
     Ok(out)

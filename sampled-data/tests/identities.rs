@@ -196,7 +196,8 @@ proptest! {
             gain: matrix(m, n, &e[g * 3..]) * 0.3,
             mixing: matrix(m, commands, &e[40 + g..]),
         }).collect();
-        let law = MultirateLaw::new(s.h / 2.0, groups, delay).unwrap();
+        let hold: Vec<usize> = (0..m).map(|i| 1 + (i + delay) % 3).collect();
+        let law = MultirateLaw::new(s.h / 2.0, groups, delay).unwrap().with_input_hold(hold).unwrap();
         let cl = ClosedLoopProgram::new(sys, &law).unwrap();
         let rho = law.frames();
         let x0 = DVector::from_column_slice(&e[9..9 + n]);
