@@ -49,8 +49,13 @@ pub struct Output {
 pub struct GroupConfig {
     /// Name, for messages and documentation.
     pub name: String,
-    /// Update period in base frames.
-    pub multiple: u32,
+    /// Update period in base frames (give this or `period`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multiple: Option<u32>,
+    /// Update period in seconds, a whole multiple of the base period (give
+    /// this or `multiple`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
     /// The measured inputs it reads, by name.
     pub inputs: Vec<String>,
     /// Gain onto the outputs: outputs x group inputs.
@@ -121,7 +126,8 @@ impl Default for ControllerConfig {
             groups: vec![
                 GroupConfig {
                     name: "stability_augmentation".to_string(),
-                    multiple: 1,
+                    multiple: Some(1),
+                    period: None,
                     inputs: states.iter().map(|s| s.to_string()).collect(),
                     h: vec![vec![0.0, 0.0, -0.12, 0.0], vec![0.0, 0.0, 0.0, 0.0]],
                     g: vec![vec![0.0, 0.0], vec![0.0, 0.0]],
@@ -129,7 +135,8 @@ impl Default for ControllerConfig {
                 },
                 GroupConfig {
                     name: "decoupling".to_string(),
-                    multiple: 4,
+                    multiple: Some(4),
+                    period: None,
                     inputs: states.iter().map(|s| s.to_string()).collect(),
                     h: vec![vec![0.0, 0.0, -0.034, -1.27], vec![0.23, 0.0, 0.0, 0.0]],
                     g: vec![vec![1.0, 0.0], vec![0.0, 1.0]],
@@ -267,13 +274,41 @@ impl ControllerConfig {
         let mut groups = Vec::new();
         for (gi, g) in self.groups.iter().enumerate() {
             let key = |k: &str| format!("groups[{gi}].{k}");
-            if g.multiple == 0 {
-                return Err(ConfigError::new(
-                    file,
-                    &key("multiple"),
-                    "must be a positive whole number of base periods, got 0",
-                ));
-            }
+            let multiple = match (g.multiple, g.period) {
+                (Some(_), Some(_)) => {
+                    return Err(ConfigError::new(
+                        file,
+                        &key("period"),
+                        "give either multiple or period, not both",
+                    ))
+                }
+                (None, None) => {
+                    return Err(ConfigError::new(
+                        file,
+                        &key("multiple"),
+                        "missing: give the group's multiple of the base period, or its period",
+                    ))
+                }
+                (Some(0), None) => {
+                    return Err(ConfigError::new(
+                        file,
+                        &key("multiple"),
+                        "must be a positive whole number of base periods, got 0",
+                    ))
+                }
+                (Some(n), None) => n as u64,
+                (None, Some(p)) => {
+                    sampled_data::multirate::multiple_of("period", p, self.base_period).map_err(
+                        |e| {
+                            ConfigError::new(
+                                file,
+                                &key("period"),
+                                e.to_string().trim_start_matches("period = ").to_string(),
+                            )
+                        },
+                    )? as u64
+                }
+            };
             let inputs = g
                 .inputs
                 .iter()
@@ -306,7 +341,7 @@ impl ControllerConfig {
             );
             groups.push(Group {
                 name: g.name.clone(),
-                multiple: g.multiple as u64,
+                multiple,
                 inputs,
                 h,
                 g: gm,
