@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 pub use fmi2::config::ConfigError;
 use fmi2::config::{check_model_name, is_identifier, matrix_rows, toml_error};
 use sampled_data::multirate::to_ticks;
+use sampled_data::quantise::{Overflow, Quantiser, Rounding};
 use sampled_data::DMatrix;
 
 /// A named input (measurement or command).
@@ -95,6 +96,31 @@ pub struct ControllerConfig {
     pub outputs: Vec<Output>,
     /// The groups.
     pub groups: Vec<GroupConfig>,
+    /// Finite-wordlength arithmetic of the flight computer (double
+    /// precision when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arithmetic: Option<Arithmetic>,
+}
+
+/// Fixed-point arithmetic of the DADT computer: every gain is stored with
+/// `coefficient_bits` (two's complement over the smallest power-of-two
+/// range that holds the largest gain), and every contribution and output is
+/// rounded to `accumulator_bits` over the smallest power-of-two range that
+/// holds the output limits, saturating. Rounding as in the converters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arithmetic {
+    /// Bits of every stored coefficient.
+    pub coefficient_bits: u32,
+    /// Bits of the accumulator.
+    pub accumulator_bits: u32,
+    /// Rounding: `nearest`, `floor` or `toward_zero`.
+    #[serde(default = "nearest")]
+    pub rounding: String,
+}
+
+fn nearest() -> String {
+    "nearest".to_string()
 }
 
 fn sig(name: &str, unit: &str, description: &str) -> Signal {
@@ -143,6 +169,7 @@ impl Default for ControllerConfig {
                     delay: 0,
                 },
             ],
+            arithmetic: None,
         }
     }
 }
@@ -173,6 +200,9 @@ pub struct Law {
     pub groups: Vec<Group>,
     /// (min, max) per output.
     pub limits: Vec<(f64, f64)>,
+    /// `(coefficient, accumulator)` quantisers of the fixed-point
+    /// arithmetic, when configured.
+    pub arithmetic: Option<(Quantiser, Quantiser)>,
 }
 
 impl ControllerConfig {
@@ -348,7 +378,57 @@ impl ControllerConfig {
                 delay: g.delay as usize,
             });
         }
+        let arithmetic = match &self.arithmetic {
+            None => None,
+            Some(a) => {
+                let rounding =
+                    match a.rounding.as_str() {
+                        "nearest" => Rounding::Nearest,
+                        "floor" => Rounding::Floor,
+                        "toward_zero" => Rounding::TowardZero,
+                        other => return Err(ConfigError::new(
+                            file,
+                            "arithmetic.rounding",
+                            format!(
+                                "unknown rounding '{other}' (known: nearest, floor, toward_zero)"
+                            ),
+                        )),
+                    };
+                let biggest = groups
+                    .iter()
+                    .flat_map(|g| g.h.iter().chain(g.g.iter()))
+                    .fold(0.0f64, |m, v| m.max(v.abs()));
+                let limit = limits
+                    .iter()
+                    .fold(0.0f64, |m, (lo, hi)| m.max(lo.abs()).max(hi.abs()));
+                if !limit.is_finite() {
+                    return Err(ConfigError::new(
+                        file,
+                        "arithmetic.accumulator_bits",
+                        "a fixed-point accumulator needs finite min and max limits on every output",
+                    ));
+                }
+                let range = |x: f64| 2f64.powi(x.max(f64::MIN_POSITIVE).log2().ceil() as i32 + 1);
+                let make = |bits: u32, span: f64, key: &str| {
+                    Quantiser::new(bits, -span / 2.0, span / 2.0, rounding, Overflow::Saturate)
+                        .map_err(|e| ConfigError::new(file, key, e.to_string()))
+                };
+                Some((
+                    make(
+                        a.coefficient_bits,
+                        range(biggest),
+                        "arithmetic.coefficient_bits",
+                    )?,
+                    make(
+                        a.accumulator_bits,
+                        range(limit),
+                        "arithmetic.accumulator_bits",
+                    )?,
+                ))
+            }
+        };
         Ok(Law {
+            arithmetic,
             frame_ticks,
             groups,
             limits,

@@ -20,6 +20,11 @@ use sampled_data::{DMatrix, DVector};
 use crate::config::{ControllerConfig, Law};
 use crate::variables::{Gain, Slot};
 
+/// `v` on the grid of a fixed-point quantiser (saturating).
+fn fixed(q: &sampled_data::quantise::Quantiser, v: f64) -> f64 {
+    q.quantise(v).map(|s| s.value).unwrap_or(v)
+}
+
 /// Per-group state.
 #[derive(Debug, Clone)]
 struct GroupState {
@@ -89,6 +94,22 @@ impl MultirateController {
         }
         out.gemv(1.0, &st.g, &self.v, 0.0);
         out.gemv(-1.0, &st.h, measured, 1.0);
+        if let Some((_, acc)) = &self.law.arithmetic {
+            for v in out.iter_mut() {
+                *v = fixed(acc, *v);
+            }
+        }
+    }
+
+    /// Stores every gain with the coefficient wordlength, if configured.
+    fn quantise_gains(&mut self) {
+        if let Some((coef, _)) = self.law.arithmetic {
+            for st in &mut self.groups {
+                for v in st.h.iter_mut().chain(st.g.iter_mut()) {
+                    *v = fixed(&coef, *v);
+                }
+            }
+        }
     }
 
     /// Output `i` as it reads now.
@@ -113,6 +134,9 @@ impl MultirateController {
                 None => st.applied[i],
             };
             sum += value;
+        }
+        if let Some((_, acc)) = &self.law.arithmetic {
+            sum = fixed(acc, sum);
         }
         let (lo, hi) = self.law.limits[i];
         sum.clamp(lo, hi)
@@ -208,6 +232,9 @@ impl fmi2::Model for MultirateController {
     }
 
     fn exit_initialization(&mut self) -> Result<(), String> {
+        // Gains are final now (parameters may have been set): store them
+        // as the fixed-point computer would.
+        self.quantise_gains();
         Ok(())
     }
 

@@ -395,3 +395,41 @@ fn bad_converter_and_controller_configs_name_the_key_and_reason() {
         .iter()
         .any(|v| v.name == "g2.H[2,1]"));
 }
+
+#[test]
+fn finite_wordlength_arithmetic_rounds_coefficients_and_accumulator() {
+    let base = r#"
+name = "Fwl"
+base_period = 0.01
+measurements = [{ name = "q" }]
+commands = []
+outputs = [{ name = "eta", min = -0.5, max = 0.5 }]
+[[groups]]
+name = "sas"
+multiple = 1
+inputs = ["q"]
+H = [[-0.12]]
+G = [[]]
+"#;
+    let read = |text: &str, q: f64| {
+        let fmu = Fmu::open(&controller(&format!("fwl{}", text.len()), text)).unwrap();
+        let mut i = started(&fmu);
+        i.set_real(&[vr(&fmu, "q")], &[q]).unwrap();
+        let mut o = [0.0];
+        i.get_real(&[vr(&fmu, "eta")], &mut o).unwrap();
+        o[0]
+    };
+    // Double precision: eta = 0.12 q.
+    assert_eq!(read(base, 1.0), 0.12);
+    // 4-bit coefficients over [-0.125, 0.125) (the smallest power-of-two
+    // range holding 0.12): q_c = 1/64, so -0.12 is stored as -0.125; the
+    // 12-bit accumulator over [-0.5, 0.5) holds 0.125 exactly.
+    let fwl = format!("{base}\n[arithmetic]\ncoefficient_bits = 4\naccumulator_bits = 12\n");
+    assert_eq!(read(&fwl, 1.0), 0.125);
+    // 0.125 * 0.3 = 0.0375 is rounded to the accumulator's 1/4096 grid.
+    assert_eq!(read(&fwl, 0.3), (0.0375f64 * 4096.0).round() / 4096.0);
+    assert_eq!(
+        rejected("c", &format!("{}\n[arithmetic]\ncoefficient_bits = 8\naccumulator_bits = 12\n", base.replace(", min = -0.5, max = 0.5", ""))),
+        "arithmetic.accumulator_bits: a fixed-point accumulator needs finite min and max limits on every output"
+    );
+}
