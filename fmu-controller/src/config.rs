@@ -381,19 +381,20 @@ impl ControllerConfig {
         let arithmetic = match &self.arithmetic {
             None => None,
             Some(a) => {
-                let rounding =
-                    match a.rounding.as_str() {
-                        "nearest" => Rounding::Nearest,
-                        "floor" => Rounding::Floor,
-                        "toward_zero" => Rounding::TowardZero,
-                        other => return Err(ConfigError::new(
+                let rounding = match a.rounding.as_str() {
+                    "nearest" => Rounding::Nearest,
+                    "floor" => Rounding::Floor,
+                    "toward_zero" => Rounding::TowardZero,
+                    other => {
+                        return Err(ConfigError::new(
                             file,
                             "arithmetic.rounding",
                             format!(
                                 "unknown rounding '{other}' (known: nearest, floor, toward_zero)"
                             ),
-                        )),
-                    };
+                        ))
+                    }
+                };
                 let biggest = groups
                     .iter()
                     .flat_map(|g| g.h.iter().chain(g.g.iter()))

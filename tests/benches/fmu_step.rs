@@ -1,0 +1,190 @@
+//! fmi2DoStep of the case-study FMUs through the C ABI, each against the
+//! same computation done in process in the same run:
+//! - the Aircraft at a fixed step vs `x <- Phi x + Psi u` (with the dynamic
+//!   matrices the FMU uses, and with fixed-size 4x4 ones);
+//! - the ADC (4 channels, 12 bits) vs the core quantiser on 4 values;
+//! - one frame of the MultirateController vs the law's two products.
+//!
+//! Needs the FMUs in `target/fmu` (`cargo xtask fmu`). The fmpy peer,
+//! `tests/python/bench_fmpy_step.py`, times fmpy's ctypes doStep loop on the
+//! same FMU; BENCHMARKS.md has the command that runs both.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use master::import::Fmu;
+use nalgebra::{DMatrix, DVector, Matrix4, Matrix4x2, Vector2, Vector4};
+use std::hint::black_box;
+use std::path::PathBuf;
+
+fn fmu_path(name: &str) -> PathBuf {
+    std::env::var_os("DFC_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"))
+        .join(name)
+}
+
+fn started(fmu: &Fmu) -> master::import::Instance {
+    let mut inst = fmu
+        .instantiate("bench", false)
+        .unwrap_or_else(|e| panic!("{e}"));
+    inst.setup_experiment(0.0, None)
+        .and_then(|()| inst.enter_initialization_mode())
+        .and_then(|()| inst.exit_initialization_mode())
+        .unwrap_or_else(|e| panic!("{e}"));
+    inst
+}
+
+fn converters(c: &mut Criterion) {
+    use sampled_data::quantise::{Overflow, Quantiser, Rounding};
+    let h = 0.0125;
+    let adc = Fmu::open(&fmu_path("ADC.fmu"))
+        .unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu` first)"));
+    let mut inst = started(&adc);
+    let vrs: Vec<u32> = ["u", "w", "q", "theta"]
+        .iter()
+        .map(|n| {
+            adc.description
+                .model_variables
+                .iter()
+                .find(|v| v.name == *n)
+                .map(|v| v.value_reference)
+                .unwrap_or(0)
+        })
+        .collect();
+    inst.set_real(&vrs, &[1.0, -3.0, 0.1, 0.05])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut t = 0.0;
+    c.bench_function("adc_do_step_4_channels/c_abi", |b| {
+        b.iter(|| {
+            inst.do_step(black_box(t), h)
+                .unwrap_or_else(|e| panic!("{e}"));
+            t += h;
+        })
+    });
+    let qs: Vec<Quantiser> = [(-50.0, 50.0), (-100.0, 100.0), (-2.0, 2.0), (-1.0, 1.0)]
+        .iter()
+        .map(|&(lo, hi)| {
+            Quantiser::new(12, lo, hi, Rounding::Nearest, Overflow::Saturate)
+                .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect();
+    let x = [1.0, -3.0, 0.1, 0.05];
+    let mut held = [0.0; 4];
+    c.bench_function("adc_do_step_4_channels/in_process", |b| {
+        b.iter(|| {
+            for ((q, v), o) in qs.iter().zip(black_box(&x)).zip(held.iter_mut()) {
+                *o = q.quantise(*v).map(|s| s.value).unwrap_or(0.0);
+            }
+        })
+    });
+    black_box(held);
+
+    let ctrl = Fmu::open(&fmu_path("MultirateController.fmu")).unwrap_or_else(|e| panic!("{e}"));
+    let mut inst = started(&ctrl);
+    let ins: Vec<u32> = ["u", "w", "q", "theta", "eta_cmd"]
+        .iter()
+        .map(|n| {
+            ctrl.description
+                .model_variables
+                .iter()
+                .find(|v| v.name == *n)
+                .map(|v| v.value_reference)
+                .unwrap_or(0)
+        })
+        .collect();
+    inst.set_real(&ins, &[1.0, -3.0, 0.1, 0.05, 0.1])
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut t = 0.0;
+    c.bench_function("controller_frame/c_abi", |b| {
+        b.iter(|| {
+            inst.do_step(black_box(t), h)
+                .unwrap_or_else(|e| panic!("{e}"));
+            t += h;
+        })
+    });
+    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    let g2 = DMatrix::<f64>::identity(2, 2);
+    let (y, v) = (
+        DVector::from_vec(vec![1.0, -3.0, 0.1, 0.05]),
+        DVector::from_vec(vec![0.1, 0.0]),
+    );
+    let (mut c1, mut c2, mut u) = (DVector::zeros(2), DVector::zeros(2), DVector::zeros(2));
+    let mut frame = 0usize;
+    c.bench_function("controller_frame/in_process", |b| {
+        b.iter(|| {
+            c1.gemv(-1.0, black_box(&h1), &y, 0.0);
+            if frame % 4 == 0 {
+                c2.gemv(1.0, &g2, &v, 0.0);
+                c2.gemv(-1.0, &h2, &y, 1.0);
+            }
+            u.copy_from(&c1);
+            u += &c2;
+            frame += 1;
+        })
+    });
+    black_box(u);
+}
+
+fn benches(c: &mut Criterion) {
+    let h = 0.0005;
+    let fmu = Fmu::open(&fmu_path("Aircraft.fmu"))
+        .unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu` first)"));
+    let eta = fmu
+        .description
+        .model_variables
+        .iter()
+        .find(|v| v.name == "eta")
+        .map(|v| v.value_reference)
+        .unwrap_or(0);
+    let mut inst = fmu
+        .instantiate("bench", false)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let init = inst
+        .setup_experiment(0.0, None)
+        .and_then(|()| inst.enter_initialization_mode())
+        .and_then(|()| inst.exit_initialization_mode())
+        .and_then(|()| inst.set_real(&[eta], &[0.001]));
+    init.unwrap_or_else(|e| panic!("{e}"));
+    let mut t = 0.0;
+    c.bench_function("plant_do_step/c_abi", |b| {
+        b.iter(|| {
+            // The status is checked, as a master would.
+            inst.do_step(black_box(t), h)
+                .unwrap_or_else(|e| panic!("{e}"));
+            t += h;
+        })
+    });
+
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let bm = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let (phi, psi) = sampled_data::c2d::phi_psi(&a, &bm, h).unwrap_or_else(|e| panic!("{e}"));
+    let (mut x, mut tmp, u) = (
+        DVector::<f64>::zeros(4),
+        DVector::<f64>::zeros(4),
+        DVector::from_vec(vec![0.001, 0.0]),
+    );
+    c.bench_function("plant_do_step/in_process_dynamic", |b| {
+        b.iter(|| {
+            tmp.gemv(1.0, black_box(&phi), &x, 0.0);
+            tmp.gemv(1.0, black_box(&psi), &u, 1.0);
+            std::mem::swap(&mut x, &mut tmp);
+        })
+    });
+    let phi4 = Matrix4::from_iterator(phi.iter().copied());
+    let psi4 = Matrix4x2::from_iterator(psi.iter().copied());
+    let (mut x4, u2) = (Vector4::zeros(), Vector2::new(0.001, 0.0));
+    c.bench_function("plant_do_step/in_process_fixed", |b| {
+        b.iter(|| x4 = black_box(&phi4) * x4 + black_box(&psi4) * u2)
+    });
+    black_box((x, x4));
+}
+
+criterion_group!(fmus, benches, converters);
+criterion_main!(fmus);
