@@ -433,3 +433,26 @@ G = [[]]
         "arithmetic.accumulator_bits: a fixed-point accumulator needs finite min and max limits on every output"
     );
 }
+
+#[test]
+fn non_finite_inputs_are_refused_by_name_and_change_nothing() {
+    for (file, input) in [
+        (fmu_dir().join("ADC.fmu"), "q"),
+        (fmu_dir().join("MultirateController.fmu"), "eta_cmd"),
+    ] {
+        let fmu = Fmu::open(&file).unwrap();
+        let mut i = started(&fmu);
+        let v = vr(&fmu, input);
+        i.set_real(&[v], &[0.25]).unwrap();
+        let e = i.set_real(&[v], &[f64::NAN]).unwrap_err();
+        assert_eq!(
+            e.log.last().unwrap().message,
+            format!(
+                "fmi2SetReal: '{input}' would be set to NaN, which is not finite; nothing was set"
+            )
+        );
+        let mut x = [0.0];
+        i.get_real(&[v], &mut x).unwrap();
+        assert_eq!(x[0], 0.25);
+    }
+}
