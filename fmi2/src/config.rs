@@ -83,18 +83,29 @@ pub fn check_model_name(file: &str, name: &str) -> Result<(), ConfigError> {
     }
 }
 
-/// Turns a TOML parse error into a [`ConfigError`] with the line.
-pub fn toml_error(
-    file: &str,
-    text: &str,
-    message: &str,
-    span: Option<std::ops::Range<usize>>,
-) -> ConfigError {
-    let key = span.map(|s| {
-        format!(
-            "line {}",
-            text[..s.start.min(text.len())].matches('\n').count() + 1
-        )
-    });
-    ConfigError::new(file, key.as_deref().unwrap_or("(document)"), message)
+/// Parses TOML text strictly (the types deny unknown keys); `file` names
+/// the source in errors, which carry the line.
+pub fn parse<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T, ConfigError> {
+    toml::from_str(text).map_err(|e| {
+        let key = e.span().map(|s| {
+            format!(
+                "line {}",
+                text[..s.start.min(text.len())].matches('\n').count() + 1
+            )
+        });
+        ConfigError::new(file, key.as_deref().unwrap_or("(document)"), e.message())
+    })
+}
+
+/// Reads and parses a configuration file.
+pub fn read<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, ConfigError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+    parse(&file, &text)
+}
+
+/// A configuration as TOML text (what an FMU ships in resources/).
+pub fn write<T: serde::Serialize>(config: &T) -> String {
+    toml::to_string(config).unwrap_or_default()
 }

@@ -192,6 +192,100 @@ pub fn standard_log_categories() -> Vec<crate::description::LogCategory> {
     .collect()
 }
 
+/// The parts of a description that differ between our FMUs; [`Parts::build`]
+/// adds what they share (FMI 2.0, structured names, Co-Simulation with
+/// variable steps, FMU state get/set/serialize, no memory callbacks, the
+/// standard log categories, initial unknowns = the outputs) and the GUID.
+#[derive(Debug, Clone)]
+pub struct Parts {
+    /// Model name and identifier.
+    pub name: String,
+    /// Description.
+    pub description: Option<String>,
+    /// Units used by the variables.
+    pub units: Vec<crate::description::Unit>,
+    /// The variables, in index order.
+    pub variables: Vec<crate::description::ScalarVariable>,
+    /// Every output with its direct dependencies.
+    pub outputs: Vec<crate::description::Unknown>,
+    /// Default stop time.
+    pub stop_time: f64,
+    /// Default communication step.
+    pub step: Option<f64>,
+}
+
+impl Parts {
+    /// The complete description, GUID included.
+    pub fn build(self) -> ModelDescription {
+        use crate::description::{CoSimulation, DefaultExperiment, ModelStructure, Unknown};
+        let initial_unknowns = self
+            .outputs
+            .iter()
+            .map(|u| Unknown {
+                index: u.index,
+                dependencies: None,
+                dependencies_kind: None,
+            })
+            .collect();
+        let mut d = ModelDescription {
+            fmi_version: "2.0".to_string(),
+            model_name: self.name.clone(),
+            description: self.description,
+            generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
+            variable_naming_convention: Some("structured".to_string()),
+            number_of_event_indicators: Some(0),
+            co_simulation: Some(CoSimulation {
+                model_identifier: self.name,
+                can_handle_variable_communication_step_size: true,
+                can_not_use_memory_management_functions: true,
+                can_get_and_set_fmu_state: true,
+                can_serialize_fmu_state: true,
+                ..CoSimulation::default()
+            }),
+            unit_definitions: self.units,
+            log_categories: standard_log_categories(),
+            default_experiment: Some(DefaultExperiment {
+                start_time: Some(0.0),
+                stop_time: Some(self.stop_time),
+                tolerance: None,
+                step_size: self.step,
+            }),
+            model_variables: self.variables,
+            model_structure: ModelStructure {
+                outputs: self.outputs,
+                derivatives: Vec::new(),
+                initial_unknowns,
+            },
+            ..ModelDescription::default()
+        };
+        d.guid = crate::description::guid_of(&d);
+        d
+    }
+}
+
+/// Units by name only (no SI decomposition), each once, in first-use order.
+pub fn plain_units<'a>(
+    names: impl IntoIterator<Item = &'a Option<String>>,
+) -> Vec<crate::description::Unit> {
+    let mut units: Vec<crate::description::Unit> = Vec::new();
+    for u in names.into_iter().flatten() {
+        if !units.iter().any(|x| &x.name == u) {
+            units.push(crate::description::Unit {
+                name: u.clone(),
+                base_unit: None,
+                display_units: Vec::new(),
+            });
+        }
+    }
+    units
+}
+
+/// The path of `resources/config.toml` of an instance being created.
+pub fn config_path(ctx: &InstantiateContext) -> Result<PathBuf, String> {
+    let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
+    Ok(dir.join("config.toml"))
+}
+
 /// One instance: the model, its pristine copy for fmi2Reset, and the
 /// framework's bookkeeping.
 pub struct Instance<M: Model> {

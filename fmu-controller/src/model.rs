@@ -197,8 +197,7 @@ impl MultirateController {
 
 impl fmi2::Model for MultirateController {
     fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
-        let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
-        let path = dir.join("config.toml");
+        let path = fmi2::slave::config_path(ctx)?;
         let cfg = ControllerConfig::from_file(&path).map_err(|e| e.to_string())?;
         let law = cfg
             .validate(&path.display().to_string())

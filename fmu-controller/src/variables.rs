@@ -3,10 +3,9 @@
 //! fixed parameter `<group>.H[i,j]` and `<group>.G[i,j]`.
 
 use fmi2::description::{
-    matrix_parameters, Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription,
-    ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+    matrix_parameters, Causality, Initial, ModelDescription, RealAttributes, ScalarVariable,
+    Unknown, Variability, VariableKind,
 };
-use fmi2::slave::standard_log_categories;
 
 use crate::config::{ControllerConfig, Law};
 
@@ -121,22 +120,13 @@ pub fn description(
     law: &Law,
     table: &[(ScalarVariable, Slot)],
 ) -> ModelDescription {
-    let mut units: Vec<Unit> = Vec::new();
-    let all_units = cfg
-        .measurements
-        .iter()
-        .map(|s| &s.unit)
-        .chain(cfg.commands.iter().map(|s| &s.unit))
-        .chain(cfg.outputs.iter().map(|s| &s.unit));
-    for u in all_units.flatten() {
-        if !units.iter().any(|x| &x.name == u) {
-            units.push(Unit {
-                name: u.clone(),
-                base_unit: None,
-                display_units: Vec::new(),
-            });
-        }
-    }
+    let units = fmi2::slave::plain_units(
+        cfg.measurements
+            .iter()
+            .map(|s| &s.unit)
+            .chain(cfg.commands.iter().map(|s| &s.unit))
+            .chain(cfg.outputs.iter().map(|s| &s.unit)),
+    );
     let k = cfg.measurements.len();
     // Output i depends directly on what an undelayed group reads with a
     // non-zero coefficient onto it.
@@ -173,45 +163,14 @@ pub fn description(
             })
         })
         .collect();
-    let initial_unknowns = outputs
-        .iter()
-        .map(|u| Unknown {
-            index: u.index,
-            dependencies: None,
-            dependencies_kind: None,
-        })
-        .collect();
-    let mut d = ModelDescription {
-        fmi_version: "2.0".to_string(),
-        model_name: cfg.name.clone(),
+    fmi2::slave::Parts {
+        name: cfg.name.clone(),
         description: cfg.description.clone(),
-        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some("structured".to_string()),
-        number_of_event_indicators: Some(0),
-        co_simulation: Some(CoSimulation {
-            model_identifier: cfg.name.clone(),
-            can_handle_variable_communication_step_size: true,
-            can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            ..CoSimulation::default()
-        }),
-        unit_definitions: units,
-        log_categories: standard_log_categories(),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(10.0),
-            tolerance: None,
-            step_size: Some(cfg.base_period),
-        }),
-        model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
-        model_structure: ModelStructure {
-            outputs,
-            derivatives: Vec::new(),
-            initial_unknowns,
-        },
-        ..ModelDescription::default()
-    };
-    d.guid = fmi2::description::guid_of(&d);
-    d
+        units,
+        variables: table.iter().map(|(v, _)| v.clone()).collect(),
+        outputs,
+        stop_time: 10.0,
+        step: Some(cfg.base_period),
+    }
+    .build()
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use sampled_data::{Continuous, DMatrix};
 
 pub use fmi2::config::ConfigError;
-use fmi2::config::{check_model_name, is_identifier, matrix_rows, toml_error};
+use fmi2::config::{check_model_name, is_identifier, matrix_rows};
 
 /// One named signal: a state, an input or an output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -176,23 +176,17 @@ pub const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
 impl PlantConfig {
     /// Parses TOML text; `file` names the source in errors.
     pub fn from_toml(file: &str, text: &str) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| toml_error(file, text, e.message(), e.span()))
+        fmi2::config::parse(file, text)
     }
 
     /// Reads and parses a file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
-            file: file.clone(),
-            key: "(file)".to_string(),
-            reason: format!("cannot be read: {e}"),
-        })?;
-        Self::from_toml(&file, &text)
+        fmi2::config::read(path)
     }
 
     /// The configuration as TOML text (what the FMU ships in resources/).
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
+        fmi2::config::write(self)
     }
 
     /// Checks everything and builds the plant. `file` names the source in

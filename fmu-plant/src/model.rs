@@ -190,8 +190,7 @@ impl Aircraft {
 
 impl fmi2::Model for Aircraft {
     fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
-        let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;
-        let path = dir.join("config.toml");
+        let path = fmi2::slave::config_path(ctx)?;
         let cfg = crate::config::PlantConfig::from_file(&path).map_err(|e| e.to_string())?;
         let plant = cfg
             .validate(&path.display().to_string())

@@ -9,10 +9,9 @@
 //! Integer 0. Indices in names are 1-based, as FMI structured names are.
 
 use fmi2::description::{
-    BaseUnit, Causality, CoSimulation, DefaultExperiment, DisplayUnit, Initial, ModelDescription,
-    ModelStructure, RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+    BaseUnit, Causality, DisplayUnit, Initial, ModelDescription, RealAttributes, ScalarVariable,
+    Unit, Unknown, Variability, VariableKind,
 };
-use fmi2::slave::standard_log_categories;
 
 use crate::config::{Channel, Plant, DISPLAY_UNITS};
 
@@ -294,46 +293,14 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
             _ => None,
         })
         .collect();
-    let initial_unknowns = outputs
-        .iter()
-        .map(|u| Unknown {
-            index: u.index,
-            dependencies: None,
-            dependencies_kind: None,
-        })
-        .collect();
-    let mut d = ModelDescription {
-        fmi_version: "2.0".to_string(),
-        model_name: cfg.name.clone(),
-        guid: String::new(),
+    fmi2::slave::Parts {
+        name: cfg.name.clone(),
         description: cfg.description.clone(),
-        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some("structured".to_string()),
-        number_of_event_indicators: Some(0),
-        co_simulation: Some(CoSimulation {
-            model_identifier: cfg.name.clone(),
-            can_handle_variable_communication_step_size: true,
-            can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            ..CoSimulation::default()
-        }),
-        unit_definitions: units,
-        log_categories: standard_log_categories(),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(cfg.stop_time),
-            tolerance: None,
-            step_size: Some(cfg.step),
-        }),
-        model_variables: entries.iter().map(|e| e.variable.clone()).collect(),
-        model_structure: ModelStructure {
-            outputs,
-            derivatives: Vec::new(),
-            initial_unknowns,
-        },
-        ..ModelDescription::default()
-    };
-    d.guid = fmi2::description::guid_of(&d);
-    d
+        units,
+        variables: entries.iter().map(|e| e.variable.clone()).collect(),
+        outputs,
+        stop_time: cfg.stop_time,
+        step: Some(cfg.step),
+    }
+    .build()
 }

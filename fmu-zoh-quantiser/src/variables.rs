@@ -4,10 +4,9 @@
 //! `<name>_code` (0..N), then `saturations` (N).
 
 use fmi2::description::{
-    Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelStructure,
-    RealAttributes, ScalarVariable, Unit, Unknown, Variability, VariableKind,
+    Causality, Initial, ModelDescription, RealAttributes, ScalarVariable, Unknown, Variability,
+    VariableKind,
 };
-use fmi2::slave::standard_log_categories;
 
 use crate::config::ZohConfig;
 
@@ -118,18 +117,7 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
 
 /// The description, GUID included.
 pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
-    let mut units: Vec<Unit> = Vec::new();
-    for c in &cfg.channels {
-        if let Some(u) = &c.unit {
-            if !units.iter().any(|x| &x.name == u) {
-                units.push(Unit {
-                    name: u.clone(),
-                    base_unit: None,
-                    display_units: Vec::new(),
-                });
-            }
-        }
-    }
+    let units = fmi2::slave::plain_units(cfg.channels.iter().map(|c| &c.unit));
     // The held output and the code of channel i depend directly on input i
     // (a sample instant on a communication point takes that instant's
     // input); the saturation count only on committed samples.
@@ -149,51 +137,20 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
             })
         })
         .collect();
-    let initial_unknowns = outputs
-        .iter()
-        .map(|u| Unknown {
-            index: u.index,
-            dependencies: None,
-            dependencies_kind: None,
-        })
-        .collect();
     let step = cfg
         .channels
         .iter()
         .map(|c| c.period)
         .filter(|p| *p > 0.0)
         .fold(f64::INFINITY, f64::min);
-    let mut d = ModelDescription {
-        fmi_version: "2.0".to_string(),
-        model_name: cfg.name.clone(),
+    fmi2::slave::Parts {
+        name: cfg.name.clone(),
         description: cfg.description.clone(),
-        generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
-        variable_naming_convention: Some("structured".to_string()),
-        number_of_event_indicators: Some(0),
-        co_simulation: Some(CoSimulation {
-            model_identifier: cfg.name.clone(),
-            can_handle_variable_communication_step_size: true,
-            can_not_use_memory_management_functions: true,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            ..CoSimulation::default()
-        }),
-        unit_definitions: units,
-        log_categories: standard_log_categories(),
-        default_experiment: Some(DefaultExperiment {
-            start_time: Some(0.0),
-            stop_time: Some(10.0),
-            tolerance: None,
-            step_size: step.is_finite().then_some(step),
-        }),
-        model_variables: table.iter().map(|(v, _)| v.clone()).collect(),
-        model_structure: ModelStructure {
-            outputs,
-            derivatives: Vec::new(),
-            initial_unknowns,
-        },
-        ..ModelDescription::default()
-    };
-    d.guid = fmi2::description::guid_of(&d);
-    d
+        units,
+        variables: table.iter().map(|(v, _)| v.clone()).collect(),
+        outputs,
+        stop_time: 10.0,
+        step: step.is_finite().then_some(step),
+    }
+    .build()
 }
