@@ -1374,6 +1374,42 @@ impl ModelDescription {
     }
 }
 
+/// A sampled signal of a discrete-time FMU: an input (continuous
+/// variability, start 0) or an output (discrete variability, calculated),
+/// with its unit.
+pub fn sampled_signal(
+    name: &str,
+    vr: u32,
+    description: Option<String>,
+    causality: Causality,
+    unit: Option<String>,
+) -> ScalarVariable {
+    let input = causality == Causality::Input;
+    ScalarVariable {
+        name: name.to_string(),
+        value_reference: vr,
+        description,
+        causality,
+        variability: if input {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
+        initial: (causality == Causality::Output).then_some(Initial::Calculated),
+        can_handle_multiple_set_per_time_instant: None,
+        kind: VariableKind::Real {
+            declared_type: None,
+            attributes: RealAttributes {
+                unit,
+                ..RealAttributes::default()
+            },
+            start: input.then_some(0.0),
+            derivative: None,
+            reinit: false,
+        },
+    }
+}
+
 /// The fixed parameters `name[i,j]` (1-based, row by row) holding the
 /// entries of a `rows x cols` matrix, with value references from
 /// `first_vr` on; `entry(i, j)` gives each 0-based entry's start value and

@@ -3,8 +3,7 @@
 //! fixed parameter `<group>.H[i,j]` and `<group>.G[i,j]`.
 
 use fmi2::description::{
-    matrix_parameters, Causality, Initial, ModelDescription, RealAttributes, ScalarVariable,
-    Unknown, Variability, VariableKind,
+    matrix_parameters, sampled_signal, Causality, ModelDescription, ScalarVariable, Unknown,
 };
 
 use crate::config::{ControllerConfig, Law};
@@ -38,29 +37,13 @@ fn signal(
     description: &Option<String>,
     causality: Causality,
 ) -> ScalarVariable {
-    ScalarVariable {
-        name: name.to_string(),
-        value_reference: vr as u32,
-        description: description.clone(),
+    sampled_signal(
+        name,
+        vr as u32,
+        description.clone(),
         causality,
-        variability: if causality == Causality::Input {
-            Variability::Continuous
-        } else {
-            Variability::Discrete
-        },
-        initial: (causality == Causality::Output).then_some(Initial::Calculated),
-        can_handle_multiple_set_per_time_instant: None,
-        kind: VariableKind::Real {
-            declared_type: None,
-            attributes: RealAttributes {
-                unit: unit.clone(),
-                ..RealAttributes::default()
-            },
-            start: (causality == Causality::Input).then_some(0.0),
-            derivative: None,
-            reinit: false,
-        },
-    }
+        unit.clone(),
+    )
 }
 
 /// The table.

@@ -4,7 +4,7 @@
 //! `<name>_code` (0..N), then `saturations` (N).
 
 use fmi2::description::{
-    Causality, Initial, ModelDescription, RealAttributes, ScalarVariable, Unknown, Variability,
+    sampled_signal, Causality, Initial, ModelDescription, ScalarVariable, Unknown, Variability,
     VariableKind,
 };
 
@@ -30,28 +30,8 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
                 vr: usize,
                 description: Option<String>,
                 causality: Causality,
-                unit: &Option<String>| ScalarVariable {
-        name,
-        value_reference: vr as u32,
-        description,
-        causality,
-        variability: if causality == Causality::Input {
-            Variability::Continuous
-        } else {
-            Variability::Discrete
-        },
-        initial: (causality == Causality::Output).then_some(Initial::Calculated),
-        can_handle_multiple_set_per_time_instant: None,
-        kind: VariableKind::Real {
-            declared_type: None,
-            attributes: RealAttributes {
-                unit: unit.clone(),
-                ..RealAttributes::default()
-            },
-            start: (causality == Causality::Input).then_some(0.0),
-            derivative: None,
-            reinit: false,
-        },
+                unit: &Option<String>| {
+        sampled_signal(&name, vr as u32, description, causality, unit.clone())
     };
     let integer = |name: String, vr: usize, description: String| ScalarVariable {
         name,
