@@ -10,4 +10,5 @@
 //! carrying the FMU's status and its log lines. This crate and fmi2 are the
 //! only ones with `unsafe`; each block has a `// SAFETY:` comment.
 
+pub mod cosim;
 pub mod import;

@@ -1,0 +1,175 @@
+//! The master algorithm on the F-4E loop of packaged FMUs through the C
+//! ABI: Gauss-Seidel with quantisation off equals the core's closed-loop
+//! multirate model at every frame to 1e-9; connection errors and algebraic
+//! loops are reported before anything is stepped.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
+use integration_tests::{binary_dir, fmu_dir, scratch};
+use master::cosim::{Mode, System, SystemError};
+use sampled_data::multirate::{simulate_law, FeedbackGroup, MultirateLaw};
+use sampled_data::{DMatrix, DVector};
+
+/// Ideal converters and an unlimited law, packaged once.
+fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
+    static ONCE: std::sync::OnceLock<(PathBuf, PathBuf, PathBuf)> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = scratch("cosim-ideal");
+        let q = binary_dir().join("libfmu_zoh_quantiser_export.so");
+        let mut files = Vec::new();
+        for (mut cfg, name) in [
+            (ZohConfig::adc(), "IdealADC"),
+            (ZohConfig::dac(), "IdealDAC"),
+        ] {
+            cfg.name = name.to_string();
+            for ch in &mut cfg.channels {
+                ch.bits = Bits::Ideal(IdealTag::None);
+            }
+            let path = dir.join(format!("{name}.toml"));
+            std::fs::write(&path, cfg.to_toml()).unwrap();
+            files.push(
+                packaging::package_quantiser(Some(&path), ZohConfig::adc(), None, &q, &dir)
+                    .unwrap(),
+            );
+        }
+        let mut law = fmu_controller::config::ControllerConfig::default();
+        law.name = "UnlimitedLaw".to_string();
+        for o in &mut law.outputs {
+            o.min = None;
+            o.max = None;
+        }
+        let path = dir.join("law.toml");
+        std::fs::write(&path, law.to_toml()).unwrap();
+        let c = packaging::package_controller(
+            Some(&path),
+            None,
+            &binary_dir().join("libfmu_controller_export.so"),
+            &dir,
+        )
+        .unwrap();
+        (files[0].clone(), files[1].clone(), c)
+    })
+    .clone()
+}
+
+fn case_study(adc: &PathBuf, dac: &PathBuf, ctrl: &PathBuf) -> System {
+    let mut s = System::new();
+    s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
+    s.add("adc", adc).unwrap();
+    s.add("controller", ctrl).unwrap();
+    s.add("dac", dac).unwrap();
+    for x in ["u", "w", "q", "theta"] {
+        s.connect(&format!("plant.{x}"), &format!("adc.{x}"))
+            .unwrap();
+        s.connect(&format!("adc.{x}_out"), &format!("controller.{x}"))
+            .unwrap();
+    }
+    for u in ["eta", "thrust"] {
+        s.connect(&format!("controller.{u}"), &format!("dac.{u}"))
+            .unwrap();
+        s.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))
+            .unwrap();
+    }
+    s
+}
+
+#[test]
+fn gauss_seidel_loop_equals_the_core_closed_loop_model() {
+    let (adc, dac, ctrl) = ideal_fmus();
+    let mut s = case_study(&adc, &dac, &ctrl);
+    let order = s.initialize(0.0).unwrap();
+    let names: Vec<&str> = order.iter().map(|&i| s.components()[i]).collect();
+    assert_eq!(
+        names,
+        ["plant", "adc", "controller", "dac"],
+        "feedthrough order"
+    );
+    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    let law = MultirateLaw::new(
+        0.0125,
+        vec![
+            FeedbackGroup {
+                multiple: 1,
+                gain: h1,
+                mixing: DMatrix::zeros(2, 2),
+            },
+            FeedbackGroup {
+                multiple: 4,
+                gain: h2,
+                mixing: DMatrix::identity(2, 2),
+            },
+        ],
+        0,
+    )
+    .unwrap()
+    .with_input_hold(vec![1, 4])
+    .unwrap();
+    let plant = fmu_plant::config::PlantConfig::default()
+        .validate("<test>")
+        .unwrap()
+        .system;
+    let frames = 160;
+    let command = |k: usize| [0.1, if k >= 40 { 200.0 } else { 0.0 }];
+    let v: Vec<DVector<f64>> = (0..frames)
+        .map(|k| DVector::from_row_slice(&command(k)))
+        .collect();
+    let reference = simulate_law(&plant, &law, &DVector::zeros(4), &v).unwrap();
+    let scale = reference.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    let (sub, h) = (25, 0.0005); // the case study's plant step
+    let mut worst: f64 = 0.0;
+    for k in 0..frames {
+        for j in 0..sub {
+            let t = (k * sub + j) as f64 * h;
+            let c = command(k);
+            s.set("controller.eta_cmd", c[0], t).unwrap();
+            s.set("controller.thrust_cmd", c[1], t).unwrap();
+            s.step(&order, t, h, Mode::GaussSeidel).unwrap();
+        }
+        let t = ((k + 1) * sub) as f64 * h;
+        for (i, x) in ["u", "w", "q", "theta"].iter().enumerate() {
+            let got = s.get(&format!("plant.{x}"), t).unwrap();
+            worst = worst.max((got - reference[k + 1][i]).abs() / scale);
+        }
+    }
+    assert!(worst < 1e-9, "relative difference {worst:e}");
+}
+
+#[test]
+fn connection_errors_are_reported_before_anything_runs() {
+    let (adc, dac, ctrl) = ideal_fmus();
+    let mut s = System::new();
+    s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
+    s.add("adc", &adc).unwrap();
+    let msg = |e: SystemError| e.to_string();
+    assert_eq!(
+        msg(s.connect("plnt.q", "adc.q").unwrap_err()),
+        "connection plnt.q -> adc.q: unknown component 'plnt' (nearest: 'plant', 'adc')"
+    );
+    assert_eq!(msg(s.connect("plant.qq", "adc.q").unwrap_err()), "connection plant.qq -> adc.q: component 'plant' has no variable 'qq' (nearest: 'q', 'u', 'w')");
+    assert_eq!(
+        msg(s.connect("plant.eta", "adc.q").unwrap_err()),
+        "connection plant.eta -> adc.q: the source 'plant.eta' has causality input, not output"
+    );
+    s.connect("plant.q", "adc.q").unwrap();
+    assert_eq!(
+        msg(s.connect("plant.w", "adc.q").unwrap_err()),
+        "connection plant.w -> adc.q: the input 'adc.q' is already connected (from 'plant.q')"
+    );
+    // Two converters feeding each other's inputs through feedthrough: a loop.
+    let mut l = System::new();
+    l.add("a", &dac).unwrap();
+    l.add("b", &dac).unwrap();
+    l.connect("a.eta_out", "b.eta").unwrap();
+    l.connect("b.eta_out", "a.eta").unwrap();
+    let e = l.initialize(0.0).unwrap_err().to_string();
+    assert!(
+        e == "algebraic loop: the outputs of a, b depend directly on each other's inputs"
+            || e == "algebraic loop: the outputs of b, a depend directly on each other's inputs",
+        "{e}"
+    );
+    let _ = ctrl;
+}
