@@ -5,7 +5,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
 use integration_tests::{binary_dir, fmu_dir, scratch};
@@ -35,8 +35,7 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
                     .unwrap(),
             );
         }
-        let mut law = fmu_controller::config::ControllerConfig::default();
-        law.name = "UnlimitedLaw".to_string();
+        let mut law = fmu_controller::config::ControllerConfig { name: "UnlimitedLaw".to_string(), ..Default::default() };
         for o in &mut law.outputs {
             o.min = None;
             o.max = None;
@@ -55,7 +54,7 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
     .clone()
 }
 
-fn case_study(adc: &PathBuf, dac: &PathBuf, ctrl: &PathBuf) -> System {
+fn case_study(adc: &Path, dac: &Path, ctrl: &Path) -> System {
     let mut s = System::new();
     s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
     s.add("adc", adc).unwrap();
