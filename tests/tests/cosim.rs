@@ -35,7 +35,10 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
                     .unwrap(),
             );
         }
-        let mut law = fmu_controller::config::ControllerConfig { name: "UnlimitedLaw".to_string(), ..Default::default() };
+        let mut law = fmu_controller::config::ControllerConfig {
+            name: "UnlimitedLaw".to_string(),
+            ..Default::default()
+        };
         for o in &mut law.outputs {
             o.min = None;
             o.max = None;
