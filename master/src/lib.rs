@@ -10,5 +10,6 @@
 //! carrying the FMU's status and its log lines. This crate and fmi2 are the
 //! only ones with `unsafe`; each block has a `// SAFETY:` comment.
 
+pub mod case_study;
 pub mod cosim;
 pub mod import;

@@ -36,6 +36,10 @@ enum Cmd {
     /// Only create or refresh the Python environment and print its
     /// interpreter's path.
     Venv,
+    /// Build and package the case-study FMU variants into
+    /// target/fmu/case-study, then run `dfc case-study` on them (CSVs and
+    /// summary.md in target/case-study).
+    CaseStudy,
     /// Generate the C header of the FMU exports (cbindgen) into
     /// target/fmu/include/dfc_fmi2.h and print its path.
     Header,
@@ -80,6 +84,37 @@ fn run() -> Result<ExitCode> {
             let py = ensure_venv(&root)?;
             println!("{}", py.display());
             Ok(ExitCode::SUCCESS)
+        }
+        Cmd::CaseStudy => {
+            let bin = build_fmu_binaries(&root)?;
+            let fmus = root.join("target").join("fmu").join("case-study");
+            let n = packaging::package_case_study(&bin, &fmus)?.len();
+            eprintln!("xtask: packaged {n} FMUs into {}", fmus.display());
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let status = Command::new(cargo)
+                .current_dir(&root)
+                .args([
+                    "run",
+                    "--release",
+                    "--quiet",
+                    "-p",
+                    "master",
+                    "--bin",
+                    "dfc",
+                    "--",
+                    "case-study",
+                    "--fmus",
+                ])
+                .arg(&fmus)
+                .arg("--out")
+                .arg(root.join("target").join("case-study"))
+                .status()
+                .context("could not start dfc")?;
+            Ok(if status.success() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
         }
         Cmd::Header => {
             let path = write_header(&root)?;

@@ -1,0 +1,377 @@
+//! The F-4E case study as a co-simulation: three laws (multirate, unirate
+//! 12.5 ms, unirate 50 ms), each with ideal, 8, 10 and 12-bit converters,
+//! driven by a 0.1 rad elevator command step (1 s) and a +-0.1 rad doublet
+//! (10 s), with the plant stepped at 0.5 ms. Each run writes a CSV; the
+//! summary sets the co-simulated responses beside the core's closed-loop
+//! analysis of the same law.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use sampled_data::analysis::damping_and_frequency;
+use sampled_data::c2d::{continuous_poles, eigenvalues, zoh};
+use sampled_data::multirate::{ClosedLoopProgram, FeedbackGroup, MultirateLaw};
+use sampled_data::wplane::to_w;
+use sampled_data::{Complex, Continuous, DMatrix};
+
+use crate::cosim::{Mode, Recording, System};
+
+/// One law of the case study and the converter rates that go with it.
+#[derive(Debug, Clone, Copy)]
+pub struct Law {
+    /// Name (used in FMU names).
+    pub name: &'static str,
+    /// Base frame, seconds.
+    pub base: f64,
+    /// Stability-augmentation multiple.
+    pub sas: u32,
+    /// Decoupling multiple.
+    pub decoupling: u32,
+    /// ADC periods of u, w, q, theta.
+    pub adc: [f64; 4],
+    /// DAC periods of eta, thrust.
+    pub dac: [f64; 2],
+}
+
+/// The three laws.
+pub const LAWS: [Law; 3] = [
+    Law {
+        name: "multirate",
+        base: 0.0125,
+        sas: 1,
+        decoupling: 4,
+        adc: [0.05, 0.0125, 0.0125, 0.05],
+        dac: [0.0125, 0.05],
+    },
+    Law {
+        name: "uni12",
+        base: 0.0125,
+        sas: 1,
+        decoupling: 1,
+        adc: [0.0125; 4],
+        dac: [0.0125; 2],
+    },
+    Law {
+        name: "uni50",
+        base: 0.05,
+        sas: 1,
+        decoupling: 1,
+        adc: [0.05; 4],
+        dac: [0.05; 2],
+    },
+];
+
+/// Converter wordlengths (`None`: ideal).
+pub const BITS: [Option<u32>; 4] = [None, Some(8), Some(10), Some(12)];
+
+/// Plant communication step.
+pub const PLANT_STEP: f64 = 0.0005;
+
+/// What one run measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// Law name.
+    pub law: String,
+    /// Converter bits.
+    pub bits: Option<u32>,
+    /// "step" or "doublet".
+    pub input: &'static str,
+    /// CSV written.
+    pub csv: PathBuf,
+    /// Largest |q|, rad/s.
+    pub peak_q: f64,
+    /// Largest deviation of q from the straight line between its values at
+    /// consecutive base frames: the intersample ripple at the sampling
+    /// frequency, rad/s.
+    pub ripple_q: f64,
+    /// Peak-to-peak q over the last 2 s (doublet runs): what quantisation
+    /// leaves once the response has died out, rad/s.
+    pub residual_q: Option<f64>,
+}
+
+/// The core's view of a law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawAnalysis {
+    /// Law name.
+    pub law: String,
+    /// Closed-loop short period, exact (zeta, omega_n rad/s).
+    pub exact: (f64, f64),
+    /// The study's w-plane approximation `A_w - B_w H` (unirate laws).
+    pub approx: Option<(f64, f64)>,
+}
+
+impl LawAnalysis {
+    /// The 0.35..1.3 short-period damping requirement on the exact value.
+    pub fn passes(&self) -> bool {
+        (0.35..=1.3).contains(&self.exact.0)
+    }
+}
+
+fn short_period(poles: &[Complex<f64>]) -> (f64, f64) {
+    let s = poles
+        .iter()
+        .copied()
+        .filter(|s| s.im > 0.0)
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or_default();
+    damping_and_frequency(s)
+}
+
+fn param(d: &fmi2::ModelDescription, name: &str) -> Result<f64, String> {
+    d.model_variables
+        .iter()
+        .find(|v| v.name == name)
+        .and_then(|v| match v.kind {
+            fmi2::description::VariableKind::Real { start, .. } => start,
+            _ => None,
+        })
+        .ok_or_else(|| format!("{}: no parameter {name}", d.model_name))
+}
+
+fn matrix(
+    d: &fmi2::ModelDescription,
+    name: &str,
+    r: usize,
+    c: usize,
+) -> Result<DMatrix<f64>, String> {
+    let mut m = DMatrix::zeros(r, c);
+    for i in 0..r {
+        for j in 0..c {
+            m[(i, j)] = param(d, &format!("{name}[{},{}]", i + 1, j + 1))?;
+        }
+    }
+    Ok(m)
+}
+
+/// The core's analysis of `law`, from the plant's and the law's FMU
+/// parameters.
+pub fn analyse(
+    plant: &fmi2::ModelDescription,
+    law_fmu: &fmi2::ModelDescription,
+    law: &Law,
+) -> Result<LawAnalysis, String> {
+    let sys = Continuous::with_state_output(matrix(plant, "A", 4, 4)?, matrix(plant, "B", 4, 2)?)
+        .map_err(|e| e.to_string())?;
+    let h1 = matrix(law_fmu, "stability_augmentation.H", 2, 4)?;
+    let h2 = matrix(law_fmu, "decoupling.H", 2, 4)?;
+    // u = v - H y with the controller's H applied to the measured states.
+    let core = MultirateLaw::new(
+        law.base,
+        vec![
+            FeedbackGroup {
+                multiple: law.sas as usize,
+                gain: h1.clone(),
+                mixing: DMatrix::zeros(2, 2),
+            },
+            FeedbackGroup {
+                multiple: law.decoupling as usize,
+                gain: h2.clone(),
+                mixing: DMatrix::identity(2, 2),
+            },
+        ],
+        0,
+    )
+    .and_then(|l| {
+        l.with_input_hold(
+            law.dac
+                .iter()
+                .map(|p| (p / law.base).round() as usize)
+                .collect(),
+        )
+    })
+    .map_err(|e| e.to_string())?;
+    let cl = ClosedLoopProgram::new(&sys, &core).map_err(|e| e.to_string())?;
+    let z = eigenvalues(&cl.phi_cl, "closed-loop Phi").map_err(|e| e.to_string())?;
+    let exact = short_period(&continuous_poles(&z, cl.period).map_err(|e| e.to_string())?);
+    let approx = if law.sas == law.decoupling {
+        let w =
+            to_w(&zoh(&sys, law.base).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+        let closed = w.close_loop(&(&h1 + &h2)).map_err(|e| e.to_string())?;
+        let zs: Vec<Complex<f64>> = eigenvalues(&closed.approx_a, "A_w - B_w H")
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(sampled_data::wplane::w_to_z)
+            .collect();
+        Some(short_period(
+            &continuous_poles(&zs, law.base).map_err(|e| e.to_string())?,
+        ))
+    } else {
+        None
+    };
+    Ok(LawAnalysis {
+        law: law.name.to_string(),
+        exact,
+        approx,
+    })
+}
+
+fn bits_tag(bits: Option<u32>) -> String {
+    bits.map_or("ideal".to_string(), |b| b.to_string())
+}
+
+/// Runs one law with one wordlength and one input; returns the recording.
+pub fn simulate(
+    fmus: &Path,
+    law: &Law,
+    bits: Option<u32>,
+    doublet: bool,
+    stop: f64,
+) -> Result<Recording, String> {
+    let tag = bits_tag(bits);
+    let mut s = System::new();
+    let e = |e: crate::cosim::SystemError| e.to_string();
+    s.add("plant", &fmus.join("Aircraft.fmu")).map_err(e)?;
+    s.add("adc", &fmus.join(format!("ADC_{}_{tag}.fmu", law.name)))
+        .map_err(e)?;
+    s.add("controller", &fmus.join(format!("Law_{}.fmu", law.name)))
+        .map_err(e)?;
+    s.add("dac", &fmus.join(format!("DAC_{}_{tag}.fmu", law.name)))
+        .map_err(e)?;
+    for x in ["u", "w", "q", "theta"] {
+        s.connect(&format!("plant.{x}"), &format!("adc.{x}"))
+            .map_err(e)?;
+        s.connect(&format!("adc.{x}_out"), &format!("controller.{x}"))
+            .map_err(e)?;
+    }
+    for u in ["eta", "thrust"] {
+        s.connect(&format!("controller.{u}"), &format!("dac.{u}"))
+            .map_err(e)?;
+        s.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))
+            .map_err(e)?;
+    }
+    let order = s.initialize(0.0).map_err(e)?;
+    let columns = [
+        "plant.u",
+        "plant.w",
+        "plant.q",
+        "plant.theta",
+        "controller.eta",
+        "dac.eta_out",
+    ];
+    let mut rec = Recording {
+        columns: columns.iter().map(|c| c.to_string()).collect(),
+        rows: Vec::new(),
+    };
+    let steps = (stop / PLANT_STEP).round() as usize;
+    for k in 0..=steps {
+        let t = k as f64 * PLANT_STEP;
+        let cmd = if !doublet {
+            0.1
+        } else if t < 1.0 {
+            0.1
+        } else if t < 2.0 {
+            -0.1
+        } else {
+            0.0
+        };
+        s.set("controller.eta_cmd", cmd, t).map_err(e)?;
+        let mut row = vec![t];
+        for c in columns {
+            row.push(s.get(c, t).map_err(e)?);
+        }
+        rec.rows.push(row);
+        if k < steps {
+            s.step(&order, t, PLANT_STEP, Mode::GaussSeidel)
+                .map_err(e)?;
+        }
+    }
+    Ok(rec)
+}
+
+/// Peak q, ripple of q about its frame-to-frame line, and the residual
+/// peak-to-peak over the last `tail` seconds.
+pub fn measures(rec: &Recording, base: f64, tail: Option<f64>) -> (f64, f64, Option<f64>) {
+    let q: Vec<(f64, f64)> = rec.rows.iter().map(|r| (r[0], r[3])).collect();
+    let peak = q.iter().fold(0.0f64, |m, (_, v)| m.max(v.abs()));
+    let per = (base / PLANT_STEP).round() as usize;
+    let mut ripple = 0.0f64;
+    for chunk in q.windows(per + 1).step_by(per) {
+        let (a, b) = (chunk[0].1, chunk[per].1);
+        for (j, (_, v)) in chunk.iter().enumerate() {
+            let line = a + (b - a) * j as f64 / per as f64;
+            ripple = ripple.max((v - line).abs());
+        }
+    }
+    let residual = tail.map(|tail| {
+        let end = q.last().map_or(0.0, |x| x.0);
+        let last: Vec<f64> = q
+            .iter()
+            .filter(|(t, _)| *t >= end - tail)
+            .map(|x| x.1)
+            .collect();
+        last.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - last.iter().copied().fold(f64::INFINITY, f64::min)
+    });
+    (peak, ripple, residual)
+}
+
+/// Runs the whole study; `stops` are the step and doublet durations.
+pub fn run(
+    fmus: &Path,
+    out: &Path,
+    stops: (f64, f64),
+) -> Result<(Vec<LawAnalysis>, Vec<RunResult>), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
+    let plant = crate::import::Fmu::open(&fmus.join("Aircraft.fmu"))
+        .map_err(|e| e.to_string())?
+        .description
+        .clone();
+    let mut analyses = Vec::new();
+    let mut results = Vec::new();
+    for law in &LAWS {
+        let law_fmu = crate::import::Fmu::open(&fmus.join(format!("Law_{}.fmu", law.name)))
+            .map_err(|e| e.to_string())?
+            .description
+            .clone();
+        analyses.push(analyse(&plant, &law_fmu, law)?);
+        for bits in BITS {
+            for (input, doublet, stop) in [("step", false, stops.0), ("doublet", true, stops.1)] {
+                let rec = simulate(fmus, law, bits, doublet, stop)?;
+                let csv = out.join(format!("{}_{}_{input}.csv", law.name, bits_tag(bits)));
+                std::fs::write(&csv, rec.to_csv())
+                    .map_err(|e| format!("writing {}: {e}", csv.display()))?;
+                let (peak_q, ripple_q, residual_q) =
+                    measures(&rec, law.base, doublet.then_some(2.0));
+                results.push(RunResult {
+                    law: law.name.to_string(),
+                    bits,
+                    input,
+                    csv,
+                    peak_q,
+                    ripple_q,
+                    residual_q,
+                });
+            }
+        }
+    }
+    Ok((analyses, results))
+}
+
+/// The summary as markdown.
+pub fn summary(analyses: &[LawAnalysis], results: &[RunResult]) -> String {
+    let mut s = String::from("# F-4E case study (Mach 1.1, sea level): co-simulated loop\n\n## Closed-loop short period (core, u = v - H x)\n\n| law | zeta exact | omega_n exact (rad/s) | zeta, study's w-plane approx | 0.35..1.3 |\n|---|---:|---:|---:|---|\n");
+    for a in analyses {
+        let approx = a.approx.map_or("n/a (multirate)".to_string(), |(z, w)| {
+            format!("{z:.3} ({w:.2} rad/s)")
+        });
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.2} | {approx} | {} |",
+            a.law,
+            a.exact.0,
+            a.exact.1,
+            if a.passes() { "pass" } else { "FAIL" }
+        );
+    }
+    s.push_str("\n## Responses (plant stepped at 0.5 ms; q in rad/s)\n\n| law | converters | input | peak q | q ripple at the sampling frequency | residual q p-p (last 2 s) |\n|---|---|---|---:|---:|---:|\n");
+    for r in results {
+        let bits = r.bits.map_or("ideal".to_string(), |b| format!("{b} bits"));
+        let residual = r.residual_q.map_or("-".to_string(), |v| format!("{v:.2e}"));
+        let _ = writeln!(
+            s,
+            "| {} | {bits} | {} | {:.4} | {:.2e} | {residual} |",
+            r.law, r.input, r.peak_q, r.ripple_q
+        );
+    }
+    s
+}

@@ -1,0 +1,77 @@
+//! The co-simulated case study: every run writes a CSV that parses, and the
+//! summary's closed-loop numbers equal an independent computation from the
+//! core.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use integration_tests::{binary_dir, scratch};
+use sampled_data::analysis::damping_and_frequency;
+use sampled_data::c2d::{continuous_poles, eigenvalues, zoh};
+use sampled_data::DMatrix;
+
+#[test]
+fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
+    let dir = scratch("case-study");
+    let fmus = dir.join("fmus");
+    let files = packaging::package_case_study(&binary_dir(), &fmus).unwrap();
+    assert_eq!(files.len(), 1 + 3 * (1 + 2 * 4));
+    let out = dir.join("out");
+    // Short runs keep the test quick; the real study uses 1 s and 10 s.
+    let (analyses, results) = master::case_study::run(&fmus, &out, (0.2, 2.5)).unwrap();
+    assert_eq!(results.len(), 24);
+    for r in &results {
+        let text = std::fs::read_to_string(&r.csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "time,plant.u,plant.w,plant.q,plant.theta,controller.eta,dac.eta_out"
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        let stop = if r.input == "step" { 0.2 } else { 2.5 };
+        assert_eq!(rows.len(), (stop / 0.0005_f64).round() as usize + 1);
+        let peak = rows.iter().fold(0.0f64, |m, row| m.max(row[3].abs()));
+        assert_eq!(peak, r.peak_q);
+    }
+    // Unirate 12.5 ms: the exact closed loop is Phi - Psi (H1 + H2).
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let h = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.154, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    let d = zoh(
+        &sampled_data::Continuous::with_state_output(a, b).unwrap(),
+        0.0125,
+    )
+    .unwrap();
+    let s = continuous_poles(
+        &eigenvalues(&(d.phi() - d.psi() * &h), "cl").unwrap(),
+        0.0125,
+    )
+    .unwrap();
+    let sp = s
+        .iter()
+        .copied()
+        .filter(|p| p.im > 0.0)
+        .max_by(|x, y| x.norm().total_cmp(&y.norm()))
+        .unwrap();
+    let (zeta, wn) = damping_and_frequency(sp);
+    let uni12 = analyses.iter().find(|a| a.law == "uni12").unwrap();
+    assert!(
+        (uni12.exact.0 - zeta).abs() < 1e-12 && (uni12.exact.1 - wn).abs() < 1e-10,
+        "{:?} vs {zeta} {wn}",
+        uni12.exact
+    );
+    assert!(uni12.passes());
+    let text = master::case_study::summary(&analyses, &results);
+    assert!(
+        text.contains(&format!("| uni12 | {zeta:.3} | {wn:.2} |")),
+        "{text}"
+    );
+}
