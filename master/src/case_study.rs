@@ -255,9 +255,8 @@ pub fn simulate(
     let steps = (stop / PLANT_STEP).round() as usize;
     for k in 0..=steps {
         let t = k as f64 * PLANT_STEP;
-        let cmd = if !doublet {
-            0.1
-        } else if t < 1.0 {
+        // Step: 0.1 rad throughout; doublet: +0.1 on [0, 1), -0.1 on [1, 2).
+        let cmd = if !doublet || t < 1.0 {
             0.1
         } else if t < 2.0 {
             -0.1
