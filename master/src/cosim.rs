@@ -354,19 +354,39 @@ impl System {
 
     /// One communication step from `t` to `t + h`.
     pub fn step(&mut self, order: &[usize], t: f64, h: f64, mode: Mode) -> Result<(), SystemError> {
-        if mode == Mode::GaussSeidel {
-            for &c in order {
-                for k in 0..self.conns.len() {
-                    if self.conns[k].to.0 == c {
-                        self.transfer(k, t)?;
+        match mode {
+            Mode::GaussSeidel => {
+                for &c in order {
+                    for k in 0..self.conns.len() {
+                        if self.conns[k].to.0 == c {
+                            self.transfer(k, t)?;
+                        }
                     }
                 }
+                // Every input its final value (the components early in the
+                // order, whose outputs do not depend on their inputs, get
+                // this instant's values here).
+                for k in 0..self.conns.len() {
+                    self.transfer(k, t)?;
+                }
             }
-        }
-        // Jacobi sets everything from the outputs as they stand; for
-        // Gauss-Seidel this second pass hands every input its final value.
-        for k in 0..self.conns.len() {
-            self.transfer(k, t)?;
+            Mode::Jacobi => {
+                // All outputs read first, as they stand, then all inputs
+                // set: independent of the order of the connections.
+                let mut values = Vec::with_capacity(self.conns.len());
+                for conn in self.conns.clone() {
+                    let mut v = [0.0];
+                    let r = self.comps[conn.from.0]
+                        .inst
+                        .get_real(&[conn.from.1], &mut v);
+                    self.call(conn.from.0, t, r)?;
+                    values.push(v[0]);
+                }
+                for (conn, v) in self.conns.clone().into_iter().zip(values) {
+                    let r = self.comps[conn.to.0].inst.set_real(&[conn.to.1], &[v]);
+                    self.call(conn.to.0, t, r)?;
+                }
+            }
         }
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.do_step(t, h);

@@ -175,3 +175,60 @@ fn connection_errors_are_reported_before_anything_runs() {
     );
     let _ = ctrl;
 }
+
+#[test]
+fn jacobi_mode_delays_each_feedthrough_hop_by_one_communication_step() {
+    // plant.q -> a.q, a.q_out -> b.q with two ideal converters sampling at
+    // every communication point (direct feedthrough). Gauss-Seidel hands b
+    // this instant's q; Jacobi reads a's output before a's input of this
+    // instant is set, so b gets the previous instant's q.
+    let dir = scratch("jacobi");
+    let mut cfg = ZohConfig::adc();
+    cfg.name = "Follower".to_string();
+    for ch in &mut cfg.channels {
+        ch.bits = Bits::Ideal(IdealTag::None);
+        ch.period = 0.0;
+    }
+    let path = dir.join("f.toml");
+    std::fs::write(&path, cfg.to_toml()).unwrap();
+    let follower = packaging::package_quantiser(
+        Some(&path),
+        ZohConfig::adc(),
+        None,
+        &binary_dir().join("libfmu_zoh_quantiser_export.so"),
+        &dir,
+    )
+    .unwrap();
+    for mode in [Mode::GaussSeidel, Mode::Jacobi] {
+        let mut s = System::new();
+        s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
+        s.add("b", &follower).unwrap();
+        s.add("a", &follower).unwrap();
+        // Connections listed downstream first: the Gauss-Seidel order, not
+        // the list order, must decide.
+        s.connect("a.q_out", "b.q").unwrap();
+        s.connect("plant.q", "a.q").unwrap();
+        let order = s.initialize(0.0).unwrap();
+        let h = 0.01;
+        let mut q_history = Vec::new();
+        for k in 0..50 {
+            let t = k as f64 * h;
+            s.set("plant.eta", 0.05, t).unwrap();
+            q_history.push(s.get("plant.q", t).unwrap());
+            s.step(&order, t, h, mode).unwrap();
+            let b_in = s.get("b.q", t + h).unwrap();
+            let want = match mode {
+                Mode::GaussSeidel => q_history[k],
+                Mode::Jacobi => {
+                    if k == 0 {
+                        0.0
+                    } else {
+                        q_history[k - 1]
+                    }
+                }
+            };
+            assert_eq!(b_in, want, "{mode:?}, step {k}");
+        }
+        assert!(q_history[49] != 0.0, "the plant must move");
+    }
+}
