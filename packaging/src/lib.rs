@@ -168,73 +168,124 @@ const QUANTISER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Each channel samples i
 /// The semantics section of the MultirateController documentation.
 const CONTROLLER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Base frames at multiples of <code>base_period</code> from the start. At frame <code>n</code> each group with <code>n mod N_g = 0</code> recomputes <code>c_g = G_g v - H_g y_g</code> (commands <code>v</code>, the group's measurements <code>y_g</code>) and holds it; the contribution applied at frame <code>n</code> is the one computed at frame <code>n - d_g</code> (its computational delay; zero before the first), and each output is the sum of the applied contributions of all groups, clamped to its limits. Convention: <code>u = v - H y</code>.</p>\n<p>At a frame instant on a communication point the outputs already show that frame's law on the current inputs (direct feedthrough for undelayed groups, declared in ModelStructure); a frame strictly inside a communication step uses the inputs held over the step. Every gain entry is a fixed parameter <code>&lt;group&gt;.H[i,j]</code>, <code>&lt;group&gt;.G[i,j]</code>.</p>\n";
 
-/// Writes an FMU from its validated parts into `out_dir/<name>.fmu`.
-fn finish(
-    out_dir: &Path,
-    name: &str,
-    description: &ModelDescription,
+/// A configuration that packaging can turn into an FMU: it has a name, and
+/// validating it yields the description the binary will rebuild.
+pub trait Packable: Sized {
+    /// The documentation's semantics section.
+    const SEMANTICS: &'static str;
+    /// Reads the configuration file.
+    fn read(path: &Path) -> Result<Self, String>;
+    /// The model name (and identifier), to rename.
+    fn name_mut(&mut self) -> &mut String;
+    /// Validates and describes; `file` names the source in errors.
+    fn describe(&self, file: &str) -> Result<ModelDescription, String>;
+    /// The configuration as shipped in resources/config.toml.
+    fn to_toml(&self) -> String;
+}
+
+impl Packable for fmu_plant::config::PlantConfig {
+    const SEMANTICS: &'static str = PLANT_SEMANTICS;
+    fn read(path: &Path) -> Result<Self, String> {
+        Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn describe(&self, file: &str) -> Result<ModelDescription, String> {
+        let plant = self.validate(file).map_err(|e| e.to_string())?;
+        Ok(fmu_plant::Aircraft::new(&plant).1)
+    }
+    fn to_toml(&self) -> String {
+        fmu_plant::config::PlantConfig::to_toml(self)
+    }
+}
+
+impl Packable for fmu_zoh_quantiser::config::ZohConfig {
+    const SEMANTICS: &'static str = QUANTISER_SEMANTICS;
+    fn read(path: &Path) -> Result<Self, String> {
+        Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn describe(&self, file: &str) -> Result<ModelDescription, String> {
+        let channels = self.validate(file).map_err(|e| e.to_string())?;
+        Ok(fmu_zoh_quantiser::ZohQuantiser::new(self, channels).1)
+    }
+    fn to_toml(&self) -> String {
+        fmu_zoh_quantiser::config::ZohConfig::to_toml(self)
+    }
+}
+
+impl Packable for fmu_controller::config::ControllerConfig {
+    const SEMANTICS: &'static str = CONTROLLER_SEMANTICS;
+    fn read(path: &Path) -> Result<Self, String> {
+        Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn describe(&self, file: &str) -> Result<ModelDescription, String> {
+        let law = self.validate(file).map_err(|e| e.to_string())?;
+        Ok(fmu_controller::MultirateController::new(self, law).1)
+    }
+    fn to_toml(&self) -> String {
+        fmu_controller::config::ControllerConfig::to_toml(self)
+    }
+}
+
+/// Packages one FMU: the configuration from `config` (a TOML file) or
+/// `default`, renamed to `name` if given, with the cdylib at `binary`, into
+/// `out_dir/<name>.fmu`. Everything is validated before anything is
+/// written. Returns the archive's path.
+pub fn package<C: Packable>(
+    config: Option<&Path>,
+    default: C,
+    name: Option<&str>,
     binary: &Path,
-    config_toml: String,
-    semantics: &str,
+    out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    let out = out_dir.join(format!("{name}.fmu"));
-    let docs = documentation(description, semantics);
+    let (mut cfg, file) = match config {
+        Some(p) => (
+            C::read(p).map_err(PackageError::Config)?,
+            p.display().to_string(),
+        ),
+        None => (default, "<defaults>".to_string()),
+    };
+    if let Some(n) = name {
+        *cfg.name_mut() = n.to_string();
+    }
+    let description = cfg.describe(&file).map_err(PackageError::Config)?;
+    let out = out_dir.join(format!("{}.fmu", cfg.name_mut()));
+    let docs = documentation(&description, C::SEMANTICS);
     write_fmu(
         &out,
-        description,
+        &description,
         binary,
-        &[("config.toml", config_toml.into_bytes())],
+        &[("config.toml", cfg.to_toml().into_bytes())],
         &docs,
     )?;
     Ok(out)
 }
 
-/// Reads a config file with the FMU crate's reader, or takes the default.
-fn load<C>(
-    config: Option<&Path>,
-    default: C,
-    read: impl Fn(&Path) -> Result<C, String>,
-) -> Result<(C, String), PackageError> {
-    match config {
-        Some(p) => Ok((
-            read(p).map_err(PackageError::Config)?,
-            p.display().to_string(),
-        )),
-        None => Ok((default, "<defaults>".to_string())),
-    }
-}
-
-/// Packages a plant: from `config` (a TOML file) or the F-4E defaults,
-/// renamed to `name` if given, with the cdylib at `binary`, into
-/// `out_dir/<name>.fmu`. Returns the archive's path.
+/// [`package`] for a plant (default: the F-4E).
 pub fn package_plant(
     config: Option<&Path>,
     name: Option<&str>,
     binary: &Path,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    use fmu_plant::config::PlantConfig;
-    let (mut cfg, file) = load(config, PlantConfig::default(), |p| {
-        PlantConfig::from_file(p).map_err(|e| e.to_string())
-    })?;
-    if let Some(n) = name {
-        cfg.name = n.to_string();
-    }
-    let plant = cfg
-        .validate(&file)
-        .map_err(|e| PackageError::Config(e.to_string()))?;
-    let (_, description) = fmu_plant::Aircraft::new(&plant);
-    finish(
-        out_dir,
-        &cfg.name,
-        &description,
+    package(
+        config,
+        fmu_plant::config::PlantConfig::default(),
+        name,
         binary,
-        cfg.to_toml(),
-        PLANT_SEMANTICS,
+        out_dir,
     )
 }
 
-/// Packages a ZohQuantiser (ADC or DAC) from `config` or `default`.
+/// [`package`] for a ZohQuantiser (ADC or DAC), with `default` when no
+/// file is given.
 pub fn package_quantiser(
     config: Option<&Path>,
     default: fmu_zoh_quantiser::config::ZohConfig,
@@ -242,52 +293,22 @@ pub fn package_quantiser(
     binary: &Path,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    use fmu_zoh_quantiser::config::ZohConfig;
-    let (mut cfg, file) = load(config, default, |p| {
-        ZohConfig::from_file(p).map_err(|e| e.to_string())
-    })?;
-    if let Some(n) = name {
-        cfg.name = n.to_string();
-    }
-    let channels = cfg
-        .validate(&file)
-        .map_err(|e| PackageError::Config(e.to_string()))?;
-    let (_, description) = fmu_zoh_quantiser::ZohQuantiser::new(&cfg, channels);
-    finish(
-        out_dir,
-        &cfg.name,
-        &description,
-        binary,
-        cfg.to_toml(),
-        QUANTISER_SEMANTICS,
-    )
+    package(config, default, name, binary, out_dir)
 }
 
-/// Packages a MultirateController from `config` or the F-4E law.
+/// [`package`] for a MultirateController (default: the F-4E law).
 pub fn package_controller(
     config: Option<&Path>,
     name: Option<&str>,
     binary: &Path,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    use fmu_controller::config::ControllerConfig;
-    let (mut cfg, file) = load(config, ControllerConfig::default(), |p| {
-        ControllerConfig::from_file(p).map_err(|e| e.to_string())
-    })?;
-    if let Some(n) = name {
-        cfg.name = n.to_string();
-    }
-    let law = cfg
-        .validate(&file)
-        .map_err(|e| PackageError::Config(e.to_string()))?;
-    let (_, description) = fmu_controller::MultirateController::new(&cfg, law);
-    finish(
-        out_dir,
-        &cfg.name,
-        &description,
+    package(
+        config,
+        fmu_controller::config::ControllerConfig::default(),
+        name,
         binary,
-        cfg.to_toml(),
-        CONTROLLER_SEMANTICS,
+        out_dir,
     )
 }
 

@@ -1,24 +1,35 @@
-//! fmi2DoStep allocates nothing after the first step of a given size: the
-//! model is driven through the same trait the export layer calls, under a
-//! counting global allocator.
+//! fmi2DoStep allocates nothing after the first step of a given size, for
+//! all three FMU models, under a counting global allocator; the models are
+//! driven through the trait the export layer calls.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fmi2::Model;
+use fmu_controller::config::ControllerConfig;
+use fmu_controller::MultirateController;
 use fmu_plant::config::PlantConfig;
 use fmu_plant::Aircraft;
+use fmu_zoh_quantiser::config::ZohConfig;
+use fmu_zoh_quantiser::ZohQuantiser;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each
+    // other's allocations; const-initialised, so reading it never allocates.
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 // SAFETY: forwards to the system allocator, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -31,6 +42,48 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+fn count(mut step: impl FnMut(usize)) -> usize {
+    step(0);
+    let before = allocations();
+    for k in 1..2000 {
+        step(k);
+    }
+    allocations() - before
+}
+
+#[test]
+fn converter_and_controller_steps_allocate_nothing() {
+    // The counter sees allocations on this thread.
+    let before = allocations();
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > before);
+    drop(probe);
+    let cfg = ZohConfig::adc();
+    let (mut adc, _) = ZohQuantiser::new(&cfg, cfg.validate("<test>").unwrap());
+    adc.exit_initialization().unwrap();
+    let h = 0.0025;
+    assert_eq!(
+        count(|k| {
+            adc.set_real(2, 0.001 * k as f64);
+            adc.do_step(k as f64 * h, h).unwrap();
+        }),
+        0
+    );
+    let mut ccfg = ControllerConfig::default();
+    for g in &mut ccfg.groups {
+        g.delay = 2;
+    }
+    let (mut ctrl, _) = MultirateController::new(&ccfg, ccfg.validate("<test>").unwrap());
+    ctrl.exit_initialization().unwrap();
+    assert_eq!(
+        count(|k| {
+            ctrl.set_real(2, 0.001 * k as f64);
+            ctrl.do_step(k as f64 * h, h).unwrap();
+        }),
+        0
+    );
+}
+
 fn steps_allocate(config: &PlantConfig) -> usize {
     let plant = config.validate("<test>").unwrap();
     let (mut m, _) = Aircraft::new(&plant);
@@ -38,14 +91,14 @@ fn steps_allocate(config: &PlantConfig) -> usize {
     m.set_real(0, 0.01);
     m.do_step(0.0, 0.0005).unwrap();
     m.do_step(0.0005, 0.0125).unwrap();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     let mut t = 0.0125;
     for k in 0..1000 {
         m.do_step(t, if k % 2 == 0 { 0.0005 } else { 0.0125 })
             .unwrap();
         t += 0.01;
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    allocations() - before
 }
 
 #[test]
