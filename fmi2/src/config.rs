@@ -27,6 +27,24 @@ impl ConfigError {
     }
 }
 
+/// One named signal of a configuration file: a state, an input, an output
+/// or a measurement.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Signal {
+    /// Variable name.
+    pub name: String,
+    /// Unit, e.g. `rad/s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Display unit, e.g. `deg` for `rad` (where the FMU supports one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub display_unit: Option<String>,
+    /// What it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+}
+
 /// Checks a matrix given as rows: exactly `r x c`, every entry finite.
 /// Returns the entries row by row. Entry keys in errors are 1-based,
 /// `key[i][j]`.

@@ -11,18 +11,7 @@ use sampled_data::quantise::{Overflow, Quantiser, Rounding};
 use sampled_data::DMatrix;
 
 /// A named input (measurement or command).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Signal {
-    /// Variable name.
-    pub name: String,
-    /// Unit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
-    /// What it is.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub description: Option<String>,
-}
+pub use fmi2::config::Signal;
 
 /// An output with optional limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -127,6 +116,7 @@ fn sig(name: &str, unit: &str, description: &str) -> Signal {
     Signal {
         name: name.to_string(),
         unit: Some(unit.to_string()),
+        display_unit: None,
         description: Some(description.to_string()),
     }
 }

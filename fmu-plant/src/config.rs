@@ -14,21 +14,7 @@ pub use fmi2::config::ConfigError;
 use fmi2::config::{check_model_name, is_identifier, matrix_rows};
 
 /// One named signal: a state, an input or an output.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Channel {
-    /// Variable name (inputs and outputs become FMI variables).
-    pub name: String,
-    /// Unit, e.g. `rad/s`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
-    /// Display unit, e.g. `deg` for `rad`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub display_unit: Option<String>,
-    /// What it is.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub description: Option<String>,
-}
+pub use fmi2::config::Signal as Channel;
 
 /// Optional process noise: white noise of intensity `Qc` through `B_N`,
 /// added exactly per step with the discrete covariance `Qd(h)`.
