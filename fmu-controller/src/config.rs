@@ -258,6 +258,18 @@ impl ControllerConfig {
                 }
             }
         }
+        for (list, items) in [
+            ("measurements", &self.measurements),
+            ("commands", &self.commands),
+        ] {
+            if let Some(i) = items.iter().position(|s| s.display_unit.is_some()) {
+                return Err(ConfigError::new(
+                    file,
+                    &format!("{list}[{i}].display_unit"),
+                    "display units are not supported by the controller",
+                ));
+            }
+        }
         let (m, p) = (self.outputs.len(), self.commands.len());
         if m == 0 {
             return Err(ConfigError::new(
