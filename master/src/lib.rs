@@ -13,3 +13,4 @@
 pub mod case_study;
 pub mod cosim;
 pub mod import;
+pub mod ssp;

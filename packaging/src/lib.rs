@@ -317,7 +317,7 @@ pub fn package_controller(
 pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
     use fmu_zoh_quantiser::config::ZohConfig;
     let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
-    Ok(vec![
+    let fmus = vec![
         package_plant(
             None,
             None,
@@ -332,7 +332,29 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
             &binary_dir.join("libfmu_controller_export.so"),
             out_dir,
         )?,
-    ])
+    ];
+    // The whole loop as an SSP, for other masters: the pilot's elevator
+    // and thrust commands are the system's inputs.
+    let ssp = out_dir.join("CaseStudy.ssp");
+    let system = master::ssp::SspSystem {
+        name: "CaseStudy",
+        components: vec![
+            ("plant", &fmus[0]),
+            ("adc", &fmus[1]),
+            ("controller", &fmus[3]),
+            ("dac", &fmus[2]),
+        ],
+        connections: master::ssp::case_study_connections(),
+        inputs: vec![
+            ("eta_cmd", "controller.eta_cmd".to_string()),
+            ("thrust_cmd", "controller.thrust_cmd".to_string()),
+        ],
+        stop_time: 10.0,
+    };
+    master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
+    let mut all = fmus;
+    all.push(ssp);
+    Ok(all)
 }
 
 /// Packages every FMU variant the case study runs into `out_dir`:

@@ -232,3 +232,64 @@ fn jacobi_mode_delays_each_feedthrough_hop_by_one_communication_step() {
         assert!(q_history[49] != 0.0, "the plant must move");
     }
 }
+
+#[test]
+fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
+    let dir = scratch("fmpy-ssp");
+    let csv = dir.join("fmpy.csv");
+    let (stop, h) = (0.5, 0.0005);
+    integration_tests::run_python(
+        "fmpy_ssp.py",
+        &[
+            fmu_dir().join("CaseStudy.ssp").to_str().unwrap(),
+            &stop.to_string(),
+            &h.to_string(),
+            csv.to_str().unwrap(),
+        ],
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let mut s = System::new();
+    for (name, file) in [
+        ("plant", "Aircraft.fmu"),
+        ("adc", "ADC.fmu"),
+        ("controller", "MultirateController.fmu"),
+        ("dac", "DAC.fmu"),
+    ] {
+        s.add(name, &fmu_dir().join(file)).unwrap();
+    }
+    for (from, to) in master::ssp::case_study_connections() {
+        s.connect(&from, &to).unwrap();
+    }
+    let order = s.initialize(0.0).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    // fmpy stamps each row with the step's start time and records the
+    // values after the step; it accumulates time by repeated addition. Its
+    // system inputs reach a component through a connection, applied after
+    // the components step, so the command arrives one step late.
+    let mut t = 0.0;
+    for (k, row) in rows.iter().enumerate() {
+        assert!((row[0] - t).abs() < 1e-12);
+        s.set("controller.eta_cmd", if k == 0 { 0.0 } else { 0.1 }, t).unwrap();
+        s.set("controller.thrust_cmd", 0.0, t).unwrap();
+        s.step(&order, t, h, Mode::Jacobi).unwrap();
+        t += h;
+        for (i, x) in ["u", "w", "q", "theta"].iter().enumerate() {
+            let ours = s.get(&format!("plant.{x}"), t).unwrap();
+            worst = worst.max((ours - row[i + 1]).abs());
+            scale = scale.max(ours.abs());
+        }
+    }
+    assert!(rows.len() >= 999, "fmpy ran {} steps", rows.len());
+    assert!(scale > 0.1, "the loop must respond");
+    assert!(
+        worst / scale < 1e-12,
+        "relative difference {:e}",
+        worst / scale
+    );
+}
