@@ -275,7 +275,8 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
     let mut t = 0.0;
     for (k, row) in rows.iter().enumerate() {
         assert!((row[0] - t).abs() < 1e-12);
-        s.set("controller.eta_cmd", if k == 0 { 0.0 } else { 0.1 }, t).unwrap();
+        s.set("controller.eta_cmd", if k == 0 { 0.0 } else { 0.1 }, t)
+            .unwrap();
         s.set("controller.thrust_cmd", 0.0, t).unwrap();
         s.step(&order, t, h, Mode::Jacobi).unwrap();
         t += h;
