@@ -15,7 +15,6 @@
 //! of the previous communication point, as simple masters do (one step of
 //! delay per connection).
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use fmi2::description::{Causality, VariableKind};
@@ -446,13 +445,4 @@ impl Recording {
         }
         out
     }
-}
-
-/// Lets the values table map names to columns.
-pub fn column_index(rec: &Recording) -> HashMap<&str, usize> {
-    rec.columns
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.as_str(), i + 1))
-        .collect()
 }

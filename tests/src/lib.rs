@@ -73,3 +73,39 @@ pub fn doublet(t: f64) -> f64 {
         0.0
     }
 }
+
+/// The case-study law in the core: stability augmentation (H1) every
+/// 12.5 ms frame with no command mixing, decoupling (H2) every 4 frames
+/// carrying the commands, the DAC holding the elevator every frame and the
+/// thrust every 4, with `delay` frames of computational delay. The gains
+/// are written out here, independently of the controller FMU's defaults.
+pub fn f4e_core_law(delay: usize) -> sampled_data::multirate::MultirateLaw {
+    use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
+    use sampled_data::DMatrix;
+    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    MultirateLaw::new(
+        0.0125,
+        vec![
+            FeedbackGroup {
+                multiple: 1,
+                gain: h1,
+                mixing: DMatrix::zeros(2, 2),
+            },
+            FeedbackGroup {
+                multiple: 4,
+                gain: h2,
+                mixing: DMatrix::identity(2, 2),
+            },
+        ],
+        delay,
+    )
+    .and_then(|l| l.with_input_hold(vec![1, 4]))
+    .unwrap()
+}
+
+/// The loop tests' commands at base frame `k`: a 0.1 rad elevator command
+/// from the start, a 200 N thrust command from frame 40.
+pub fn f4e_command(frame: usize) -> [f64; 2] {
+    [0.1, if frame >= 40 { 200.0 } else { 0.0 }]
+}

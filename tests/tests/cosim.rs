@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
 use integration_tests::{binary_dir, fmu_dir, scratch};
 use master::cosim::{Mode, System, SystemError};
-use sampled_data::multirate::{simulate_law, FeedbackGroup, MultirateLaw};
-use sampled_data::{DMatrix, DVector};
+use sampled_data::multirate::simulate_law;
+use sampled_data::DVector;
 
 /// Ideal converters and an unlimited law, packaged once.
 fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
@@ -89,33 +89,13 @@ fn gauss_seidel_loop_equals_the_core_closed_loop_model() {
         ["plant", "adc", "controller", "dac"],
         "feedthrough order"
     );
-    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
-    let law = MultirateLaw::new(
-        0.0125,
-        vec![
-            FeedbackGroup {
-                multiple: 1,
-                gain: h1,
-                mixing: DMatrix::zeros(2, 2),
-            },
-            FeedbackGroup {
-                multiple: 4,
-                gain: h2,
-                mixing: DMatrix::identity(2, 2),
-            },
-        ],
-        0,
-    )
-    .unwrap()
-    .with_input_hold(vec![1, 4])
-    .unwrap();
+    let law = integration_tests::f4e_core_law(0);
     let plant = fmu_plant::config::PlantConfig::default()
         .validate("<test>")
         .unwrap()
         .system;
     let frames = 160;
-    let command = |k: usize| [0.1, if k >= 40 { 200.0 } else { 0.0 }];
+    let command = integration_tests::f4e_command;
     let v: Vec<DVector<f64>> = (0..frames)
         .map(|k| DVector::from_row_slice(&command(k)))
         .collect();

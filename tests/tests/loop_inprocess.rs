@@ -14,8 +14,8 @@ use fmu_plant::config::PlantConfig;
 use fmu_plant::Aircraft;
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
 use fmu_zoh_quantiser::ZohQuantiser;
-use sampled_data::multirate::{simulate_law, ClosedLoopProgram, FeedbackGroup, MultirateLaw};
-use sampled_data::{DMatrix, DVector};
+use sampled_data::multirate::{simulate_law, ClosedLoopProgram};
+use sampled_data::DVector;
 
 fn vr(d: &ModelDescription, name: &str) -> u32 {
     d.model_variables
@@ -103,44 +103,12 @@ impl Loop {
     }
 }
 
-/// The case-study law in the core: SAS (H1) every frame with no command
-/// mixing, decoupling (H2) every 4 frames carrying the commands.
-fn core_law(delay: usize) -> MultirateLaw {
-    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
-    MultirateLaw::new(
-        0.0125,
-        vec![
-            FeedbackGroup {
-                multiple: 1,
-                gain: h1,
-                mixing: DMatrix::zeros(2, 2),
-            },
-            FeedbackGroup {
-                multiple: 4,
-                gain: h2,
-                mixing: DMatrix::identity(2, 2),
-            },
-        ],
-        delay,
-    )
-    .unwrap()
-    // The DAC holds the elevator every frame and the thrust every 4.
-    .with_input_hold(vec![1, 4])
-    .unwrap()
-}
-
-fn command(frame: usize) -> [f64; 2] {
-    // A 0.1 rad elevator command from the start, a thrust command later.
-    [0.1, if frame >= 40 { 200.0 } else { 0.0 }]
-}
-
 fn run(delay: usize) {
     let plant = PlantConfig::default().validate("<test>").unwrap().system;
-    let law = core_law(delay);
+    let law = integration_tests::f4e_core_law(delay);
     let frames = 200; // 2.5 s
     let v: Vec<DVector<f64>> = (0..frames)
-        .map(|k| DVector::from_row_slice(&command(k)))
+        .map(|k| DVector::from_row_slice(&integration_tests::f4e_command(k)))
         .collect();
     let reference = simulate_law(&plant, &law, &DVector::zeros(4), &v).unwrap();
     let mut lp = Loop::new(delay as u32);
@@ -151,7 +119,7 @@ fn run(delay: usize) {
     for k in 0..frames {
         for s in 0..sub {
             let t = (k * sub + s) as f64 * h;
-            lp.step(t, h, command(k));
+            lp.step(t, h, integration_tests::f4e_command(k));
         }
         let err = (lp.state() - &reference[k + 1]).amax() / scale;
         worst = worst.max(err);
@@ -165,10 +133,10 @@ fn loop_without_quantisation_equals_the_core_closed_loop() {
     run(0);
     // And the core's stepping agrees with its own program-period model.
     let plant = PlantConfig::default().validate("<test>").unwrap().system;
-    let law = core_law(0);
+    let law = integration_tests::f4e_core_law(0);
     let cl = ClosedLoopProgram::new(&plant, &law).unwrap();
     let v: Vec<DVector<f64>> = (0..8)
-        .map(|k| DVector::from_row_slice(&command(k)))
+        .map(|k| DVector::from_row_slice(&integration_tests::f4e_command(k)))
         .collect();
     let states = simulate_law(&plant, &law, &DVector::zeros(4), &v).unwrap();
     let stacked = DVector::from_iterator(8, v[..4].iter().flat_map(|x| x.iter().copied()));
