@@ -304,6 +304,21 @@ pub struct DefaultExperiment {
     pub step_size: Option<f64>,
 }
 
+/// A sample schedule `offset + k period` (seconds) that an FMU declares in
+/// its `<VendorAnnotations><Tool name="dfc">` block, so that a master can
+/// put every sample instant on its communication grid. FMI 2.0 has no
+/// standard place for this; the annotation is ignored by other tools.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sampling {
+    /// Period, seconds (> 0).
+    pub period: f64,
+    /// Offset of the first sample, seconds (>= 0).
+    pub offset: f64,
+}
+
+/// The tool name of our vendor annotation.
+pub const ANNOTATION_TOOL: &str = "dfc";
+
 /// The type-specific part of a `<ScalarVariable>`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariableKind {
@@ -481,6 +496,9 @@ pub struct ModelDescription {
     pub log_categories: Vec<LogCategory>,
     /// Default experiment.
     pub default_experiment: Option<DefaultExperiment>,
+    /// Sample schedules from our vendor annotation (empty for FMUs that
+    /// declare none: continuous models and other vendors' FMUs).
+    pub sampling: Vec<Sampling>,
     /// Variables, in index order (index = position + 1).
     pub model_variables: Vec<ScalarVariable>,
     /// Outputs, derivatives, initial unknowns.
@@ -767,6 +785,17 @@ impl ModelDescription {
                 .f("tolerance", d.tolerance)
                 .f("stepSize", d.step_size);
             let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
+        }
+        if !self.sampling.is_empty() {
+            out.push_str("  <VendorAnnotations>\n");
+            let _ = writeln!(out, "    <Tool name=\"{ANNOTATION_TOOL}\">");
+            for sm in &self.sampling {
+                let a = Attrs::new()
+                    .f("period", Some(sm.period))
+                    .f("offset", Some(sm.offset));
+                let _ = writeln!(out, "      <Sampling{}/>", a.0);
+            }
+            out.push_str("    </Tool>\n  </VendorAnnotations>\n");
         }
         out.push_str("  <ModelVariables>\n");
         for (i, v) in self.model_variables.iter().enumerate() {
@@ -1252,6 +1281,26 @@ impl ModelDescription {
                 })
             })
             .transpose()?;
+        let mut sampling = Vec::new();
+        if let Some(va) = root.child("VendorAnnotations") {
+            for tool in va.children_named("Tool") {
+                if tool.attr("name") != Some(ANNOTATION_TOOL) {
+                    continue;
+                }
+                for e in tool.children_named("Sampling") {
+                    let period = e.real("period")?.unwrap_or(f64::NAN);
+                    let offset = e.real("offset")?.unwrap_or(0.0);
+                    if !(period > 0.0 && period.is_finite() && offset >= 0.0 && offset.is_finite()) {
+                        return Err(ReadError {
+                            line: e.line,
+                            column: e.column,
+                            message: format!("Sampling needs period > 0 and offset >= 0 (period {period}, offset {offset})"),
+                        });
+                    }
+                    sampling.push(Sampling { period, offset });
+                }
+            }
+        }
         let mut model_variables = Vec::new();
         if let Some(vars) = root.child("ModelVariables") {
             for v in vars.children_named("ScalarVariable") {
@@ -1360,6 +1409,7 @@ impl ModelDescription {
             type_definitions,
             log_categories,
             default_experiment,
+            sampling,
             model_variables,
             model_structure,
         })

@@ -212,6 +212,9 @@ pub struct Parts {
     pub stop_time: f64,
     /// Default communication step.
     pub step: Option<f64>,
+    /// Sample schedules declared for masters (see
+    /// [`crate::description::Sampling`]).
+    pub sampling: Vec<crate::description::Sampling>,
 }
 
 impl Parts {
@@ -250,6 +253,7 @@ impl Parts {
                 tolerance: None,
                 step_size: self.step,
             }),
+            sampling: self.sampling,
             model_variables: self.variables,
             model_structure: ModelStructure {
                 outputs: self.outputs,

@@ -120,6 +120,16 @@ fn full() -> ModelDescription {
             tolerance: Some(1e-6),
             step_size: Some(0.0125),
         }),
+        sampling: vec![
+            Sampling {
+                period: 0.0125,
+                offset: 0.0,
+            },
+            Sampling {
+                period: 0.05,
+                offset: 0.025,
+            },
+        ],
         model_variables: vec![
             ScalarVariable {
                 name: "x".into(),
@@ -376,6 +386,27 @@ fn errors_carry_line_and_column() {
         e.message,
         "fmiVersion is \"3.0\"; only FMI 2.0 is supported"
     );
+}
+
+#[test]
+fn a_sampling_annotation_with_a_bad_period_is_refused_where_it_stands() {
+    let mut d = full();
+    d.sampling[1].period = -0.05;
+    let xml = d.to_xml();
+    let e = ModelDescription::from_xml(&xml).unwrap_err();
+    let line = xml
+        .lines()
+        .position(|l| l.contains("period=\"-0.05\""))
+        .unwrap()
+        + 1;
+    assert_eq!((e.line, e.column), (line, 7));
+    assert_eq!(
+        e.message,
+        "Sampling needs period > 0 and offset >= 0 (period -0.05, offset 0.025)"
+    );
+    // Another tool's annotation with the same element name is not ours.
+    let other = xml.replace("<Tool name=\"dfc\">", "<Tool name=\"other\">");
+    assert!(ModelDescription::from_xml(&other).unwrap().sampling.is_empty());
 }
 
 fn text() -> impl Strategy<Value = String> {

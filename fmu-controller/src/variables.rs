@@ -154,6 +154,12 @@ pub fn description(
         outputs,
         stop_time: 10.0,
         step: Some(cfg.base_period),
+        // Every group updates on a frame, so the frame schedule holds all
+        // of the law's instants.
+        sampling: vec![fmi2::description::Sampling {
+            period: law.frame_ticks as f64 * cfg.tick,
+            offset: 0.0,
+        }],
     }
     .build()
 }

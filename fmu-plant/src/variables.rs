@@ -301,6 +301,8 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
         outputs,
         stop_time: cfg.stop_time,
         step: Some(cfg.step),
+        // A continuous model: any grid holds it exactly.
+        sampling: Vec::new(),
     }
     .build()
 }

@@ -117,12 +117,24 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
             })
         })
         .collect();
-    let step = cfg
-        .channels
-        .iter()
-        .map(|c| c.period)
-        .filter(|p| *p > 0.0)
-        .fold(f64::INFINITY, f64::min);
+    // Every channel with a period declares its schedule; the default step
+    // is the largest one that holds all sample instants (the greatest
+    // common divisor of the periods and offsets, in ticks).
+    let mut sampling: Vec<fmi2::description::Sampling> = Vec::new();
+    let mut gcd_ticks = 0u64;
+    for c in cfg.channels.iter().filter(|c| c.period > 0.0) {
+        let sm = fmi2::description::Sampling {
+            period: c.period,
+            offset: c.offset,
+        };
+        if !sampling.contains(&sm) {
+            sampling.push(sm);
+        }
+        for v in [c.period, c.offset] {
+            gcd_ticks = gcd(gcd_ticks, (v / cfg.tick).round() as u64);
+        }
+    }
+    let step = gcd_ticks as f64 * cfg.tick;
     fmi2::slave::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
@@ -130,7 +142,16 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         variables: table.iter().map(|(v, _)| v.clone()).collect(),
         outputs,
         stop_time: 10.0,
-        step: step.is_finite().then_some(step),
+        step: (gcd_ticks > 0).then_some(step),
+        sampling,
     }
     .build()
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
 }
