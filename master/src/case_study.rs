@@ -14,7 +14,7 @@ use sampled_data::multirate::{ClosedLoopProgram, FeedbackGroup, MultirateLaw};
 use sampled_data::wplane::to_w;
 use sampled_data::{Complex, Continuous, DMatrix};
 
-use crate::cosim::{Mode, Recording, System};
+use crate::cosim::{Mode, Recording, RunOptions, System};
 
 /// One law of the case study and the converter rates that go with it.
 #[derive(Debug, Clone, Copy)]
@@ -239,7 +239,7 @@ pub fn simulate(
         s.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))
             .map_err(e)?;
     }
-    let order = s.initialize(0.0).map_err(e)?;
+    let eta_cmd = s.add_input("eta_cmd", &["controller.eta_cmd"]).map_err(e)?;
     let columns = [
         "plant.u",
         "plant.w",
@@ -248,32 +248,26 @@ pub fn simulate(
         "controller.eta",
         "dac.eta_out",
     ];
-    let mut rec = Recording {
-        columns: columns.iter().map(|c| c.to_string()).collect(),
-        rows: Vec::new(),
+    let opts = RunOptions {
+        start: 0.0,
+        stop,
+        step: Some(PLANT_STEP),
+        interval: None,
+        mode: Mode::GaussSeidel,
+        record: columns.iter().map(|c| c.to_string()).collect(),
     };
-    let steps = (stop / PLANT_STEP).round() as usize;
-    for k in 0..=steps {
-        let t = k as f64 * PLANT_STEP;
-        // Step: 0.1 rad throughout; doublet: +0.1 on [0, 1), -0.1 on [1, 2).
-        let cmd = if !doublet || t < 1.0 {
+    // Step: 0.1 rad throughout; doublet: +0.1 on [0, 1), -0.1 on [1, 2).
+    let mut drive = |t: f64, v: &mut [f64]| {
+        v[eta_cmd] = if !doublet || t < 1.0 {
             0.1
         } else if t < 2.0 {
             -0.1
         } else {
             0.0
         };
-        s.set("controller.eta_cmd", cmd, t).map_err(e)?;
-        let mut row = vec![t];
-        for c in columns {
-            row.push(s.get(c, t).map_err(e)?);
-        }
-        rec.rows.push(row);
-        if k < steps {
-            s.step(&order, t, PLANT_STEP, Mode::GaussSeidel)
-                .map_err(e)?;
-        }
-    }
+    };
+    let mut rec = Recording::default();
+    s.run(&opts, &mut drive, &mut rec).map_err(e)?;
     Ok(rec)
 }
 

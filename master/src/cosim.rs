@@ -1,23 +1,33 @@
 //! The master algorithm: components (imported FMUs), connections between
-//! their Real variables, and a fixed-step run in Gauss-Seidel or Jacobi
-//! order.
+//! their Real variables, system inputs driven from outside, and a
+//! fixed-step run in Gauss-Seidel or Jacobi order on a grid that holds
+//! every declared sample instant.
 //!
 //! Gauss-Seidel: at each communication point the components are visited in
 //! the order of their direct feedthrough (a component whose outputs depend
 //! on an input comes after the component feeding that input, as declared in
-//! each FMU's ModelStructure); each gets its inputs from outputs already
-//! resolved at this instant. A second pass then sets every input from the
-//! final outputs, so that components whose outputs do not depend on their
-//! inputs (the plant) receive this instant's values before stepping. A
-//! zero-delay sampled loop therefore reproduces the synchronous
+//! each FMU's ModelStructure); each gets the inputs whose sources come
+//! earlier in the order, then its outputs are read. The inputs whose
+//! sources come later (the plant's, fed by the DAC) cannot influence the
+//! outputs already read — otherwise the source would come earlier — and are
+//! set in a second pass, so every component steps with this instant's
+//! inputs. A zero-delay sampled loop therefore reproduces the synchronous
 //! sampled-data model. A cycle of direct feedthrough is an algebraic loop
 //! and is reported with its members. Jacobi: every input takes the outputs
-//! of the previous communication point, as simple masters do (one step of
-//! delay per connection).
+//! as they stand before any input of this instant is set, as simple masters
+//! do (one step of delay per feedthrough connection).
+//!
+//! The step works on a plan made once at initialisation: value references
+//! batched per component, one slot per connected output, and no name
+//! lookup or allocation per step. A status other than OK is handled:
+//! fmi2Warning is collected (with the FMU's log lines) and the run goes on;
+//! Discard, Error and Fatal stop the run with the component, the time, the
+//! status and the FMU's last log lines, after the rows recorded so far have
+//! been flushed to the sink.
 
 use std::path::Path;
 
-use fmi2::description::{Causality, VariableKind};
+use fmi2::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
 use thiserror::Error;
 
 use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
@@ -43,13 +53,30 @@ pub enum SystemError {
         /// What is wrong.
         reason: String,
     },
+    /// A variable named for a value, an input or a record does not fit.
+    #[error("{what}: {reason}")]
+    Variable {
+        /// The name as given.
+        what: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An input that nothing feeds and that declares no start value.
+    #[error("input '{input}' is not connected, not set and has no start value")]
+    Unfed {
+        /// `component.variable`.
+        input: String,
+    },
     /// Direct feedthrough forms a cycle.
     #[error("algebraic loop: the outputs of {members} depend directly on each other's inputs")]
     AlgebraicLoop {
         /// The components in the cycle, comma-separated.
         members: String,
     },
-    /// An FMU returned a status other than OK.
+    /// The communication grid cannot hold what the FMUs declare.
+    #[error("communication grid: {0}")]
+    Grid(String),
+    /// An FMU returned Discard, Error or Fatal.
     #[error("component '{component}' at t = {time}: {source}")]
     Call {
         /// The component.
@@ -59,6 +86,12 @@ pub enum SystemError {
         /// The failed call with its status and log lines.
         source: CallError,
     },
+    /// The results could not be written.
+    #[error("writing results: {0}")]
+    Output(String),
+    /// A call in the wrong phase (stepping before initialisation...).
+    #[error("{0}")]
+    Usage(String),
 }
 
 /// Order of input updates.
@@ -66,8 +99,64 @@ pub enum SystemError {
 pub enum Mode {
     /// Resolve direct feedthrough in dependency order at each point.
     GaussSeidel,
-    /// Every input from the previous point's outputs.
+    /// Every input from the outputs as they stand before this point.
     Jacobi,
+}
+
+/// A value for a variable before initialisation (`--set`, SSP parameter
+/// bindings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// fmi2Real.
+    Real(f64),
+    /// fmi2Integer (and Enumeration).
+    Integer(i32),
+    /// fmi2Boolean.
+    Boolean(bool),
+}
+
+/// The FMI type of a variable, as far as the master moves values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    /// Real.
+    Real,
+    /// Integer or Enumeration.
+    Integer,
+    /// Boolean.
+    Boolean,
+    /// String (not moved by this master).
+    String,
+}
+
+impl VarType {
+    fn of(v: &ScalarVariable) -> VarType {
+        match v.kind {
+            VariableKind::Real { .. } => VarType::Real,
+            VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => VarType::Integer,
+            VariableKind::Boolean { .. } => VarType::Boolean,
+            VariableKind::String { .. } => VarType::String,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+fn has_start(v: &ScalarVariable) -> bool {
+    match &v.kind {
+        VariableKind::Real { start, .. } => start.is_some(),
+        VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+            start.is_some()
+        }
+        VariableKind::Boolean { start, .. } => start.is_some(),
+        VariableKind::String { start, .. } => start.is_some(),
+    }
 }
 
 struct Component {
@@ -76,21 +165,56 @@ struct Component {
     inst: Instance,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Connection {
-    from: (usize, u32),
-    to: (usize, u32),
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Endpoint {
+    comp: usize,
+    vr: u32,
+}
+
+/// A system-level input: one value fed to one or more component inputs.
+struct SystemInput {
+    name: String,
+    targets: Vec<Endpoint>,
+}
+
+/// Inputs of one component set in one batch from slots.
+#[derive(Default)]
+struct Batch {
+    vrs: Vec<u32>,
+    src: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+/// What a step does, resolved once.
+struct Plan {
+    order: Vec<usize>,
+    /// The connected outputs' values (grouped per component), then the
+    /// system inputs' values.
+    slots: Vec<f64>,
+    /// Per component: the value references read into `slots[first..]`.
+    outputs: Vec<(Vec<u32>, usize)>,
+    /// Per component: inputs whose source comes earlier in the order (or
+    /// from outside); then those whose source comes later.
+    early: Vec<Batch>,
+    late: Vec<Batch>,
+    /// First system-input slot.
+    input_slot: usize,
 }
 
 /// A system of connected FMUs.
 pub struct System {
     comps: Vec<Component>,
-    conns: Vec<Connection>,
+    conns: Vec<(Endpoint, Endpoint)>,
     names: Vec<(String, String)>,
+    inputs: Vec<SystemInput>,
+    starts: Vec<(Endpoint, Value)>,
+    plan: Option<Plan>,
+    warnings: Vec<String>,
 }
 
-fn nearest<'a>(want: &str, options: impl Iterator<Item = &'a str>) -> String {
-    // Levenshtein distance; the three closest names help a typo.
+/// The three names nearest to `want` (Levenshtein distance), quoted, to
+/// help with a typo.
+pub fn nearest<'a>(want: &str, options: impl Iterator<Item = &'a str>) -> String {
     fn dist(a: &str, b: &str) -> usize {
         let b: Vec<char> = b.chars().collect();
         let mut row: Vec<usize> = (0..=b.len()).collect();
@@ -116,6 +240,27 @@ fn nearest<'a>(want: &str, options: impl Iterator<Item = &'a str>) -> String {
         .join(", ")
 }
 
+/// Integer nanoseconds of a time, if it is one to 1e-12 relative; the
+/// grid arithmetic is exact on them.
+fn to_ns(v: f64) -> Option<u64> {
+    let ns = (v * 1e9).round();
+    ((ns * 1e-9 - v).abs() <= 1e-12 * v.abs().max(1e-9) && ns >= 0.0).then_some(ns as u64)
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Whether `v` is an integer multiple of `h` (to 1e-9 of a step).
+fn is_multiple(v: f64, h: f64) -> bool {
+    let r = v / h;
+    (r - r.round()).abs() <= 1e-9 * r.abs().max(1.0)
+}
+
 impl System {
     /// An empty system.
     pub fn new() -> Self {
@@ -123,11 +268,20 @@ impl System {
             comps: Vec::new(),
             conns: Vec::new(),
             names: Vec::new(),
+            inputs: Vec::new(),
+            starts: Vec::new(),
+            plan: None,
+            warnings: Vec::new(),
         }
     }
 
     /// Adds a component from an `.fmu` file.
     pub fn add(&mut self, name: &str, path: &Path) -> Result<(), SystemError> {
+        if self.comps.iter().any(|c| c.name == name) {
+            return Err(SystemError::Usage(format!(
+                "component '{name}' is already in the system"
+            )));
+        }
         let err = |source| SystemError::Import {
             component: name.to_string(),
             source,
@@ -139,10 +293,12 @@ impl System {
             fmu,
             inst,
         });
+        self.plan = None;
         Ok(())
     }
 
-    fn resolve(&self, what: &str, end: &str, want: Causality) -> Result<(usize, u32), String> {
+    /// The component and variable `comp.var` names.
+    fn lookup(&self, what: &str) -> Result<(usize, &ScalarVariable), String> {
         let (comp, var) = what
             .split_once('.')
             .ok_or_else(|| format!("'{what}' is not of the form component.variable"))?;
@@ -167,9 +323,11 @@ impl System {
                     nearest(var, d.model_variables.iter().map(|v| v.name.as_str()))
                 )
             })?;
-        if !matches!(v.kind, VariableKind::Real { .. }) {
-            return Err(format!("'{what}' is not a Real variable"));
-        }
+        Ok((c, v))
+    }
+
+    fn resolve(&self, what: &str, end: &str, want: Causality) -> Result<(Endpoint, VarType), String> {
+        let (c, v) = self.lookup(what)?;
         if v.causality != want {
             return Err(format!(
                 "the {end} '{what}' has causality {}, not {}",
@@ -177,7 +335,23 @@ impl System {
                 want.as_str()
             ));
         }
-        Ok((c, v.value_reference))
+        Ok((
+            Endpoint {
+                comp: c,
+                vr: v.value_reference,
+            },
+            VarType::of(v),
+        ))
+    }
+
+    fn fed_by(&self, dst: Endpoint) -> Option<String> {
+        if let Some(k) = self.conns.iter().position(|c| c.1 == dst) {
+            return Some(format!("'{}'", self.names[k].0));
+        }
+        self.inputs
+            .iter()
+            .find(|i| i.targets.contains(&dst))
+            .map(|i| format!("the system input '{}'", i.name))
     }
 
     /// Connects an output to an input (`"plant.q" -> "adc.q"`).
@@ -187,20 +361,133 @@ impl System {
             to: to.to_string(),
             reason,
         };
-        let src = self
+        let (src, st) = self
             .resolve(from, "source", Causality::Output)
             .map_err(err)?;
-        let dst = self
+        let (dst, dt) = self
             .resolve(to, "destination", Causality::Input)
             .map_err(err)?;
-        if let Some(prev) = self.conns.iter().position(|c| c.to == dst) {
+        if st != dt {
             return Err(err(format!(
-                "the input '{to}' is already connected (from '{}')",
-                self.names[prev].0
+                "type mismatch: '{from}' is {}, '{to}' is {}",
+                st.name(),
+                dt.name()
             )));
         }
-        self.conns.push(Connection { from: src, to: dst });
+        if st != VarType::Real {
+            return Err(err(format!(
+                "{} connections are not supported; this master connects Real variables",
+                st.name()
+            )));
+        }
+        if let Some(by) = self.fed_by(dst) {
+            return Err(err(format!(
+                "the input '{to}' is already connected (from {by})"
+            )));
+        }
+        self.conns.push((src, dst));
         self.names.push((from.to_string(), to.to_string()));
+        self.plan = None;
+        Ok(())
+    }
+
+    /// Declares a system input `name` feeding the Real inputs `targets`
+    /// (`comp.var`); its value is given at every step by the driver of
+    /// [`System::run`]. Returns its index among the system inputs.
+    pub fn add_input(&mut self, name: &str, targets: &[&str]) -> Result<usize, SystemError> {
+        if self.inputs.iter().any(|i| i.name == name) {
+            return Err(SystemError::Usage(format!(
+                "system input '{name}' is declared twice"
+            )));
+        }
+        let mut ends = Vec::new();
+        for to in targets {
+            let err = |reason: String| SystemError::Connection {
+                from: name.to_string(),
+                to: to.to_string(),
+                reason,
+            };
+            let (dst, ty) = self
+                .resolve(to, "destination", Causality::Input)
+                .map_err(err)?;
+            if ty != VarType::Real {
+                return Err(err(format!(
+                    "type mismatch: the system input is Real, '{to}' is {}",
+                    ty.name()
+                )));
+            }
+            if let Some(by) = self.fed_by(dst).or_else(|| {
+                ends.contains(&dst)
+                    .then(|| format!("the system input '{name}'"))
+            }) {
+                return Err(err(format!(
+                    "the input '{to}' is already connected (from {by})"
+                )));
+            }
+            ends.push(dst);
+        }
+        self.inputs.push(SystemInput {
+            name: name.to_string(),
+            targets: ends,
+        });
+        self.plan = None;
+        Ok(self.inputs.len() - 1)
+    }
+
+    /// The index of the system input `name`.
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|i| i.name == name)
+    }
+
+    /// Names of the system inputs, in index order.
+    pub fn input_names(&self) -> Vec<&str> {
+        self.inputs.iter().map(|i| i.name.as_str()).collect()
+    }
+
+    /// Gives `comp.var` a value before initialisation (a parameter, a start
+    /// value, or a constant input). Type and causality are checked now;
+    /// the FMU checks the value when [`System::initialize`] applies it.
+    pub fn set_start(&mut self, what: &str, value: Value) -> Result<(), SystemError> {
+        let err = |reason: String| SystemError::Variable {
+            what: what.to_string(),
+            reason,
+        };
+        let (c, v) = self.lookup(what).map_err(err)?;
+        let ty = VarType::of(v);
+        let ok = matches!(
+            (ty, value),
+            (VarType::Real, Value::Real(_))
+                | (VarType::Integer, Value::Integer(_))
+                | (VarType::Boolean, Value::Boolean(_))
+        );
+        if !ok {
+            return Err(err(format!(
+                "is {}; the value given is {value:?}",
+                ty.name()
+            )));
+        }
+        if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+            return Err(err(format!(
+                "has causality {}; only parameters and inputs can be set",
+                v.causality.as_str()
+            )));
+        }
+        if v.variability == fmi2::description::Variability::Constant {
+            return Err(err("is a constant".to_string()));
+        }
+        let end = Endpoint {
+            comp: c,
+            vr: v.value_reference,
+        };
+        if v.causality == Causality::Input {
+            if let Some(by) = self.fed_by(end) {
+                return Err(err(format!(
+                    "is an input already connected (from {by}); a value set now would be overwritten"
+                )));
+            }
+        }
+        self.starts.retain(|(e, _)| *e != end);
+        self.starts.push((end, value));
         Ok(())
     }
 
@@ -210,28 +497,17 @@ impl System {
         // one of c's outputs depends directly.
         let n = self.comps.len();
         let mut deps = vec![Vec::new(); n];
-        for conn in &self.conns {
-            let (c, vr) = conn.to;
-            let d = &self.comps[c].fmu.description;
-            let Some(idx) = d
-                .model_variables
-                .iter()
-                .position(|v| v.value_reference == vr && v.causality == Causality::Input)
-            else {
+        for (from, to) in &self.conns {
+            let d = &self.comps[to.comp].fmu.description;
+            if !feeds_an_output(d, to.vr) {
                 continue;
-            };
-            let feeds_output = d.model_structure.outputs.iter().any(|u| {
-                u.dependencies
-                    .as_ref()
-                    .is_none_or(|deps| deps.contains(&(idx as u32 + 1)))
-            });
-            if feeds_output && conn.from.0 != c {
-                deps[c].push(conn.from.0);
-            } else if feeds_output {
+            }
+            if from.comp == to.comp {
                 return Err(SystemError::AlgebraicLoop {
-                    members: self.comps[c].name.clone(),
+                    members: self.comps[to.comp].name.clone(),
                 });
             }
+            deps[to.comp].push(from.comp);
         }
         let mut state = vec![0u8; n]; // 0 new, 1 on stack, 2 done
         let mut order = Vec::with_capacity(n);
@@ -275,6 +551,83 @@ impl System {
         Ok(order)
     }
 
+    /// Every input that nothing feeds must declare a start value.
+    fn check_inputs(&self) -> Result<(), SystemError> {
+        for (c, comp) in self.comps.iter().enumerate() {
+            for v in &comp.fmu.description.model_variables {
+                if v.causality != Causality::Input || has_start(v) {
+                    continue;
+                }
+                let end = Endpoint {
+                    comp: c,
+                    vr: v.value_reference,
+                };
+                if self.fed_by(end).is_none() && !self.starts.iter().any(|(e, _)| *e == end) {
+                    return Err(SystemError::Unfed {
+                        input: format!("{}.{}", comp.name, v.name),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn plan(&self) -> Result<Plan, SystemError> {
+        let order = self.order()?;
+        let n = self.comps.len();
+        let mut position = vec![0; n];
+        for (i, &c) in order.iter().enumerate() {
+            position[c] = i;
+        }
+        // One slot per distinct connected output, grouped per component.
+        let mut outputs: Vec<(Vec<u32>, usize)> = vec![(Vec::new(), 0); n];
+        let mut slot_of = Vec::with_capacity(self.conns.len());
+        let mut next = 0;
+        for c in 0..n {
+            outputs[c].1 = next;
+            for (from, _) in self.conns.iter().filter(|(f, _)| f.comp == c) {
+                if !outputs[c].0.contains(&from.vr) {
+                    outputs[c].0.push(from.vr);
+                    next += 1;
+                }
+            }
+        }
+        for (from, _) in &self.conns {
+            let (vrs, first) = &outputs[from.comp];
+            let k = vrs.iter().position(|&v| v == from.vr).unwrap_or(0);
+            slot_of.push(first + k);
+        }
+        let input_slot = next;
+        let mut early: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
+        let mut late: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
+        for ((from, to), &slot) in self.conns.iter().zip(&slot_of) {
+            let b = if position[from.comp] < position[to.comp] {
+                &mut early[to.comp]
+            } else {
+                &mut late[to.comp]
+            };
+            b.vrs.push(to.vr);
+            b.src.push(slot);
+        }
+        for (i, input) in self.inputs.iter().enumerate() {
+            for t in &input.targets {
+                early[t.comp].vrs.push(t.vr);
+                early[t.comp].src.push(input_slot + i);
+            }
+        }
+        for b in early.iter_mut().chain(late.iter_mut()) {
+            b.vals = vec![0.0; b.vrs.len()];
+        }
+        Ok(Plan {
+            order,
+            slots: vec![0.0; input_slot + self.inputs.len()],
+            outputs,
+            early,
+            late,
+            input_slot,
+        })
+    }
+
     fn call<T>(&self, c: usize, time: f64, r: Result<T, CallError>) -> Result<T, SystemError> {
         r.map_err(|source| SystemError::Call {
             component: self.comps[c].name.clone(),
@@ -283,112 +636,221 @@ impl System {
         })
     }
 
-    /// Sets up, initialises every component and returns the run order.
+    /// Checks the system, applies the values given with
+    /// [`System::set_start`], initialises every component and returns the
+    /// Gauss-Seidel order.
     pub fn initialize(&mut self, start: f64) -> Result<Vec<usize>, SystemError> {
-        let order = self.order()?;
+        self.check_inputs()?;
+        let plan = self.plan()?;
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.setup_experiment(start, None);
             self.call(c, start, r)?;
+            for k in 0..self.starts.len() {
+                let (end, value) = self.starts[k];
+                if end.comp != c {
+                    continue;
+                }
+                let inst = &mut self.comps[c].inst;
+                let r = match value {
+                    Value::Real(v) => inst.set_real(&[end.vr], &[v]),
+                    Value::Integer(v) => inst.set_integer(&[end.vr], &[v]),
+                    Value::Boolean(v) => inst.set_boolean(&[end.vr], &[v]),
+                };
+                self.call(c, start, r)?;
+            }
             let r = self.comps[c].inst.enter_initialization_mode();
             self.call(c, start, r)?;
             let r = self.comps[c].inst.exit_initialization_mode();
             self.call(c, start, r)?;
         }
+        let order = plan.order.clone();
+        self.plan = Some(plan);
+        self.collect_warnings(start);
         Ok(order)
     }
 
-    /// Sets a Real variable (`"controller.eta_cmd"`).
+    /// Sets the value of system input `index` for the coming steps.
+    pub fn set_input(&mut self, index: usize, value: f64) {
+        if let Some(p) = &mut self.plan {
+            let k = p.input_slot + index;
+            if let Some(s) = p.slots.get_mut(k) {
+                *s = value;
+            }
+        }
+    }
+
+    /// Sets a Real input directly (`"controller.eta_cmd"`), by name.
     pub fn set(&mut self, what: &str, value: f64, time: f64) -> Result<(), SystemError> {
-        let (c, vr) = self
+        let (end, ty) = self
             .resolve(what, "variable", Causality::Input)
-            .map_err(|reason| SystemError::Connection {
-                from: what.to_string(),
-                to: "(set)".to_string(),
+            .map_err(|reason| SystemError::Variable {
+                what: what.to_string(),
                 reason,
             })?;
-        let r = self.comps[c].inst.set_real(&[vr], &[value]);
+        if ty != VarType::Real {
+            return Err(SystemError::Variable {
+                what: what.to_string(),
+                reason: format!("is {}, not Real", ty.name()),
+            });
+        }
+        let r = self.comps[end.comp].inst.set_real(&[end.vr], &[value]);
+        self.call(end.comp, time, r)
+    }
+
+    /// Reads a variable of any causality (Integer and Boolean as numbers).
+    pub fn get(&mut self, what: &str, time: f64) -> Result<f64, SystemError> {
+        let (c, v) = self.lookup(what).map_err(|reason| SystemError::Variable {
+            what: what.to_string(),
+            reason,
+        })?;
+        let (vr, ty) = (v.value_reference, VarType::of(v));
+        self.read(c, vr, ty, time).map_err(|e| match e {
+            SystemError::Usage(reason) => SystemError::Variable {
+                what: what.to_string(),
+                reason,
+            },
+            e => e,
+        })
+    }
+
+    fn read(&mut self, c: usize, vr: u32, ty: VarType, time: f64) -> Result<f64, SystemError> {
+        let inst = &mut self.comps[c].inst;
+        let r = match ty {
+            VarType::Real => {
+                let mut out = [0.0];
+                inst.get_real(&[vr], &mut out).map(|()| out[0])
+            }
+            VarType::Integer => {
+                let mut out = [0];
+                inst.get_integer(&[vr], &mut out).map(|()| f64::from(out[0]))
+            }
+            VarType::Boolean => {
+                let mut out = [false];
+                inst.get_boolean(&[vr], &mut out)
+                    .map(|()| f64::from(u8::from(out[0])))
+            }
+            VarType::String => {
+                return Err(SystemError::Usage(
+                    "is a String; only numbers can be recorded".to_string(),
+                ))
+            }
+        };
         self.call(c, time, r)
     }
 
-    /// Reads a Real variable of any causality.
-    pub fn get(&mut self, what: &str, time: f64) -> Result<f64, SystemError> {
-        let (comp, var) = what.split_once('.').unwrap_or((what, ""));
-        let c = self
-            .comps
-            .iter()
-            .position(|c| c.name == comp)
-            .ok_or_else(|| SystemError::Connection {
-                from: what.to_string(),
-                to: "(get)".to_string(),
-                reason: format!("unknown component '{comp}'"),
-            })?;
-        let vr = self.comps[c]
-            .fmu
-            .description
-            .model_variables
-            .iter()
-            .find(|v| v.name == var)
-            .map(|v| v.value_reference)
-            .ok_or_else(|| SystemError::Connection {
-                from: what.to_string(),
-                to: "(get)".to_string(),
-                reason: format!("component '{comp}' has no variable '{var}'"),
-            })?;
-        let mut out = [0.0];
-        let r = self.comps[c].inst.get_real(&[vr], &mut out);
-        self.call(c, time, r)?;
-        Ok(out[0])
+    fn apply(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let b = if late { &mut p.late[c] } else { &mut p.early[c] };
+        if b.vrs.is_empty() {
+            return Ok(());
+        }
+        for (v, &s) in b.vals.iter_mut().zip(&b.src) {
+            *v = p.slots[s];
+        }
+        let r = self.comps[c].inst.set_real(&b.vrs, &b.vals);
+        self.call(c, t, r)
     }
 
-    fn transfer(&mut self, k: usize, time: f64) -> Result<(), SystemError> {
-        let conn = self.conns[k];
-        let mut v = [0.0];
-        let r = self.comps[conn.from.0]
-            .inst
-            .get_real(&[conn.from.1], &mut v);
-        self.call(conn.from.0, time, r)?;
-        let r = self.comps[conn.to.0].inst.set_real(&[conn.to.1], &v);
-        self.call(conn.to.0, time, r)
+    fn fetch(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let (vrs, first) = &p.outputs[c];
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let out = &mut p.slots[*first..first + vrs.len()];
+        let r = self.comps[c].inst.get_real(vrs, out);
+        self.call(c, t, r)
     }
 
-    /// One communication step from `t` to `t + h`.
-    pub fn step(&mut self, order: &[usize], t: f64, h: f64, mode: Mode) -> Result<(), SystemError> {
+    /// Sets every input at communication point `t` (without stepping).
+    pub fn resolve_inputs(&mut self, t: f64, mode: Mode) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_ref() else {
+            return Err(SystemError::Usage(
+                "the system must be initialised before it is stepped".to_string(),
+            ));
+        };
+        let n = p.order.len();
         match mode {
             Mode::GaussSeidel => {
-                for &c in order {
-                    for k in 0..self.conns.len() {
-                        if self.conns[k].to.0 == c {
-                            self.transfer(k, t)?;
-                        }
-                    }
+                for i in 0..n {
+                    let c = self.plan.as_ref().map_or(i, |p| p.order[i]);
+                    self.apply(c, false, t)?;
+                    self.fetch(c, t)?;
                 }
-                // Every input its final value (the components early in the
-                // order, whose outputs do not depend on their inputs, get
-                // this instant's values here).
-                for k in 0..self.conns.len() {
-                    self.transfer(k, t)?;
+                for c in 0..n {
+                    self.apply(c, true, t)?;
                 }
             }
             Mode::Jacobi => {
-                // All outputs read first, as they stand, then all inputs
-                // set: independent of the order of the connections.
-                let mut values = Vec::with_capacity(self.conns.len());
-                for conn in self.conns.clone() {
-                    let mut v = [0.0];
-                    let r = self.comps[conn.from.0]
-                        .inst
-                        .get_real(&[conn.from.1], &mut v);
-                    self.call(conn.from.0, t, r)?;
-                    values.push(v[0]);
+                for c in 0..n {
+                    self.fetch(c, t)?;
                 }
-                for (conn, v) in self.conns.clone().into_iter().zip(values) {
-                    let r = self.comps[conn.to.0].inst.set_real(&[conn.to.1], &[v]);
-                    self.call(conn.to.0, t, r)?;
+                for c in 0..n {
+                    self.apply(c, false, t)?;
+                    self.apply(c, true, t)?;
                 }
             }
         }
+        Ok(())
+    }
+
+    /// One communication step from `t` to `t + h`: inputs resolved at `t`,
+    /// then every component stepped.
+    pub fn step(&mut self, t: f64, h: f64, mode: Mode) -> Result<(), SystemError> {
+        self.resolve_inputs(t, mode)?;
+        self.step_components(t, h)
+    }
+
+    fn step_components(&mut self, t: f64, h: f64) -> Result<(), SystemError> {
+        let mut warned = false;
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.do_step(t, h);
+            self.call(c, t, r)?;
+            warned |= self.comps[c].inst.has_warnings();
+        }
+        if warned {
+            self.collect_warnings(t);
+        }
+        Ok(())
+    }
+
+    fn collect_warnings(&mut self, t: f64) {
+        for c in &self.comps {
+            let (n, log) = c.inst.take_warnings();
+            if n == 0 {
+                continue;
+            }
+            let text = log
+                .iter()
+                .map(|r| r.message.as_str())
+                .collect::<Vec<_>>()
+                .join("; ");
+            self.warnings.push(format!(
+                "component '{}' at t = {t}: warning{}",
+                c.name,
+                if text.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {text}")
+                }
+            ));
+        }
+    }
+
+    /// Warnings collected since the last call (`component 'x' at t = ..:
+    /// warning: <the FMU's log lines>`).
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// Terminates every component (after a run).
+    pub fn terminate(&mut self, t: f64) -> Result<(), SystemError> {
+        for c in 0..self.comps.len() {
+            let r = self.comps[c].inst.terminate();
             self.call(c, t, r)?;
         }
         Ok(())
@@ -408,10 +870,245 @@ impl System {
         self.comps.iter().map(|c| c.name.as_str()).collect()
     }
 
+    /// The description of a component.
+    pub fn description(&self, component: &str) -> Option<&ModelDescription> {
+        self.comps
+            .iter()
+            .find(|c| c.name == component)
+            .map(|c| &c.fmu.description)
+    }
+
     /// Names of the variables connected, `(from, to)`.
     pub fn connections(&self) -> &[(String, String)] {
         &self.names
     }
+
+    /// Every output of every component, `comp.var`, in order: the default
+    /// columns of a run.
+    pub fn output_names(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        for c in &self.comps {
+            for var in &c.fmu.description.model_variables {
+                if var.causality == Causality::Output && VarType::of(var) != VarType::String {
+                    v.push(format!("{}.{}", c.name, var.name));
+                }
+            }
+        }
+        v
+    }
+
+    /// The communication step: `requested` checked against every declared
+    /// sample schedule, or, when none is requested, the largest step that
+    /// holds every sample instant and is no longer than the shortest step
+    /// an FMU without a schedule recommends (its DefaultExperiment).
+    pub fn grid(&self, requested: Option<f64>) -> Result<f64, SystemError> {
+        let mut schedules = Vec::new();
+        let mut recommended = f64::INFINITY;
+        for c in &self.comps {
+            let d = &c.fmu.description;
+            if d.sampling.is_empty() {
+                if let Some(h) = d.default_experiment.as_ref().and_then(|e| e.step_size) {
+                    if h > 0.0 && h.is_finite() {
+                        recommended = recommended.min(h);
+                    }
+                }
+            }
+            for s in &d.sampling {
+                schedules.push((c.name.as_str(), s.period, s.offset));
+            }
+        }
+        if let Some(h) = requested {
+            if !(h > 0.0 && h.is_finite()) {
+                return Err(SystemError::Grid(format!(
+                    "the step must be positive and finite (got {h})"
+                )));
+            }
+            for (name, period, offset) in &schedules {
+                if !is_multiple(*period, h) {
+                    return Err(SystemError::Grid(format!(
+                        "the step {h} s does not divide the sampling period {period} s of component '{name}'; use {period} s divided by a whole number"
+                    )));
+                }
+                if !is_multiple(*offset, h) {
+                    return Err(SystemError::Grid(format!(
+                        "the step {h} s does not divide the sampling offset {offset} s of component '{name}'"
+                    )));
+                }
+            }
+            return Ok(h);
+        }
+        let mut g = 0u64;
+        for (name, period, offset) in &schedules {
+            for v in [*period, *offset] {
+                let ns = to_ns(v).ok_or_else(|| {
+                    SystemError::Grid(format!(
+                        "component '{name}' declares {v} s, not a whole number of nanoseconds; give the step explicitly"
+                    ))
+                })?;
+                g = gcd(g, ns);
+            }
+        }
+        if g == 0 {
+            return if recommended.is_finite() {
+                Ok(recommended)
+            } else {
+                Err(SystemError::Grid(
+                    "no FMU declares a sample schedule or a default step; give the step explicitly"
+                        .to_string(),
+                ))
+            };
+        }
+        let base = g as f64 * 1e-9;
+        if recommended < base {
+            let n = (base / recommended - 1e-9).ceil();
+            Ok(base / n)
+        } else {
+            Ok(base)
+        }
+    }
+
+    /// Runs from `opts.start` to `opts.stop`: inputs from `drive` (called at
+    /// every communication point with the time and the system inputs'
+    /// values to fill), rows to `sink` at the output interval (and at the
+    /// stop time). On failure the sink is finished (a file is flushed)
+    /// before the error returns, so every row up to the failure is kept.
+    pub fn run(
+        &mut self,
+        opts: &RunOptions,
+        drive: &mut dyn FnMut(f64, &mut [f64]),
+        sink: &mut dyn Sink,
+    ) -> Result<RunReport, SystemError> {
+        let h = self.grid(opts.step)?;
+        let span = opts.stop - opts.start;
+        if !(span > 0.0 && span.is_finite()) {
+            return Err(SystemError::Grid(format!(
+                "the stop time {} must be after the start time {}",
+                opts.stop, opts.start
+            )));
+        }
+        let steps = (span / h).round();
+        if !is_multiple(span, h) {
+            return Err(SystemError::Grid(format!(
+                "the run of {span} s is not a whole number of steps of {h} s"
+            )));
+        }
+        let every = match opts.interval {
+            None => 1,
+            Some(i) if i > 0.0 && is_multiple(i, h) => ((i / h).round() as u64).max(1),
+            Some(i) => {
+                return Err(SystemError::Grid(format!(
+                    "the output interval {i} s is not a whole number of steps of {h} s"
+                )))
+            }
+        };
+        let columns = if opts.record.is_empty() {
+            self.output_names()
+        } else {
+            opts.record.clone()
+        };
+        let mut cols = Vec::with_capacity(columns.len());
+        for name in &columns {
+            let (c, v) = self.lookup(name).map_err(|reason| SystemError::Variable {
+                what: name.clone(),
+                reason,
+            })?;
+            let ty = VarType::of(v);
+            if ty == VarType::String {
+                return Err(SystemError::Variable {
+                    what: name.clone(),
+                    reason: "is a String; only numbers can be recorded".to_string(),
+                });
+            }
+            cols.push((c, v.value_reference, ty));
+        }
+        // Real columns are read in one call per component.
+        let mut reals: Vec<(usize, Vec<u32>, Vec<usize>, Vec<f64>)> = Vec::new();
+        let mut others = Vec::new();
+        for (k, &(c, vr, ty)) in cols.iter().enumerate() {
+            if ty == VarType::Real {
+                match reals.iter_mut().find(|r| r.0 == c) {
+                    Some(r) => {
+                        r.1.push(vr);
+                        r.2.push(k + 1);
+                        r.3.push(0.0);
+                    }
+                    None => reals.push((c, vec![vr], vec![k + 1], vec![0.0])),
+                }
+            } else {
+                others.push((c, vr, ty, k + 1));
+            }
+        }
+        self.initialize(opts.start)?;
+        let mut values = vec![0.0; self.inputs.len()];
+        let mut row = vec![0.0; cols.len() + 1];
+        let output = |e: std::io::Error| SystemError::Output(e.to_string());
+        sink.header(&columns).map_err(output)?;
+        let total = steps as u64;
+        let mut rows = 0u64;
+        let result = (|| -> Result<(), SystemError> {
+            for k in 0..=total {
+                let t = opts.start + k as f64 * h;
+                drive(t, &mut values);
+                for (i, v) in values.iter().enumerate() {
+                    self.set_input(i, *v);
+                }
+                self.resolve_inputs(t, opts.mode)?;
+                if k % every == 0 || k == total {
+                    row[0] = t;
+                    for (c, vrs, at, buf) in reals.iter_mut() {
+                        let r = self.comps[*c].inst.get_real(vrs, buf);
+                        self.call(*c, t, r)?;
+                        for (j, v) in at.iter().zip(buf.iter()) {
+                            row[*j] = *v;
+                        }
+                    }
+                    for &(c, vr, ty, j) in &others {
+                        row[j] = self.read(c, vr, ty, t)?;
+                    }
+                    sink.row(&row).map_err(output)?;
+                    rows += 1;
+                }
+                if k < total {
+                    self.step_components(t, h)?;
+                    if k % 1024 == 0 {
+                        sink.progress(k as f64 / total as f64);
+                    }
+                }
+                for w in self.take_warnings() {
+                    sink.warning(&w);
+                }
+            }
+            Ok(())
+        })();
+        for w in self.take_warnings() {
+            sink.warning(&w);
+        }
+        let finished = sink.finish().map_err(output);
+        result?;
+        finished?;
+        self.terminate(opts.stop)?;
+        Ok(RunReport {
+            step: h,
+            steps: total,
+            rows,
+        })
+    }
+}
+
+/// Whether an input (by value reference) feeds any output directly.
+fn feeds_an_output(d: &ModelDescription, vr: u32) -> bool {
+    let Some(idx) = d
+        .model_variables
+        .iter()
+        .position(|v| v.value_reference == vr && v.causality == Causality::Input)
+    else {
+        return false;
+    };
+    d.model_structure.outputs.iter().any(|u| {
+        u.dependencies
+            .as_ref()
+            .is_none_or(|deps| deps.contains(&(idx as u32 + 1)))
+    })
 }
 
 impl Default for System {
@@ -420,29 +1117,156 @@ impl Default for System {
     }
 }
 
-/// A record of selected variables at every communication point.
+/// What [`System::run`] does.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Start time.
+    pub start: f64,
+    /// Stop time.
+    pub stop: f64,
+    /// Communication step; `None` derives it ([`System::grid`]).
+    pub step: Option<f64>,
+    /// Output interval (a multiple of the step); `None` records every step.
+    pub interval: Option<f64>,
+    /// Gauss-Seidel or Jacobi.
+    pub mode: Mode,
+    /// Columns `comp.var`; empty records every output.
+    pub record: Vec<String>,
+}
+
+/// What a finished run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunReport {
+    /// The communication step used.
+    pub step: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Rows written.
+    pub rows: u64,
+}
+
+/// Where a run's rows go.
+pub trait Sink {
+    /// The column names (without `time`), once before any row.
+    fn header(&mut self, columns: &[String]) -> std::io::Result<()>;
+    /// One row: time, then one value per column.
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()>;
+    /// After the last row, or after a failure.
+    fn finish(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+    /// Fraction of the run done (called every 1024 steps).
+    fn progress(&mut self, _done: f64) {}
+    /// A warning from an FMU; the run goes on.
+    fn warning(&mut self, _message: &str) {}
+}
+
+/// A record of selected variables at every output point.
 #[derive(Debug, Clone, Default)]
 pub struct Recording {
     /// Column names (`component.variable`).
     pub columns: Vec<String>,
     /// Rows: time then one value per column.
     pub rows: Vec<Vec<f64>>,
+    /// Warnings the FMUs gave during the run.
+    pub warnings: Vec<String>,
 }
 
 impl Recording {
     /// The recording as CSV text, header `time,component.variable,...`.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from("time");
-        for c in &self.columns {
-            out.push(',');
-            out.push_str(c);
-        }
-        out.push('\n');
+        let mut out = csv_header(&self.columns);
         for r in &self.rows {
-            let cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
-            out.push_str(&cells.join(","));
-            out.push('\n');
+            out.push_str(&csv_row(r));
         }
         out
+    }
+
+    /// The column of `name`, if recorded.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)? + 1;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+}
+
+fn csv_header(columns: &[String]) -> String {
+    let mut out = String::from("time");
+    for c in columns {
+        out.push(',');
+        out.push_str(c);
+    }
+    out.push('\n');
+    out
+}
+
+/// One CSV line; `{:?}` prints the shortest text that reads back to the
+/// same f64.
+fn csv_row(r: &[f64]) -> String {
+    let cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
+    let mut s = cells.join(",");
+    s.push('\n');
+    s
+}
+
+impl Sink for Recording {
+    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
+        self.columns = columns.to_vec();
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
+    fn warning(&mut self, message: &str) {
+        self.warnings.push(message.to_string());
+    }
+}
+
+/// Rows streamed to a CSV file as they come (buffered; flushed on finish
+/// and on drop).
+pub struct CsvSink {
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl CsvSink {
+    /// Creates (truncates) `path`.
+    pub fn create(path: &Path) -> Result<CsvSink, SystemError> {
+        let f = std::fs::File::create(path)
+            .map_err(|e| SystemError::Output(format!("{}: {e}", path.display())))?;
+        Ok(CsvSink {
+            out: std::io::BufWriter::new(f),
+        })
+    }
+}
+
+impl Sink for CsvSink {
+    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
+        use std::io::Write;
+        self.out.write_all(csv_header(columns).as_bytes())
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        use std::io::Write;
+        self.out.write_all(csv_row(row).as_bytes())
+    }
+    fn finish(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        self.out.flush()
+    }
+}
+
+/// A sink that keeps nothing but counts rows (for benchmarks).
+#[derive(Debug, Default)]
+pub struct NullSink {
+    /// Rows seen.
+    pub rows: u64,
+}
+
+impl Sink for NullSink {
+    fn header(&mut self, _columns: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, _row: &[f64]) -> std::io::Result<()> {
+        self.rows += 1;
+        Ok(())
     }
 }

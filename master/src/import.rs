@@ -390,21 +390,37 @@ impl Fmu {
             c,
             _callbacks: callbacks,
             sink,
+            warnings: std::cell::Cell::new(0),
+            fatal: std::cell::Cell::new(false),
         })
     }
 }
 
-/// Where an instance's log lines go.
+/// How many of an instance's most recent log lines are kept: enough to
+/// explain a failure, bounded so that a chatty FMU cannot grow memory over
+/// a long run.
+pub const LOG_LINES_KEPT: usize = 64;
+
+/// Where an instance's log lines go: the last [`LOG_LINES_KEPT`] lines.
 #[derive(Default)]
-pub struct LogSink(Mutex<Vec<LogRecord>>);
+pub struct LogSink(Mutex<std::collections::VecDeque<LogRecord>>);
 
 impl LogSink {
     /// Takes every line logged so far.
     pub fn take(&self) -> Vec<LogRecord> {
         self.0
             .lock()
-            .map(|mut v| std::mem::take(&mut *v))
+            .map(|mut v| std::mem::take(&mut *v).into())
             .unwrap_or_default()
+    }
+
+    fn push(&self, r: LogRecord) {
+        if let Ok(mut v) = self.0.lock() {
+            if v.len() == LOG_LINES_KEPT {
+                v.pop_front();
+            }
+            v.push_back(r);
+        }
     }
 }
 
@@ -439,13 +455,11 @@ extern "C" fn logger(
         };
         let fmt = text(message);
         let message = if fmt == "%s" { text(arg) } else { fmt };
-        if let Ok(mut v) = sink.0.lock() {
-            v.push(LogRecord {
-                status,
-                category: text(category),
-                message,
-            });
-        }
+        sink.push(LogRecord {
+            status,
+            category: text(category),
+            message,
+        });
     }
 }
 
@@ -493,6 +507,11 @@ pub struct Instance {
     c: fmi2Component,
     _callbacks: Box<fmi2CallbackFunctions>,
     sink: Box<LogSink>,
+    /// Calls that returned fmi2Warning since [`Instance::take_warnings`].
+    warnings: std::cell::Cell<u32>,
+    /// Set after fmi2Fatal: FMI 2.0 allows no further call, not even
+    /// fmi2FreeInstance, so the instance is abandoned on drop.
+    fatal: std::cell::Cell<bool>,
 }
 
 // SAFETY: an FMI 2.0 instance may be used from any thread as long as calls
@@ -500,16 +519,40 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
+    /// fmi2OK and fmi2Warning succeed (a warning is counted, its log lines
+    /// stay in the sink for [`Instance::take_warnings`]); any other status
+    /// is an error carrying the FMU's last log lines.
     fn check(&self, function: &'static str, status: fmi2Status) -> Result<(), CallError> {
-        if status == fmi2Status::fmi2OK {
-            Ok(())
-        } else {
-            Err(CallError {
-                function,
-                status,
-                log: self.sink.take(),
-            })
+        match status {
+            fmi2Status::fmi2OK => Ok(()),
+            fmi2Status::fmi2Warning => {
+                self.warnings.set(self.warnings.get().saturating_add(1));
+                Ok(())
+            }
+            _ => {
+                if status == fmi2Status::fmi2Fatal {
+                    self.fatal.set(true);
+                }
+                Err(CallError {
+                    function,
+                    status,
+                    log: self.sink.take(),
+                })
+            }
         }
+    }
+
+    /// Whether any call returned fmi2Warning since the last
+    /// [`Instance::take_warnings`]; cheap enough to ask after every step.
+    pub fn has_warnings(&self) -> bool {
+        self.warnings.get() > 0
+    }
+
+    /// The number of warning calls since the last time, and the log lines
+    /// that came with them.
+    pub fn take_warnings(&self) -> (u32, Vec<LogRecord>) {
+        let n = self.warnings.replace(0);
+        (n, if n > 0 { self.sink.take() } else { Vec::new() })
     }
 
     /// The raw component handle, for tests that make raw calls.
@@ -612,6 +655,27 @@ impl Instance {
         self.check("fmi2GetInteger", s)
     }
 
+    /// `fmi2SetBoolean`.
+    pub fn set_boolean(&mut self, vr: &[u32], values: &[bool]) -> Result<(), CallError> {
+        let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
+        let n = vr.len().min(v.len());
+        // SAFETY: both slices have at least `n` entries.
+        let s = unsafe { (self.api.set_boolean)(self.c, vr.as_ptr(), n, v.as_ptr()) };
+        self.check("fmi2SetBoolean", s)
+    }
+
+    /// `fmi2GetBoolean`.
+    pub fn get_boolean(&mut self, vr: &[u32], out: &mut [bool]) -> Result<(), CallError> {
+        let n = vr.len().min(out.len());
+        let mut v = vec![fmi2False; n];
+        // SAFETY: `vr` and `v` have at least `n` entries.
+        let s = unsafe { (self.api.get_boolean)(self.c, vr.as_ptr(), n, v.as_mut_ptr()) };
+        for (o, b) in out.iter_mut().zip(&v) {
+            *o = *b != fmi2False;
+        }
+        self.check("fmi2GetBoolean", s)
+    }
+
     /// `fmi2DoStep`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         // SAFETY: `c` is our live instance.
@@ -669,6 +733,11 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        if self.fatal.get() {
+            // After fmi2Fatal the FMU may be in any state; FMI 2.0 forbids
+            // every further call, so the instance is leaked on purpose.
+            return;
+        }
         // SAFETY: `c` is our live instance and is not used after this.
         unsafe { (self.api.free_instance)(self.c) }
     }

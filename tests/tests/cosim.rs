@@ -109,7 +109,7 @@ fn gauss_seidel_loop_equals_the_core_closed_loop_model() {
             let c = command(k);
             s.set("controller.eta_cmd", c[0], t).unwrap();
             s.set("controller.thrust_cmd", c[1], t).unwrap();
-            s.step(&order, t, h, Mode::GaussSeidel).unwrap();
+            s.step(t, h, Mode::GaussSeidel).unwrap();
         }
         let t = ((k + 1) * sub) as f64 * h;
         for (i, x) in ["u", "w", "q", "theta"].iter().enumerate() {
@@ -188,14 +188,14 @@ fn jacobi_mode_delays_each_feedthrough_hop_by_one_communication_step() {
         // the list order, must decide.
         s.connect("a.q_out", "b.q").unwrap();
         s.connect("plant.q", "a.q").unwrap();
-        let order = s.initialize(0.0).unwrap();
+        s.initialize(0.0).unwrap();
         let h = 0.01;
         let mut q_history = Vec::new();
         for k in 0..50 {
             let t = k as f64 * h;
             s.set("plant.eta", 0.05, t).unwrap();
             q_history.push(s.get("plant.q", t).unwrap());
-            s.step(&order, t, h, mode).unwrap();
+            s.step(t, h, mode).unwrap();
             let b_in = s.get("b.q", t + h).unwrap();
             let want = match mode {
                 Mode::GaussSeidel => q_history[k],
@@ -245,7 +245,7 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
     for (from, to) in master::ssp::case_study_connections() {
         s.connect(&from, &to).unwrap();
     }
-    let order = s.initialize(0.0).unwrap();
+    s.initialize(0.0).unwrap();
     let mut worst: f64 = 0.0;
     let mut scale: f64 = 0.0;
     // fmpy stamps each row with the step's start time and records the
@@ -258,7 +258,7 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
         s.set("controller.eta_cmd", if k == 0 { 0.0 } else { 0.1 }, t)
             .unwrap();
         s.set("controller.thrust_cmd", 0.0, t).unwrap();
-        s.step(&order, t, h, Mode::Jacobi).unwrap();
+        s.step(t, h, Mode::Jacobi).unwrap();
         t += h;
         for (i, x) in ["u", "w", "q", "theta"].iter().enumerate() {
             let ours = s.get(&format!("plant.{x}"), t).unwrap();
