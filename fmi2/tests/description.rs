@@ -406,7 +406,10 @@ fn a_sampling_annotation_with_a_bad_period_is_refused_where_it_stands() {
     );
     // Another tool's annotation with the same element name is not ours.
     let other = xml.replace("<Tool name=\"dfc\">", "<Tool name=\"other\">");
-    assert!(ModelDescription::from_xml(&other).unwrap().sampling.is_empty());
+    assert!(ModelDescription::from_xml(&other)
+        .unwrap()
+        .sampling
+        .is_empty());
 }
 
 fn text() -> impl Strategy<Value = String> {

@@ -326,7 +326,12 @@ impl System {
         Ok((c, v))
     }
 
-    fn resolve(&self, what: &str, end: &str, want: Causality) -> Result<(Endpoint, VarType), String> {
+    fn resolve(
+        &self,
+        what: &str,
+        end: &str,
+        want: Causality,
+    ) -> Result<(Endpoint, VarType), String> {
         let (c, v) = self.lookup(what)?;
         if v.causality != want {
             return Err(format!(
@@ -722,7 +727,8 @@ impl System {
             }
             VarType::Integer => {
                 let mut out = [0];
-                inst.get_integer(&[vr], &mut out).map(|()| f64::from(out[0]))
+                inst.get_integer(&[vr], &mut out)
+                    .map(|()| f64::from(out[0]))
             }
             VarType::Boolean => {
                 let mut out = [false];
@@ -742,7 +748,11 @@ impl System {
         let Some(p) = self.plan.as_mut() else {
             return Ok(());
         };
-        let b = if late { &mut p.late[c] } else { &mut p.early[c] };
+        let b = if late {
+            &mut p.late[c]
+        } else {
+            &mut p.early[c]
+        };
         if b.vrs.is_empty() {
             return Ok(());
         }

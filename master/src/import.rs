@@ -118,10 +118,10 @@ pub struct LogRecord {
 
 /// A private temporary folder, removed on drop.
 #[derive(Debug)]
-struct TempDir(PathBuf);
+pub(crate) struct TempDir(pub(crate) PathBuf);
 
 impl TempDir {
-    fn new() -> std::io::Result<Self> {
+    pub(crate) fn new() -> std::io::Result<Self> {
         use std::sync::atomic::{AtomicU64, Ordering};
         static COUNTER: AtomicU64 = AtomicU64::new(0);
         let nanos = std::time::SystemTime::now()
@@ -248,6 +248,56 @@ impl Api {
     }
 }
 
+/// Extracts an archive into a fresh private folder. `enclosed_name`
+/// refuses absolute paths and `..`, so an archive cannot write outside it.
+pub(crate) fn unzip(path: &Path) -> Result<TempDir, ImportError> {
+    let file = path.display().to_string();
+    let f = std::fs::File::open(path).map_err(|e| ImportError::Io {
+        what: format!("opening {file}"),
+        source: e,
+    })?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| ImportError::NotZip {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    let dir = TempDir::new().map_err(|e| ImportError::Io {
+        what: "creating a temporary folder".to_string(),
+        source: e,
+    })?;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let Some(rel) = entry.enclosed_name() else {
+            continue;
+        };
+        let out = dir.0.join(rel);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&out).map_err(|e| ImportError::Io {
+                what: format!("extracting {file}"),
+                source: e,
+            })?;
+            continue;
+        }
+        if let Some(parent) = out.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| ImportError::Io {
+                what: format!("extracting {file}"),
+                source: e,
+            })?;
+        }
+        let mut w = std::fs::File::create(&out).map_err(|e| ImportError::Io {
+            what: format!("extracting {file}"),
+            source: e,
+        })?;
+        std::io::copy(&mut entry, &mut w).map_err(|e| ImportError::Io {
+            what: format!("extracting {file}"),
+            source: e,
+        })?;
+    }
+    Ok(dir)
+}
+
 /// An opened FMU: its extracted files, description and loaded binary.
 pub struct Fmu {
     file: String,
@@ -261,51 +311,7 @@ impl Fmu {
     /// Opens an `.fmu` archive.
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
-        let f = std::fs::File::open(path).map_err(|e| ImportError::Io {
-            what: format!("opening {file}"),
-            source: e,
-        })?;
-        let mut zip = zip::ZipArchive::new(f).map_err(|e| ImportError::NotZip {
-            file: file.clone(),
-            reason: e.to_string(),
-        })?;
-        let dir = TempDir::new().map_err(|e| ImportError::Io {
-            what: "creating a temporary folder".to_string(),
-            source: e,
-        })?;
-        for i in 0..zip.len() {
-            let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
-                file: file.clone(),
-                reason: e.to_string(),
-            })?;
-            // enclosed_name refuses absolute paths and `..`, so an archive
-            // cannot write outside the temporary folder.
-            let Some(rel) = entry.enclosed_name() else {
-                continue;
-            };
-            let out = dir.0.join(rel);
-            if entry.is_dir() {
-                std::fs::create_dir_all(&out).map_err(|e| ImportError::Io {
-                    what: format!("extracting {file}"),
-                    source: e,
-                })?;
-                continue;
-            }
-            if let Some(parent) = out.parent() {
-                std::fs::create_dir_all(parent).map_err(|e| ImportError::Io {
-                    what: format!("extracting {file}"),
-                    source: e,
-                })?;
-            }
-            let mut w = std::fs::File::create(&out).map_err(|e| ImportError::Io {
-                what: format!("extracting {file}"),
-                source: e,
-            })?;
-            std::io::copy(&mut entry, &mut w).map_err(|e| ImportError::Io {
-                what: format!("extracting {file}"),
-                source: e,
-            })?;
-        }
+        let dir = unzip(path)?;
         let xml = std::fs::read_to_string(dir.0.join("modelDescription.xml"))
             .map_err(|_| ImportError::NoDescription { file: file.clone() })?;
         let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {

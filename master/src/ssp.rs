@@ -1,15 +1,477 @@
 //! SSP 1.0 system files: an `.ssp` zip holding `SystemStructure.ssd` and
-//! the FMUs under `resources/`. This module writes them (components with
-//! their Real connectors taken from each FMU's description, connections,
-//! system-level inputs, default experiment), in the form the SSP 1.0
-//! schema accepts.
+//! the FMUs under `resources/` (or a bare `.ssd` beside its FMUs).
+//!
+//! The reader takes what a flat co-simulation needs: the system's input and
+//! output connectors, its FMU components, the connections, parameter
+//! bindings with values inline or in an `.ssv` file of the archive (on the
+//! system, named `component.variable`, or on a component, named by the
+//! FMU's variables; system bindings win, later bindings win over earlier
+//! ones, as SSP 1.0 says), and the default experiment. What it does not
+//! run (nested systems, signal dictionaries, parameter mappings, String
+//! values) is refused with a message rather than silently dropped. The
+//! writer produces files that the SSP 1.0 schema accepts (checked by the
+//! tests with fmpy's validation).
 
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use fmi2::description::{Causality, VariableKind};
+use fmi2::xml::{parse_tree, Element};
+use thiserror::Error;
 
-use crate::import::Fmu;
+use crate::cosim::{System, SystemError, Value};
+use crate::import::{unzip, Fmu, ImportError, TempDir};
+
+/// Why a system file could not be read or written.
+#[derive(Debug, Error)]
+pub enum SspError {
+    /// Not a zip archive.
+    #[error("{file}: not an SSP file (not a zip archive: {reason})")]
+    NotZip {
+        /// The file.
+        file: String,
+        /// The zip error.
+        reason: String,
+    },
+    /// The archive has no SystemStructure.ssd.
+    #[error("{file}: no SystemStructure.ssd in the archive")]
+    NoSsd {
+        /// The file.
+        file: String,
+    },
+    /// An XML or content fault, located.
+    #[error("{file}: {part}, line {line}, column {column}: {message}")]
+    Content {
+        /// The file.
+        file: String,
+        /// The document inside it (`SystemStructure.ssd`, an `.ssv`).
+        part: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Building the system failed (a component, a connection, a value).
+    #[error("{file}: {source}")]
+    System {
+        /// The file.
+        file: String,
+        /// Why.
+        source: SystemError,
+    },
+    /// File system trouble.
+    #[error("{0}")]
+    Io(String),
+}
+
+/// One connection as the file states it: `None` element = the system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SspConnection {
+    /// Start element (`None`: a system connector).
+    pub start_element: Option<String>,
+    /// Start connector.
+    pub start_connector: String,
+    /// End element.
+    pub end_element: Option<String>,
+    /// End connector.
+    pub end_connector: String,
+}
+
+/// The content of a SystemStructure.ssd that this master runs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SystemFile {
+    /// System name.
+    pub name: String,
+    /// Components: name and source (a path inside the archive).
+    pub components: Vec<(String, String)>,
+    /// System input connectors.
+    pub inputs: Vec<String>,
+    /// System output connectors.
+    pub outputs: Vec<String>,
+    /// Connections.
+    pub connections: Vec<SspConnection>,
+    /// Parameter values, `component.variable`, in the order they apply
+    /// (a later entry for the same name wins).
+    pub parameters: Vec<(String, Value)>,
+    /// Default experiment start.
+    pub start_time: Option<f64>,
+    /// Default experiment stop.
+    pub stop_time: Option<f64>,
+}
+
+fn content(file: &str, part: &str, e: &Element, message: String) -> SspError {
+    SspError::Content {
+        file: file.to_string(),
+        part: part.to_string(),
+        line: e.line,
+        column: e.column,
+        message,
+    }
+}
+
+fn located(file: &str, part: &str, e: fmi2::description::ReadError) -> SspError {
+    SspError::Content {
+        file: file.to_string(),
+        part: part.to_string(),
+        line: e.line,
+        column: e.column,
+        message: e.message,
+    }
+}
+
+/// Reads a SystemStructure.ssd. `file` names the system file in errors;
+/// `ssv` returns the text of a parameter file the SSD refers to.
+pub fn read_ssd(
+    file: &str,
+    text: &str,
+    ssv: &dyn Fn(&str) -> Result<String, String>,
+) -> Result<SystemFile, SspError> {
+    const SSD: &str = "SystemStructure.ssd";
+    let root = parse_tree(text).map_err(|e| located(file, SSD, e))?;
+    if root.local_name() != "SystemStructureDescription" {
+        return Err(content(
+            file,
+            SSD,
+            &root,
+            format!(
+                "the root element is <{}>, not <ssd:SystemStructureDescription>",
+                root.name
+            ),
+        ));
+    }
+    match root.attr("version") {
+        Some(v) if v == "1.0" || v.starts_with("1.0.") => {}
+        v => {
+            return Err(content(
+                file,
+                SSD,
+                &root,
+                format!(
+                    "SSP version {:?}; this reader takes SSP 1.0",
+                    v.unwrap_or("")
+                ),
+            ))
+        }
+    }
+    let system = root
+        .children_local("System")
+        .next()
+        .ok_or_else(|| content(file, SSD, &root, "no <ssd:System>".to_string()))?;
+    let mut out = SystemFile {
+        name: system.attr("name").unwrap_or_default().to_string(),
+        ..SystemFile::default()
+    };
+    for unsupported in ["SignalDictionaries"] {
+        if let Some(e) = system.children_local(unsupported).next() {
+            return Err(content(
+                file,
+                SSD,
+                e,
+                format!("<{}> is not supported", e.name),
+            ));
+        }
+    }
+    for c in system
+        .children_local("Connectors")
+        .flat_map(|c| c.children_local("Connector"))
+    {
+        let name = c.required("name").map_err(|e| located(file, SSD, e))?;
+        match c.attr("kind") {
+            Some("input") => out.inputs.push(name),
+            Some("output") => out.outputs.push(name),
+            k => {
+                return Err(content(
+                    file,
+                    SSD,
+                    c,
+                    format!(
+                        "system connector '{name}' has kind {:?}; this master runs system inputs and outputs",
+                        k.unwrap_or("")
+                    ),
+                ))
+            }
+        }
+    }
+    // System-level bindings name `component.variable`; component-level ones
+    // name the FMU's variables. The system's apply last so that they win.
+    let mut component_params = Vec::new();
+    for e in system
+        .children_local("Elements")
+        .flat_map(|e| e.children.iter())
+    {
+        match e.local_name() {
+            "Component" => {
+                let name = e.required("name").map_err(|x| located(file, SSD, x))?;
+                if let Some(t) = e.attr("type") {
+                    if t != "application/x-fmu-sharedlibrary" {
+                        return Err(content(
+                            file,
+                            SSD,
+                            e,
+                            format!("component '{name}' has type '{t}'; only FMUs (application/x-fmu-sharedlibrary) run here"),
+                        ));
+                    }
+                }
+                let source = e.required("source").map_err(|x| located(file, SSD, x))?;
+                for (var, v) in bindings(file, e, ssv)? {
+                    component_params.push((format!("{name}.{var}"), v));
+                }
+                out.components.push((name, source));
+            }
+            "System" => {
+                return Err(content(
+                    file,
+                    SSD,
+                    e,
+                    "nested systems are not supported; flatten the system".to_string(),
+                ))
+            }
+            _ => {
+                return Err(content(
+                    file,
+                    SSD,
+                    e,
+                    format!("<{}> is not supported", e.name),
+                ));
+            }
+        }
+    }
+    out.parameters = component_params;
+    out.parameters.extend(bindings(file, system, ssv)?);
+    for c in system
+        .children_local("Connections")
+        .flat_map(|c| c.children_local("Connection"))
+    {
+        let start_connector = c
+            .required("startConnector")
+            .map_err(|x| located(file, SSD, x))?;
+        let end_connector = c
+            .required("endConnector")
+            .map_err(|x| located(file, SSD, x))?;
+        out.connections.push(SspConnection {
+            start_element: c.string("startElement"),
+            start_connector,
+            end_element: c.string("endElement"),
+            end_connector,
+        });
+    }
+    if let Some(d) = root.children_local("DefaultExperiment").next() {
+        out.start_time = d.real("startTime").map_err(|x| located(file, SSD, x))?;
+        out.stop_time = d.real("stopTime").map_err(|x| located(file, SSD, x))?;
+    }
+    Ok(out)
+}
+
+/// The parameter values of an element's `<ssd:ParameterBindings>`.
+fn bindings(
+    file: &str,
+    e: &Element,
+    ssv: &dyn Fn(&str) -> Result<String, String>,
+) -> Result<Vec<(String, Value)>, SspError> {
+    const SSD: &str = "SystemStructure.ssd";
+    let mut out = Vec::new();
+    for b in e
+        .children_local("ParameterBindings")
+        .flat_map(|p| p.children_local("ParameterBinding"))
+    {
+        if let Some(m) = b.children_local("ParameterMapping").next() {
+            return Err(content(
+                file,
+                SSD,
+                m,
+                "parameter mappings are not supported".to_string(),
+            ));
+        }
+        let prefix = b.attr("prefix").unwrap_or("");
+        let (set, part, holder);
+        if let Some(source) = b.attr("source") {
+            let text = ssv(source).map_err(|m| content(file, SSD, b, m))?;
+            holder = parse_tree(&text).map_err(|x| located(file, source, x))?;
+            set = &holder;
+            part = source.to_string();
+        } else {
+            let Some(values) = b.children_local("ParameterValues").next() else {
+                continue;
+            };
+            let Some(s) = values.children_local("ParameterSet").next() else {
+                continue;
+            };
+            set = s;
+            part = SSD.to_string();
+        }
+        for p in set
+            .children_local("Parameters")
+            .flat_map(|p| p.children_local("Parameter"))
+        {
+            let name = p.required("name").map_err(|x| located(file, &part, x))?;
+            let name = name.strip_prefix(prefix).unwrap_or(&name).to_string();
+            let Some(v) = p.children.first() else {
+                return Err(content(
+                    file,
+                    &part,
+                    p,
+                    format!("parameter '{name}' has no value"),
+                ));
+            };
+            let value = match v.local_name() {
+                "Real" => v
+                    .real("value")
+                    .map_err(|x| located(file, &part, x))?
+                    .map(Value::Real),
+                "Integer" => v
+                    .parse::<i32>("value")
+                    .map_err(|x| located(file, &part, x))?
+                    .map(Value::Integer),
+                "Boolean" => Some(Value::Boolean(
+                    v.boolean("value", false)
+                        .map_err(|x| located(file, &part, x))?,
+                )),
+                other => {
+                    return Err(content(
+                        file,
+                        &part,
+                        v,
+                        format!("parameter '{name}': {other} values are not supported"),
+                    ))
+                }
+            };
+            let value = value.ok_or_else(|| {
+                content(
+                    file,
+                    &part,
+                    v,
+                    format!("parameter '{name}' has no value attribute"),
+                )
+            })?;
+            out.push((name, value));
+        }
+    }
+    Ok(out)
+}
+
+/// A system file opened and built into a [`System`], ready to run.
+pub struct OpenedSystem {
+    /// What the file says.
+    pub file: SystemFile,
+    /// The built system: components added, connections made, system
+    /// inputs declared, parameter values given.
+    pub system: System,
+    /// Parameter values that matched no variable (SSP ignores them; the
+    /// CLI shows them).
+    pub ignored: Vec<String>,
+    _dir: Option<TempDir>,
+}
+
+/// Opens an `.ssp` archive, or a bare `.ssd` whose sources are relative to
+/// its folder, and builds the system.
+pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
+    let file = path.display().to_string();
+    let (base, dir) = if path.extension().is_some_and(|e| e == "ssd") {
+        (
+            path.parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+            None,
+        )
+    } else {
+        let dir = unzip(path).map_err(|e| match e {
+            ImportError::NotZip { reason, .. } => SspError::NotZip {
+                file: file.clone(),
+                reason,
+            },
+            e => SspError::Io(e.to_string()),
+        })?;
+        (dir.0.clone(), Some(dir))
+    };
+    let ssd_path = if dir.is_some() {
+        base.join("SystemStructure.ssd")
+    } else {
+        path.to_path_buf()
+    };
+    let text =
+        std::fs::read_to_string(&ssd_path).map_err(|_| SspError::NoSsd { file: file.clone() })?;
+    let inside = |rel: &str| -> Result<PathBuf, String> {
+        let p = Path::new(rel);
+        if p.is_absolute()
+            || p.components()
+                .any(|c| matches!(c, std::path::Component::ParentDir))
+        {
+            return Err(format!("'{rel}' points outside the system file"));
+        }
+        Ok(base.join(p))
+    };
+    let ssv = |rel: &str| -> Result<String, String> {
+        let p = inside(rel)?;
+        std::fs::read_to_string(&p)
+            .map_err(|e| format!("cannot read the parameter file '{rel}': {e}"))
+    };
+    let sf = read_ssd(&file, &text, &ssv)?;
+    let sys_err = |source| SspError::System {
+        file: file.clone(),
+        source,
+    };
+    let mut system = System::new();
+    for (name, source) in &sf.components {
+        let p =
+            inside(source).map_err(|m| SspError::Io(format!("{file}: component '{name}': {m}")))?;
+        system.add(name, &p).map_err(sys_err)?;
+    }
+    let mut inputs: Vec<(String, Vec<String>)> =
+        sf.inputs.iter().map(|i| (i.clone(), Vec::new())).collect();
+    for c in &sf.connections {
+        match (&c.start_element, &c.end_element) {
+            (Some(a), Some(b)) => system
+                .connect(
+                    &format!("{a}.{}", c.start_connector),
+                    &format!("{b}.{}", c.end_connector),
+                )
+                .map_err(sys_err)?,
+            (None, Some(b)) => {
+                let target = format!("{b}.{}", c.end_connector);
+                match inputs.iter_mut().find(|(n, _)| *n == c.start_connector) {
+                    Some((_, t)) => t.push(target),
+                    None => {
+                        return Err(sys_err(SystemError::Connection {
+                            from: c.start_connector.clone(),
+                            to: target,
+                            reason: format!(
+                                "the system has no input connector '{}'",
+                                c.start_connector
+                            ),
+                        }))
+                    }
+                }
+            }
+            // Outputs of the system are recorded by name; nothing to wire.
+            (_, None) => {}
+        }
+    }
+    for (name, targets) in &inputs {
+        let t: Vec<&str> = targets.iter().map(String::as_str).collect();
+        system.add_input(name, &t).map_err(sys_err)?;
+    }
+    let mut ignored = Vec::new();
+    for (name, value) in &sf.parameters {
+        match system.set_start(name, *value) {
+            Ok(()) => {}
+            // SSP 1.0: a name that matches no variable is ignored.
+            Err(SystemError::Variable { reason, .. })
+                if reason.starts_with("unknown component")
+                    || reason.contains("has no variable") =>
+            {
+                ignored.push(format!("parameter '{name}' matches no variable; ignored"));
+            }
+            Err(e) => return Err(sys_err(e)),
+        }
+    }
+    Ok(OpenedSystem {
+        file: sf,
+        system,
+        ignored,
+        _dir: dir,
+    })
+}
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -19,7 +481,8 @@ fn esc(s: &str) -> String {
 }
 
 /// A system to write: components `(name, fmu file)`, connections
-/// `("a.out", "b.in")`, system inputs `(connector, "b.in")`.
+/// `("a.out", "b.in")`, system inputs `(connector, "b.in")`, parameter
+/// values `("b.k", value)` (written as the component's inline binding).
 pub struct SspSystem<'a> {
     /// System name.
     pub name: &'a str,
@@ -29,21 +492,36 @@ pub struct SspSystem<'a> {
     pub connections: Vec<(String, String)>,
     /// System-level inputs, each feeding one component input.
     pub inputs: Vec<(&'a str, String)>,
+    /// Parameter values, `component.variable`.
+    pub parameters: Vec<(String, Value)>,
     /// Default stop time.
     pub stop_time: f64,
+}
+
+fn value_xml(v: &Value) -> String {
+    match v {
+        Value::Real(x) => format!("<ssv:Real value=\"{x:?}\"/>"),
+        Value::Integer(i) => format!("<ssv:Integer value=\"{i}\"/>"),
+        Value::Boolean(b) => format!("<ssv:Boolean value=\"{b}\"/>"),
+    }
 }
 
 /// Writes `out` (an `.ssp`), atomically.
 pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
     let mut ssd = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     ssd.push_str(&format!(
-        "<ssd:SystemStructureDescription xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" version=\"1.0\" name=\"{}\">\n",
+        "<ssd:SystemStructureDescription xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{}\">\n",
         esc(sys.name)
     ));
     ssd.push_str(&format!("  <ssd:System name=\"{}\">\n", esc(sys.name)));
     if !sys.inputs.is_empty() {
         ssd.push_str("    <ssd:Connectors>\n");
+        let mut seen = Vec::new();
         for (name, _) in &sys.inputs {
+            if seen.contains(name) {
+                continue;
+            }
+            seen.push(*name);
             ssd.push_str(&format!(
                 "      <ssd:Connector name=\"{}\" kind=\"input\"><ssc:Real/></ssd:Connector>\n",
                 esc(name)
@@ -70,9 +548,38 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
                 ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:Real/></ssd:Connector>\n", esc(&v.name)));
             }
         }
-        ssd.push_str("        </ssd:Connectors>\n      </ssd:Component>\n");
+        ssd.push_str("        </ssd:Connectors>\n");
+        let mine: Vec<(&str, &Value)> = sys
+            .parameters
+            .iter()
+            .filter_map(|(q, v)| {
+                q.split_once('.')
+                    .filter(|(c, _)| c == name)
+                    .map(|(_, var)| (var, v))
+            })
+            .collect();
+        if !mine.is_empty() {
+            ssd.push_str(&format!("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", esc(name)));
+            for (var, v) in mine {
+                ssd.push_str(&format!(
+                    "                  <ssv:Parameter name=\"{}\">{}</ssv:Parameter>\n",
+                    esc(var),
+                    value_xml(v)
+                ));
+            }
+            ssd.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n");
+        }
+        ssd.push_str("      </ssd:Component>\n");
         if !files.iter().any(|(f, _): &(String, &Path)| f == file) {
             files.push((file.to_string(), *path));
+        }
+    }
+    for (q, _) in &sys.parameters {
+        let comp = q.split_once('.').map_or(q.as_str(), |(c, _)| c);
+        if !sys.components.iter().any(|(n, _)| *n == comp) {
+            return Err(format!(
+                "parameter '{q}': no component '{comp}' in the system"
+            ));
         }
     }
     ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
