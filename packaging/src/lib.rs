@@ -349,6 +349,7 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
             ("eta_cmd", "controller.eta_cmd".to_string()),
             ("thrust_cmd", "controller.thrust_cmd".to_string()),
         ],
+        parameters: Vec::new(),
         stop_time: 10.0,
     };
     master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
