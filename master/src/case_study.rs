@@ -298,12 +298,51 @@ pub fn measures(rec: &Recording, base: f64, tail: Option<f64>) -> (f64, f64, Opt
     (peak, ripple, residual)
 }
 
+/// Everything the study produced.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The core's analysis of each law.
+    pub analyses: Vec<LawAnalysis>,
+    /// Each co-simulated run.
+    pub results: Vec<RunResult>,
+    /// SVG plots written.
+    pub plots: Vec<PathBuf>,
+}
+
+/// The plotted states, with their units.
+const STATES: [(&str, &str); 4] = [
+    ("plant.u", "u (m/s)"),
+    ("plant.w", "w (m/s)"),
+    ("plant.q", "q (rad/s)"),
+    ("plant.theta", "theta (rad)"),
+];
+
+fn state_panels(runs: &[(String, &Recording)]) -> Result<Vec<crate::plot::Panel>, String> {
+    STATES
+        .iter()
+        .map(|(col, title)| {
+            let series = runs
+                .iter()
+                .map(|(label, rec)| {
+                    let v = rec
+                        .column(col)
+                        .ok_or_else(|| format!("the run has no column {col}"))?;
+                    Ok(crate::plot::Series {
+                        label: label.clone(),
+                        points: rec.rows.iter().map(|r| r[0]).zip(v).collect(),
+                    })
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            Ok(crate::plot::Panel {
+                title: title.to_string(),
+                series,
+            })
+        })
+        .collect()
+}
+
 /// Runs the whole study; `stops` are the step and doublet durations.
-pub fn run(
-    fmus: &Path,
-    out: &Path,
-    stops: (f64, f64),
-) -> Result<(Vec<LawAnalysis>, Vec<RunResult>), String> {
+pub fn run(fmus: &Path, out: &Path, stops: (f64, f64)) -> Result<Study, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
     let plant = crate::import::Fmu::open(&fmus.join("Aircraft.fmu"))
         .map_err(|e| e.to_string())?
@@ -311,6 +350,7 @@ pub fn run(
         .clone();
     let mut analyses = Vec::new();
     let mut results = Vec::new();
+    let mut recordings = std::collections::BTreeMap::new();
     for law in &LAWS {
         let law_fmu = crate::import::Fmu::open(&fmus.join(format!("Law_{}.fmu", law.name)))
             .map_err(|e| e.to_string())?
@@ -320,11 +360,12 @@ pub fn run(
         for bits in BITS {
             for (input, doublet, stop) in [("step", false, stops.0), ("doublet", true, stops.1)] {
                 let rec = simulate(fmus, law, bits, doublet, stop)?;
+                let rec = &*recordings.entry((law.name, bits, input)).or_insert(rec);
                 let csv = out.join(format!("{}_{}_{input}.csv", law.name, bits_tag(bits)));
                 std::fs::write(&csv, rec.to_csv())
                     .map_err(|e| format!("writing {}: {e}", csv.display()))?;
                 let (peak_q, ripple_q, residual_q) =
-                    measures(&rec, law.base, doublet.then_some(2.0));
+                    measures(rec, law.base, doublet.then_some(2.0));
                 results.push(RunResult {
                     law: law.name.to_string(),
                     bits,
@@ -337,11 +378,48 @@ pub fn run(
             }
         }
     }
-    Ok((analyses, results))
+    // Plots: per law and input, the four wordlengths; per input, the three
+    // laws with ideal converters.
+    let mut plots = Vec::new();
+    for input in ["step", "doublet"] {
+        for law in &LAWS {
+            let runs: Vec<(String, &Recording)> = BITS
+                .iter()
+                .filter_map(|b| {
+                    recordings.get(&(law.name, *b, input)).map(|r| {
+                        let label = b.map_or("ideal".to_string(), |b| format!("{b} bits"));
+                        (label, r)
+                    })
+                })
+                .collect();
+            let path = out.join(format!("{}_{input}.svg", law.name));
+            let title = format!("F-4E, {} law, {input}: converter wordlengths", law.name);
+            crate::plot::write_svg(&path, &title, "time (s)", &state_panels(&runs)?)?;
+            plots.push(path);
+        }
+        let runs: Vec<(String, &Recording)> = LAWS
+            .iter()
+            .filter_map(|l| {
+                recordings
+                    .get(&(l.name, None, input))
+                    .map(|r| (l.name.to_string(), r))
+            })
+            .collect();
+        let path = out.join(format!("laws_{input}.svg"));
+        let title = format!("F-4E, {input}: the three laws, ideal converters");
+        crate::plot::write_svg(&path, &title, "time (s)", &state_panels(&runs)?)?;
+        plots.push(path);
+    }
+    Ok(Study {
+        analyses,
+        results,
+        plots,
+    })
 }
 
 /// The summary as markdown.
-pub fn summary(analyses: &[LawAnalysis], results: &[RunResult]) -> String {
+pub fn summary(study: &Study) -> String {
+    let (analyses, results) = (&study.analyses, &study.results);
     let mut s = String::from("# F-4E case study (Mach 1.1, sea level): co-simulated loop\n\n## Closed-loop short period (core, u = v - H x)\n\n| law | zeta exact | omega_n exact (rad/s) | zeta, study's w-plane approx | 0.35..1.3 |\n|---|---:|---:|---:|---|\n");
     for a in analyses {
         let approx = a.approx.map_or("n/a (multirate)".to_string(), |(z, w)| {
@@ -365,6 +443,13 @@ pub fn summary(analyses: &[LawAnalysis], results: &[RunResult]) -> String {
             "| {} | {bits} | {} | {:.4} | {:.2e} | {residual} |",
             r.law, r.input, r.peak_q, r.ripple_q
         );
+    }
+    if !study.plots.is_empty() {
+        s.push_str("\n## Plots (u, w, q, theta)\n\n");
+        for p in &study.plots {
+            let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            let _ = writeln!(s, "- [{name}]({name})");
+        }
     }
     s
 }

@@ -169,6 +169,8 @@ struct Component {
 struct Endpoint {
     comp: usize,
     vr: u32,
+    /// Value references are unique per type only.
+    ty: VarType,
 }
 
 /// A system-level input: one value fed to one or more component inputs.
@@ -344,6 +346,7 @@ impl System {
             Endpoint {
                 comp: c,
                 vr: v.value_reference,
+                ty: VarType::of(v),
             },
             VarType::of(v),
         ))
@@ -444,6 +447,29 @@ impl System {
         self.inputs.iter().position(|i| i.name == name)
     }
 
+    /// The value a system input holds when nothing drives it: the start
+    /// value of the first input it feeds (0 if that has none).
+    pub fn input_start(&self, index: usize) -> f64 {
+        let Some(t) = self.inputs.get(index).and_then(|i| i.targets.first()) else {
+            return 0.0;
+        };
+        self.comps[t.comp]
+            .fmu
+            .description
+            .model_variables
+            .iter()
+            .find(|v| {
+                v.value_reference == t.vr
+                    && v.causality == Causality::Input
+                    && VarType::of(v) == VarType::Real
+            })
+            .and_then(|v| match v.kind {
+                VariableKind::Real { start, .. } => start,
+                _ => None,
+            })
+            .unwrap_or(0.0)
+    }
+
     /// Names of the system inputs, in index order.
     pub fn input_names(&self) -> Vec<&str> {
         self.inputs.iter().map(|i| i.name.as_str()).collect()
@@ -483,6 +509,7 @@ impl System {
         let end = Endpoint {
             comp: c,
             vr: v.value_reference,
+            ty,
         };
         if v.causality == Causality::Input {
             if let Some(by) = self.fed_by(end) {
@@ -566,6 +593,7 @@ impl System {
                 let end = Endpoint {
                     comp: c,
                     vr: v.value_reference,
+                    ty: VarType::of(v),
                 };
                 if self.fed_by(end).is_none() && !self.starts.iter().any(|(e, _)| *e == end) {
                     return Err(SystemError::Unfed {
@@ -1105,13 +1133,13 @@ impl System {
     }
 }
 
-/// Whether an input (by value reference) feeds any output directly.
+/// Whether a Real input (by value reference) feeds any output directly.
 fn feeds_an_output(d: &ModelDescription, vr: u32) -> bool {
-    let Some(idx) = d
-        .model_variables
-        .iter()
-        .position(|v| v.value_reference == vr && v.causality == Causality::Input)
-    else {
+    let Some(idx) = d.model_variables.iter().position(|v| {
+        v.value_reference == vr
+            && v.causality == Causality::Input
+            && VarType::of(v) == VarType::Real
+    }) else {
         return false;
     };
     d.model_structure.outputs.iter().any(|u| {

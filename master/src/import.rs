@@ -85,10 +85,20 @@ pub enum ImportError {
     },
 }
 
+/// How many of the FMU's last log lines an error message quotes.
+const QUOTED_LINES: usize = 5;
+
+/// The FMU's last log lines for an error message: the last one after a
+/// colon, earlier ones (up to [`QUOTED_LINES`]) before it in order.
 fn log_suffix(log: &[LogRecord]) -> String {
-    match log.last() {
-        Some(r) => format!(": {}", r.message),
-        None => String::new(),
+    let start = log.len().saturating_sub(QUOTED_LINES);
+    match &log[start..] {
+        [] => String::new(),
+        [one] => format!(": {}", one.message),
+        many => {
+            let lines: Vec<&str> = many.iter().map(|r| r.message.as_str()).collect();
+            format!(": {}", lines.join(" | "))
+        }
     }
 }
 

@@ -13,4 +13,7 @@
 pub mod case_study;
 pub mod cosim;
 pub mod import;
+pub mod plot;
+pub mod simulate;
 pub mod ssp;
+pub mod table;

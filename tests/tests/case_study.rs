@@ -17,9 +17,42 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     assert_eq!(files.len(), 1 + 3 * (1 + 2 * 4));
     let out = dir.join("out");
     // Short runs keep the test quick; the real study uses 1 s and 10 s.
-    let (analyses, results) = master::case_study::run(&fmus, &out, (0.2, 2.5)).unwrap();
+    let study = master::case_study::run(&fmus, &out, (0.2, 2.5)).unwrap();
+    let (analyses, results) = (&study.analyses, &study.results);
     assert_eq!(results.len(), 24);
-    for r in &results {
+    // Eight plots: per law and input the four wordlengths, per input the
+    // three laws; each an SVG with the four state panels and a legend.
+    assert_eq!(study.plots.len(), 8);
+    for p in &study.plots {
+        let svg = std::fs::read_to_string(p).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{}",
+            p.display()
+        );
+        for title in ["u (m/s)", "w (m/s)", "q (rad/s)", "theta (rad)"] {
+            assert!(svg.contains(title), "{} lacks {title}", p.display());
+        }
+        let legend: &[&str] = if p.ends_with("laws_step.svg") || p.ends_with("laws_doublet.svg") {
+            &["multirate", "uni12", "uni50"]
+        } else {
+            &["ideal", "8 bits", "10 bits", "12 bits"]
+        };
+        for l in legend {
+            assert!(svg.contains(l), "{} lacks the legend {l}", p.display());
+        }
+        // Each run's colour: a line on each of the four panels and its
+        // legend entry on each (the plot's palette, in order).
+        for colour in &["#1F77B4", "#D62728", "#2CA02C", "#FF7F0E"][..legend.len()] {
+            let lines = svg
+                .matches(&format!(
+                    "<polyline fill=\"none\" opacity=\"1\" stroke=\"{colour}\""
+                ))
+                .count();
+            assert_eq!(lines, 8, "{} colour {colour}", p.display());
+        }
+    }
+    for r in results {
         let text = std::fs::read_to_string(&r.csv).unwrap();
         let mut lines = text.lines();
         assert_eq!(
@@ -69,7 +102,11 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         uni12.exact
     );
     assert!(uni12.passes());
-    let text = master::case_study::summary(&analyses, &results);
+    let text = master::case_study::summary(&study);
+    assert!(
+        text.contains("- [multirate_doublet.svg](multirate_doublet.svg)"),
+        "{text}"
+    );
     assert!(
         text.contains(&format!("| uni12 | {zeta:.3} | {wn:.2} |")),
         "{text}"

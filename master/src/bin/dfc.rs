@@ -1,15 +1,20 @@
 //! `dfc`: the command line of the digital flight control suite.
 //!
-//! For now: `dfc case-study --fmus DIR --out DIR` (the F-4E study over the
-//! FMU variants that `cargo xtask case-study` packages) and `dfc info FMU`.
+//! `dfc simulate` runs a system file or one FMU, `dfc plot` draws a results
+//! CSV, `dfc info` shows what an FMU declares, and `dfc case-study` runs
+//! the F-4E study over the FMUs that `cargo xtask case-study` packages.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use master::cosim::{CsvSink, Mode, Sink};
 
 #[derive(Parser)]
-#[command(name = "dfc", about = "Digital flight control co-simulation")]
+#[command(name = "dfc", version, about = "Digital flight control co-simulation")]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,
@@ -17,8 +22,65 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Run a system (.ssp, .ssd) or one FMU on a fixed communication grid
+    /// and write the results as CSV.
+    Simulate {
+        /// The system file or FMU.
+        file: PathBuf,
+        /// Stop time, s (default: the file's default experiment).
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Start time, s (default: the file's, else 0).
+        #[arg(long)]
+        start: Option<f64>,
+        /// Communication step, s (default: the largest step holding every
+        /// sample instant the FMUs declare, no longer than any continuous
+        /// FMU's default step). A step that misses a sample instant is
+        /// refused.
+        #[arg(long)]
+        step: Option<f64>,
+        /// Results CSV (header `time,component.variable,...`).
+        #[arg(long, default_value = "results.csv")]
+        output: PathBuf,
+        /// Output interval, s (a multiple of the step; default every step).
+        #[arg(long)]
+        interval: Option<f64>,
+        /// `comp.var=value` before initialisation (parameters, start values,
+        /// constant inputs), or `input=value` for a system input.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// Input table (CSV: time then one column per system input or
+        /// unconnected component input; linear in time, a repeated time
+        /// is a jump).
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Jacobi instead of Gauss-Seidel (for comparison with other
+        /// masters: one step of delay per feedthrough connection).
+        #[arg(long)]
+        jacobi: bool,
+        /// Variables to record, comma-separated (default: every output).
+        #[arg(long, value_delimiter = ',')]
+        record: Vec<String>,
+    },
+    /// Plot columns of one or more results CSVs into an SVG, one panel per
+    /// variable, the files compared on each panel.
+    Plot {
+        /// The CSV files.
+        #[arg(required = true)]
+        csv: Vec<PathBuf>,
+        /// Variables, comma-separated (default: every column of the first).
+        #[arg(long, value_delimiter = ',')]
+        vars: Vec<String>,
+        /// The SVG to write.
+        #[arg(long, default_value = "plot.svg")]
+        out: PathBuf,
+        /// Title.
+        #[arg(long)]
+        title: Option<String>,
+    },
     /// Run the F-4E case study: three laws x four converter wordlengths x
-    /// step and doublet; write CSVs and summary.md, print the summary.
+    /// step and doublet; write CSVs, SVG plots and summary.md, print the
+    /// summary.
     CaseStudy {
         /// Folder with the case-study FMUs (`cargo xtask case-study` makes it).
         #[arg(long, default_value = "target/fmu/case-study")]
@@ -27,32 +89,207 @@ enum Cmd {
         #[arg(long, default_value = "target/case-study")]
         out: PathBuf,
     },
-    /// Print what an FMU declares: name, GUID, variables.
+    /// Print what an FMU declares: name, GUID, capabilities, variables.
     Info {
         /// The `.fmu` file.
         fmu: PathBuf,
     },
 }
 
-fn main() -> Result<()> {
+/// The results file, with a progress bar on a terminal for runs that last
+/// more than a second, and warnings on stderr as they come.
+struct CliSink {
+    csv: CsvSink,
+    started: Instant,
+    bar: Option<indicatif::ProgressBar>,
+    tty: bool,
+    warnings: usize,
+}
+
+impl Sink for CliSink {
+    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
+        self.csv.header(columns)
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.csv.row(row)
+    }
+    fn finish(&mut self) -> std::io::Result<()> {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+        self.csv.finish()
+    }
+    fn progress(&mut self, done: f64) {
+        if self.bar.is_none() && self.tty && self.started.elapsed() > Duration::from_secs(1) {
+            let bar = indicatif::ProgressBar::new(1000);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {percent:>3}% eta {eta}",
+            ) {
+                bar.set_style(style);
+            }
+            self.bar = Some(bar);
+        }
+        if let Some(b) = &self.bar {
+            b.set_position((done * 1000.0) as u64);
+        }
+    }
+    fn warning(&mut self, message: &str) {
+        self.warnings += 1;
+        match &self.bar {
+            Some(b) => b.println(format!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<ExitCode> {
     match Cli::parse().command {
+        Cmd::Simulate {
+            file,
+            stop,
+            start,
+            step,
+            output,
+            interval,
+            sets,
+            input,
+            jacobi,
+            record,
+        } => {
+            let args = master::simulate::SimulateArgs {
+                file,
+                start,
+                stop,
+                step,
+                interval,
+                sets,
+                input,
+                mode: if jacobi {
+                    Mode::Jacobi
+                } else {
+                    Mode::GaussSeidel
+                },
+                record,
+            };
+            let mut prepared = master::simulate::prepare(&args)?;
+            for n in &prepared.notes {
+                eprintln!("note: {n}");
+            }
+            let mut sink = CliSink {
+                csv: CsvSink::create(&output)?,
+                started: Instant::now(),
+                bar: None,
+                tty: std::io::stderr().is_terminal(),
+                warnings: 0,
+            };
+            match prepared.run(&mut sink) {
+                Ok(report) => {
+                    eprintln!(
+                        "{} steps of {} s, {} rows written to {}{}",
+                        report.steps,
+                        report.step,
+                        report.rows,
+                        output.display(),
+                        if sink.warnings > 0 {
+                            format!(", {} warnings", sink.warnings)
+                        } else {
+                            String::new()
+                        }
+                    );
+                    Ok(ExitCode::SUCCESS)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    eprintln!(
+                        "the rows recorded up to the failure are in {}",
+                        output.display()
+                    );
+                    Ok(ExitCode::FAILURE)
+                }
+            }
+        }
+        Cmd::Plot {
+            csv,
+            vars,
+            out,
+            title,
+        } => {
+            let recs = csv
+                .iter()
+                .map(|p| master::table::read_csv(p))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(anyhow::Error::msg)?;
+            let labels: Vec<String> = csv
+                .iter()
+                .map(|p| {
+                    p.file_stem()
+                        .and_then(|s| s.to_str())
+                        .unwrap_or("")
+                        .to_string()
+                })
+                .collect();
+            let pairs: Vec<(&str, &master::cosim::Recording)> =
+                labels.iter().map(String::as_str).zip(recs.iter()).collect();
+            let panels = master::plot::panels(&pairs, &vars).map_err(anyhow::Error::msg)?;
+            let title = title.unwrap_or_else(|| labels.join(" vs "));
+            master::plot::write_svg(&out, &title, "time (s)", &panels)
+                .map_err(anyhow::Error::msg)?;
+            eprintln!("{} panels written to {}", panels.len(), out.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::CaseStudy { fmus, out } => {
-            let (analyses, results) =
+            let study =
                 master::case_study::run(&fmus, &out, (1.0, 10.0)).map_err(anyhow::Error::msg)?;
-            let text = master::case_study::summary(&analyses, &results);
+            let text = master::case_study::summary(&study);
             let path = out.join("summary.md");
             std::fs::write(&path, &text).with_context(|| format!("writing {}", path.display()))?;
-            println!("{text}\nCSV files and summary.md are in {}", out.display());
+            println!(
+                "{text}\nCSV files, SVG plots and summary.md are in {}",
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
         }
         Cmd::Info { fmu } => {
             let f = master::import::Fmu::open(&fmu)?;
             let d = &f.description;
             println!(
-                "{} ({})\nGUID {}",
+                "{} ({})\nGUID {}\nFMI {}, generated by {}",
                 d.model_name,
                 d.description.as_deref().unwrap_or(""),
-                d.guid
+                d.guid,
+                d.fmi_version,
+                d.generation_tool.as_deref().unwrap_or("?")
             );
+            if let Some(cs) = &d.co_simulation {
+                println!(
+                    "Co-Simulation: {} (variable step {}, FMU state {})",
+                    cs.model_identifier,
+                    cs.can_handle_variable_communication_step_size,
+                    cs.can_get_and_set_fmu_state
+                );
+            }
+            if d.model_exchange.is_some() {
+                println!("Model Exchange: also provided");
+            }
+            if let Some(e) = &d.default_experiment {
+                println!(
+                    "default experiment: start {:?}, stop {:?}, step {:?}",
+                    e.start_time, e.stop_time, e.step_size
+                );
+            }
+            for s in &d.sampling {
+                println!("samples every {} s from {} s", s.period, s.offset);
+            }
             for v in &d.model_variables {
                 println!(
                     "  {:>5}  {:<24} {:<10} {}",
@@ -62,7 +299,7 @@ fn main() -> Result<()> {
                     v.description.as_deref().unwrap_or("")
                 );
             }
+            Ok(ExitCode::SUCCESS)
         }
     }
-    Ok(())
 }

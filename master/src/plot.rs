@@ -1,0 +1,154 @@
+//! SVG plots of time histories (plotters' SVG backend): stacked panels,
+//! one per variable, each comparing any number of runs.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::cosim::{nearest, Recording};
+
+/// One line on a panel.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// `(time, value)` points.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One panel: a y axis shared by its series.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Panel title (also the y axis label).
+    pub title: String,
+    /// The lines.
+    pub series: Vec<Series>,
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    // A flat line still gets a visible band around it.
+    let pad = ((hi - lo) * 0.05)
+        .max(1e-12 * lo.abs().max(hi.abs()))
+        .max(1e-300);
+    if hi - lo < 1e-300 {
+        (lo - 1.0, hi + 1.0)
+    } else {
+        (lo - pad, hi + pad)
+    }
+}
+
+/// Writes the panels, stacked, to an SVG file.
+pub fn write_svg(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<(), String> {
+    if panels.is_empty() {
+        return Err("nothing to plot".to_string());
+    }
+    let height = 60 + 260 * panels.len() as u32;
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(path, (960, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(title, ("sans-serif", 22))?;
+        let areas = root.split_evenly((panels.len(), 1));
+        for (panel, area) in panels.iter().zip(areas) {
+            let (x0, x1) = range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0)),
+            );
+            let (y0, y1) = range(
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.1)),
+            );
+            let mut chart = ChartBuilder::on(&area)
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(80)
+                .caption(&panel.title, ("sans-serif", 16))
+                .build_cartesian_2d(x0..x1, y0..y1)?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(&panel.title)
+                .light_line_style(WHITE.mix(0.0))
+                .draw()?;
+            for (k, s) in panel.series.iter().enumerate() {
+                let color = PALETTE[k % PALETTE.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        s.points.iter().copied(),
+                        color.stroke_width(1),
+                    ))?
+                    .label(&s.label)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+            if panel.series.len() > 1 || !panel.series[0].label.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()?;
+            }
+        }
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// One panel per variable of `vars` (all columns when empty) from several
+/// recordings, labelled `labels`.
+pub fn panels(recordings: &[(&str, &Recording)], vars: &[String]) -> Result<Vec<Panel>, String> {
+    let Some((_, first)) = recordings.first() else {
+        return Err("nothing to plot".to_string());
+    };
+    let vars: Vec<String> = if vars.is_empty() {
+        first.columns.clone()
+    } else {
+        vars.to_vec()
+    };
+    let mut out = Vec::new();
+    for v in &vars {
+        let mut series = Vec::new();
+        for (label, rec) in recordings {
+            let col = rec.column(v).ok_or_else(|| {
+                format!(
+                    "no column '{v}' (nearest: {})",
+                    nearest(v, rec.columns.iter().map(String::as_str))
+                )
+            })?;
+            series.push(Series {
+                label: label.to_string(),
+                points: rec.rows.iter().map(|r| r[0]).zip(col).collect(),
+            });
+        }
+        out.push(Panel {
+            title: v.clone(),
+            series,
+        });
+    }
+    Ok(out)
+}

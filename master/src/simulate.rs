@@ -1,0 +1,264 @@
+//! `dfc simulate`: a system file (`.ssp`, `.ssd`) or a single `.fmu` made
+//! ready to run from command-line arguments.
+//!
+//! Names on the command line: `--set comp.var=value` gives a parameter,
+//! start value or constant input before initialisation; `--set name=value`
+//! with a system input's name holds that input constant; for a single FMU
+//! the component is the model and `var=value` is accepted too. An input
+//! table's columns name system inputs or unconnected component inputs.
+//! A system input that nothing drives holds the start value of the first
+//! input it feeds.
+
+use std::path::{Path, PathBuf};
+
+use fmi2::description::VariableKind;
+use thiserror::Error;
+
+use crate::cosim::{Mode, RunOptions, RunReport, Sink, System, SystemError, Value};
+use crate::ssp::SspError;
+use crate::table::InputTable;
+
+/// Why a simulation could not be prepared or run.
+#[derive(Debug, Error)]
+pub enum SimulateError {
+    /// The system file.
+    #[error(transparent)]
+    Ssp(#[from] SspError),
+    /// The system.
+    #[error(transparent)]
+    System(#[from] SystemError),
+    /// A command-line argument.
+    #[error("{0}")]
+    Argument(String),
+}
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct SimulateArgs {
+    /// `.ssp`, `.ssd` or `.fmu`.
+    pub file: PathBuf,
+    /// Start time (default: the file's default experiment, else 0).
+    pub start: Option<f64>,
+    /// Stop time (default: the file's default experiment).
+    pub stop: Option<f64>,
+    /// Communication step (default: derived from the FMUs).
+    pub step: Option<f64>,
+    /// Output interval (default: every step).
+    pub interval: Option<f64>,
+    /// `name=value` settings.
+    pub sets: Vec<String>,
+    /// Input table.
+    pub input: Option<PathBuf>,
+    /// Gauss-Seidel or Jacobi.
+    pub mode: Mode,
+    /// Columns to record (default: every output).
+    pub record: Vec<String>,
+}
+
+/// A system built and configured, with its input driver.
+pub struct Prepared {
+    system: System,
+    /// Kept alive for the extracted FMUs of an `.ssp`.
+    _ssp: Option<crate::ssp::OpenedSystem>,
+    /// The run's options.
+    pub options: RunOptions,
+    driver: Driver,
+    /// Notes for the user (ignored SSP parameters).
+    pub notes: Vec<String>,
+}
+
+/// Fills the system inputs at each communication point.
+struct Driver {
+    constants: Vec<(usize, f64)>,
+    table: Option<(InputTable, Vec<usize>, Vec<f64>)>,
+}
+
+impl Driver {
+    fn fill(&mut self, t: f64, values: &mut [f64]) {
+        for &(i, v) in &self.constants {
+            values[i] = v;
+        }
+        if let Some((table, map, buf)) = &mut self.table {
+            table.at(t, buf);
+            for (&i, &v) in map.iter().zip(buf.iter()) {
+                values[i] = v;
+            }
+        }
+    }
+}
+
+fn parse_value(text: &str, kind: &VariableKind) -> Result<Value, String> {
+    let t = text.trim();
+    match kind {
+        VariableKind::Real { .. } => t
+            .parse::<f64>()
+            .map(Value::Real)
+            .map_err(|_| format!("'{t}' is not a number")),
+        VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => t
+            .parse::<i32>()
+            .map(Value::Integer)
+            .map_err(|_| format!("'{t}' is not an integer")),
+        VariableKind::Boolean { .. } => match t {
+            "true" | "1" => Ok(Value::Boolean(true)),
+            "false" | "0" => Ok(Value::Boolean(false)),
+            _ => Err(format!("'{t}' is not a boolean (true, false, 1, 0)")),
+        },
+        VariableKind::String { .. } => Err("String variables cannot be set".to_string()),
+    }
+}
+
+/// Opens the file, builds the system and checks every argument against
+/// it. Nothing is stepped.
+pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
+    let arg = SimulateError::Argument;
+    let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let (mut system, ssp, single, default_start, default_stop, notes) = match ext {
+        "ssp" | "ssd" => {
+            let mut opened = crate::ssp::open(&args.file)?;
+            let system = std::mem::take(&mut opened.system);
+            let (a, b) = (opened.file.start_time, opened.file.stop_time);
+            let notes = opened.ignored.clone();
+            (system, Some(opened), None, a, b, notes)
+        }
+        "fmu" => {
+            let fmu =
+                crate::import::Fmu::open(&args.file).map_err(|source| SystemError::Import {
+                    component: stem(&args.file),
+                    source,
+                })?;
+            let name = fmu.description.model_name.clone();
+            let d = fmu
+                .description
+                .default_experiment
+                .clone()
+                .unwrap_or_default();
+            drop(fmu);
+            let mut s = System::new();
+            s.add(&name, &args.file)?;
+            (s, None, Some(name), d.start_time, d.stop_time, Vec::new())
+        }
+        _ => {
+            return Err(arg(format!(
+                "{}: expected a .ssp, .ssd or .fmu file",
+                args.file.display()
+            )))
+        }
+    };
+    // A single FMU's variables may be named without the component.
+    let qualify = |name: &str| -> String {
+        match &single {
+            Some(c) if !name.starts_with(&format!("{c}.")) => format!("{c}.{name}"),
+            _ => name.to_string(),
+        }
+    };
+    let mut constants = Vec::new();
+    for s in &args.sets {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| arg(format!("--set {s}: expected name=value")))?;
+        let name = name.trim();
+        if let Some(i) = system.input_index(name) {
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| arg(format!("--set {s}: '{}' is not a number", value.trim())))?;
+            constants.push((i, v));
+            continue;
+        }
+        let q = qualify(name);
+        let kind = variable_kind(&system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
+        let v = parse_value(value, &kind).map_err(|e| arg(format!("--set {s}: {e}")))?;
+        system.set_start(&q, v)?;
+    }
+    let table = match &args.input {
+        None => None,
+        Some(p) => {
+            let t = InputTable::read(p).map_err(arg)?;
+            let mut map = Vec::new();
+            for name in &t.names {
+                let i = match system.input_index(name) {
+                    Some(i) => i,
+                    None => system.add_input(name, &[&qualify(name)]).map_err(|e| {
+                        arg(format!(
+                            "{}: column '{name}' is not a system input, and {e}",
+                            p.display()
+                        ))
+                    })?,
+                };
+                map.push(i);
+            }
+            let n = map.len();
+            Some((t, map, vec![0.0; n]))
+        }
+    };
+    let stop = args.stop.or(default_stop).ok_or_else(|| {
+        arg("no stop time: give --stop (the file has no default experiment)".to_string())
+    })?;
+    let options = RunOptions {
+        start: args.start.or(default_start).unwrap_or(0.0),
+        stop,
+        step: args.step,
+        interval: args.interval,
+        mode: args.mode,
+        record: args.record.iter().map(|r| qualify(r)).collect(),
+    };
+    // Check the grid now, so that a bad step is reported before any FMU
+    // is initialised.
+    system.grid(options.step)?;
+    Ok(Prepared {
+        system,
+        _ssp: ssp,
+        options,
+        driver: Driver { constants, table },
+        notes,
+    })
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("fmu")
+        .to_string()
+}
+
+fn variable_kind(system: &System, q: &str) -> Result<VariableKind, String> {
+    let (comp, var) = q
+        .split_once('.')
+        .ok_or_else(|| format!("'{q}' is not of the form component.variable or a system input"))?;
+    let d = system.description(comp).ok_or_else(|| {
+        format!(
+            "unknown component '{comp}' (nearest: {})",
+            crate::cosim::nearest(comp, system.components().into_iter())
+        )
+    })?;
+    d.model_variables
+        .iter()
+        .find(|v| v.name == var)
+        .map(|v| v.kind.clone())
+        .ok_or_else(|| {
+            format!(
+                "component '{comp}' has no variable '{var}' (nearest: {})",
+                crate::cosim::nearest(var, d.model_variables.iter().map(|v| v.name.as_str()))
+            )
+        })
+}
+
+impl Prepared {
+    /// The system, for inspection.
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// Runs to the stop time, rows to `sink` (flushed on failure).
+    pub fn run(&mut self, sink: &mut dyn Sink) -> Result<RunReport, SystemError> {
+        let starts: Vec<f64> = (0..self.system.input_names().len())
+            .map(|i| self.system.input_start(i))
+            .collect();
+        let driver = &mut self.driver;
+        let mut drive = |t: f64, v: &mut [f64]| {
+            v.copy_from_slice(&starts);
+            driver.fill(t, v);
+        };
+        self.system.run(&self.options, &mut drive, sink)
+    }
+}
