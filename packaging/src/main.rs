@@ -270,9 +270,14 @@ fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
     for c in crates {
         cmd.args(["-p", c]);
     }
+    // The CLI too: the integration tests drive `dfc` as a user would.
+    cmd.args(["-p", "master", "--bin", "dfc"]);
     run_checked(
         &mut cmd,
-        &format!("cargo build --release -p {}", crates.join(" -p ")),
+        &format!(
+            "cargo build --release -p {} -p master --bin dfc",
+            crates.join(" -p ")
+        ),
     )?;
     Ok(root.join("target").join("release"))
 }

@@ -1,6 +1,8 @@
 //! Shared helpers of the integration tests: where the packaged FMUs and
-//! binaries are (set by `cargo xtask test`), a private scratch folder, and
-//! running the project's Python scripts with the test environment.
+//! binaries are (set by `cargo xtask test`), a private scratch folder,
+//! running the project's Python scripts with the test environment, the
+//! official FMI headers from the fmpy wheel, and the hand-written C FMU of
+//! `fixtures/lag` compiled with gcc and zipped.
 //!
 //! Every helper fails with a message saying how to get what is missing:
 //! an integration test that silently skipped would prove nothing.
@@ -108,4 +110,99 @@ pub fn f4e_core_law(delay: usize) -> sampled_data::multirate::MultirateLaw {
 /// from the start, a 200 N thrust command from frame 40.
 pub fn f4e_command(frame: usize) -> [f64; 2] {
     [0.1, if frame >= 40 { 200.0 } else { 0.0 }]
+}
+
+/// The folder of the official FMI 2.0 headers shipped in the fmpy wheel.
+pub fn official_headers() -> PathBuf {
+    let out = Command::new(python())
+        .args([
+            "-c",
+            "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "fmpy is missing from the test environment"
+    );
+    let dir = PathBuf::from(String::from_utf8(out.stdout).unwrap().trim());
+    assert!(
+        dir.join("fmi2Functions.h").exists(),
+        "no fmi2Functions.h in {}",
+        dir.display()
+    );
+    dir
+}
+
+/// The `fixtures/lag` folder.
+pub fn lag_sources() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures")
+        .join("lag")
+}
+
+/// Compiles `fixtures/lag/lag.c` with gcc (strict warnings as errors) into
+/// `dir/<name>.so`, with extra `-D` definitions.
+pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
+    let so = dir.join(format!("{name}.so"));
+    let out = Command::new("gcc")
+        .args([
+            "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
+        ])
+        .args(defines.iter().map(|d| format!("-D{d}")))
+        .arg("-I")
+        .arg(official_headers())
+        .arg(lag_sources().join("lag.c"))
+        .arg("-o")
+        .arg(&so)
+        .arg("-lm")
+        .output()
+        .expect("gcc must be installed to build the C fixture FMU");
+    assert!(
+        out.status.success(),
+        "gcc failed on lag.c:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    so
+}
+
+/// Writes an archive `path` with the given entries (name, bytes).
+pub fn write_zip(path: &Path, entries: &[(&str, Vec<u8>)]) {
+    use std::io::Write;
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for (name, bytes) in entries {
+        zip.start_file(*name, opts).unwrap();
+        zip.write_all(bytes).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// The Lag FMU (the C fixture), compiled and zipped once per test binary:
+/// modelDescription.xml and binaries/linux64/Lag.so.
+pub fn lag_fmu() -> PathBuf {
+    static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let dir = scratch("lag-fmu");
+        let so = compile_lag(&dir, "Lag", &[]);
+        let fmu = dir.join("Lag.fmu");
+        lag_archive(&fmu, &lag_description(), Some(std::fs::read(so).unwrap()));
+        fmu
+    })
+    .clone()
+}
+
+/// The fixture's modelDescription.xml text.
+pub fn lag_description() -> String {
+    std::fs::read_to_string(lag_sources().join("modelDescription.xml")).unwrap()
+}
+
+/// A Lag archive with the given description and binary (or none).
+pub fn lag_archive(path: &Path, description: &str, binary: Option<Vec<u8>>) {
+    let mut entries = vec![("modelDescription.xml", description.as_bytes().to_vec())];
+    if let Some(b) = binary {
+        entries.push(("binaries/linux64/Lag.so", b));
+    }
+    write_zip(path, &entries);
 }

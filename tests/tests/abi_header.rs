@@ -12,28 +12,7 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use fmi2::functions::SYMBOLS;
-use integration_tests::{binary_dir, python, scratch};
-
-fn official_headers() -> PathBuf {
-    let out = Command::new(python())
-        .args([
-            "-c",
-            "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "fmpy is missing from the test environment"
-    );
-    let dir = PathBuf::from(String::from_utf8(out.stdout).unwrap().trim());
-    assert!(
-        dir.join("fmi2Functions.h").exists(),
-        "no fmi2Functions.h in {}",
-        dir.display()
-    );
-    dir
-}
+use integration_tests::{binary_dir, official_headers, scratch};
 
 fn header() -> PathBuf {
     match std::env::var_os("DFC_HEADER") {

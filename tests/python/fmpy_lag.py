@@ -1,0 +1,41 @@
+"""fmpy's view of the hand-written C fixture (Lag.fmu), for the Rust tests.
+
+    fmpy_lag.py FMU CSV           validate, then simulate as Co-Simulation
+                                  with signalIn = 1 and write time,signalOut
+    fmpy_lag.py --ssp SSP         read and schema-validate a system file
+
+fmpy's validation of the description must find no problem; the CS run
+uses a 0.01 s step to 2 s. Both print 'ok' on success.
+"""
+
+import sys
+
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+
+def fmu(path, csv):
+    problems = validate_fmu(path)
+    if problems:
+        sys.exit("fmpy finds problems in %s:\n%s" % (path, "\n".join(problems)))
+    result = simulate_fmu(path, fmi_type="CoSimulation", stop_time=2.0, step_size=0.01,
+                          output_interval=0.01, start_values={"signalIn": 1.0},
+                          output=["signalOut"])
+    with open(csv, "w") as f:
+        f.write("time,signalOut\n")
+        for row in result:
+            f.write("%r,%r\n" % (float(row["time"]), float(row["signalOut"])))
+    print("ok")
+
+
+def ssp(path):
+    from fmpy.ssp.ssd import read_ssd
+    read_ssd(path, validate=True)
+    print("ok")
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "--ssp":
+        ssp(sys.argv[2])
+    else:
+        fmu(sys.argv[1], sys.argv[2])

@@ -1,0 +1,385 @@
+//! The master on an FMU that is not ours: the hand-written C lag of
+//! `fixtures/lag` (flat names, shared value references across types, Model
+//! Exchange and Co-Simulation in one description, direct feedthrough),
+//! compiled with gcc. It runs alone and in chains, agrees with the
+//! analytic solution and with fmpy, and its failures are reported with its
+//! own log lines while the rows before the failure stay on disk. Every
+//! importer error has its message here.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use integration_tests::{compile_lag, lag_archive, lag_description, lag_fmu, run_python, scratch};
+use master::cosim::{CsvSink, Mode, Recording, RunOptions, System, SystemError, Value};
+use master::import::Fmu;
+
+const T: f64 = 0.5;
+const D: f64 = 0.25;
+
+fn options(stop: f64, step: f64, mode: Mode, record: &[&str]) -> RunOptions {
+    RunOptions {
+        start: 0.0,
+        stop,
+        step: Some(step),
+        interval: None,
+        mode,
+        record: record.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+#[test]
+fn the_c_fixture_reads_with_its_own_conventions() {
+    let fmu = Fmu::open(&lag_fmu()).unwrap();
+    let d = &fmu.description;
+    assert_eq!(d.model_name, "Lag");
+    assert_eq!(d.variable_naming_convention.as_deref(), Some("flat"));
+    assert_eq!(d.model_exchange.as_ref().unwrap().model_identifier, "Lag");
+    assert_eq!(d.co_simulation.as_ref().unwrap().model_identifier, "Lag");
+    // Value reference 100 is both the Real input and the Integer output.
+    let hundred: Vec<&str> = d
+        .model_variables
+        .iter()
+        .filter(|v| v.value_reference == 100)
+        .map(|v| v.name.as_str())
+        .collect();
+    assert_eq!(hundred, ["signalIn", "stepCount"]);
+    assert_eq!(d.model_structure.outputs[0].dependencies, Some(vec![1, 3]));
+    assert!(d.sampling.is_empty(), "no dfc annotation in a foreign FMU");
+}
+
+#[test]
+fn alone_it_follows_the_analytic_step_response_and_fmpy() {
+    let mut s = System::new();
+    s.add("lag", &lag_fmu()).unwrap();
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    let mut rec = Recording::default();
+    let report = s
+        .run(
+            &options(2.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap();
+    assert_eq!((report.steps, report.rows), (200, 201));
+    // Every output is recorded by default, Integer included.
+    assert_eq!(rec.columns, ["lag.signalOut", "lag.stepCount"]);
+    for (k, row) in rec.rows.iter().enumerate() {
+        let t = row[0];
+        let exact = 1.0 - (-t / T).exp() + D;
+        assert!(
+            (row[1] - exact).abs() < 1e-13,
+            "t = {t}: {} vs {exact}",
+            row[1]
+        );
+        assert_eq!(row[2], k as f64, "stepCount");
+    }
+    // fmpy validates the fixture and runs it as Co-Simulation.
+    let dir = scratch("lag-fmpy");
+    let csv = dir.join("fmpy.csv");
+    let out = run_python(
+        "fmpy_lag.py",
+        &[lag_fmu().to_str().unwrap(), csv.to_str().unwrap()],
+    );
+    assert_eq!(out.trim(), "ok");
+    let theirs = master::table::read_csv(&csv).unwrap();
+    // fmpy records the start values at t = 0 before its first step, then
+    // the values after each step: the same instants as ours.
+    assert_eq!(theirs.rows.len(), rec.rows.len());
+    for (a, b) in rec.rows.iter().zip(&theirs.rows) {
+        assert!((a[0] - b[0]).abs() < 1e-12);
+        assert!(
+            (a[1] - b[1]).abs() < 1e-12,
+            "t = {}: {} vs {}",
+            a[0],
+            a[1],
+            b[1]
+        );
+    }
+}
+
+#[test]
+fn gauss_seidel_passes_foreign_feedthrough_at_the_same_instant_jacobi_one_step_late() {
+    for mode in [Mode::GaussSeidel, Mode::Jacobi] {
+        let mut s = System::new();
+        // Downstream first: the order comes from the declared dependencies.
+        s.add("b", &lag_fmu()).unwrap();
+        s.add("a", &lag_fmu()).unwrap();
+        s.connect("a.signalOut", "b.signalIn").unwrap();
+        let cmd = s.add_input("cmd", &["a.signalIn"]).unwrap();
+        let mut rec = Recording::default();
+        s.run(
+            &options(
+                0.5,
+                0.01,
+                mode,
+                &["a.signalOut", "b.signalIn", "b.signalOut"],
+            ),
+            &mut |t, v| v[cmd] = t,
+            &mut rec,
+        )
+        .unwrap();
+        // A ramp u = t: a's output is x + D t, and what b receives differs
+        // from it exactly by D h when it was read before a's new input.
+        for k in 1..rec.rows.len() {
+            let (a_out, b_in) = (rec.rows[k][1], rec.rows[k][2]);
+            let lag = match mode {
+                Mode::GaussSeidel => 0.0,
+                Mode::Jacobi => D * 0.01,
+            };
+            assert!(
+                (a_out - b_in - lag).abs() < 1e-15,
+                "{mode:?}, t = {}: a.signalOut {a_out}, b.signalIn {b_in}",
+                rec.rows[k][0]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_warning_is_collected_and_an_error_stops_the_run_with_the_rows_flushed() {
+    let mut s = System::new();
+    s.add("lag", &lag_fmu()).unwrap();
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    s.set_start("lag.warnAt", Value::Real(0.305)).unwrap();
+    let mut rec = Recording::default();
+    s.run(
+        &options(0.4, 0.01, Mode::GaussSeidel, &[]),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
+    let t = 30.0 * 0.01;
+    assert_eq!(
+        rec.warnings,
+        [format!(
+            "component 'lag' at t = {t}: warning: passed warnAt = 0.305 at t = 0.31"
+        )]
+    );
+    assert_eq!(rec.rows.len(), 41, "a warning does not stop the run");
+
+    let dir = scratch("lag-failure");
+    let csv = dir.join("out.csv");
+    let mut s = System::new();
+    s.add("lag", &lag_fmu()).unwrap();
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    s.set_start("lag.failAt", Value::Real(0.505)).unwrap();
+    let mut sink = CsvSink::create(&csv).unwrap();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut sink,
+        )
+        .unwrap_err();
+    let t = 50.0 * 0.01;
+    assert_eq!(
+        e.to_string(),
+        format!("component 'lag' at t = {t}: fmi2DoStep returned fmi2Error: step from t = 0.5: the lag was told to fail after t = 0.505")
+    );
+    let SystemError::Call {
+        component, source, ..
+    } = &e
+    else {
+        panic!("{e:?}")
+    };
+    assert_eq!(component, "lag");
+    assert_eq!(source.status, fmi2::types::fmi2Status::fmi2Error);
+    // Every row up to the failure is on disk, the failing instant included.
+    drop(sink);
+    let rows = master::table::read_csv(&csv).unwrap().rows;
+    assert_eq!(rows.len(), 51);
+    assert_eq!(rows.last().unwrap()[0], t);
+    assert!((rows[50][1] - (1.0 - (-t / T).exp() + D)).abs() < 1e-13);
+}
+
+#[test]
+fn every_importer_error_names_the_file_and_the_cause() {
+    let dir = scratch("import-errors");
+    let so = std::fs::read(compile_lag(&dir, "Lag", &[])).unwrap();
+    let xml = lag_description();
+    let open = |name: &str, description: Option<&str>, binary: Option<Vec<u8>>| {
+        let p = dir.join(name);
+        match description {
+            Some(d) => lag_archive(&p, d, binary),
+            None => integration_tests::write_zip(
+                &p,
+                &[("binaries/linux64/Lag.so", binary.unwrap_or_default())],
+            ),
+        }
+        (
+            p.display().to_string(),
+            Fmu::open(&p).err().map(|e| e.to_string()),
+        )
+    };
+
+    let not_zip = dir.join("text.fmu");
+    std::fs::write(&not_zip, "not a zip").unwrap();
+    let e = Fmu::open(&not_zip).err().unwrap().to_string();
+    let prefix = format!("{}: not an FMU (not a zip archive: ", not_zip.display());
+    assert!(e.starts_with(&prefix), "{e}");
+
+    let (p, e) = open("nodesc.fmu", None, Some(so.clone()));
+    assert_eq!(
+        e.unwrap(),
+        format!("{p}: no modelDescription.xml in the archive")
+    );
+
+    let bad = xml.replace("causality=\"input\"", "causality=\"sideways\"");
+    let line = bad.lines().position(|l| l.contains("sideways")).unwrap() + 1;
+    let (p, e) = open("badxml.fmu", Some(&bad), Some(so.clone()));
+    assert_eq!(
+        e.unwrap(),
+        format!("{p}: modelDescription.xml, line {line}, column 5: unknown causality 'sideways'")
+    );
+
+    let (p, e) = open("nobinary.fmu", Some(&xml), None);
+    assert_eq!(
+        e.unwrap(),
+        format!(
+            "{p}: no binary for this platform: binaries/linux64/Lag.so is missing from the archive"
+        )
+    );
+
+    let without = std::fs::read(compile_lag(&dir, "NoStep", &["LAG_OMIT_DOSTEP"])).unwrap();
+    let (p, e) = open("nostep.fmu", Some(&xml), Some(without));
+    assert_eq!(
+        e.unwrap(),
+        format!("{p}: the binary does not export fmi2DoStep")
+    );
+
+    let me_only = xml
+        .lines()
+        .filter(|l| !l.contains("<CoSimulation"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let (p, e) = open("meonly.fmu", Some(&me_only), Some(so.clone()));
+    assert_eq!(
+        e.unwrap(),
+        format!("{p}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")
+    );
+
+    // A description whose GUID is not the binary's: the FMU refuses to
+    // instantiate and says why; the master passes its words on.
+    let other = xml.replace(
+        "{6a1f3c52-1d2e-4f7b-9a8c-0c5e2b7d9f10}",
+        "{00000000-0000-0000-0000-000000000000}",
+    );
+    let (p, e) = open("guid.fmu", Some(&other), Some(so));
+    assert!(e.is_none(), "opening reads, it does not instantiate");
+    let fmu = Fmu::open(std::path::Path::new(&p)).unwrap();
+    let e = fmu.instantiate("lag", false).err().unwrap().to_string();
+    assert_eq!(
+        e,
+        format!("{p}: fmi2Instantiate failed: GUID {{00000000-0000-0000-0000-000000000000}} does not match this binary's {{6a1f3c52-1d2e-4f7b-9a8c-0c5e2b7d9f10}}")
+    );
+    let mut s = System::new();
+    let e = s
+        .add("lag", std::path::Path::new(&p))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(&format!("component 'lag': {p}: fmi2Instantiate failed")),
+        "{e}"
+    );
+    assert!(
+        s.components().is_empty(),
+        "a failed add leaves the system as it was"
+    );
+}
+
+#[test]
+fn connection_and_input_errors_come_before_any_step() {
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.add("b", &lag_fmu()).unwrap();
+    let msg = |e: SystemError| e.to_string();
+    assert_eq!(
+        msg(s.connect("a.stepCount", "b.signalIn").unwrap_err()),
+        "connection a.stepCount -> b.signalIn: type mismatch: 'a.stepCount' is Integer, 'b.signalIn' is Real"
+    );
+    assert_eq!(
+        msg(s.connect("a.signalOut", "b.signalOt").unwrap_err()),
+        "connection a.signalOut -> b.signalOt: component 'b' has no variable 'signalOt' (nearest: 'signalOut', 'signalIn', 'failAt')"
+    );
+    s.connect("a.signalOut", "b.signalIn").unwrap();
+    assert_eq!(
+        msg(s.add_input("cmd", &["b.signalIn"]).unwrap_err()),
+        "connection cmd -> b.signalIn: the input 'b.signalIn' is already connected (from 'a.signalOut')"
+    );
+    assert_eq!(
+        msg(s.set_start("b.signalIn", Value::Real(1.0)).unwrap_err()),
+        "b.signalIn: is an input already connected (from 'a.signalOut'); a value set now would be overwritten"
+    );
+    assert_eq!(
+        msg(s
+            .set_start("a.timeConstant", Value::Integer(2))
+            .unwrap_err()),
+        "a.timeConstant: is Real; the value given is Integer(2)"
+    );
+    assert_eq!(
+        msg(s.set_start("a.signalOut", Value::Real(2.0)).unwrap_err()),
+        "a.signalOut: has causality output; only parameters and inputs can be set"
+    );
+
+    // An input without a start value that nothing feeds.
+    let dir = scratch("unfed");
+    let no_start = lag_description().replacen("<Real start=\"0\"/>", "<Real/>", 1);
+    let p = dir.join("NoStart.fmu");
+    let so = std::fs::read(compile_lag(&dir, "Lag", &[])).unwrap();
+    lag_archive(&p, &no_start, Some(so));
+    let mut s = System::new();
+    s.add("lag", &p).unwrap();
+    let mut rec = Recording::default();
+    let e = s
+        .run(
+            &options(0.1, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "input 'lag.signalIn' is not connected, not set and has no start value"
+    );
+    assert!(rec.rows.is_empty());
+    // Given a value, the same system runs.
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    s.run(
+        &options(0.1, 0.01, Mode::GaussSeidel, &[]),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
+    assert_eq!(rec.rows.len(), 11);
+}
+
+#[test]
+fn the_grid_holds_every_declared_sample_instant_or_the_run_is_refused() {
+    let mut s = System::new();
+    s.add("adc", &integration_tests::fmu_dir().join("ADC.fmu"))
+        .unwrap();
+    s.add("lag", &lag_fmu()).unwrap();
+    // The ADC samples every 12.5 ms (w, q) and 50 ms (u, theta); the lag
+    // recommends 10 ms: the largest step under 10 ms holding both
+    // schedules is 12.5 ms / 2.
+    assert_eq!(s.grid(None).unwrap(), 0.00625);
+    assert_eq!(s.grid(Some(0.0025)).unwrap(), 0.0025);
+    assert_eq!(
+        s.grid(Some(0.003)).unwrap_err().to_string(),
+        "communication grid: the step 0.003 s does not divide the sampling period 0.05 s of component 'adc'; use 0.05 s divided by a whole number"
+    );
+    let mut rec = Recording::default();
+    let mut opts = options(0.1, 0.02, Mode::GaussSeidel, &[]);
+    let e = s.run(&opts, &mut |_, _| {}, &mut rec).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("does not divide the sampling period"),
+        "{e}"
+    );
+    opts.step = Some(0.00625);
+    opts.stop = 0.1;
+    opts.interval = Some(0.01);
+    assert_eq!(
+        s.run(&opts, &mut |_, _| {}, &mut rec).unwrap_err().to_string(),
+        "communication grid: the output interval 0.01 s is not a whole number of steps of 0.00625 s"
+    );
+}
