@@ -233,18 +233,10 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
         .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    let mut s = System::new();
-    for (name, file) in [
-        ("plant", "Aircraft.fmu"),
-        ("adc", "ADC.fmu"),
-        ("controller", "MultirateController.fmu"),
-        ("dac", "DAC.fmu"),
-    ] {
-        s.add(name, &fmu_dir().join(file)).unwrap();
-    }
-    for (from, to) in master::ssp::case_study_connections() {
-        s.connect(&from, &to).unwrap();
-    }
+    // The same file, read by our SSP reader.
+    let mut opened = master::ssp::open(&fmu_dir().join("CaseStudy.ssp")).unwrap();
+    let s = &mut opened.system;
+    let eta = s.input_index("eta_cmd").unwrap();
     s.initialize(0.0).unwrap();
     let mut worst: f64 = 0.0;
     let mut scale: f64 = 0.0;
@@ -255,9 +247,7 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
     let mut t = 0.0;
     for (k, row) in rows.iter().enumerate() {
         assert!((row[0] - t).abs() < 1e-12);
-        s.set("controller.eta_cmd", if k == 0 { 0.0 } else { 0.1 }, t)
-            .unwrap();
-        s.set("controller.thrust_cmd", 0.0, t).unwrap();
+        s.set_input(eta, if k == 0 { 0.0 } else { 0.1 });
         s.step(t, h, Mode::Jacobi).unwrap();
         t += h;
         for (i, x) in ["u", "w", "q", "theta"].iter().enumerate() {
@@ -270,6 +260,217 @@ fn jacobi_mode_equals_fmpy_simulate_ssp_on_case_study_ssp() {
     assert!(scale > 0.1, "the loop must respond");
     assert!(
         worst / scale < 1e-12,
+        "relative difference {:e}",
+        worst / scale
+    );
+}
+
+#[test]
+fn the_ideal_case_study_as_an_ssp_file_reads_back_and_its_gauss_seidel_run_equals_the_core() {
+    let (adc, dac, ctrl) = ideal_fmus();
+    let dir = scratch("ideal-ssp");
+    let ssp = dir.join("IdealCaseStudy.ssp");
+    let plant = fmu_dir().join("Aircraft.fmu");
+    master::ssp::write_ssp(
+        &ssp,
+        &master::ssp::SspSystem {
+            name: "IdealCaseStudy",
+            components: vec![
+                ("plant", &plant),
+                ("adc", &adc),
+                ("controller", &ctrl),
+                ("dac", &dac),
+            ],
+            connections: master::ssp::case_study_connections(),
+            inputs: vec![
+                ("eta_cmd", "controller.eta_cmd".to_string()),
+                ("thrust_cmd", "controller.thrust_cmd".to_string()),
+            ],
+            // A structured name through a binding, at its published value
+            // (the lag tests show that bound values change results).
+            parameters: vec![(
+                "plant.A[1,1]".to_string(),
+                master::cosim::Value::Real(-0.068),
+            )],
+            stop_time: 2.0,
+        },
+    )
+    .unwrap();
+    let out = integration_tests::run_python("fmpy_lag.py", &["--ssp", ssp.to_str().unwrap()]);
+    assert_eq!(out.trim(), "ok", "fmpy's schema validation");
+    let mut opened = master::ssp::open(&ssp).unwrap();
+    assert_eq!(opened.file.name, "IdealCaseStudy");
+    assert_eq!(opened.file.inputs, ["eta_cmd", "thrust_cmd"]);
+    assert_eq!(opened.file.stop_time, Some(2.0));
+    assert_eq!(
+        opened
+            .file
+            .components
+            .iter()
+            .map(|c| c.0.as_str())
+            .collect::<Vec<_>>(),
+        ["plant", "adc", "controller", "dac"]
+    );
+    assert_eq!(
+        opened.file.parameters,
+        [(
+            "plant.A[1,1]".to_string(),
+            master::cosim::Value::Real(-0.068)
+        )]
+    );
+    assert_eq!(
+        opened.system.connections(),
+        master::ssp::case_study_connections()
+    );
+    assert!(opened.ignored.is_empty(), "{:?}", opened.ignored);
+    let (eta, thrust) = (
+        opened.system.input_index("eta_cmd").unwrap(),
+        opened.system.input_index("thrust_cmd").unwrap(),
+    );
+    // The grid the FMUs' schedules give with the plant's 0.5 ms step.
+    assert_eq!(opened.system.grid(None).unwrap(), 0.0005);
+    let frames = 160;
+    let opts = master::cosim::RunOptions {
+        start: 0.0,
+        stop: frames as f64 * 0.0125,
+        step: None,
+        interval: Some(0.0125),
+        mode: Mode::GaussSeidel,
+        record: ["plant.u", "plant.w", "plant.q", "plant.theta"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    let mut rec = master::cosim::Recording::default();
+    let command = integration_tests::f4e_command;
+    opened
+        .system
+        .run(
+            &opts,
+            &mut |t, v| {
+                let c = command((t / 0.0125 + 1e-9).floor() as usize);
+                v[eta] = c[0];
+                v[thrust] = c[1];
+            },
+            &mut rec,
+        )
+        .unwrap();
+    assert_eq!(rec.rows.len(), frames + 1);
+    let law = integration_tests::f4e_core_law(0);
+    let plant = fmu_plant::config::PlantConfig::default()
+        .validate("<test>")
+        .unwrap()
+        .system;
+    let v: Vec<DVector<f64>> = (0..frames)
+        .map(|k| DVector::from_row_slice(&command(k)))
+        .collect();
+    let reference = simulate_law(&plant, &law, &DVector::zeros(4), &v).unwrap();
+    let scale = reference.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for (k, row) in rec.rows.iter().enumerate() {
+        for i in 0..4 {
+            worst = worst.max((row[i + 1] - reference[k][i]).abs() / scale);
+        }
+    }
+    assert!(worst < 1e-9, "relative difference {worst:e}");
+}
+
+#[test]
+fn jacobi_mode_equals_the_cores_delay_augmented_model() {
+    // Every FMU acting at every communication point h: converters that
+    // follow their input (period 0, ideal) and a law whose frame is h. In
+    // Jacobi each feedthrough hop then costs exactly one step: x reaches
+    // the ADC's output one step later, the law's output two, the DAC's
+    // output three, so the plant receives u(j) = -H x(j - 3) + v(j - 2).
+    // The core's model with three periods of input delay,
+    // x_a(n + 1) = Phi_a x_a(n) + Psi_a (-H x(n) + v(n + 1)), is the same.
+    let h = 0.0005;
+    let dir = scratch("jacobi-core");
+    let q = binary_dir().join("libfmu_zoh_quantiser_export.so");
+    let mut converters = Vec::new();
+    for (mut cfg, name) in [
+        (ZohConfig::adc(), "FollowADC"),
+        (ZohConfig::dac(), "FollowDAC"),
+    ] {
+        cfg.name = name.to_string();
+        for ch in &mut cfg.channels {
+            ch.bits = Bits::Ideal(IdealTag::None);
+            ch.period = 0.0;
+        }
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, cfg.to_toml()).unwrap();
+        converters.push(
+            packaging::package_quantiser(Some(&path), ZohConfig::adc(), None, &q, &dir).unwrap(),
+        );
+    }
+    let mut law = fmu_controller::config::ControllerConfig {
+        name: "FastLaw".to_string(),
+        base_period: h,
+        ..Default::default()
+    };
+    for g in &mut law.groups {
+        g.multiple = Some(1);
+    }
+    for o in &mut law.outputs {
+        o.min = None;
+        o.max = None;
+    }
+    let path = dir.join("fast.toml");
+    std::fs::write(&path, law.to_toml()).unwrap();
+    let ctrl = packaging::package_controller(
+        Some(&path),
+        None,
+        &binary_dir().join("libfmu_controller_export.so"),
+        &dir,
+    )
+    .unwrap();
+    let mut s = case_study(&converters[0], &converters[1], &ctrl);
+    let eta = s.add_input("eta_cmd", &["controller.eta_cmd"]).unwrap();
+    let steps = 2000;
+    let opts = master::cosim::RunOptions {
+        start: 0.0,
+        stop: steps as f64 * h,
+        step: Some(h),
+        interval: None,
+        mode: Mode::Jacobi,
+        record: ["plant.u", "plant.w", "plant.q", "plant.theta"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    };
+    let mut rec = master::cosim::Recording::default();
+    s.run(
+        &opts,
+        &mut |t, v| v[eta] = if t > h / 2.0 { 0.1 } else { 0.0 },
+        &mut rec,
+    )
+    .unwrap();
+    let plant = fmu_plant::config::PlantConfig::default()
+        .validate("<test>")
+        .unwrap()
+        .system;
+    let d = sampled_data::c2d::zoh(&plant, h).unwrap();
+    let delayed = d.with_input_delay().with_input_delay().with_input_delay();
+    let gain = sampled_data::DMatrix::from_row_slice(
+        2,
+        4,
+        &[0.0, 0.0, -0.154, -1.27, 0.23, 0.0, 0.0, 0.0],
+    );
+    let mut xa: DVector<f64> = DVector::zeros(delayed.states());
+    let mut worst: f64 = 0.0;
+    let mut scale: f64 = 0.0;
+    for row in &rec.rows {
+        let x = xa.rows(0, 4).into_owned();
+        for i in 0..4 {
+            worst = worst.max((row[i + 1] - x[i]).abs());
+            scale = scale.max(x[i].abs());
+        }
+        let w = -&gain * &x + DVector::from_row_slice(&[0.1, 0.0]);
+        xa = delayed.step(&xa, &w).unwrap();
+    }
+    assert!(scale > 0.1, "the loop must respond");
+    assert!(
+        worst / scale < 1e-9,
         "relative difference {:e}",
         worst / scale
     );
