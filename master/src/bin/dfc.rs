@@ -200,10 +200,10 @@ fn run() -> Result<ExitCode> {
                         report.step,
                         report.rows,
                         output.display(),
-                        if sink.warnings > 0 {
-                            format!(", {} warnings", sink.warnings)
-                        } else {
-                            String::new()
+                        match sink.warnings {
+                            0 => String::new(),
+                            1 => ", 1 warning".to_string(),
+                            n => format!(", {n} warnings"),
                         }
                     );
                     Ok(ExitCode::SUCCESS)

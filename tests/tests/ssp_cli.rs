@@ -1,0 +1,500 @@
+//! SSP system files read with parameter bindings (inline, from an `.ssv`,
+//! system over component) and refused with located messages; and `dfc`
+//! driven as a user drives it: simulate (system files, single FMUs, input
+//! tables, settings, failures, warnings, bad arguments), plot and info.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use integration_tests::{binary_dir, fmu_dir, lag_fmu, run_python, scratch, write_zip};
+use master::cosim::{Mode, Recording, RunOptions, Value};
+
+const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="Lags">
+  <ssd:System name="Lags">
+    <ssd:Connectors>
+      <ssd:Connector name="cmd" kind="input"><ssc:Real/></ssd:Connector>
+    </ssd:Connectors>
+    <ssd:ParameterBindings>
+      <ssd:ParameterBinding source="resources/system.ssv"/>
+    </ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="a" source="resources/Lag.fmu">
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet version="1.0" name="a">
+                <ssv:Parameters>
+                  <ssv:Parameter name="timeConstant"><ssv:Real value="0.2"/></ssv:Parameter>
+                  <ssv:Parameter name="feedthrough"><ssv:Real value="0"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="b" source="resources/Lag.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startConnector="cmd" endElement="a" endConnector="signalIn"/>
+      <ssd:Connection startElement="a" startConnector="signalOut" endElement="b" endConnector="signalIn"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>
+"#;
+
+/// The system's bindings: a's time constant overrides the component's own
+/// 0.2; a name that matches nothing is ignored, as SSP 1.0 says.
+const SSV: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="system">
+  <ssv:Parameters>
+    <ssv:Parameter name="a.timeConstant"><ssv:Real value="0.1"/></ssv:Parameter>
+    <ssv:Parameter name="b.feedthrough"><ssv:Real value="0"/></ssv:Parameter>
+    <ssv:Parameter name="ghost.gain"><ssv:Real value="1"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>
+"#;
+
+fn lags_ssp(dir: &Path, name: &str, ssd: &str) -> PathBuf {
+    let p = dir.join(name);
+    write_zip(
+        &p,
+        &[
+            ("SystemStructure.ssd", ssd.as_bytes().to_vec()),
+            ("resources/system.ssv", SSV.as_bytes().to_vec()),
+            ("resources/Lag.fmu", std::fs::read(lag_fmu()).unwrap()),
+        ],
+    );
+    p
+}
+
+fn dfc(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(binary_dir().join("dfc"))
+        .args(args)
+        .output()
+        .expect("the dfc binary (cargo xtask test builds it)");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn parameter_bindings_apply_with_system_bindings_winning() {
+    let dir = scratch("ssp-params");
+    let ssp = lags_ssp(&dir, "Lags.ssp", SSD);
+    assert_eq!(
+        run_python("fmpy_lag.py", &["--ssp", ssp.to_str().unwrap()]).trim(),
+        "ok",
+        "fmpy's schema validation"
+    );
+    let mut opened = master::ssp::open(&ssp).unwrap();
+    assert_eq!(
+        opened.file.parameters,
+        [
+            ("a.timeConstant".to_string(), Value::Real(0.2)),
+            ("a.feedthrough".to_string(), Value::Real(0.0)),
+            ("a.timeConstant".to_string(), Value::Real(0.1)),
+            ("b.feedthrough".to_string(), Value::Real(0.0)),
+            ("ghost.gain".to_string(), Value::Real(1.0)),
+        ]
+    );
+    assert_eq!(
+        opened.ignored,
+        ["parameter 'ghost.gain' matches no variable; ignored"]
+    );
+    let cmd = opened.system.input_index("cmd").unwrap();
+    let mut rec = Recording::default();
+    let opts = RunOptions {
+        start: 0.0,
+        stop: 1.0,
+        step: Some(0.01),
+        interval: None,
+        mode: Mode::GaussSeidel,
+        record: vec!["a.signalOut".into(), "a.timeConstant".into()],
+    };
+    opened
+        .system
+        .run(&opts, &mut |_, v| v[cmd] = 1.0, &mut rec)
+        .unwrap();
+    for row in &rec.rows {
+        assert_eq!(row[2], 0.1, "the system's binding wins");
+        let exact = 1.0 - (-row[0] / 0.1).exp();
+        assert!((row[1] - exact).abs() < 1e-13, "t = {}", row[0]);
+    }
+}
+
+#[test]
+fn system_file_errors_say_where() {
+    let dir = scratch("ssp-errors");
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+
+    let nested = SSD.replace(
+        "      <ssd:Component name=\"b\" source=\"resources/Lag.fmu\"/>",
+        "      <ssd:System name=\"inner\"/>",
+    );
+    let p = lags_ssp(&dir, "nested.ssp", &nested);
+    let e = master::ssp::open(&p).err().unwrap().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: SystemStructure.ssd, line {}, column 7: nested systems are not supported; flatten the system",
+            p.display(),
+            line_of(&nested, "name=\"inner\"")
+        )
+    );
+
+    let typo = SSD.replace(
+        "endConnector=\"signalIn\"/>\n    </ssd:Connections>",
+        "endConnector=\"sigIn\"/>\n    </ssd:Connections>",
+    );
+    let p = lags_ssp(&dir, "typo.ssp", &typo);
+    assert_eq!(
+        master::ssp::open(&p).err().unwrap().to_string(),
+        format!("{}: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'failAt', 'signalOut')", p.display())
+    );
+
+    let missing = SSD.replace("resources/system.ssv", "resources/missing.ssv");
+    let p = lags_ssp(&dir, "missing.ssp", &missing);
+    let e = master::ssp::open(&p).err().unwrap().to_string();
+    let want = format!(
+        "{}: SystemStructure.ssd, line {}, column 7: cannot read the parameter file 'resources/missing.ssv': ",
+        p.display(),
+        line_of(&missing, "missing.ssv")
+    );
+    assert!(e.starts_with(&want), "{e}");
+
+    let string = SSD.replace("<ssv:Real value=\"0.2\"/>", "<ssv:String value=\"slow\"/>");
+    let p = lags_ssp(&dir, "string.ssp", &string);
+    assert_eq!(
+        master::ssp::open(&p).err().unwrap().to_string(),
+        format!(
+            "{}: SystemStructure.ssd, line {}, column {}: parameter 'timeConstant': String values are not supported",
+            p.display(),
+            line_of(&string, "slow"),
+            string.lines().find(|l| l.contains("slow")).unwrap().find("<ssv:String").unwrap() + 1
+        )
+    );
+
+    let p = dir.join("text.ssp");
+    std::fs::write(&p, "plain text").unwrap();
+    let e = master::ssp::open(&p).err().unwrap().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "{}: not an SSP file (not a zip archive: ",
+            p.display()
+        )),
+        "{e}"
+    );
+    let p = dir.join("empty.ssp");
+    write_zip(&p, &[("resources/readme.txt", b"nothing".to_vec())]);
+    assert_eq!(
+        master::ssp::open(&p).err().unwrap().to_string(),
+        format!("{}: no SystemStructure.ssd in the archive", p.display())
+    );
+    let v2 = SSD.replace(
+        "version=\"1.0\" name=\"Lags\"",
+        "version=\"2.0\" name=\"Lags\"",
+    );
+    let p = lags_ssp(&dir, "v2.ssp", &v2);
+    assert_eq!(
+        master::ssp::open(&p).err().unwrap().to_string(),
+        format!("{}: SystemStructure.ssd, line 2, column 1: SSP version \"2.0\"; this reader takes SSP 1.0", p.display())
+    );
+}
+
+#[test]
+fn dfc_simulate_runs_a_system_file_as_the_library_does() {
+    let dir = scratch("cli-ssp");
+    let ssp = lags_ssp(&dir, "Lags.ssp", SSD);
+    let csv = dir.join("lags.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        ssp.to_str().unwrap(),
+        "--set",
+        "cmd=1",
+        "--step",
+        "0.01",
+        "--output",
+        csv.to_str().unwrap(),
+        "--record",
+        "a.signalOut,b.signalOut",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(
+        err,
+        format!(
+            "note: parameter 'ghost.gain' matches no variable; ignored\n100 steps of 0.01 s, 101 rows written to {}\n",
+            csv.display()
+        )
+    );
+    let rec = master::table::read_csv(&csv).unwrap();
+    assert_eq!(rec.columns, ["a.signalOut", "b.signalOut"]);
+    assert_eq!(
+        rec.rows.last().unwrap()[0],
+        1.0,
+        "stop from the default experiment"
+    );
+    for row in &rec.rows {
+        assert!((row[1] - (1.0 - (-row[0] / 0.1).exp())).abs() < 1e-13);
+    }
+
+    // The packaged case study: the CLI's file equals the library's run.
+    let cs = fmu_dir().join("CaseStudy.ssp");
+    let out = dir.join("cs.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        cs.to_str().unwrap(),
+        "--stop",
+        "0.5",
+        "--set",
+        "eta_cmd=0.1",
+        "--output",
+        out.to_str().unwrap(),
+        "--record",
+        "plant.q,plant.theta,dac.eta_out",
+        "--interval",
+        "0.0125",
+    ]);
+    assert!(ok, "{err}");
+    let mut opened = master::ssp::open(&cs).unwrap();
+    let eta = opened.system.input_index("eta_cmd").unwrap();
+    let mut rec = Recording::default();
+    opened
+        .system
+        .run(
+            &RunOptions {
+                start: 0.0,
+                stop: 0.5,
+                step: None,
+                interval: Some(0.0125),
+                mode: Mode::GaussSeidel,
+                record: vec!["plant.q".into(), "plant.theta".into(), "dac.eta_out".into()],
+            },
+            &mut |_, v| v[eta] = 0.1,
+            &mut rec,
+        )
+        .unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), rec.to_csv());
+    assert_eq!(rec.rows.len(), 41);
+}
+
+#[test]
+fn dfc_simulate_drives_one_fmu_from_an_input_table() {
+    let dir = scratch("cli-table");
+    let table = dir.join("in.csv");
+    // Zero, a jump to 1 at 0.5 s, then a ramp from 1 to 3 over [1, 2].
+    std::fs::write(&table, "time,signalIn\n0,0\n0.5,0\n0.5,1\n1,1\n2,3\n").unwrap();
+    let csv = dir.join("out.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag_fmu().to_str().unwrap(),
+        "--input",
+        table.to_str().unwrap(),
+        "--output",
+        csv.to_str().unwrap(),
+        "--record",
+        "signalIn,Lag.signalOut",
+    ]);
+    assert!(ok, "{err}");
+    let rec = master::table::read_csv(&csv).unwrap();
+    assert_eq!(rec.columns, ["Lag.signalIn", "Lag.signalOut"]);
+    assert_eq!(
+        rec.rows.len(),
+        201,
+        "the FMU's default experiment: 2 s at 0.01 s"
+    );
+    for row in &rec.rows {
+        let t = row[0];
+        let u = if t < 0.5 {
+            0.0
+        } else if t <= 1.0 {
+            1.0
+        } else {
+            1.0 + 2.0 * (t - 1.0)
+        };
+        assert!((row[1] - u).abs() < 1e-12, "t = {t}: u = {}", row[1]);
+        if t <= 1.0 {
+            let x = if t < 0.5 {
+                0.0
+            } else {
+                1.0 - (-(t - 0.5) / 0.5).exp()
+            };
+            assert!((row[2] - (x + 0.25 * u)).abs() < 1e-12, "t = {t}");
+        }
+    }
+}
+
+#[test]
+fn dfc_simulate_reports_failures_warnings_and_bad_arguments() {
+    let dir = scratch("cli-failures");
+    let lag = lag_fmu();
+    let lag = lag.to_str().unwrap();
+    let csv = dir.join("fail.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag,
+        "--stop",
+        "1",
+        "--step",
+        "0.01",
+        "--set",
+        "signalIn=1",
+        "--set",
+        "failAt=0.505",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        format!(
+            "error: component 'Lag' at t = {}: fmi2DoStep returned fmi2Error: step from t = 0.5: the lag was told to fail after t = 0.505\nthe rows recorded up to the failure are in {}\n",
+            50.0 * 0.01,
+            csv.display()
+        )
+    );
+    let rows = master::table::read_csv(&csv).unwrap().rows;
+    assert_eq!(rows.len(), 51);
+
+    let csv = dir.join("warn.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag,
+        "--stop",
+        "0.5",
+        "--step",
+        "0.01",
+        "--set",
+        "warnAt=0.305",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(
+        err,
+        format!(
+            "warning: component 'Lag' at t = {}: warning: passed warnAt = 0.305 at t = 0.31\n50 steps of 0.01 s, 51 rows written to {}, 1 warning\n",
+            30.0 * 0.01,
+            csv.display()
+        )
+    );
+
+    let untouched = dir.join("never.csv");
+    let never = untouched.to_str().unwrap();
+    let bad = |args: &[&str]| {
+        let (ok, out, err) = dfc(args);
+        assert!(!ok && out.is_empty(), "{args:?}");
+        assert!(!untouched.exists(), "no results file for refused arguments");
+        err
+    };
+    assert_eq!(
+        bad(&["simulate", lag, "--set", "nosuch=1", "--output", never]),
+        "error: --set nosuch=1: component 'Lag' has no variable 'nosuch' (nearest: 'failAt', 'warnAt', 'lagState')\n"
+    );
+    assert_eq!(
+        bad(&[
+            "simulate",
+            lag,
+            "--set",
+            "timeConstant=fast",
+            "--output",
+            never
+        ]),
+        "error: --set timeConstant=fast: 'fast' is not a number\n"
+    );
+    assert_eq!(
+        bad(&["simulate", lag, "--set", "signalOut=1", "--output", never]),
+        "error: Lag.signalOut: has causality output; only parameters and inputs can be set\n"
+    );
+    let cs = fmu_dir().join("CaseStudy.ssp");
+    assert_eq!(
+        bad(&["simulate", cs.to_str().unwrap(), "--step", "0.003", "--output", never]),
+        "error: communication grid: the step 0.003 s does not divide the sampling period 0.05 s of component 'adc'; use 0.05 s divided by a whole number\n"
+    );
+    assert_eq!(
+        bad(&["simulate", "system.txt", "--output", never]),
+        "error: system.txt: expected a .ssp, .ssd or .fmu file\n"
+    );
+    let table = dir.join("back.csv");
+    std::fs::write(&table, "time,signalIn\n0,0\n1,1\n0.5,2\n").unwrap();
+    assert_eq!(
+        bad(&[
+            "simulate",
+            lag,
+            "--input",
+            table.to_str().unwrap(),
+            "--output",
+            never
+        ]),
+        format!(
+            "error: {}: time goes backwards at data row 3 (0.5 after 1)\n",
+            table.display()
+        )
+    );
+    let table = dir.join("unknown.csv");
+    std::fs::write(&table, "time,signalOut\n0,0\n").unwrap();
+    assert_eq!(
+        bad(&["simulate", lag, "--input", table.to_str().unwrap(), "--output", never]),
+        format!(
+            "error: {}: column 'signalOut' is not a system input, and connection signalOut -> Lag.signalOut: the destination 'Lag.signalOut' has causality output, not input\n",
+            table.display()
+        )
+    );
+}
+
+#[test]
+fn dfc_plot_and_info() {
+    let dir = scratch("cli-plot");
+    let csv = dir.join("run.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag_fmu().to_str().unwrap(),
+        "--set",
+        "signalIn=1",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = dir.join("run.svg");
+    let (ok, _, err) = dfc(&[
+        "plot",
+        csv.to_str().unwrap(),
+        "--vars",
+        "Lag.signalOut,Lag.stepCount",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(err, format!("2 panels written to {}\n", svg.display()));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg")
+            && text.contains("Lag.signalOut")
+            && text.contains("Lag.stepCount")
+    );
+    let (ok, _, err) = dfc(&["plot", csv.to_str().unwrap(), "--vars", "Lag.sigOut"]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        "error: no column 'Lag.sigOut' (nearest: 'Lag.signalOut', 'Lag.stepCount')\n"
+    );
+    let (ok, out, err) = dfc(&["info", lag_fmu().to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(
+        out.starts_with(
+            "Lag (y = x + D u, T dx/dt = u - x)\nGUID {6a1f3c52-1d2e-4f7b-9a8c-0c5e2b7d9f10}\n"
+        ),
+        "{out}"
+    );
+    assert!(out.contains("Model Exchange: also provided"), "{out}");
+    assert!(out.contains("signalIn"), "{out}");
+    let (ok, out, _) = dfc(&["info", fmu_dir().join("ADC.fmu").to_str().unwrap()]);
+    assert!(ok);
+    assert!(out.contains("samples every 0.0125 s from 0 s"), "{out}");
+}
