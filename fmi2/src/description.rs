@@ -319,6 +319,9 @@ pub struct Sampling {
 /// The tool name of our vendor annotation.
 pub const ANNOTATION_TOOL: &str = "dfc";
 
+/// The XML namespace of the elements inside our vendor annotation.
+pub const ANNOTATION_NAMESPACE: &str = "urn:dfc:annotations:1";
+
 /// The type-specific part of a `<ScalarVariable>`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariableKind {
@@ -788,14 +791,20 @@ impl ModelDescription {
         }
         if !self.sampling.is_empty() {
             out.push_str("  <VendorAnnotations>\n");
+            // The schema allows one element inside <Tool>: a wrapper in
+            // our namespace holds the schedules.
             let _ = writeln!(out, "    <Tool name=\"{ANNOTATION_TOOL}\">");
+            let _ = writeln!(
+                out,
+                "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
+            );
             for sm in &self.sampling {
                 let a = Attrs::new()
                     .f("period", Some(sm.period))
                     .f("offset", Some(sm.offset));
-                let _ = writeln!(out, "      <Sampling{}/>", a.0);
+                let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
             }
-            out.push_str("    </Tool>\n  </VendorAnnotations>\n");
+            out.push_str("      </dfc:Schedules>\n    </Tool>\n  </VendorAnnotations>\n");
         }
         out.push_str("  <ModelVariables>\n");
         for (i, v) in self.model_variables.iter().enumerate() {
@@ -1111,7 +1120,10 @@ impl ModelDescription {
                 if tool.attr("name") != Some(ANNOTATION_TOOL) {
                     continue;
                 }
-                for e in tool.children_named("Sampling") {
+                for e in tool
+                    .children_local("Schedules")
+                    .flat_map(|w| w.children_local("Sampling"))
+                {
                     let period = e.real("period")?.unwrap_or(f64::NAN);
                     let offset = e.real("offset")?.unwrap_or(0.0);
                     if !(period > 0.0 && period.is_finite() && offset >= 0.0 && offset.is_finite())

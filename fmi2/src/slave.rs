@@ -140,6 +140,7 @@ struct VarInfo {
 
 impl VarInfo {
     /// Whether the variable may be set in `phase` (FMI 2.0, section 4.2.4).
+    #[inline]
     fn settable(&self, phase: Phase) -> bool {
         let exact_or_approx = matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx));
         let not_constant = self.variability != Variability::Constant;
@@ -304,8 +305,55 @@ pub struct Instance<M: Model> {
     callbacks: fmi2CallbackFunctions,
     debug_logging: bool,
     categories: Vec<(String, bool)>,
-    vars: HashMap<(BaseType, u32), VarInfo>,
+    vars: VarTable,
     strings: Vec<CString>,
+}
+
+/// The variables by base type and value reference. Every get and set
+/// looks each value reference up, so the common case (references numbered
+/// densely from 0, as the generated descriptions do) is a vector index;
+/// references beyond [`VarTable::DENSE`] go to a map.
+#[derive(Default)]
+struct VarTable {
+    dense: [Vec<Option<VarInfo>>; 4],
+    sparse: HashMap<(BaseType, u32), VarInfo>,
+}
+
+impl VarTable {
+    const DENSE: u32 = 1 << 16;
+
+    #[inline]
+    fn slot(base: BaseType) -> usize {
+        match base {
+            BaseType::Real => 0,
+            BaseType::Integer => 1,
+            BaseType::Boolean => 2,
+            BaseType::String => 3,
+        }
+    }
+
+    fn insert(&mut self, base: BaseType, vr: u32, info: VarInfo) {
+        if vr < Self::DENSE {
+            let v = &mut self.dense[Self::slot(base)];
+            if v.len() <= vr as usize {
+                v.resize(vr as usize + 1, None);
+            }
+            v[vr as usize] = Some(info);
+        } else {
+            self.sparse.insert((base, vr), info);
+        }
+    }
+
+    #[inline]
+    fn get(&self, base: BaseType, vr: u32) -> Option<&VarInfo> {
+        if vr < Self::DENSE {
+            self.dense[Self::slot(base)]
+                .get(vr as usize)
+                .and_then(Option::as_ref)
+        } else {
+            self.sparse.get(&(base, vr))
+        }
+    }
 }
 
 /// A saved FMU state.
@@ -346,21 +394,29 @@ impl<M: Model> Instance<M> {
         fmi2Status::fmi2Error
     }
 
+    #[inline]
     fn require(&self, function: &str, allowed: &[Phase]) -> Result<(), fmi2Status> {
         if allowed.contains(&self.phase) {
             Ok(())
         } else {
-            let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
-            Err(self.error(&format!(
-                "{function} is not allowed in state '{}' (allowed in: {})",
-                self.phase.name(),
-                names.join(", ")
-            )))
+            Err(self.refuse(function, allowed))
         }
     }
 
+    /// The error of [`Instance::require`], out of the hot path.
+    #[cold]
+    fn refuse(&self, function: &str, allowed: &[Phase]) -> fmi2Status {
+        let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
+        self.error(&format!(
+            "{function} is not allowed in state '{}' (allowed in: {})",
+            self.phase.name(),
+            names.join(", ")
+        ))
+    }
+
+    #[inline]
     fn lookup(&self, function: &str, base: BaseType, vr: u32) -> Result<&VarInfo, fmi2Status> {
-        self.vars.get(&(base, vr)).ok_or_else(|| {
+        self.vars.get(base, vr).ok_or_else(|| {
             self.error(&format!(
                 "{function}: unknown value reference {vr} for a {base:?} variable"
             ))
@@ -549,21 +605,19 @@ pub unsafe fn instantiate<M: Model>(
                 format!("fmi2Instantiate: GUID mismatch: the FMU's description has {} but the master passed {guid}", description.guid),
             );
         }
-        let vars = description
-            .model_variables
-            .iter()
-            .map(|v| {
-                (
-                    (v.kind.base_type(), v.value_reference),
-                    VarInfo {
-                        name: v.name.clone(),
-                        causality: v.causality,
-                        variability: v.variability,
-                        initial: v.initial,
-                    },
-                )
-            })
-            .collect();
+        let mut vars = VarTable::default();
+        for v in &description.model_variables {
+            vars.insert(
+                v.kind.base_type(),
+                v.value_reference,
+                VarInfo {
+                    name: v.name.clone(),
+                    causality: v.causality,
+                    variability: v.variability,
+                    initial: v.initial,
+                },
+            );
+        }
         let inst = Instance {
             pristine: model.clone(),
             model,

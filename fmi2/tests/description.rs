@@ -399,7 +399,7 @@ fn a_sampling_annotation_with_a_bad_period_is_refused_where_it_stands() {
         .position(|l| l.contains("period=\"-0.05\""))
         .unwrap()
         + 1;
-    assert_eq!((e.line, e.column), (line, 7));
+    assert_eq!((e.line, e.column), (line, 9));
     assert_eq!(
         e.message,
         "Sampling needs period > 0 and offset >= 0 (period -0.05, offset 0.025)"

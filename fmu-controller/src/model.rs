@@ -14,7 +14,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use fmi2::description::ModelDescription;
-use sampled_data::multirate::to_ticks;
+use sampled_data::multirate::TickCache;
 use sampled_data::{DMatrix, DVector};
 
 use crate::config::{ControllerConfig, Law};
@@ -43,6 +43,9 @@ pub struct MultirateController {
     slots: Arc<Vec<Slot>>,
     tick: f64,
     now: u64,
+    /// The first frame instant at or after `now`, in ticks.
+    next_frame: u64,
+    step: TickCache,
     y: DVector<f64>,
     v: DVector<f64>,
     groups: Vec<GroupState>,
@@ -71,6 +74,8 @@ impl MultirateController {
             slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
             tick: cfg.tick,
             now: 0,
+            next_frame: 0,
+            step: TickCache::default(),
             y: DVector::zeros(cfg.measurements.len()),
             v: DVector::zeros(cfg.commands.len()),
             groups,
@@ -82,7 +87,7 @@ impl MultirateController {
 
     /// The frame index if the current tick is a frame instant.
     fn frame_now(&self) -> Option<u64> {
-        (self.now % self.law.frame_ticks == 0).then(|| self.now / self.law.frame_ticks)
+        (self.now == self.next_frame).then(|| self.now / self.law.frame_ticks)
     }
 
     /// `G v - H y_g` of group `g` into `out`.
@@ -169,10 +174,9 @@ impl MultirateController {
     pub fn advance(&mut self, ticks: u64) {
         let end = self.now + ticks;
         let ft = self.law.frame_ticks;
-        let mut f = self.now.div_ceil(ft) * ft;
-        while f < end {
-            self.commit(f / ft);
-            f += ft;
+        while self.next_frame < end {
+            self.commit(self.next_frame / ft);
+            self.next_frame += ft;
         }
         self.now = end;
     }
@@ -227,6 +231,7 @@ impl fmi2::Model for MultirateController {
 
     fn enter_initialization(&mut self, _start_time: f64) -> Result<(), String> {
         self.now = 0;
+        self.next_frame = 0;
         Ok(())
     }
 
@@ -238,7 +243,10 @@ impl fmi2::Model for MultirateController {
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let ticks = to_ticks("communicationStepSize", h, self.tick).map_err(|e| e.to_string())?;
+        let ticks = self
+            .step
+            .ticks("communicationStepSize", h, self.tick)
+            .map_err(|e| e.to_string())?;
         self.advance(ticks);
         Ok(())
     }
@@ -281,6 +289,7 @@ impl fmi2::Model for MultirateController {
             .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
         let mut next = || words.next().unwrap_or(0.0);
         m.now = next().to_bits();
+        m.next_frame = m.now.div_ceil(m.law.frame_ticks) * m.law.frame_ticks;
         m.y.iter_mut()
             .chain(m.v.iter_mut())
             .for_each(|v| *v = next());

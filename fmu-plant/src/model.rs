@@ -41,6 +41,13 @@ struct Params {
     bn: DMatrix<f64>,
     qc: DMatrix<f64>,
     seed: u32,
+    /// `C = I` and `D = 0` (the outputs are the states): outputs are then
+    /// read without arithmetic. Kept true to C and D by `set_real`.
+    state_output: bool,
+}
+
+fn is_state_output(c: &DMatrix<f64>, d: &DMatrix<f64>) -> bool {
+    c.is_square() && c.is_identity(0.0) && d.iter().all(|v| *v == 0.0)
 }
 
 /// One Aircraft instance.
@@ -83,6 +90,7 @@ impl Aircraft {
                 bn,
                 qc,
                 seed,
+                state_output: is_state_output(sys.c(), sys.d()),
             },
             x: x0,
             u: DVector::zeros(m),
@@ -130,7 +138,21 @@ impl Aircraft {
 
     /// Output `i`, `C[i,:] x + D[i,:] u`.
     pub fn output(&self, i: usize) -> f64 {
-        self.p.c.row(i).dot(&self.x.transpose()) + self.p.d.row(i).dot(&self.u.transpose())
+        // Plain loops over the column-major storage: no temporary and no
+        // strided view machinery (this runs for every output read, at
+        // every communication point).
+        if self.p.state_output {
+            return self.x[i];
+        }
+        let (c, d) = (&self.p.c, &self.p.d);
+        let mut y = 0.0;
+        for (k, x) in self.x.iter().enumerate() {
+            y += c[(i, k)] * x;
+        }
+        for (k, u) in self.u.iter().enumerate() {
+            y += d[(i, k)] * u;
+        }
+        y
     }
 
     /// The discretisation for `h`, from the cache or computed now.
@@ -214,6 +236,7 @@ impl fmi2::Model for Aircraft {
             Some(Slot::Entry(m, i, j)) => {
                 self.matrix_mut(m)[(i, j)] = value;
                 self.cache.clear();
+                self.p.state_output = is_state_output(&self.p.c, &self.p.d);
             }
             Some(Slot::X0(i)) => {
                 self.p.x0[i] = value;
@@ -334,6 +357,7 @@ impl fmi2::Model for Aircraft {
         let spare = f64::from_le_bytes(bytes[p + 1..p + 9].try_into().unwrap_or([0; 8]));
         m.rng = Gaussian::from_state(s, has_spare.then_some(spare));
         m.cache.clear();
+        m.p.state_output = is_state_output(&m.p.c, &m.p.d);
         Ok(m)
     }
 }

@@ -11,7 +11,7 @@
 use std::sync::Arc;
 
 use fmi2::description::ModelDescription;
-use sampled_data::multirate::{instants_in, is_instant, to_ticks};
+use sampled_data::multirate::{next_instant, TickCache};
 use sampled_data::quantise::Sample;
 
 use crate::config::{Channel, ZohConfig};
@@ -25,6 +25,9 @@ pub struct ZohQuantiser {
     n_real: usize,
     tick: f64,
     now: u64,
+    /// Per channel, the first sample instant at or after `now`.
+    next: Vec<u64>,
+    step: TickCache,
     inputs: Vec<f64>,
     held: Vec<Sample>,
     saturations: u64,
@@ -39,9 +42,14 @@ impl ZohQuantiser {
         let model = ZohQuantiser {
             slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
             n_real: 2 * n,
+            next: channels
+                .iter()
+                .map(|c| next_instant(0, c.offset, c.period))
+                .collect(),
             channels: Arc::new(channels),
             tick: cfg.tick,
             now: 0,
+            step: TickCache::default(),
             inputs: vec![0.0; n],
             held: vec![
                 Sample {
@@ -77,8 +85,7 @@ impl ZohQuantiser {
     /// What channel `i` shows now: a live sample at an uncommitted sample
     /// instant, the held one otherwise.
     pub fn current(&self, i: usize) -> Sample {
-        let c = &self.channels[i];
-        if is_instant(self.now, c.offset, c.period) {
+        if self.next[i] == self.now {
             self.sample(i)
         } else {
             self.held[i]
@@ -90,17 +97,36 @@ impl ZohQuantiser {
     pub fn advance(&mut self, ticks: u64) {
         let end = self.now + ticks;
         for i in 0..self.channels.len() {
-            let c = &self.channels[i];
-            let count = instants_in(self.now, end, c.offset, c.period);
-            if count > 0 {
-                let s = self.sample(i);
-                if s.overflowed {
-                    self.saturations += count;
-                }
-                self.held[i] = s;
+            if self.next[i] >= end {
+                continue;
             }
+            // Instants next, next + p, ... below end; a period of 0 means
+            // one sample per step.
+            let p = self.channels[i].period;
+            let count = if p == 0 {
+                1
+            } else {
+                (end - 1 - self.next[i]) / p + 1
+            };
+            let s = self.sample(i);
+            if s.overflowed {
+                self.saturations += count;
+            }
+            self.held[i] = s;
+            self.next[i] = if p == 0 {
+                end
+            } else {
+                self.next[i] + count * p
+            };
         }
         self.now = end;
+    }
+
+    /// Recomputes each channel's next instant from `now`.
+    fn resync(&mut self) {
+        for (n, c) in self.next.iter_mut().zip(self.channels.iter()) {
+            *n = next_instant(self.now, c.offset, c.period);
+        }
     }
 
     /// The count of overflowed samples so far.
@@ -151,6 +177,7 @@ impl fmi2::Model for ZohQuantiser {
         // offset + k period.
         let _ = start_time;
         self.now = 0;
+        self.resync();
         Ok(())
     }
 
@@ -159,7 +186,10 @@ impl fmi2::Model for ZohQuantiser {
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        let ticks = to_ticks("communicationStepSize", h, self.tick).map_err(|e| e.to_string())?;
+        let ticks = self
+            .step
+            .ticks("communicationStepSize", h, self.tick)
+            .map_err(|e| e.to_string())?;
         self.advance(ticks);
         Ok(())
     }
@@ -187,6 +217,7 @@ impl fmi2::Model for ZohQuantiser {
         let word = |p: usize| u64::from_le_bytes(bytes[p..p + 8].try_into().unwrap_or([0; 8]));
         let mut m = self.clone();
         m.now = word(0);
+        m.resync();
         m.saturations = word(8);
         for i in 0..n {
             let p = 16 + i * 25;

@@ -134,7 +134,17 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
             gcd_ticks = gcd(gcd_ticks, (v / cfg.tick).round() as u64);
         }
     }
-    let step = gcd_ticks as f64 * cfg.tick;
+    // The step in seconds from a declared value divided by a whole number,
+    // so that 12 500 ticks of 1 us prints as 0.0125, not 0.012499999999999999.
+    let step = cfg
+        .channels
+        .iter()
+        .filter(|c| c.period > 0.0)
+        .flat_map(|c| [c.period, c.offset])
+        .filter(|v| *v > 0.0)
+        .map(|v| v / ((v / cfg.tick).round() / gcd_ticks as f64).round())
+        .next()
+        .unwrap_or(gcd_ticks as f64 * cfg.tick);
     fmi2::slave::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),

@@ -1059,10 +1059,26 @@ impl System {
             }
             cols.push((c, v.value_reference, ty));
         }
+        self.initialize(opts.start)?;
+        // In Gauss-Seidel the slots hold every connected output's value at
+        // this instant (an output never depends on an input set after it
+        // was read), so those columns are copied from there; the other
         // Real columns are read in one call per component.
+        let slot_of = |c: usize, vr: u32| -> Option<usize> {
+            let p = self.plan.as_ref()?;
+            let (vrs, first) = &p.outputs[c];
+            vrs.iter().position(|&v| v == vr).map(|k| first + k)
+        };
+        let mut from_slots = Vec::new();
         let mut reals: Vec<(usize, Vec<u32>, Vec<usize>, Vec<f64>)> = Vec::new();
         let mut others = Vec::new();
         for (k, &(c, vr, ty)) in cols.iter().enumerate() {
+            if ty == VarType::Real && opts.mode == Mode::GaussSeidel {
+                if let Some(slot) = slot_of(c, vr) {
+                    from_slots.push((slot, k + 1));
+                    continue;
+                }
+            }
             if ty == VarType::Real {
                 match reals.iter_mut().find(|r| r.0 == c) {
                     Some(r) => {
@@ -1076,7 +1092,6 @@ impl System {
                 others.push((c, vr, ty, k + 1));
             }
         }
-        self.initialize(opts.start)?;
         let mut values = vec![0.0; self.inputs.len()];
         let mut row = vec![0.0; cols.len() + 1];
         let output = |e: std::io::Error| SystemError::Output(e.to_string());
@@ -1093,6 +1108,11 @@ impl System {
                 self.resolve_inputs(t, opts.mode)?;
                 if k % every == 0 || k == total {
                     row[0] = t;
+                    if let Some(p) = &self.plan {
+                        for &(slot, j) in &from_slots {
+                            row[j] = p.slots[slot];
+                        }
+                    }
                     for (c, vrs, at, buf) in reals.iter_mut() {
                         let r = self.comps[*c].inst.get_real(vrs, buf);
                         self.call(*c, t, r)?;

@@ -271,11 +271,13 @@ fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
         cmd.args(["-p", c]);
     }
     // The CLI too: the integration tests drive `dfc` as a user would.
-    cmd.args(["-p", "master", "--bin", "dfc"]);
+    // (`--lib` keeps the export crates' cdylibs selected: a target filter
+    // such as `--bin` alone would build nothing else.)
+    cmd.args(["-p", "master", "--lib", "--bin", "dfc"]);
     run_checked(
         &mut cmd,
         &format!(
-            "cargo build --release -p {} -p master --bin dfc",
+            "cargo build --release -p {} -p master --lib --bin dfc",
             crates.join(" -p ")
         ),
     )?;

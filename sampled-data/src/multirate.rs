@@ -661,6 +661,7 @@ pub fn partitioned_law(
 /// point", which this function counts as one instant at `a` when `a < b`.
 /// Everything is in integer ticks, so no instant is lost or doubled by
 /// floating-point time.
+#[inline]
 pub fn instants_in(a: u64, b: u64, offset: u64, period: u64) -> u64 {
     if b <= a {
         return 0;
@@ -682,6 +683,7 @@ pub fn instants_in(a: u64, b: u64, offset: u64, period: u64) -> u64 {
 
 /// Whether tick `t` is a sample instant `offset + k period` (always, for a
 /// period of 0).
+#[inline]
 pub fn is_instant(t: u64, offset: u64, period: u64) -> bool {
     if period == 0 {
         true
@@ -690,8 +692,45 @@ pub fn is_instant(t: u64, offset: u64, period: u64) -> bool {
     }
 }
 
+/// The first instant `offset + k period` at or after `t` (`t` itself when
+/// the period is 0: every instant is one). Samplers keep it between steps
+/// so that a step without an instant costs a comparison, not a division.
+#[inline]
+pub fn next_instant(t: u64, offset: u64, period: u64) -> u64 {
+    if period == 0 {
+        t
+    } else if t <= offset {
+        offset
+    } else {
+        offset + (t - offset).div_ceil(period) * period
+    }
+}
+
+/// The last step size converted to ticks: masters step an FMU at one size,
+/// so the conversion (a division and a check) is done once.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TickCache {
+    last: Option<(u64, u64)>,
+}
+
+impl TickCache {
+    /// [`to_ticks`], remembered for the last `seconds` seen.
+    #[inline]
+    pub fn ticks(&mut self, what: &str, seconds: f64, tick: f64) -> Result<u64> {
+        if let Some((bits, ticks)) = self.last {
+            if bits == seconds.to_bits() {
+                return Ok(ticks);
+            }
+        }
+        let ticks = to_ticks(what, seconds, tick)?;
+        self.last = Some((seconds.to_bits(), ticks));
+        Ok(ticks)
+    }
+}
+
 /// A duration in seconds as a whole number of ticks, or an error naming
 /// it when it is not one (to a relative 1e-9).
+#[inline]
 pub fn to_ticks(what: &str, seconds: f64, tick: f64) -> Result<u64> {
     check_period("tick", tick)?;
     if !(seconds.is_finite() && seconds >= 0.0) {
