@@ -106,6 +106,26 @@ impl MultirateController {
         }
     }
 
+    /// Row `i` of [`MultirateController::contribution`], without
+    /// temporaries (an output read at a frame computes it). The sums run
+    /// in the order of the column-by-column products there, so the live
+    /// value equals the committed one bit for bit.
+    fn contribution_of(&self, g: usize, i: usize) -> f64 {
+        let spec = &self.law.groups[g];
+        let st = &self.groups[g];
+        let mut acc = 0.0;
+        for (k, v) in self.v.iter().enumerate() {
+            acc = st.g[(i, k)] * v + acc;
+        }
+        for (c, &j) in spec.inputs.iter().enumerate() {
+            acc = -st.h[(i, c)] * self.y[j] + acc;
+        }
+        match &self.law.arithmetic {
+            Some((_, a)) => fixed(a, acc),
+            None => acc,
+        }
+    }
+
     /// Stores every gain with the coefficient wordlength, if configured.
     fn quantise_gains(&mut self) {
         if let Some((coef, _)) = self.law.arithmetic {
@@ -127,10 +147,7 @@ impl MultirateController {
                 Some(n) if spec.delay == 0 => {
                     if n % spec.multiple == 0 {
                         // Live: the law of this frame on the current inputs.
-                        let mut measured = st.measured.clone();
-                        let mut out = st.held.clone();
-                        self.contribution(g, &mut out, &mut measured);
-                        out[i]
+                        self.contribution_of(g, i)
                     } else {
                         st.held[i]
                     }
