@@ -137,7 +137,7 @@ impl Default for ControllerConfig {
             commands: vec![sig("eta_cmd", "rad", "pilot elevator command"), sig("thrust_cmd", "N", "thrust command")],
             outputs: vec![
                 Output { name: "eta".to_string(), unit: Some("rad".to_string()), description: Some("elevator demand".to_string()), min: Some(-0.5), max: Some(0.5) },
-                Output { name: "thrust".to_string(), unit: Some("N".to_string()), description: Some("thrust demand".to_string()), min: Some(-5000.0), max: Some(5000.0) },
+                Output { name: "thrust".to_string(), unit: Some("N".to_string()), description: Some("thrust demand".to_string()), min: Some(-10.0), max: Some(10.0) },
             ],
             groups: vec![
                 GroupConfig {

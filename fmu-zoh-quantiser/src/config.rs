@@ -153,7 +153,9 @@ impl ZohConfig {
     }
 
     /// The case-study DAC: elevator every 12.5 ms over [-0.5, 0.5) rad,
-    /// thrust every 50 ms over [-5000, 5000) N, 12 bits.
+    /// thrust every 50 ms over [-10, 10) N, 12 bits (the model's thrust input:
+    /// 1 N gives 1 m/s^2 of forward acceleration, and the decoupling law
+    /// commands 0.23 N per m/s, so a few newtons span the loop's signals).
     pub fn dac() -> Self {
         ZohConfig {
             name: "DAC".to_string(),
@@ -163,7 +165,7 @@ impl ZohConfig {
             tick: default_tick(),
             channels: vec![
                 channel("eta", "rad", 0.0125, -0.5, 0.5, "elevator command"),
-                channel("thrust", "N", 0.05, -5000.0, 5000.0, "thrust command"),
+                channel("thrust", "N", 0.05, -10.0, 10.0, "thrust command"),
             ],
         }
     }
