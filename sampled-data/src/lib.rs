@@ -21,7 +21,10 @@
 //! - [`analysis`]: discrete pole parameters and the z-plane margin rule;
 //! - [`lyapunov`] and [`noise`]: Bartels-Stewart Lyapunov solvers, Van Loan
 //!   discrete covariance, covariance histories (exact and the study's Euler);
-//! - [`quantise`]: the uniform W-bit quantiser and the wordlength relation.
+//! - [`quantise`]: the uniform W-bit quantiser and the wordlength relation;
+//! - [`design`]: the design tools: sampling-policy proposal from covariance
+//!   divergence, period boundaries, wordlengths, and the two-parameter root
+//!   locus with transfer-function factors in the z, w and w' planes.
 //!
 //! Conventions (they reproduce the source study; see ARCHITECTURE.md):
 //! feedback is `u = v - H x`; matrices are `DMatrix<f64>` at the API, with
@@ -53,6 +56,7 @@
 
 pub mod analysis;
 pub mod c2d;
+pub mod design;
 pub mod error;
 pub mod linalg;
 pub mod lyapunov;
