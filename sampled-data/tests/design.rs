@@ -282,7 +282,7 @@ fn the_root_locus_starts_at_the_open_loop_poles_and_equals_the_closed_loop_eigen
             kk[(0, 2)] = k;
             let cl = eigenvalues(&(d.phi() - d.psi() * kk), "cl").unwrap();
             assert!(
-                close(&locus[ip][ik], &cl, 1e-8),
+                close(&locus[ip][ik], &cl, 1e-11),
                 "h = {h}, K = {k}: {:?} vs {cl:?}",
                 locus[ip][ik]
             );
