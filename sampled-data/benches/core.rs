@@ -83,5 +83,32 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(core, benches);
+/// The two-parameter root locus of the F-4E channel eta -> q (4 states):
+/// 100 periods (1 to 100 ms) x 200 gains (0 to 1.99), discretisation
+/// included. `benches/control_peer.py` times python-control on the same
+/// grid.
+fn root_locus(c: &mut Criterion) {
+    use sampled_data::design::root_locus;
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let sys = sampled_data::Continuous::with_state_output(a, b)
+        .unwrap_or_else(|e| panic!("benchmark system: {e}"));
+    let periods: Vec<f64> = (1..=100).map(|k| k as f64 * 0.001).collect();
+    let gains: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
+    let mut g = c.benchmark_group("root_locus");
+    g.sample_size(20);
+    g.bench_function("f4e_eta_q_100x200", |bench| {
+        bench.iter(|| root_locus(black_box(&sys), 0, 2, &periods, &gains))
+    });
+    g.finish();
+}
+
+criterion_group!(core, benches, root_locus);
 criterion_main!(core);
