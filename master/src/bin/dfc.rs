@@ -89,11 +89,180 @@ enum Cmd {
         #[arg(long, default_value = "target/case-study")]
         out: PathBuf,
     },
+    /// The design toolbox: sampling policy, period boundaries, wordlength,
+    /// root loci and the multirate w-plane, from a plant config (default:
+    /// the F-4E); tables on stdout, SVG plots in --out.
+    Design {
+        #[command(subcommand)]
+        command: DesignCmd,
+    },
     /// Print what an FMU declares: name, GUID, capabilities, variables.
     Info {
         /// The `.fmu` file.
         fmu: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum DesignCmd {
+    /// Sampling policy from covariance divergence: white noise of intensity
+    /// Qc through B; each state's period is when its variance reaches the
+    /// accepted level (--threshold state=variance, one per state). Without
+    /// a plant file: the F-4E with u=0.01, w=200, q=7, theta=0.04 at
+    /// Qc = 0.1 I, which gives the study's policy (w, q, elevator every
+    /// 12.5 ms; u, theta, thrust every 50 ms).
+    Policy {
+        /// Plant config (TOML, as for the Aircraft FMU).
+        plant: Option<PathBuf>,
+        /// Noise intensity: one number (times I) or rows "a,b;c,d".
+        #[arg(long, default_value = "0.1")]
+        qc: String,
+        /// Accepted variance of a state, `name=value` (repeat).
+        #[arg(long = "threshold", value_name = "STATE=VARIANCE")]
+        thresholds: Vec<String>,
+        /// How long to propagate, s.
+        #[arg(long, default_value_t = 0.5)]
+        horizon: f64,
+        /// Record step of the histories, s.
+        #[arg(long, default_value_t = 0.0005)]
+        resolution: f64,
+        /// Base period to use instead of the proposed one, s.
+        #[arg(long)]
+        base: Option<f64>,
+        /// Folder for policy.svg.
+        #[arg(long, default_value = "target/design")]
+        out: PathBuf,
+    },
+    /// The largest period each mode allows (exp(sigma h) >= 0.45,
+    /// omega h <= pi/4) and the Nyquist limit.
+    Boundary {
+        /// Plant config.
+        plant: Option<PathBuf>,
+    },
+    /// Bits needed per mode for state noise sigma_x at a period, and the
+    /// curve of bits against period.
+    Wordlength {
+        /// Plant config.
+        plant: Option<PathBuf>,
+        /// Accepted state noise (standard deviation) from quantisation.
+        #[arg(long)]
+        sigma_x: f64,
+        /// The period, s.
+        #[arg(long)]
+        period: f64,
+        /// Periods of the curve: `a:b:step` or a comma list.
+        #[arg(long, default_value = "0.0025:0.1:0.0025")]
+        periods: String,
+        /// Folder for wordlength.svg.
+        #[arg(long, default_value = "target/design")]
+        out: PathBuf,
+    },
+    /// Two-parameter root locus (gain x period) of one channel, u = v - K y,
+    /// in the z, w and w' planes, with transfer-function factors.
+    Rootlocus {
+        /// Plant config.
+        plant: Option<PathBuf>,
+        /// Plant input.
+        #[arg(long)]
+        input: String,
+        /// Plant output.
+        #[arg(long)]
+        output: String,
+        /// Periods: `a:b:step` or a comma list.
+        #[arg(long)]
+        periods: String,
+        /// Gains: `a:b:step` or a comma list.
+        #[arg(long, default_value = "0:2:0.01")]
+        gains: String,
+        /// Folder for the SVGs.
+        #[arg(long, default_value = "target/design")]
+        out: PathBuf,
+    },
+    /// A multirate law's open-loop w and w' models and exact closed loop,
+    /// with the analysis parameters of every pole and a damping-band check.
+    Wplane {
+        /// Plant config.
+        plant: Option<PathBuf>,
+        /// Controller config (default: the case-study law).
+        #[arg(long)]
+        law: Option<PathBuf>,
+        /// Hold of plant inputs, `input=period` (default: the fastest group
+        /// writing each).
+        #[arg(long = "schedule", value_name = "INPUT=PERIOD")]
+        schedule: Vec<String>,
+        /// Accepted damping band of oscillatory modes, `min,max`.
+        #[arg(long, default_value = "0.35,1.3")]
+        band: String,
+    },
+}
+
+fn design(cmd: DesignCmd) -> Result<master::design::Report, String> {
+    use master::design as d;
+    match cmd {
+        DesignCmd::Policy {
+            plant,
+            qc,
+            thresholds,
+            horizon,
+            resolution,
+            base,
+            out,
+        } => d::policy(&d::PolicyArgs {
+            plant,
+            qc,
+            thresholds,
+            horizon,
+            resolution,
+            base,
+            out,
+        }),
+        DesignCmd::Boundary { plant } => d::boundary(plant.as_deref()),
+        DesignCmd::Wordlength {
+            plant,
+            sigma_x,
+            period,
+            periods,
+            out,
+        } => d::wordlength(
+            plant.as_deref(),
+            sigma_x,
+            period,
+            &d::parse_range("--periods", &periods)?,
+            &out,
+        ),
+        DesignCmd::Rootlocus {
+            plant,
+            input,
+            output,
+            periods,
+            gains,
+            out,
+        } => d::rootlocus(
+            plant.as_deref(),
+            &input,
+            &output,
+            &d::parse_range("--periods", &periods)?,
+            &d::parse_range("--gains", &gains)?,
+            &out,
+        ),
+        DesignCmd::Wplane {
+            plant,
+            law,
+            schedule,
+            band,
+        } => {
+            let b = d::parse_range("--band", &band)?;
+            let [lo, hi] = b[..] else {
+                return Err(format!("--band {band}: expected min,max"));
+            };
+            d::wplane(&d::WplaneArgs {
+                plant,
+                law,
+                schedule,
+                band: (lo, hi),
+            })
+        }
+    }
 }
 
 /// The results file, with a progress bar on a terminal for runs that last
@@ -257,6 +426,14 @@ fn run() -> Result<ExitCode> {
                 "{text}\nCSV files, SVG plots and summary.md are in {}",
                 out.display()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Design { command } => {
+            let report = design(command).map_err(anyhow::Error::msg)?;
+            println!("{}", report.text);
+            for p in &report.plots {
+                eprintln!("wrote {}", p.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Info { fmu } => {
