@@ -78,7 +78,12 @@ fn fmt_c(z: Complex<f64>) -> String {
     if z.im.abs() < 1e-12 * z.norm().max(1e-300) {
         format!("{:.6}", z.re)
     } else {
-        format!("{:.6} {} {:.6}j", z.re, if z.im < 0.0 { "-" } else { "+" }, z.im.abs())
+        format!(
+            "{:.6} {} {:.6}j",
+            z.re,
+            if z.im < 0.0 { "-" } else { "+" },
+            z.im.abs()
+        )
     }
 }
 
@@ -114,7 +119,9 @@ pub fn parse_qc(text: &str, inputs: usize) -> Result<DMatrix<f64>, String> {
         DMatrix::from_fn(inputs, inputs, |i, j| rows[i][j])
     };
     if m.iter().any(|v| !v.is_finite()) || m.diagonal().iter().any(|v| *v < 0.0) {
-        return Err(bad("the intensity must be finite with a non-negative diagonal".to_string()));
+        return Err(bad(
+            "the intensity must be finite with a non-negative diagonal".to_string(),
+        ));
     }
     Ok(m)
 }
@@ -139,7 +146,9 @@ fn positive(what: &str, v: f64) -> Result<f64, String> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("{what} must be a positive number of seconds, got {v}"))
+        Err(format!(
+            "{what} must be a positive number of seconds, got {v}"
+        ))
     }
 }
 
@@ -271,7 +280,12 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
             .filter(|(_, k)| *k == m)
             .map(|(s, _)| s.as_str())
             .collect();
-        let _ = writeln!(t, "- every {} s: {}", p.base * *m as f64, members.join(", "));
+        let _ = writeln!(
+            t,
+            "- every {} s: {}",
+            p.base * *m as f64,
+            members.join(", ")
+        );
     }
     let rule = MarginRule::default();
     let modes = boundaries(sys.a(), &rule).map_err(|e| e.to_string())?;
@@ -310,16 +324,29 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
     let panels: Vec<Panel> = (0..n)
         .map(|i| {
             let line = |h: &sampled_data::noise::CovarianceHistory| -> Vec<(f64, f64)> {
-                h.times.iter().zip(&h.variances).map(|(t, v)| (*t, v[i])).collect()
+                h.times
+                    .iter()
+                    .zip(&h.variances)
+                    .map(|(t, v)| (*t, v[i]))
+                    .collect()
             };
             let top = args.horizon.min(4.0 * p.state_times[i]);
             let clip = |v: Vec<(f64, f64)>| v.into_iter().filter(|(t, _)| *t <= top).collect();
             Panel {
                 title: format!("{} variance", states[i]),
                 series: vec![
-                    Series { label: "open loop, exact".into(), points: clip(line(&p.history)) },
-                    Series { label: "open loop, Euler".into(), points: clip(line(&euler)) },
-                    Series { label: "under the policy".into(), points: clip(line(&under)) },
+                    Series {
+                        label: "open loop, exact".into(),
+                        points: clip(line(&p.history)),
+                    },
+                    Series {
+                        label: "open loop, Euler".into(),
+                        points: clip(line(&euler)),
+                    },
+                    Series {
+                        label: "under the policy".into(),
+                        points: clip(line(&under)),
+                    },
                     Series {
                         label: "accepted".into(),
                         points: vec![(0.0, thresholds[i]), (top, thresholds[i])],
@@ -329,7 +356,12 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
         })
         .collect();
     let path = args.out.join("policy.svg");
-    write_svg(&path, &format!("{}: covariance divergence", plant.config.name), "time (s)", &panels)?;
+    write_svg(
+        &path,
+        &format!("{}: covariance divergence", plant.config.name),
+        "time (s)",
+        &panels,
+    )?;
     Ok(Report {
         text: t,
         plots: vec![path],
@@ -366,7 +398,10 @@ pub fn boundary(plant: Option<&Path>) -> Result<Report, String> {
         );
     }
     let _ = writeln!(t, "\nLargest period for all modes: {} s", f(overall));
-    Ok(Report { text: t, plots: Vec::new() })
+    Ok(Report {
+        text: t,
+        plots: Vec::new(),
+    })
 }
 
 /// `dfc design wordlength`.
@@ -380,7 +415,9 @@ pub fn wordlength(
     let plant = load_plant(plant)?;
     positive("--period", period)?;
     if !(sigma_x.is_finite() && sigma_x > 0.0) {
-        return Err(format!("--sigma-x must be a positive number, got {sigma_x}"));
+        return Err(format!(
+            "--sigma-x must be a positive number, got {sigma_x}"
+        ));
     }
     let at = wordlengths(plant.system.a(), sigma_x, period).map_err(|e| e.to_string())?;
     let mut t = format!(
@@ -388,7 +425,14 @@ pub fn wordlength(
         plant.config.name
     );
     for (s, w) in &at {
-        let _ = writeln!(t, "| {} | {:.4} | {:.2} (use {}) |", fmt_c(*s), s.re, w, w.ceil().max(1.0));
+        let _ = writeln!(
+            t,
+            "| {} | {:.4} | {:.2} (use {}) |",
+            fmt_c(*s),
+            s.re,
+            w,
+            w.ceil().max(1.0)
+        );
     }
     let mut series: Vec<Series> = at
         .iter()
@@ -487,7 +531,11 @@ pub fn rootlocus(
     }
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut plots = Vec::new();
-    for (plane, name) in [("z", "rootlocus_z.svg"), ("w", "rootlocus_w.svg"), ("w'", "rootlocus_w_prime.svg")] {
+    for (plane, name) in [
+        ("z", "rootlocus_z.svg"),
+        ("w", "rootlocus_w.svg"),
+        ("w'", "rootlocus_w_prime.svg"),
+    ] {
         let mut series = Vec::new();
         for (ip, &h) in periods.iter().enumerate() {
             let map = |z: Complex<f64>| match plane {
@@ -499,7 +547,11 @@ pub fn rootlocus(
             // One line per branch (roots keep their order along the gains).
             for b in 0..n {
                 series.push(Series {
-                    label: if b == 0 { format!("h = {h} s") } else { String::new() },
+                    label: if b == 0 {
+                        format!("h = {h} s")
+                    } else {
+                        String::new()
+                    },
                     points: locus[ip]
                         .iter()
                         .map(|roots| {
@@ -524,7 +576,10 @@ pub fn rootlocus(
         let path = out.join(name);
         write_svg(
             &path,
-            &format!("{}: root locus of {input} -> {output} in the {plane} plane", plant.config.name),
+            &format!(
+                "{}: root locus of {input} -> {output} in the {plane} plane",
+                plant.config.name
+            ),
             "real part",
             &[Panel {
                 title: format!("imaginary part ({plane})"),
@@ -563,7 +618,10 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
             ControllerConfig::from_file(p).map_err(|e| e.to_string())?,
             p.display().to_string(),
         ),
-        None => (ControllerConfig::default(), "<default F-4E law>".to_string()),
+        None => (
+            ControllerConfig::default(),
+            "<default F-4E law>".to_string(),
+        ),
     };
     let law = cfg.validate(&file).map_err(|e| e.to_string())?;
     let (inputs, outputs) = (names(&plant.config.inputs), names(&plant.config.outputs));
@@ -615,7 +673,10 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
             .groups
             .iter()
             .zip(&groups)
-            .filter(|(_, fg)| fg.gain.row(pi).iter().any(|v| *v != 0.0) || fg.mixing.row(pi).iter().any(|v| *v != 0.0))
+            .filter(|(_, fg)| {
+                fg.gain.row(pi).iter().any(|v| *v != 0.0)
+                    || fg.mixing.row(pi).iter().any(|v| *v != 0.0)
+            })
             .map(|(g, _)| g.multiple as usize)
             .min()
             .unwrap_or(1);
@@ -719,16 +780,33 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
             fmt_c(w),
             fmt_c(w * (2.0 / cl.period)),
             fmt_c(*s),
-            f(pp.as_ref().filter(|_| osc).and_then(|p| p.samples_per_cycle)),
-            f(pp.as_ref().filter(|_| osc).and_then(|p| p.decrement_per_cycle)),
+            f(pp.as_ref()
+                .filter(|_| osc)
+                .and_then(|p| p.samples_per_cycle)),
+            f(pp.as_ref()
+                .filter(|_| osc)
+                .and_then(|p| p.decrement_per_cycle)),
             f(pp.as_ref().filter(|_| osc).map(|p| p.natural_frequency)),
-            f(pp.as_ref().filter(|_| osc).and_then(|p| p.resonance_magnification)),
-            if !osc { "real" } else if in_band { "ok" } else { "OUTSIDE" }
+            f(pp.as_ref()
+                .filter(|_| osc)
+                .and_then(|p| p.resonance_magnification)),
+            if !osc {
+                "real"
+            } else if in_band {
+                "ok"
+            } else {
+                "OUTSIDE"
+            }
         );
     }
     // The study's approximation exists in closed form for a unirate law:
     // A_w - B_w H beside the exact A_w - B_w (I + H D_w)^-1 H C_w.
-    if law.groups.iter().all(|g| g.multiple == law.groups[0].multiple) && hold.iter().all(|&k| k as u64 == law.groups[0].multiple) {
+    if law
+        .groups
+        .iter()
+        .all(|g| g.multiple == law.groups[0].multiple)
+        && hold.iter().all(|&k| k as u64 == law.groups[0].multiple)
+    {
         let h = law.groups[0].multiple as f64 * base;
         let w = to_w(&zoh(sys, h).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
         let gain = core
@@ -743,19 +821,40 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
             "\n## w-plane closed loop at h = {h} s: exact (with D_w) and the study's A_w - B_w H\n\n| exact w pole | zeta | study's w pole | zeta |\n|---|---:|---|---:|"
         );
         for (a, b) in upper(&exact).iter().zip(upper(&approx)) {
-            let za = damping_and_frequency(continuous_poles(&[sampled_data::wplane::w_to_z(*a)], h).map_err(|e| e.to_string())?[0]).0;
-            let zb = damping_and_frequency(continuous_poles(&[sampled_data::wplane::w_to_z(b)], h).map_err(|e| e.to_string())?[0]).0;
+            let za = damping_and_frequency(
+                continuous_poles(&[sampled_data::wplane::w_to_z(*a)], h)
+                    .map_err(|e| e.to_string())?[0],
+            )
+            .0;
+            let zb = damping_and_frequency(
+                continuous_poles(&[sampled_data::wplane::w_to_z(b)], h)
+                    .map_err(|e| e.to_string())?[0],
+            )
+            .0;
             let _ = writeln!(t, "| {} | {za:.3} | {} | {zb:.3} |", fmt_c(*a), fmt_c(b));
         }
     } else {
         t.push_str("\n(The study's w-plane approximation A_w - B_w H is defined for unirate laws; this law is multirate, so only the exact closed loop is given.)\n");
     }
     if flagged.is_empty() {
-        let _ = writeln!(t, "\nEvery oscillatory closed-loop mode is inside the damping band {}..{}.", args.band.0, args.band.1);
+        let _ = writeln!(
+            t,
+            "\nEvery oscillatory closed-loop mode is inside the damping band {}..{}.",
+            args.band.0, args.band.1
+        );
     } else {
-        let _ = writeln!(t, "\nOutside the damping band {}..{}: {}.", args.band.0, args.band.1, flagged.join(", "));
+        let _ = writeln!(
+            t,
+            "\nOutside the damping band {}..{}: {}.",
+            args.band.0,
+            args.band.1,
+            flagged.join(", ")
+        );
     }
-    Ok(Report { text: t, plots: Vec::new() })
+    Ok(Report {
+        text: t,
+        plots: Vec::new(),
+    })
 }
 
 /// Parses `a:b:step` or a comma list into values.
@@ -768,7 +867,9 @@ pub fn parse_range(what: &str, text: &str) -> Result<Vec<f64>, String> {
     if let [a, b, s] = text.split(':').collect::<Vec<_>>()[..] {
         let (a, b, s) = (num(a)?, num(b)?, num(s)?);
         if !(s > 0.0 && b >= a) {
-            return Err(format!("{what} {text}: expected start:stop:step with stop >= start and step > 0"));
+            return Err(format!(
+                "{what} {text}: expected start:stop:step with stop >= start and step > 0"
+            ));
         }
         let n = ((b - a) / s + 1e-9).floor() as usize;
         if n > 1_000_000 {

@@ -1,0 +1,365 @@
+//! `dfc design` as a user runs it: the F-4E policy is the study's, the
+//! root-locus factors of the study's example equal scipy's, the multirate
+//! w-plane closed loop equals an independent computation, and every bad
+//! argument is refused with its message.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use fmu_plant::config::PlantConfig;
+use integration_tests::{binary_dir, python, scratch};
+use sampled_data::Complex;
+
+fn dfc(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(binary_dir().join("dfc"))
+        .args(args)
+        .output()
+        .expect("the dfc binary (cargo xtask test builds it)");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The table row whose first cell is `key`, split into cells.
+fn row<'a>(text: &'a str, key: &str) -> Vec<&'a str> {
+    text.lines()
+        .find(|l| l.starts_with(&format!("| {key} |")))
+        .unwrap_or_else(|| panic!("no row {key} in:\n{text}"))
+        .trim_matches('|')
+        .split('|')
+        .map(str::trim)
+        .collect()
+}
+
+#[test]
+fn the_f4e_policy_comes_out_as_the_studys() {
+    let dir = scratch("design-policy");
+    let (ok, out, err) = dfc(&["design", "policy", "--out", dir.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("- every 0.0125 s: w, q, eta\n- every 0.05 s: u, theta, thrust\n"),
+        "{out}"
+    );
+    for (state, multiple) in [("u", "4"), ("w", "1"), ("q", "1"), ("theta", "4")] {
+        let r = row(&out, state);
+        assert_eq!(r[4], multiple, "{state}: {r:?}");
+        // Exact and Euler agree to the table's five decimals here.
+        assert_eq!(r[2], r[3], "{state}: exact vs Euler {r:?}");
+    }
+    assert_eq!(err, format!("wrote {}\n", dir.join("policy.svg").display()));
+    let svg = std::fs::read_to_string(dir.join("policy.svg")).unwrap();
+    for l in [
+        "open loop, exact",
+        "open loop, Euler",
+        "under the policy",
+        "accepted",
+    ] {
+        assert!(svg.contains(l), "{l}");
+    }
+    // The same thresholds given explicitly with the plant's own file.
+    let plant = dir.join("f4e.toml");
+    std::fs::write(&plant, PlantConfig::default().to_toml()).unwrap();
+    let (ok, out2, err) = dfc(&[
+        "design",
+        "policy",
+        plant.to_str().unwrap(),
+        "--threshold",
+        "u=0.01",
+        "--threshold",
+        "w=200",
+        "--threshold",
+        "q=7",
+        "--threshold",
+        "theta=0.04",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(out, out2);
+}
+
+fn example_plant(dir: &Path) -> PathBuf {
+    // (s + 10) / (s (s^2 + 4 s + 25)) in controllable form.
+    let mut cfg = PlantConfig::default();
+    cfg.name = "Example".into();
+    let ch = |n: &str| fmu_plant::config::Channel {
+        name: n.into(),
+        unit: None,
+        display_unit: None,
+        description: None,
+    };
+    cfg.states = vec![ch("x1"), ch("x2"), ch("x3")];
+    cfg.inputs = vec![ch("u")];
+    cfg.outputs = vec![ch("y")];
+    cfg.a = vec![
+        vec![0.0, 1.0, 0.0],
+        vec![0.0, 0.0, 1.0],
+        vec![0.0, -25.0, -4.0],
+    ];
+    cfg.b = vec![vec![0.0], vec![0.0], vec![1.0]];
+    cfg.c = vec![vec![10.0, 1.0, 0.0]];
+    cfg.d = vec![vec![0.0]];
+    cfg.x0 = None;
+    let p = dir.join("example.toml");
+    std::fs::write(&p, cfg.to_toml()).unwrap();
+    p
+}
+
+fn parse_roots(cell: &str) -> Vec<Complex<f64>> {
+    cell.split(", ")
+        .map(|s| {
+            let parts: Vec<&str> = s.split(' ').collect();
+            match parts[..] {
+                [re] => Complex::new(re.parse().unwrap(), 0.0),
+                [re, sign, im] => {
+                    let im: f64 = im.trim_end_matches('j').parse().unwrap();
+                    Complex::new(re.parse().unwrap(), if sign == "-" { -im } else { im })
+                }
+                _ => panic!("{s}"),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn root_locus_factors_of_the_studys_example_equal_scipys() {
+    let dir = scratch("design-rootlocus");
+    let plant = example_plant(&dir);
+    let (ok, out, err) = dfc(&[
+        "design",
+        "rootlocus",
+        plant.to_str().unwrap(),
+        "--input",
+        "u",
+        "--output",
+        "y",
+        "--periods",
+        "0.2,0.3,0.4",
+        "--gains",
+        "0:10:0.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../sampled-data/tests/python/design_peer.py");
+    for (k, h) in ["0.2", "0.3", "0.4"].iter().enumerate() {
+        let section = out.split(&format!("## h = {h} s")).nth(1).unwrap();
+        let z = row(section, "z");
+        let theirs = Command::new(python())
+            .arg(&script)
+            .args(["factors", h])
+            .output()
+            .unwrap();
+        let text = String::from_utf8(theirs.stdout).unwrap();
+        let mut lines = text.lines();
+        let gain: f64 = lines.next().unwrap().parse().unwrap();
+        let list = |l: &str| -> Vec<Complex<f64>> {
+            let v: Vec<f64> = l.split(' ').skip(1).map(|x| x.parse().unwrap()).collect();
+            v.chunks(2).map(|c| Complex::new(c[0], c[1])).collect()
+        };
+        let (zeros, poles) = (list(lines.next().unwrap()), list(lines.next().unwrap()));
+        let ours_gain: f64 = z[1].parse().unwrap();
+        assert!(
+            (ours_gain - gain).abs() < 1e-6 * gain.abs(),
+            "h = {h}: {ours_gain} vs {gain}"
+        );
+        // The table prints six decimals.
+        for (ours, theirs) in [(parse_roots(z[2]), zeros), (parse_roots(z[3]), poles)] {
+            assert_eq!(ours.len(), theirs.len());
+            for o in &ours {
+                assert!(
+                    theirs.iter().any(|t| (t - o).norm() < 2e-6),
+                    "h = {h}: {o} not in {theirs:?}"
+                );
+            }
+        }
+        // w' factors: one zero at 2/h from the zero at infinity in z.
+        let wp = row(section, "w'");
+        let two_over_h = 2.0 / [0.2, 0.3, 0.4][k];
+        assert!(parse_roots(wp[2])
+            .iter()
+            .any(|z| (z.re - two_over_h).abs() < 1e-5));
+    }
+    for f in [
+        "rootlocus_z.svg",
+        "rootlocus_w.svg",
+        "rootlocus_w_prime.svg",
+    ] {
+        let svg = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(svg.contains("h = 0.3 s"), "{f}");
+    }
+}
+
+#[test]
+fn the_wplane_closed_loop_equals_an_independent_computation() {
+    // The default law: its exact closed-loop short period is the case
+    // study's (zeta 0.457); a unirate law also shows the study's
+    // approximation beside the exact w-plane loop.
+    let (ok, out, err) = dfc(&["design", "wplane"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("| 0.457 |"), "{out}");
+    assert!(
+        out.contains("Every oscillatory closed-loop mode is inside the damping band 0.35..1.3.")
+    );
+    let dir = scratch("design-wplane");
+    let mut law = fmu_controller::config::ControllerConfig::default();
+    for g in &mut law.groups {
+        g.multiple = Some(1);
+    }
+    let p = dir.join("uni12.toml");
+    std::fs::write(&p, law.to_toml()).unwrap();
+    let (ok, out, err) = dfc(&[
+        "design",
+        "wplane",
+        "--law",
+        p.to_str().unwrap(),
+        "--band",
+        "0.6,1.3",
+    ]);
+    assert!(ok, "{err}");
+    // Independent: Phi - Psi (H1 + H2) at 12.5 ms, its short period.
+    let plant = PlantConfig::default().validate("<test>").unwrap().system;
+    let d = sampled_data::c2d::zoh(&plant, 0.0125).unwrap();
+    let h = sampled_data::DMatrix::from_row_slice(
+        2,
+        4,
+        &[0.0, 0.0, -0.154, -1.27, 0.23, 0.0, 0.0, 0.0],
+    );
+    let z = sampled_data::c2d::eigenvalues(&(d.phi() - d.psi() * h), "cl").unwrap();
+    let s = sampled_data::c2d::continuous_poles(&z, 0.0125).unwrap();
+    let sp = s
+        .iter()
+        .copied()
+        .filter(|p| p.im > 0.0)
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap();
+    let (zeta, _) = sampled_data::analysis::damping_and_frequency(sp);
+    assert!(
+        out.contains(&format!("| {zeta:.3} |")),
+        "{zeta:.3} in {out}"
+    );
+    assert!(
+        out.contains("exact (with D_w) and the study's A_w - B_w H"),
+        "{out}"
+    );
+    // 0.516 is below the band asked for: flagged.
+    assert!(
+        out.contains("| OUTSIDE |") && out.contains("Outside the damping band 0.6..1.3: "),
+        "{out}"
+    );
+}
+
+#[test]
+fn bad_design_arguments_are_refused_with_a_message() {
+    let dir = scratch("design-bad");
+    let plant = example_plant(&dir);
+    let plant = plant.to_str().unwrap();
+    let out = dir.to_str().unwrap();
+    let bad = |args: &[&str]| {
+        let (ok, stdout, err) = dfc(args);
+        assert!(!ok && stdout.is_empty(), "{args:?}: {stdout}");
+        err
+    };
+    assert_eq!(
+        bad(&["design", "policy", "--threshold", "ww=1", "--out", out]),
+        "error: unknown state 'ww' (nearest: 'w', 'q', 'u')\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "policy",
+            plant,
+            "--threshold",
+            "x1=1",
+            "--out",
+            out
+        ]),
+        "error: no threshold for state 'x2': give --threshold x2=VARIANCE for every state\n"
+    );
+    let e = bad(&["design", "policy", "--threshold", "theta=1e6", "--out", out]);
+    assert!(
+        e.starts_with(
+            "error: threshold of state 'theta': is never reached within the horizon of 0.5 s"
+        ),
+        "{e}"
+    );
+    assert_eq!(
+        bad(&["design", "policy", "--horizon=-1", "--out", out]),
+        "error: --horizon must be a positive number of seconds, got -1\n"
+    );
+    assert_eq!(
+        bad(&["design", "policy", "--qc", "0.1,0", "--out", out]),
+        "error: --qc 0.1,0: give one number or a 2 x 2 matrix (rows separated by ';')\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "rootlocus",
+            "--input",
+            "elevator",
+            "--output",
+            "q",
+            "--periods",
+            "0.1",
+            "--out",
+            out
+        ]),
+        "error: unknown input 'elevator' (nearest: 'eta', 'thrust')\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "rootlocus",
+            "--input",
+            "eta",
+            "--output",
+            "q",
+            "--periods",
+            "0,0.1",
+            "--out",
+            out
+        ]),
+        "error: --periods must be a positive number of seconds, got 0\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "rootlocus",
+            "--input",
+            "eta",
+            "--output",
+            "q",
+            "--periods",
+            "0.1",
+            "--gains",
+            "0:1:-1",
+            "--out",
+            out
+        ]),
+        "error: --gains 0:1:-1: expected start:stop:step with stop >= start and step > 0\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "wordlength",
+            "--sigma-x",
+            "0",
+            "--period",
+            "0.01",
+            "--out",
+            out
+        ]),
+        "error: --sigma-x must be a positive number, got 0\n"
+    );
+    assert_eq!(
+        bad(&["design", "wplane", "--schedule", "thrust=0.03"]),
+        "error: --schedule thrust=0.03: not a whole multiple of the base period 0.0125 s\n"
+    );
+    let e = bad(&["design", "boundary", "/nonexistent/plant.toml"]);
+    assert!(e.starts_with("error: /nonexistent/plant.toml"), "{e}");
+}
