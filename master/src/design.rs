@@ -321,6 +321,7 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
         t.push('\n');
     }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let slowest = p.state_times.iter().copied().fold(0.0, f64::max);
     let panels: Vec<Panel> = (0..n)
         .map(|i| {
             let line = |h: &sampled_data::noise::CovarianceHistory| -> Vec<(f64, f64)> {
@@ -330,8 +331,16 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
                     .map(|(t, v)| (*t, v[i]))
                     .collect()
             };
-            let top = args.horizon.min(4.0 * p.state_times[i]);
-            let clip = |v: Vec<(f64, f64)>| v.into_iter().filter(|(t, _)| *t <= top).collect();
+            // Up to half again the slowest divergence time, and values up to
+            // three times the accepted level: enough to see each state cross
+            // its level and the policy keep it below.
+            let top = args.horizon.min(1.5 * slowest);
+            let cap = 3.0 * thresholds[i];
+            let clip = |v: Vec<(f64, f64)>| {
+                v.into_iter()
+                    .take_while(|(t, x)| *t <= top && *x <= cap)
+                    .collect()
+            };
             Panel {
                 title: format!("{} variance", states[i]),
                 series: vec![

@@ -92,17 +92,23 @@ pub fn write_svg(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> R
                 .y_desc(&panel.title)
                 .light_line_style(WHITE.mix(0.0))
                 .draw()?;
-            for (k, s) in panel.series.iter().enumerate() {
+            // A series without a label continues the previous one (the
+            // branches of one root locus): same colour, no legend entry.
+            let mut k = 0usize;
+            for (i, s) in panel.series.iter().enumerate() {
+                if i > 0 && !s.label.is_empty() {
+                    k += 1;
+                }
                 let color = PALETTE[k % PALETTE.len()];
-                chart
-                    .draw_series(LineSeries::new(
-                        s.points.iter().copied(),
-                        color.stroke_width(1),
-                    ))?
-                    .label(&s.label)
-                    .legend(move |(x, y)| {
+                let drawn = chart.draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    color.stroke_width(1),
+                ))?;
+                if !s.label.is_empty() {
+                    drawn.label(&s.label).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                     });
+                }
             }
             if panel.series.len() > 1 || !panel.series[0].label.is_empty() {
                 chart
