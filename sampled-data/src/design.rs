@@ -563,3 +563,319 @@ pub fn variance_at(history: &CovarianceHistory, t: f64) -> Option<DVector<f64>> 
     let s = (t - t0) / (t1 - t0);
     Some(&history.variances[k - 1] * (1.0 - s) + &history.variances[k] * s)
 }
+
+// ------------------------------------------------- pole placement (KNV 0)
+
+type CMatrix = DMatrix<Complex<f64>>;
+
+fn to_complex(m: &DMatrix<f64>) -> CMatrix {
+    m.map(|v| Complex::new(v, 0.0))
+}
+
+/// An orthonormal basis of the null space of `m` (complex), from its SVD.
+fn null_space(m: &CMatrix, dim: usize) -> CMatrix {
+    let cols = m.ncols();
+    // The right singular vectors of the smallest singular values: those of
+    // m^H m, Hermitian, from a full SVD of the stacked matrix.
+    let mut padded = CMatrix::zeros(m.nrows().max(cols), cols);
+    padded.view_mut((0, 0), (m.nrows(), cols)).copy_from(m);
+    let svd = padded.svd(false, true);
+    let v_t = svd.v_t.unwrap_or_else(|| CMatrix::identity(cols, cols));
+    let mut order: Vec<usize> = (0..cols).collect();
+    order.sort_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]));
+    let mut out = CMatrix::zeros(cols, dim);
+    for (k, &i) in order.iter().take(dim).enumerate() {
+        for r in 0..cols {
+            out[(r, k)] = v_t[(i, r)].conj();
+        }
+    }
+    out
+}
+
+/// State feedback `H` with `eig(A - B H)` = `poles` (conjugate pairs
+/// complete), by the robust eigenstructure assignment of Kautsky, Nichols
+/// and Van Dooren (their method 0: each eigenvector in turn made as
+/// orthogonal as its admissible subspace allows to the others). `B` must
+/// have full column rank; no pole may be repeated more than `B` has
+/// columns. Single-input placement is unique, and this returns it.
+pub fn place_poles(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poles: &[Complex<f64>],
+) -> Result<DMatrix<f64>> {
+    let n = a.nrows();
+    check_shape("A", a, n, n, "states x states")?;
+    check_shape("B", b, n, b.ncols(), "states x inputs")?;
+    check_finite("A", a)?;
+    check_finite("B", b)?;
+    let m = b.ncols();
+    if poles.len() != n {
+        return Err(Error::invalid(
+            "poles",
+            format!("{} poles for {n} states", poles.len()),
+        ));
+    }
+    for p in poles {
+        if !(p.re.is_finite() && p.im.is_finite()) {
+            return Err(Error::invalid("poles", format!("{p} is not finite")));
+        }
+        if p.im != 0.0
+            && !poles
+                .iter()
+                .any(|q| (q - p.conj()).norm() <= 1e-12 * p.norm())
+        {
+            return Err(Error::invalid(
+                "poles",
+                format!("{p} has no conjugate in the list: the gain would not be real"),
+            ));
+        }
+        let count = poles
+            .iter()
+            .filter(|q| (*q - p).norm() <= 1e-12 * p.norm().max(1.0))
+            .count();
+        if count > m {
+            return Err(Error::invalid(
+                "poles",
+                format!("{p} is asked {count} times but B has {m} columns: at most {m}"),
+            ));
+        }
+    }
+    // B = [U0 U1] [Z; 0].
+    let qr = b.clone().qr();
+    let (q_full, r) = (full_q(b), qr.r());
+    let u0 = q_full.columns(0, m).into_owned();
+    let u1 = q_full.columns(m, n - m).into_owned();
+    let z = r.rows(0, m).into_owned();
+    if z.diagonal().iter().any(|d| d.abs() <= 1e-12 * b.norm()) {
+        return Err(Error::invalid("B", "does not have full column rank"));
+    }
+    // Order: real poles, then one of each conjugate pair (upper first).
+    let mut reps: Vec<Complex<f64>> = poles.iter().copied().filter(|p| p.im >= 0.0).collect();
+    reps.sort_by(|x, y| x.im.total_cmp(&y.im).then(x.re.total_cmp(&y.re)));
+    let mut order: Vec<Complex<f64>> = Vec::with_capacity(n);
+    for p in &reps {
+        order.push(*p);
+        if p.im > 0.0 {
+            order.push(p.conj());
+        }
+    }
+    let ac = to_complex(a);
+    let u1h = to_complex(&u1).adjoint();
+    // Admissible subspace of each eigenvector: null(U1^H (A - lambda I)).
+    let spaces: Vec<CMatrix> = order
+        .iter()
+        .map(|&l| {
+            if n == m {
+                CMatrix::identity(n, n)
+            } else {
+                let shifted = &ac - CMatrix::identity(n, n) * l;
+                null_space(&(&u1h * shifted), m)
+            }
+        })
+        .collect();
+    let mut x = CMatrix::zeros(n, n);
+    for (j, s) in spaces.iter().enumerate() {
+        // Start from a generic combination so repeated poles start apart.
+        let mut v = CMatrix::zeros(s.ncols(), 1);
+        for k in 0..s.ncols() {
+            v[k] = Complex::new(1.0 + 0.37 * (j + k) as f64, 0.0);
+        }
+        let col = s * v;
+        let norm = col.norm();
+        x.set_column(j, &(col / Complex::new(norm, 0.0)).column(0));
+    }
+    let conj_pair = |j: usize| order[j].im < 0.0;
+    for _sweep in 0..50 {
+        let mut change: f64 = 0.0;
+        for j in 0..n {
+            if conj_pair(j) {
+                continue;
+            }
+            // The direction orthogonal to every other eigenvector: the
+            // last left singular vector of X without column j.
+            let mut others = CMatrix::zeros(n, n - 1);
+            let mut c = 0;
+            for k in 0..n {
+                if k != j {
+                    others.set_column(c, &x.column(k));
+                    c += 1;
+                }
+            }
+            let y = null_space(&others.adjoint(), 1);
+            let s = &spaces[j];
+            let proj = s * (s.adjoint() * &y);
+            let norm = proj.norm();
+            if norm < 1e-300 {
+                continue;
+            }
+            let new = proj / Complex::new(norm, 0.0);
+            // Compare up to a phase.
+            let overlap = (new.adjoint() * x.column(j))[(0, 0)].norm();
+            change = change.max(1.0 - overlap);
+            x.set_column(j, &new.column(0));
+            if j + 1 < n && conj_pair(j + 1) {
+                x.set_column(j + 1, &new.map(|v| v.conj()).column(0));
+            }
+        }
+        if change < 1e-14 {
+            break;
+        }
+    }
+    // A - B H = X diag(poles) X^-1  =>  H = Z^-1 U0^T (A - M).
+    let lambda = CMatrix::from_diagonal(&nalgebra::DVector::from_vec(order.clone()));
+    let xinv = x.clone().try_inverse().ok_or_else(|| {
+        Error::invalid(
+            "poles",
+            "the eigenvectors found are dependent: the placement is ill-posed",
+        )
+    })?;
+    let mcl = (&x * lambda * xinv).map(|v| v.re);
+    let rhs = u0.transpose() * (a - mcl);
+    crate::linalg::solve(
+        &z,
+        &rhs,
+        "Z of the QR factorisation of B",
+        "B is rank deficient",
+    )
+}
+
+/// The full `n x n` orthogonal factor of `B = Q R` (Householder).
+fn full_q(b: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = b.nrows();
+    let mut aug = DMatrix::zeros(n, n);
+    aug.view_mut((0, 0), (n, b.ncols())).copy_from(b);
+    // Columns beyond B's make the factorisation square; Q is complete.
+    for k in b.ncols()..n {
+        aug[(k, k)] = 1.0;
+    }
+    let qr = aug.qr();
+    qr.q()
+}
+
+// ------------------------------------------- Falb-Wolovich decoupling
+
+/// A decoupling law `u = v_g - F x`, `v_g = G v`, and what it gives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoupling {
+    /// Relative degree of each output.
+    pub degrees: Vec<usize>,
+    /// State feedback `F` (inputs x states), in the `u = v - F x` sense.
+    pub f: DMatrix<f64>,
+    /// Command mixing `G` (inputs x outputs).
+    pub g: DMatrix<f64>,
+}
+
+/// Falb-Wolovich input-output decoupling of a square system
+/// (`x' = A x + B u`, `y = C x + D u`): output `i` of relative degree `d_i`
+/// (0 when row `i` of `D` is non-zero) follows
+/// `y_i^(d_i) + a_1 y_i^(d_i - 1) + ... + a_d y_i = a_d v_i` with the
+/// closed-loop poles `poles[i]` (d_i of them; unit steady-state gain), so
+/// the closed loop is diagonal. Fails, naming the cause, when the
+/// decoupling matrix is singular.
+pub fn decouple(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    d: &DMatrix<f64>,
+    poles: &[Vec<f64>],
+) -> Result<Decoupling> {
+    let n = a.nrows();
+    let m = b.ncols();
+    check_shape("A", a, n, n, "states x states")?;
+    check_shape("B", b, n, m, "states x inputs")?;
+    check_shape(
+        "C",
+        c,
+        m,
+        n,
+        "outputs x states (square: as many outputs as inputs)",
+    )?;
+    check_shape("D", d, m, m, "outputs x inputs")?;
+    let scale = a.norm().max(b.norm()).max(c.norm()).max(1.0);
+    let mut degrees = Vec::with_capacity(m);
+    let mut bstar = DMatrix::zeros(m, m);
+    let mut cstar = DMatrix::zeros(m, n);
+    for i in 0..m {
+        let di = d.row(i);
+        if di.iter().any(|v| v.abs() > 1e-14 * scale) {
+            degrees.push(0);
+            bstar.set_row(i, &di);
+            let p = poles.get(i).map_or(0, Vec::len);
+            if p != 0 {
+                return Err(Error::invalid(
+                    "poles",
+                    format!("output {i} has relative degree 0 (direct feedthrough): give it no poles, got {p}"),
+                ));
+            }
+            cstar.set_row(i, &c.row(i));
+            continue;
+        }
+        let mut row = c.row(i).into_owned();
+        let mut k = 1;
+        let found = loop {
+            let cb = &row * b;
+            if cb
+                .iter()
+                .any(|v| v.abs() > 1e-12 * scale.powi(k as i32 + 1))
+            {
+                break Some(cb);
+            }
+            if k >= n {
+                break None;
+            }
+            row = &row * a;
+            k += 1;
+        };
+        let Some(cb) = found else {
+            return Err(Error::invalid(
+                format!("output {i}"),
+                "is not affected by any input (infinite relative degree)",
+            ));
+        };
+        let want = poles.get(i).map_or(0, Vec::len);
+        if want != k {
+            return Err(Error::invalid(
+                "poles",
+                format!("output {i} has relative degree {k}: give it {k} poles, got {want}"),
+            ));
+        }
+        degrees.push(k);
+        bstar.set_row(i, &cb);
+        // c_i A^k + a_1 c_i A^(k-1) + ... + a_k c_i, from the monic
+        // polynomial with the chosen poles.
+        let coeffs = poly_from_roots(
+            &poles[i]
+                .iter()
+                .map(|p| Complex::new(*p, 0.0))
+                .collect::<Vec<_>>(),
+        );
+        let mut acc = DMatrix::zeros(1, n);
+        let mut power = c.row(i).into_owned();
+        for j in (0..=k).rev() {
+            acc += &power * coeffs[j];
+            power = &power * a;
+        }
+        cstar.set_row(i, &acc.row(0));
+    }
+    let f = crate::linalg::solve(
+        &bstar,
+        &cstar,
+        "the decoupling matrix B*",
+        "the outputs cannot be steered independently: B* is singular",
+    )?;
+    let mut lam = DMatrix::zeros(m, m);
+    for i in 0..m {
+        lam[(i, i)] = if degrees[i] == 0 {
+            1.0
+        } else {
+            poly_from_roots(
+                &poles[i]
+                    .iter()
+                    .map(|p| Complex::new(*p, 0.0))
+                    .collect::<Vec<_>>(),
+            )[degrees[i]]
+        };
+    }
+    let g = crate::linalg::solve(&bstar, &lam, "the decoupling matrix B*", "B* is singular")?;
+    Ok(Decoupling { degrees, f, g })
+}

@@ -325,3 +325,135 @@ fn bad_channel_and_gain_arguments_are_refused() {
         "gains: gain 1 is NaN, not a finite number"
     );
 }
+
+#[test]
+fn pole_placement_puts_the_poles_where_asked_and_agrees_with_scipy() {
+    let (a, b) = f4e();
+    let text = python(&["place"]);
+    let mut lines = text.lines();
+    let theirs: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // Single input: the placement is unique, so the gains must agree.
+    let b1 = b.columns(0, 1).into_owned();
+    let want = [
+        Complex::new(-3.0, 2.0),
+        Complex::new(-3.0, -2.0),
+        Complex::new(-0.5, 0.0),
+        Complex::new(-0.6, 0.0),
+    ];
+    let h = place_poles(&a, &b1, &want).unwrap();
+    for (k, t) in theirs.iter().enumerate() {
+        assert!(
+            (h[(0, k)] - t).abs() < 1e-8 * t.abs().max(1.0),
+            "gain {k}: {} vs {t}",
+            h[(0, k)]
+        );
+    }
+    let got = eigenvalues(&(&a - &b1 * &h), "cl").unwrap();
+    assert!(close(&got, &want, 1e-8), "{got:?}");
+    // Two inputs: the poles where asked; scipy (Tits-Yang) places the same
+    // (the gains differ: with several inputs the placement is not unique).
+    let want = [
+        Complex::new(-4.0, 3.0),
+        Complex::new(-4.0, -3.0),
+        Complex::new(-0.8, 0.0),
+        Complex::new(-1.1, 0.0),
+    ];
+    let h = place_poles(&a, &b, &want).unwrap();
+    let got = eigenvalues(&(&a - &b * &h), "cl").unwrap();
+    assert!(close(&got, &want, 1e-8), "{got:?}");
+    let v: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let scipy: Vec<Complex<f64>> = v.chunks(2).map(|c| Complex::new(c[0], c[1])).collect();
+    assert!(close(&scipy, &want, 1e-8));
+    // Both robust methods end at nearly the same well-conditioned
+    // eigenvector set, hence nearly the same gain.
+    let g: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let theirs = DMatrix::from_row_slice(2, 4, &g);
+    let rel = (&h - &theirs).norm() / theirs.norm();
+    assert!(rel < 1e-3, "relative difference {rel:e}: {h} vs {theirs}");
+    // Bad requests.
+    assert_eq!(
+        place_poles(&a, &b, &want[..3]).unwrap_err().to_string(),
+        "poles: 3 poles for 4 states"
+    );
+    let unpaired = [
+        Complex::new(-4.0, 3.0),
+        Complex::new(-1.0, 0.0),
+        Complex::new(-0.8, 0.0),
+        Complex::new(-1.1, 0.0),
+    ];
+    assert_eq!(
+        place_poles(&a, &b, &unpaired).unwrap_err().to_string(),
+        "poles: -4+3i has no conjugate in the list: the gain would not be real"
+    );
+    let triple = [Complex::new(-1.0, 0.0); 4];
+    assert_eq!(
+        place_poles(&a, &b, &triple).unwrap_err().to_string(),
+        "poles: -1+0i is asked 4 times but B has 2 columns: at most 2"
+    );
+}
+
+#[test]
+fn falb_wolovich_decoupling_gives_a_diagonal_closed_loop() {
+    let (a, b) = f4e();
+    // Outputs theta (relative degree 2) and u (relative degree 1).
+    let c = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let d = DMatrix::zeros(2, 2);
+    let dec = decouple(&a, &b, &c, &d, &[vec![-2.0, -3.0], vec![-1.0]]).unwrap();
+    assert_eq!(dec.degrees, [2, 1]);
+    let ac = &a - &b * &dec.f;
+    let bc = &b * &dec.g;
+    for s in [
+        Complex::new(0.0, 0.0),
+        Complex::new(0.0, 0.5),
+        Complex::new(-0.3, 2.0),
+        Complex::new(0.1, 7.0),
+    ] {
+        let m = ac.map(|v| Complex::new(-v, 0.0)) + DMatrix::identity(4, 4) * s;
+        let inv = m.try_inverse().unwrap();
+        let t = c.map(|v| Complex::new(v, 0.0)) * inv * bc.map(|v| Complex::new(v, 0.0));
+        let scale = t[(0, 0)].norm().max(t[(1, 1)].norm());
+        assert!(
+            t[(0, 1)].norm() < 1e-10 * scale && t[(1, 0)].norm() < 1e-10 * scale,
+            "s = {s}: {t}"
+        );
+        // Each channel is the chosen one: 6/((s+2)(s+3)) and 1/(s+1).
+        let t11 = Complex::new(6.0, 0.0) / ((s + 2.0) * (s + 3.0));
+        let t22 = Complex::new(1.0, 0.0) / (s + 1.0);
+        assert!(
+            (t[(0, 0)] - t11).norm() < 1e-10 * t11.norm(),
+            "s = {s}: {} vs {t11}",
+            t[(0, 0)]
+        );
+        assert!((t[(1, 1)] - t22).norm() < 1e-10 * t22.norm(), "s = {s}");
+    }
+    assert_eq!(
+        decouple(&a, &b, &c, &d, &[vec![-2.0], vec![-1.0]])
+            .unwrap_err()
+            .to_string(),
+        "poles: output 0 has relative degree 2: give it 2 poles, got 1"
+    );
+    // Two outputs steered by the same combination of inputs: B* singular.
+    let same = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0]);
+    let e = decouple(&a, &b, &same, &d, &[vec![-2.0, -3.0], vec![-1.0, -2.0]])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("B* is singular") || e.contains("cannot be steered independently"),
+        "{e}"
+    );
+}

@@ -4,6 +4,11 @@
                                  Qc = 0.1 I through B (Van Loan), printed at
                                  t = 0.0125 and 0.05 s: one line per time,
                                  the four state variances
+    design_peer.py place         scipy.signal.place_poles on the F-4E: the
+                                 elevator alone to poles -3 +- 2j, -0.5, -0.6
+                                 (unique gain, printed row by row), then both
+                                 inputs to -4 +- 3j, -0.8, -1.1 (its default YT method; its
+                                 closed-loop poles, re im ..., then its gain)
     design_peer.py factors H     the zero-order-hold discretisation of
                                  (s + 10) / (s (s^2 + 4 s + 25)) at period H
                                  (scipy.signal.cont2discrete): the gain, then
@@ -45,8 +50,20 @@ def factors(h):
     print("poles " + " ".join("%r %r" % (float(p.real), float(p.imag)) for p in np.roots(den)))
 
 
+def place():
+    from scipy.signal import place_poles
+    r = place_poles(A, B[:, :1], [-3 + 2j, -3 - 2j, -0.5, -0.6])
+    print(" ".join(repr(float(v)) for v in r.gain_matrix.ravel()))
+    r = place_poles(A, B, [-4 + 3j, -4 - 3j, -0.8, -1.1])
+    p = np.linalg.eigvals(A - B @ r.gain_matrix)
+    print(" ".join("%r %r" % (float(z.real), float(z.imag)) for z in p))
+    print(" ".join(repr(float(v)) for v in r.gain_matrix.ravel()))
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "covariance":
         covariance()
+    elif sys.argv[1] == "place":
+        place()
     else:
         factors(float(sys.argv[2]))
