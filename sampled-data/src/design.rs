@@ -804,7 +804,7 @@ pub fn decouple(
             if p != 0 {
                 return Err(Error::invalid(
                     "poles",
-                    format!("output {i} has relative degree 0 (direct feedthrough): give it no poles, got {p}"),
+                    format!("output {i} has relative degree 0 (direct feedthrough): give it no pole, got {p}"),
                 ));
             }
             cstar.set_row(i, &c.row(i));
@@ -836,7 +836,7 @@ pub fn decouple(
         if want != k {
             return Err(Error::invalid(
                 "poles",
-                format!("output {i} has relative degree {k}: give it {k} poles, got {want}"),
+                format!("output {i} has relative degree {k}: give it {k} pole(s), got {want}"),
             ));
         }
         degrees.push(k);

@@ -445,7 +445,7 @@ fn falb_wolovich_decoupling_gives_a_diagonal_closed_loop() {
         decouple(&a, &b, &c, &d, &[vec![-2.0], vec![-1.0]])
             .unwrap_err()
             .to_string(),
-        "poles: output 0 has relative degree 2: give it 2 poles, got 1"
+        "poles: output 0 has relative degree 2: give it 2 pole(s), got 1"
     );
     // Two outputs steered by the same combination of inputs: B* singular.
     let same = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0]);

@@ -363,3 +363,169 @@ fn bad_design_arguments_are_refused_with_a_message() {
     let e = bad(&["design", "boundary", "/nonexistent/plant.toml"]);
     assert!(e.starts_with("error: /nonexistent/plant.toml"), "{e}");
 }
+
+fn law_gains(path: &Path) -> (sampled_data::DMatrix<f64>, sampled_data::DMatrix<f64>) {
+    let cfg = fmu_controller::config::ControllerConfig::from_file(path).unwrap();
+    let law = cfg.validate("<test>").unwrap();
+    assert_eq!(law.groups.len(), 1);
+    (law.groups[0].h.clone(), law.groups[0].g.clone())
+}
+
+#[test]
+fn place_writes_a_law_the_controller_fmu_takes_and_its_exact_design_hits_the_targets() {
+    let dir = scratch("design-place");
+    let law = dir.join("placed.toml");
+    let (ok, out, err) = dfc(&[
+        "design",
+        "place",
+        "--period",
+        "0.0125",
+        "--poles",
+        "-4+3j,-4-3j,-0.8,-1.1",
+        "--exact",
+        "--law",
+        law.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    // The exact design achieves the targets; the w'-plane one (D_w' left
+    // out) misses them, which the table shows.
+    for target in ["-4.000000 + 3.000000j", "-0.800000", "-1.100000"] {
+        let r = row(&out, target);
+        assert_eq!(r[3], target, "{r:?}");
+        assert_ne!(r[2], target, "{r:?}");
+    }
+    // The law is the core's exact placement, and the controller FMU takes it.
+    let plant = PlantConfig::default().validate("<test>").unwrap().system;
+    let d = sampled_data::c2d::zoh(&plant, 0.0125).unwrap();
+    let targets: Vec<Complex<f64>> = [(-4.0, 3.0), (-4.0, -3.0), (-0.8, 0.0), (-1.1, 0.0)]
+        .iter()
+        .map(|&(re, im)| (Complex::new(re, im) * 0.0125).exp())
+        .collect();
+    let h = sampled_data::design::place_poles(d.phi(), d.psi(), &targets).unwrap();
+    let (got, g) = law_gains(&law);
+    assert!((&got - &h).norm() < 1e-12 * h.norm(), "{got} vs {h}");
+    assert_eq!(g, sampled_data::DMatrix::identity(2, 2));
+    let fmu = packaging::package_controller(
+        Some(&law),
+        None,
+        &binary_dir().join("libfmu_controller_export.so"),
+        &dir,
+    )
+    .unwrap();
+    assert!(master::import::Fmu::open(&fmu).is_ok());
+}
+
+#[test]
+fn decouple_gives_a_diagonal_w_prime_closed_loop_and_warns_of_what_it_cancels() {
+    let dir = scratch("design-decouple");
+    let law = dir.join("dec.toml");
+    let (ok, out, err) = dfc(&[
+        "design",
+        "decouple",
+        "--period",
+        "0.0125",
+        "--outputs",
+        "theta,u",
+        "--poles",
+        "theta=-2",
+        "--poles",
+        "u=-1",
+        "--law",
+        law.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("Relative degrees: theta 1, u 1."), "{out}");
+    // Checked independently: the w'-model loop with the law's F and G is
+    // diagonal at several frequencies.
+    let h = 0.0125;
+    let plant = PlantConfig::default().validate("<test>").unwrap().system;
+    let wp = sampled_data::wplane::to_w_prime(&sampled_data::c2d::zoh(&plant, h).unwrap()).unwrap();
+    let (f, g) = law_gains(&law);
+    let c = sampled_data::DMatrix::from_fn(2, 4, |i, j| wp.c[([3, 0][i], j)]);
+    let ac = &wp.a - &wp.b * &f;
+    let bc = &wp.b * &g;
+    for w in [
+        Complex::new(0.0, 0.0),
+        Complex::new(0.0, 0.3),
+        Complex::new(0.0, 3.0),
+        Complex::new(-0.5, 10.0),
+    ] {
+        let m = ac.map(|v| Complex::new(-v, 0.0)) + sampled_data::DMatrix::identity(4, 4) * w;
+        let t = c.map(|v| Complex::new(v, 0.0))
+            * m.try_inverse().unwrap()
+            * bc.map(|v| Complex::new(v, 0.0));
+        let scale = t[(0, 0)].norm().min(t[(1, 1)].norm());
+        assert!(
+            t[(0, 1)].norm() < 1e-9 * scale && t[(1, 0)].norm() < 1e-9 * scale,
+            "w' = {w}: {t}"
+        );
+    }
+    // The sampled loop is unstable here: the law cancels the w'-plane zero
+    // that the hold puts in the right half plane; the command says so.
+    assert!(out.contains("WARNING: unstable: "), "{out}");
+}
+
+#[test]
+fn bad_place_and_decouple_arguments_are_refused() {
+    let bad = |args: &[&str]| {
+        let (ok, stdout, err) = dfc(args);
+        assert!(!ok && stdout.is_empty(), "{args:?}: {stdout}");
+        err
+    };
+    assert_eq!(
+        bad(&[
+            "design",
+            "place",
+            "--period",
+            "0.0125",
+            "--poles",
+            "-4+3j,-4-3j,-0.8"
+        ]),
+        "error: poles: 3 poles for 4 states\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "place",
+            "--period",
+            "0.0125",
+            "--poles",
+            "-4+3j,-4,-0.8,fast"
+        ]),
+        "error: --poles -4+3j,-4,-0.8,fast: 'fast' is not a number like -3, -3+2j or -3-2j\n"
+    );
+    assert_eq!(
+        bad(&["design", "place", "--period=0", "--poles", "-1,-2,-3,-4"]),
+        "error: --period must be a positive number of seconds, got 0\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "decouple",
+            "--period",
+            "0.0125",
+            "--outputs",
+            "theta"
+        ]),
+        "error: --outputs: give 2 outputs (one per input), got 1\n"
+    );
+    assert_eq!(
+        bad(&[
+            "design",
+            "decouple",
+            "--period",
+            "0.0125",
+            "--outputs",
+            "theta,speed"
+        ]),
+        "error: unknown output 'speed' (nearest: 'theta', 'q', 'u')\n"
+    );
+    assert_eq!(
+        bad(&["design", "decouple", "--period", "0.0125", "--outputs", "theta,u", "--poles", "theta=-2,-3", "--poles", "u=-1"]),
+        "error: poles: output 'theta' has relative degree 1: give it 1 pole(s), got 2 (in the w' model at h = 0.0125 s)\n"
+    );
+    assert_eq!(
+        bad(&["design", "decouple", "--period", "0.0125", "--outputs", "theta,u", "--poles", "theta=-2+1j", "--poles", "u=-1"]),
+        "error: --poles theta=-2+1j: -2.000000 + 1.000000j is complex; each channel takes real poles\n"
+    );
+}

@@ -194,6 +194,47 @@ enum DesignCmd {
         #[arg(long, default_value = "0.35,1.3")]
         band: String,
     },
+    /// Robust state-feedback pole placement in the w' plane (and, for
+    /// comparison, exactly in z), for closed-loop targets given as s-plane
+    /// poles; prints H and the law in the controller config format.
+    Place {
+        /// Plant config (its states measured: C = I).
+        plant: Option<PathBuf>,
+        /// Sampling period, s.
+        #[arg(long)]
+        period: f64,
+        /// s-plane targets, one per state: "-4+3j,-4-3j,-0.8,-1.1".
+        #[arg(long, allow_hyphen_values = true)]
+        poles: String,
+        /// Put the exact z-plane design in the law instead of the w' one.
+        #[arg(long)]
+        exact: bool,
+        /// Write the law (controller config TOML) here.
+        #[arg(long)]
+        law: Option<PathBuf>,
+    },
+    /// Falb-Wolovich input-output decoupling in the w' plane: each chosen
+    /// output follows its own command through the poles given.
+    Decouple {
+        /// Plant config (its states measured: C = I).
+        plant: Option<PathBuf>,
+        /// Sampling period, s.
+        #[arg(long)]
+        period: f64,
+        /// Outputs to decouple, one per input: "theta,u".
+        #[arg(long, value_delimiter = ',')]
+        outputs: Vec<String>,
+        /// Real s-plane poles per output: --poles theta=-2,-3 --poles u=-1.
+        #[arg(
+            long = "poles",
+            value_name = "OUTPUT=POLES",
+            allow_hyphen_values = true
+        )]
+        poles: Vec<String>,
+        /// Write the law (controller config TOML) here.
+        #[arg(long)]
+        law: Option<PathBuf>,
+    },
 }
 
 fn design(cmd: DesignCmd) -> Result<master::design::Report, String> {
@@ -217,6 +258,32 @@ fn design(cmd: DesignCmd) -> Result<master::design::Report, String> {
             out,
         }),
         DesignCmd::Boundary { plant } => d::boundary(plant.as_deref()),
+        DesignCmd::Place {
+            plant,
+            period,
+            poles,
+            exact,
+            law,
+        } => d::place(&d::PlaceArgs {
+            plant,
+            period,
+            poles,
+            exact,
+            law,
+        }),
+        DesignCmd::Decouple {
+            plant,
+            period,
+            outputs,
+            poles,
+            law,
+        } => d::decouple(&d::DecoupleArgs {
+            plant,
+            period,
+            outputs,
+            poles,
+            law,
+        }),
         DesignCmd::Wordlength {
             plant,
             sigma_x,
