@@ -115,10 +115,10 @@ impl MultirateController {
         let st = &self.groups[g];
         let mut acc = 0.0;
         for (k, v) in self.v.iter().enumerate() {
-            acc = st.g[(i, k)] * v + acc;
+            acc += st.g[(i, k)] * v;
         }
         for (c, &j) in spec.inputs.iter().enumerate() {
-            acc = -st.h[(i, c)] * self.y[j] + acc;
+            acc += -st.h[(i, c)] * self.y[j];
         }
         match &self.law.arithmetic {
             Some((_, a)) => fixed(a, acc),

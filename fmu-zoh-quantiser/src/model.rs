@@ -103,11 +103,7 @@ impl ZohQuantiser {
             // Instants next, next + p, ... below end; a period of 0 means
             // one sample per step.
             let p = self.channels[i].period;
-            let count = if p == 0 {
-                1
-            } else {
-                (end - 1 - self.next[i]) / p + 1
-            };
+            let count = (end - 1 - self.next[i]).checked_div(p).map_or(1, |k| k + 1);
             let s = self.sample(i);
             if s.overflowed {
                 self.saturations += count;

@@ -616,11 +616,11 @@ impl System {
         let mut outputs: Vec<(Vec<u32>, usize)> = vec![(Vec::new(), 0); n];
         let mut slot_of = Vec::with_capacity(self.conns.len());
         let mut next = 0;
-        for c in 0..n {
-            outputs[c].1 = next;
+        for (c, out) in outputs.iter_mut().enumerate() {
+            out.1 = next;
             for (from, _) in self.conns.iter().filter(|(f, _)| f.comp == c) {
-                if !outputs[c].0.contains(&from.vr) {
-                    outputs[c].0.push(from.vr);
+                if !out.0.contains(&from.vr) {
+                    out.0.push(from.vr);
                     next += 1;
                 }
             }
@@ -1070,7 +1070,9 @@ impl System {
             vrs.iter().position(|&v| v == vr).map(|k| first + k)
         };
         let mut from_slots = Vec::new();
-        let mut reals: Vec<(usize, Vec<u32>, Vec<usize>, Vec<f64>)> = Vec::new();
+        // Per component: value references, column positions, read buffer.
+        type RealBatch = (usize, Vec<u32>, Vec<usize>, Vec<f64>);
+        let mut reals: Vec<RealBatch> = Vec::new();
         let mut others = Vec::new();
         for (k, &(c, vr, ty)) in cols.iter().enumerate() {
             if ty == VarType::Real && opts.mode == Mode::GaussSeidel {

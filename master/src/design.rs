@@ -253,14 +253,12 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
         t,
         "\n| input | reached (s) | multiple | period (s) |\n|---|---:|---:|---:|"
     );
-    for j in 0..inputs.len() {
+    for ((name, time), multiple) in inputs.iter().zip(&p.input_times).zip(&p.input_multiples) {
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} |",
-            inputs[j],
-            p.input_times[j].map_or("never".to_string(), |v| format!("{v:.5}")),
-            p.input_multiples[j],
-            p.base * p.input_multiples[j] as f64
+            "| {name} | {} | {multiple} | {} |",
+            time.map_or("never".to_string(), |v| format!("{v:.5}")),
+            p.base * *multiple as f64
         );
     }
     let mut multiples: Vec<u64> = p

@@ -70,7 +70,11 @@ impl InputTable {
             return Err("the input table has no rows".to_string());
         }
         for (i, w) in rows.windows(2).enumerate() {
-            if !(w[1][0] >= w[0][0]) {
+            // Catches NaN times too (no ordering at all).
+            if !matches!(
+                w[1][0].partial_cmp(&w[0][0]),
+                Some(std::cmp::Ordering::Greater | std::cmp::Ordering::Equal)
+            ) {
                 return Err(format!(
                     "time goes backwards at data row {} ({} after {})",
                     i + 2,

@@ -16,8 +16,8 @@
 //! period is the largest multiple.
 //!
 //! Root locus. For the channel `u_j -> y_i` at period `h`, `G(z) = N(z) /
-//! D(z)` with `D` the characteristic polynomial of `Phi` and `N = c adj(zI
-//! - Phi) psi + d D`; the loop `u = v - K y` has the poles of `D + K N`. For
+//! D(z)` with `D` the characteristic polynomial of `Phi` and
+//! `N = c adj(zI - Phi) psi + d D`; the loop `u = v - K y` has the poles of `D + K N`. For
 //! a grid of gains the roots are continued from one gain to the next by the
 //! Aberth-Ehrlich iteration (a companion-matrix eigenvalue solve when it
 //! does not converge), which is what makes a 100 x 200 grid cheap. The
@@ -170,7 +170,7 @@ impl PolicyProblem<'_> {
         let mut input_times = Vec::with_capacity(self.b.ncols());
         for j in 0..self.b.ncols() {
             let col = self.b.column(j);
-            let q = &col * col.transpose() * self.qc[(j, j)];
+            let q = col * col.transpose() * self.qc[(j, j)];
             let h = covariance_exact(
                 self.a,
                 &q,
@@ -598,6 +598,7 @@ fn null_space(m: &CMatrix, dim: usize) -> CMatrix {
 /// orthogonal as its admissible subspace allows to the others). `B` must
 /// have full column rank; no pole may be repeated more than `B` has
 /// columns. Single-input placement is unique, and this returns it.
+#[allow(clippy::needless_range_loop)] // j indexes poles, spaces and columns together
 pub fn place_poles(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,

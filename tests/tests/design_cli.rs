@@ -84,8 +84,10 @@ fn the_f4e_policy_comes_out_as_the_studys() {
 
 fn example_plant(dir: &Path) -> PathBuf {
     // (s + 10) / (s (s^2 + 4 s + 25)) in controllable form.
-    let mut cfg = PlantConfig::default();
-    cfg.name = "Example".into();
+    let mut cfg = PlantConfig {
+        name: "Example".into(),
+        ..PlantConfig::default()
+    };
     let ch = |n: &str| fmu_plant::config::Channel {
         name: n.into(),
         unit: None,
