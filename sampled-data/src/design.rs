@@ -132,18 +132,24 @@ impl PolicyProblem<'_> {
         (self.horizon / self.resolution).ceil().max(1.0) as usize
     }
 
-    /// The open-loop history with noise through all inputs.
-    pub fn history(&self) -> Result<CovarianceHistory> {
-        let n = self.check()?;
-        let q = self.b * self.qc * self.b.transpose();
+    /// The exact history from zero covariance with state noise intensity
+    /// `q`, over the horizon at the resolution.
+    fn propagate(&self, q: &DMatrix<f64>, resets: &Resets) -> Result<CovarianceHistory> {
+        let n = self.a.nrows();
         covariance_exact(
             self.a,
-            &q,
+            q,
             &DMatrix::zeros(n, n),
             self.resolution,
             self.records(),
-            &Resets::none(n),
+            resets,
         )
+    }
+
+    /// The open-loop history with noise through all inputs.
+    pub fn history(&self) -> Result<CovarianceHistory> {
+        let n = self.check()?;
+        self.propagate(&(self.b * self.qc * self.b.transpose()), &Resets::none(n))
     }
 
     /// Proposes the policy; a state that never reaches its level within
@@ -170,15 +176,7 @@ impl PolicyProblem<'_> {
         let mut input_times = Vec::with_capacity(self.b.ncols());
         for j in 0..self.b.ncols() {
             let col = self.b.column(j);
-            let q = col * col.transpose() * self.qc[(j, j)];
-            let h = covariance_exact(
-                self.a,
-                &q,
-                &DMatrix::zeros(n, n),
-                self.resolution,
-                self.records(),
-                &Resets::none(n),
-            )?;
+            let h = self.propagate(&(col * col.transpose() * self.qc[(j, j)]), &Resets::none(n))?;
             let t = (0..n)
                 .filter_map(|i| h.time_to_reach(i, self.thresholds[i]))
                 .fold(None, |acc: Option<f64>, t| {
@@ -210,7 +208,7 @@ impl PolicyProblem<'_> {
 /// each state reset at its sampling instants, recorded every `resolution`
 /// (which must divide the base period).
 pub fn policy_history(p: &PolicyProblem, policy: &Policy) -> Result<CovarianceHistory> {
-    let n = p.check()?;
+    p.check()?;
     let sub = (policy.base / p.resolution).round();
     if sub < 1.0 || ((sub * p.resolution) - policy.base).abs() > 1e-9 * policy.base {
         return Err(Error::invalid(
@@ -229,15 +227,7 @@ pub fn policy_history(p: &PolicyProblem, policy: &Policy) -> Result<CovarianceHi
             .map(|&m| Some(m as usize * sub))
             .collect(),
     };
-    let q = p.b * p.qc * p.b.transpose();
-    covariance_exact(
-        p.a,
-        &q,
-        &DMatrix::zeros(n, n),
-        p.resolution,
-        p.records(),
-        &resets,
-    )
+    p.propagate(&(p.b * p.qc * p.b.transpose()), &resets)
 }
 
 /// One mode's limits: the continuous pole, the largest period the margin

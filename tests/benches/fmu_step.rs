@@ -22,23 +22,12 @@ fn fmu_path(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn started(fmu: &Fmu) -> master::import::Instance {
-    let mut inst = fmu
-        .instantiate("bench", false)
-        .unwrap_or_else(|e| panic!("{e}"));
-    inst.setup_experiment(0.0, None)
-        .and_then(|()| inst.enter_initialization_mode())
-        .and_then(|()| inst.exit_initialization_mode())
-        .unwrap_or_else(|e| panic!("{e}"));
-    inst
-}
-
 fn converters(c: &mut Criterion) {
     use sampled_data::quantise::{Overflow, Quantiser, Rounding};
     let h = 0.0125;
     let adc = Fmu::open(&fmu_path("ADC.fmu"))
         .unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu` first)"));
-    let mut inst = started(&adc);
+    let mut inst = integration_tests::started(&adc, "bench");
     let vrs: Vec<u32> = ["u", "w", "q", "theta"]
         .iter()
         .map(|n| {
@@ -79,7 +68,7 @@ fn converters(c: &mut Criterion) {
     black_box(held);
 
     let ctrl = Fmu::open(&fmu_path("MultirateController.fmu")).unwrap_or_else(|e| panic!("{e}"));
-    let mut inst = started(&ctrl);
+    let mut inst = integration_tests::started(&ctrl, "bench");
     let ins: Vec<u32> = ["u", "w", "q", "theta", "eta_cmd"]
         .iter()
         .map(|n| {
@@ -136,15 +125,9 @@ fn benches(c: &mut Criterion) {
         .find(|v| v.name == "eta")
         .map(|v| v.value_reference)
         .unwrap_or(0);
-    let mut inst = fmu
-        .instantiate("bench", false)
+    let mut inst = integration_tests::started(&fmu, "bench");
+    inst.set_real(&[eta], &[0.001])
         .unwrap_or_else(|e| panic!("{e}"));
-    let init = inst
-        .setup_experiment(0.0, None)
-        .and_then(|()| inst.enter_initialization_mode())
-        .and_then(|()| inst.exit_initialization_mode())
-        .and_then(|()| inst.set_real(&[eta], &[0.001]));
-    init.unwrap_or_else(|e| panic!("{e}"));
     let mut t = 0.0;
     c.bench_function("plant_do_step/c_abi", |b| {
         b.iter(|| {

@@ -67,16 +67,7 @@ fn overhead(c: &mut Criterion) {
     // The same FFI calls without the master: the floor.
     let opened = master::import::Fmu::open(&fmu).unwrap_or_else(|e| panic!("{e}"));
     let mut insts: Vec<_> = (0..CHAIN)
-        .map(|i| {
-            let mut inst = opened
-                .instantiate(&format!("raw{i}"), false)
-                .unwrap_or_else(|e| panic!("{e}"));
-            inst.setup_experiment(0.0, None)
-                .and_then(|()| inst.enter_initialization_mode())
-                .and_then(|()| inst.exit_initialization_mode())
-                .unwrap_or_else(|e| panic!("{e}"));
-            inst
-        })
+        .map(|i| integration_tests::started(&opened, &format!("raw{i}")))
         .collect();
     let (vin, vout) = ([100u32], [101u32]);
     let mut t = 0.0;

@@ -206,3 +206,43 @@ pub fn lag_archive(path: &Path, description: &str, binary: Option<Vec<u8>>) {
     }
     write_zip(path, &entries);
 }
+
+/// Runs the release `dfc` binary (`cargo xtask test` builds it) with
+/// arguments: (success, stdout, stderr).
+pub fn dfc(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(binary_dir().join("dfc"))
+        .args(args)
+        .output()
+        .expect("the dfc binary (cargo xtask test builds it)");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Instantiates `fmu` as `name` and takes it through initialisation.
+pub fn started(fmu: &master::import::Fmu, name: &str) -> master::import::Instance {
+    let mut inst = fmu
+        .instantiate(name, false)
+        .unwrap_or_else(|e| panic!("{e}"));
+    inst.setup_experiment(0.0, None)
+        .and_then(|()| inst.enter_initialization_mode())
+        .and_then(|()| inst.exit_initialization_mode())
+        .unwrap_or_else(|e| panic!("{e}"));
+    inst
+}
+
+/// Packages a controller config as an FMU in `dir` (the config written
+/// beside it as `<name>.toml`).
+pub fn package_law(dir: &Path, cfg: &fmu_controller::config::ControllerConfig) -> PathBuf {
+    let path = dir.join(format!("{}.toml", cfg.name));
+    std::fs::write(&path, cfg.to_toml()).unwrap();
+    packaging::package_controller(
+        Some(&path),
+        None,
+        &binary_dir().join("libfmu_controller_export.so"),
+        dir,
+    )
+    .unwrap()
+}

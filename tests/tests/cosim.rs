@@ -43,15 +43,7 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
             o.min = None;
             o.max = None;
         }
-        let path = dir.join("law.toml");
-        std::fs::write(&path, law.to_toml()).unwrap();
-        let c = packaging::package_controller(
-            Some(&path),
-            None,
-            &binary_dir().join("libfmu_controller_export.so"),
-            &dir,
-        )
-        .unwrap();
+        let c = integration_tests::package_law(&dir, &law);
         (files[0].clone(), files[1].clone(), c)
     })
     .clone()
@@ -415,15 +407,7 @@ fn jacobi_mode_equals_the_cores_delay_augmented_model() {
         o.min = None;
         o.max = None;
     }
-    let path = dir.join("fast.toml");
-    std::fs::write(&path, law.to_toml()).unwrap();
-    let ctrl = packaging::package_controller(
-        Some(&path),
-        None,
-        &binary_dir().join("libfmu_controller_export.so"),
-        &dir,
-    )
-    .unwrap();
+    let ctrl = integration_tests::package_law(&dir, &law);
     let mut s = case_study(&converters[0], &converters[1], &ctrl);
     let eta = s.add_input("eta_cmd", &["controller.eta_cmd"]).unwrap();
     let steps = 2000;

@@ -9,20 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use fmu_plant::config::PlantConfig;
-use integration_tests::{binary_dir, python, scratch};
+use integration_tests::{binary_dir, dfc, python, scratch};
 use sampled_data::Complex;
-
-fn dfc(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(binary_dir().join("dfc"))
-        .args(args)
-        .output()
-        .expect("the dfc binary (cargo xtask test builds it)");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// The table row whose first cell is `key`, split into cells.
 fn row<'a>(text: &'a str, key: &str) -> Vec<&'a str> {

@@ -6,9 +6,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use integration_tests::{binary_dir, fmu_dir, lag_fmu, run_python, scratch, write_zip};
+use integration_tests::{dfc, fmu_dir, lag_fmu, run_python, scratch, write_zip};
 use master::cosim::{Mode, Recording, RunOptions, Value};
 
 const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
@@ -69,18 +68,6 @@ fn lags_ssp(dir: &Path, name: &str, ssd: &str) -> PathBuf {
         ],
     );
     p
-}
-
-fn dfc(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(binary_dir().join("dfc"))
-        .args(args)
-        .output()
-        .expect("the dfc binary (cargo xtask test builds it)");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]
