@@ -203,10 +203,11 @@ fn the_wplane_closed_loop_equals_an_independent_computation() {
     }
     let p = dir.join("uni12.toml");
     std::fs::write(&p, law.to_toml()).unwrap();
+    // `--feedback` is the name for `--law`.
     let (ok, out, err) = dfc(&[
         "design",
         "wplane",
-        "--law",
+        "--feedback",
         p.to_str().unwrap(),
         "--band",
         "0.6,1.3",

@@ -183,8 +183,9 @@ enum DesignCmd {
     Wplane {
         /// Plant config.
         plant: Option<PathBuf>,
-        /// Controller config (default: the case-study law).
-        #[arg(long)]
+        /// Controller config with the feedback groups (default: the
+        /// case-study law).
+        #[arg(long, alias = "feedback")]
         law: Option<PathBuf>,
         /// Hold of plant inputs, `input=period` (default: the fastest group
         /// writing each).
