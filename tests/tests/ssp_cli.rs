@@ -485,3 +485,46 @@ fn dfc_plot_and_info() {
     assert!(ok);
     assert!(out.contains("samples every 0.0125 s from 0 s"), "{out}");
 }
+
+#[test]
+fn the_progress_bar_shows_on_a_terminal_only_for_runs_over_its_delay() {
+    // util-linux `script` gives the command a pseudo-terminal. The delay
+    // (1 s by default) is set through DFC_PROGRESS_AFTER_MS so that the
+    // test does not depend on this machine's speed.
+    let dir = scratch("cli-progress");
+    let cs = fmu_dir().join("CaseStudy.ssp");
+    let dfc = integration_tests::binary_dir().join("dfc");
+    let on_tty = |after_ms: &str| {
+        let csv = dir.join(format!("run{after_ms}.csv"));
+        let cmd = format!(
+            "{} simulate {} --stop 100 --set eta_cmd=0.1 --record plant.q --interval 10 --output {}",
+            dfc.display(),
+            cs.display(),
+            csv.display()
+        );
+        let out = std::process::Command::new("script")
+            .args(["-qec", &cmd, "/dev/null"])
+            .env("DFC_PROGRESS_AFTER_MS", after_ms)
+            .output()
+            .expect("util-linux script");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    // No delay: the bar appears, then clears before the summary line.
+    let shown = on_tty("0");
+    assert!(shown.contains("% eta "), "{shown}");
+    assert!(
+        shown.contains("200000 steps of 0.0005 s, 11 rows written to"),
+        "{shown}"
+    );
+    // A run far shorter than the delay (0.1 s of work against 100 s) shows
+    // none on the same terminal.
+    let hidden = on_tty("100000");
+    assert!(!hidden.contains('%'), "{hidden}");
+    assert!(hidden.contains("200000 steps of 0.0005 s"), "{hidden}");
+    // Off a terminal (every other test here) stderr holds only the summary.
+}

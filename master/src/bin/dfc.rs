@@ -23,7 +23,9 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a system (.ssp, .ssd) or one FMU on a fixed communication grid
-    /// and write the results as CSV.
+    /// and write the results as CSV. On a terminal, runs that last over a
+    /// second show a progress bar (DFC_PROGRESS_AFTER_MS changes the
+    /// second).
     Simulate {
         /// The system file or FMU.
         file: PathBuf,
@@ -340,6 +342,9 @@ struct CliSink {
     started: Instant,
     bar: Option<indicatif::ProgressBar>,
     tty: bool,
+    /// How long a run goes before the bar shows (1 s, or
+    /// `DFC_PROGRESS_AFTER_MS`).
+    after: Duration,
     warnings: usize,
 }
 
@@ -357,8 +362,9 @@ impl Sink for CliSink {
         self.csv.finish()
     }
     fn progress(&mut self, done: f64) {
-        if self.bar.is_none() && self.tty && self.started.elapsed() > Duration::from_secs(1) {
-            let bar = indicatif::ProgressBar::new(1000);
+        if self.bar.is_none() && self.tty && self.started.elapsed() > self.after {
+            // Elapsed time counts from the start of the run, not of the bar.
+            let bar = indicatif::ProgressBar::new(1000).with_elapsed(self.started.elapsed());
             if let Ok(style) = indicatif::ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:40}] {percent:>3}% eta {eta}",
             ) {
@@ -427,6 +433,10 @@ fn run() -> Result<ExitCode> {
                 started: Instant::now(),
                 bar: None,
                 tty: std::io::stderr().is_terminal(),
+                after: std::env::var("DFC_PROGRESS_AFTER_MS")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+                    .map_or(Duration::from_secs(1), Duration::from_millis),
                 warnings: 0,
             };
             match prepared.run(&mut sink) {
