@@ -1,8 +1,9 @@
 //! `dfc`: the command line of the digital flight control suite.
 //!
 //! `dfc simulate` runs a system file or one FMU, `dfc plot` draws a results
-//! CSV, `dfc info` shows what an FMU declares, and `dfc case-study` runs
-//! the F-4E study over the FMUs that `cargo xtask case-study` packages.
+//! CSV, `dfc info` shows what an FMU declares, `dfc case-study` runs the
+//! F-4E study over the FMUs that `cargo xtask case-study` packages, and
+//! `dfc design` is the design toolbox over the core.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -92,8 +93,9 @@ enum Cmd {
         out: PathBuf,
     },
     /// The design toolbox: sampling policy, period boundaries, wordlength,
-    /// root loci and the multirate w-plane, from a plant config (default:
-    /// the F-4E); tables on stdout, SVG plots in --out.
+    /// root loci, the multirate w-plane, pole placement and decoupling,
+    /// from a plant config (default: the F-4E); tables on stdout, SVG plots
+    /// in --out, laws in the controller config format.
     Design {
         #[command(subcommand)]
         command: DesignCmd,
