@@ -318,27 +318,14 @@ const STATES: [(&str, &str); 4] = [
 ];
 
 fn state_panels(runs: &[(String, &Recording)]) -> Result<Vec<crate::plot::Panel>, String> {
-    STATES
-        .iter()
-        .map(|(col, title)| {
-            let series = runs
-                .iter()
-                .map(|(label, rec)| {
-                    let v = rec
-                        .column(col)
-                        .ok_or_else(|| format!("the run has no column {col}"))?;
-                    Ok(crate::plot::Series {
-                        label: label.clone(),
-                        points: rec.rows.iter().map(|r| r[0]).zip(v).collect(),
-                    })
-                })
-                .collect::<Result<Vec<_>, String>>()?;
-            Ok(crate::plot::Panel {
-                title: title.to_string(),
-                series,
-            })
-        })
-        .collect()
+    let labelled: Vec<(&str, &Recording)> = runs.iter().map(|(l, r)| (l.as_str(), *r)).collect();
+    let columns: Vec<String> = STATES.iter().map(|(c, _)| c.to_string()).collect();
+    let mut panels = crate::plot::panels(&labelled, &columns)?;
+    // Titles with units rather than column names.
+    for (p, (_, title)) in panels.iter_mut().zip(STATES) {
+        p.title = title.to_string();
+    }
+    Ok(panels)
 }
 
 /// Runs the whole study; `stops` are the step and doublet durations.

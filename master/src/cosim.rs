@@ -299,6 +299,12 @@ impl System {
         Ok(())
     }
 
+    /// The variable `comp.var` names, or why there is none (unknown
+    /// component or variable, with the nearest names).
+    pub fn variable(&self, what: &str) -> Result<&ScalarVariable, String> {
+        self.lookup(what).map(|(_, v)| v)
+    }
+
     /// The component and variable `comp.var` names.
     fn lookup(&self, what: &str) -> Result<(usize, &ScalarVariable), String> {
         let (comp, var) = what

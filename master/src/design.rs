@@ -301,10 +301,7 @@ pub fn policy(args: &PolicyArgs) -> Result<Report, String> {
     t.push('\n');
     for b in &modes {
         let (z, w) = damping_and_frequency(b.s);
-        let limit = match (b.by_radius, b.by_angle) {
-            (Some(a), Some(c)) => Some(a.min(c)),
-            (a, c) => a.or(c),
-        };
+        let limit = b.limit();
         let _ = write!(
             t,
             "| {} | {z:.3} | {w:.4} | {} |",
@@ -387,10 +384,7 @@ pub fn boundary(plant: Option<&Path>) -> Result<Report, String> {
     let mut overall: Option<f64> = None;
     for b in &modes {
         let (z, w) = damping_and_frequency(b.s);
-        let limit = match (b.by_radius, b.by_angle) {
-            (Some(a), Some(c)) => Some(a.min(c)),
-            (a, c) => a.or(c),
-        };
+        let limit = b.limit();
         if let Some(l) = limit {
             overall = Some(overall.map_or(l, |o| o.min(l)));
         }

@@ -222,25 +222,12 @@ fn stem(p: &Path) -> String {
 }
 
 fn variable_kind(system: &System, q: &str) -> Result<VariableKind, String> {
-    let (comp, var) = q
-        .split_once('.')
-        .ok_or_else(|| format!("'{q}' is not of the form component.variable or a system input"))?;
-    let d = system.description(comp).ok_or_else(|| {
-        format!(
-            "unknown component '{comp}' (nearest: {})",
-            crate::cosim::nearest(comp, system.components().into_iter())
-        )
-    })?;
-    d.model_variables
-        .iter()
-        .find(|v| v.name == var)
-        .map(|v| v.kind.clone())
-        .ok_or_else(|| {
-            format!(
-                "component '{comp}' has no variable '{var}' (nearest: {})",
-                crate::cosim::nearest(var, d.model_variables.iter().map(|v| v.name.as_str()))
-            )
-        })
+    if !q.contains('.') {
+        return Err(format!(
+            "'{q}' is not of the form component.variable or a system input"
+        ));
+    }
+    system.variable(q).map(|v| v.kind.clone())
 }
 
 impl Prepared {

@@ -27,7 +27,7 @@
 
 use std::f64::consts::PI;
 
-use crate::analysis::MarginRule;
+use crate::analysis::{MarginRule, PoleLimit};
 use crate::c2d::{eigenvalues, zoh};
 use crate::linalg::{check_finite, check_period, check_shape};
 use crate::noise::{covariance_exact, CovarianceHistory, Resets};
@@ -244,14 +244,32 @@ pub struct ModeBoundary {
     pub nyquist: Option<f64>,
 }
 
-/// The period boundaries of every mode of `A` (pairs listed once).
-pub fn boundaries(a: &DMatrix<f64>, rule: &MarginRule) -> Result<Vec<ModeBoundary>> {
+impl ModeBoundary {
+    /// The binding part of the margin rule ([`PoleLimit::limit`]).
+    pub fn limit(&self) -> Option<f64> {
+        PoleLimit {
+            s: self.s,
+            by_radius: self.by_radius,
+            by_angle: self.by_angle,
+        }
+        .limit()
+    }
+}
+
+/// The modes of `A`: its eigenvalues with each conjugate pair listed once
+/// (upper half plane), fastest first.
+fn modes(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let mut poles: Vec<Complex<f64>> = eigenvalues(a, "A")?
         .into_iter()
         .filter(|s| s.im >= 0.0)
         .collect();
     poles.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
-    let report = rule.apply(&poles)?;
+    Ok(poles)
+}
+
+/// The period boundaries of every mode of `A` (pairs listed once).
+pub fn boundaries(a: &DMatrix<f64>, rule: &MarginRule) -> Result<Vec<ModeBoundary>> {
+    let report = rule.apply(&modes(a)?)?;
     Ok(report
         .poles
         .iter()
@@ -530,12 +548,7 @@ pub fn root_locus(
 /// Bits needed per real mode `lambda` (negative real parts of the poles of
 /// `A`) to keep quantisation's state noise below `sigma_x` at period `h`.
 pub fn wordlengths(a: &DMatrix<f64>, sigma_x: f64, h: f64) -> Result<Vec<(Complex<f64>, f64)>> {
-    let mut poles: Vec<Complex<f64>> = eigenvalues(a, "A")?
-        .into_iter()
-        .filter(|s| s.im >= 0.0)
-        .collect();
-    poles.sort_by(|x, y| y.norm().total_cmp(&x.norm()));
-    poles
+    modes(a)?
         .into_iter()
         .filter(|s| s.re < 0.0)
         .map(|s| Ok((s, crate::quantise::wordlength_for(s.re, h, sigma_x)?)))
