@@ -14,7 +14,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use fmi2::description::ModelDescription;
-use sampled_data::multirate::TickCache;
+use sampled_data::multirate::StepTicks;
 use sampled_data::{DMatrix, DVector};
 
 use crate::config::{ControllerConfig, Law};
@@ -45,7 +45,9 @@ pub struct MultirateController {
     now: u64,
     /// The first frame instant at or after `now`, in ticks.
     next_frame: u64,
-    step: TickCache,
+    step: StepTicks,
+    /// The experiment start time (ticks count from it).
+    start: f64,
     y: DVector<f64>,
     v: DVector<f64>,
     groups: Vec<GroupState>,
@@ -75,7 +77,8 @@ impl MultirateController {
             tick: cfg.tick,
             now: 0,
             next_frame: 0,
-            step: TickCache::default(),
+            step: StepTicks::default(),
+            start: 0.0,
             y: DVector::zeros(cfg.measurements.len()),
             v: DVector::zeros(cfg.commands.len()),
             groups,
@@ -246,7 +249,8 @@ impl fmi2::Model for MultirateController {
         }
     }
 
-    fn enter_initialization(&mut self, _start_time: f64) -> Result<(), String> {
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        self.start = start_time;
         self.now = 0;
         self.next_frame = 0;
         Ok(())
@@ -259,10 +263,10 @@ impl fmi2::Model for MultirateController {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let ticks = self
             .step
-            .ticks("communicationStepSize", h, self.tick)
+            .ticks(h, (t - self.start) + h, self.now, self.tick)
             .map_err(|e| e.to_string())?;
         self.advance(ticks);
         Ok(())
@@ -271,6 +275,7 @@ impl fmi2::Model for MultirateController {
     fn serialize(&self, out: &mut Vec<u8>) {
         let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
         put(f64::from_bits(self.now));
+        put(self.start);
         self.y.iter().chain(self.v.iter()).for_each(|v| put(*v));
         for st in &self.groups {
             st.h.iter()
@@ -286,7 +291,7 @@ impl fmi2::Model for MultirateController {
 
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
         let mut m = self.clone();
-        let mut count = 1 + m.y.len() + m.v.len();
+        let mut count = 2 + m.y.len() + m.v.len();
         for st in &m.groups {
             count += st.h.len()
                 + st.g.len()
@@ -306,6 +311,7 @@ impl fmi2::Model for MultirateController {
             .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
         let mut next = || words.next().unwrap_or(0.0);
         m.now = next().to_bits();
+        m.start = next();
         m.next_frame = m.now.div_ceil(m.law.frame_ticks) * m.law.frame_ticks;
         m.y.iter_mut()
             .chain(m.v.iter_mut())

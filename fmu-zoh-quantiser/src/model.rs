@@ -11,7 +11,7 @@
 use std::sync::Arc;
 
 use fmi2::description::ModelDescription;
-use sampled_data::multirate::{next_instant, TickCache};
+use sampled_data::multirate::{next_instant, StepTicks};
 use sampled_data::quantise::Sample;
 
 use crate::config::{Channel, ZohConfig};
@@ -24,10 +24,12 @@ pub struct ZohQuantiser {
     slots: Arc<Vec<Slot>>,
     n_real: usize,
     tick: f64,
+    /// The experiment start time (ticks count from it).
+    start: f64,
     now: u64,
     /// Per channel, the first sample instant at or after `now`.
     next: Vec<u64>,
-    step: TickCache,
+    step: StepTicks,
     inputs: Vec<f64>,
     held: Vec<Sample>,
     saturations: u64,
@@ -48,8 +50,9 @@ impl ZohQuantiser {
                 .collect(),
             channels: Arc::new(channels),
             tick: cfg.tick,
+            start: 0.0,
             now: 0,
-            step: TickCache::default(),
+            step: StepTicks::default(),
             inputs: vec![0.0; n],
             held: vec![
                 Sample {
@@ -171,7 +174,7 @@ impl fmi2::Model for ZohQuantiser {
     fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
         // Ticks count from the experiment start: samplers fire at start +
         // offset + k period.
-        let _ = start_time;
+        self.start = start_time;
         self.now = 0;
         self.resync();
         Ok(())
@@ -181,10 +184,10 @@ impl fmi2::Model for ZohQuantiser {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let ticks = self
             .step
-            .ticks("communicationStepSize", h, self.tick)
+            .ticks(h, (t - self.start) + h, self.now, self.tick)
             .map_err(|e| e.to_string())?;
         self.advance(ticks);
         Ok(())
@@ -192,6 +195,7 @@ impl fmi2::Model for ZohQuantiser {
 
     fn serialize(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.now.to_le_bytes());
+        out.extend_from_slice(&self.start.to_le_bytes());
         out.extend_from_slice(&self.saturations.to_le_bytes());
         for (x, s) in self.inputs.iter().zip(&self.held) {
             out.extend_from_slice(&x.to_le_bytes());
@@ -203,7 +207,7 @@ impl fmi2::Model for ZohQuantiser {
 
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
         let n = self.inputs.len();
-        let want = 16 + n * 25;
+        let want = 24 + n * 25;
         if bytes.len() != want {
             return Err(format!(
                 "the serialized state has {} bytes, but this quantiser's state takes {want}",
@@ -214,9 +218,10 @@ impl fmi2::Model for ZohQuantiser {
         let mut m = self.clone();
         m.now = word(0);
         m.resync();
-        m.saturations = word(8);
+        m.start = f64::from_bits(word(8));
+        m.saturations = word(16);
         for i in 0..n {
-            let p = 16 + i * 25;
+            let p = 24 + i * 25;
             m.inputs[i] = f64::from_bits(word(p));
             m.held[i] = Sample {
                 value: f64::from_bits(word(p + 8)),

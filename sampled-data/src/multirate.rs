@@ -706,25 +706,77 @@ pub fn next_instant(t: u64, offset: u64, period: u64) -> u64 {
     }
 }
 
-/// The last step size converted to ticks: masters step an FMU at one size,
-/// so the conversion (a division and a check) is done once.
+/// How far, as a fraction of a tick, a step size or a step's end may lie
+/// from a whole tick and still be taken as that tick (see [`StepTicks`]).
+pub const TICK_TOLERANCE: f64 = 1e-3;
+
+/// Converts the communication steps a master hands an FMU into whole ticks
+/// of its clock, so that sample instants stay exact whatever the master's
+/// arithmetic.
+///
+/// Masters keep time in many ways: an accumulated double (`t += h`, whose
+/// drift reaches 1.7e-11 of `t`, over half a 1 us tick after 10^6 steps of
+/// 50 ms), `t_k = k h`, integer nanoseconds converted to seconds, and a
+/// final sliver step (`3.4e-14 s` to close a 10 s run). The rule, in this
+/// order:
+/// 1. the step covers `round(h / tick)` ticks when `h` lies within
+///    [`TICK_TOLERANCE`] of a tick of that whole number (step sizes are what
+///    masters keep exact; a sliver rounds to zero ticks, and a zero-tick
+///    step is a no-op);
+/// 2. otherwise, when the step's end `t + h` (seconds from the start) lies
+///    within [`TICK_TOLERANCE`] of a tick (plus four units in the last place
+///    of `t + h`) at or after the clock's current tick, the step ends on that
+///    tick (a master that closes a drifted run at the exact stop time);
+/// 3. otherwise the step is refused with both readings in the message.
+///
+/// The last step size seen is remembered, so the common case (one step
+/// size for a whole run) costs a comparison, not a division.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct TickCache {
+pub struct StepTicks {
     last: Option<(u64, u64)>,
 }
 
-impl TickCache {
-    /// [`to_ticks`], remembered for the last `seconds` seen.
+impl StepTicks {
+    /// The ticks covered by a step of `h` seconds from tick `now` whose end
+    /// lies `end` seconds after the experiment start (`end = t + h - start`).
     #[inline]
-    pub fn ticks(&mut self, what: &str, seconds: f64, tick: f64) -> Result<u64> {
+    pub fn ticks(&mut self, h: f64, end: f64, now: u64, tick: f64) -> Result<u64> {
         if let Some((bits, ticks)) = self.last {
-            if bits == seconds.to_bits() {
+            if bits == h.to_bits() {
                 return Ok(ticks);
             }
         }
-        let ticks = to_ticks(what, seconds, tick)?;
-        self.last = Some((seconds.to_bits(), ticks));
-        Ok(ticks)
+        self.convert(h, end, now, tick)
+    }
+
+    #[cold]
+    fn convert(&mut self, h: f64, end: f64, now: u64, tick: f64) -> Result<u64> {
+        check_period("tick", tick)?;
+        if !(h.is_finite() && h >= 0.0) {
+            return Err(Error::invalid(
+                "communicationStepSize",
+                format!("must be a non-negative finite number of seconds, got {h}"),
+            ));
+        }
+        let n = (h / tick).round();
+        if (n * tick - h).abs() <= TICK_TOLERANCE * tick && n <= 9.0e15 {
+            self.last = Some((h.to_bits(), n as u64));
+            return Ok(n as u64);
+        }
+        let k = (end / tick).round();
+        let slack = TICK_TOLERANCE * tick + 4.0 * f64::EPSILON * end.abs();
+        if end.is_finite() && (k * tick - end).abs() <= slack && k <= 9.0e15 && k >= now as f64 {
+            // Not remembered: the same h from another point need not end on
+            // a tick.
+            return Ok(k as u64 - now);
+        }
+        Err(Error::invalid(
+            "communicationStepSize",
+            format!(
+                "{h} s is not a whole number of ticks of {tick} s, and the step would end at {end} s \
+                 after the start, which is not a tick either (tolerance {TICK_TOLERANCE} of a tick)"
+            ),
+        ))
     }
 }
 
