@@ -37,12 +37,28 @@ pub struct Signal {
     /// Unit, e.g. `rad/s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
-    /// Display unit, e.g. `deg` for `rad` (where the FMU supports one).
+    /// Display unit, e.g. `deg` for `rad`: a catalogue unit of the same
+    /// dimension (see [`crate::units`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub display_unit: Option<String>,
+    /// The unit's definition, for a unit the catalogue lacks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_unit: Option<crate::units::BaseUnitSpec>,
     /// What it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
+}
+
+impl Signal {
+    /// This signal's unit use, under `key` (e.g. `inputs[0]`).
+    pub fn unit_use(&self, key: String) -> crate::units::Use<'_> {
+        crate::units::Use {
+            key,
+            unit: self.unit.as_deref(),
+            display_unit: self.display_unit.as_deref(),
+            base_unit: self.base_unit.as_ref(),
+        }
+    }
 }
 
 /// Checks a matrix given as rows: exactly `r x c`, every entry finite.

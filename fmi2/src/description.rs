@@ -1269,7 +1269,7 @@ pub fn sampled_signal(
     vr: u32,
     description: Option<String>,
     causality: Causality,
-    unit: Option<String>,
+    (unit, display_unit): (Option<String>, Option<String>),
 ) -> ScalarVariable {
     let input = causality == Causality::Input;
     ScalarVariable {
@@ -1288,6 +1288,7 @@ pub fn sampled_signal(
             declared_type: None,
             attributes: RealAttributes {
                 unit,
+                display_unit,
                 ..RealAttributes::default()
             },
             start: input.then_some(0.0),

@@ -21,6 +21,7 @@ pub mod export;
 pub mod functions;
 pub mod slave;
 pub mod types;
+pub mod units;
 pub mod xml;
 
 pub use description::ModelDescription;

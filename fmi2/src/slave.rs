@@ -268,23 +268,6 @@ impl Parts {
     }
 }
 
-/// Units by name only (no SI decomposition), each once, in first-use order.
-pub fn plain_units<'a>(
-    names: impl IntoIterator<Item = &'a Option<String>>,
-) -> Vec<crate::description::Unit> {
-    let mut units: Vec<crate::description::Unit> = Vec::new();
-    for u in names.into_iter().flatten() {
-        if !units.iter().any(|x| &x.name == u) {
-            units.push(crate::description::Unit {
-                name: u.clone(),
-                base_unit: None,
-                display_units: Vec::new(),
-            });
-        }
-    }
-    units
-}
-
 /// The path of `resources/config.toml` of an instance being created.
 pub fn config_path(ctx: &InstantiateContext) -> Result<PathBuf, String> {
     let dir = ctx.resource_dir.as_ref().ok_or("fmuResourceLocation is missing or not a file: URI, so resources/config.toml cannot be read")?;

@@ -19,9 +19,15 @@ pub use fmi2::config::Signal;
 pub struct Output {
     /// Variable name.
     pub name: String,
-    /// Unit.
+    /// Unit (a catalogue unit, see [`fmi2::units`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// Display unit (a catalogue unit of the same dimension).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub display_unit: Option<String>,
+    /// The unit's definition, for a unit the catalogue lacks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_unit: Option<fmi2::units::BaseUnitSpec>,
     /// What it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
@@ -112,11 +118,12 @@ fn nearest() -> String {
     "nearest".to_string()
 }
 
-fn sig(name: &str, unit: &str, description: &str) -> Signal {
+fn sig(name: &str, (unit, display): (&str, Option<&str>), description: &str) -> Signal {
     Signal {
         name: name.to_string(),
         unit: Some(unit.to_string()),
-        display_unit: None,
+        display_unit: display.map(str::to_string),
+        base_unit: None,
         description: Some(description.to_string()),
     }
 }
@@ -133,11 +140,11 @@ impl Default for ControllerConfig {
             description: Some("F-4E dual-rate flight control law (stability augmentation at 80 Hz, decoupling at 20 Hz)".to_string()),
             tick: default_tick(),
             base_period: 0.0125,
-            measurements: vec![sig("u", "m/s", "measured forward speed"), sig("w", "m/s", "measured normal speed"), sig("q", "rad/s", "measured pitch rate"), sig("theta", "rad", "measured pitch attitude")],
-            commands: vec![sig("eta_cmd", "rad", "pilot elevator command"), sig("thrust_cmd", "N", "thrust command")],
+            measurements: vec![sig("u", ("m/s", None), "measured forward speed"), sig("w", ("m/s", None), "measured normal speed"), sig("q", ("rad/s", Some("deg/s")), "measured pitch rate"), sig("theta", ("rad", Some("deg")), "measured pitch attitude")],
+            commands: vec![sig("eta_cmd", ("rad", Some("deg")), "pilot elevator command"), sig("thrust_cmd", ("N", None), "thrust command")],
             outputs: vec![
-                Output { name: "eta".to_string(), unit: Some("rad".to_string()), description: Some("elevator demand".to_string()), min: Some(-0.5), max: Some(0.5) },
-                Output { name: "thrust".to_string(), unit: Some("N".to_string()), description: Some("thrust demand".to_string()), min: Some(-10.0), max: Some(10.0) },
+                Output { name: "eta".to_string(), unit: Some("rad".to_string()), display_unit: Some("deg".to_string()), base_unit: None, description: Some("elevator demand".to_string()), min: Some(-0.5), max: Some(0.5) },
+                Output { name: "thrust".to_string(), unit: Some("N".to_string()), display_unit: None, base_unit: None, description: Some("thrust demand".to_string()), min: Some(-10.0), max: Some(10.0) },
             ],
             groups: vec![
                 GroupConfig {
@@ -211,6 +218,36 @@ impl ControllerConfig {
         fmi2::config::write(self)
     }
 
+    /// The unit definitions of the measurements, commands and outputs
+    /// (from the one catalogue).
+    pub fn unit_definitions(
+        &self,
+        file: &str,
+    ) -> Result<Vec<fmi2::description::Unit>, ConfigError> {
+        let signals = [
+            ("measurements", &self.measurements),
+            ("commands", &self.commands),
+        ]
+        .into_iter()
+        .flat_map(|(list, items)| {
+            items
+                .iter()
+                .enumerate()
+                .map(move |(i, s)| s.unit_use(format!("{list}[{i}]")))
+        });
+        let outputs = self
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(i, o)| fmi2::units::Use {
+                key: format!("outputs[{i}]"),
+                unit: o.unit.as_deref(),
+                display_unit: o.display_unit.as_deref(),
+                base_unit: o.base_unit.as_ref(),
+            });
+        fmi2::units::definitions(file, signals.chain(outputs))
+    }
+
     /// Checks everything; returns the law ready to run.
     pub fn validate(&self, file: &str) -> Result<Law, ConfigError> {
         check_model_name(file, &self.name)?;
@@ -258,18 +295,7 @@ impl ControllerConfig {
                 }
             }
         }
-        for (list, items) in [
-            ("measurements", &self.measurements),
-            ("commands", &self.commands),
-        ] {
-            if let Some(i) = items.iter().position(|s| s.display_unit.is_some()) {
-                return Err(ConfigError::new(
-                    file,
-                    &format!("{list}[{i}].display_unit"),
-                    "display units are not supported by the controller",
-                ));
-            }
-        }
+        self.unit_definitions(file)?;
         let (m, p) = (self.outputs.len(), self.commands.len());
         if m == 0 {
             return Err(ConfigError::new(

@@ -33,7 +33,7 @@ pub enum Slot {
 fn signal(
     name: &str,
     vr: usize,
-    unit: &Option<String>,
+    (unit, display): (&Option<String>, &Option<String>),
     description: &Option<String>,
     causality: Causality,
 ) -> ScalarVariable {
@@ -42,7 +42,7 @@ fn signal(
         vr as u32,
         description.clone(),
         causality,
-        unit.clone(),
+        (unit.clone(), display.clone()),
     )
 }
 
@@ -52,21 +52,39 @@ pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
     let mut vr = 0;
     for (i, s) in cfg.measurements.iter().enumerate() {
         out.push((
-            signal(&s.name, vr, &s.unit, &s.description, Causality::Input),
+            signal(
+                &s.name,
+                vr,
+                (&s.unit, &s.display_unit),
+                &s.description,
+                Causality::Input,
+            ),
             Slot::Measurement(i),
         ));
         vr += 1;
     }
     for (i, s) in cfg.commands.iter().enumerate() {
         out.push((
-            signal(&s.name, vr, &s.unit, &s.description, Causality::Input),
+            signal(
+                &s.name,
+                vr,
+                (&s.unit, &s.display_unit),
+                &s.description,
+                Causality::Input,
+            ),
             Slot::Command(i),
         ));
         vr += 1;
     }
     for (i, s) in cfg.outputs.iter().enumerate() {
         out.push((
-            signal(&s.name, vr, &s.unit, &s.description, Causality::Output),
+            signal(
+                &s.name,
+                vr,
+                (&s.unit, &s.display_unit),
+                &s.description,
+                Causality::Output,
+            ),
             Slot::Output(i),
         ));
         vr += 1;
@@ -103,13 +121,8 @@ pub fn description(
     law: &Law,
     table: &[(ScalarVariable, Slot)],
 ) -> ModelDescription {
-    let units = fmi2::slave::plain_units(
-        cfg.measurements
-            .iter()
-            .map(|s| &s.unit)
-            .chain(cfg.commands.iter().map(|s| &s.unit))
-            .chain(cfg.outputs.iter().map(|s| &s.unit)),
-    );
+    // Checked by `validate`, which every path to a description passes.
+    let units = cfg.unit_definitions("").unwrap_or_default();
     let k = cfg.measurements.len();
     // Output i depends directly on what an undelayed group reads with a
     // non-zero coefficient onto it.

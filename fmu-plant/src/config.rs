@@ -84,6 +84,7 @@ fn ch(name: &str, unit: &str, display: Option<&str>, description: &str) -> Chann
         name: name.to_string(),
         unit: Some(unit.to_string()),
         display_unit: display.map(str::to_string),
+        base_unit: None,
         description: Some(description.to_string()),
     }
 }
@@ -149,15 +150,10 @@ pub struct Plant {
     pub x0: Vec<f64>,
     /// `(B_N, Qc, seed)` when noise is configured.
     pub noise: Option<(DMatrix<f64>, DMatrix<f64>, u32)>,
+    /// The unit definitions of every unit the signals use (from the one
+    /// catalogue, [`fmi2::units`]).
+    pub units: Vec<fmi2::description::Unit>,
 }
-
-/// Display units we know how to convert to: `(unit, display unit, factor)`,
-/// `display = factor * value`.
-pub const DISPLAY_UNITS: [(&str, &str, f64); 3] = [
-    ("rad", "deg", 180.0 / std::f64::consts::PI),
-    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
-    ("m/s", "km/h", 3.6),
-];
 
 impl PlantConfig {
     /// Parses TOML text; `file` names the source in errors.
@@ -230,30 +226,20 @@ impl PlantConfig {
                 ));
             }
         }
-        for (list, key) in [
-            (&self.states, "states"),
-            (&self.inputs, "inputs"),
-            (&self.outputs, "outputs"),
-        ] {
-            for (i, c) in list.iter().enumerate() {
-                if let Some(d) = &c.display_unit {
-                    let unit = c.unit.as_deref().unwrap_or("");
-                    if !DISPLAY_UNITS.iter().any(|(u, du, _)| *u == unit && du == d) {
-                        let known: Vec<String> = DISPLAY_UNITS
-                            .iter()
-                            .map(|(u, d, _)| format!("{d} for {u}"))
-                            .collect();
-                        return Err(err(
-                            &format!("{key}[{i}].display_unit"),
-                            format!(
-                                "'{d}' is not a known display unit of '{unit}' (known: {})",
-                                known.join(", ")
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
+        let units = fmi2::units::definitions(
+            file,
+            [
+                (&self.states, "states"),
+                (&self.inputs, "inputs"),
+                (&self.outputs, "outputs"),
+            ]
+            .into_iter()
+            .flat_map(|(list, key)| {
+                list.iter()
+                    .enumerate()
+                    .map(move |(i, c)| c.unit_use(format!("{key}[{i}]")))
+            }),
+        )?;
         let a = matrix(file, "A", &self.a, n, n, "states x states")?;
         let b = matrix(file, "B", &self.b, n, m, "states x inputs")?;
         let c = matrix(file, "C", &self.c, p, n, "outputs x states")?;
@@ -311,6 +297,7 @@ impl PlantConfig {
             system,
             x0,
             noise,
+            units,
         })
     }
 }

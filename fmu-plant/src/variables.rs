@@ -9,11 +9,11 @@
 //! Integer 0. Indices in names are 1-based, as FMI structured names are.
 
 use fmi2::description::{
-    BaseUnit, Causality, DisplayUnit, Initial, ModelDescription, RealAttributes, ScalarVariable,
-    Unit, Unknown, Variability, VariableKind,
+    Causality, Initial, ModelDescription, RealAttributes, ScalarVariable, Unknown, Variability,
+    VariableKind,
 };
 
-use crate::config::{Channel, Plant, DISPLAY_UNITS};
+use crate::config::{Channel, Plant};
 
 /// Which matrix a parameter belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -222,56 +222,9 @@ pub fn table(plant: &Plant) -> Vec<Entry> {
     out
 }
 
-/// SI decomposition of the units we know (exponents of kg, m, s, A, K,
-/// mol, cd, rad).
-fn base_unit(name: &str) -> Option<BaseUnit> {
-    let e = match name {
-        "m" => [0, 1, 0, 0, 0, 0, 0, 0],
-        "s" => [0, 0, 1, 0, 0, 0, 0, 0],
-        "m/s" => [0, 1, -1, 0, 0, 0, 0, 0],
-        "m/s2" => [0, 1, -2, 0, 0, 0, 0, 0],
-        "rad" => [0, 0, 0, 0, 0, 0, 0, 1],
-        "rad/s" => [0, 0, -1, 0, 0, 0, 0, 1],
-        "N" => [1, 1, -2, 0, 0, 0, 0, 0],
-        "kg" => [1, 0, 0, 0, 0, 0, 0, 0],
-        _ => return None,
-    };
-    Some(BaseUnit {
-        exponents: e,
-        factor: 1.0,
-        offset: 0.0,
-    })
-}
-
 /// The modelDescription of a validated plant, GUID included.
 pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
     let cfg = &plant.config;
-    // Units: every unit any channel uses, with the display units used with it.
-    let mut units: Vec<Unit> = Vec::new();
-    for c in cfg.states.iter().chain(&cfg.inputs).chain(&cfg.outputs) {
-        let Some(u) = &c.unit else { continue };
-        let pos = units.iter().position(|x| &x.name == u).unwrap_or_else(|| {
-            units.push(Unit {
-                name: u.clone(),
-                base_unit: base_unit(u),
-                display_units: Vec::new(),
-            });
-            units.len() - 1
-        });
-        if let Some(d) = &c.display_unit {
-            if !units[pos].display_units.iter().any(|x| &x.name == d) {
-                let factor = DISPLAY_UNITS
-                    .iter()
-                    .find(|(uu, dd, _)| uu == u && dd == d)
-                    .map_or(1.0, |x| x.2);
-                units[pos].display_units.push(DisplayUnit {
-                    name: d.clone(),
-                    factor,
-                    offset: 0.0,
-                });
-            }
-        }
-    }
     let sys = &plant.system;
     let n_in = cfg.inputs.len();
     // Outputs depend directly on the inputs with a non-zero D entry; the
@@ -296,7 +249,7 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
     fmi2::slave::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
-        units,
+        units: plant.units.clone(),
         variables: entries.iter().map(|e| e.variable.clone()).collect(),
         outputs,
         stop_time: cfg.stop_time,

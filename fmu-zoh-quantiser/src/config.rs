@@ -56,9 +56,15 @@ pub enum OverflowName {
 pub struct ChannelConfig {
     /// Input name; the outputs are `<name>_out` and `<name>_code`.
     pub name: String,
-    /// Unit of the signal.
+    /// Unit of the signal (a catalogue unit, see [`fmi2::units`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// Display unit (a catalogue unit of the same dimension).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub display_unit: Option<String>,
+    /// The unit's definition, for a unit the catalogue lacks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_unit: Option<fmi2::units::BaseUnitSpec>,
     /// What it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
@@ -111,7 +117,7 @@ pub struct ZohConfig {
 
 fn channel(
     name: &str,
-    unit: &str,
+    (unit, display): (&str, Option<&str>),
     period: f64,
     min: f64,
     max: f64,
@@ -120,6 +126,8 @@ fn channel(
     ChannelConfig {
         name: name.to_string(),
         unit: Some(unit.to_string()),
+        display_unit: display.map(str::to_string),
+        base_unit: None,
         description: Some(description.to_string()),
         period,
         offset: 0.0,
@@ -144,10 +152,24 @@ impl ZohConfig {
             ),
             tick: default_tick(),
             channels: vec![
-                channel("u", "m/s", 0.05, -50.0, 50.0, "forward speed"),
-                channel("w", "m/s", 0.0125, -100.0, 100.0, "normal speed"),
-                channel("q", "rad/s", 0.0125, -2.0, 2.0, "pitch rate"),
-                channel("theta", "rad", 0.05, -1.0, 1.0, "pitch attitude"),
+                channel("u", ("m/s", None), 0.05, -50.0, 50.0, "forward speed"),
+                channel("w", ("m/s", None), 0.0125, -100.0, 100.0, "normal speed"),
+                channel(
+                    "q",
+                    ("rad/s", Some("deg/s")),
+                    0.0125,
+                    -2.0,
+                    2.0,
+                    "pitch rate",
+                ),
+                channel(
+                    "theta",
+                    ("rad", Some("deg")),
+                    0.05,
+                    -1.0,
+                    1.0,
+                    "pitch attitude",
+                ),
             ],
         }
     }
@@ -164,8 +186,15 @@ impl ZohConfig {
             ),
             tick: default_tick(),
             channels: vec![
-                channel("eta", "rad", 0.0125, -0.5, 0.5, "elevator command"),
-                channel("thrust", "N", 0.05, -10.0, 10.0, "thrust command"),
+                channel(
+                    "eta",
+                    ("rad", Some("deg")),
+                    0.0125,
+                    -0.5,
+                    0.5,
+                    "elevator command",
+                ),
+                channel("thrust", ("N", None), 0.05, -10.0, 10.0, "thrust command"),
             ],
         }
     }
@@ -185,6 +214,25 @@ impl ZohConfig {
         fmi2::config::write(self)
     }
 
+    /// The unit definitions of the channels (from the one catalogue).
+    pub fn unit_definitions(
+        &self,
+        file: &str,
+    ) -> Result<Vec<fmi2::description::Unit>, ConfigError> {
+        fmi2::units::definitions(
+            file,
+            self.channels
+                .iter()
+                .enumerate()
+                .map(|(i, c)| fmi2::units::Use {
+                    key: format!("channels[{i}]"),
+                    unit: c.unit.as_deref(),
+                    display_unit: c.display_unit.as_deref(),
+                    base_unit: c.base_unit.as_ref(),
+                }),
+        )
+    }
+
     /// Checks everything; returns the channels ready to run.
     pub fn validate(&self, file: &str) -> Result<Vec<Channel>, ConfigError> {
         check_model_name(file, &self.name)?;
@@ -202,6 +250,7 @@ impl ZohConfig {
                 "at least one channel is needed",
             ));
         }
+        self.unit_definitions(file)?;
         let mut names = std::collections::HashSet::new();
         let mut out = Vec::new();
         for (i, c) in self.channels.iter().enumerate() {

@@ -30,8 +30,14 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
                 vr: usize,
                 description: Option<String>,
                 causality: Causality,
-                unit: &Option<String>| {
-        sampled_signal(&name, vr as u32, description, causality, unit.clone())
+                c: &crate::config::ChannelConfig| {
+        sampled_signal(
+            &name,
+            vr as u32,
+            description,
+            causality,
+            (c.unit.clone(), c.display_unit.clone()),
+        )
     };
     let integer = |name: String, vr: usize, description: String| ScalarVariable {
         name,
@@ -57,7 +63,7 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
                 i,
                 c.description.clone(),
                 Causality::Input,
-                &c.unit,
+                c,
             ),
             Slot::Input(i),
         ));
@@ -69,7 +75,7 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
                 n + i,
                 Some(format!("sampled, quantised and held {}", c.name)),
                 Causality::Output,
-                &c.unit,
+                c,
             ),
             Slot::Output(i),
         ));
@@ -97,7 +103,8 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
 
 /// The description, GUID included.
 pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
-    let units = fmi2::slave::plain_units(cfg.channels.iter().map(|c| &c.unit));
+    // Checked by `validate`, which every path to a description passes.
+    let units = cfg.unit_definitions("").unwrap_or_default();
     // The held output and the code of channel i depend directly on input i
     // (a sample instant on a communication point takes that instant's
     // input); the saturation count only on committed samples.

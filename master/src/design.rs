@@ -941,11 +941,6 @@ fn law_config(
     mixing: &DMatrix<f64>,
 ) -> fmu_controller::config::ControllerConfig {
     use fmu_controller::config::{ControllerConfig, GroupConfig, Output};
-    // The controller shows plain units (it refuses display units).
-    let signal = |c: &fmi2::config::Signal| fmi2::config::Signal {
-        display_unit: None,
-        ..c.clone()
-    };
     let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
         (0..m.nrows())
             .map(|i| m.row(i).iter().copied().collect())
@@ -957,13 +952,14 @@ fn law_config(
             "state feedback designed by dfc design at h = {h} s"
         )),
         base_period: h,
-        measurements: plant.config.states.iter().map(signal).collect(),
+        measurements: plant.config.states.clone(),
         commands: commands
             .iter()
             .map(|c| fmi2::config::Signal {
                 name: c.clone(),
                 unit: None,
                 display_unit: None,
+                base_unit: None,
                 description: Some("command".to_string()),
             })
             .collect(),
@@ -974,6 +970,8 @@ fn law_config(
             .map(|i| Output {
                 name: i.name.clone(),
                 unit: i.unit.clone(),
+                display_unit: i.display_unit.clone(),
+                base_unit: i.base_unit.clone(),
                 description: i.description.clone(),
                 min: None,
                 max: None,

@@ -220,7 +220,7 @@ fn offset_sampling_happens_at_offset_plus_k_period_exactly() {
     }
     // A step that is not a whole number of ticks is refused.
     let e = i.do_step(0.1, 0.00015).unwrap_err();
-    assert_eq!(e.log.last().unwrap().message, "fmi2DoStep at t = 0.1: communicationStepSize: 0.00015 s is not a whole number of ticks of 0.0001 s");
+    assert_eq!(e.log.last().unwrap().message, "fmi2DoStep at t = 0.1: communicationStepSize: 0.00015 s is not a whole number of ticks of 0.0001 s, and the step would end at 0.10015 s after the start, which is not a tick either (tolerance 0.001 of a tick)");
 }
 
 #[test]

@@ -80,6 +80,7 @@ fn example_plant(dir: &Path) -> PathBuf {
         name: n.into(),
         unit: None,
         display_unit: None,
+        base_unit: None,
         description: None,
     };
     cfg.states = vec![ch("x1"), ch("x2"), ch("x3")];

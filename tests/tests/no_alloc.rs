@@ -112,6 +112,7 @@ fn fixed_step_runs_allocate_nothing_after_the_first_step() {
             name: format!("s{i}"),
             unit: None,
             display_unit: None,
+            base_unit: None,
             description: None,
         })
         .collect();

@@ -164,9 +164,24 @@ fn unknown_keys_and_duplicate_names_are_errors() {
         "name"
     );
     assert_eq!(
-        reject("display", &GOOD.replace("inputs = [{ name = \"u\" }]", "inputs = [{ name = \"u\", unit = \"m\", display_unit = \"ft\" }]")),
-        "inputs[0].display_unit: 'ft' is not a known display unit of 'm' (known: deg for rad, deg/s for rad/s, km/h for m/s)"
+        reject("display", &GOOD.replace("inputs = [{ name = \"u\" }]", "inputs = [{ name = \"u\", unit = \"m\", display_unit = \"deg\" }]")),
+        "inputs[0].display_unit: 'deg' is not a known unit of the dimension of 'm' (known: km, ft, nmi)"
     );
+    assert_eq!(
+        reject("unit", &GOOD.replace("inputs = [{ name = \"u\" }]", "inputs = [{ name = \"u\", unit = \"furlong\" }]")),
+        format!("inputs[0].unit: 'furlong' is not a known unit (known: {}); give its base_unit (SI exponents kg, m, s, A, K, mol, cd, rad, and factor, offset) to define it", fmi2::units::known().join(", "))
+    );
+    // A unit the catalogue lacks, defined in the config, is packaged.
+    let slug = GOOD.replace(
+        "inputs = [{ name = \"u\" }]",
+        "inputs = [{ name = \"u\", unit = \"slug\", base_unit = { kg = 1, factor = 14.593903 } }]",
+    );
+    let plant = fmu_plant::config::PlantConfig::from_toml("p.toml", &slug)
+        .unwrap()
+        .validate("p.toml")
+        .unwrap();
+    assert_eq!(plant.units[0].name, "slug");
+    assert_eq!(plant.units[0].base_unit.as_ref().unwrap().factor, 14.593903);
 }
 
 #[test]
