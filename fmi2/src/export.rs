@@ -1,5 +1,6 @@
 //! The export macro: one call in an FMU crate's `lib.rs` emits the 34
-//! functions of FMI 2.0 (common and Co-Simulation) for a [`Model`] type.
+//! functions of FMI 2.0 (common and Co-Simulation) for a [`Model`] type,
+//! and with `model_exchange` the ten Model Exchange functions too (44).
 //!
 //! Each exported function is a single call into [`crate::slave`], where the
 //! checks, the panic barrier and the state machine live; the macro itself
@@ -8,9 +9,114 @@
 //! [`Model`]: crate::slave::Model
 
 /// Exports the FMI 2.0 Co-Simulation API for a model type:
-/// `fmi2::export_fmu!(my_crate::MyModel);`
+/// `fmi2::export_fmu!(my_crate::MyModel);`, and Model Exchange beside it
+/// with `fmi2::export_fmu!(my_crate::MyModel, model_exchange);`.
 #[macro_export]
 macro_rules! export_fmu {
+    ($model:ty, model_exchange) => {
+        $crate::export_fmu!($model);
+        mod __fmi2_me_exports {
+            #![allow(non_snake_case, clippy::missing_safety_doc)]
+            use super::*;
+            use $crate::slave as s;
+            use $crate::types::*;
+            type M = $model;
+
+            // SAFETY (all functions below): as for the Co-Simulation
+            // exports; `crate::slave` checks every pointer before use.
+            // --- model exchange exports begin ---
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { s::enter_event_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                fmi2eventInfo: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { s::new_discrete_states::<M>(c, fmi2eventInfo) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { s::enter_continuous_time_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+                enterEventMode: *mut fmi2Boolean,
+                terminateSimulation: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe {
+                    s::completed_integrator_step::<M>(
+                        c,
+                        noSetFMUStatePriorToCurrentPoint,
+                        enterEventMode,
+                        terminateSimulation,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+                unsafe { s::set_time::<M>(c, time) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { s::set_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                derivatives: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { s::get_derivatives::<M>(c, derivatives, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                eventIndicators: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe { s::get_event_indicators::<M>(c, eventIndicators, ni) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { s::get_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x_nominal: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { s::get_nominals_of_continuous_states::<M>(c, x_nominal, nx) }
+            }
+            // --- model exchange exports end ---
+            const _: () = {
+                use $crate::functions::*;
+                let _: fmi2ComponentOnlyTYPE = fmi2EnterEventMode;
+                let _: fmi2NewDiscreteStatesTYPE = fmi2NewDiscreteStates;
+                let _: fmi2ComponentOnlyTYPE = fmi2EnterContinuousTimeMode;
+                let _: fmi2CompletedIntegratorStepTYPE = fmi2CompletedIntegratorStep;
+                let _: fmi2SetTimeTYPE = fmi2SetTime;
+                let _: fmi2SetContinuousStatesTYPE = fmi2SetContinuousStates;
+                let _: fmi2GetRealsTYPE = fmi2GetDerivatives;
+                let _: fmi2GetRealsTYPE = fmi2GetEventIndicators;
+                let _: fmi2GetRealsTYPE = fmi2GetContinuousStates;
+                let _: fmi2GetRealsTYPE = fmi2GetNominalsOfContinuousStates;
+            };
+        }
+    };
     ($model:ty) => {
         mod __fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]

@@ -1,4 +1,5 @@
-//! The 34 function types of FMI 2.0 Co-Simulation (fmi2FunctionTypes.h),
+//! The function types of FMI 2.0 (fmi2FunctionTypes.h): the 34 common and
+//! Co-Simulation ones and the 10 of Model Exchange,
 //! as Rust function-pointer types under the official names. The export
 //! macro checks every exported function against its type at compile time,
 //! and the master loads symbols as these types.
@@ -154,6 +155,40 @@ pub type fmi2GetBooleanStatusTYPE =
 /// `fmi2GetStringStatus`.
 pub type fmi2GetStringStatusTYPE =
     unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
+
+/// `fmi2EnterEventMode`, `fmi2EnterContinuousTimeMode` share
+/// [`fmi2ComponentOnlyTYPE`]. `fmi2NewDiscreteStates`.
+pub type fmi2NewDiscreteStatesTYPE =
+    unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status;
+/// `fmi2CompletedIntegratorStep`.
+pub type fmi2CompletedIntegratorStepTYPE = unsafe extern "C" fn(
+    fmi2Component,
+    fmi2Boolean,
+    *mut fmi2Boolean,
+    *mut fmi2Boolean,
+) -> fmi2Status;
+/// `fmi2SetTime`.
+pub type fmi2SetTimeTYPE = unsafe extern "C" fn(fmi2Component, fmi2Real) -> fmi2Status;
+/// `fmi2SetContinuousStates`.
+pub type fmi2SetContinuousStatesTYPE =
+    unsafe extern "C" fn(fmi2Component, *const fmi2Real, usize) -> fmi2Status;
+/// `fmi2GetDerivatives`, `fmi2GetEventIndicators`,
+/// `fmi2GetContinuousStates`, `fmi2GetNominalsOfContinuousStates`.
+pub type fmi2GetRealsTYPE = unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status;
+
+/// The ten Model Exchange symbol names.
+pub const ME_SYMBOLS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
 
 /// The 34 symbol names, common functions first, then Co-Simulation.
 pub const SYMBOLS: [&str; 34] = [

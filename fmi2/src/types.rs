@@ -124,3 +124,21 @@ pub struct fmi2CallbackFunctions {
 pub const fmi2TypesPlatform: &[u8] = b"default\0";
 /// `fmi2GetVersion()`'s answer.
 pub const fmi2Version: &[u8] = b"2.0\0";
+
+/// What `fmi2NewDiscreteStates` reports (Model Exchange).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    /// Another event iteration is needed.
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    /// The model asks to stop.
+    pub terminateSimulation: fmi2Boolean,
+    /// The nominal values of the states changed.
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    /// The values of the states changed.
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    /// `nextEventTime` holds the next time event.
+    pub nextEventTimeDefined: fmi2Boolean,
+    /// The next time event, when defined.
+    pub nextEventTime: fmi2Real,
+}

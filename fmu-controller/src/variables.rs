@@ -173,6 +173,7 @@ pub fn description(
             period: law.frame_ticks as f64 * cfg.tick,
             offset: 0.0,
         }],
+        model_exchange: None,
     }
     .build()
 }

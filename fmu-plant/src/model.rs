@@ -155,6 +155,19 @@ impl Aircraft {
         y
     }
 
+    /// Derivative `i`, `A[i,:] x + B[i,:] u` (Model Exchange).
+    pub fn derivative(&self, i: usize) -> f64 {
+        let (a, b) = (&self.p.a, &self.p.b);
+        let mut dx = 0.0;
+        for (k, x) in self.x.iter().enumerate() {
+            dx += a[(i, k)] * x;
+        }
+        for (k, u) in self.u.iter().enumerate() {
+            dx += b[(i, k)] * u;
+        }
+        dx
+    }
+
     /// The discretisation for `h`, from the cache or computed now.
     fn step_for(&mut self, h: f64) -> Result<usize, String> {
         if let Some(i) = self.cache.iter().position(|s| s.h == h) {
@@ -226,6 +239,8 @@ impl fmi2::Model for Aircraft {
             Some(Slot::Output(i)) => self.output(i),
             Some(Slot::Entry(m, i, j)) => self.matrix(m)[(i, j)],
             Some(Slot::X0(i)) => self.p.x0[i],
+            Some(Slot::State(i)) => self.x[i],
+            Some(Slot::Derivative(i)) => self.derivative(i),
             Some(Slot::Seed) | None => 0.0,
         }
     }
@@ -274,6 +289,36 @@ impl fmi2::Model for Aircraft {
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         self.advance(h)
+    }
+
+    fn model_exchange(&self) -> Result<(), String> {
+        if self.noisy {
+            Err(
+                "the plant has process noise, whose exact discrete covariance needs \
+                 Co-Simulation steps; instantiate it as Co-Simulation"
+                    .to_string(),
+            )
+        } else {
+            Ok(())
+        }
+    }
+
+    fn continuous_states(&self) -> usize {
+        self.x.len()
+    }
+
+    fn get_continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.x.as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x.as_mut_slice().copy_from_slice(x);
+    }
+
+    fn get_derivatives(&self, dx: &mut [f64]) {
+        for (i, d) in dx.iter_mut().enumerate() {
+            *d = self.derivative(i);
+        }
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {

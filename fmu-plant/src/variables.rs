@@ -5,8 +5,10 @@
 //!
 //! Value references: Reals are numbered in table order from 0 (inputs,
 //! outputs, then the parameters `A[i,j]`, `B[i,j]`, `C[i,j]`, `D[i,j]`,
-//! `x0[i]`, and with noise `B_N[i,j]`, `Qc[i,j]`); the noise seed is the
-//! Integer 0. Indices in names are 1-based, as FMI structured names are.
+//! `x0[i]`, with noise `B_N[i,j]`, `Qc[i,j]`, then the continuous states
+//! `x[i]` and their derivatives `der(x[i])`, which Model Exchange needs);
+//! the noise seed is the Integer 0, last in the table. Indices in names are
+//! 1-based, as FMI structured names are.
 
 use fmi2::description::{
     Causality, Initial, ModelDescription, RealAttributes, ScalarVariable, Unknown, Variability,
@@ -43,6 +45,10 @@ pub enum Slot {
     Entry(Matrix, usize, usize),
     /// Initial state entry `i`.
     X0(usize),
+    /// Continuous state `i` (`x[i+1]`).
+    State(usize),
+    /// Its derivative (`der(x[i+1])`).
+    Derivative(usize),
     /// The noise seed.
     Seed,
 }
@@ -188,7 +194,7 @@ pub fn table(plant: &Plant) -> Vec<Entry> {
         push(&mut out, v, Slot::X0(i));
         vr += 1;
     }
-    if let Some((bn, qc, seed)) = &plant.noise {
+    if let Some((bn, qc, _)) = &plant.noise {
         push_matrix(
             &mut out,
             &mut vr,
@@ -198,6 +204,45 @@ pub fn table(plant: &Plant) -> Vec<Entry> {
             bn,
         );
         push_matrix(&mut out, &mut vr, Matrix::Qc, "Qc", "noise intensity", qc);
+    }
+    // The continuous states and their derivatives (Model Exchange reads
+    // them; Co-Simulation shows them too).
+    let first_state = out.len() as u32 + 1;
+    for (i, st) in cfg.states.iter().enumerate() {
+        push(
+            &mut out,
+            real(
+                format!("x[{}]", i + 1),
+                vr,
+                Some(format!("state {} ({})", i + 1, st.name)),
+                Causality::Local,
+                Variability::Continuous,
+                Some(Initial::Calculated),
+                Some(st),
+                None,
+            ),
+            Slot::State(i),
+        );
+        vr += 1;
+    }
+    for (i, st) in cfg.states.iter().enumerate() {
+        let mut v = real(
+            format!("der(x[{}])", i + 1),
+            vr,
+            Some(format!("time derivative of state {} ({})", i + 1, st.name)),
+            Causality::Local,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            None,
+            None,
+        );
+        if let VariableKind::Real { derivative, .. } = &mut v.kind {
+            *derivative = Some(first_state + i as u32);
+        }
+        push(&mut out, v, Slot::Derivative(i));
+        vr += 1;
+    }
+    if let Some((_, _, seed)) = &plant.noise {
         push(
             &mut out,
             ScalarVariable {
@@ -227,24 +272,53 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
     let cfg = &plant.config;
     let sys = &plant.system;
     let n_in = cfg.inputs.len();
-    // Outputs depend directly on the inputs with a non-zero D entry; the
-    // indices are 1-based positions in the variable list (inputs first).
+    // 1-based positions in the variable list: inputs first, states where
+    // the table put them.
+    let index_of = |want: Slot| {
+        entries
+            .iter()
+            .position(|e| e.slot == want)
+            .map_or(0, |k| k as u32 + 1)
+    };
+    // The knowns an unknown depends on: the inputs with a non-zero entry
+    // of the feedthrough (D for outputs, B for derivatives), then the
+    // states with a non-zero entry of C or A. A Co-Simulation master
+    // reads only the inputs among them (the states are not its knowns).
+    let deps = |x: &sampled_data::DMatrix<f64>, u: &sampled_data::DMatrix<f64>, i: usize| {
+        let mut d: Vec<u32> = (0..n_in)
+            .filter(|&j| u[(i, j)] != 0.0)
+            .map(|j| j as u32 + 1)
+            .collect();
+        d.extend(
+            (0..x.ncols())
+                .filter(|&j| x[(i, j)] != 0.0)
+                .map(|j| index_of(Slot::State(j))),
+        );
+        d
+    };
+    let unknown = |k: usize, dependencies: Vec<u32>| Unknown {
+        index: k as u32 + 1,
+        dependencies: Some(dependencies),
+        dependencies_kind: None,
+    };
     let outputs: Vec<Unknown> = entries
         .iter()
         .enumerate()
         .filter_map(|(k, e)| match e.slot {
-            Slot::Output(i) => Some(Unknown {
-                index: k as u32 + 1,
-                dependencies: Some(
-                    (0..n_in)
-                        .filter(|&j| sys.d()[(i, j)] != 0.0)
-                        .map(|j| j as u32 + 1)
-                        .collect(),
-                ),
-                dependencies_kind: None,
-            }),
+            Slot::Output(i) => Some(unknown(k, deps(sys.c(), sys.d(), i))),
             _ => None,
         })
+        .collect();
+    let derivatives: Vec<Unknown> = entries
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| match e.slot {
+            Slot::Derivative(i) => Some(unknown(k, deps(sys.a(), sys.b(), i))),
+            _ => None,
+        })
+        .collect();
+    let states: Vec<u32> = (0..sys.states())
+        .map(|i| index_of(Slot::State(i)))
         .collect();
     fmi2::slave::Parts {
         name: cfg.name.clone(),
@@ -256,6 +330,10 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
         step: Some(cfg.step),
         // A continuous model: any grid holds it exactly.
         sampling: Vec::new(),
+        model_exchange: Some(fmi2::slave::MeParts {
+            derivatives,
+            initial_unknowns: states,
+        }),
     }
     .build()
 }

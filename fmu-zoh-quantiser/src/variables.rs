@@ -161,6 +161,7 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         stop_time: 10.0,
         step: (gcd_ticks > 0).then_some(step),
         sampling,
+        model_exchange: None,
     }
     .build()
 }

@@ -2,8 +2,9 @@
 //! cbindgen header of our exports compiles together with the official
 //! fmi2Functions.h (from the fmpy wheel, fetched by the test command) under
 //! -Werror, every export is assigned to its official `fmi2...TYPE` pointer,
-//! the object links against the FMU binary, and the binary exports exactly
-//! the 34 FMI 2.0 Co-Simulation functions.
+//! the object links against the FMU binary, and each binary exports exactly
+//! the 34 FMI 2.0 common and Co-Simulation functions, and the plant the ten
+//! Model Exchange functions beside them (44).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -11,7 +12,7 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 use std::process::Command;
 
-use fmi2::functions::SYMBOLS;
+use fmi2::functions::{ME_SYMBOLS, SYMBOLS};
 use integration_tests::{binary_dir, official_headers, scratch};
 
 fn header() -> PathBuf {
@@ -25,7 +26,7 @@ fn header() -> PathBuf {
 fn generated_header_agrees_with_the_official_one_under_werror() {
     let dir = scratch("header");
     let mut c = String::from("#include \"fmi2Functions.h\"\n#include \"dfc_fmi2.h\"\n\n");
-    for name in SYMBOLS {
+    for name in SYMBOLS.iter().chain(&ME_SYMBOLS) {
         // fmi2EnterInitializationMode & co. share a TYPE name per function.
         c.push_str(&format!("{name}TYPE *const p_{name} = {name};\n"));
     }
@@ -52,23 +53,34 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
     );
 }
 
-#[test]
-fn the_binary_exports_exactly_the_34_functions() {
+fn exported(binary: &str) -> BTreeSet<String> {
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
-        .arg(binary_dir().join("libfmu_plant_export.so"))
+        .arg(binary_dir().join(binary))
         .output()
         .unwrap();
     assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let exported: BTreeSet<&str> = text
+    String::from_utf8(out.stdout)
+        .unwrap()
         .lines()
         .filter_map(|l| {
             let f: Vec<&str> = l.split_whitespace().collect();
-            (f.len() == 3 && f[1] == "T").then(|| f[2])
+            (f.len() == 3 && f[1] == "T").then(|| f[2].to_string())
         })
+        .collect()
+}
+
+#[test]
+fn each_binary_exports_exactly_its_34_or_44_functions() {
+    let cs: BTreeSet<String> = SYMBOLS.iter().map(|s| s.to_string()).collect();
+    assert_eq!(cs.len(), 34);
+    let me: BTreeSet<String> = cs
+        .iter()
+        .cloned()
+        .chain(ME_SYMBOLS.iter().map(|s| s.to_string()))
         .collect();
-    let want: BTreeSet<&str> = SYMBOLS.into_iter().collect();
-    assert_eq!(want.len(), 34);
-    assert_eq!(exported, want);
+    assert_eq!(me.len(), 44);
+    assert_eq!(exported("libfmu_plant_export.so"), me);
+    assert_eq!(exported("libfmu_zoh_quantiser_export.so"), cs);
+    assert_eq!(exported("libfmu_controller_export.so"), cs);
 }

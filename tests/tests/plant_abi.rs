@@ -325,11 +325,29 @@ fn null_and_model_exchange_instantiation_return_null_without_crashing() {
             fmi2Status::fmi2Error
         );
     }
-    // Model Exchange through the safe path is impossible by construction,
-    // so check it with a raw call that logs into our sink: the importer's
-    // instantiate_with always asks for Co-Simulation; here we flip it.
-    let err = master_model_exchange(&fmu);
+    // The converters are Co-Simulation only: a raw Model Exchange call
+    // (the importer would refuse before calling) gets NULL and the reason.
+    let adc = Fmu::open(&fmu_dir().join("ADC.fmu")).unwrap();
+    let err = master_model_exchange(&adc);
     assert_eq!(err, "fmi2Instantiate: fmuType fmi2ModelExchange is not supported: this FMU implements Co-Simulation only");
+    // A noisy plant cannot be Model Exchange (its noise is exact per
+    // Co-Simulation step).
+    let noisy = Fmu::open(&noisy_fmu()).unwrap();
+    let e = noisy
+        .instantiate_model_exchange("me", false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.ends_with("fmi2Instantiate failed: fmi2Instantiate: fmuType fmi2ModelExchange is not supported: the plant has process noise, whose exact discrete covariance needs Co-Simulation steps; instantiate it as Co-Simulation"),
+        "{e}"
+    );
+    let e = adc
+        .instantiate_model_exchange("me", false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.ends_with("ADC.fmu: cannot instantiate as Model Exchange: the description declares no ModelExchange"), "{e}");
 }
 
 /// Instantiates as Model Exchange and returns the error logged.

@@ -46,7 +46,8 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
     );
     assert_eq!(out, "", "fmpy found problems");
     // D != 0 only for (rate, force): rate depends directly on the input
-    // (index 1), pos does not.
+    // (index 1), pos does not; for Model Exchange each output also depends
+    // on the states C reads (pos on x[1], rate on x[3]).
     let fmu = master::import::Fmu::open(&small).unwrap();
     let d: &ModelDescription = &fmu.description;
     let deps: Vec<(String, Vec<u32>)> = d
@@ -60,9 +61,24 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
             )
         })
         .collect();
+    let x = |n: &str| d.index_of(n).unwrap();
     assert_eq!(
         deps,
-        vec![("pos".to_string(), vec![]), ("rate".to_string(), vec![1])]
+        vec![
+            ("pos".to_string(), vec![x("x[1]")]),
+            ("rate".to_string(), vec![1, x("x[3]")])
+        ]
+    );
+    // der(x) = A x + B u: der(x[2]) reads x[1], x[2], x[3] and the force.
+    let der2 = d
+        .model_structure
+        .derivatives
+        .iter()
+        .find(|u| d.model_variables[u.index as usize - 1].name == "der(x[2])")
+        .unwrap();
+    assert_eq!(
+        der2.dependencies.clone().unwrap(),
+        vec![1, x("x[1]"), x("x[2]"), x("x[3]")]
     );
 }
 

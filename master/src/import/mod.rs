@@ -10,6 +10,10 @@ use fmi2::functions::*;
 use fmi2::types::*;
 use thiserror::Error;
 
+mod me;
+
+pub use me::{EventInfo, MeApi};
+
 /// Why an FMU could not be opened or instantiated.
 #[derive(Debug, Error)]
 pub enum ImportError {
@@ -74,6 +78,14 @@ pub enum ImportError {
         file: String,
         /// What the FMU logged.
         log: Vec<LogRecord>,
+    },
+    /// Model Exchange was asked of an FMU that cannot give it.
+    #[error("{file}: cannot instantiate as Model Exchange: {reason}")]
+    NoModelExchange {
+        /// The FMU file.
+        file: String,
+        /// Why not.
+        reason: String,
     },
     /// File system trouble.
     #[error("{what}: {source}")]
@@ -192,6 +204,8 @@ pub struct Api {
     pub get_integer_status: fmi2GetIntegerStatusTYPE,
     pub get_boolean_status: fmi2GetBooleanStatusTYPE,
     pub get_string_status: fmi2GetStringStatusTYPE,
+    /// The ten Model Exchange functions, when the binary exports them all.
+    pub me: Option<MeApi>,
 }
 
 impl Api {
@@ -253,6 +267,7 @@ impl Api {
             get_integer_status: sym!("fmi2GetIntegerStatus"),
             get_boolean_status: sym!("fmi2GetBooleanStatus"),
             get_string_status: sym!("fmi2GetStringStatus"),
+            me: MeApi::load(&lib),
             _lib: lib,
         })
     }
@@ -370,6 +385,17 @@ impl Fmu {
         guid: &str,
         logging: bool,
     ) -> Result<Instance, ImportError> {
+        self.instantiate_as(name, guid, fmi2Type::fmi2CoSimulation, logging)
+    }
+
+    /// Instantiates as Co-Simulation or Model Exchange.
+    fn instantiate_as(
+        &self,
+        name: &str,
+        guid: &str,
+        kind: fmi2Type,
+        logging: bool,
+    ) -> Result<Instance, ImportError> {
         let sink = Box::new(LogSink::default());
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_entry()),
@@ -387,7 +413,7 @@ impl Fmu {
         let c = unsafe {
             (self.api.instantiate)(
                 cname.as_ptr(),
-                fmi2Type::fmi2CoSimulation,
+                kind,
                 cguid.as_ptr(),
                 curi.as_ptr(),
                 &*callbacks,

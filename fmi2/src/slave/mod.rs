@@ -26,6 +26,16 @@ use std::path::PathBuf;
 use crate::description::{BaseType, Causality, Initial, ModelDescription, Variability};
 use crate::types::*;
 
+mod cosim;
+mod me;
+mod state;
+mod values;
+
+pub use cosim::*;
+pub use me::*;
+pub use state::*;
+pub use values::*;
+
 /// What a model gets at instantiation.
 #[derive(Debug, Clone)]
 pub struct InstantiateContext<'a> {
@@ -82,6 +92,28 @@ pub trait Model: Clone + Send + 'static {
     /// Rebuilds a model from bytes written by [`Model::serialize`], using
     /// `self` for whatever the bytes do not carry (configuration).
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String>;
+
+    // Model Exchange: a model whose description declares ModelExchange
+    // implements these; the framework checks every length and value first.
+
+    /// Whether this instance can run as Model Exchange (called by
+    /// fmi2Instantiate with fmi2ModelExchange); the error says why not.
+    fn model_exchange(&self) -> Result<(), String> {
+        Err("this FMU implements Co-Simulation only".to_string())
+    }
+    /// The number of continuous states.
+    fn continuous_states(&self) -> usize {
+        0
+    }
+    /// Writes the continuous states (`x.len()` is their number).
+    fn get_continuous_states(&self, _x: &mut [f64]) {}
+    /// Sets the continuous states (finite, their number).
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+    /// Writes the state derivatives at the current time, states and inputs.
+    fn get_derivatives(&self, _dx: &mut [f64]) {}
+    /// Sets the independent variable (finite, not before the last
+    /// accepted time).
+    fn set_time(&mut self, _t: f64) {}
 }
 
 /// The FMI 2.0 Co-Simulation states of one instance.
@@ -99,6 +131,11 @@ pub enum Phase {
     Error,
     /// A panic happened; only fmi2FreeInstance is allowed.
     Fatal,
+    /// Model Exchange: event mode (after initialisation or
+    /// fmi2EnterEventMode).
+    EventMode,
+    /// Model Exchange: continuous-time mode (integration).
+    ContinuousTimeMode,
 }
 
 impl Phase {
@@ -110,6 +147,8 @@ impl Phase {
             Phase::Terminated => "terminated",
             Phase::Error => "error",
             Phase::Fatal => "fatal",
+            Phase::EventMode => "event mode",
+            Phase::ContinuousTimeMode => "continuous-time mode",
         }
     }
     fn code(self) -> u8 {
@@ -123,6 +162,8 @@ impl Phase {
             Phase::Terminated,
             Phase::Error,
             Phase::Fatal,
+            Phase::EventMode,
+            Phase::ContinuousTimeMode,
         ]
         .get(c as usize)
         .copied()
@@ -152,10 +193,14 @@ impl VarInfo {
                 not_constant
                     && (self.initial == Some(Initial::Exact) || self.causality == Causality::Input)
             }
-            Phase::StepComplete => {
+            Phase::StepComplete | Phase::EventMode => {
                 self.causality == Causality::Input
                     || (self.causality == Causality::Parameter
                         && self.variability == Variability::Tunable)
+            }
+            // Between events only continuous inputs change.
+            Phase::ContinuousTimeMode => {
+                self.causality == Causality::Input && self.variability == Variability::Continuous
             }
             _ => false,
         }
@@ -216,21 +261,54 @@ pub struct Parts {
     /// Sample schedules declared for masters (see
     /// [`crate::description::Sampling`]).
     pub sampling: Vec<crate::description::Sampling>,
+    /// Model Exchange beside Co-Simulation, for continuous models.
+    pub model_exchange: Option<MeParts>,
+}
+
+/// What a Model Exchange description adds.
+#[derive(Debug, Clone)]
+pub struct MeParts {
+    /// Every state derivative with its dependencies (ModelStructure).
+    pub derivatives: Vec<crate::description::Unknown>,
+    /// 1-based indices of the states and other calculated variables that
+    /// are initial unknowns beside the outputs and derivatives.
+    pub initial_unknowns: Vec<u32>,
 }
 
 impl Parts {
     /// The complete description, GUID included.
     pub fn build(self) -> ModelDescription {
-        use crate::description::{CoSimulation, DefaultExperiment, ModelStructure, Unknown};
-        let initial_unknowns = self
-            .outputs
-            .iter()
-            .map(|u| Unknown {
-                index: u.index,
+        use crate::description::{
+            CoSimulation, DefaultExperiment, ModelExchange, ModelStructure, Unknown,
+        };
+        // Initial unknowns: the outputs, and for Model Exchange the states
+        // and derivatives, in index order (FMI 2.0, 2.2.8).
+        let mut indices: Vec<u32> = self.outputs.iter().map(|u| u.index).collect();
+        if let Some(me) = &self.model_exchange {
+            indices.extend(me.derivatives.iter().map(|u| u.index));
+            indices.extend(&me.initial_unknowns);
+        }
+        indices.sort_unstable();
+        indices.dedup();
+        let initial_unknowns = indices
+            .into_iter()
+            .map(|index| Unknown {
+                index,
                 dependencies: None,
                 dependencies_kind: None,
             })
             .collect();
+        let model_exchange = self.model_exchange.as_ref().map(|_| ModelExchange {
+            model_identifier: self.name.clone(),
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            ..ModelExchange::default()
+        });
+        let derivatives = self
+            .model_exchange
+            .map(|me| me.derivatives)
+            .unwrap_or_default();
         let mut d = ModelDescription {
             fmi_version: "2.0".to_string(),
             model_name: self.name.clone(),
@@ -238,6 +316,7 @@ impl Parts {
             generation_tool: Some(format!("dfc packaging {}", env!("CARGO_PKG_VERSION"))),
             variable_naming_convention: Some("structured".to_string()),
             number_of_event_indicators: Some(0),
+            model_exchange,
             co_simulation: Some(CoSimulation {
                 model_identifier: self.name,
                 can_handle_variable_communication_step_size: true,
@@ -258,7 +337,7 @@ impl Parts {
             model_variables: self.variables,
             model_structure: ModelStructure {
                 outputs: self.outputs,
-                derivatives: Vec::new(),
+                derivatives,
                 initial_unknowns,
             },
             ..ModelDescription::default()
@@ -290,6 +369,11 @@ pub struct Instance<M: Model> {
     categories: Vec<(String, bool)>,
     vars: VarTable,
     strings: Vec<CString>,
+    /// Instantiated as Model Exchange (else Co-Simulation).
+    model_exchange: bool,
+    /// Model Exchange: the time of the last event or completed integrator
+    /// step; fmi2SetTime may not go before it.
+    accepted_time: f64,
 }
 
 /// The variables by base type and value reference. Every get and set
@@ -339,18 +423,6 @@ impl VarTable {
     }
 }
 
-/// A saved FMU state.
-struct Snapshot<M: Model> {
-    guid: String,
-    model: M,
-    phase: Phase,
-    time: f64,
-    start_time: f64,
-}
-
-/// A tag at the start of every serialized state.
-const MAGIC: &[u8; 8] = b"DFCFMU2\0";
-
 impl<M: Model> Instance<M> {
     /// Logs `message` under `category` with `status`. Calls that succeed are
     /// logged only with debug logging on and the category enabled; errors,
@@ -389,7 +461,16 @@ impl<M: Model> Instance<M> {
     /// The error of [`Instance::require`], out of the hot path.
     #[cold]
     fn refuse(&self, function: &str, allowed: &[Phase]) -> fmi2Status {
-        let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
+        // Only the phases of this instance's interface are named.
+        let names: Vec<&str> = allowed
+            .iter()
+            .filter(|p| match p {
+                Phase::StepComplete => !self.model_exchange,
+                Phase::EventMode | Phase::ContinuousTimeMode => self.model_exchange,
+                _ => true,
+            })
+            .map(|p| p.name())
+            .collect();
         self.error(&format!(
             "{function} is not allowed in state '{}' (allowed in: {})",
             self.phase.name(),
@@ -563,14 +644,16 @@ pub unsafe fn instantiate<M: Model>(
         let Some(name) = name else {
             return fail("?", "fmi2Instantiate: instanceName is NULL".to_string());
         };
-        if fmu_type != fmi2Type::fmi2CoSimulation {
-            let kind = if fmu_type == fmi2Type::fmi2ModelExchange {
-                "fmi2ModelExchange".to_string()
-            } else {
-                format!("{}", fmu_type.0)
-            };
-            return fail(name, format!("fmi2Instantiate: fmuType {kind} is not supported: this FMU implements Co-Simulation only"));
-        }
+        let model_exchange = match fmu_type {
+            fmi2Type::fmi2CoSimulation => false,
+            fmi2Type::fmi2ModelExchange => true,
+            other => {
+                return fail(
+                    name,
+                    format!("fmi2Instantiate: fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)", other.0),
+                )
+            }
+        };
         let Some(guid) = guid else {
             return fail(name, "fmi2Instantiate: fmuGUID is NULL".to_string());
         };
@@ -582,6 +665,21 @@ pub unsafe fn instantiate<M: Model>(
             Ok(x) => x,
             Err(e) => return fail(name, format!("fmi2Instantiate: {e}")),
         };
+        if model_exchange {
+            let declared = description.model_exchange.is_some();
+            if let Err(e) = model.model_exchange().and_then(|()| {
+                if declared {
+                    Ok(())
+                } else {
+                    Err("the description declares no ModelExchange".to_string())
+                }
+            }) {
+                return fail(
+                    name,
+                    format!("fmi2Instantiate: fmuType fmi2ModelExchange is not supported: {e}"),
+                );
+            }
+        }
         if description.guid != guid {
             return fail(
                 name,
@@ -619,6 +717,8 @@ pub unsafe fn instantiate<M: Model>(
                 .collect(),
             vars,
             strings: Vec::new(),
+            model_exchange,
+            accepted_time: 0.0,
         };
         inst.log(
             fmi2Status::fmi2OK,
@@ -726,6 +826,7 @@ pub unsafe fn setup_experiment<M: Model>(
             }
             inst.start_time = start_time;
             inst.time = start_time;
+            inst.accepted_time = start_time;
             inst.stop_time = stop;
             inst.log(
                 fmi2Status::fmi2OK,
@@ -772,7 +873,12 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             if let Err(e) = inst.model.exit_initialization() {
                 return inst.error(&format!("fmi2ExitInitializationMode: {e}"));
             }
-            inst.phase = Phase::StepComplete;
+            // Model Exchange starts with the initial event iteration.
+            inst.phase = if inst.model_exchange {
+                Phase::EventMode
+            } else {
+                Phase::StepComplete
+            };
             fmi2Status::fmi2OK
         })
     }
@@ -786,7 +892,15 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2Terminate", |inst| {
-            if let Err(s) = inst.require("fmi2Terminate", &[Phase::StepComplete, Phase::Error]) {
+            if let Err(s) = inst.require(
+                "fmi2Terminate",
+                &[
+                    Phase::StepComplete,
+                    Phase::EventMode,
+                    Phase::ContinuousTimeMode,
+                    Phase::Error,
+                ],
+            ) {
                 return s;
             }
             inst.phase = Phase::Terminated;
@@ -807,679 +921,11 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
             inst.phase = Phase::Instantiated;
             inst.time = 0.0;
             inst.start_time = 0.0;
+            inst.accepted_time = 0.0;
             inst.stop_time = None;
             fmi2Status::fmi2OK
         })
     }
-}
-
-const GET_PHASES: [Phase; 4] = [
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::Terminated,
-    Phase::Error,
-];
-
-/// Shared body of the four getters.
-///
-/// # Safety
-/// `vr` and `out` have `n` entries when `n > 0`; see [`with_instance`].
-unsafe fn get<M: Model, T>(
-    c: fmi2Component,
-    function: &str,
-    base: BaseType,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut T,
-    mut read: impl FnMut(&mut Instance<M>, u32) -> T,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, function, |inst| {
-            if let Err(s) = inst.require(function, &GET_PHASES) {
-                return s;
-            }
-            if n == 0 {
-                return fmi2Status::fmi2OK;
-            }
-            if vr.is_null() || out.is_null() {
-                return inst.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
-            }
-            // SAFETY: both arrays have `n` entries by the contract.
-            let vrs = std::slice::from_raw_parts(vr, n);
-            for &r in vrs {
-                if let Err(s) = inst.lookup(function, base, r) {
-                    return s;
-                }
-            }
-            for (i, &r) in vrs.iter().enumerate() {
-                let v = read(inst, r);
-                // SAFETY: `i < n` and `out` has `n` writable entries.
-                out.add(i).write(v);
-            }
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// Shared body of the four setters: every reference and value is checked
-/// before the first is applied.
-///
-/// # Safety
-/// `vr` and `values` have `n` entries when `n > 0`; see [`with_instance`].
-#[allow(clippy::too_many_arguments)]
-unsafe fn set<M: Model, T: Copy>(
-    c: fmi2Component,
-    function: &str,
-    base: BaseType,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    values: *const T,
-    check: impl Fn(T) -> Result<(), String>,
-    mut write: impl FnMut(&mut M, u32, T),
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, function, |inst| {
-            if matches!(inst.phase, Phase::Terminated | Phase::Error) {
-                return inst.error(&format!(
-                    "{function} is not allowed in state '{}'",
-                    inst.phase.name()
-                ));
-            }
-            if n == 0 {
-                return fmi2Status::fmi2OK;
-            }
-            if vr.is_null() || values.is_null() {
-                return inst.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
-            }
-            // SAFETY: both arrays have `n` entries by the contract.
-            let (vrs, vals) = (
-                std::slice::from_raw_parts(vr, n),
-                std::slice::from_raw_parts(values, n),
-            );
-            for (&r, &v) in vrs.iter().zip(vals) {
-                let info = match inst.lookup(function, base, r) {
-                    Ok(i) => i,
-                    Err(s) => return s,
-                };
-                if !info.settable(inst.phase) {
-                    let why = match (info.causality, info.variability) {
-                        (Causality::Parameter, Variability::Fixed) => "it is a fixed parameter, settable only before fmi2ExitInitializationMode".to_string(),
-                        (Causality::Output, _) | (Causality::Local, _) | (Causality::CalculatedParameter, _) => {
-                            format!("its causality is {}, which the master cannot set", info.causality.as_str())
-                        }
-                        _ => format!("its causality {} and variability {} do not allow it", info.causality.as_str(), info.variability.as_str()),
-                    };
-                    return inst.error(&format!(
-                        "{function}: cannot set '{}' in state '{}': {why}",
-                        info.name,
-                        inst.phase.name()
-                    ));
-                }
-                if let Err(e) = check(v) {
-                    return inst
-                        .error(&format!("{function}: '{}' {e}; nothing was set", info.name));
-                }
-            }
-            for (&r, &v) in vrs.iter().zip(vals) {
-                write(&mut inst.model, r, v);
-            }
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// `fmi2GetReal`.
-///
-/// # Safety
-/// See [`get`].
-pub unsafe fn get_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        get::<M, f64>(c, "fmi2GetReal", BaseType::Real, vr, n, out, |i, r| {
-            i.model.get_real(r)
-        })
-    }
-}
-
-/// `fmi2GetInteger`.
-///
-/// # Safety
-/// See [`get`].
-pub unsafe fn get_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        get::<M, i32>(
-            c,
-            "fmi2GetInteger",
-            BaseType::Integer,
-            vr,
-            n,
-            out,
-            |i, r| i.model.get_integer(r),
-        )
-    }
-}
-
-/// `fmi2GetBoolean`.
-///
-/// # Safety
-/// See [`get`].
-pub unsafe fn get_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        get::<M, fmi2Boolean>(
-            c,
-            "fmi2GetBoolean",
-            BaseType::Boolean,
-            vr,
-            n,
-            out,
-            |i, r| {
-                if i.model.get_boolean(r) {
-                    fmi2True
-                } else {
-                    fmi2False
-                }
-            },
-        )
-    }
-}
-
-/// `fmi2GetString`: the strings stay valid until the next call on this
-/// instance.
-///
-/// # Safety
-/// See [`get`].
-pub unsafe fn get_string<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    out: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2GetString", |inst| {
-            inst.strings.clear();
-            fmi2Status::fmi2OK
-        });
-        get::<M, fmi2String>(c, "fmi2GetString", BaseType::String, vr, n, out, |i, r| {
-            let s = CString::new(i.model.get_string(r).replace('\0', " ")).unwrap_or_default();
-            i.strings.push(s);
-            i.strings
-                .last()
-                .map(|s| s.as_ptr())
-                .unwrap_or(std::ptr::null())
-        })
-    }
-}
-
-fn finite(v: f64) -> Result<(), String> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("would be set to {v}, which is not finite"))
-    }
-}
-
-/// `fmi2SetReal`.
-///
-/// # Safety
-/// See [`set`].
-pub unsafe fn set_real<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2Real,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set::<M, f64>(
-            c,
-            "fmi2SetReal",
-            BaseType::Real,
-            vr,
-            n,
-            v,
-            finite,
-            |m, r, x| m.set_real(r, x),
-        )
-    }
-}
-
-/// `fmi2SetInteger`.
-///
-/// # Safety
-/// See [`set`].
-pub unsafe fn set_integer<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set::<M, i32>(
-            c,
-            "fmi2SetInteger",
-            BaseType::Integer,
-            vr,
-            n,
-            v,
-            |_| Ok(()),
-            |m, r, x| m.set_integer(r, x),
-        )
-    }
-}
-
-/// `fmi2SetBoolean`.
-///
-/// # Safety
-/// See [`set`].
-pub unsafe fn set_boolean<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        set::<M, fmi2Boolean>(
-            c,
-            "fmi2SetBoolean",
-            BaseType::Boolean,
-            vr,
-            n,
-            v,
-            |_| Ok(()),
-            |m, r, x| m.set_boolean(r, x != fmi2False),
-        )
-    }
-}
-
-/// `fmi2SetString`.
-///
-/// # Safety
-/// See [`set`]; every string is null or NUL-terminated.
-pub unsafe fn set_string<M: Model>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    n: usize,
-    v: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: forwarded contract; strings are checked non-null before use.
-    unsafe {
-        set::<M, fmi2String>(
-            c,
-            "fmi2SetString",
-            BaseType::String,
-            vr,
-            n,
-            v,
-            |s| {
-                if s.is_null() {
-                    Err("would be set from a NULL string".to_string())
-                } else {
-                    Ok(())
-                }
-            },
-            |m, r, s| m.set_string(r, c_str(s).unwrap_or("")),
-        )
-    }
-}
-
-/// `fmi2DoStep`.
-///
-/// # Safety
-/// See [`with_instance`].
-pub unsafe fn do_step<M: Model>(
-    c: fmi2Component,
-    t: fmi2Real,
-    h: fmi2Real,
-    _no_prior: fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2DoStep", |inst| {
-            if let Err(s) = inst.require("fmi2DoStep", &[Phase::StepComplete]) {
-                return s;
-            }
-            if !(h.is_finite() && h > 0.0) {
-                return inst.error(&format!(
-                    "fmi2DoStep: communicationStepSize {h} must be positive and finite"
-                ));
-            }
-            // Communication points are compared with a tolerance relative to
-            // the time scale: masters accumulate t in floating point.
-            let tol = 1e-9 * inst.time.abs().max(h).max(1.0);
-            if !t.is_finite() || (t - inst.time).abs() > tol {
-                return inst.error(&format!(
-                    "fmi2DoStep: currentCommunicationPoint {t} does not match the FMU's time {}",
-                    inst.time
-                ));
-            }
-            if inst.debug_logging {
-                inst.log(
-                    fmi2Status::fmi2OK,
-                    LOG_CALLS,
-                    &format!("fmi2DoStep: t = {t}, h = {h}"),
-                );
-            }
-            match inst.model.do_step(t, h) {
-                Ok(()) => {
-                    inst.time = t + h;
-                    fmi2Status::fmi2OK
-                }
-                Err(e) => {
-                    inst.phase = Phase::Error;
-                    inst.error(&format!("fmi2DoStep at t = {t}: {e}"))
-                }
-            }
-        })
-    }
-}
-
-/// The functions this framework does not provide: log and return fmi2Error.
-///
-/// # Safety
-/// See [`with_instance`].
-pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, function, |inst| {
-            inst.error(&format!("{function} is not supported: {why}"))
-        })
-    }
-}
-
-/// `fmi2GetStatus` and friends: only the real status (last successful
-/// time) and the boolean one (terminated: never) are available.
-///
-/// # Safety
-/// `out` is valid for one write; see [`with_instance`].
-pub unsafe fn get_status<M: Model, T>(
-    c: fmi2Component,
-    function: &str,
-    kind: fmi2StatusKind,
-    out: *mut T,
-    value: impl FnOnce(&Instance<M>, fmi2StatusKind) -> Option<T>,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, function, |inst| {
-            if out.is_null() {
-                return inst.error(&format!("{function}: value is NULL"));
-            }
-            match value(inst, kind) {
-                Some(v) => {
-                    // SAFETY: non-null and valid for one write by contract.
-                    out.write(v);
-                    fmi2Status::fmi2OK
-                }
-                None => {
-                    inst.log(
-                        fmi2Status::fmi2Discard,
-                        LOG_WARNING,
-                        &format!(
-                            "{function}: status kind {} is not available (steps are synchronous)",
-                            kind.0
-                        ),
-                    );
-                    fmi2Status::fmi2Discard
-                }
-            }
-        })
-    }
-}
-
-/// The value of `fmi2GetRealStatus`.
-pub fn real_status<M: Model>(inst: &Instance<M>, kind: fmi2StatusKind) -> Option<f64> {
-    (kind == fmi2StatusKind::fmi2LastSuccessfulTime).then_some(inst.time)
-}
-
-/// The value of `fmi2GetBooleanStatus`.
-pub fn boolean_status<M: Model>(_inst: &Instance<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
-    (kind == fmi2StatusKind::fmi2Terminated).then_some(fmi2False)
-}
-
-const STATE_PHASES: [Phase; 4] = [
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::Terminated,
-    Phase::Error,
-];
-
-/// `fmi2GetFMUstate`: a new snapshot, or an update of the one given.
-///
-/// # Safety
-/// `state` is valid for reading and writing one pointer, which is null or a
-/// snapshot from this FMU; see [`with_instance`].
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
-            if let Err(s) = inst.require("fmi2GetFMUstate", &STATE_PHASES) {
-                return s;
-            }
-            if state.is_null() {
-                return inst.error("fmi2GetFMUstate: FMUstate is NULL");
-            }
-            let snap = Snapshot {
-                guid: inst.guid.clone(),
-                model: inst.model.clone(),
-                phase: inst.phase,
-                time: inst.time,
-                start_time: inst.start_time,
-            };
-            let old = *state;
-            if old.is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else {
-                // SAFETY: a non-null state is one we made for this FMU type.
-                let existing = &mut *(old as *mut Snapshot<M>);
-                *existing = snap;
-            }
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// `fmi2SetFMUstate`.
-///
-/// # Safety
-/// `state` is null or a snapshot from this FMU type; see [`with_instance`].
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
-            if let Err(s) = inst.require("fmi2SetFMUstate", &STATE_PHASES) {
-                return s;
-            }
-            if state.is_null() {
-                return inst.error("fmi2SetFMUstate: FMUstate is NULL");
-            }
-            // SAFETY: non-null states passed to us are our snapshots.
-            let snap = &*(state as *const Snapshot<M>);
-            if snap.guid != inst.guid {
-                return inst
-                    .error("fmi2SetFMUstate: the state belongs to an FMU with another GUID");
-            }
-            inst.model = snap.model.clone();
-            inst.phase = snap.phase;
-            inst.time = snap.time;
-            inst.start_time = snap.start_time;
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// `fmi2FreeFMUstate`.
-///
-/// # Safety
-/// `state` is null or valid for reading and writing one pointer, which is
-/// null or our snapshot; see [`with_instance`].
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2FreeFMUstate", |_inst| {
-            if !state.is_null() && !(*state).is_null() {
-                // SAFETY: made by Box::into_raw in get_fmu_state or
-                // de_serialize_fmu_state, and given up by the master here.
-                drop(Box::from_raw(*state as *mut Snapshot<M>));
-                *state = std::ptr::null_mut();
-            }
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-fn serialize_snapshot<M: Model>(s: &Snapshot<M>) -> Vec<u8> {
-    let mut out = Vec::with_capacity(64);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&(s.guid.len() as u32).to_le_bytes());
-    out.extend_from_slice(s.guid.as_bytes());
-    out.push(s.phase.code());
-    out.extend_from_slice(&s.time.to_le_bytes());
-    out.extend_from_slice(&s.start_time.to_le_bytes());
-    s.model.serialize(&mut out);
-    out
-}
-
-/// `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `state` is our snapshot; `size` is valid for one write.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializedFMUstateSize", |inst| {
-            if state.is_null() || size.is_null() {
-                return inst.error("fmi2SerializedFMUstateSize: FMUstate or size is NULL");
-            }
-            // SAFETY: our snapshot by contract.
-            *size = serialize_snapshot(&*(state as *const Snapshot<M>)).len();
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// `fmi2SerializeFMUstate`.
-///
-/// # Safety
-/// `state` is our snapshot; `bytes` has room for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    bytes: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2SerializeFMUstate", |inst| {
-            if state.is_null() || bytes.is_null() {
-                return inst.error("fmi2SerializeFMUstate: FMUstate or serializedState is NULL");
-            }
-            // SAFETY: our snapshot by contract.
-            let data = serialize_snapshot(&*(state as *const Snapshot<M>));
-            if data.len() > size {
-                return inst.error(&format!(
-                    "fmi2SerializeFMUstate: the buffer holds {size} bytes but the state needs {}",
-                    data.len()
-                ));
-            }
-            // SAFETY: `bytes` has at least `size >= data.len()` bytes.
-            std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, data.len());
-            fmi2Status::fmi2OK
-        })
-    }
-}
-
-/// `fmi2DeSerializeFMUstate`.
-///
-/// # Safety
-/// `bytes` has `size` readable bytes; `state` is valid for one write.
-pub unsafe fn de_serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    bytes: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    // SAFETY: forwarded contract.
-    unsafe {
-        with_instance::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
-            if bytes.is_null() || state.is_null() {
-                return inst.error("fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL");
-            }
-            // SAFETY: `size` readable bytes by contract.
-            let data = std::slice::from_raw_parts(bytes as *const u8, size);
-            match parse_snapshot::<M>(&inst.model, data) {
-                Ok(snap) if snap.guid == inst.guid => {
-                    *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-                    fmi2Status::fmi2OK
-                }
-                Ok(_) => inst.error(
-                    "fmi2DeSerializeFMUstate: the state belongs to an FMU with another GUID",
-                ),
-                Err(e) => inst.error(&format!("fmi2DeSerializeFMUstate: {e}")),
-            }
-        })
-    }
-}
-
-fn parse_snapshot<M: Model>(template: &M, data: &[u8]) -> Result<Snapshot<M>, String> {
-    let short = || "the serialized state is truncated".to_string();
-    if data.len() < MAGIC.len() + 4 || &data[..MAGIC.len()] != MAGIC {
-        return Err("the bytes are not a serialized state of this FMU".to_string());
-    }
-    let mut pos = MAGIC.len();
-    let len = u32::from_le_bytes(data[pos..pos + 4].try_into().map_err(|_| short())?) as usize;
-    pos += 4;
-    let guid = std::str::from_utf8(data.get(pos..pos + len).ok_or_else(short)?)
-        .map_err(|_| "bad GUID in the serialized state".to_string())?
-        .to_string();
-    pos += len;
-    let phase = Phase::from_code(*data.get(pos).ok_or_else(short)?)
-        .ok_or("bad state code in the serialized state")?;
-    pos += 1;
-    let f = |p: usize| -> Result<f64, String> {
-        Ok(f64::from_le_bytes(
-            data.get(p..p + 8)
-                .ok_or_else(short)?
-                .try_into()
-                .map_err(|_| short())?,
-        ))
-    };
-    let time = f(pos)?;
-    let start_time = f(pos + 8)?;
-    pos += 16;
-    let model = template.deserialize(&data[pos..])?;
-    Ok(Snapshot {
-        guid,
-        model,
-        phase,
-        time,
-        start_time,
-    })
 }
 
 /// The typed view of a model's variable table that FMU crates build once:
