@@ -255,6 +255,7 @@ pub fn simulate(
         interval: None,
         mode: Mode::GaussSeidel,
         record: columns.iter().map(|c| c.to_string()).collect(),
+        initial: crate::cosim::Initial::Propagated,
     };
     // Step: 0.1 rad throughout; doublet: +0.1 on [0, 1), -0.1 on [1, 2).
     let mut drive = |t: f64, v: &mut [f64]| {

@@ -676,11 +676,27 @@ impl System {
     }
 
     /// Checks the system, applies the values given with
-    /// [`System::set_start`], initialises every component and returns the
-    /// Gauss-Seidel order.
+    /// [`System::set_start`], initialises every component with connected
+    /// inputs propagated in Initialization Mode ([`Initial::Propagated`],
+    /// system inputs at their start values) and returns the Gauss-Seidel
+    /// order.
     pub fn initialize(&mut self, start: f64) -> Result<Vec<usize>, SystemError> {
+        self.initialize_with(start, Initial::Propagated, None)
+    }
+
+    /// [`System::initialize`] with the choice of what connected inputs hold
+    /// during Initialization Mode, and the system inputs' values at the
+    /// start (`None`: their start values).
+    pub fn initialize_with(
+        &mut self,
+        start: f64,
+        initial: Initial,
+        inputs: Option<&[f64]>,
+    ) -> Result<Vec<usize>, SystemError> {
         self.check_inputs()?;
         let plan = self.plan()?;
+        let order = plan.order.clone();
+        self.plan = Some(plan);
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.setup_experiment(start, None);
             self.call(c, start, r)?;
@@ -699,11 +715,23 @@ impl System {
             }
             let r = self.comps[c].inst.enter_initialization_mode();
             self.call(c, start, r)?;
+        }
+        for i in 0..self.inputs.len() {
+            let v = inputs
+                .and_then(|u| u.get(i).copied())
+                .unwrap_or_else(|| self.input_start(i));
+            self.set_input(i, v);
+        }
+        if initial == Initial::Propagated {
+            // Every connected input takes its source's value at the start,
+            // in dependency order, as at a communication point: an FMU that
+            // initialises from its inputs sees the system's values.
+            self.resolve_inputs(start, Mode::GaussSeidel)?;
+        }
+        for c in 0..self.comps.len() {
             let r = self.comps[c].inst.exit_initialization_mode();
             self.call(c, start, r)?;
         }
-        let order = plan.order.clone();
-        self.plan = Some(plan);
         self.collect_warnings(start);
         Ok(order)
     }
@@ -1065,7 +1093,9 @@ impl System {
             }
             cols.push((c, v.value_reference, ty));
         }
-        self.initialize(opts.start)?;
+        let mut first = vec![0.0; self.inputs.len()];
+        drive(opts.start, &mut first);
+        self.initialize_with(opts.start, opts.initial, Some(&first))?;
         // In Gauss-Seidel the slots hold every connected output's value at
         // this instant (an output never depends on an input set after it
         // was read), so those columns are copied from there; the other
@@ -1113,7 +1143,17 @@ impl System {
                 for (i, v) in values.iter().enumerate() {
                     self.set_input(i, *v);
                 }
-                self.resolve_inputs(t, opts.mode)?;
+                // Gauss-Seidel records the resolved instant. A Jacobi master's
+                // outputs at t are those it reads before setting any input
+                // at t (what libcosim and fmpy record): with direct
+                // feedthrough, reading after the inputs were set would show
+                // values no Jacobi master sees.
+                let jacobi = opts.mode == Mode::Jacobi;
+                // With start values, the first step runs on them.
+                let resolve = k > 0 || opts.initial == Initial::Propagated;
+                if resolve && !jacobi {
+                    self.resolve_inputs(t, opts.mode)?;
+                }
                 if k % every == 0 || k == total {
                     row[0] = t;
                     if let Some(p) = &self.plan {
@@ -1133,6 +1173,9 @@ impl System {
                     }
                     sink.row(&row).map_err(output)?;
                     rows += 1;
+                }
+                if resolve && jacobi {
+                    self.resolve_inputs(t, opts.mode)?;
                 }
                 if k < total {
                     self.step_components(t, h)?;
@@ -1198,6 +1241,25 @@ pub struct RunOptions {
     pub mode: Mode,
     /// Columns `comp.var`; empty records every output.
     pub record: Vec<String>,
+    /// What connected inputs hold during Initialization Mode.
+    pub initial: Initial,
+}
+
+/// What connected inputs hold while the FMUs are in Initialization Mode.
+/// Masters differ: libcosim and OMSimulator propagate connected values
+/// before leaving it, fmpy's `simulate_ssp` leaves every input at its start
+/// value through the first step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Initial {
+    /// Each connected input takes its source's value in dependency order
+    /// (system inputs their values at the start) before
+    /// fmi2ExitInitializationMode.
+    #[default]
+    Propagated,
+    /// Inputs keep their start values in Initialization Mode and through
+    /// the first communication step; connections carry values from the end
+    /// of the first step on (fmpy's `simulate_ssp`).
+    StartValues,
 }
 
 /// What a finished run did.

@@ -53,6 +53,8 @@ pub struct SimulateArgs {
     pub mode: Mode,
     /// Columns to record (default: every output).
     pub record: Vec<String>,
+    /// What connected inputs hold in Initialization Mode.
+    pub initial: crate::cosim::Initial,
 }
 
 /// A system built and configured, with its input driver.
@@ -201,6 +203,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
         interval: args.interval,
         mode: args.mode,
         record: args.record.iter().map(|r| qualify(r)).collect(),
+        initial: args.initial,
     };
     // Check the grid now, so that a bad step is reported before any FMU
     // is initialised.

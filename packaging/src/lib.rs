@@ -168,6 +168,8 @@ const QUANTISER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Each channel samples i
 /// The semantics section of the MultirateController documentation.
 const CONTROLLER_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>Base frames at multiples of <code>base_period</code> from the start. At frame <code>n</code> each group with <code>n mod N_g = 0</code> recomputes <code>c_g = G_g v - H_g y_g</code> (commands <code>v</code>, the group's measurements <code>y_g</code>) and holds it; the contribution applied at frame <code>n</code> is the one computed at frame <code>n - d_g</code> (its computational delay; zero before the first), and each output is the sum of the applied contributions of all groups, clamped to its limits. Convention: <code>u = v - H y</code>.</p>\n<p>At a frame instant on a communication point the outputs already show that frame's law on the current inputs (direct feedthrough for undelayed groups, declared in ModelStructure); a frame strictly inside a communication step uses the inputs held over the step. Every gain entry is a fixed parameter <code>&lt;group&gt;.H[i,j]</code>, <code>&lt;group&gt;.G[i,j]</code>.</p>\n";
 
+const STIMULUS_SEMANTICS: &str = "<h2>Semantics</h2>\n<p>No inputs; each output is one signal of the configuration at the FMU's time: <code>constant</code> (<code>value</code>), <code>step</code> (<code>offset</code>, then <code>offset + amplitude</code> from <code>start</code>), <code>pulse</code> (<code>offset + amplitude</code> on <code>[start, start + width)</code>), <code>doublet</code> (<code>+amplitude</code> on <code>[start, start + width)</code>, <code>-amplitude</code> on <code>[start + width, start + 2 width)</code>), <code>ramp</code> (<code>offset + slope (t - start)</code> until <code>end</code>, held after), <code>sine</code> (<code>offset + amplitude sin(2 pi frequency (t - start) + phase)</code> from <code>start</code>) and <code>table</code> (points linear or held; a repeated time is a jump). Switches are right-continuous: a switch at a communication point shows at that point.</p>\n<p>Time counts integer ticks from the experiment start, so drifting float time, nanosecond grids and closing sliver steps give the same outputs; every switching time is a whole number of ticks. Each numeric setting is a fixed parameter <code>&lt;signal&gt;.&lt;setting&gt;</code>.</p>\n";
+
 /// A configuration that packaging can turn into an FMU: it has a name, and
 /// validating it yields the description the binary will rebuild.
 pub trait Packable: Sized {
@@ -231,6 +233,23 @@ impl Packable for fmu_controller::config::ControllerConfig {
     }
     fn to_toml(&self) -> String {
         fmu_controller::config::ControllerConfig::to_toml(self)
+    }
+}
+
+impl Packable for fmu_stimulus::config::StimulusConfig {
+    const SEMANTICS: &'static str = STIMULUS_SEMANTICS;
+    fn read(path: &Path) -> Result<Self, String> {
+        Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn describe(&self, file: &str) -> Result<ModelDescription, String> {
+        let ready = self.validate(file).map_err(|e| e.to_string())?;
+        Ok(fmu_stimulus::Stimulus::new(self, ready, file).1)
+    }
+    fn to_toml(&self) -> String {
+        fmu_stimulus::config::StimulusConfig::to_toml(self)
     }
 }
 
@@ -312,8 +331,23 @@ pub fn package_controller(
     )
 }
 
+/// [`package`] for a Stimulus, with `default` when no file is given.
+pub fn package_stimulus(
+    config: Option<&Path>,
+    default: fmu_stimulus::config::StimulusConfig,
+    name: Option<&str>,
+    binary: &Path,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
+    package(config, default, name, binary, out_dir)
+}
+
 /// Packages every default FMU of the case study (Aircraft, ADC, DAC,
-/// MultirateController) from the cdylibs in `binary_dir`.
+/// MultirateController, and the pilots PilotStep and PilotDoublet) from the
+/// cdylibs in `binary_dir`, with the systems: `CaseStudy.ssp` (the pilot's
+/// commands as system inputs) and the closed `CaseStudyStep.ssp` and
+/// `CaseStudyDoublet.ssp` (a `pilot` component drives them, and the system
+/// has no connectors of its own, for masters without system connectors).
 pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
     use fmu_zoh_quantiser::config::ZohConfig;
     let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
@@ -333,6 +367,39 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
             out_dir,
         )?,
     ];
+    let stim = binary_dir.join("libfmu_stimulus_export.so");
+    use fmu_stimulus::config::StimulusConfig;
+    let pilots = [
+        package_stimulus(None, StimulusConfig::pilot_step(), None, &stim, out_dir)?,
+        package_stimulus(None, StimulusConfig::default(), None, &stim, out_dir)?,
+    ];
+    let mut closed = Vec::new();
+    for (name, pilot, stop) in [
+        ("CaseStudyStep", &pilots[0], 1.0),
+        ("CaseStudyDoublet", &pilots[1], 10.0),
+    ] {
+        let ssp = out_dir.join(format!("{name}.ssp"));
+        let mut connections = master::ssp::case_study_connections();
+        for c in ["eta_cmd", "thrust_cmd"] {
+            connections.push((format!("pilot.{c}"), format!("controller.{c}")));
+        }
+        let system = master::ssp::SspSystem {
+            name,
+            components: vec![
+                ("pilot", pilot),
+                ("plant", &fmus[0]),
+                ("adc", &fmus[1]),
+                ("controller", &fmus[3]),
+                ("dac", &fmus[2]),
+            ],
+            connections,
+            inputs: Vec::new(),
+            parameters: Vec::new(),
+            stop_time: stop,
+        };
+        master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
+        closed.push(ssp);
+    }
     // The whole loop as an SSP, for other masters: the pilot's elevator
     // and thrust commands are the system's inputs.
     let ssp = out_dir.join("CaseStudy.ssp");
@@ -354,7 +421,9 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
     };
     master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
     let mut all = fmus;
+    all.extend(pilots);
     all.push(ssp);
+    all.extend(closed);
     Ok(all)
 }
 

@@ -45,18 +45,23 @@ enum Cmd {
     Header,
     /// Build the FMU binaries (release) and package FMUs into target/fmu:
     /// with no option, every default FMU of the case study (Aircraft, ADC,
-    /// DAC, MultirateController); with --plant, --quantiser or
-    /// --controller, the user's configuration.
+    /// DAC, MultirateController, PilotStep, PilotDoublet) and the systems
+    /// CaseStudy.ssp, CaseStudyStep.ssp and CaseStudyDoublet.ssp; with
+    /// --plant, --quantiser, --controller or --stimulus, the user's
+    /// configuration.
     Fmu {
         /// A plant configuration file (TOML).
-        #[arg(long, conflicts_with_all = ["quantiser", "controller"])]
+        #[arg(long, conflicts_with_all = ["quantiser", "controller", "stimulus"])]
         plant: Option<PathBuf>,
         /// A ZohQuantiser (ADC/DAC) configuration file (TOML).
-        #[arg(long, conflicts_with = "controller")]
+        #[arg(long, conflicts_with_all = ["controller", "stimulus"])]
         quantiser: Option<PathBuf>,
         /// A MultirateController configuration file (TOML).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "stimulus")]
         controller: Option<PathBuf>,
+        /// A Stimulus (test signals) configuration file (TOML).
+        #[arg(long)]
+        stimulus: Option<PathBuf>,
         /// The model name and identifier (default: the config's `name`).
         #[arg(long)]
         name: Option<String>,
@@ -125,6 +130,7 @@ fn run() -> Result<ExitCode> {
             plant,
             quantiser,
             controller,
+            stimulus,
             name,
             out,
         } => {
@@ -155,9 +161,17 @@ fn run() -> Result<ExitCode> {
                     &bin.join("libfmu_controller_export.so"),
                     &out,
                 )?]
+            } else if let Some(p) = stimulus {
+                vec![packaging::package_stimulus(
+                    Some(&p),
+                    fmu_stimulus::config::StimulusConfig::default(),
+                    name,
+                    &bin.join("libfmu_stimulus_export.so"),
+                    &out,
+                )?]
             } else {
                 if name.is_some() {
-                    anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser or --controller");
+                    anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser, --controller or --stimulus");
                 }
                 packaging::package_defaults(&bin, &out)?
             };
@@ -263,6 +277,7 @@ fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
         "fmu-plant-export",
         "fmu-zoh-quantiser-export",
         "fmu-controller-export",
+        "fmu-stimulus-export",
     ];
     let mut cmd = Command::new(cargo);
     cmd.current_dir(root)

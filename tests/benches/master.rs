@@ -100,6 +100,7 @@ fn case_study(c: &mut Criterion) {
             .iter()
             .map(|s| s.to_string())
             .collect(),
+        initial: master::cosim::Initial::Propagated,
     };
     let mut group = c.benchmark_group("case_study_10s");
     group.sample_size(20);

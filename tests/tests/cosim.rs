@@ -332,6 +332,7 @@ fn the_ideal_case_study_as_an_ssp_file_reads_back_and_its_gauss_seidel_run_equal
             .iter()
             .map(|s| s.to_string())
             .collect(),
+        initial: master::cosim::Initial::Propagated,
     };
     let mut rec = master::cosim::Recording::default();
     let command = integration_tests::f4e_command;
@@ -421,6 +422,7 @@ fn jacobi_mode_equals_the_cores_delay_augmented_model() {
             .iter()
             .map(|s| s.to_string())
             .collect(),
+        initial: master::cosim::Initial::Propagated,
     };
     let mut rec = master::cosim::Recording::default();
     s.run(

@@ -23,6 +23,7 @@ fn options(stop: f64, step: f64, mode: Mode, record: &[&str]) -> RunOptions {
         interval: None,
         mode,
         record: record.iter().map(|s| s.to_string()).collect(),
+        initial: master::cosim::Initial::Propagated,
     }
 }
 

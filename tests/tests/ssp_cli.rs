@@ -103,6 +103,7 @@ fn parameter_bindings_apply_with_system_bindings_winning() {
         interval: None,
         mode: Mode::GaussSeidel,
         record: vec!["a.signalOut".into(), "a.timeConstant".into()],
+        initial: master::cosim::Initial::Propagated,
     };
     opened
         .system
@@ -262,6 +263,7 @@ fn dfc_simulate_runs_a_system_file_as_the_library_does() {
                 interval: Some(0.0125),
                 mode: Mode::GaussSeidel,
                 record: vec!["plant.q".into(), "plant.theta".into(), "dac.eta_out".into()],
+                initial: master::cosim::Initial::Propagated,
             },
             &mut |_, v| v[eta] = 0.1,
             &mut rec,

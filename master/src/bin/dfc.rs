@@ -61,6 +61,12 @@ enum Cmd {
         /// masters: one step of delay per feedthrough connection).
         #[arg(long)]
         jacobi: bool,
+        /// What connected inputs hold in Initialization Mode: `propagated`
+        /// (their sources' values, in dependency order, as libcosim and
+        /// OMSimulator do) or `start` (their start values through the first
+        /// step, as fmpy's simulate_ssp does).
+        #[arg(long, value_enum, default_value = "propagated")]
+        initial_inputs: InitialInputs,
         /// Variables to record, comma-separated (default: every output).
         #[arg(long, value_delimiter = ',')]
         record: Vec<String>,
@@ -387,6 +393,15 @@ impl Sink for CliSink {
     }
 }
 
+/// `--initial-inputs`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum InitialInputs {
+    /// Sources' values, propagated in Initialization Mode.
+    Propagated,
+    /// Start values through the first step.
+    Start,
+}
+
 fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
@@ -409,6 +424,7 @@ fn run() -> Result<ExitCode> {
             sets,
             input,
             jacobi,
+            initial_inputs,
             record,
         } => {
             let args = master::simulate::SimulateArgs {
@@ -425,6 +441,10 @@ fn run() -> Result<ExitCode> {
                     Mode::GaussSeidel
                 },
                 record,
+                initial: match initial_inputs {
+                    InitialInputs::Propagated => master::cosim::Initial::Propagated,
+                    InitialInputs::Start => master::cosim::Initial::StartValues,
+                },
             };
             let mut prepared = master::simulate::prepare(&args)?;
             for n in &prepared.notes {
