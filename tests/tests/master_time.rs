@@ -87,7 +87,7 @@ fn first_difference(a: &[Vec<u64>], b: &[Vec<u64>]) -> Option<usize> {
     (0..a.len().max(b.len())).find(|&k| a.get(k) != b.get(k))
 }
 
-const SAMPLED: [&str; 3] = ["ADC", "DAC", "MultirateController"];
+const SAMPLED: [&str; 4] = ["ADC", "DAC", "MultirateController", "PilotDoublet"];
 
 /// Exact points: start + k h computed once per point.
 fn exact(start: f64, h: f64, n: usize) -> Vec<f64> {
