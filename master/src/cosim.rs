@@ -28,6 +28,7 @@
 use std::path::Path;
 
 use fmi2::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
+use fmi2::types::fmi2Status;
 use thiserror::Error;
 
 use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
@@ -974,6 +975,17 @@ impl System {
     /// holds every sample instant and is no longer than the shortest step
     /// an FMU without a schedule recommends (its DefaultExperiment).
     pub fn grid(&self, requested: Option<f64>) -> Result<f64, SystemError> {
+        self.derive_step(requested)?.ok_or_else(|| {
+            SystemError::Grid(
+                "no FMU declares a sample schedule or a default step; give the step explicitly"
+                    .to_string(),
+            )
+        })
+    }
+
+    /// [`System::grid`], with `None` where nothing constrains the step (no
+    /// schedule, no DefaultExperiment stepSize, none requested).
+    fn derive_step(&self, requested: Option<f64>) -> Result<Option<f64>, SystemError> {
         let mut schedules = Vec::new();
         let mut recommended = f64::INFINITY;
         for c in &self.comps {
@@ -1007,7 +1019,7 @@ impl System {
                     )));
                 }
             }
-            return Ok(h);
+            return Ok(Some(h));
         }
         let mut g = 0u64;
         for (name, period, offset) in &schedules {
@@ -1021,22 +1033,38 @@ impl System {
             }
         }
         if g == 0 {
-            return if recommended.is_finite() {
-                Ok(recommended)
-            } else {
-                Err(SystemError::Grid(
-                    "no FMU declares a sample schedule or a default step; give the step explicitly"
-                        .to_string(),
-                ))
-            };
+            return Ok(recommended.is_finite().then_some(recommended));
         }
         let base = g as f64 * 1e-9;
         if recommended < base {
             let n = (base / recommended - 1e-9).ceil();
-            Ok(base / n)
+            Ok(Some(base / n))
         } else {
-            Ok(base)
+            Ok(Some(base))
         }
+    }
+
+    /// The step of a run of `span` seconds: [`System::grid`]'s, or where
+    /// nothing gives one (no schedule, no DefaultExperiment stepSize, none
+    /// requested) fmpy's rule, [`fmpy_step`] (then `true`).
+    pub fn choose_step(
+        &self,
+        requested: Option<f64>,
+        span: f64,
+    ) -> Result<(f64, bool), SystemError> {
+        Ok(match self.derive_step(requested)? {
+            Some(h) => (h, false),
+            None => (fmpy_step(span), true),
+        })
+    }
+
+    /// Whether component `name` asks to stop (fmi2GetBooleanStatus with
+    /// fmi2Terminated is true); an FMU that cannot say does not.
+    fn asks_to_terminate(&mut self, name: &str) -> bool {
+        self.comps
+            .iter_mut()
+            .find(|c| c.name == name)
+            .is_some_and(|c| c.inst.terminated().unwrap_or(false))
     }
 
     /// Runs from `opts.start` to `opts.stop`: inputs from `drive` (called at
@@ -1050,7 +1078,6 @@ impl System {
         drive: &mut dyn FnMut(f64, &mut [f64]),
         sink: &mut dyn Sink,
     ) -> Result<RunReport, SystemError> {
-        let h = self.grid(opts.step)?;
         let span = opts.stop - opts.start;
         if !(span > 0.0 && span.is_finite()) {
             return Err(SystemError::Grid(format!(
@@ -1058,6 +1085,7 @@ impl System {
                 opts.stop, opts.start
             )));
         }
+        let (h, default_rule) = self.choose_step(opts.step, span)?;
         let steps = (span / h).round();
         if !is_multiple(span, h) {
             return Err(SystemError::Grid(format!(
@@ -1136,6 +1164,8 @@ impl System {
         sink.header(&columns).map_err(output)?;
         let total = steps as u64;
         let mut rows = 0u64;
+        let mut ended: Option<(String, f64)> = None;
+        let mut taken = total;
         let result = (|| -> Result<(), SystemError> {
             for k in 0..=total {
                 let t = opts.start + k as f64 * h;
@@ -1178,7 +1208,20 @@ impl System {
                     self.resolve_inputs(t, opts.mode)?;
                 }
                 if k < total {
-                    self.step_components(t, h)?;
+                    match self.step_components(t, h) {
+                        // fmi2Discard with fmi2Terminated: the FMU ends the
+                        // run at t, normally (the Reference FMUs' Stair).
+                        Err(SystemError::Call {
+                            component, source, ..
+                        }) if source.status == fmi2Status::fmi2Discard
+                            && self.asks_to_terminate(&component) =>
+                        {
+                            ended = Some((component, t));
+                            taken = k;
+                            return Ok(());
+                        }
+                        r => r?,
+                    }
                     if k % 1024 == 0 {
                         sink.progress(k as f64 / total as f64);
                     }
@@ -1195,11 +1238,14 @@ impl System {
         let finished = sink.finish().map_err(output);
         result?;
         finished?;
-        self.terminate(opts.stop)?;
+        let end = ended.as_ref().map_or(opts.stop, |e| e.1);
+        self.terminate(end)?;
         Ok(RunReport {
             step: h,
-            steps: total,
+            steps: taken,
             rows,
+            default_step_rule: default_rule,
+            terminated_by: ended,
         })
     }
 }
@@ -1263,7 +1309,7 @@ pub enum Initial {
 }
 
 /// What a finished run did.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
     /// The communication step used.
     pub step: f64,
@@ -1271,6 +1317,34 @@ pub struct RunReport {
     pub steps: u64,
     /// Rows written.
     pub rows: u64,
+    /// The step came from fmpy's rule ([`fmpy_step`]): nothing else gave one.
+    pub default_step_rule: bool,
+    /// The component that asked to terminate (fmi2Discard from
+    /// fmi2DoStep, then fmi2Terminated true) and the time the run ended.
+    pub terminated_by: Option<(String, f64)>,
+}
+
+/// fmpy's default communication step for a run of `span` seconds (its
+/// `auto_interval`): `10^(round(log10 span) - 3)`, scaled so that the run
+/// takes 500 to 1000 steps.
+pub fn fmpy_step(span: f64) -> f64 {
+    let h = 10f64.powf(span.log10().round() - 3.0);
+    let n = span / h;
+    if n >= 2500.0 {
+        h * 5.0
+    } else if n >= 2000.0 {
+        h * 4.0
+    } else if n >= 1000.0 {
+        h * 2.0
+    } else if n <= 200.0 {
+        h / 5.0
+    } else if n <= 250.0 {
+        h / 4.0
+    } else if n <= 500.0 {
+        h / 2.0
+    } else {
+        h
+    }
 }
 
 /// Where a run's rows go.

@@ -114,7 +114,7 @@ fn parse_value(text: &str, kind: &VariableKind) -> Result<Value, String> {
 pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     let arg = SimulateError::Argument;
     let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
-    let (mut system, ssp, single, default_start, default_stop, notes) = match ext {
+    let (mut system, ssp, single, default_start, default_stop, mut notes) = match ext {
         "ssp" | "ssd" => {
             let mut opened = crate::ssp::open(&args.file)?;
             let system = std::mem::take(&mut opened.system);
@@ -207,7 +207,13 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     };
     // Check the grid now, so that a bad step is reported before any FMU
     // is initialised.
-    system.grid(options.step)?;
+    let (h, by_rule) = system.choose_step(options.step, options.stop - options.start)?;
+    if by_rule {
+        notes.push(format!(
+            "no FMU gives a default step (DefaultExperiment stepSize) or a sample schedule: using {h} s, fmpy's rule for a run of {} s (give --step to choose)",
+            options.stop - options.start
+        ));
+    }
     Ok(Prepared {
         system,
         _ssp: ssp,

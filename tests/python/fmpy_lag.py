@@ -3,6 +3,10 @@
     fmpy_lag.py FMU CSV           validate, then simulate as Co-Simulation
                                   with signalIn = 1 and write time,signalOut
     fmpy_lag.py --ssp SSP         read and schema-validate a system file
+    fmpy_lag.py --default FMU STOP CSV [NAME=VALUE ...]
+                                  simulate as Co-Simulation with fmpy's own
+                                  default step and output interval and the
+                                  given start values; write time,signalOut
 
 fmpy's validation of the description must find no problem; the CS run
 uses a 0.01 s step to 2 s. Both print 'ok' on success.
@@ -12,6 +16,17 @@ import sys
 
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
+
+
+def default(path, stop, csv, *sets):
+    starts = {k: float(v) for k, v in (s.split("=") for s in sets)}
+    result = simulate_fmu(path, fmi_type="CoSimulation", stop_time=float(stop),
+                          start_values=starts, output=["signalOut"])
+    with open(csv, "w") as f:
+        f.write("time,signalOut\n")
+        for row in result:
+            f.write("%r,%r\n" % (float(row["time"]), float(row["signalOut"])))
+    print("ok")
 
 
 def fmu(path, csv):
@@ -37,5 +52,7 @@ def ssp(path):
 if __name__ == "__main__":
     if sys.argv[1] == "--ssp":
         ssp(sys.argv[2])
+    elif sys.argv[1] == "--default":
+        default(*sys.argv[2:])
     else:
         fmu(sys.argv[1], sys.argv[2])

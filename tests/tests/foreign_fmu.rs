@@ -118,18 +118,30 @@ fn gauss_seidel_passes_foreign_feedthrough_at_the_same_instant_jacobi_one_step_l
             &mut rec,
         )
         .unwrap();
-        // A ramp u = t: a's output is x + D t, and what b receives differs
-        // from it exactly by D h when it was read before a's new input.
+        // A ramp u = t. Gauss-Seidel hands b what a shows at the same
+        // instant (a's output with its new input, x + D t). Jacobi records
+        // the outputs it reads before setting any input: b then holds what
+        // a showed one step before, and a shows its output on the input of
+        // one step before (x + D (t - h)).
+        let mut x = 0.0;
         for k in 1..rec.rows.len() {
-            let (a_out, b_in) = (rec.rows[k][1], rec.rows[k][2]);
-            let lag = match mode {
-                Mode::GaussSeidel => 0.0,
-                Mode::Jacobi => D * 0.01,
+            let (t, a_out, b_in) = (rec.rows[k][0], rec.rows[k][1], rec.rows[k][2]);
+            // a's state: the lag stepped exactly for the ramp's value held
+            // over each step.
+            let u = t - 0.01;
+            x = u + (x - u) * (-0.01f64 / 0.5).exp();
+            let (want, lag) = match mode {
+                Mode::GaussSeidel => (a_out, 0.0),
+                Mode::Jacobi => (rec.rows[k - 1][1], 0.01),
             };
             assert!(
-                (a_out - b_in - lag).abs() < 1e-15,
-                "{mode:?}, t = {}: a.signalOut {a_out}, b.signalIn {b_in}",
-                rec.rows[k][0]
+                (b_in - want).abs() < 1e-15,
+                "{mode:?}, t = {t}: a.signalOut {a_out}, b.signalIn {b_in}"
+            );
+            assert!(
+                (a_out - x - D * (t - lag)).abs() < 1e-12,
+                "{mode:?}, t = {t}: a.signalOut {a_out} vs {}",
+                x + D * (t - lag)
             );
         }
     }
@@ -383,4 +395,133 @@ fn the_grid_holds_every_declared_sample_instant_or_the_run_is_refused() {
         s.run(&opts, &mut |_, _| {}, &mut rec).unwrap_err().to_string(),
         "communication grid: the output interval 0.01 s is not a whole number of steps of 0.00625 s"
     );
+}
+
+/// The rows of a `time,...` CSV.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn an_fmu_that_asks_to_terminate_ends_the_run_normally_as_in_fmpy() {
+    // stopAt = 0.5: the step from 0.5 returns fmi2Discard and the FMU says
+    // fmi2Terminated (the Reference FMUs' Stair at 8.8 s).
+    let mut s = System::new();
+    s.add("lag", &lag_fmu()).unwrap();
+    s.set_start("lag.stopAt", Value::Real(0.5)).unwrap();
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    let mut rec = master::cosim::Recording::default();
+    let report = s
+        .run(
+            &options(2.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap();
+    assert_eq!(report.terminated_by, Some(("lag".to_string(), 0.5)));
+    assert_eq!(report.steps, 50);
+    assert_eq!(rec.rows.len(), 51);
+    assert!((rec.rows[50][0] - 0.5).abs() < 1e-12);
+    // The analytic lag at 0.5 s: y = 1 - exp(-t/T) + D.
+    assert!((rec.rows[50][1] - (1.0 - (-0.5f64 / 0.5).exp() + 0.25)).abs() < 1e-12);
+    // dfc: rows kept, a note, exit status 0.
+    let dir = scratch("terminate");
+    let out = dir.join("run.csv");
+    let (ok, _, err) = integration_tests::dfc(&[
+        "simulate",
+        lag_fmu().to_str().unwrap(),
+        "--stop",
+        "2",
+        "--set",
+        "stopAt=0.5",
+        "--set",
+        "signalIn=1",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("note: component 'Lag' asked to terminate at t = 0.5 (fmi2DoStep returned fmi2Discard and fmi2Terminated is true): the run ends there"),
+        "{err}"
+    );
+    assert!(err.contains("50 steps of 0.01 s, 51 rows written"), "{err}");
+    let rows = csv_rows(&out);
+    assert_eq!(rows.len(), 51);
+    // fmpy ends at the same time with the same value.
+    let fmpy = dir.join("fmpy.csv");
+    let said = integration_tests::run_python(
+        "fmpy_lag.py",
+        &[
+            "--default",
+            lag_fmu().to_str().unwrap(),
+            "2",
+            fmpy.to_str().unwrap(),
+            "stopAt=0.5",
+            "signalIn=1",
+        ],
+    );
+    assert!(said.trim().ends_with("ok"), "{said}");
+    let theirs = csv_rows(&fmpy);
+    let last = theirs.last().unwrap();
+    assert!((last[0] - 0.5).abs() < 1e-12, "fmpy ended at {}", last[0]);
+    assert!((last[1] - rows[50][1]).abs() < 1e-12);
+}
+
+#[test]
+fn without_a_default_step_dfc_takes_fmpys_rule_and_says_so() {
+    assert_eq!(master::cosim::fmpy_step(2.0), 0.004);
+    assert_eq!(master::cosim::fmpy_step(10.0), 0.02);
+    assert_eq!(master::cosim::fmpy_step(1.0), 0.002);
+    assert_eq!(master::cosim::fmpy_step(3.0), 0.005);
+    let dir = scratch("no-step");
+    let fmu = dir.join("Lag.fmu");
+    let description = lag_description().replace(" stepSize=\"0.01\"", "");
+    assert!(!description.contains("stepSize"));
+    let so = integration_tests::compile_lag(&dir, "Lag", &[]);
+    lag_archive(&fmu, &description, Some(std::fs::read(so).unwrap()));
+    let out = dir.join("run.csv");
+    let (ok, _, err) = integration_tests::dfc(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--set",
+        "signalIn=1",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("note: no FMU gives a default step (DefaultExperiment stepSize) or a sample schedule: using 0.004 s, fmpy's rule for a run of 2 s (give --step to choose)"),
+        "{err}"
+    );
+    // fmpy, left to itself, takes the same points and values.
+    let fmpy = dir.join("fmpy.csv");
+    integration_tests::run_python(
+        "fmpy_lag.py",
+        &[
+            "--default",
+            fmu.to_str().unwrap(),
+            "2",
+            fmpy.to_str().unwrap(),
+            "signalIn=1",
+        ],
+    );
+    let (ours, theirs) = (csv_rows(&out), csv_rows(&fmpy));
+    assert_eq!(ours.len(), 501);
+    assert_eq!(ours.len(), theirs.len());
+    let y = |r: &Vec<f64>| r[1];
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!((a[0] - b[0]).abs() < 1e-9, "time {} vs {}", a[0], b[0]);
+        assert!(
+            (y(a) - b[1]).abs() < 1e-12,
+            "at {}: {} vs {}",
+            a[0],
+            y(a),
+            b[1]
+        );
+    }
 }

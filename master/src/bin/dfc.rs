@@ -463,6 +463,9 @@ fn run() -> Result<ExitCode> {
             };
             match prepared.run(&mut sink) {
                 Ok(report) => {
+                    if let Some((component, t)) = &report.terminated_by {
+                        eprintln!("note: component '{component}' asked to terminate at t = {t} (fmi2DoStep returned fmi2Discard and fmi2Terminated is true): the run ends there");
+                    }
                     eprintln!(
                         "{} steps of {} s, {} rows written to {}{}",
                         report.steps,

@@ -718,6 +718,18 @@ impl Instance {
         self.check("fmi2GetBoolean", s)
     }
 
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU asks to
+    /// stop (after fmi2DoStep returned fmi2Discard).
+    pub fn terminated(&mut self) -> Result<bool, CallError> {
+        let mut v = fmi2False;
+        // SAFETY: `c` is our live instance; `v` is valid for the write.
+        let s = unsafe {
+            (self.api.get_boolean_status)(self.c, fmi2StatusKind::fmi2Terminated, &mut v)
+        };
+        self.check("fmi2GetBooleanStatus", s)?;
+        Ok(v != fmi2False)
+    }
+
     /// `fmi2DoStep`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         // SAFETY: `c` is our live instance.
