@@ -191,7 +191,9 @@ fn run() -> Result<ExitCode> {
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut child = Command::new(cargo)
                 .current_dir(&root)
-                .args(["test", "--workspace"])
+                // Every test binary runs even after one fails, so the closing
+                // line counts the whole suite.
+                .args(["test", "--workspace", "--no-fail-fast"])
                 .args(&cargo_args)
                 .env("DFC_PYTHON", &py)
                 .env("DFC_FMU_DIR", &fmu_dir)
