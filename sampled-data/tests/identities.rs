@@ -112,13 +112,22 @@ proptest! {
         let u = matrix(s.sys.inputs(), 1, &s.extra[20..]);
         let y = d.c() * &x0 + d.d() * &u;
         // Direct: advance by delta with the input held, then read y = C x + D u.
-        let want = if delta > 0.0 {
+        let xd = if delta > 0.0 {
             let (pd, qd) = phi_psi(s.sys.a(), s.sys.b(), delta).unwrap();
-            s.sys.c() * (pd * &x0 + qd * &u) + s.sys.d() * &u
+            pd * &x0 + qd * &u
         } else {
-            s.sys.c() * &x0 + s.sys.d() * &u
+            x0.clone()
         };
-        close("y(t + Delta)", &y, &want, 1e-12)?;
+        let want = s.sys.c() * &xd + s.sys.d() * &u;
+        // The output is a sum whose terms may cancel: rounding is relative
+        // to the terms' magnitudes, not to the (possibly tiny) result.
+        let terms = s.sys.c().abs() * xd.abs() + s.sys.d().abs() * u.abs();
+        let err = (&y - &want).amax();
+        prop_assert!(
+            err <= 1e-12 * terms.amax().max(1e-300),
+            "y(t + Delta): error {err:e} against terms of size {:e}\ngot {y:.6}want {want:.6}",
+            terms.amax()
+        );
     }
 
     #[test]
