@@ -390,12 +390,14 @@ impl StimulusConfig {
     /// The case study's pilot for the step runs: `eta_cmd` 0.1 rad from the
     /// start on, `thrust_cmd` 0 N.
     pub fn pilot_step() -> Self {
-        let mut cfg = StimulusConfig::default();
-        cfg.name = "PilotStep".to_string();
-        cfg.description = Some(
-            "The F-4E case study's pilot: a 0.1 rad elevator step at the start, no thrust command"
-                .to_string(),
-        );
+        let mut cfg = StimulusConfig {
+            name: "PilotStep".to_string(),
+            description: Some(
+                "The F-4E case study's pilot: a 0.1 rad elevator step at the start, no thrust command"
+                    .to_string(),
+            ),
+            ..StimulusConfig::default()
+        };
         let eta = &mut cfg.signals[0];
         eta.kind = Kind::Step;
         eta.width = None;
