@@ -33,22 +33,49 @@ pub const fmi2True: fmi2Boolean = 1;
 /// `fmi2False`.
 pub const fmi2False: fmi2Boolean = 0;
 
-/// Status returned by every function.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum fmi2Status {
+/// Status returned by every function: the C enum `fmi2Status`, received
+/// as the integer it is, so that a buggy FMU returning (or logging with) a
+/// value outside the enum is an error to report, not undefined behaviour.
+#[repr(transparent)]
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct fmi2Status(pub c_int);
+
+impl fmi2Status {
     /// All well.
-    fmi2OK = 0,
+    pub const fmi2OK: fmi2Status = fmi2Status(0);
     /// Something is not quite right, but the computation can go on.
-    fmi2Warning = 1,
+    pub const fmi2Warning: fmi2Status = fmi2Status(1);
     /// The step was not taken; the master may retry with another.
-    fmi2Discard = 2,
+    pub const fmi2Discard: fmi2Status = fmi2Status(2);
     /// The call failed; the instance may be reset or freed.
-    fmi2Error = 3,
+    pub const fmi2Error: fmi2Status = fmi2Status(3);
     /// The instance is unusable.
-    fmi2Fatal = 4,
+    pub const fmi2Fatal: fmi2Status = fmi2Status(4);
     /// An asynchronous step is still running.
-    fmi2Pending = 5,
+    pub const fmi2Pending: fmi2Status = fmi2Status(5);
+
+    /// The official name, or `None` for a value outside the enum.
+    pub fn name(self) -> Option<&'static str> {
+        [
+            "fmi2OK",
+            "fmi2Warning",
+            "fmi2Discard",
+            "fmi2Error",
+            "fmi2Fatal",
+            "fmi2Pending",
+        ]
+        .get(usize::try_from(self.0).ok()?)
+        .copied()
+    }
+}
+
+impl std::fmt::Debug for fmi2Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.name() {
+            Some(n) => f.write_str(n),
+            None => write!(f, "out-of-range status {}", self.0),
+        }
+    }
 }
 
 /// Kind of FMU being instantiated: the C enum `fmi2Type`, received as the

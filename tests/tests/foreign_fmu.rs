@@ -525,3 +525,31 @@ fn without_a_default_step_dfc_takes_fmpys_rule_and_says_so() {
         );
     }
 }
+
+#[test]
+fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
+    let dir = scratch("bad-status");
+    let so = compile_lag(&dir, "Lag", &["LAG_BAD_STATUS"]);
+    let fmu_path = dir.join("Lag.fmu");
+    lag_archive(
+        &fmu_path,
+        &lag_description(),
+        Some(std::fs::read(so).unwrap()),
+    );
+    let mut s = System::new();
+    s.add("lag", &fmu_path).unwrap();
+    let mut rec = Recording::default();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "component 'lag' at t = 0: fmi2DoStep returned out-of-range status 7"
+    );
+    assert_eq!(rec.rows.len(), 1, "the row before the failing step is kept");
+}
