@@ -266,7 +266,7 @@ impl fmi2::Model for MultirateController {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         let ticks = self
             .step
-            .ticks(h, (t - self.start) + h, self.now, self.tick)
+            .ticks(h, t, self.start, self.now, self.tick)
             .map_err(|e| e.to_string())?;
         self.advance(ticks);
         Ok(())

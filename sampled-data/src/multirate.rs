@@ -737,16 +737,17 @@ pub struct StepTicks {
 }
 
 impl StepTicks {
-    /// The ticks covered by a step of `h` seconds from tick `now` whose end
-    /// lies `end` seconds after the experiment start (`end = t + h - start`).
+    /// The ticks covered by a step of `h` seconds from tick `now`, the step
+    /// starting at `t` in an experiment that started at `start` (so that it
+    /// ends `(t - start) + h` seconds after the start).
     #[inline]
-    pub fn ticks(&mut self, h: f64, end: f64, now: u64, tick: f64) -> Result<u64> {
+    pub fn ticks(&mut self, h: f64, t: f64, start: f64, now: u64, tick: f64) -> Result<u64> {
         if let Some((bits, ticks)) = self.last {
             if bits == h.to_bits() {
                 return Ok(ticks);
             }
         }
-        self.convert(h, end, now, tick)
+        self.convert(h, (t - start) + h, now, tick)
     }
 
     #[cold]

@@ -316,25 +316,25 @@ fn step_ticks_take_what_masters_produce() {
     let mut s = StepTicks::default();
     let t = 9.999999999999966;
     let h = 0.00000000000003375077994860476;
-    assert_eq!(s.ticks(h, t + h, 10_000_000, tick).unwrap(), 0);
+    assert_eq!(s.ticks(h, t, 0.0, 10_000_000, tick).unwrap(), 0);
     // Slivers down to 1e-15 s and below.
     for h in [1e-15, 1e-18, 4e-10] {
         assert_eq!(
             StepTicks::default()
-                .ticks(h, 5.0 + h, 5_000_000, tick)
+                .ticks(h, 5.0, 0.0, 5_000_000, tick)
                 .unwrap(),
             0
         );
     }
     // A step size drifted by float arithmetic still counts its ticks.
     assert_eq!(
-        s.ticks(0.0125 * (1.0 + 1e-12), 0.0, 0, tick).unwrap(),
+        s.ticks(0.0125 * (1.0 + 1e-12), 0.0, 0.0, 0, tick).unwrap(),
         12_500
     );
     // Integer nanoseconds converted to seconds.
     assert_eq!(
         StepTicks::default()
-            .ticks(12_500_000.0 * 1e-9, 0.0125, 0, tick)
+            .ticks(12_500_000.0 * 1e-9, 0.0, 0.0, 0, tick)
             .unwrap(),
         12_500
     );
@@ -344,18 +344,22 @@ fn step_ticks_take_what_masters_produce() {
     let t = 49_999.987_500_666; // the master's drifted time (0.67 tick late)
     let h = 50_000.0 - t;
     assert_eq!(
-        StepTicks::default().ticks(h, t + h, now, tick).unwrap(),
+        StepTicks::default().ticks(h, t, 0.0, now, tick).unwrap(),
         12_500
     );
     // Really wrong: half a tick, a step ending before the clock, NaN, < 0.
     assert_eq!(
-        StepTicks::default().ticks(1.5e-6, 0.1000015, 100_000, tick).unwrap_err().to_string(),
+        StepTicks::default().ticks(1.5e-6, 0.1, 0.0, 100_000, tick).unwrap_err().to_string(),
         "communicationStepSize: 0.0000015 s is not a whole number of ticks of 0.000001 s, and the step \
-         would end at 0.1000015 s after the start, which is not a tick either (tolerance 0.001 of a tick)"
+         would end at 0.10000150000000001 s after the start, which is not a tick either (tolerance 0.001 of a tick)"
     );
     assert!(StepTicks::default()
-        .ticks(0.5e-6, 0.1, 100_001, tick)
+        .ticks(0.5e-6, 0.1 - 0.5e-6, 0.0, 100_001, tick)
         .is_err());
-    assert!(StepTicks::default().ticks(f64::NAN, 0.1, 0, tick).is_err());
-    assert!(StepTicks::default().ticks(-1e-3, 0.1, 0, tick).is_err());
+    assert!(StepTicks::default()
+        .ticks(f64::NAN, 0.1, 0.0, 0, tick)
+        .is_err());
+    assert!(StepTicks::default()
+        .ticks(-1e-3, 0.1, 0.0, 0, tick)
+        .is_err());
 }

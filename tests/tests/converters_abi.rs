@@ -448,7 +448,7 @@ fn non_finite_inputs_are_refused_by_name_and_change_nothing() {
         assert_eq!(
             e.log.last().unwrap().message,
             format!(
-                "fmi2SetReal: '{input}' would be set to NaN, which is not finite; nothing was set"
+                "fmi2SetReal: '{input}' would be set to NaN, which is not a number; nothing was set"
             )
         );
         let mut x = [0.0];

@@ -102,7 +102,7 @@ fn debug_logging_follows_the_categories_set() {
     let e = i.set_debug_logging(true, &["log%sCalls"]).unwrap_err();
     assert_eq!(
         e.log.last().unwrap().message,
-        "fmi2SetDebugLogging: unknown log category 'log%sCalls' (known: logStatusError, logStatusWarning, logStatusFatal, logCalls)"
+        "fmi2SetDebugLogging: unknown log category 'log%sCalls' (known: logStatusError, logStatusWarning, logStatusFatal, logStatusDiscard, logCalls, logAll)"
     );
     i.set_debug_logging(false, &[]).unwrap();
     i.do_step(0.2, 0.1).unwrap();
@@ -139,7 +139,7 @@ fn bad_values_are_refused_and_leave_the_instance_unchanged() {
     assert_eq!(e.status, fmi2Status::fmi2Error);
     assert_eq!(
         e.log.last().unwrap().message,
-        "fmi2SetReal: 'eta' would be set to NaN, which is not finite; nothing was set"
+        "fmi2SetReal: 'eta' would be set to NaN, which is not a number; nothing was set"
     );
     let mut v = [0.0];
     i.get_real(&[eta], &mut v).unwrap();
@@ -167,17 +167,20 @@ fn bad_values_are_refused_and_leave_the_instance_unchanged() {
     assert_eq!(e.log.last().unwrap().message, "fmi2SetReal: cannot set 'q' in state 'step complete': its causality is output, which the master cannot set");
     // A multi-value set with one bad value sets nothing.
     let thrust = vr(&fmu, "thrust");
-    let e = i
-        .set_real(&[thrust, eta], &[5.0, f64::INFINITY])
-        .unwrap_err();
+    let e = i.set_real(&[thrust, eta], &[5.0, f64::NAN]).unwrap_err();
     assert!(e
         .log
         .last()
         .unwrap()
         .message
-        .contains("'eta' would be set to inf"));
+        .contains("'eta' would be set to NaN"));
     i.get_real(&[thrust], &mut v).unwrap();
     assert_eq!(v[0], 0.0, "thrust must not have been set");
+    // An infinity is a legal fmi2Real: accepted, and read back.
+    i.set_real(&[thrust], &[f64::INFINITY]).unwrap();
+    i.get_real(&[thrust], &mut v).unwrap();
+    assert_eq!(v[0], f64::INFINITY);
+    i.set_real(&[thrust], &[0.0]).unwrap();
     // Steps of non-positive size and at the wrong time.
     let e = i.do_step(0.0, 0.0).unwrap_err();
     assert_eq!(
@@ -206,7 +209,7 @@ fn a_nan_parameter_is_refused_before_initialisation() {
     let e = i.set_real(&[vr(&fmu, "B[2,1]")], &[f64::NAN]).unwrap_err();
     assert_eq!(
         e.log.last().unwrap().message,
-        "fmi2SetReal: 'B[2,1]' would be set to NaN, which is not finite; nothing was set"
+        "fmi2SetReal: 'B[2,1]' would be set to NaN, which is not a number; nothing was set"
     );
     // A finite one is accepted and changes the dynamics.
     i.set_real(&[vr(&fmu, "x0[4]")], &[0.01]).unwrap();

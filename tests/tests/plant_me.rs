@@ -183,7 +183,7 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
     );
     assert_eq!(
         refused(i.set_continuous_states(&[0.0, f64::NAN, 0.0, 0.0])),
-        "fmi2SetContinuousStates: state 2 (x[1]) would be set to NaN, which is not finite; nothing was set"
+        "fmi2SetContinuousStates: the continuous state at index 1 would be set to NaN, which is not finite; nothing was set"
     );
     assert_eq!(
         refused(i.get_derivatives(&mut [0.0; 5])),

@@ -15,13 +15,15 @@ pub unsafe fn do_step<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, "fmi2DoStep", |inst| {
-            if inst.model_exchange {
-                return inst.error(
-                    "fmi2DoStep is a Co-Simulation function, but the instance was created for Model Exchange",
-                );
-            }
-            if let Err(s) = inst.require("fmi2DoStep", &[Phase::StepComplete]) {
-                return s;
+            // An ME instance never reaches StepComplete, so the common path
+            // pays for one phase check; the refusal says which interface.
+            if inst.phase != Phase::StepComplete {
+                if inst.model_exchange {
+                    return inst.error(
+                        "fmi2DoStep is a Co-Simulation function, but the instance was created for Model Exchange",
+                    );
+                }
+                return inst.refuse("fmi2DoStep", &[Phase::StepComplete]);
             }
             if !(h.is_finite() && h > 0.0) {
                 return inst.error(&format!(
@@ -36,6 +38,11 @@ pub unsafe fn do_step<M: Model>(
                     "fmi2DoStep: currentCommunicationPoint {t} does not match the FMU's time {}",
                     inst.time
                 ));
+            }
+            // `step_limit` is the stop time plus a relative 1e-9 (infinite
+            // when none was defined): one comparison per step.
+            if t + h > inst.step_limit {
+                return inst.past_stop(t, h);
             }
             if inst.debug_logging {
                 inst.log(
@@ -55,6 +62,18 @@ pub unsafe fn do_step<M: Model>(
                 }
             }
         })
+    }
+}
+
+impl<M: Model> Instance<M> {
+    /// The refusal of a step past the stop time, out of the hot path.
+    #[cold]
+    fn past_stop(&self, t: f64, h: f64) -> fmi2Status {
+        let stop = self.stop_time.unwrap_or(f64::INFINITY);
+        self.error(&format!(
+            "fmi2DoStep: the step from {t} by {h} ends at {}, past the stop time {stop} given to fmi2SetupExperiment",
+            t + h
+        ))
     }
 }
 

@@ -204,8 +204,7 @@ pub unsafe fn set_continuous_states<M: Model>(
             let xs = std::slice::from_raw_parts(x, nx);
             if let Some(i) = xs.iter().position(|v| !v.is_finite()) {
                 return inst.error(&format!(
-                    "{F}: state {} (x[{i}]) would be set to {}, which is not finite; nothing was set",
-                    i + 1,
+                    "{F}: the continuous state at index {i} would be set to {}, which is not finite; nothing was set",
                     xs[i]
                 ));
             }

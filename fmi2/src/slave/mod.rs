@@ -215,6 +215,10 @@ pub const LOG_WARNING: &str = "logStatusWarning";
 pub const LOG_FATAL: &str = "logStatusFatal";
 /// Every call, with its arguments (debug logging).
 pub const LOG_CALLS: &str = "logCalls";
+/// Calls that returned fmi2Discard.
+pub const LOG_DISCARD: &str = "logStatusDiscard";
+/// The standard pseudo-category for all of them.
+pub const LOG_ALL: &str = "logAll";
 
 /// The log categories of [`LOG_ERROR`] and friends, for descriptions.
 pub fn standard_log_categories() -> Vec<crate::description::LogCategory> {
@@ -228,7 +232,12 @@ pub fn standard_log_categories() -> Vec<crate::description::LogCategory> {
             LOG_FATAL,
             "Internal failures (a panic) that make the instance unusable",
         ),
+        (
+            LOG_DISCARD,
+            "Calls that returned fmi2Discard (a status that is not available)",
+        ),
         (LOG_CALLS, "Every call with its arguments (debug logging)"),
+        (LOG_ALL, "Every category above"),
     ]
     .into_iter()
     .map(|(n, d)| crate::description::LogCategory {
@@ -362,6 +371,9 @@ pub struct Instance<M: Model> {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
+    /// The latest step end accepted: the stop time and a relative 1e-9,
+    /// infinite without a stop time.
+    step_limit: f64,
     name: CString,
     guid: String,
     callbacks: fmi2CallbackFunctions,
@@ -424,20 +436,17 @@ impl VarTable {
 }
 
 impl<M: Model> Instance<M> {
-    /// Logs `message` under `category` with `status`. Calls that succeed are
-    /// logged only with debug logging on and the category enabled; errors,
-    /// warnings and fatals are always logged unless their category was
-    /// explicitly switched off.
+    /// Logs `message` under `category` with `status`. Debug messages (calls
+    /// that succeed) are logged only with debug logging on and their
+    /// category enabled; the explanation of a warning, discard, error or
+    /// fatal always reaches the master's logger, whatever was switched off,
+    /// since the master cannot otherwise know why a call failed.
     fn log(&self, status: fmi2Status, category: &str, message: &str) {
-        let enabled = self
-            .categories
-            .iter()
-            .find(|(n, _)| n == category)
-            .map(|(_, on)| *on)
-            .unwrap_or(true);
         let wanted = match status {
-            fmi2Status::fmi2OK | fmi2Status::fmi2Pending => self.debug_logging && enabled,
-            _ => enabled,
+            fmi2Status::fmi2OK | fmi2Status::fmi2Pending => {
+                self.debug_logging && self.categories.iter().any(|(n, on)| *on && n == category)
+            }
+            _ => true,
         };
         if wanted {
             emit(&self.callbacks, &self.name, status, category, message);
@@ -706,14 +715,16 @@ pub unsafe fn instantiate<M: Model>(
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            step_limit: f64::INFINITY,
             name: CString::new(name.replace('\0', " ")).unwrap_or_default(),
             guid: description.guid.clone(),
             callbacks,
             debug_logging: logging_on != fmi2False,
+            // loggingOn at instantiation enables every category.
             categories: description
                 .log_categories
                 .iter()
-                .map(|c| (c.name.clone(), true))
+                .map(|c| (c.name.clone(), logging_on != fmi2False))
                 .collect(),
             vars,
             strings: Vec::new(),
@@ -783,13 +794,20 @@ pub unsafe fn set_debug_logging<M: Model>(
                     known.join(", ")
                 ));
             }
+            // No categories (or logAll): every category follows loggingOn.
+            // With categories and logging on: exactly those log. With
+            // categories and logging off: those stop, the others stay.
             let on = on != fmi2False;
-            inst.debug_logging = on;
+            let all = names.is_empty() || names.iter().any(|n| n == LOG_ALL);
             for (cat, enabled) in inst.categories.iter_mut() {
-                if names.is_empty() || names.contains(cat) {
-                    *enabled = on;
-                }
+                let listed = names.contains(cat);
+                *enabled = match (all, on) {
+                    (true, _) => on,
+                    (false, true) => listed,
+                    (false, false) => *enabled && !listed,
+                };
             }
+            inst.debug_logging = inst.categories.iter().any(|(_, e)| *e);
             fmi2Status::fmi2OK
         })
     }
@@ -828,6 +846,7 @@ pub unsafe fn setup_experiment<M: Model>(
             inst.time = start_time;
             inst.accepted_time = start_time;
             inst.stop_time = stop;
+            inst.step_limit = stop.map_or(f64::INFINITY, |s| s + 1e-9 * s.abs().max(1.0));
             inst.log(
                 fmi2Status::fmi2OK,
                 LOG_CALLS,
@@ -923,6 +942,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
             inst.start_time = 0.0;
             inst.accepted_time = 0.0;
             inst.stop_time = None;
+            inst.step_limit = f64::INFINITY;
             fmi2Status::fmi2OK
         })
     }

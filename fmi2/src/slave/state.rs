@@ -16,7 +16,11 @@ struct Snapshot<M: Model> {
 /// A tag at the start of every serialized state.
 const MAGIC: &[u8; 8] = b"DFCFMU2\0";
 
-const STATE_PHASES: [Phase; 6] = [
+/// FMI 2.0 allows getting and setting a state in every phase but the
+/// fatal one (and error, where the state may be inconsistent but reading
+/// it is harmless).
+const STATE_PHASES: [Phase; 7] = [
+    Phase::Instantiated,
     Phase::InitializationMode,
     Phase::StepComplete,
     Phase::EventMode,

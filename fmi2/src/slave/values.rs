@@ -223,11 +223,13 @@ pub unsafe fn get_string<M: Model>(
     }
 }
 
-fn finite(v: f64) -> Result<(), String> {
-    if v.is_finite() {
-        Ok(())
+/// NaN is no value and is refused; an infinity is a legal fmi2Real and is
+/// passed on (the model's arithmetic then carries it, as IEEE does).
+fn not_nan(v: f64) -> Result<(), String> {
+    if v.is_nan() {
+        Err("would be set to NaN, which is not a number".to_string())
     } else {
-        Err(format!("would be set to {v}, which is not finite"))
+        Ok(())
     }
 }
 
@@ -250,7 +252,7 @@ pub unsafe fn set_real<M: Model>(
             vr,
             n,
             v,
-            finite,
+            not_nan,
             |m, r, x| m.set_real(r, x),
         )
     }
