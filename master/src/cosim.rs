@@ -1236,6 +1236,14 @@ impl System {
             sink.warning(&w);
         }
         let finished = sink.finish().map_err(output);
+        if result.is_err() {
+            // A failed run still ends every instance it can (an FMU in the
+            // error state accepts fmi2Terminate; a fatal one is never called
+            // again, and is left to be abandoned on drop).
+            for c in &mut self.comps {
+                let _ = c.inst.terminate();
+            }
+        }
         result?;
         finished?;
         let end = ended.as_ref().map_or(opts.stop, |e| e.1);

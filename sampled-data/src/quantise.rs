@@ -118,7 +118,18 @@ impl Quantiser {
 
     /// Quantises one value. A non-finite input is an error naming it.
     pub fn quantise(&self, x: f64) -> Result<Sample> {
-        if !x.is_finite() {
+        if x.is_infinite() {
+            // An infinity is out of every range: the bottom or top level,
+            // counted as an overflow. It has no residue to wrap, so it
+            // saturates in either overflow mode.
+            let code = if x > 0.0 { self.levels() - 1 } else { 0 };
+            return Ok(Sample {
+                value: self.level(code),
+                code,
+                overflowed: true,
+            });
+        }
+        if x.is_nan() {
             return Err(Error::NonFinite {
                 what: "quantiser input".to_string(),
                 row: 0,

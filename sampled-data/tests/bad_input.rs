@@ -269,6 +269,13 @@ fn quantiser_and_wordlength_arguments() {
         msg(q.quantise(f64::NAN)),
         "quantiser input[0,0] is not finite (NaN)"
     );
+    // An infinity saturates (it has no residue to wrap) and counts as an
+    // overflow.
+    let top = q.quantise(f64::INFINITY).unwrap();
+    let bottom = q.quantise(f64::NEG_INFINITY).unwrap();
+    assert!(top.overflowed && bottom.overflowed);
+    assert_eq!((bottom.code, top.code), (0, q.levels() - 1));
+    assert_eq!(top.value, q.level(q.levels() - 1));
     assert_eq!(
         msg(wordlength_for(-2.0, 1.5, 1e-3)),
         "mode lambda and period h: -lambda h = 3 must be below 2 for the relation to hold"

@@ -326,7 +326,9 @@ pub(crate) fn unzip(path: &Path) -> Result<TempDir, ImportError> {
 /// An opened FMU: its extracted files, description and loaded binary.
 pub struct Fmu {
     file: String,
-    dir: TempDir,
+    /// Shared with every instance: the files stay until the last instance
+    /// is freed (an FMU may read its resources until fmi2FreeInstance).
+    dir: Arc<TempDir>,
     /// The parsed modelDescription.xml.
     pub description: ModelDescription,
     api: Arc<Api>,
@@ -357,15 +359,17 @@ impl Fmu {
         let api = Arc::new(Api::load(&file, &binary)?);
         Ok(Fmu {
             file,
-            dir,
+            dir: Arc::new(dir),
             description,
             api,
         })
     }
 
-    /// The `file:` URI of the extracted `resources/` folder.
+    /// The `file:` URI of the extracted `resources/` folder, as RFC 3986
+    /// asks (`file:///abs/path`, every byte outside the unreserved set and
+    /// `/` percent-encoded: spaces, `%`, `#`, non-ASCII).
     pub fn resource_uri(&self) -> String {
-        format!("file://{}", self.dir.0.join("resources").display())
+        file_uri(&self.dir.0.join("resources"))
     }
 
     /// The resolved C API, for tests that need to make raw calls.
@@ -428,6 +432,7 @@ impl Fmu {
             });
         }
         Ok(Instance {
+            _files: self.dir.clone(),
             api: self.api.clone(),
             c,
             _callbacks: callbacks,
@@ -436,6 +441,20 @@ impl Fmu {
             fatal: std::cell::Cell::new(false),
         })
     }
+}
+
+/// A `file:` URI for an absolute path (RFC 3986 and 8089).
+pub fn file_uri(path: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let mut out = String::from("file://");
+    for &b in path.as_os_str().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
 }
 
 /// How many of an instance's most recent log lines are kept: enough to
@@ -543,8 +562,10 @@ extern "C" {
     fn libc_free(p: *mut c_void);
 }
 
-/// One instance with a safe, typed API; freed on drop.
+/// One instance with a safe, typed API; freed on drop, before its FMU's
+/// extracted files are deleted and its binary unloaded.
 pub struct Instance {
+    _files: Arc<TempDir>,
     api: Arc<Api>,
     c: fmi2Component,
     _callbacks: Box<fmi2CallbackFunctions>,
@@ -653,6 +674,14 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), CallError> {
+        if self.fatal.get() {
+            // FMI 2.0 allows no call after fmi2Fatal.
+            return Err(CallError {
+                function: "fmi2Terminate",
+                status: fmi2Status::fmi2Fatal,
+                log: Vec::new(),
+            });
+        }
         // SAFETY: `c` is our live instance.
         let s = unsafe { (self.api.terminate)(self.c) };
         self.check("fmi2Terminate", s)
