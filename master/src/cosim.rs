@@ -699,7 +699,15 @@ impl System {
         let order = plan.order.clone();
         self.plan = Some(plan);
         for c in 0..self.comps.len() {
-            let r = self.comps[c].inst.setup_experiment(start, None);
+            // The tolerance the FMU's DefaultExperiment suggests, if any.
+            let tolerance = self.comps[c]
+                .fmu
+                .description
+                .default_experiment
+                .as_ref()
+                .and_then(|e| e.tolerance)
+                .filter(|t| t.is_finite() && *t > 0.0);
+            let r = self.comps[c].inst.setup_experiment_with(tolerance, start, None);
             self.call(c, start, r)?;
             for k in 0..self.starts.len() {
                 let (end, value) = self.starts[k];

@@ -553,3 +553,22 @@ fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
     );
     assert_eq!(rec.rows.len(), 1, "the row before the failing step is kept");
 }
+
+#[test]
+fn the_default_experiments_tolerance_reaches_fmi2_setup_experiment() {
+    let dir = scratch("tolerance");
+    let fmu = dir.join("Lag.fmu");
+    let description = lag_description().replace("stepSize=\"0.01\"", "stepSize=\"0.01\" tolerance=\"1e-07\"");
+    let so = compile_lag(&dir, "Lag", &[]);
+    lag_archive(&fmu, &description, Some(std::fs::read(so).unwrap()));
+    let mut s = System::new();
+    s.add("lag", &fmu).unwrap();
+    s.initialize(0.0).unwrap();
+    let log: Vec<String> = s.log_of("lag").into_iter().map(|l| l.message).collect();
+    assert!(log.contains(&"fmi2SetupExperiment: tolerance 1e-07".to_string()), "{log:?}");
+    // Without one, none is passed.
+    let mut s = System::new();
+    s.add("lag", &lag_fmu()).unwrap();
+    s.initialize(0.0).unwrap();
+    assert!(s.log_of("lag").iter().all(|l| !l.message.contains("tolerance")));
+}

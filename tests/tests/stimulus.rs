@@ -147,7 +147,12 @@ fn expected(name: &str, t: f64) -> f64 {
 #[test]
 fn every_kind_of_signal_is_exact_at_every_communication_point() {
     let path = package("all", ALL_KINDS).unwrap();
-    let out = run_python("fmpy_plant.py", &["validate", path.to_str().unwrap()]);
+    let fmus = integration_tests::fmu_dir();
+    let (step, doublet) = (fmus.join("PilotStep.fmu"), fmus.join("PilotDoublet.fmu"));
+    let out = run_python(
+        "fmpy_plant.py",
+        &["validate", path.to_str().unwrap(), step.to_str().unwrap(), doublet.to_str().unwrap()],
+    );
     assert_eq!(out, "", "fmpy found problems");
     let fmu = Fmu::open(&path).unwrap();
     let names = ["c", "s", "p", "d", "r", "sn", "lin", "held"];

@@ -644,12 +644,23 @@ impl Instance {
 
     /// `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        self.setup_experiment_with(None, start, stop)
+    }
+
+    /// `fmi2SetupExperiment` with a tolerance (an FMU with an internal
+    /// solver uses it; its DefaultExperiment suggests one).
+    pub fn setup_experiment_with(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), CallError> {
         // SAFETY: `c` is our live instance.
         let s = unsafe {
             (self.api.setup_experiment)(
                 self.c,
-                fmi2False,
-                0.0,
+                tolerance.is_some() as fmi2Boolean,
+                tolerance.unwrap_or(0.0),
                 start,
                 stop.is_some() as fmi2Boolean,
                 stop.unwrap_or(0.0),
