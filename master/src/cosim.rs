@@ -707,7 +707,9 @@ impl System {
                 .as_ref()
                 .and_then(|e| e.tolerance)
                 .filter(|t| t.is_finite() && *t > 0.0);
-            let r = self.comps[c].inst.setup_experiment_with(tolerance, start, None);
+            let r = self.comps[c]
+                .inst
+                .setup_experiment_with(tolerance, start, None);
             self.call(c, start, r)?;
             for k in 0..self.starts.len() {
                 let (end, value) = self.starts[k];

@@ -558,17 +558,58 @@ fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
 fn the_default_experiments_tolerance_reaches_fmi2_setup_experiment() {
     let dir = scratch("tolerance");
     let fmu = dir.join("Lag.fmu");
-    let description = lag_description().replace("stepSize=\"0.01\"", "stepSize=\"0.01\" tolerance=\"1e-07\"");
+    let description =
+        lag_description().replace("stepSize=\"0.01\"", "stepSize=\"0.01\" tolerance=\"1e-07\"");
     let so = compile_lag(&dir, "Lag", &[]);
     lag_archive(&fmu, &description, Some(std::fs::read(so).unwrap()));
     let mut s = System::new();
     s.add("lag", &fmu).unwrap();
     s.initialize(0.0).unwrap();
     let log: Vec<String> = s.log_of("lag").into_iter().map(|l| l.message).collect();
-    assert!(log.contains(&"fmi2SetupExperiment: tolerance 1e-07".to_string()), "{log:?}");
+    assert!(
+        log.contains(&"fmi2SetupExperiment: tolerance 1e-07".to_string()),
+        "{log:?}"
+    );
     // Without one, none is passed.
     let mut s = System::new();
     s.add("lag", &lag_fmu()).unwrap();
     s.initialize(0.0).unwrap();
-    assert!(s.log_of("lag").iter().all(|l| !l.message.contains("tolerance")));
+    assert!(s
+        .log_of("lag")
+        .iter()
+        .all(|l| !l.message.contains("tolerance")));
+}
+
+#[test]
+fn an_fmu_without_the_optional_functions_runs_and_says_what_it_lacks() {
+    // No FMU states, derivatives, cancel or status functions: loading and
+    // running need none of them.
+    let dir = scratch("no-optional");
+    let so = compile_lag(&dir, "Lag", &["LAG_OMIT_OPTIONAL"]);
+    let fmu_path = dir.join("Lag.fmu");
+    lag_archive(
+        &fmu_path,
+        &lag_description(),
+        Some(std::fs::read(so).unwrap()),
+    );
+    let fmu = Fmu::open(&fmu_path).unwrap();
+    assert!(fmu.api().get_fmu_state.is_none() && fmu.api().get_boolean_status.is_none());
+    let mut s = System::new();
+    s.add("lag", &fmu_path).unwrap();
+    s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+    let mut rec = Recording::default();
+    s.run(
+        &options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
+    assert_eq!(rec.rows.len(), 51);
+    // Asking for what it lacks is an error naming the function.
+    let mut i = integration_tests::started(&fmu, "x");
+    let e = i.save_state().unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "fmi2GetFMUstate returned fmi2Error: fmi2GetFMUstate: the FMU's binary does not export it"
+    );
 }

@@ -151,7 +151,12 @@ fn every_kind_of_signal_is_exact_at_every_communication_point() {
     let (step, doublet) = (fmus.join("PilotStep.fmu"), fmus.join("PilotDoublet.fmu"));
     let out = run_python(
         "fmpy_plant.py",
-        &["validate", path.to_str().unwrap(), step.to_str().unwrap(), doublet.to_str().unwrap()],
+        &[
+            "validate",
+            path.to_str().unwrap(),
+            step.to_str().unwrap(),
+            doublet.to_str().unwrap(),
+        ],
     );
     assert_eq!(out, "", "fmpy found problems");
     let fmu = Fmu::open(&path).unwrap();

@@ -105,17 +105,7 @@ impl Instance {
     /// The ME functions, or the error of calling one on a binary that
     /// lacks them.
     fn me(&self, function: &'static str) -> Result<&MeApi, CallError> {
-        self.api.me.as_ref().ok_or_else(|| CallError {
-            function,
-            status: fmi2Status::fmi2Error,
-            log: vec![LogRecord {
-                status: fmi2Status::fmi2Error,
-                category: "importer".to_string(),
-                message: format!(
-                    "{function}: the FMU's binary does not export the Model Exchange functions"
-                ),
-            }],
-        })
+        super::optional(self.api.me.as_ref(), function)
     }
 
     /// `fmi2EnterEventMode`.

@@ -166,7 +166,9 @@ impl Drop for TempDir {
     }
 }
 
-/// The resolved C API of one binary.
+/// The resolved C API of one binary. The functions every master needs are
+/// required; those of optional capabilities (FMU states, derivatives,
+/// asynchronous steps, statuses) are `None` when the binary lacks them.
 #[allow(missing_docs)]
 pub struct Api {
     _lib: libloading::Library,
@@ -188,22 +190,22 @@ pub struct Api {
     pub set_integer: fmi2SetIntegerTYPE,
     pub set_boolean: fmi2SetBooleanTYPE,
     pub set_string: fmi2SetStringTYPE,
-    pub get_fmu_state: fmi2GetFMUstateTYPE,
-    pub set_fmu_state: fmi2SetFMUstateTYPE,
-    pub free_fmu_state: fmi2FreeFMUstateTYPE,
-    pub serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE,
-    pub serialize_fmu_state: fmi2SerializeFMUstateTYPE,
-    pub de_serialize_fmu_state: fmi2DeSerializeFMUstateTYPE,
-    pub get_directional_derivative: fmi2GetDirectionalDerivativeTYPE,
-    pub set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE,
-    pub get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE,
+    pub get_fmu_state: Option<fmi2GetFMUstateTYPE>,
+    pub set_fmu_state: Option<fmi2SetFMUstateTYPE>,
+    pub free_fmu_state: Option<fmi2FreeFMUstateTYPE>,
+    pub serialized_fmu_state_size: Option<fmi2SerializedFMUstateSizeTYPE>,
+    pub serialize_fmu_state: Option<fmi2SerializeFMUstateTYPE>,
+    pub de_serialize_fmu_state: Option<fmi2DeSerializeFMUstateTYPE>,
+    pub get_directional_derivative: Option<fmi2GetDirectionalDerivativeTYPE>,
+    pub set_real_input_derivatives: Option<fmi2SetRealInputDerivativesTYPE>,
+    pub get_real_output_derivatives: Option<fmi2GetRealOutputDerivativesTYPE>,
     pub do_step: fmi2DoStepTYPE,
-    pub cancel_step: fmi2ComponentOnlyTYPE,
-    pub get_status: fmi2GetStatusTYPE,
-    pub get_real_status: fmi2GetRealStatusTYPE,
-    pub get_integer_status: fmi2GetIntegerStatusTYPE,
-    pub get_boolean_status: fmi2GetBooleanStatusTYPE,
-    pub get_string_status: fmi2GetStringStatusTYPE,
+    pub cancel_step: Option<fmi2ComponentOnlyTYPE>,
+    pub get_status: Option<fmi2GetStatusTYPE>,
+    pub get_real_status: Option<fmi2GetRealStatusTYPE>,
+    pub get_integer_status: Option<fmi2GetIntegerStatusTYPE>,
+    pub get_boolean_status: Option<fmi2GetBooleanStatusTYPE>,
+    pub get_string_status: Option<fmi2GetStringStatusTYPE>,
     /// The ten Model Exchange functions, when the binary exports them all.
     pub me: Option<MeApi>,
 }
@@ -232,6 +234,15 @@ impl Api {
                 *s
             }};
         }
+        macro_rules! opt {
+            ($name:literal) => {{
+                // SAFETY: as for `sym!`; an FMU may lack an optional
+                // function (its capability flag says so), then it is None.
+                unsafe { lib.get(concat!($name, "\0").as_bytes()) }
+                    .ok()
+                    .map(|s| *s)
+            }};
+        }
         Ok(Api {
             get_types_platform: sym!("fmi2GetTypesPlatform"),
             get_version: sym!("fmi2GetVersion"),
@@ -251,22 +262,22 @@ impl Api {
             set_integer: sym!("fmi2SetInteger"),
             set_boolean: sym!("fmi2SetBoolean"),
             set_string: sym!("fmi2SetString"),
-            get_fmu_state: sym!("fmi2GetFMUstate"),
-            set_fmu_state: sym!("fmi2SetFMUstate"),
-            free_fmu_state: sym!("fmi2FreeFMUstate"),
-            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
-            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
-            de_serialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
-            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
-            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
-            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
+            get_fmu_state: opt!("fmi2GetFMUstate"),
+            set_fmu_state: opt!("fmi2SetFMUstate"),
+            free_fmu_state: opt!("fmi2FreeFMUstate"),
+            serialized_fmu_state_size: opt!("fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: opt!("fmi2SerializeFMUstate"),
+            de_serialize_fmu_state: opt!("fmi2DeSerializeFMUstate"),
+            get_directional_derivative: opt!("fmi2GetDirectionalDerivative"),
+            set_real_input_derivatives: opt!("fmi2SetRealInputDerivatives"),
+            get_real_output_derivatives: opt!("fmi2GetRealOutputDerivatives"),
             do_step: sym!("fmi2DoStep"),
-            cancel_step: sym!("fmi2CancelStep"),
-            get_status: sym!("fmi2GetStatus"),
-            get_real_status: sym!("fmi2GetRealStatus"),
-            get_integer_status: sym!("fmi2GetIntegerStatus"),
-            get_boolean_status: sym!("fmi2GetBooleanStatus"),
-            get_string_status: sym!("fmi2GetStringStatus"),
+            cancel_step: opt!("fmi2CancelStep"),
+            get_status: opt!("fmi2GetStatus"),
+            get_real_status: opt!("fmi2GetRealStatus"),
+            get_integer_status: opt!("fmi2GetIntegerStatus"),
+            get_boolean_status: opt!("fmi2GetBooleanStatus"),
+            get_string_status: opt!("fmi2GetStringStatus"),
             me: MeApi::load(&lib),
             _lib: lib,
         })
@@ -761,11 +772,10 @@ impl Instance {
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU asks to
     /// stop (after fmi2DoStep returned fmi2Discard).
     pub fn terminated(&mut self) -> Result<bool, CallError> {
+        let status = optional(self.api.get_boolean_status, "fmi2GetBooleanStatus")?;
         let mut v = fmi2False;
         // SAFETY: `c` is our live instance; `v` is valid for the write.
-        let s = unsafe {
-            (self.api.get_boolean_status)(self.c, fmi2StatusKind::fmi2Terminated, &mut v)
-        };
+        let s = unsafe { status(self.c, fmi2StatusKind::fmi2Terminated, &mut v) };
         self.check("fmi2GetBooleanStatus", s)?;
         Ok(v != fmi2False)
     }
@@ -779,25 +789,27 @@ impl Instance {
 
     /// Saves the FMU state and serializes it.
     pub fn save_state(&mut self) -> Result<Vec<u8>, CallError> {
+        let get = optional(self.api.get_fmu_state, "fmi2GetFMUstate")?;
+        let size_of = optional(
+            self.api.serialized_fmu_state_size,
+            "fmi2SerializedFMUstateSize",
+        )?;
+        let serialize = optional(self.api.serialize_fmu_state, "fmi2SerializeFMUstate")?;
+        let free = optional(self.api.free_fmu_state, "fmi2FreeFMUstate")?;
         let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `state` is a valid out-pointer; the FMU allocates it and
         // we free it below with the same instance.
         unsafe {
-            let s = (self.api.get_fmu_state)(self.c, &mut state);
+            let s = get(self.c, &mut state);
             self.check("fmi2GetFMUstate", s)?;
             let mut size = 0usize;
-            let s = (self.api.serialized_fmu_state_size)(self.c, state, &mut size);
+            let s = size_of(self.c, state, &mut size);
             let result = self.check("fmi2SerializedFMUstateSize", s).and_then(|()| {
                 let mut buf = vec![0u8; size];
-                let s = (self.api.serialize_fmu_state)(
-                    self.c,
-                    state,
-                    buf.as_mut_ptr() as *mut fmi2Byte,
-                    size,
-                );
+                let s = serialize(self.c, state, buf.as_mut_ptr() as *mut fmi2Byte, size);
                 self.check("fmi2SerializeFMUstate", s).map(|()| buf)
             });
-            let s = (self.api.free_fmu_state)(self.c, &mut state);
+            let s = free(self.c, &mut state);
             let freed = self.check("fmi2FreeFMUstate", s);
             let buf = result?;
             freed.map(|()| buf)
@@ -806,23 +818,39 @@ impl Instance {
 
     /// Restores a state serialized by [`Instance::save_state`].
     pub fn restore_state(&mut self, bytes: &[u8]) -> Result<(), CallError> {
+        let deserialize = optional(self.api.de_serialize_fmu_state, "fmi2DeSerializeFMUstate")?;
+        let set_state = optional(self.api.set_fmu_state, "fmi2SetFMUstate")?;
+        let free = optional(self.api.free_fmu_state, "fmi2FreeFMUstate")?;
         let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` is readable for its length; the state the FMU
         // allocates is freed before returning.
         unsafe {
-            let s = (self.api.de_serialize_fmu_state)(
+            let s = deserialize(
                 self.c,
                 bytes.as_ptr() as *const fmi2Byte,
                 bytes.len(),
                 &mut state,
             );
             self.check("fmi2DeSerializeFMUstate", s)?;
-            let s = (self.api.set_fmu_state)(self.c, state);
+            let s = set_state(self.c, state);
             let set = self.check("fmi2SetFMUstate", s);
-            let s = (self.api.free_fmu_state)(self.c, &mut state);
+            let s = free(self.c, &mut state);
             set.and_then(|()| self.check("fmi2FreeFMUstate", s))
         }
     }
+}
+
+/// An optional function, or the error of calling one the FMU lacks.
+fn optional<T>(f: Option<T>, name: &'static str) -> Result<T, CallError> {
+    f.ok_or_else(|| CallError {
+        function: name,
+        status: fmi2Status::fmi2Error,
+        log: vec![LogRecord {
+            status: fmi2Status::fmi2Error,
+            category: "importer".to_string(),
+            message: format!("{name}: the FMU's binary does not export it"),
+        }],
+    })
 }
 
 impl Drop for Instance {
