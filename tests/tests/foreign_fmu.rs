@@ -613,3 +613,50 @@ fn an_fmu_without_the_optional_functions_runs_and_says_what_it_lacks() {
         "fmi2GetFMUstate returned fmi2Error: fmi2GetFMUstate: the FMU's binary does not export it"
     );
 }
+
+#[test]
+fn an_asynchronous_step_is_waited_for_and_gives_the_synchronous_result() {
+    let dir = scratch("async");
+    let so = compile_lag(&dir, "Lag", &["LAG_ASYNC"]);
+    let fmu_path = dir.join("Lag.fmu");
+    lag_archive(
+        &fmu_path,
+        &lag_description(),
+        Some(std::fs::read(so).unwrap()),
+    );
+    let mut runs = Vec::new();
+    for path in [fmu_path.clone(), lag_fmu()] {
+        let mut s = System::new();
+        s.add("lag", &path).unwrap();
+        s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
+        let mut rec = Recording::default();
+        s.run(
+            &options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap();
+        runs.push(rec.rows);
+    }
+    assert_eq!(runs[0].len(), 51);
+    assert_eq!(
+        runs[0], runs[1],
+        "the pending steps finished with the same values"
+    );
+}
+
+#[test]
+fn printf_style_messages_are_kept_as_far_as_they_can_be_read() {
+    let fmu = Fmu::open(&lag_fmu()).unwrap();
+    let mut i = integration_tests::started(&fmu, "x");
+    i.take_log();
+    i.reset().unwrap();
+    let log: Vec<String> = i.take_log().into_iter().map(|l| l.message).collect();
+    assert_eq!(
+        log,
+        [
+            "reset: 100% done",
+            "reset number %d [printf arguments not expanded]"
+        ]
+    );
+}

@@ -468,6 +468,9 @@ pub fn file_uri(path: &Path) -> String {
     out
 }
 
+/// How long an asynchronous step (fmi2Pending) is waited for.
+pub const ASYNC_STEP_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// How many of an instance's most recent log lines are kept: enough to
 /// explain a failure, bounded so that a chatty FMU cannot grow memory over
 /// a long run.
@@ -526,12 +529,28 @@ extern "C" fn logger(
             }
         };
         let fmt = text(message);
-        let message = if fmt == "%s" { text(arg) } else { fmt };
+        let message = printf_message(&fmt, || text(arg));
         sink.push(LogRecord {
             status,
             category: text(category),
             message,
         });
+    }
+}
+
+/// The text of a log call: the argument of `"%s"`; a format without
+/// conversions, with `%%` as `%`; any other format as written, marked (the
+/// arguments of a variadic call cannot be read portably from Rust: on our
+/// platforms a double travels in another register than a pointer).
+fn printf_message(fmt: &str, first_string: impl FnOnce() -> String) -> String {
+    if fmt == "%s" {
+        return first_string();
+    }
+    let unescaped = fmt.replace("%%", "");
+    if unescaped.contains('%') {
+        format!("{fmt} [printf arguments not expanded]")
+    } else {
+        fmt.replace("%%", "%")
     }
 }
 
@@ -780,11 +799,56 @@ impl Instance {
         Ok(v != fmi2False)
     }
 
-    /// `fmi2DoStep`.
+    /// `fmi2DoStep`. A step that returns fmi2Pending (asynchronous) is
+    /// waited for: fmi2GetStatus(fmi2DoStepStatus) is polled, with growing
+    /// pauses, until it reports the step's final status; after
+    /// [`ASYNC_STEP_TIMEOUT`] the step is cancelled (fmi2CancelStep) and is
+    /// an error.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
         // SAFETY: `c` is our live instance.
         let s = unsafe { (self.api.do_step)(self.c, t, h, fmi2False) };
+        if s == fmi2Status::fmi2Pending {
+            return self.wait_for_step();
+        }
         self.check("fmi2DoStep", s)
+    }
+
+    #[cold]
+    fn wait_for_step(&mut self) -> Result<(), CallError> {
+        let status = optional(self.api.get_status, "fmi2GetStatus")?;
+        let started = std::time::Instant::now();
+        let mut pause = std::time::Duration::from_micros(50);
+        loop {
+            let mut step = fmi2Status::fmi2Pending;
+            // SAFETY: `c` is our live instance; `step` is valid for the write.
+            let s = unsafe { status(self.c, fmi2StatusKind::fmi2DoStepStatus, &mut step) };
+            self.check("fmi2GetStatus", s)?;
+            if step != fmi2Status::fmi2Pending {
+                return self.check("fmi2DoStep", step);
+            }
+            if started.elapsed() > ASYNC_STEP_TIMEOUT {
+                if let Some(cancel) = self.api.cancel_step {
+                    // SAFETY: `c` is our live instance.
+                    let _ = unsafe { cancel(self.c) };
+                }
+                let mut log = self.sink.take();
+                log.push(LogRecord {
+                    status: fmi2Status::fmi2Error,
+                    category: "importer".to_string(),
+                    message: format!(
+                        "the asynchronous step was still pending after {} s and was cancelled",
+                        ASYNC_STEP_TIMEOUT.as_secs()
+                    ),
+                });
+                return Err(CallError {
+                    function: "fmi2DoStep",
+                    status: fmi2Status::fmi2Pending,
+                    log,
+                });
+            }
+            std::thread::sleep(pause);
+            pause = (pause * 2).min(std::time::Duration::from_millis(20));
+        }
     }
 
     /// Saves the FMU state and serializes it.
