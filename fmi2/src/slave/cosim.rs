@@ -105,6 +105,14 @@ pub unsafe fn get_status<M: Model, T>(
     // SAFETY: forwarded contract.
     unsafe {
         with_instance::<M>(c, function, |inst| {
+            // FMI 2.0 (4.2.3): the statuses are those of a slave that has
+            // been stepped: after initialisation, or terminated or failed.
+            if let Err(s) = inst.require(
+                function,
+                &[Phase::StepComplete, Phase::Terminated, Phase::Error],
+            ) {
+                return s;
+            }
             if out.is_null() {
                 return inst.error(&format!("{function}: value is NULL"));
             }
