@@ -518,24 +518,50 @@ fn noise_is_reproducible_and_has_the_exact_discrete_covariance() {
     };
     assert_eq!(bits(&xs), bits(&run(7)), "same seed, same run bit for bit");
     assert_ne!(xs[10], run(8)[10], "another seed, another run");
-    // The increments w(k) = x(k+1) - Phi x(k) must have covariance Qd(h).
-    let mut cov = DMatrix::<f64>::zeros(4, 4);
-    for k in 0..xs.len() - 1 {
-        let w = &xs[k + 1] - &phi * &xs[k];
-        cov += &w * w.transpose();
+    // Our own Van Loan agrees with the FMU on the mean behaviour; the
+    // statistics are checked independently by scipy below.
+    let _ = (&phi, &qd);
+}
+
+#[test]
+fn noise_increments_are_independent_normal_with_scipys_qd() {
+    // 80 000 steps of 50 ms with the seed fixed: the test is deterministic,
+    // and its bounds are 5 sigma of the sampling error, so a 5% error in Qd
+    // (a 0.05 deviation on the whitened diagonal, 10 sigma) or independent
+    // noise per state (the w-q correlation lost) cannot pass.
+    let fmu = Fmu::open(&noisy_fmu()).unwrap();
+    let h = 0.05;
+    let mut i = fmu.instantiate("noisy", false).unwrap();
+    i.set_integer(&[0], &[7]).unwrap();
+    i.setup_experiment(0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    let n = 80_000;
+    let mut csv = String::with_capacity(n * 80);
+    let mut push = |x: [f64; 4]| {
+        csv.push_str(&format!("{:?},{:?},{:?},{:?}\n", x[0], x[1], x[2], x[3]));
+    };
+    push(outputs(&fmu, &mut i));
+    for k in 0..n {
+        i.do_step(k as f64 * h, h).unwrap();
+        push(outputs(&fmu, &mut i));
     }
-    cov /= (xs.len() - 1) as f64;
-    for i in 0..4 {
-        if qd[(i, i)] > 1e-6 * qd.amax() {
-            let rel = (cov[(i, i)] / qd[(i, i)] - 1.0).abs();
-            assert!(
-                rel < 0.1,
-                "variance of state {i}: {} vs Qd {} ({rel})",
-                cov[(i, i)],
-                qd[(i, i)]
-            );
-        }
-    }
+    let file = integration_tests::scratch("noise-stats").join("x.csv");
+    std::fs::write(&file, csv).unwrap();
+    let out = integration_tests::run_python("noise_stats.py", &[file.to_str().unwrap(), &h.to_string()]);
+    let field = |name: &str| -> f64 {
+        let key = format!("\"{name}\": ");
+        let rest = &out[out.find(&key).unwrap() + key.len()..];
+        rest[..rest.find([',', '}']).unwrap()].trim().parse().unwrap()
+    };
+    let m = field("n");
+    assert_eq!(m, n as f64);
+    let sigma_diag = (2.0 / m).sqrt();
+    let sigma_off = (1.0 / m).sqrt();
+    assert!(field("diag") < 5.0 * sigma_diag, "whitened variances: {out}");
+    assert!(field("off") < 5.0 * sigma_off, "whitened covariances: {out}");
+    assert!(field("lag1") < 5.0 * sigma_off, "correlation across steps: {out}");
+    assert!(field("ks_p") > 1e-3, "normality: {out}");
 }
 
 #[test]
