@@ -246,3 +246,18 @@ pub fn package_law(dir: &Path, cfg: &fmu_controller::config::ControllerConfig) -
     )
     .unwrap()
 }
+
+/// The F-4E's `(Phi, Psi)` at step `h` from scipy's matrix exponential
+/// (`tests/python/zoh_scipy.py`): a reference for the plant FMU that does
+/// not share its code.
+pub fn scipy_zoh(h: f64) -> (sampled_data::DMatrix<f64>, sampled_data::DMatrix<f64>) {
+    let out = run_python("zoh_scipy.py", &[&h.to_string()]);
+    let mut lines = out.lines().map(|l| {
+        l.split_whitespace()
+            .map(|v| v.parse::<f64>().unwrap())
+            .collect::<Vec<_>>()
+    });
+    let phi = sampled_data::DMatrix::from_row_slice(4, 4, &lines.next().unwrap());
+    let psi = sampled_data::DMatrix::from_row_slice(4, 2, &lines.next().unwrap());
+    (phi, psi)
+}

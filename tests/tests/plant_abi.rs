@@ -54,7 +54,8 @@ fn outputs(fmu: &Fmu, i: &mut Instance) -> [f64; 4] {
 }
 
 /// Steps with a doublet on eta and a thrust step, at several step sizes,
-/// and compares every communication point with Phi/Psi from the core.
+/// and compares every communication point with Phi/Psi from scipy's matrix
+/// exponential (not the core's, which the FMU itself uses).
 #[test]
 fn steps_exactly_for_the_held_input_at_any_step_size() {
     let fmu = aircraft();
@@ -62,7 +63,10 @@ fn steps_exactly_for_the_held_input_at_any_step_size() {
     let (eta, thrust) = (vr(&fmu, "eta"), vr(&fmu, "thrust"));
     for h in [0.0005, 0.0125, 0.05, 0.3] {
         let mut inst = initialised(&fmu);
-        let (phi, psi) = phi_psi(&a, &b, h).unwrap();
+        let (phi, psi) = integration_tests::scipy_zoh(h);
+        // The core agrees with scipy (a check of the reference, not of the FMU).
+        let (p2, q2) = phi_psi(&a, &b, h).unwrap();
+        assert!((&p2 - &phi).amax() < 1e-12 && (&q2 - &psi).amax() < 1e-12 * psi.amax());
         let mut x = DVector::<f64>::zeros(4);
         let steps = (2.0 / h).round() as usize;
         let mut worst: f64 = 0.0;
@@ -548,19 +552,32 @@ fn noise_increments_are_independent_normal_with_scipys_qd() {
     }
     let file = integration_tests::scratch("noise-stats").join("x.csv");
     std::fs::write(&file, csv).unwrap();
-    let out = integration_tests::run_python("noise_stats.py", &[file.to_str().unwrap(), &h.to_string()]);
+    let out =
+        integration_tests::run_python("noise_stats.py", &[file.to_str().unwrap(), &h.to_string()]);
     let field = |name: &str| -> f64 {
         let key = format!("\"{name}\": ");
         let rest = &out[out.find(&key).unwrap() + key.len()..];
-        rest[..rest.find([',', '}']).unwrap()].trim().parse().unwrap()
+        rest[..rest.find([',', '}']).unwrap()]
+            .trim()
+            .parse()
+            .unwrap()
     };
     let m = field("n");
     assert_eq!(m, n as f64);
     let sigma_diag = (2.0 / m).sqrt();
     let sigma_off = (1.0 / m).sqrt();
-    assert!(field("diag") < 5.0 * sigma_diag, "whitened variances: {out}");
-    assert!(field("off") < 5.0 * sigma_off, "whitened covariances: {out}");
-    assert!(field("lag1") < 5.0 * sigma_off, "correlation across steps: {out}");
+    assert!(
+        field("diag") < 5.0 * sigma_diag,
+        "whitened variances: {out}"
+    );
+    assert!(
+        field("off") < 5.0 * sigma_off,
+        "whitened covariances: {out}"
+    );
+    assert!(
+        field("lag1") < 5.0 * sigma_off,
+        "correlation across steps: {out}"
+    );
     assert!(field("ks_p") > 1e-3, "normality: {out}");
 }
 

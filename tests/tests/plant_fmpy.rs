@@ -111,7 +111,10 @@ fn fmpy_simulate_fmu_matches_the_exact_discrete_response() {
             .skip(1)
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
             .collect();
-        let (phi, psi) = phi_psi(&a, &b, h).unwrap();
+        // The reference from scipy's matrix exponential, not the core's.
+        let (phi, psi) = integration_tests::scipy_zoh(h);
+        let (p2, _) = phi_psi(&a, &b, h).unwrap();
+        assert!((&p2 - &phi).amax() < 1e-12);
         // fmpy records the outputs at t_k, then sets the input of t_k
         // (after any jump at t_k) and steps: x(k+1) = Phi x(k) + Psi u(t_k).
         let mut x = DVector::<f64>::zeros(4);
