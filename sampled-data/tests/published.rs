@@ -192,7 +192,9 @@ fn exact_w_plane_closed_loop_has_the_poles_of_the_sampled_loop() {
         assert!((e - s).norm() < 1e-12, "{e} vs {s}");
     }
     // The exact short-period pole is -0.0378 +- j0.0423, visibly not the
-    // study's -0.0367 +- j0.0429.
+    // study's -0.0367 +- j0.0429. This pair is this project's derivation,
+    // not a printed value of the study; scipy derives it independently in
+    // scipy_crosscheck.rs.
     assert!(
         (exact[0] - Complex::new(-0.0378, 0.0423)).norm() < 1e-4,
         "{}",

@@ -164,3 +164,69 @@ fn agrees_with_scipy_to_1e_11() {
     }
     eprintln!("worst relative differences from scipy (expm, Phi, Psi, clyap, dlyap): {worst:?}");
 }
+
+#[test]
+fn the_exact_short_period_pair_is_derived_by_scipy_too() {
+    // The exact w-plane short-period pair of the F-4E with H1 at 12.5 ms is
+    // this project's derivation, not a value printed by the study: scipy
+    // derives it independently (expm of the augmented matrix, eig of
+    // Phi - Psi H, w = (z - 1) / (z + 1)).
+    let script = r#"
+import numpy as np
+from scipy.linalg import expm, eigvals
+A = np.array([[-0.068, -0.011, 0.0, -9.81], [0.023, -2.1, 375.0, 0.0], [0.011, -0.16, -2.2, 0.0], [0.0, 0.0, 1.0, 0.0]])
+B = np.array([[-0.41, 1.0], [-77.0, -0.09], [-61.0, -0.11], [0.0, 0.0]])
+H = np.array([[0.0, 0.0, -0.12, 0.0], [0.0, 0.0, 0.0, 0.0]])
+h = 0.0125
+m = np.zeros((6, 6)); m[:4, :4] = A * h; m[:4, 4:] = B * h
+e = expm(m)
+z = eigvals(e[:4, :4] - e[:4, 4:] @ H)
+w = (z - 1) / (z + 1)
+w = sorted(w, key=lambda c: (-abs(c.imag), c.real))[0]
+print(repr(float(w.real)), repr(float(abs(w.imag))))
+"#;
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(
+        (v[0] + 0.0378).abs() < 1e-4 && (v[1] - 0.0423).abs() < 1e-4,
+        "scipy: {v:?}"
+    );
+    // And ours equals scipy's to 1e-10.
+    use sampled_data::c2d::{eigenvalues, zoh};
+    use sampled_data::wplane::to_w;
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let sys =
+        sampled_data::Continuous::new(a, b, DMatrix::identity(4, 4), DMatrix::zeros(4, 2)).unwrap();
+    let hgain = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let cl = to_w(&zoh(&sys, 0.0125).unwrap())
+        .unwrap()
+        .close_loop(&hgain)
+        .unwrap();
+    let ours = eigenvalues(&cl.exact.a, "A_cl").unwrap();
+    let best = ours
+        .iter()
+        .map(|p| ((p.re - v[0]).powi(2) + (p.im.abs() - v[1]).powi(2)).sqrt())
+        .fold(f64::INFINITY, f64::min);
+    assert!(best < 1e-10, "ours {ours:?} vs scipy {v:?}");
+}
