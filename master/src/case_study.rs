@@ -240,6 +240,9 @@ pub fn simulate(
             .map_err(e)?;
     }
     let eta_cmd = s.add_input("eta_cmd", &["controller.eta_cmd"]).map_err(e)?;
+    // The states and the elevator path first (the summary reads them by
+    // position), then every converter value, so that a reader of the CSV
+    // can check each sample against its input and its code.
     let columns = [
         "plant.u",
         "plant.w",
@@ -247,6 +250,20 @@ pub fn simulate(
         "plant.theta",
         "controller.eta",
         "dac.eta_out",
+        "controller.thrust",
+        "dac.thrust_out",
+        "dac.eta_code",
+        "dac.thrust_code",
+        "adc.u_out",
+        "adc.w_out",
+        "adc.q_out",
+        "adc.theta_out",
+        "adc.u_code",
+        "adc.w_code",
+        "adc.q_code",
+        "adc.theta_code",
+        "adc.saturations",
+        "dac.saturations",
     ];
     let opts = RunOptions {
         start: 0.0,

@@ -57,7 +57,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         let mut lines = text.lines();
         assert_eq!(
             lines.next().unwrap(),
-            "time,plant.u,plant.w,plant.q,plant.theta,controller.eta,dac.eta_out"
+            "time,plant.u,plant.w,plant.q,plant.theta,controller.eta,dac.eta_out,controller.thrust,dac.thrust_out,dac.eta_code,dac.thrust_code,adc.u_out,adc.w_out,adc.q_out,adc.theta_out,adc.u_code,adc.w_code,adc.q_code,adc.theta_code,adc.saturations,dac.saturations"
         );
         let rows: Vec<Vec<f64>> = lines
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -67,6 +67,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         let peak = rows.iter().fold(0.0f64, |m, row| m.max(row[3].abs()));
         assert_eq!(peak, r.peak_q);
     }
+    check_converters(results);
     // Unirate 12.5 ms: the exact closed loop is Phi - Psi (H1 + H2).
     let a = DMatrix::from_row_slice(
         4,
@@ -111,4 +112,130 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         text.contains(&format!("| uni12 | {zeta:.3} | {wn:.2} |")),
         "{text}"
     );
+}
+
+/// A results CSV by column name.
+fn columns(path: &std::path::Path) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut cols: std::collections::BTreeMap<String, Vec<f64>> =
+        names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    for l in lines {
+        for (n, v) in names.iter().zip(l.split(',')) {
+            cols.get_mut(n).unwrap().push(v.parse().unwrap());
+        }
+    }
+    cols
+}
+
+/// Every quantised run, at every row: at a converter's sample instant its
+/// output is its code's level and within half a step of its input (inside
+/// the range); between instants it holds. And the quantised responses
+/// depart from the ideal one by amounts ordered by wordlength.
+fn check_converters(results: &[master::case_study::RunResult]) {
+    // The converters' ranges, written out here (README: the defaults).
+    let adc = [
+        ("u", -50.0, 50.0),
+        ("w", -100.0, 100.0),
+        ("q", -2.0, 2.0),
+        ("theta", -1.0, 1.0),
+    ];
+    let dac = [("eta", -0.5, 0.5), ("thrust", -10.0, 10.0)];
+    let mut departures = std::collections::BTreeMap::new();
+    for r in results {
+        let cols = columns(&r.csv);
+        let law = master::case_study::LAWS
+            .iter()
+            .find(|l| l.name == r.law)
+            .unwrap();
+        let t = &cols["time"];
+        let instant = |k: usize, p: f64| ((t[k] / p).round() * p - t[k]).abs() < 1e-9;
+        let Some(w) = r.bits else { continue };
+        let levels = (1u64 << w) as f64;
+        let channels = adc
+            .iter()
+            .zip(law.adc)
+            .map(|(&(n, lo, hi), p)| (format!("adc.{n}"), format!("plant.{n}"), lo, hi, p))
+            .chain(dac.iter().zip(law.dac).map(|(&(n, lo, hi), p)| {
+                (format!("dac.{n}"), format!("controller.{n}"), lo, hi, p)
+            }));
+        let mut samples = 0;
+        for (conv, input, lo, hi, p) in channels {
+            let q = (hi - lo) / levels;
+            let (out, code, x) = (
+                &cols[&format!("{conv}_out")],
+                &cols[&format!("{conv}_code")],
+                &cols[&input],
+            );
+            for k in 0..t.len() {
+                if instant(k, p) {
+                    samples += 1;
+                    assert!(
+                        (out[k] - (lo + code[k] * q)).abs() <= 1e-12 * hi,
+                        "{} {w} bits {}: {conv} at {}: {} is not the level of code {}",
+                        r.law,
+                        r.input,
+                        t[k],
+                        out[k],
+                        code[k]
+                    );
+                    if (lo..hi).contains(&x[k]) {
+                        assert!(
+                            (out[k] - x[k]).abs() <= q / 2.0 * (1.0 + 1e-9),
+                            "{} {w} bits {}: {conv} at {}: {} for the input {} (q = {q})",
+                            r.law,
+                            r.input,
+                            t[k],
+                            out[k],
+                            x[k]
+                        );
+                    }
+                } else {
+                    assert_eq!(
+                        out[k],
+                        out[k - 1],
+                        "{conv} holds between its instants ({})",
+                        t[k]
+                    );
+                }
+            }
+        }
+        assert!(samples > 0);
+    }
+    for r in results.iter().filter(|r| r.bits.is_some()) {
+        let ideal = results
+            .iter()
+            .find(|i| i.law == r.law && i.input == r.input && i.bits.is_none())
+            .unwrap();
+        let (a, b) = (columns(&r.csv), columns(&ideal.csv));
+        let dev = a["plant.q"]
+            .iter()
+            .zip(&b["plant.q"])
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        departures.insert((r.law.clone(), r.input, r.bits), dev);
+    }
+    for ((law, input, bits), dev) in &departures {
+        eprintln!("{law} {input} {bits:?}: largest |q - q_ideal| {dev:e} rad/s");
+    }
+    for law in ["multirate", "uni12", "uni50"] {
+        for input in ["step", "doublet"] {
+            let d = |b: u32| departures[&(law.to_string(), input, Some(b))];
+            assert!(
+                d(8) > d(10) && d(10) > d(12) && d(12) > 0.0,
+                "{law} {input}: {} {} {}",
+                d(8),
+                d(10),
+                d(12)
+            );
+            // The 8-bit q quantum is 4/256 rad/s: the departure stays within
+            // a few quanta of the sensor.
+            assert!(d(8) < 4.0 * 4.0 / 256.0, "{law} {input}: {}", d(8));
+        }
+    }
 }
