@@ -202,6 +202,34 @@ struct Plan {
     late: Vec<Batch>,
     /// First system-input slot.
     input_slot: usize,
+    /// Per component: its Integer and Boolean connections, apart so that
+    /// the Real path (nearly every connection) stays one batch per call.
+    discrete: Vec<Discrete>,
+}
+
+/// The Integer and Boolean connections of one component. Their values
+/// travel through the same `f64` slots as Reals (an `i32` and a bool are
+/// exact in an `f64`).
+#[derive(Default)]
+struct Discrete {
+    /// [Integer, Boolean]: outputs read into `slots[first..]`.
+    outputs: [(Vec<u32>, usize); 2],
+    /// [Integer, Boolean]: inputs set early and late, as the Real ones.
+    early: [Batch; 2],
+    late: [Batch; 2],
+    ints: Vec<i32>,
+    bools: Vec<bool>,
+    /// Whether the component has any: one test per step on the hot path.
+    any: bool,
+}
+
+/// The index of a discrete type in [`Discrete`]'s arrays.
+fn discrete_index(ty: VarType) -> Option<usize> {
+    match ty {
+        VarType::Integer => Some(0),
+        VarType::Boolean => Some(1),
+        _ => None,
+    }
 }
 
 /// A system of connected FMUs.
@@ -389,11 +417,11 @@ impl System {
                 dt.name()
             )));
         }
-        if st != VarType::Real {
-            return Err(err(format!(
-                "{} connections are not supported; this master connects Real variables",
-                st.name()
-            )));
+        if st == VarType::String {
+            return Err(err(
+                "String connections are not supported; this master connects Real, Integer and Boolean variables"
+                    .to_string(),
+            ));
         }
         if let Some(by) = self.fed_by(dst) {
             return Err(err(format!(
@@ -538,7 +566,7 @@ impl System {
         let mut deps = vec![Vec::new(); n];
         for (from, to) in &self.conns {
             let d = &self.comps[to.comp].fmu.description;
-            if !feeds_an_output(d, to.vr) {
+            if !feeds_an_output(d, to.vr, to.ty) {
                 continue;
             }
             if from.comp == to.comp {
@@ -619,21 +647,34 @@ impl System {
         for (i, &c) in order.iter().enumerate() {
             position[c] = i;
         }
-        // One slot per distinct connected output, grouped per component.
+        // One slot per distinct connected output, grouped per component and
+        // type: the Reals of every component, then the Integers and
+        // Booleans.
         let mut outputs: Vec<(Vec<u32>, usize)> = vec![(Vec::new(), 0); n];
+        let mut discrete: Vec<Discrete> = (0..n).map(|_| Discrete::default()).collect();
         let mut slot_of = Vec::with_capacity(self.conns.len());
         let mut next = 0;
-        for (c, out) in outputs.iter_mut().enumerate() {
+        let mut gather = |c: usize, ty: VarType, out: &mut (Vec<u32>, usize)| {
             out.1 = next;
-            for (from, _) in self.conns.iter().filter(|(f, _)| f.comp == c) {
+            for (from, _) in self.conns.iter().filter(|(f, _)| f.comp == c && f.ty == ty) {
                 if !out.0.contains(&from.vr) {
                     out.0.push(from.vr);
                     next += 1;
                 }
             }
+        };
+        for (c, out) in outputs.iter_mut().enumerate() {
+            gather(c, VarType::Real, out);
+        }
+        for (c, d) in discrete.iter_mut().enumerate() {
+            gather(c, VarType::Integer, &mut d.outputs[0]);
+            gather(c, VarType::Boolean, &mut d.outputs[1]);
         }
         for (from, _) in &self.conns {
-            let (vrs, first) = &outputs[from.comp];
+            let (vrs, first) = match discrete_index(from.ty) {
+                None => &outputs[from.comp],
+                Some(t) => &discrete[from.comp].outputs[t],
+            };
             let k = vrs.iter().position(|&v| v == from.vr).unwrap_or(0);
             slot_of.push(first + k);
         }
@@ -641,13 +682,27 @@ impl System {
         let mut early: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
         let mut late: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
         for ((from, to), &slot) in self.conns.iter().zip(&slot_of) {
-            let b = if position[from.comp] < position[to.comp] {
-                &mut early[to.comp]
-            } else {
-                &mut late[to.comp]
+            let is_early = position[from.comp] < position[to.comp];
+            let b = match (discrete_index(to.ty), is_early) {
+                (None, true) => &mut early[to.comp],
+                (None, false) => &mut late[to.comp],
+                (Some(t), true) => &mut discrete[to.comp].early[t],
+                (Some(t), false) => &mut discrete[to.comp].late[t],
             };
             b.vrs.push(to.vr);
             b.src.push(slot);
+        }
+        for d in &mut discrete {
+            let most = d
+                .outputs
+                .iter()
+                .map(|o| o.0.len())
+                .chain(d.early.iter().chain(&d.late).map(|b| b.vrs.len()))
+                .max()
+                .unwrap_or(0);
+            d.ints = vec![0; most];
+            d.bools = vec![false; most];
+            d.any = most > 0;
         }
         for (i, input) in self.inputs.iter().enumerate() {
             for t in &input.targets {
@@ -665,6 +720,7 @@ impl System {
             early,
             late,
             input_slot,
+            discrete,
         })
     }
 
@@ -818,6 +874,9 @@ impl System {
     }
 
     fn apply(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
+        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
+            self.apply_discrete(c, late, t)?;
+        }
         let Some(p) = self.plan.as_mut() else {
             return Ok(());
         };
@@ -836,7 +895,61 @@ impl System {
         self.call(c, t, r)
     }
 
+    /// Sets component `c`'s connected Integer and Boolean inputs.
+    #[cold]
+    fn apply_discrete(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let d = &mut p.discrete[c];
+        let batches = if late { &d.late } else { &d.early };
+        let inst = &mut self.comps[c].inst;
+        let (ib, bb) = (&batches[0], &batches[1]);
+        let mut r = Ok(());
+        if !ib.vrs.is_empty() {
+            for (v, &s) in d.ints.iter_mut().zip(&ib.src) {
+                *v = p.slots[s] as i32;
+            }
+            r = inst.set_integer(&ib.vrs, &d.ints[..ib.vrs.len()]);
+        }
+        if r.is_ok() && !bb.vrs.is_empty() {
+            for (v, &s) in d.bools.iter_mut().zip(&bb.src) {
+                *v = p.slots[s] != 0.0;
+            }
+            r = inst.set_boolean(&bb.vrs, &d.bools[..bb.vrs.len()]);
+        }
+        self.call(c, t, r)
+    }
+
+    /// Reads component `c`'s connected Integer and Boolean outputs.
+    #[cold]
+    fn fetch_discrete(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let d = &mut p.discrete[c];
+        let inst = &mut self.comps[c].inst;
+        let [(ivrs, ifirst), (bvrs, bfirst)] = &d.outputs;
+        let mut r = Ok(());
+        if !ivrs.is_empty() {
+            r = inst.get_integer(ivrs, &mut d.ints[..ivrs.len()]);
+            for (k, v) in d.ints[..ivrs.len()].iter().enumerate() {
+                p.slots[ifirst + k] = f64::from(*v);
+            }
+        }
+        if r.is_ok() && !bvrs.is_empty() {
+            r = inst.get_boolean(bvrs, &mut d.bools[..bvrs.len()]);
+            for (k, v) in d.bools[..bvrs.len()].iter().enumerate() {
+                p.slots[bfirst + k] = f64::from(u8::from(*v));
+            }
+        }
+        self.call(c, t, r)
+    }
+
     fn fetch(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
+        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
+            self.fetch_discrete(c, t)?;
+        }
         let Some(p) = self.plan.as_mut() else {
             return Ok(());
         };
@@ -1268,12 +1381,10 @@ impl System {
     }
 }
 
-/// Whether a Real input (by value reference) feeds any output directly.
-fn feeds_an_output(d: &ModelDescription, vr: u32) -> bool {
+/// Whether an input (by value reference and type) feeds any output directly.
+fn feeds_an_output(d: &ModelDescription, vr: u32, ty: VarType) -> bool {
     let Some(idx) = d.model_variables.iter().position(|v| {
-        v.value_reference == vr
-            && v.causality == Causality::Input
-            && VarType::of(v) == VarType::Real
+        v.value_reference == vr && v.causality == Causality::Input && VarType::of(v) == ty
     }) else {
         return false;
     };

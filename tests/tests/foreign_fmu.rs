@@ -35,14 +35,15 @@ fn the_c_fixture_reads_with_its_own_conventions() {
     assert_eq!(d.variable_naming_convention.as_deref(), Some("flat"));
     assert_eq!(d.model_exchange.as_ref().unwrap().model_identifier, "Lag");
     assert_eq!(d.co_simulation.as_ref().unwrap().model_identifier, "Lag");
-    // Value reference 100 is both the Real input and the Integer output.
+    // Value reference 100 is the Real input, the Integer output and the
+    // Boolean input: references are unique per type only.
     let hundred: Vec<&str> = d
         .model_variables
         .iter()
         .filter(|v| v.value_reference == 100)
         .map(|v| v.name.as_str())
         .collect();
-    assert_eq!(hundred, ["signalIn", "stepCount"]);
+    assert_eq!(hundred, ["signalIn", "stepCount", "enableIn"]);
     assert_eq!(d.model_structure.outputs[0].dependencies, Some(vec![1, 3]));
     assert!(d.sampling.is_empty(), "no dfc annotation in a foreign FMU");
 }
@@ -61,8 +62,16 @@ fn alone_it_follows_the_analytic_step_response_and_fmpy() {
         )
         .unwrap();
     assert_eq!((report.steps, report.rows), (200, 201));
-    // Every output is recorded by default, Integer included.
-    assert_eq!(rec.columns, ["lag.signalOut", "lag.stepCount"]);
+    // Every output is recorded by default, Integer and Boolean included.
+    assert_eq!(
+        rec.columns,
+        [
+            "lag.signalOut",
+            "lag.stepCount",
+            "lag.countOut",
+            "lag.aboveHalf"
+        ]
+    );
     for (k, row) in rec.rows.iter().enumerate() {
         let t = row[0];
         let exact = 1.0 - (-t / T).exp() + D;
@@ -311,7 +320,7 @@ fn connection_and_input_errors_come_before_any_step() {
     );
     assert_eq!(
         msg(s.connect("a.signalOut", "b.signalOt").unwrap_err()),
-        "connection a.signalOut -> b.signalOt: component 'b' has no variable 'signalOt' (nearest: 'signalOut', 'signalIn', 'failAt')"
+        "connection a.signalOut -> b.signalOt: component 'b' has no variable 'signalOt' (nearest: 'signalOut', 'signalIn', 'countOut')"
     );
     s.connect("a.signalOut", "b.signalIn").unwrap();
     assert_eq!(
@@ -659,4 +668,60 @@ fn printf_style_messages_are_kept_as_far_as_they_can_be_read() {
             "reset number %d [printf arguments not expanded]"
         ]
     );
+}
+
+#[test]
+fn integer_and_boolean_variables_connect_record_and_order_like_reals() {
+    // a.countOut = 2 a.countIn feeds b.countIn (feedthrough: a goes first
+    // whatever the order they were added in); a.aboveHalf enables b.
+    let mut s = System::new();
+    s.add("b", &lag_fmu()).unwrap();
+    s.add("a", &lag_fmu()).unwrap();
+    s.connect("a.countOut", "b.countIn").unwrap();
+    s.connect("a.aboveHalf", "b.enableIn").unwrap();
+    s.set_start("a.countIn", Value::Integer(3)).unwrap();
+    s.set_start("a.signalIn", Value::Real(1.0)).unwrap();
+    s.set_start("b.signalIn", Value::Real(1.0)).unwrap();
+    let mut rec = Recording::default();
+    s.run(
+        &options(
+            1.0,
+            0.01,
+            Mode::GaussSeidel,
+            &[
+                "b.countOut",
+                "a.aboveHalf",
+                "b.enableIn",
+                "b.lagState",
+                "a.lagState",
+            ],
+        ),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
+    let mut enabled_at = None;
+    for row in &rec.rows {
+        let (t, count, above, enable, xb, xa) = (row[0], row[1], row[2], row[3], row[4], row[5]);
+        assert_eq!(count, 12.0, "b.countOut = 2 (2 * 3) at {t}");
+        assert_eq!(above, enable, "b.enableIn is a.aboveHalf at {t}");
+        assert_eq!(above, f64::from(u8::from(xa > 0.5)));
+        if enable == 0.0 {
+            assert_eq!(xb, 0.0, "b holds while disabled ({t})");
+        } else if enabled_at.is_none() {
+            enabled_at = Some(t);
+        }
+    }
+    // a's lag passes 0.5 at T ln 2 = 0.347 s: the first step after it.
+    assert!((enabled_at.unwrap() - 0.35).abs() < 1e-9, "{enabled_at:?}");
+    assert!(
+        rec.rows.last().unwrap()[4] > 0.3,
+        "b integrates once enabled"
+    );
+    // Types must match; Strings are refused by name.
+    let e = s
+        .connect("a.countOut", "b.signalIn")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "connection a.countOut -> b.signalIn: type mismatch: 'a.countOut' is Integer, 'b.signalIn' is Real");
 }

@@ -144,7 +144,7 @@ fn system_file_errors_say_where() {
     let p = lags_ssp(&dir, "typo.ssp", &typo);
     assert_eq!(
         master::ssp::open(&p).err().unwrap().to_string(),
-        format!("{}: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'failAt', 'stopAt')", p.display())
+        format!("{}: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'countIn', 'failAt')", p.display())
     );
 
     let missing = SSD.replace("resources/system.ssv", "resources/missing.ssv");
@@ -384,7 +384,7 @@ fn dfc_simulate_reports_failures_warnings_and_bad_arguments() {
     };
     assert_eq!(
         bad(&["simulate", lag, "--set", "nosuch=1", "--output", never]),
-        "error: --set nosuch=1: component 'Lag' has no variable 'nosuch' (nearest: 'failAt', 'stopAt', 'warnAt')\n"
+        "error: --set nosuch=1: component 'Lag' has no variable 'nosuch' (nearest: 'countIn', 'failAt', 'stopAt')\n"
     );
     assert_eq!(
         bad(&[
@@ -471,7 +471,7 @@ fn dfc_plot_and_info() {
     assert!(!ok);
     assert_eq!(
         err,
-        "error: no column 'Lag.sigOut' (nearest: 'Lag.signalOut', 'Lag.stepCount')\n"
+        "error: no column 'Lag.sigOut' (nearest: 'Lag.signalOut', 'Lag.countOut', 'Lag.stepCount')\n"
     );
     let (ok, out, err) = dfc(&["info", lag_fmu().to_str().unwrap()]);
     assert!(ok, "{err}");
