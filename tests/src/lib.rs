@@ -261,3 +261,34 @@ pub fn scipy_zoh(h: f64) -> (sampled_data::DMatrix<f64>, sampled_data::DMatrix<f
     let psi = sampled_data::DMatrix::from_row_slice(4, 2, &lines.next().unwrap());
     (phi, psi)
 }
+
+/// A Lag FMU compiled with `defines` and archived with `description`
+/// (default: the fixture's own) in a scratch folder named `name`.
+pub fn lag_variant(name: &str, defines: &[&str], description: Option<&str>) -> PathBuf {
+    let dir = scratch(name);
+    let so = compile_lag(&dir, "Lag", defines);
+    let fmu = dir.join("Lag.fmu");
+    let text = description.map_or_else(lag_description, str::to_string);
+    lag_archive(&fmu, &text, Some(std::fs::read(so).unwrap()));
+    fmu
+}
+
+/// A CSV with a header row, by column name.
+pub fn csv_columns(path: &Path) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut cols: std::collections::BTreeMap<String, Vec<f64>> =
+        names.iter().map(|n| (n.clone(), Vec::new())).collect();
+    for l in lines {
+        for (n, v) in names.iter().zip(l.split(',')) {
+            cols.get_mut(n).unwrap().push(v.parse().unwrap());
+        }
+    }
+    cols
+}

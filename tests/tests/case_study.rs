@@ -114,26 +114,6 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     );
 }
 
-/// A results CSV by column name.
-fn columns(path: &std::path::Path) -> std::collections::BTreeMap<String, Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut cols: std::collections::BTreeMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for l in lines {
-        for (n, v) in names.iter().zip(l.split(',')) {
-            cols.get_mut(n).unwrap().push(v.parse().unwrap());
-        }
-    }
-    cols
-}
-
 /// Every quantised run, at every row: at a converter's sample instant its
 /// output is its code's level and within half a step of its input (inside
 /// the range); between instants it holds. And the quantised responses
@@ -149,7 +129,7 @@ fn check_converters(results: &[master::case_study::RunResult]) {
     let dac = [("eta", -0.5, 0.5), ("thrust", -10.0, 10.0)];
     let mut departures = std::collections::BTreeMap::new();
     for r in results {
-        let cols = columns(&r.csv);
+        let cols = integration_tests::csv_columns(&r.csv);
         let law = master::case_study::LAWS
             .iter()
             .find(|l| l.name == r.law)
@@ -213,7 +193,10 @@ fn check_converters(results: &[master::case_study::RunResult]) {
             .iter()
             .find(|i| i.law == r.law && i.input == r.input && i.bits.is_none())
             .unwrap();
-        let (a, b) = (columns(&r.csv), columns(&ideal.csv));
+        let (a, b) = (
+            integration_tests::csv_columns(&r.csv),
+            integration_tests::csv_columns(&ideal.csv),
+        );
         let dev = a["plant.q"]
             .iter()
             .zip(&b["plant.q"])

@@ -487,12 +487,10 @@ fn without_a_default_step_dfc_takes_fmpys_rule_and_says_so() {
     assert_eq!(master::cosim::fmpy_step(10.0), 0.02);
     assert_eq!(master::cosim::fmpy_step(1.0), 0.002);
     assert_eq!(master::cosim::fmpy_step(3.0), 0.005);
-    let dir = scratch("no-step");
-    let fmu = dir.join("Lag.fmu");
     let description = lag_description().replace(" stepSize=\"0.01\"", "");
     assert!(!description.contains("stepSize"));
-    let so = integration_tests::compile_lag(&dir, "Lag", &[]);
-    lag_archive(&fmu, &description, Some(std::fs::read(so).unwrap()));
+    let fmu = integration_tests::lag_variant("no-step", &[], Some(&description));
+    let dir = fmu.parent().unwrap().to_path_buf();
     let out = dir.join("run.csv");
     let (ok, _, err) = integration_tests::dfc(&[
         "simulate",
@@ -537,14 +535,7 @@ fn without_a_default_step_dfc_takes_fmpys_rule_and_says_so() {
 
 #[test]
 fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
-    let dir = scratch("bad-status");
-    let so = compile_lag(&dir, "Lag", &["LAG_BAD_STATUS"]);
-    let fmu_path = dir.join("Lag.fmu");
-    lag_archive(
-        &fmu_path,
-        &lag_description(),
-        Some(std::fs::read(so).unwrap()),
-    );
+    let fmu_path = integration_tests::lag_variant("bad-status", &["LAG_BAD_STATUS"], None);
     let mut s = System::new();
     s.add("lag", &fmu_path).unwrap();
     let mut rec = Recording::default();
@@ -565,12 +556,9 @@ fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
 
 #[test]
 fn the_default_experiments_tolerance_reaches_fmi2_setup_experiment() {
-    let dir = scratch("tolerance");
-    let fmu = dir.join("Lag.fmu");
     let description =
         lag_description().replace("stepSize=\"0.01\"", "stepSize=\"0.01\" tolerance=\"1e-07\"");
-    let so = compile_lag(&dir, "Lag", &[]);
-    lag_archive(&fmu, &description, Some(std::fs::read(so).unwrap()));
+    let fmu = integration_tests::lag_variant("tolerance", &[], Some(&description));
     let mut s = System::new();
     s.add("lag", &fmu).unwrap();
     s.initialize(0.0).unwrap();
@@ -593,14 +581,7 @@ fn the_default_experiments_tolerance_reaches_fmi2_setup_experiment() {
 fn an_fmu_without_the_optional_functions_runs_and_says_what_it_lacks() {
     // No FMU states, derivatives, cancel or status functions: loading and
     // running need none of them.
-    let dir = scratch("no-optional");
-    let so = compile_lag(&dir, "Lag", &["LAG_OMIT_OPTIONAL"]);
-    let fmu_path = dir.join("Lag.fmu");
-    lag_archive(
-        &fmu_path,
-        &lag_description(),
-        Some(std::fs::read(so).unwrap()),
-    );
+    let fmu_path = integration_tests::lag_variant("no-optional", &["LAG_OMIT_OPTIONAL"], None);
     let fmu = Fmu::open(&fmu_path).unwrap();
     assert!(fmu.api().get_fmu_state.is_none() && fmu.api().get_boolean_status.is_none());
     let mut s = System::new();
@@ -625,14 +606,7 @@ fn an_fmu_without_the_optional_functions_runs_and_says_what_it_lacks() {
 
 #[test]
 fn an_asynchronous_step_is_waited_for_and_gives_the_synchronous_result() {
-    let dir = scratch("async");
-    let so = compile_lag(&dir, "Lag", &["LAG_ASYNC"]);
-    let fmu_path = dir.join("Lag.fmu");
-    lag_archive(
-        &fmu_path,
-        &lag_description(),
-        Some(std::fs::read(so).unwrap()),
-    );
+    let fmu_path = integration_tests::lag_variant("async", &["LAG_ASYNC"], None);
     let mut runs = Vec::new();
     for path in [fmu_path.clone(), lag_fmu()] {
         let mut s = System::new();

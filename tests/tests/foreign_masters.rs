@@ -16,37 +16,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use integration_tests::{fmu_dir, run_python, scratch};
 use master::cosim::{Initial, Mode, Recording, RunOptions, System, Value};
-
-/// A CSV with a header, by column.
-fn read_csv(path: &Path) -> BTreeMap<String, Vec<f64>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut cols: BTreeMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for l in lines {
-        for (n, v) in names.iter().zip(l.split(',')) {
-            cols.get_mut(n).unwrap().push(v.parse().unwrap());
-        }
-    }
-    cols
-}
 
 fn libcosim(args: &[&str], name: &str) -> BTreeMap<String, Vec<f64>> {
     let csv = scratch(&format!("libcosim-{name}")).join("out.csv");
     let mut all = vec![args[0], args[1], args[2], args[3], csv.to_str().unwrap()];
     all.extend_from_slice(&args[4..]);
     run_python("libcosim_run.py", &all);
-    read_csv(&csv)
+    integration_tests::csv_columns(&csv)
 }
 
 /// Compares every column of `theirs` (rows at `theirs["time"]`) with ours
@@ -211,7 +190,7 @@ fn fmpy_simulate_ssp_on_the_closed_doublet_equals_our_jacobi_from_start_values()
             "closed",
         ],
     );
-    let mut theirs = read_csv(&csv);
+    let mut theirs = integration_tests::csv_columns(&csv);
     // fmpy's row at t holds the values after the step from t: ours at t + h.
     for t in theirs.get_mut("time").unwrap() {
         *t += h;
