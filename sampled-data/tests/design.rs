@@ -7,6 +7,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
 use std::process::Command;
 
 use sampled_data::c2d::{eigenvalues, zoh};
@@ -37,8 +38,7 @@ fn names(v: &[&str]) -> Vec<String> {
 const THRESHOLDS: [f64; 4] = [0.01, 200.0, 7.0, 0.04];
 
 fn python(args: &[&str]) -> String {
-    let py = std::env::var_os("DFC_PYTHON")
-        .expect("DFC_PYTHON is not set: run the README's test command (cargo xtask test)");
+    let py = common::python();
     let script =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/design_peer.py");
     let out = Command::new(py).arg(script).args(args).output().unwrap();

@@ -4,11 +4,14 @@
 //!
 //! The Python interpreter comes from `DFC_PYTHON`, which the README's test
 //! command sets to the project's virtual environment (with numpy and
-//! scipy). Without it the test fails and says how to get one: a
-//! cross-check that silently skips would prove nothing.
+//! scipy), or from that `.venv` itself. Without either the test fails and
+//! says how to get one: a cross-check that silently skips would prove
+//! nothing.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+use common::python;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::Command;
@@ -65,16 +68,6 @@ fn cases() -> Vec<Case> {
             Case { a, b, q, h }
         })
         .collect()
-}
-
-fn python() -> PathBuf {
-    match std::env::var_os("DFC_PYTHON") {
-        Some(p) => PathBuf::from(p),
-        None => panic!(
-            "DFC_PYTHON is not set: run the README's test command, which creates the Python \
-             environment with scipy and sets it, or set DFC_PYTHON to a python with numpy and scipy"
-        ),
-    }
 }
 
 fn write_matrix(out: &mut String, m: &DMatrix<f64>) {

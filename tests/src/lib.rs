@@ -12,26 +12,48 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn env_path(var: &str) -> PathBuf {
-    match std::env::var_os(var) {
-        Some(p) => PathBuf::from(p),
-        None => panic!("{var} is not set: run the README's test command (cargo xtask test), which builds and packages the FMUs and sets it"),
+/// `var`, or where `cargo xtask test` leaves that thing in this checkout
+/// (`fallback`, from the workspace root), so that a plain `cargo test`
+/// works once the README's test command has run (it rebuilds and packages
+/// the FMUs; after changing an FMU crate, run it again or `cargo xtask
+/// fmu`). Without either the test fails and says how to get it.
+/// `probe` is a file that must exist in (or be) the fallback.
+fn env_path(var: &str, fallback: &str, probe: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(var) {
+        return PathBuf::from(p);
     }
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(fallback);
+    let probe = if probe.is_empty() {
+        p.clone()
+    } else {
+        p.join(probe)
+    };
+    if probe.exists() {
+        return p;
+    }
+    panic!("{var} is not set and {} does not exist: run the README's test command (cargo xtask test) once, which builds and packages the FMUs, creates the Python environment and sets it", probe.display())
+}
+
+/// The generated C header of the exports.
+pub fn header() -> PathBuf {
+    env_path("DFC_HEADER", "target/fmu/include/dfc_fmi2.h", "")
 }
 
 /// The folder with the packaged default FMUs (`Aircraft.fmu`, ...).
 pub fn fmu_dir() -> PathBuf {
-    env_path("DFC_FMU_DIR")
+    env_path("DFC_FMU_DIR", "target/fmu", "Aircraft.fmu")
 }
 
 /// The folder with the release cdylibs (`libfmu_plant_export.so`, ...).
 pub fn binary_dir() -> PathBuf {
-    env_path("DFC_BINARY_DIR")
+    env_path("DFC_BINARY_DIR", "target/release", "dfc")
 }
 
 /// The Python interpreter of the test environment (numpy, scipy, fmpy).
 pub fn python() -> PathBuf {
-    env_path("DFC_PYTHON")
+    env_path("DFC_PYTHON", ".venv/bin/python", "")
 }
 
 /// A scratch folder unique to one test, emptied first.

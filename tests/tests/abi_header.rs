@@ -9,18 +9,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeSet;
-use std::path::PathBuf;
 use std::process::Command;
 
 use fmi2::functions::{ME_SYMBOLS, SYMBOLS};
-use integration_tests::{binary_dir, official_headers, scratch};
-
-fn header() -> PathBuf {
-    match std::env::var_os("DFC_HEADER") {
-        Some(p) => PathBuf::from(p),
-        None => panic!("DFC_HEADER is not set: run the README's test command (cargo xtask test)"),
-    }
-}
+use integration_tests::{binary_dir, header, official_headers, scratch};
 
 #[test]
 fn generated_header_agrees_with_the_official_one_under_werror() {
