@@ -89,7 +89,8 @@ fn alone_it_follows_the_analytic_step_response_and_fmpy() {
         "fmpy_lag.py",
         &[lag_fmu().to_str().unwrap(), csv.to_str().unwrap()],
     );
-    assert_eq!(out.trim(), "ok");
+    // fmpy prints the FMU's log lines before the script's verdict.
+    assert!(out.trim().ends_with("ok"), "{out}");
     let theirs = master::table::read_csv(&csv).unwrap();
     // fmpy records the start values at t = 0 before its first step, then
     // the values after each step: the same instants as ours.
@@ -698,4 +699,28 @@ fn integer_and_boolean_variables_connect_record_and_order_like_reals() {
         .unwrap_err()
         .to_string();
     assert_eq!(e, "connection a.countOut -> b.signalIn: type mismatch: 'a.countOut' is Integer, 'b.signalIn' is Real");
+}
+
+#[test]
+fn a_failed_run_still_terminates_every_instance() {
+    // b fails at 0.5 s; a (and b, in its error state) are terminated
+    // before the error returns.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.add("b", &lag_fmu()).unwrap();
+    s.connect("a.signalOut", "b.signalIn").unwrap();
+    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
+    let mut rec = Recording::default();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap_err();
+    assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
+    for c in ["a", "b"] {
+        let log: Vec<String> = s.log_of(c).into_iter().map(|l| l.message).collect();
+        assert!(log.contains(&"fmi2Terminate".to_string()), "{c}: {log:?}");
+    }
 }
