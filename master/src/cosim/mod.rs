@@ -1,0 +1,833 @@
+//! The master algorithm: components (imported FMUs), connections between
+//! their Real, Integer and Boolean variables, system inputs driven from outside, and a
+//! fixed-step run in Gauss-Seidel or Jacobi order on a grid that holds
+//! every declared sample instant.
+//!
+//! Gauss-Seidel: at each communication point the components are visited in
+//! the order of their direct feedthrough (a component whose outputs depend
+//! on an input comes after the component feeding that input, as declared in
+//! each FMU's ModelStructure); each gets the inputs whose sources come
+//! earlier in the order, then its outputs are read. The inputs whose
+//! sources come later (the plant's, fed by the DAC) cannot influence the
+//! outputs already read — otherwise the source would come earlier — and are
+//! set in a second pass, so every component steps with this instant's
+//! inputs. A zero-delay sampled loop therefore reproduces the synchronous
+//! sampled-data model. A cycle of direct feedthrough is an algebraic loop
+//! and is reported with its members. Jacobi: every input takes the outputs
+//! as they stand before any input of this instant is set, as simple masters
+//! do (one step of delay per feedthrough connection).
+//!
+//! The step works on a plan made once at initialisation: value references
+//! batched per component, one slot per connected output, and no name
+//! lookup or allocation per step. A status other than OK is handled:
+//! fmi2Warning is collected (with the FMU's log lines) and the run goes on;
+//! Discard, Error and Fatal stop the run with the component, the time, the
+//! status and the FMU's last log lines, after the rows recorded so far have
+//! been flushed to the sink (a Discard with fmi2Terminated ends it
+//! normally).
+//!
+//! Files: this one holds the system and its checks (components,
+//! connections, inputs, start values, the order, initialisation); `plan`
+//! the per-step plan and the step itself; `grid` the communication step;
+//! `run` a whole experiment; `sink` where its rows go.
+
+use std::path::Path;
+
+use fmi2::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
+use fmi2::types::fmi2Status;
+use thiserror::Error;
+
+use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
+
+mod grid;
+mod plan;
+mod run;
+mod sink;
+
+pub use grid::fmpy_step;
+use plan::Plan;
+pub use run::{Initial, RunOptions, RunReport};
+pub use sink::{CsvSink, NullSink, Recording, Sink};
+
+/// Why a system could not be built or run.
+#[derive(Debug, Error)]
+pub enum SystemError {
+    /// An FMU could not be opened or instantiated.
+    #[error("component '{component}': {source}")]
+    Import {
+        /// The component.
+        component: String,
+        /// Why.
+        source: ImportError,
+    },
+    /// A connection names something that does not exist or does not fit.
+    #[error("connection {from} -> {to}: {reason}")]
+    Connection {
+        /// Source `component.variable`.
+        from: String,
+        /// Destination `component.variable`.
+        to: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A variable named for a value, an input or a record does not fit.
+    #[error("{what}: {reason}")]
+    Variable {
+        /// The name as given.
+        what: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An input that nothing feeds and that declares no start value.
+    #[error("input '{input}' is not connected, not set and has no start value")]
+    Unfed {
+        /// `component.variable`.
+        input: String,
+    },
+    /// Direct feedthrough forms a cycle.
+    #[error("algebraic loop: the outputs of {members} depend directly on each other's inputs")]
+    AlgebraicLoop {
+        /// The components in the cycle, comma-separated.
+        members: String,
+    },
+    /// The communication grid cannot hold what the FMUs declare.
+    #[error("communication grid: {0}")]
+    Grid(String),
+    /// An FMU returned Discard, Error or Fatal.
+    #[error("component '{component}' at t = {time}: {source}")]
+    Call {
+        /// The component.
+        component: String,
+        /// Communication point.
+        time: f64,
+        /// The failed call with its status and log lines.
+        source: CallError,
+    },
+    /// The results could not be written.
+    #[error("writing results: {0}")]
+    Output(String),
+    /// A call in the wrong phase (stepping before initialisation...).
+    #[error("{0}")]
+    Usage(String),
+}
+
+/// Order of input updates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Resolve direct feedthrough in dependency order at each point.
+    GaussSeidel,
+    /// Every input from the outputs as they stand before this point.
+    Jacobi,
+}
+
+/// A value for a variable before initialisation (`--set`, SSP parameter
+/// bindings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// fmi2Real.
+    Real(f64),
+    /// fmi2Integer (and Enumeration).
+    Integer(i32),
+    /// fmi2Boolean.
+    Boolean(bool),
+}
+
+/// The FMI type of a variable, as far as the master moves values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    /// Real.
+    Real,
+    /// Integer or Enumeration.
+    Integer,
+    /// Boolean.
+    Boolean,
+    /// String (not moved by this master).
+    String,
+}
+
+impl VarType {
+    fn of(v: &ScalarVariable) -> VarType {
+        match v.kind {
+            VariableKind::Real { .. } => VarType::Real,
+            VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => VarType::Integer,
+            VariableKind::Boolean { .. } => VarType::Boolean,
+            VariableKind::String { .. } => VarType::String,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+fn has_start(v: &ScalarVariable) -> bool {
+    match &v.kind {
+        VariableKind::Real { start, .. } => start.is_some(),
+        VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+            start.is_some()
+        }
+        VariableKind::Boolean { start, .. } => start.is_some(),
+        VariableKind::String { start, .. } => start.is_some(),
+    }
+}
+
+struct Component {
+    name: String,
+    fmu: Fmu,
+    inst: Instance,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Endpoint {
+    comp: usize,
+    vr: u32,
+    /// Value references are unique per type only.
+    ty: VarType,
+}
+
+/// A system-level input: one value fed to one or more component inputs.
+struct SystemInput {
+    name: String,
+    targets: Vec<Endpoint>,
+}
+
+/// A system of connected FMUs.
+pub struct System {
+    comps: Vec<Component>,
+    conns: Vec<(Endpoint, Endpoint)>,
+    names: Vec<(String, String)>,
+    inputs: Vec<SystemInput>,
+    starts: Vec<(Endpoint, Value)>,
+    plan: Option<Plan>,
+    warnings: Vec<String>,
+}
+
+/// The three names nearest to `want` (Levenshtein distance), quoted, to
+/// help with a typo.
+pub fn nearest<'a>(want: &str, options: impl Iterator<Item = &'a str>) -> String {
+    fn dist(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (row[j + 1] + 1)
+                    .min(row[j] + 1)
+                    .min(prev + usize::from(ca != *cb));
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    }
+    let mut v: Vec<(usize, &str)> = options.map(|o| (dist(want, o), o)).collect();
+    v.sort();
+    v.iter()
+        .take(3)
+        .map(|(_, o)| format!("'{o}'"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl System {
+    /// An empty system.
+    pub fn new() -> Self {
+        System {
+            comps: Vec::new(),
+            conns: Vec::new(),
+            names: Vec::new(),
+            inputs: Vec::new(),
+            starts: Vec::new(),
+            plan: None,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Adds a component from an `.fmu` file.
+    pub fn add(&mut self, name: &str, path: &Path) -> Result<(), SystemError> {
+        if self.comps.iter().any(|c| c.name == name) {
+            return Err(SystemError::Usage(format!(
+                "component '{name}' is already in the system"
+            )));
+        }
+        let err = |source| SystemError::Import {
+            component: name.to_string(),
+            source,
+        };
+        let fmu = Fmu::open(path).map_err(err)?;
+        let inst = fmu.instantiate(name, false).map_err(err)?;
+        self.comps.push(Component {
+            name: name.to_string(),
+            fmu,
+            inst,
+        });
+        self.plan = None;
+        Ok(())
+    }
+
+    /// The variable `comp.var` names, or why there is none (unknown
+    /// component or variable, with the nearest names).
+    pub fn variable(&self, what: &str) -> Result<&ScalarVariable, String> {
+        self.lookup(what).map(|(_, v)| v)
+    }
+
+    /// The component and variable `comp.var` names.
+    fn lookup(&self, what: &str) -> Result<(usize, &ScalarVariable), String> {
+        let (comp, var) = what
+            .split_once('.')
+            .ok_or_else(|| format!("'{what}' is not of the form component.variable"))?;
+        let c = self
+            .comps
+            .iter()
+            .position(|c| c.name == comp)
+            .ok_or_else(|| {
+                format!(
+                    "unknown component '{comp}' (nearest: {})",
+                    nearest(comp, self.comps.iter().map(|c| c.name.as_str()))
+                )
+            })?;
+        let d = &self.comps[c].fmu.description;
+        let v = d
+            .model_variables
+            .iter()
+            .find(|v| v.name == var)
+            .ok_or_else(|| {
+                format!(
+                    "component '{comp}' has no variable '{var}' (nearest: {})",
+                    nearest(var, d.model_variables.iter().map(|v| v.name.as_str()))
+                )
+            })?;
+        Ok((c, v))
+    }
+
+    fn resolve(
+        &self,
+        what: &str,
+        end: &str,
+        want: Causality,
+    ) -> Result<(Endpoint, VarType), String> {
+        let (c, v) = self.lookup(what)?;
+        if v.causality != want {
+            return Err(format!(
+                "the {end} '{what}' has causality {}, not {}",
+                v.causality.as_str(),
+                want.as_str()
+            ));
+        }
+        Ok((
+            Endpoint {
+                comp: c,
+                vr: v.value_reference,
+                ty: VarType::of(v),
+            },
+            VarType::of(v),
+        ))
+    }
+
+    fn fed_by(&self, dst: Endpoint) -> Option<String> {
+        if let Some(k) = self.conns.iter().position(|c| c.1 == dst) {
+            return Some(format!("'{}'", self.names[k].0));
+        }
+        self.inputs
+            .iter()
+            .find(|i| i.targets.contains(&dst))
+            .map(|i| format!("the system input '{}'", i.name))
+    }
+
+    /// Connects an output to an input (`"plant.q" -> "adc.q"`).
+    pub fn connect(&mut self, from: &str, to: &str) -> Result<(), SystemError> {
+        let err = |reason: String| SystemError::Connection {
+            from: from.to_string(),
+            to: to.to_string(),
+            reason,
+        };
+        let (src, st) = self
+            .resolve(from, "source", Causality::Output)
+            .map_err(err)?;
+        let (dst, dt) = self
+            .resolve(to, "destination", Causality::Input)
+            .map_err(err)?;
+        if st != dt {
+            return Err(err(format!(
+                "type mismatch: '{from}' is {}, '{to}' is {}",
+                st.name(),
+                dt.name()
+            )));
+        }
+        if st == VarType::String {
+            return Err(err(
+                "String connections are not supported; this master connects Real, Integer and Boolean variables"
+                    .to_string(),
+            ));
+        }
+        if let Some(by) = self.fed_by(dst) {
+            return Err(err(format!(
+                "the input '{to}' is already connected (from {by})"
+            )));
+        }
+        self.conns.push((src, dst));
+        self.names.push((from.to_string(), to.to_string()));
+        self.plan = None;
+        Ok(())
+    }
+
+    /// Declares a system input `name` feeding the Real inputs `targets`
+    /// (`comp.var`); its value is given at every step by the driver of
+    /// [`System::run`]. Returns its index among the system inputs.
+    pub fn add_input(&mut self, name: &str, targets: &[&str]) -> Result<usize, SystemError> {
+        if self.inputs.iter().any(|i| i.name == name) {
+            return Err(SystemError::Usage(format!(
+                "system input '{name}' is declared twice"
+            )));
+        }
+        let mut ends = Vec::new();
+        for to in targets {
+            let err = |reason: String| SystemError::Connection {
+                from: name.to_string(),
+                to: to.to_string(),
+                reason,
+            };
+            let (dst, ty) = self
+                .resolve(to, "destination", Causality::Input)
+                .map_err(err)?;
+            if ty != VarType::Real {
+                return Err(err(format!(
+                    "type mismatch: the system input is Real, '{to}' is {}",
+                    ty.name()
+                )));
+            }
+            if let Some(by) = self.fed_by(dst).or_else(|| {
+                ends.contains(&dst)
+                    .then(|| format!("the system input '{name}'"))
+            }) {
+                return Err(err(format!(
+                    "the input '{to}' is already connected (from {by})"
+                )));
+            }
+            ends.push(dst);
+        }
+        self.inputs.push(SystemInput {
+            name: name.to_string(),
+            targets: ends,
+        });
+        self.plan = None;
+        Ok(self.inputs.len() - 1)
+    }
+
+    /// The index of the system input `name`.
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|i| i.name == name)
+    }
+
+    /// The value a system input holds when nothing drives it: the start
+    /// value of the first input it feeds (0 if that has none).
+    pub fn input_start(&self, index: usize) -> f64 {
+        let Some(t) = self.inputs.get(index).and_then(|i| i.targets.first()) else {
+            return 0.0;
+        };
+        self.comps[t.comp]
+            .fmu
+            .description
+            .model_variables
+            .iter()
+            .find(|v| {
+                v.value_reference == t.vr
+                    && v.causality == Causality::Input
+                    && VarType::of(v) == VarType::Real
+            })
+            .and_then(|v| match v.kind {
+                VariableKind::Real { start, .. } => start,
+                _ => None,
+            })
+            .unwrap_or(0.0)
+    }
+
+    /// Names of the system inputs, in index order.
+    pub fn input_names(&self) -> Vec<&str> {
+        self.inputs.iter().map(|i| i.name.as_str()).collect()
+    }
+
+    /// Gives `comp.var` a value before initialisation (a parameter, a start
+    /// value, or a constant input). Type and causality are checked now;
+    /// the FMU checks the value when [`System::initialize`] applies it.
+    pub fn set_start(&mut self, what: &str, value: Value) -> Result<(), SystemError> {
+        let err = |reason: String| SystemError::Variable {
+            what: what.to_string(),
+            reason,
+        };
+        let (c, v) = self.lookup(what).map_err(err)?;
+        let ty = VarType::of(v);
+        let ok = matches!(
+            (ty, value),
+            (VarType::Real, Value::Real(_))
+                | (VarType::Integer, Value::Integer(_))
+                | (VarType::Boolean, Value::Boolean(_))
+        );
+        if !ok {
+            return Err(err(format!(
+                "is {}; the value given is {value:?}",
+                ty.name()
+            )));
+        }
+        if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+            return Err(err(format!(
+                "has causality {}; only parameters and inputs can be set",
+                v.causality.as_str()
+            )));
+        }
+        if v.variability == fmi2::description::Variability::Constant {
+            return Err(err("is a constant".to_string()));
+        }
+        let end = Endpoint {
+            comp: c,
+            vr: v.value_reference,
+            ty,
+        };
+        if v.causality == Causality::Input {
+            if let Some(by) = self.fed_by(end) {
+                return Err(err(format!(
+                    "is an input already connected (from {by}); a value set now would be overwritten"
+                )));
+            }
+        }
+        self.starts.retain(|(e, _)| *e != end);
+        self.starts.push((end, value));
+        Ok(())
+    }
+
+    /// The Gauss-Seidel order, or the algebraic loop that prevents one.
+    pub fn order(&self) -> Result<Vec<usize>, SystemError> {
+        // Edge s -> c when a connection from s feeds an input of c on which
+        // one of c's outputs depends directly.
+        let n = self.comps.len();
+        let mut deps = vec![Vec::new(); n];
+        for (from, to) in &self.conns {
+            let d = &self.comps[to.comp].fmu.description;
+            if !feeds_an_output(d, to.vr, to.ty) {
+                continue;
+            }
+            if from.comp == to.comp {
+                return Err(SystemError::AlgebraicLoop {
+                    members: self.comps[to.comp].name.clone(),
+                });
+            }
+            deps[to.comp].push(from.comp);
+        }
+        let mut state = vec![0u8; n]; // 0 new, 1 on stack, 2 done
+        let mut order = Vec::with_capacity(n);
+        fn visit(
+            c: usize,
+            deps: &[Vec<usize>],
+            state: &mut [u8],
+            order: &mut Vec<usize>,
+            stack: &mut Vec<usize>,
+        ) -> Result<(), Vec<usize>> {
+            match state[c] {
+                2 => return Ok(()),
+                1 => {
+                    let start = stack.iter().position(|&s| s == c).unwrap_or(0);
+                    return Err(stack[start..].to_vec());
+                }
+                _ => {}
+            }
+            state[c] = 1;
+            stack.push(c);
+            for &d in &deps[c] {
+                visit(d, deps, state, order, stack)?;
+            }
+            stack.pop();
+            state[c] = 2;
+            order.push(c);
+            Ok(())
+        }
+        for c in 0..n {
+            let mut stack = Vec::new();
+            visit(c, &deps, &mut state, &mut order, &mut stack).map_err(|cycle| {
+                SystemError::AlgebraicLoop {
+                    members: cycle
+                        .iter()
+                        .map(|&i| self.comps[i].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                }
+            })?;
+        }
+        Ok(order)
+    }
+
+    /// Every input that nothing feeds must declare a start value.
+    fn check_inputs(&self) -> Result<(), SystemError> {
+        for (c, comp) in self.comps.iter().enumerate() {
+            for v in &comp.fmu.description.model_variables {
+                if v.causality != Causality::Input || has_start(v) {
+                    continue;
+                }
+                let end = Endpoint {
+                    comp: c,
+                    vr: v.value_reference,
+                    ty: VarType::of(v),
+                };
+                if self.fed_by(end).is_none() && !self.starts.iter().any(|(e, _)| *e == end) {
+                    return Err(SystemError::Unfed {
+                        input: format!("{}.{}", comp.name, v.name),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn call<T>(&self, c: usize, time: f64, r: Result<T, CallError>) -> Result<T, SystemError> {
+        r.map_err(|source| SystemError::Call {
+            component: self.comps[c].name.clone(),
+            time,
+            source,
+        })
+    }
+
+    /// Checks the system, applies the values given with
+    /// [`System::set_start`], initialises every component with connected
+    /// inputs propagated in Initialization Mode ([`Initial::Propagated`],
+    /// system inputs at their start values) and returns the Gauss-Seidel
+    /// order.
+    pub fn initialize(&mut self, start: f64) -> Result<Vec<usize>, SystemError> {
+        self.initialize_with(start, Initial::Propagated, None)
+    }
+
+    /// [`System::initialize`] with the choice of what connected inputs hold
+    /// during Initialization Mode, and the system inputs' values at the
+    /// start (`None`: their start values).
+    pub fn initialize_with(
+        &mut self,
+        start: f64,
+        initial: Initial,
+        inputs: Option<&[f64]>,
+    ) -> Result<Vec<usize>, SystemError> {
+        self.check_inputs()?;
+        let plan = self.plan()?;
+        let order = plan.order.clone();
+        self.plan = Some(plan);
+        for c in 0..self.comps.len() {
+            // The tolerance the FMU's DefaultExperiment suggests, if any.
+            let tolerance = self.comps[c]
+                .fmu
+                .description
+                .default_experiment
+                .as_ref()
+                .and_then(|e| e.tolerance)
+                .filter(|t| t.is_finite() && *t > 0.0);
+            let r = self.comps[c]
+                .inst
+                .setup_experiment_with(tolerance, start, None);
+            self.call(c, start, r)?;
+            for k in 0..self.starts.len() {
+                let (end, value) = self.starts[k];
+                if end.comp != c {
+                    continue;
+                }
+                let inst = &mut self.comps[c].inst;
+                let r = match value {
+                    Value::Real(v) => inst.set_real(&[end.vr], &[v]),
+                    Value::Integer(v) => inst.set_integer(&[end.vr], &[v]),
+                    Value::Boolean(v) => inst.set_boolean(&[end.vr], &[v]),
+                };
+                self.call(c, start, r)?;
+            }
+            let r = self.comps[c].inst.enter_initialization_mode();
+            self.call(c, start, r)?;
+        }
+        for i in 0..self.inputs.len() {
+            let v = inputs
+                .and_then(|u| u.get(i).copied())
+                .unwrap_or_else(|| self.input_start(i));
+            self.set_input(i, v);
+        }
+        if initial == Initial::Propagated {
+            // Every connected input takes its source's value at the start,
+            // in dependency order, as at a communication point: an FMU that
+            // initialises from its inputs sees the system's values.
+            self.resolve_inputs(start, Mode::GaussSeidel)?;
+        }
+        for c in 0..self.comps.len() {
+            let r = self.comps[c].inst.exit_initialization_mode();
+            self.call(c, start, r)?;
+        }
+        self.collect_warnings(start);
+        Ok(order)
+    }
+
+    /// Sets the value of system input `index` for the coming steps.
+    pub fn set_input(&mut self, index: usize, value: f64) {
+        if let Some(p) = &mut self.plan {
+            let k = p.input_slot + index;
+            if let Some(s) = p.slots.get_mut(k) {
+                *s = value;
+            }
+        }
+    }
+
+    /// Sets a Real input directly (`"controller.eta_cmd"`), by name.
+    pub fn set(&mut self, what: &str, value: f64, time: f64) -> Result<(), SystemError> {
+        let (end, ty) = self
+            .resolve(what, "variable", Causality::Input)
+            .map_err(|reason| SystemError::Variable {
+                what: what.to_string(),
+                reason,
+            })?;
+        if ty != VarType::Real {
+            return Err(SystemError::Variable {
+                what: what.to_string(),
+                reason: format!("is {}, not Real", ty.name()),
+            });
+        }
+        let r = self.comps[end.comp].inst.set_real(&[end.vr], &[value]);
+        self.call(end.comp, time, r)
+    }
+
+    /// Reads a variable of any causality (Integer and Boolean as numbers).
+    pub fn get(&mut self, what: &str, time: f64) -> Result<f64, SystemError> {
+        let (c, v) = self.lookup(what).map_err(|reason| SystemError::Variable {
+            what: what.to_string(),
+            reason,
+        })?;
+        let (vr, ty) = (v.value_reference, VarType::of(v));
+        self.read(c, vr, ty, time).map_err(|e| match e {
+            SystemError::Usage(reason) => SystemError::Variable {
+                what: what.to_string(),
+                reason,
+            },
+            e => e,
+        })
+    }
+
+    fn read(&mut self, c: usize, vr: u32, ty: VarType, time: f64) -> Result<f64, SystemError> {
+        let inst = &mut self.comps[c].inst;
+        let r = match ty {
+            VarType::Real => {
+                let mut out = [0.0];
+                inst.get_real(&[vr], &mut out).map(|()| out[0])
+            }
+            VarType::Integer => {
+                let mut out = [0];
+                inst.get_integer(&[vr], &mut out)
+                    .map(|()| f64::from(out[0]))
+            }
+            VarType::Boolean => {
+                let mut out = [false];
+                inst.get_boolean(&[vr], &mut out)
+                    .map(|()| f64::from(u8::from(out[0])))
+            }
+            VarType::String => {
+                return Err(SystemError::Usage(
+                    "is a String; only numbers can be recorded".to_string(),
+                ))
+            }
+        };
+        self.call(c, time, r)
+    }
+
+    fn collect_warnings(&mut self, t: f64) {
+        for c in &self.comps {
+            let (n, log) = c.inst.take_warnings();
+            if n == 0 {
+                continue;
+            }
+            let text = log
+                .iter()
+                .map(|r| r.message.as_str())
+                .collect::<Vec<_>>()
+                .join("; ");
+            self.warnings.push(format!(
+                "component '{}' at t = {t}: warning{}",
+                c.name,
+                if text.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {text}")
+                }
+            ));
+        }
+    }
+
+    /// Warnings collected since the last call (`component 'x' at t = ..:
+    /// warning: <the FMU's log lines>`).
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// Terminates every component (after a run).
+    pub fn terminate(&mut self, t: f64) -> Result<(), SystemError> {
+        for c in 0..self.comps.len() {
+            let r = self.comps[c].inst.terminate();
+            self.call(c, t, r)?;
+        }
+        Ok(())
+    }
+
+    /// The last log lines of a component (for reports after a failure).
+    pub fn log_of(&self, component: &str) -> Vec<LogRecord> {
+        self.comps
+            .iter()
+            .find(|c| c.name == component)
+            .map(|c| c.inst.take_log())
+            .unwrap_or_default()
+    }
+
+    /// Component names in the order added.
+    pub fn components(&self) -> Vec<&str> {
+        self.comps.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// The description of a component.
+    pub fn description(&self, component: &str) -> Option<&ModelDescription> {
+        self.comps
+            .iter()
+            .find(|c| c.name == component)
+            .map(|c| &c.fmu.description)
+    }
+
+    /// Names of the variables connected, `(from, to)`.
+    pub fn connections(&self) -> &[(String, String)] {
+        &self.names
+    }
+
+    /// Every output of every component, `comp.var`, in order: the default
+    /// columns of a run.
+    pub fn output_names(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        for c in &self.comps {
+            for var in &c.fmu.description.model_variables {
+                if var.causality == Causality::Output && VarType::of(var) != VarType::String {
+                    v.push(format!("{}.{}", c.name, var.name));
+                }
+            }
+        }
+        v
+    }
+}
+
+/// Whether an input (by value reference and type) feeds any output directly.
+fn feeds_an_output(d: &ModelDescription, vr: u32, ty: VarType) -> bool {
+    let Some(idx) = d.model_variables.iter().position(|v| {
+        v.value_reference == vr && v.causality == Causality::Input && VarType::of(v) == ty
+    }) else {
+        return false;
+    };
+    d.model_structure.outputs.iter().any(|u| {
+        u.dependencies
+            .as_ref()
+            .is_none_or(|deps| deps.contains(&(idx as u32 + 1)))
+    })
+}
+
+impl Default for System {
+    fn default() -> Self {
+        Self::new()
+    }
+}

@@ -1,0 +1,291 @@
+//! The plan a system makes at initialisation, and the communication step
+//! it drives: per component the connected outputs read into slots and the
+//! inputs set from them, early or late in the Gauss-Seidel order (Real
+//! connections in one batch per call; Integer and Boolean ones apart), and
+//! Jacobi.
+
+use super::*;
+
+/// Inputs of one component set in one batch from slots.
+#[derive(Default)]
+pub(super) struct Batch {
+    pub(super) vrs: Vec<u32>,
+    pub(super) src: Vec<usize>,
+    pub(super) vals: Vec<f64>,
+}
+
+/// What a step does, resolved once.
+pub(super) struct Plan {
+    pub(super) order: Vec<usize>,
+    /// The connected outputs' values (grouped per component), then the
+    /// system inputs' values.
+    pub(super) slots: Vec<f64>,
+    /// Per component: the value references read into `slots[first..]`.
+    pub(super) outputs: Vec<(Vec<u32>, usize)>,
+    /// Per component: inputs whose source comes earlier in the order (or
+    /// from outside); then those whose source comes later.
+    pub(super) early: Vec<Batch>,
+    pub(super) late: Vec<Batch>,
+    /// First system-input slot.
+    pub(super) input_slot: usize,
+    /// Per component: its Integer and Boolean connections, apart so that
+    /// the Real path (nearly every connection) stays one batch per call.
+    pub(super) discrete: Vec<Discrete>,
+}
+
+/// The Integer and Boolean connections of one component. Their values
+/// travel through the same `f64` slots as Reals (an `i32` and a bool are
+/// exact in an `f64`).
+#[derive(Default)]
+pub(super) struct Discrete {
+    /// [Integer, Boolean]: outputs read into `slots[first..]`.
+    pub(super) outputs: [(Vec<u32>, usize); 2],
+    /// [Integer, Boolean]: inputs set early and late, as the Real ones.
+    pub(super) early: [Batch; 2],
+    pub(super) late: [Batch; 2],
+    pub(super) ints: Vec<i32>,
+    pub(super) bools: Vec<bool>,
+    /// Whether the component has any: one test per step on the hot path.
+    pub(super) any: bool,
+}
+
+/// The index of a discrete type in [`Discrete`]'s arrays.
+pub(super) fn discrete_index(ty: VarType) -> Option<usize> {
+    match ty {
+        VarType::Integer => Some(0),
+        VarType::Boolean => Some(1),
+        _ => None,
+    }
+}
+
+impl System {
+    pub(super) fn plan(&self) -> Result<Plan, SystemError> {
+        let order = self.order()?;
+        let n = self.comps.len();
+        let mut position = vec![0; n];
+        for (i, &c) in order.iter().enumerate() {
+            position[c] = i;
+        }
+        // One slot per distinct connected output, grouped per component and
+        // type: the Reals of every component, then the Integers and
+        // Booleans.
+        let mut outputs: Vec<(Vec<u32>, usize)> = vec![(Vec::new(), 0); n];
+        let mut discrete: Vec<Discrete> = (0..n).map(|_| Discrete::default()).collect();
+        let mut slot_of = Vec::with_capacity(self.conns.len());
+        let mut next = 0;
+        let mut gather = |c: usize, ty: VarType, out: &mut (Vec<u32>, usize)| {
+            out.1 = next;
+            for (from, _) in self.conns.iter().filter(|(f, _)| f.comp == c && f.ty == ty) {
+                if !out.0.contains(&from.vr) {
+                    out.0.push(from.vr);
+                    next += 1;
+                }
+            }
+        };
+        for (c, out) in outputs.iter_mut().enumerate() {
+            gather(c, VarType::Real, out);
+        }
+        for (c, d) in discrete.iter_mut().enumerate() {
+            gather(c, VarType::Integer, &mut d.outputs[0]);
+            gather(c, VarType::Boolean, &mut d.outputs[1]);
+        }
+        for (from, _) in &self.conns {
+            let (vrs, first) = match discrete_index(from.ty) {
+                None => &outputs[from.comp],
+                Some(t) => &discrete[from.comp].outputs[t],
+            };
+            let k = vrs.iter().position(|&v| v == from.vr).unwrap_or(0);
+            slot_of.push(first + k);
+        }
+        let input_slot = next;
+        let mut early: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
+        let mut late: Vec<Batch> = (0..n).map(|_| Batch::default()).collect();
+        for ((from, to), &slot) in self.conns.iter().zip(&slot_of) {
+            let is_early = position[from.comp] < position[to.comp];
+            let b = match (discrete_index(to.ty), is_early) {
+                (None, true) => &mut early[to.comp],
+                (None, false) => &mut late[to.comp],
+                (Some(t), true) => &mut discrete[to.comp].early[t],
+                (Some(t), false) => &mut discrete[to.comp].late[t],
+            };
+            b.vrs.push(to.vr);
+            b.src.push(slot);
+        }
+        for d in &mut discrete {
+            let most = d
+                .outputs
+                .iter()
+                .map(|o| o.0.len())
+                .chain(d.early.iter().chain(&d.late).map(|b| b.vrs.len()))
+                .max()
+                .unwrap_or(0);
+            d.ints = vec![0; most];
+            d.bools = vec![false; most];
+            d.any = most > 0;
+        }
+        for (i, input) in self.inputs.iter().enumerate() {
+            for t in &input.targets {
+                early[t.comp].vrs.push(t.vr);
+                early[t.comp].src.push(input_slot + i);
+            }
+        }
+        for b in early.iter_mut().chain(late.iter_mut()) {
+            b.vals = vec![0.0; b.vrs.len()];
+        }
+        Ok(Plan {
+            order,
+            slots: vec![0.0; input_slot + self.inputs.len()],
+            outputs,
+            early,
+            late,
+            input_slot,
+            discrete,
+        })
+    }
+
+    pub(super) fn apply(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
+        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
+            self.apply_discrete(c, late, t)?;
+        }
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let b = if late {
+            &mut p.late[c]
+        } else {
+            &mut p.early[c]
+        };
+        if b.vrs.is_empty() {
+            return Ok(());
+        }
+        for (v, &s) in b.vals.iter_mut().zip(&b.src) {
+            *v = p.slots[s];
+        }
+        let r = self.comps[c].inst.set_real(&b.vrs, &b.vals);
+        self.call(c, t, r)
+    }
+
+    /// Sets component `c`'s connected Integer and Boolean inputs.
+    #[cold]
+    pub(super) fn apply_discrete(
+        &mut self,
+        c: usize,
+        late: bool,
+        t: f64,
+    ) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let d = &mut p.discrete[c];
+        let batches = if late { &d.late } else { &d.early };
+        let inst = &mut self.comps[c].inst;
+        let (ib, bb) = (&batches[0], &batches[1]);
+        let mut r = Ok(());
+        if !ib.vrs.is_empty() {
+            for (v, &s) in d.ints.iter_mut().zip(&ib.src) {
+                *v = p.slots[s] as i32;
+            }
+            r = inst.set_integer(&ib.vrs, &d.ints[..ib.vrs.len()]);
+        }
+        if r.is_ok() && !bb.vrs.is_empty() {
+            for (v, &s) in d.bools.iter_mut().zip(&bb.src) {
+                *v = p.slots[s] != 0.0;
+            }
+            r = inst.set_boolean(&bb.vrs, &d.bools[..bb.vrs.len()]);
+        }
+        self.call(c, t, r)
+    }
+
+    /// Reads component `c`'s connected Integer and Boolean outputs.
+    #[cold]
+    pub(super) fn fetch_discrete(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let d = &mut p.discrete[c];
+        let inst = &mut self.comps[c].inst;
+        let [(ivrs, ifirst), (bvrs, bfirst)] = &d.outputs;
+        let mut r = Ok(());
+        if !ivrs.is_empty() {
+            r = inst.get_integer(ivrs, &mut d.ints[..ivrs.len()]);
+            for (k, v) in d.ints[..ivrs.len()].iter().enumerate() {
+                p.slots[ifirst + k] = f64::from(*v);
+            }
+        }
+        if r.is_ok() && !bvrs.is_empty() {
+            r = inst.get_boolean(bvrs, &mut d.bools[..bvrs.len()]);
+            for (k, v) in d.bools[..bvrs.len()].iter().enumerate() {
+                p.slots[bfirst + k] = f64::from(u8::from(*v));
+            }
+        }
+        self.call(c, t, r)
+    }
+
+    pub(super) fn fetch(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
+        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
+            self.fetch_discrete(c, t)?;
+        }
+        let Some(p) = self.plan.as_mut() else {
+            return Ok(());
+        };
+        let (vrs, first) = &p.outputs[c];
+        if vrs.is_empty() {
+            return Ok(());
+        }
+        let out = &mut p.slots[*first..first + vrs.len()];
+        let r = self.comps[c].inst.get_real(vrs, out);
+        self.call(c, t, r)
+    }
+
+    /// Sets every input at communication point `t` (without stepping).
+    pub fn resolve_inputs(&mut self, t: f64, mode: Mode) -> Result<(), SystemError> {
+        let Some(p) = self.plan.as_ref() else {
+            return Err(SystemError::Usage(
+                "the system must be initialised before it is stepped".to_string(),
+            ));
+        };
+        let n = p.order.len();
+        match mode {
+            Mode::GaussSeidel => {
+                for i in 0..n {
+                    let c = self.plan.as_ref().map_or(i, |p| p.order[i]);
+                    self.apply(c, false, t)?;
+                    self.fetch(c, t)?;
+                }
+                for c in 0..n {
+                    self.apply(c, true, t)?;
+                }
+            }
+            Mode::Jacobi => {
+                for c in 0..n {
+                    self.fetch(c, t)?;
+                }
+                for c in 0..n {
+                    self.apply(c, false, t)?;
+                    self.apply(c, true, t)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One communication step from `t` to `t + h`: inputs resolved at `t`,
+    /// then every component stepped.
+    pub fn step(&mut self, t: f64, h: f64, mode: Mode) -> Result<(), SystemError> {
+        self.resolve_inputs(t, mode)?;
+        self.step_components(t, h)
+    }
+
+    pub(super) fn step_components(&mut self, t: f64, h: f64) -> Result<(), SystemError> {
+        let mut warned = false;
+        for c in 0..self.comps.len() {
+            let r = self.comps[c].inst.do_step(t, h);
+            self.call(c, t, r)?;
+            warned |= self.comps[c].inst.has_warnings();
+        }
+        if warned {
+            self.collect_warnings(t);
+        }
+        Ok(())
+    }
+}
