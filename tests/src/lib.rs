@@ -314,3 +314,32 @@ pub fn csv_columns(path: &Path) -> std::collections::BTreeMap<String, Vec<f64>> 
     }
     cols
 }
+
+/// The value reference of the variable `name` of an opened FMU.
+pub fn vr(fmu: &master::import::Fmu, name: &str) -> u32 {
+    fmu.description
+        .model_variables
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{} has no variable {name}", fmu.description.model_name))
+        .value_reference
+}
+
+/// The F-4E at Mach 1.1, sea level: `(A, B)` written out here,
+/// independently of the plant crate's defaults, for the tests' references.
+pub fn f4e_matrices() -> (sampled_data::DMatrix<f64>, sampled_data::DMatrix<f64>) {
+    let a = sampled_data::DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = sampled_data::DMatrix::from_row_slice(
+        4,
+        2,
+        &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0],
+    );
+    (a, b)
+}

@@ -19,13 +19,7 @@ fn in_state(fmu: &Fmu, state: &str) -> Instance {
     }
     i.setup_experiment(0.0, None).unwrap();
     if state == "error" {
-        let a11 = fmu
-            .description
-            .model_variables
-            .iter()
-            .find(|v| v.name == "A[1,1]")
-            .unwrap()
-            .value_reference;
+        let a11 = integration_tests::vr(fmu, "A[1,1]");
         i.set_real(&[a11], &[f64::INFINITY]).unwrap();
     }
     i.enter_initialization_mode().unwrap();

@@ -69,15 +69,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     }
     check_converters(results);
     // Unirate 12.5 ms: the exact closed loop is Phi - Psi (H1 + H2).
-    let a = DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
-            1.0, 0.0,
-        ],
-    );
-    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let (a, b) = integration_tests::f4e_matrices();
     let h = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.154, -1.27, 0.23, 0.0, 0.0, 0.0]);
     let d = zoh(
         &sampled_data::Continuous::with_state_output(a, b).unwrap(),

@@ -151,14 +151,7 @@ fn fmu_states_can_be_taken_and_restored_before_initialisation() {
 #[test]
 fn infinities_pass_through_the_converters_nan_is_refused() {
     let fmu = open("ADC");
-    let vr = |n: &str| {
-        fmu.description
-            .model_variables
-            .iter()
-            .find(|v| v.name == n)
-            .unwrap()
-            .value_reference
-    };
+    let vr = |n: &str| integration_tests::vr(&fmu, n);
     let mut i = started(&fmu, false, None);
     // +inf saturates at the top of the range; the code is the top code.
     i.set_real(&[vr("q")], &[f64::INFINITY]).unwrap();

@@ -6,17 +6,8 @@
 
 use std::path::PathBuf;
 
-use integration_tests::{binary_dir, fmu_dir, run_python, scratch};
+use integration_tests::{binary_dir, fmu_dir, run_python, scratch, vr};
 use master::import::{Fmu, Instance};
-
-fn vr(fmu: &Fmu, name: &str) -> u32 {
-    fmu.description
-        .model_variables
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no {name}"))
-        .value_reference
-}
 
 fn started(fmu: &Fmu) -> Instance {
     let mut i = fmu.instantiate("x", false).unwrap();

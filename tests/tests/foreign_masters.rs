@@ -96,14 +96,7 @@ fn each_fmu_alone_under_libcosim_equals_our_importer() {
     for (model, inputs) in cases {
         let path = fmu_dir().join(format!("{model}.fmu"));
         let fmu = master::import::Fmu::open(&path).unwrap();
-        let vr = |n: &str| {
-            fmu.description
-                .model_variables
-                .iter()
-                .find(|v| v.name == n)
-                .unwrap()
-                .value_reference
-        };
+        let vr = |n: &str| integration_tests::vr(&fmu, n);
         let sets: Vec<String> = inputs
             .iter()
             .map(|(n, v)| format!("{}={v}", vr(n)))

@@ -7,35 +7,13 @@
 use std::path::PathBuf;
 
 use fmi2::types::*;
-use integration_tests::fmu_dir;
+use integration_tests::{fmu_dir, vr};
 use master::import::{Fmu, Instance};
 use sampled_data::c2d::phi_psi;
-use sampled_data::{DMatrix, DVector};
+use sampled_data::DVector;
 
 fn aircraft() -> Fmu {
     Fmu::open(&fmu_dir().join("Aircraft.fmu")).unwrap()
-}
-
-fn vr(fmu: &Fmu, name: &str) -> u32 {
-    fmu.description
-        .model_variables
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-        .value_reference
-}
-
-fn f4e() -> (DMatrix<f64>, DMatrix<f64>) {
-    let a = DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
-            1.0, 0.0,
-        ],
-    );
-    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
-    (a, b)
 }
 
 fn initialised(fmu: &Fmu) -> Instance {
@@ -59,7 +37,7 @@ fn outputs(fmu: &Fmu, i: &mut Instance) -> [f64; 4] {
 #[test]
 fn steps_exactly_for_the_held_input_at_any_step_size() {
     let fmu = aircraft();
-    let (a, b) = f4e();
+    let (a, b) = integration_tests::f4e_matrices();
     let (eta, thrust) = (vr(&fmu, "eta"), vr(&fmu, "thrust"));
     for h in [0.0005, 0.0125, 0.05, 0.3] {
         let mut inst = initialised(&fmu);
@@ -494,13 +472,9 @@ fn noisy_fmu() -> PathBuf {
 }
 
 #[test]
-fn noise_is_reproducible_and_has_the_exact_discrete_covariance() {
+fn noise_is_reproducible_bit_for_bit_per_seed() {
     let fmu = Fmu::open(&noisy_fmu()).unwrap();
     let h = 0.05;
-    let (a, _) = f4e();
-    let b_n = DMatrix::from_row_slice(4, 1, &[0.0, 1.0, 0.0, 0.0]);
-    let qc = DMatrix::from_element(1, 1, 0.5);
-    let (phi, qd) = sampled_data::noise::van_loan(&a, &b_n, &qc, h).unwrap();
     let run = |seed: i32| -> Vec<DVector<f64>> {
         let mut i = fmu.instantiate("noisy", false).unwrap();
         i.set_integer(&[0], &[seed]).unwrap();
@@ -522,9 +496,7 @@ fn noise_is_reproducible_and_has_the_exact_discrete_covariance() {
     };
     assert_eq!(bits(&xs), bits(&run(7)), "same seed, same run bit for bit");
     assert_ne!(xs[10], run(8)[10], "another seed, another run");
-    // Our own Van Loan agrees with the FMU on the mean behaviour; the
-    // statistics are checked independently by scipy below.
-    let _ = (&phi, &qd);
+    // The increments' statistics are checked against scipy's Qd below.
 }
 
 #[test]

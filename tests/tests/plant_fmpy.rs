@@ -7,7 +7,7 @@
 use fmi2::description::ModelDescription;
 use integration_tests::{binary_dir, doublet, fmu_dir, run_python, scratch};
 use sampled_data::c2d::phi_psi;
-use sampled_data::{DMatrix, DVector};
+use sampled_data::DVector;
 
 const SMALL: &str = r#"
 name = "SmallPlant"
@@ -84,15 +84,7 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
 
 #[test]
 fn fmpy_simulate_fmu_matches_the_exact_discrete_response() {
-    let a = DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
-            1.0, 0.0,
-        ],
-    );
-    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let (a, b) = integration_tests::f4e_matrices();
     let dir = scratch("simulate");
     for h in [0.0005, 0.0125, 0.05] {
         let csv = dir.join(format!("h{h}.csv"));

@@ -9,26 +9,11 @@ use fmi2::types::fmi2Status;
 use integration_tests::{doublet, fmu_dir, run_python, scratch};
 use master::import::{Fmu, Instance};
 use sampled_data::c2d::phi_psi;
-use sampled_data::{DMatrix, DVector};
-
-fn f4e() -> (DMatrix<f64>, DMatrix<f64>) {
-    // The F-4E at Mach 1.1, sea level (written out here, independently of
-    // the plant crate's defaults).
-    let a = DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
-            1.0, 0.0,
-        ],
-    );
-    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
-    (a, b)
-}
+use sampled_data::DVector;
 
 /// The exact response to the doublet at t = k h, k = 0..=n.
 fn exact(h: f64, n: usize) -> Vec<DVector<f64>> {
-    let (a, b) = f4e();
+    let (a, b) = integration_tests::f4e_matrices();
     let (phi, psi) = phi_psi(&a, &b, h).unwrap();
     let mut x = DVector::<f64>::zeros(4);
     let mut out = Vec::with_capacity(n + 1);
@@ -138,20 +123,14 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
     );
     i.enter_continuous_time_mode().unwrap();
     // der(x) = A x + B u for a state and an input set by the master.
-    let eta = fmu
-        .description
-        .model_variables
-        .iter()
-        .find(|v| v.name == "eta")
-        .unwrap()
-        .value_reference;
+    let eta = integration_tests::vr(&fmu, "eta");
     i.set_real(&[eta], &[0.1]).unwrap();
     i.set_time(0.25).unwrap();
     let x = [1.0, -2.0, 0.5, 0.1];
     i.set_continuous_states(&x).unwrap();
     let mut dx = [0.0; 4];
     i.get_derivatives(&mut dx).unwrap();
-    let (a, b) = f4e();
+    let (a, b) = integration_tests::f4e_matrices();
     let want = &a * DVector::from_row_slice(&x) + &b * DVector::from_vec(vec![0.1, 0.0]);
     for k in 0..4 {
         assert!((dx[k] - want[k]).abs() < 1e-12, "der(x[{}])", k + 1);
@@ -164,13 +143,7 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
     assert_eq!(nominal, [1.0; 4]);
     i.get_event_indicators(&mut []).unwrap();
     // The outputs read the states (C = I).
-    let q = fmu
-        .description
-        .model_variables
-        .iter()
-        .find(|v| v.name == "q")
-        .unwrap()
-        .value_reference;
+    let q = integration_tests::vr(&fmu, "q");
     let mut y = [0.0];
     i.get_real(&[q], &mut y).unwrap();
     assert_eq!(y[0], 0.5);

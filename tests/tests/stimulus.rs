@@ -163,14 +163,7 @@ fn every_kind_of_signal_is_exact_at_every_communication_point() {
     let names = ["c", "s", "p", "d", "r", "sn", "lin", "held"];
     let vrs: Vec<u32> = names
         .iter()
-        .map(|n| {
-            fmu.description
-                .model_variables
-                .iter()
-                .find(|v| &v.name == n)
-                .unwrap()
-                .value_reference
-        })
+        .map(|n| integration_tests::vr(&fmu, n))
         .collect();
     let mut i = started(&fmu);
     let h = 0.001;
@@ -210,14 +203,7 @@ fn every_kind_of_signal_is_exact_at_every_communication_point() {
 fn settings_are_parameters_checked_at_initialisation() {
     let path = package("params", ALL_KINDS).unwrap();
     let fmu = Fmu::open(&path).unwrap();
-    let vr = |n: &str| {
-        fmu.description
-            .model_variables
-            .iter()
-            .find(|v| v.name == n)
-            .unwrap()
-            .value_reference
-    };
+    let vr = |n: &str| integration_tests::vr(&fmu, n);
     let mut i = fmu.instantiate("s", false).unwrap();
     i.setup_experiment(0.0, None).unwrap();
     i.set_real(&[vr("d.amplitude"), vr("d.start")], &[0.3, 0.0])
