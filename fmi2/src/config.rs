@@ -52,12 +52,7 @@ pub struct Signal {
 impl Signal {
     /// This signal's unit use, under `key` (e.g. `inputs[0]`).
     pub fn unit_use(&self, key: String) -> crate::units::Use<'_> {
-        crate::units::Use {
-            key,
-            unit: self.unit.as_deref(),
-            display_unit: self.display_unit.as_deref(),
-            base_unit: self.base_unit.as_ref(),
-        }
+        crate::units::Use::new(key, &self.unit, &self.display_unit, &self.base_unit)
     }
 }
 

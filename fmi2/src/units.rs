@@ -149,6 +149,23 @@ pub struct Use<'a> {
     pub base_unit: Option<&'a BaseUnitSpec>,
 }
 
+impl<'a> Use<'a> {
+    /// The use of a configuration item's three unit fields under `key`.
+    pub fn new(
+        key: String,
+        unit: &'a Option<String>,
+        display_unit: &'a Option<String>,
+        base_unit: &'a Option<BaseUnitSpec>,
+    ) -> Self {
+        Use {
+            key,
+            unit: unit.as_deref(),
+            display_unit: display_unit.as_deref(),
+            base_unit: base_unit.as_ref(),
+        }
+    }
+}
+
 fn describe(b: &BaseUnit) -> String {
     let names = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
     let mut parts: Vec<String> = names

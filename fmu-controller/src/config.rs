@@ -235,16 +235,14 @@ impl ControllerConfig {
                 .enumerate()
                 .map(move |(i, s)| s.unit_use(format!("{list}[{i}]")))
         });
-        let outputs = self
-            .outputs
-            .iter()
-            .enumerate()
-            .map(|(i, o)| fmi2::units::Use {
-                key: format!("outputs[{i}]"),
-                unit: o.unit.as_deref(),
-                display_unit: o.display_unit.as_deref(),
-                base_unit: o.base_unit.as_ref(),
-            });
+        let outputs = self.outputs.iter().enumerate().map(|(i, o)| {
+            fmi2::units::Use::new(
+                format!("outputs[{i}]"),
+                &o.unit,
+                &o.display_unit,
+                &o.base_unit,
+            )
+        });
         fmi2::units::definitions(file, signals.chain(outputs))
     }
 

@@ -419,7 +419,9 @@ impl StimulusConfig {
         fmi2::config::write(self)
     }
 
-    /// The unit definitions of the signals (from the one catalogue).
+    /// The unit definitions of the signals and, when a signal has a time
+    /// setting (`start`, `width`, `end`: parameters in seconds), of `s`
+    /// (from the one catalogue).
     pub fn unit_definitions(
         &self,
         file: &str,
@@ -429,12 +431,25 @@ impl StimulusConfig {
             self.signals
                 .iter()
                 .enumerate()
-                .map(|(i, s)| fmi2::units::Use {
-                    key: format!("signals[{i}]"),
-                    unit: s.unit.as_deref(),
-                    display_unit: s.display_unit.as_deref(),
-                    base_unit: s.base_unit.as_ref(),
-                }),
+                .map(|(i, s)| {
+                    fmi2::units::Use::new(
+                        format!("signals[{i}]"),
+                        &s.unit,
+                        &s.display_unit,
+                        &s.base_unit,
+                    )
+                })
+                .chain(
+                    self.signals
+                        .iter()
+                        .any(|s| s.kind.fields().iter().any(|(f, _)| f.is_time()))
+                        .then(|| fmi2::units::Use {
+                            key: "signals".to_string(),
+                            unit: Some("s"),
+                            display_unit: None,
+                            base_unit: None,
+                        }),
+                ),
         )
     }
 

@@ -100,25 +100,8 @@ pub fn table(cfg: &StimulusConfig) -> Vec<(ScalarVariable, Slot)> {
 
 /// The description, GUID included.
 pub fn description(cfg: &StimulusConfig, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
-    // Checked by `validate`, which every path to a description passes; the
-    // time parameters use seconds, which the catalogue has.
-    let mut units = cfg.unit_definitions("").unwrap_or_default();
-    if table.iter().any(|(v, _)| matches!(&v.kind, VariableKind::Real { attributes, .. } if attributes.unit.as_deref() == Some("s")))
-        && !units.iter().any(|u| u.name == "s")
-    {
-        units.extend(
-            fmi2::units::definitions(
-                "",
-                [fmi2::units::Use {
-                    key: String::new(),
-                    unit: Some("s"),
-                    display_unit: None,
-                    base_unit: None,
-                }],
-            )
-            .unwrap_or_default(),
-        );
-    }
+    // Checked by `validate`, which every path to a description passes.
+    let units = cfg.unit_definitions("").unwrap_or_default();
     // No inputs: no output depends on anything directly.
     let outputs = table
         .iter()

@@ -221,15 +221,14 @@ impl ZohConfig {
     ) -> Result<Vec<fmi2::description::Unit>, ConfigError> {
         fmi2::units::definitions(
             file,
-            self.channels
-                .iter()
-                .enumerate()
-                .map(|(i, c)| fmi2::units::Use {
-                    key: format!("channels[{i}]"),
-                    unit: c.unit.as_deref(),
-                    display_unit: c.display_unit.as_deref(),
-                    base_unit: c.base_unit.as_ref(),
-                }),
+            self.channels.iter().enumerate().map(|(i, c)| {
+                fmi2::units::Use::new(
+                    format!("channels[{i}]"),
+                    &c.unit,
+                    &c.display_unit,
+                    &c.base_unit,
+                )
+            }),
         )
     }
 
