@@ -12,6 +12,7 @@
 
 pub mod case_study;
 pub mod cosim;
+pub mod csv;
 pub mod design;
 pub mod import;
 pub mod plot;

@@ -132,7 +132,11 @@ pub fn panels(recordings: &[(&str, &Recording)], vars: &[String]) -> Result<Vec<
         return Err("nothing to plot".to_string());
     };
     let vars: Vec<String> = if vars.is_empty() {
-        first.columns.clone()
+        // Every numeric column: a String column has no curve.
+        (0..first.columns.len())
+            .filter(|k| !first.text_columns.contains(k))
+            .map(|k| first.columns[k].clone())
+            .collect()
     } else {
         vars.to_vec()
     };
@@ -141,10 +145,14 @@ pub fn panels(recordings: &[(&str, &Recording)], vars: &[String]) -> Result<Vec<
         let mut series = Vec::new();
         for (label, rec) in recordings {
             let col = rec.column(v).ok_or_else(|| {
-                format!(
-                    "no column '{v}' (nearest: {})",
-                    nearest(v, rec.columns.iter().map(String::as_str))
-                )
+                if rec.text_column(v).is_some() {
+                    format!("the column '{v}' holds text; only numbers can be plotted")
+                } else {
+                    format!(
+                        "no column '{v}' (nearest: {})",
+                        nearest(v, rec.columns.iter().map(String::as_str))
+                    )
+                }
             })?;
             series.push(Series {
                 label: label.to_string(),

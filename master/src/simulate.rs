@@ -105,7 +105,8 @@ fn parse_value(text: &str, kind: &VariableKind) -> Result<Value, String> {
             "false" | "0" => Ok(Value::Boolean(false)),
             _ => Err(format!("'{t}' is not a boolean (true, false, 1, 0)")),
         },
-        VariableKind::String { .. } => Err("String variables cannot be set".to_string()),
+        // A String value is the text as given, spaces included.
+        VariableKind::String { .. } => Ok(Value::String(text.to_string())),
     }
 }
 

@@ -94,7 +94,7 @@ pub struct SystemFile {
     pub connections: Vec<SspConnection>,
     /// Parameter values, `component.variable`, in the order they apply
     /// (a later entry for the same name wins).
-    pub parameters: Vec<(String, Value)>,
+    pub parameters: Vec<Parameter>,
     /// Default experiment start.
     pub start_time: Option<f64>,
     /// Default experiment stop.
@@ -215,8 +215,9 @@ pub fn read_ssd(
                     }
                 }
                 let source = e.required("source").map_err(|x| located(file, SSD, x))?;
-                for (var, v) in bindings(file, e, ssv)? {
-                    component_params.push((format!("{name}.{var}"), v));
+                for mut p in bindings(file, e, ssv)? {
+                    p.name = format!("{name}.{}", p.name);
+                    component_params.push(p);
                 }
                 out.components.push((name, source));
             }
@@ -269,7 +270,7 @@ fn bindings(
     file: &str,
     e: &Element,
     ssv: &dyn Fn(&str) -> Result<String, String>,
-) -> Result<Vec<(String, Value)>, SspError> {
+) -> Result<Vec<Parameter>, SspError> {
     const SSD: &str = "SystemStructure.ssd";
     let mut out = Vec::new();
     for b in e
@@ -328,6 +329,9 @@ fn bindings(
                     v.boolean("value", false)
                         .map_err(|x| located(file, &part, x))?,
                 )),
+                "String" => Some(Value::String(
+                    v.required("value").map_err(|x| located(file, &part, x))?,
+                )),
                 other => {
                     return Err(content(
                         file,
@@ -345,10 +349,31 @@ fn bindings(
                     format!("parameter '{name}' has no value attribute"),
                 )
             })?;
-            out.push((name, value));
+            out.push(Parameter {
+                name,
+                value,
+                part: part.clone(),
+                line: p.line,
+                column: p.column,
+            });
         }
     }
     Ok(out)
+}
+
+/// One parameter value of a binding, with where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// `component.variable`.
+    pub name: String,
+    /// The value.
+    pub value: Value,
+    /// The file inside the archive (the SSD or an SSV).
+    pub part: String,
+    /// Line and column of its `<ssv:Parameter>`.
+    pub line: usize,
+    /// Column.
+    pub column: usize,
 }
 
 /// A system file opened and built into a [`System`], ready to run.
@@ -452,8 +477,9 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
         system.add_input(name, &t).map_err(sys_err)?;
     }
     let mut ignored = Vec::new();
-    for (name, value) in &sf.parameters {
-        match system.set_start(name, *value) {
+    for p in &sf.parameters {
+        let name = &p.name;
+        match system.set_start(name, p.value.clone()) {
             Ok(()) => {}
             // SSP 1.0: a name that matches no variable is ignored.
             Err(SystemError::Variable { reason, .. })
@@ -461,6 +487,16 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
                     || reason.contains("has no variable") =>
             {
                 ignored.push(format!("parameter '{name}' matches no variable; ignored"));
+            }
+            // A value the variable cannot take: said where the value is.
+            Err(SystemError::Variable { reason, .. }) => {
+                return Err(SspError::Content {
+                    file: file.clone(),
+                    part: p.part.clone(),
+                    line: p.line,
+                    column: p.column,
+                    message: format!("parameter '{name}' {reason}"),
+                })
             }
             Err(e) => return Err(sys_err(e)),
         }
@@ -478,6 +514,11 @@ fn esc(s: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+        // Attribute values are normalised on reading: white space other
+        // than a space survives only as a character reference.
+        .replace('\n', "&#10;")
+        .replace('\r', "&#13;")
+        .replace('\t', "&#9;")
 }
 
 /// A system to write: components `(name, fmu file)`, connections
@@ -503,6 +544,7 @@ fn value_xml(v: &Value) -> String {
         Value::Real(x) => format!("<ssv:Real value=\"{x:?}\"/>"),
         Value::Integer(i) => format!("<ssv:Integer value=\"{i}\"/>"),
         Value::Boolean(b) => format!("<ssv:Boolean value=\"{b}\"/>"),
+        Value::String(t) => format!("<ssv:String value=\"{}\"/>", esc(t)),
     }
 }
 

@@ -10,40 +10,68 @@ use std::path::Path;
 
 use crate::cosim::Recording;
 
-/// Reads a results CSV (`time,name,...`, numbers).
-pub fn read_csv(path: &Path) -> Result<Recording, String> {
+/// The header (after `time`) and the data records of a CSV file.
+fn read_records(path: &Path) -> Result<(Vec<String>, Vec<crate::csv::Record>), String> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
-    let mut lines = text.lines();
-    let header = lines.next().ok_or_else(|| format!("{file}: empty file"))?;
-    let mut cols = header.split(',').map(|c| c.trim().to_string());
+    let mut records = crate::csv::records(&text)
+        .map_err(|e| format!("{file}, {e}"))?
+        .into_iter();
+    let header = records.next().ok_or_else(|| format!("{file}: empty file"))?;
+    let mut cols = header.fields.into_iter();
     if cols.next().as_deref() != Some("time") {
         return Err(format!("{file}: the first column must be 'time'"));
     }
     let columns: Vec<String> = cols.collect();
-    let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let row: Vec<f64> = line
-            .split(',')
-            .map(|v| v.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| format!("{file}, line {}: {e}", i + 2))?;
-        if row.len() != columns.len() + 1 {
+    let rows: Vec<crate::csv::Record> = records.collect();
+    for r in &rows {
+        if r.fields.len() != columns.len() + 1 {
             return Err(format!(
                 "{file}, line {}: {} values for {} columns",
-                i + 2,
-                row.len(),
+                r.line,
+                r.fields.len(),
                 columns.len() + 1
             ));
         }
+    }
+    Ok((columns, rows))
+}
+
+/// Reads a results CSV (RFC 4180, `time,name,...`). A column whose every
+/// value is a number is numeric; any other is a String column.
+pub fn read_csv(path: &Path) -> Result<Recording, String> {
+    let (columns, records) = read_records(path)?;
+    let numeric = |k: usize| records.iter().all(|r| r.fields[k].parse::<f64>().is_ok());
+    if !numeric(0) {
+        let r = records
+            .iter()
+            .find(|r| r.fields[0].parse::<f64>().is_err())
+            .map_or(0, |r| r.line);
+        return Err(format!(
+            "{}, line {r}: the time is not a number",
+            path.display()
+        ));
+    }
+    let text_columns: Vec<usize> = (0..columns.len()).filter(|&k| !numeric(k + 1)).collect();
+    let mut rows = Vec::with_capacity(records.len());
+    let mut texts = Vec::with_capacity(records.len());
+    for r in &records {
+        let row: Vec<f64> = (0..r.fields.len())
+            .map(|k| r.fields[k].parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
         rows.push(row);
+        texts.push(
+            text_columns
+                .iter()
+                .map(|&k| r.fields[k + 1].clone())
+                .collect(),
+        );
     }
     Ok(Recording {
         columns,
         rows,
+        text_columns,
+        texts,
         warnings: Vec::new(),
     })
 }
@@ -58,10 +86,24 @@ pub struct InputTable {
 }
 
 impl InputTable {
-    /// Reads and checks a table: numbers only, times non-decreasing.
+    /// Reads and checks a table (RFC 4180 CSV): numbers only, times
+    /// non-decreasing, each column named once.
     pub fn read(path: &Path) -> Result<InputTable, String> {
-        let rec = read_csv(path)?;
-        InputTable::new(rec.columns, rec.rows).map_err(|e| format!("{}: {e}", path.display()))
+        let file = path.display();
+        let (names, records) = read_records(path)?;
+        let mut rows = Vec::with_capacity(records.len());
+        for r in &records {
+            let mut row = Vec::with_capacity(r.fields.len());
+            for (k, f) in r.fields.iter().enumerate() {
+                let v = f.parse::<f64>().map_err(|_| {
+                    let col = if k == 0 { "time" } else { &names[k - 1] };
+                    format!("{file}, line {}, column '{col}': '{f}' is not a number", r.line)
+                })?;
+                row.push(v);
+            }
+            rows.push(row);
+        }
+        InputTable::new(names, rows).map_err(|e| format!("{file}: {e}"))
     }
 
     /// A table from names and rows (time first).
@@ -69,8 +111,28 @@ impl InputTable {
         if rows.is_empty() {
             return Err("the input table has no rows".to_string());
         }
+        for (k, n) in names.iter().enumerate() {
+            if let Some(j) = names[k + 1..].iter().position(|m| m == n) {
+                return Err(format!(
+                    "the column '{n}' appears twice (columns {} and {}); each signal takes one column",
+                    k + 2,
+                    k + j + 3
+                ));
+            }
+        }
+        // Values first, so that a NaN time is named as such rather than as
+        // time going backwards.
+        if let Some((i, r)) = rows
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.iter().any(|v| !v.is_finite()))
+        {
+            return Err(format!(
+                "data row {} holds a value that is not finite: {r:?}",
+                i + 1
+            ));
+        }
         for (i, w) in rows.windows(2).enumerate() {
-            // Catches NaN times too (no ordering at all).
             if !matches!(
                 w[1][0].partial_cmp(&w[0][0]),
                 Some(std::cmp::Ordering::Greater | std::cmp::Ordering::Equal)
@@ -82,16 +144,6 @@ impl InputTable {
                     w[0][0]
                 ));
             }
-        }
-        if let Some((i, r)) = rows
-            .iter()
-            .enumerate()
-            .find(|(_, r)| r.iter().any(|v| !v.is_finite()))
-        {
-            return Err(format!(
-                "data row {} holds a value that is not finite: {r:?}",
-                i + 1
-            ));
         }
         Ok(InputTable {
             names,

@@ -35,15 +35,16 @@ fn the_c_fixture_reads_with_its_own_conventions() {
     assert_eq!(d.variable_naming_convention.as_deref(), Some("flat"));
     assert_eq!(d.model_exchange.as_ref().unwrap().model_identifier, "Lag");
     assert_eq!(d.co_simulation.as_ref().unwrap().model_identifier, "Lag");
-    // Value reference 100 is the Real input, the Integer output and the
-    // Boolean input: references are unique per type only.
+    // Value reference 100 is the Real input, the Integer output, the
+    // Boolean input and the String input: references are unique per type
+    // only.
     let hundred: Vec<&str> = d
         .model_variables
         .iter()
         .filter(|v| v.value_reference == 100)
         .map(|v| v.name.as_str())
         .collect();
-    assert_eq!(hundred, ["signalIn", "stepCount", "enableIn"]);
+    assert_eq!(hundred, ["signalIn", "stepCount", "enableIn", "labelIn"]);
     assert_eq!(d.model_structure.outputs[0].dependencies, Some(vec![1, 3]));
     assert!(d.sampling.is_empty(), "no dfc annotation in a foreign FMU");
 }
@@ -69,7 +70,8 @@ fn alone_it_follows_the_analytic_step_response_and_fmpy() {
             "lag.signalOut",
             "lag.stepCount",
             "lag.countOut",
-            "lag.aboveHalf"
+            "lag.aboveHalf",
+            "lag.labelOut"
         ]
     );
     for (k, row) in rec.rows.iter().enumerate() {
@@ -336,7 +338,7 @@ fn connection_and_input_errors_come_before_any_step() {
         msg(s
             .set_start("a.timeConstant", Value::Integer(2))
             .unwrap_err()),
-        "a.timeConstant: is Real; the value given is Integer(2)"
+        "a.timeConstant: is Real; the value given is an Integer (2)"
     );
     assert_eq!(
         msg(s.set_start("a.signalOut", Value::Real(2.0)).unwrap_err()),
@@ -407,14 +409,9 @@ fn the_grid_holds_every_declared_sample_instant_or_the_run_is_refused() {
     );
 }
 
-/// The rows of a `time,...` CSV.
+/// The rows of a `time,...` CSV (NaN in String columns).
 fn csv_rows(path: &std::path::Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
+    master::table::read_csv(path).unwrap().rows
 }
 
 #[test]
@@ -699,6 +696,100 @@ fn integer_and_boolean_variables_connect_record_and_order_like_reals() {
         .unwrap_err()
         .to_string();
     assert_eq!(e, "connection a.countOut -> b.signalIn: type mismatch: 'a.countOut' is Integer, 'b.signalIn' is Real");
+}
+
+#[test]
+fn string_variables_connect_set_record_and_survive_csv_quoting() {
+    // labelOut = labelIn "#" countIn, with direct feedthrough from both: b
+    // (added first) must follow a, whose label holds a comma and quotes.
+    let label = r#"say "hi", then"#;
+    let mut s = System::new();
+    s.add("b", &lag_fmu()).unwrap();
+    s.add("a", &lag_fmu()).unwrap();
+    s.connect("a.labelOut", "b.labelIn").unwrap();
+    s.connect("a.countOut", "b.countIn").unwrap();
+    s.set_start("a.labelIn", Value::String(label.to_string()))
+        .unwrap();
+    s.set_start("a.countIn", Value::Integer(3)).unwrap();
+    let dir = scratch("lag-strings");
+    let csv = dir.join("strings.csv");
+    let mut sink = CsvSink::create(&csv).unwrap();
+    let record = ["b.labelOut", "a.labelOut", "b.countIn"];
+    s.run(
+        &options(0.02, 0.01, Mode::GaussSeidel, &record),
+        &mut |_, _| {},
+        &mut sink,
+    )
+    .unwrap();
+    drop(sink);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let row = r#""say ""hi"", then#3#6","say ""hi"", then#3",6.0"#;
+    assert_eq!(
+        text,
+        format!("time,b.labelOut,a.labelOut,b.countIn\n0.0,{row}\n0.01,{row}\n0.02,{row}\n")
+    );
+    // The file reads back with its String columns as text.
+    let back = master::table::read_csv(&csv).unwrap();
+    assert_eq!(back.text_columns, [0, 1]);
+    assert_eq!(
+        back.text_column("b.labelOut").unwrap(),
+        vec![format!("{label}#3#6"); 3]
+    );
+    assert_eq!(back.column("b.countIn").unwrap(), [6.0; 3]);
+    assert_eq!(back.column("b.labelOut"), None, "a String column is no number");
+
+    // The same run in memory, and a String read by name.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.set_start("a.labelIn", Value::String("x".into())).unwrap();
+    let mut rec = Recording::default();
+    s.run(&options(0.01, 0.01, Mode::Jacobi, &[]), &mut |_, _| {}, &mut rec)
+        .unwrap();
+    // Every output is a default column, the String one included.
+    assert_eq!(
+        rec.columns,
+        ["a.signalOut", "a.stepCount", "a.countOut", "a.aboveHalf", "a.labelOut"]
+    );
+    assert_eq!(rec.text_column("a.labelOut").unwrap(), ["x#0", "x#0"]);
+    assert!(rec.rows[0][5].is_nan());
+    assert!(rec.to_csv().ends_with("\n0.01,0.0,1.0,0.0,0.0,x#0\n"), "{}", rec.to_csv());
+
+    // Refusals, by name.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.add("b", &lag_fmu()).unwrap();
+    assert_eq!(
+        s.connect("a.labelOut", "b.countIn").unwrap_err().to_string(),
+        "connection a.labelOut -> b.countIn: type mismatch: 'a.labelOut' is String, 'b.countIn' is Integer"
+    );
+    assert_eq!(
+        s.set_start("a.labelIn", Value::String("a\0b".into()))
+            .unwrap_err()
+            .to_string(),
+        "a.labelIn: is a String; the value given holds a NUL byte, which no FMI string can carry"
+    );
+    assert_eq!(
+        s.set_start("a.labelIn", Value::Real(1.0)).unwrap_err().to_string(),
+        "a.labelIn: is String; the value given is a Real (1.0)"
+    );
+    // The FMU's own refusal of a value too long for it reaches the user.
+    s.set_start("a.labelIn", Value::String("x".repeat(300))).unwrap();
+    let e = s.initialize(0.0).unwrap_err().to_string();
+    assert!(
+        e.contains("fmi2SetString returned fmi2Error") && e.contains("labelIn takes at most 255 bytes"),
+        "{e}"
+    );
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.initialize(0.0).unwrap();
+    assert_eq!(
+        s.get_value("a.labelOut", 0.0).unwrap(),
+        Value::String("none#0".into())
+    );
+    assert_eq!(
+        s.get("a.labelOut", 0.0).unwrap_err().to_string(),
+        "a.labelOut: is a String, not a number"
+    );
 }
 
 #[test]

@@ -57,6 +57,11 @@ const SSV: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 </ssv:ParameterSet>
 "#;
 
+/// The 1-based line of `text` holding `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
 fn lags_ssp(dir: &Path, name: &str, ssd: &str) -> PathBuf {
     let p = dir.join(name);
     write_zip(
@@ -80,14 +85,22 @@ fn parameter_bindings_apply_with_system_bindings_winning() {
         "fmpy's schema validation"
     );
     let mut opened = master::ssp::open(&ssp).unwrap();
+    // Each value with where it was written.
+    let params: Vec<_> = opened
+        .file
+        .parameters
+        .iter()
+        .map(|p| (p.name.as_str(), p.value.clone(), p.part.as_str(), p.line))
+        .collect();
+    let (ssd, ssv) = ("SystemStructure.ssd", "resources/system.ssv");
     assert_eq!(
-        opened.file.parameters,
+        params,
         [
-            ("a.timeConstant".to_string(), Value::Real(0.2)),
-            ("a.feedthrough".to_string(), Value::Real(0.0)),
-            ("a.timeConstant".to_string(), Value::Real(0.1)),
-            ("b.feedthrough".to_string(), Value::Real(0.0)),
-            ("ghost.gain".to_string(), Value::Real(1.0)),
+            ("a.timeConstant", Value::Real(0.2), ssd, line_of(SSD, "\"timeConstant\"")),
+            ("a.feedthrough", Value::Real(0.0), ssd, line_of(SSD, "\"feedthrough\"")),
+            ("a.timeConstant", Value::Real(0.1), ssv, line_of(SSV, "a.timeConstant")),
+            ("b.feedthrough", Value::Real(0.0), ssv, line_of(SSV, "b.feedthrough")),
+            ("ghost.gain", Value::Real(1.0), ssv, line_of(SSV, "ghost.gain")),
         ]
     );
     assert_eq!(
@@ -119,8 +132,6 @@ fn parameter_bindings_apply_with_system_bindings_winning() {
 #[test]
 fn system_file_errors_say_where() {
     let dir = scratch("ssp-errors");
-    let line_of =
-        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
 
     let nested = SSD.replace(
         "      <ssd:Component name=\"b\" source=\"resources/Lag.fmu\"/>",
@@ -162,10 +173,10 @@ fn system_file_errors_say_where() {
     assert_eq!(
         master::ssp::open(&p).err().unwrap().to_string(),
         format!(
-            "{}: SystemStructure.ssd, line {}, column {}: parameter 'timeConstant': String values are not supported",
+            "{}: SystemStructure.ssd, line {}, column {}: parameter 'a.timeConstant' is Real; the value given is a String (\"slow\")",
             p.display(),
             line_of(&string, "slow"),
-            string.lines().find(|l| l.contains("slow")).unwrap().find("<ssv:String").unwrap() + 1
+            string.lines().find(|l| l.contains("slow")).unwrap().find("<ssv:Parameter").unwrap() + 1
         )
     );
 
@@ -471,7 +482,7 @@ fn dfc_plot_and_info() {
     assert!(!ok);
     assert_eq!(
         err,
-        "error: no column 'Lag.sigOut' (nearest: 'Lag.signalOut', 'Lag.countOut', 'Lag.stepCount')\n"
+        "error: no column 'Lag.sigOut' (nearest: 'Lag.signalOut', 'Lag.countOut', 'Lag.labelOut')\n"
     );
     let (ok, out, err) = dfc(&["info", lag_fmu().to_str().unwrap()]);
     assert!(ok, "{err}");
@@ -529,4 +540,150 @@ fn the_progress_bar_shows_on_a_terminal_only_for_runs_over_its_delay() {
     assert!(!hidden.contains('%'), "{hidden}");
     assert!(hidden.contains("200000 steps of 0.0005 s"), "{hidden}");
     // Off a terminal (every other test here) stderr holds only the summary.
+}
+
+#[test]
+fn dfc_sets_and_records_strings_quotes_names_and_takes_negative_numbers() {
+    let dir = scratch("cli-strings");
+    let lag = lag_fmu();
+    let lag = lag.to_str().unwrap();
+    let csv = dir.join("strings.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag,
+        "--start",
+        "-1",
+        "--stop",
+        "-0.5",
+        "--step",
+        "0.25",
+        "--set",
+        "labelIn=a, \"b\"",
+        "--set",
+        "countIn=-2",
+        "--record",
+        "labelOut,countOut",
+        "--record",
+        "\"stepCount\"",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let row = "\"a, \"\"b\"\"#-2\",-4.0";
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap(),
+        format!("time,Lag.labelOut,Lag.countOut,Lag.stepCount\n-1.0,{row},0.0\n-0.75,{row},1.0\n-0.5,{row},2.0\n")
+    );
+    // dfc plot draws the numeric columns and says why it cannot draw text.
+    let svg = dir.join("strings.svg");
+    let (ok, _, err) = dfc(&["plot", csv.to_str().unwrap(), "--out", svg.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert_eq!(err, format!("2 panels written to {}\n", svg.display()));
+    let (ok, _, err) = dfc(&["plot", csv.to_str().unwrap(), "--vars", "Lag.labelOut"]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        "error: the column 'Lag.labelOut' holds text; only numbers can be plotted\n"
+    );
+
+    // Input tables: RFC 4180 fields, each signal once, numbers only, a NaN
+    // time named as such.
+    let never = dir.join("never.csv");
+    let bad_table = |name: &str, text: &str| {
+        let table = dir.join(name);
+        std::fs::write(&table, text).unwrap();
+        let (ok, out, err) = dfc(&[
+            "simulate",
+            lag,
+            "--stop",
+            "1",
+            "--input",
+            table.to_str().unwrap(),
+            "--output",
+            never.to_str().unwrap(),
+        ]);
+        assert!(!ok && out.is_empty());
+        assert!(!never.exists(), "no results file for a refused table");
+        err.replace(&table.display().to_string(), "TABLE")
+    };
+    assert_eq!(
+        bad_table("twice.csv", "time,signalIn,\"signalIn\"\n0,0,1\n"),
+        "error: TABLE: the column 'signalIn' appears twice (columns 2 and 3); each signal takes one column\n"
+    );
+    assert_eq!(
+        bad_table("nan.csv", "time,signalIn\n0,0\nNaN,1\n"),
+        "error: TABLE: data row 2 holds a value that is not finite: [NaN, 1.0]\n"
+    );
+    assert_eq!(
+        bad_table("text.csv", "time,signalIn\n0,0\n1,x\n"),
+        "error: TABLE, line 3, column 'signalIn': 'x' is not a number\n"
+    );
+    assert_eq!(
+        bad_table("quote.csv", "time,signalIn\n0,0\"\n"),
+        "error: TABLE, line 2, field 2: a double quote inside an unquoted field (quote the field and write the quote twice)\n"
+    );
+    // A quoted, CRLF table drives the run like a plain one.
+    let table = dir.join("crlf.csv");
+    std::fs::write(&table, "\"time\",\"signalIn\"\r\n0,1\r\n1,1\r\n").unwrap();
+    let out = dir.join("crlf-out.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag,
+        "--stop",
+        "0.5",
+        "--step",
+        "0.5",
+        "--input",
+        table.to_str().unwrap(),
+        "--record",
+        "signalIn",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        "time,Lag.signalIn\n0.0,1.0\n0.5,1.0\n"
+    );
+}
+
+#[test]
+fn string_parameters_and_connections_round_trip_through_an_ssp_file() {
+    let dir = scratch("ssp-strings");
+    let ssp = dir.join("Labels.ssp");
+    let lag = lag_fmu();
+    // Markup characters, quotes and white space other than spaces must
+    // come back as written.
+    let label = "two\nlines\t\"q\" <&> 'x'";
+    master::ssp::write_ssp(
+        &ssp,
+        &master::ssp::SspSystem {
+            name: "Labels",
+            components: vec![("a", &lag), ("b", &lag)],
+            connections: vec![("a.labelOut".to_string(), "b.labelIn".to_string())],
+            inputs: vec![],
+            parameters: vec![("a.labelIn".to_string(), Value::String(label.to_string()))],
+            stop_time: 0.1,
+        },
+    )
+    .unwrap();
+    let out = run_python("fmpy_lag.py", &["--ssp", ssp.to_str().unwrap()]);
+    assert_eq!(out.trim(), "ok", "fmpy's schema validation");
+    let mut opened = master::ssp::open(&ssp).unwrap();
+    assert_eq!(opened.file.parameters[0].value, Value::String(label.to_string()));
+    let mut rec = Recording::default();
+    let opts = RunOptions {
+        start: 0.0,
+        stop: 0.1,
+        step: Some(0.1),
+        interval: None,
+        mode: Mode::GaussSeidel,
+        record: vec!["b.labelOut".to_string()],
+        initial: master::cosim::Initial::Propagated,
+    };
+    opened.system.run(&opts, &mut |_, _| {}, &mut rec).unwrap();
+    assert_eq!(
+        rec.text_column("b.labelOut").unwrap(),
+        vec![format!("{label}#0#0"); 2]
+    );
 }

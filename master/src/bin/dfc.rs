@@ -31,22 +31,22 @@ enum Cmd {
         /// The system file or FMU.
         file: PathBuf,
         /// Stop time, s (default: the file's default experiment).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop: Option<f64>,
         /// Start time, s (default: the file's, else 0).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         start: Option<f64>,
         /// Communication step, s (default: the largest step holding every
         /// sample instant the FMUs declare, no longer than any continuous
         /// FMU's default step). A step that misses a sample instant is
         /// refused.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         /// Results CSV (header `time,component.variable,...`).
         #[arg(long, default_value = "results.csv")]
         output: PathBuf,
         /// Output interval, s (a multiple of the step; default every step).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         interval: Option<f64>,
         /// `comp.var=value` before initialisation (parameters, start values,
         /// constant inputs), or `input=value` for a system input.
@@ -67,8 +67,10 @@ enum Cmd {
         /// step, as fmpy's simulate_ssp does).
         #[arg(long, value_enum, default_value = "propagated")]
         initial_inputs: InitialInputs,
-        /// Variables to record, comma-separated (default: every output).
-        #[arg(long, value_delimiter = ',')]
+        /// Variables to record, comma-separated (default: every output);
+        /// repeatable. A comma inside brackets (`m.A[1,1]`) does not split;
+        /// a name in double quotes is taken as it is (`"pl,ant.q"`).
+        #[arg(long)]
         record: Vec<String>,
     },
     /// Plot columns of one or more results CSVs into an SVG, one panel per
@@ -77,8 +79,9 @@ enum Cmd {
         /// The CSV files.
         #[arg(required = true)]
         csv: Vec<PathBuf>,
-        /// Variables, comma-separated (default: every column of the first).
-        #[arg(long, value_delimiter = ',')]
+        /// Variables, comma-separated as for `simulate --record` (default:
+        /// every numeric column of the first).
+        #[arg(long)]
         vars: Vec<String>,
         /// The SVG to write.
         #[arg(long, default_value = "plot.svg")]
@@ -131,13 +134,13 @@ enum DesignCmd {
         #[arg(long = "threshold", value_name = "STATE=VARIANCE")]
         thresholds: Vec<String>,
         /// How long to propagate, s.
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(allow_negative_numbers = true, long, default_value_t = 0.5)]
         horizon: f64,
         /// Record step of the histories, s.
-        #[arg(long, default_value_t = 0.0005)]
+        #[arg(allow_negative_numbers = true, long, default_value_t = 0.0005)]
         resolution: f64,
         /// Base period to use instead of the proposed one, s.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         base: Option<f64>,
         /// Folder for policy.svg.
         #[arg(long, default_value = "target/design")]
@@ -155,10 +158,10 @@ enum DesignCmd {
         /// Plant config.
         plant: Option<PathBuf>,
         /// Accepted state noise (standard deviation) from quantisation.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         sigma_x: f64,
         /// The period, s.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         period: f64,
         /// Periods of the curve: `a:b:step` or a comma list.
         #[arg(long, default_value = "0.0025:0.1:0.0025")]
@@ -212,7 +215,7 @@ enum DesignCmd {
         /// Plant config (its states measured: C = I).
         plant: Option<PathBuf>,
         /// Sampling period, s.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         period: f64,
         /// s-plane targets, one per state: "-4+3j,-4-3j,-0.8,-1.1".
         #[arg(long, allow_hyphen_values = true)]
@@ -230,7 +233,7 @@ enum DesignCmd {
         /// Plant config (its states measured: C = I).
         plant: Option<PathBuf>,
         /// Sampling period, s.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         period: f64,
         /// Outputs to decouple, one per input: "theta,u".
         #[arg(long, value_delimiter = ',')]
@@ -357,11 +360,11 @@ struct CliSink {
 }
 
 impl Sink for CliSink {
-    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
-        self.csv.header(columns)
+    fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()> {
+        self.csv.header(columns, text_columns)
     }
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        self.csv.row(row)
+    fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()> {
+        self.csv.row(row, texts)
     }
     fn finish(&mut self) -> std::io::Result<()> {
         if let Some(b) = self.bar.take() {
@@ -412,6 +415,15 @@ fn main() -> ExitCode {
     }
 }
 
+/// The names of repeated, comma-separated list options.
+fn names(lists: &[String]) -> Result<Vec<String>> {
+    let mut out = Vec::new();
+    for l in lists {
+        out.extend(master::csv::split_names(l).map_err(anyhow::Error::msg)?);
+    }
+    Ok(out)
+}
+
 fn run() -> Result<ExitCode> {
     match Cli::parse().command {
         Cmd::Simulate {
@@ -440,7 +452,7 @@ fn run() -> Result<ExitCode> {
                 } else {
                     Mode::GaussSeidel
                 },
-                record,
+                record: names(&record)?,
                 initial: match initial_inputs {
                     InitialInputs::Propagated => master::cosim::Initial::Propagated,
                     InitialInputs::Start => master::cosim::Initial::StartValues,
@@ -512,7 +524,8 @@ fn run() -> Result<ExitCode> {
                 .collect();
             let pairs: Vec<(&str, &master::cosim::Recording)> =
                 labels.iter().map(String::as_str).zip(recs.iter()).collect();
-            let panels = master::plot::panels(&pairs, &vars).map_err(anyhow::Error::msg)?;
+            let panels =
+                master::plot::panels(&pairs, &names(&vars)?).map_err(anyhow::Error::msg)?;
             let title = title.unwrap_or_else(|| labels.join(" vs "));
             master::plot::write_svg(&out, &title, "time (s)", &panels)
                 .map_err(anyhow::Error::msg)?;

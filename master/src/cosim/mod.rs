@@ -122,7 +122,7 @@ pub enum Mode {
 
 /// A value for a variable before initialisation (`--set`, SSP parameter
 /// bindings).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Value {
     /// fmi2Real.
     Real(f64),
@@ -130,6 +130,8 @@ pub enum Value {
     Integer(i32),
     /// fmi2Boolean.
     Boolean(bool),
+    /// fmi2String (no NUL byte: it travels as a C string).
+    String(String),
 }
 
 /// The FMI type of a variable, as far as the master moves values.
@@ -141,7 +143,7 @@ pub enum VarType {
     Integer,
     /// Boolean.
     Boolean,
-    /// String (not moved by this master).
+    /// String.
     String,
 }
 
@@ -360,12 +362,6 @@ impl System {
                 dt.name()
             )));
         }
-        if st == VarType::String {
-            return Err(err(
-                "String connections are not supported; this master connects Real, Integer and Boolean variables"
-                    .to_string(),
-            ));
-        }
         if let Some(by) = self.fed_by(dst) {
             return Err(err(format!(
                 "the input '{to}' is already connected (from {by})"
@@ -464,16 +460,29 @@ impl System {
         let (c, v) = self.lookup(what).map_err(err)?;
         let ty = VarType::of(v);
         let ok = matches!(
-            (ty, value),
+            (ty, &value),
             (VarType::Real, Value::Real(_))
                 | (VarType::Integer, Value::Integer(_))
                 | (VarType::Boolean, Value::Boolean(_))
+                | (VarType::String, Value::String(_))
         );
         if !ok {
+            let (kind, shown) = match &value {
+                Value::Real(x) => ("a Real", format!("{x:?}")),
+                Value::Integer(i) => ("an Integer", i.to_string()),
+                Value::Boolean(b) => ("a Boolean", b.to_string()),
+                Value::String(t) => ("a String", format!("{t:?}")),
+            };
             return Err(err(format!(
-                "is {}; the value given is {value:?}",
+                "is {}; the value given is {kind} ({shown})",
                 ty.name()
             )));
+        }
+        if matches!(&value, Value::String(t) if t.contains('\0')) {
+            return Err(err(
+                "is a String; the value given holds a NUL byte, which no FMI string can carry"
+                    .to_string(),
+            ));
         }
         if !matches!(v.causality, Causality::Parameter | Causality::Input) {
             return Err(err(format!(
@@ -627,15 +636,17 @@ impl System {
                 .setup_experiment_with(tolerance, start, None);
             self.call(c, start, r)?;
             for k in 0..self.starts.len() {
-                let (end, value) = self.starts[k];
+                let (end, value) = &self.starts[k];
                 if end.comp != c {
                     continue;
                 }
                 let inst = &mut self.comps[c].inst;
+                let vr = [end.vr];
                 let r = match value {
-                    Value::Real(v) => inst.set_real(&[end.vr], &[v]),
-                    Value::Integer(v) => inst.set_integer(&[end.vr], &[v]),
-                    Value::Boolean(v) => inst.set_boolean(&[end.vr], &[v]),
+                    Value::Real(v) => inst.set_real(&vr, &[*v]),
+                    Value::Integer(v) => inst.set_integer(&vr, &[*v]),
+                    Value::Boolean(v) => inst.set_boolean(&vr, &[*v]),
+                    Value::String(v) => inst.set_string(&vr, std::slice::from_ref(v)),
                 };
                 self.call(c, start, r)?;
             }
@@ -690,7 +701,32 @@ impl System {
         self.call(end.comp, time, r)
     }
 
-    /// Reads a variable of any causality (Integer and Boolean as numbers).
+    /// Reads a variable of any causality and type.
+    pub fn get_value(&mut self, what: &str, time: f64) -> Result<Value, SystemError> {
+        let (c, v) = self.lookup(what).map_err(|reason| SystemError::Variable {
+            what: what.to_string(),
+            reason,
+        })?;
+        let (vr, ty) = (v.value_reference, VarType::of(v));
+        match ty {
+            VarType::Real => self.read(c, vr, ty, time).map(Value::Real),
+            VarType::Integer => self.read(c, vr, ty, time).map(|x| Value::Integer(x as i32)),
+            VarType::Boolean => self.read(c, vr, ty, time).map(|x| Value::Boolean(x != 0.0)),
+            VarType::String => self.read_text(c, vr, time).map(Value::String),
+        }
+    }
+
+    /// Reads a String variable.
+    pub(super) fn read_text(&mut self, c: usize, vr: u32, time: f64) -> Result<String, SystemError> {
+        let mut out = [String::new()];
+        let r = self.comps[c].inst.get_string(&[vr], &mut out);
+        self.call(c, time, r)?;
+        let [text] = out;
+        Ok(text)
+    }
+
+    /// Reads a numeric variable of any causality (Integer and Boolean as
+    /// numbers; a String is refused: [`System::get_value`] reads it).
     pub fn get(&mut self, what: &str, time: f64) -> Result<f64, SystemError> {
         let (c, v) = self.lookup(what).map_err(|reason| SystemError::Variable {
             what: what.to_string(),
@@ -725,7 +761,7 @@ impl System {
             }
             VarType::String => {
                 return Err(SystemError::Usage(
-                    "is a String; only numbers can be recorded".to_string(),
+                    "is a String, not a number".to_string(),
                 ))
             }
         };
@@ -803,7 +839,7 @@ impl System {
         let mut v = Vec::new();
         for c in &self.comps {
             for var in &c.fmu.description.model_variables {
-                if var.causality == Causality::Output && VarType::of(var) != VarType::String {
+                if var.causality == Causality::Output {
                     v.push(format!("{}.{}", c.name, var.name));
                 }
             }

@@ -1,8 +1,8 @@
 //! The plan a system makes at initialisation, and the communication step
 //! it drives: per component the connected outputs read into slots and the
 //! inputs set from them, early or late in the Gauss-Seidel order (Real
-//! connections in one batch per call; Integer and Boolean ones apart), and
-//! Jacobi.
+//! connections in one batch per call; Integer, Boolean and String ones
+//! apart), and Jacobi.
 
 use super::*;
 
@@ -28,23 +28,29 @@ pub(super) struct Plan {
     pub(super) late: Vec<Batch>,
     /// First system-input slot.
     pub(super) input_slot: usize,
-    /// Per component: its Integer and Boolean connections, apart so that
-    /// the Real path (nearly every connection) stays one batch per call.
+    /// Per component: its Integer, Boolean and String connections, apart
+    /// so that the Real path (nearly every connection) stays one batch per
+    /// call.
     pub(super) discrete: Vec<Discrete>,
+    /// The String connections' values, at the same slot numbers as
+    /// `slots` (the other entries stay empty, which costs no allocation).
+    pub(super) texts: Vec<String>,
 }
 
-/// The Integer and Boolean connections of one component. Their values
-/// travel through the same `f64` slots as Reals (an `i32` and a bool are
-/// exact in an `f64`).
+/// The Integer, Boolean and String connections of one component. Integer
+/// and Boolean values travel through the same `f64` slots as Reals (an
+/// `i32` and a bool are exact in an `f64`); String values through `texts`.
 #[derive(Default)]
 pub(super) struct Discrete {
-    /// [Integer, Boolean]: outputs read into `slots[first..]`.
-    pub(super) outputs: [(Vec<u32>, usize); 2],
-    /// [Integer, Boolean]: inputs set early and late, as the Real ones.
-    pub(super) early: [Batch; 2],
-    pub(super) late: [Batch; 2],
+    /// [Integer, Boolean, String]: outputs read into `slots[first..]`.
+    pub(super) outputs: [(Vec<u32>, usize); 3],
+    /// [Integer, Boolean, String]: inputs set early and late, as the Real
+    /// ones.
+    pub(super) early: [Batch; 3],
+    pub(super) late: [Batch; 3],
     pub(super) ints: Vec<i32>,
     pub(super) bools: Vec<bool>,
+    pub(super) strs: Vec<String>,
     /// Whether the component has any: one test per step on the hot path.
     pub(super) any: bool,
 }
@@ -54,7 +60,8 @@ pub(super) fn discrete_index(ty: VarType) -> Option<usize> {
     match ty {
         VarType::Integer => Some(0),
         VarType::Boolean => Some(1),
-        _ => None,
+        VarType::String => Some(2),
+        VarType::Real => None,
     }
 }
 
@@ -67,8 +74,8 @@ impl System {
             position[c] = i;
         }
         // One slot per distinct connected output, grouped per component and
-        // type: the Reals of every component, then the Integers and
-        // Booleans.
+        // type: the Reals of every component, then the Integers, Booleans
+        // and Strings.
         let mut outputs: Vec<(Vec<u32>, usize)> = vec![(Vec::new(), 0); n];
         let mut discrete: Vec<Discrete> = (0..n).map(|_| Discrete::default()).collect();
         let mut slot_of = Vec::with_capacity(self.conns.len());
@@ -88,6 +95,7 @@ impl System {
         for (c, d) in discrete.iter_mut().enumerate() {
             gather(c, VarType::Integer, &mut d.outputs[0]);
             gather(c, VarType::Boolean, &mut d.outputs[1]);
+            gather(c, VarType::String, &mut d.outputs[2]);
         }
         for (from, _) in &self.conns {
             let (vrs, first) = match discrete_index(from.ty) {
@@ -121,6 +129,7 @@ impl System {
                 .unwrap_or(0);
             d.ints = vec![0; most];
             d.bools = vec![false; most];
+            d.strs = vec![String::new(); most];
             d.any = most > 0;
         }
         for (i, input) in self.inputs.iter().enumerate() {
@@ -140,6 +149,7 @@ impl System {
             late,
             input_slot,
             discrete,
+            texts: vec![String::new(); input_slot],
         })
     }
 
@@ -165,7 +175,7 @@ impl System {
         self.call(c, t, r)
     }
 
-    /// Sets component `c`'s connected Integer and Boolean inputs.
+    /// Sets component `c`'s connected Integer, Boolean and String inputs.
     #[cold]
     pub(super) fn apply_discrete(
         &mut self,
@@ -179,7 +189,7 @@ impl System {
         let d = &mut p.discrete[c];
         let batches = if late { &d.late } else { &d.early };
         let inst = &mut self.comps[c].inst;
-        let (ib, bb) = (&batches[0], &batches[1]);
+        let [ib, bb, sb] = batches;
         let mut r = Ok(());
         if !ib.vrs.is_empty() {
             for (v, &s) in d.ints.iter_mut().zip(&ib.src) {
@@ -193,10 +203,16 @@ impl System {
             }
             r = inst.set_boolean(&bb.vrs, &d.bools[..bb.vrs.len()]);
         }
+        if r.is_ok() && !sb.vrs.is_empty() {
+            for (v, &s) in d.strs.iter_mut().zip(&sb.src) {
+                v.clone_from(&p.texts[s]);
+            }
+            r = inst.set_string(&sb.vrs, &d.strs[..sb.vrs.len()]);
+        }
         self.call(c, t, r)
     }
 
-    /// Reads component `c`'s connected Integer and Boolean outputs.
+    /// Reads component `c`'s connected Integer, Boolean and String outputs.
     #[cold]
     pub(super) fn fetch_discrete(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
         let Some(p) = self.plan.as_mut() else {
@@ -204,7 +220,7 @@ impl System {
         };
         let d = &mut p.discrete[c];
         let inst = &mut self.comps[c].inst;
-        let [(ivrs, ifirst), (bvrs, bfirst)] = &d.outputs;
+        let [(ivrs, ifirst), (bvrs, bfirst), (svrs, sfirst)] = &d.outputs;
         let mut r = Ok(());
         if !ivrs.is_empty() {
             r = inst.get_integer(ivrs, &mut d.ints[..ivrs.len()]);
@@ -216,6 +232,12 @@ impl System {
             r = inst.get_boolean(bvrs, &mut d.bools[..bvrs.len()]);
             for (k, v) in d.bools[..bvrs.len()].iter().enumerate() {
                 p.slots[bfirst + k] = f64::from(u8::from(*v));
+            }
+        }
+        if r.is_ok() && !svrs.is_empty() {
+            r = inst.get_string(svrs, &mut d.strs[..svrs.len()]);
+            for (k, v) in d.strs[..svrs.len()].iter().enumerate() {
+                p.texts[sfirst + k].clone_from(v);
             }
         }
         self.call(c, t, r)

@@ -112,14 +112,7 @@ impl System {
                 what: name.clone(),
                 reason,
             })?;
-            let ty = VarType::of(v);
-            if ty == VarType::String {
-                return Err(SystemError::Variable {
-                    what: name.clone(),
-                    reason: "is a String; only numbers can be recorded".to_string(),
-                });
-            }
-            cols.push((c, v.value_reference, ty));
+            cols.push((c, v.value_reference, VarType::of(v)));
         }
         let mut first = vec![0.0; self.inputs.len()];
         drive(opts.start, &mut first);
@@ -138,7 +131,16 @@ impl System {
         type RealBatch = (usize, Vec<u32>, Vec<usize>, Vec<f64>);
         let mut reals: Vec<RealBatch> = Vec::new();
         let mut others = Vec::new();
+        // String columns: component, value reference; their values go to
+        // the sink beside the row.
+        let mut strings = Vec::new();
+        let mut text_at = Vec::new();
         for (k, &(c, vr, ty)) in cols.iter().enumerate() {
+            if ty == VarType::String {
+                strings.push((c, vr));
+                text_at.push(k);
+                continue;
+            }
             if ty == VarType::Real && opts.mode == Mode::GaussSeidel {
                 if let Some(slot) = slot_of(c, vr) {
                     from_slots.push((slot, k + 1));
@@ -160,8 +162,12 @@ impl System {
         }
         let mut values = vec![0.0; self.inputs.len()];
         let mut row = vec![0.0; cols.len() + 1];
+        for &k in &text_at {
+            row[k + 1] = f64::NAN;
+        }
+        let mut texts = vec![String::new(); strings.len()];
         let output = |e: std::io::Error| SystemError::Output(e.to_string());
-        sink.header(&columns).map_err(output)?;
+        sink.header(&columns, &text_at).map_err(output)?;
         let total = steps as u64;
         let mut rows = 0u64;
         let mut ended: Option<(String, f64)> = None;
@@ -201,7 +207,10 @@ impl System {
                     for &(c, vr, ty, j) in &others {
                         row[j] = self.read(c, vr, ty, t)?;
                     }
-                    sink.row(&row).map_err(output)?;
+                    for (text, &(c, vr)) in texts.iter_mut().zip(&strings) {
+                        *text = self.read_text(c, vr, t)?;
+                    }
+                    sink.row(&row, &texts).map_err(output)?;
                     rows += 1;
                 }
                 if resolve && jacobi {

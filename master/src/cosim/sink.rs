@@ -5,10 +5,12 @@ use super::*;
 
 /// Where a run's rows go.
 pub trait Sink {
-    /// The column names (without `time`), once before any row.
-    fn header(&mut self, columns: &[String]) -> std::io::Result<()>;
-    /// One row: time, then one value per column.
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()>;
+    /// The column names (without `time`), once before any row, and the
+    /// positions in `columns` of the String columns.
+    fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()>;
+    /// One row: time, then one value per column (NaN for a String
+    /// column), and the String columns' values in `text_columns` order.
+    fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()>;
     /// After the last row, or after a failure.
     fn finish(&mut self) -> std::io::Result<()> {
         Ok(())
@@ -24,55 +26,79 @@ pub trait Sink {
 pub struct Recording {
     /// Column names (`component.variable`).
     pub columns: Vec<String>,
-    /// Rows: time then one value per column.
+    /// Rows: time then one value per column (NaN for a String column).
     pub rows: Vec<Vec<f64>>,
+    /// The positions in `columns` of String columns.
+    pub text_columns: Vec<usize>,
+    /// Per row, the String columns' values in `text_columns` order (empty
+    /// rows when there is no String column).
+    pub texts: Vec<Vec<String>>,
     /// Warnings the FMUs gave during the run.
     pub warnings: Vec<String>,
 }
 
 impl Recording {
-    /// The recording as CSV text, header `time,component.variable,...`.
+    /// The recording as CSV text (RFC 4180), header
+    /// `time,component.variable,...`.
     pub fn to_csv(&self) -> String {
         let mut out = csv_header(&self.columns);
-        for r in &self.rows {
-            out.push_str(&csv_row(r));
+        for (k, r) in self.rows.iter().enumerate() {
+            let texts = self.texts.get(k).map_or(&[][..], Vec::as_slice);
+            out.push_str(&csv_row(r, &self.text_columns, texts));
         }
         out
     }
 
-    /// The column of `name`, if recorded.
+    /// The numeric column of `name`, if recorded (a String column is not
+    /// one: [`Recording::text_column`]).
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let k = self.columns.iter().position(|c| c == name)? + 1;
-        Some(self.rows.iter().map(|r| r[k]).collect())
+        let k = self.columns.iter().position(|c| c == name)?;
+        if self.text_columns.contains(&k) {
+            return None;
+        }
+        Some(self.rows.iter().map(|r| r[k + 1]).collect())
+    }
+
+    /// The String column of `name`, if recorded.
+    pub fn text_column(&self, name: &str) -> Option<Vec<String>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        let j = self.text_columns.iter().position(|&t| t == k)?;
+        Some(self.texts.iter().map(|r| r[j].clone()).collect())
     }
 }
 
 pub(super) fn csv_header(columns: &[String]) -> String {
-    let mut out = String::from("time");
-    for c in columns {
-        out.push(',');
-        out.push_str(c);
-    }
-    out.push('\n');
+    let mut out = String::new();
+    crate::csv::write_record(
+        &mut out,
+        std::iter::once("time").chain(columns.iter().map(String::as_str)),
+    );
     out
 }
 
 /// One CSV line; `{:?}` prints the shortest text that reads back to the
-/// same f64.
-pub(super) fn csv_row(r: &[f64]) -> String {
-    let cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
+/// same f64. Column `text_columns[j]` holds `texts[j]`.
+pub(super) fn csv_row(r: &[f64], text_columns: &[usize], texts: &[String]) -> String {
+    let mut cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
+    for (&k, t) in text_columns.iter().zip(texts) {
+        if let Some(c) = cells.get_mut(k + 1) {
+            *c = crate::csv::field(t).into_owned();
+        }
+    }
     let mut s = cells.join(",");
     s.push('\n');
     s
 }
 
 impl Sink for Recording {
-    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
+    fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()> {
         self.columns = columns.to_vec();
+        self.text_columns = text_columns.to_vec();
         Ok(())
     }
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+    fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()> {
         self.rows.push(row.to_vec());
+        self.texts.push(texts.to_vec());
         Ok(())
     }
     fn warning(&mut self, message: &str) {
@@ -84,6 +110,7 @@ impl Sink for Recording {
 /// and on drop).
 pub struct CsvSink {
     out: std::io::BufWriter<std::fs::File>,
+    text_columns: Vec<usize>,
 }
 
 impl CsvSink {
@@ -93,18 +120,21 @@ impl CsvSink {
             .map_err(|e| SystemError::Output(format!("{}: {e}", path.display())))?;
         Ok(CsvSink {
             out: std::io::BufWriter::new(f),
+            text_columns: Vec::new(),
         })
     }
 }
 
 impl Sink for CsvSink {
-    fn header(&mut self, columns: &[String]) -> std::io::Result<()> {
+    fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()> {
         use std::io::Write;
+        self.text_columns = text_columns.to_vec();
         self.out.write_all(csv_header(columns).as_bytes())
     }
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+    fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()> {
         use std::io::Write;
-        self.out.write_all(csv_row(row).as_bytes())
+        self.out
+            .write_all(csv_row(row, &self.text_columns, texts).as_bytes())
     }
     fn finish(&mut self) -> std::io::Result<()> {
         use std::io::Write;
@@ -120,10 +150,10 @@ pub struct NullSink {
 }
 
 impl Sink for NullSink {
-    fn header(&mut self, _columns: &[String]) -> std::io::Result<()> {
+    fn header(&mut self, _columns: &[String], _texts: &[usize]) -> std::io::Result<()> {
         Ok(())
     }
-    fn row(&mut self, _row: &[f64]) -> std::io::Result<()> {
+    fn row(&mut self, _row: &[f64], _texts: &[String]) -> std::io::Result<()> {
         self.rows += 1;
         Ok(())
     }

@@ -788,6 +788,64 @@ impl Instance {
         self.check("fmi2GetBoolean", s)
     }
 
+    /// `fmi2SetString`. A value holding a NUL byte cannot be passed as a C
+    /// string: the call is refused before the FMU sees any value, so that
+    /// none of them is set.
+    pub fn set_string(&mut self, vr: &[u32], values: &[String]) -> Result<(), CallError> {
+        let mut owned = Vec::with_capacity(values.len());
+        for v in values {
+            match CString::new(v.as_str()) {
+                Ok(c) => owned.push(c),
+                Err(_) => {
+                    return Err(CallError {
+                        function: "fmi2SetString",
+                        status: fmi2Status::fmi2Error,
+                        log: vec![LogRecord {
+                            status: fmi2Status::fmi2Error,
+                            category: "master".to_string(),
+                            message: format!("the value {v:?} holds a NUL byte"),
+                        }],
+                    })
+                }
+            }
+        }
+        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        let n = vr.len().min(ptrs.len());
+        // SAFETY: both slices have at least `n` entries; the strings live in
+        // `owned` until after the call.
+        let s = unsafe { (self.api.set_string)(self.c, vr.as_ptr(), n, ptrs.as_ptr()) };
+        self.check("fmi2SetString", s)
+    }
+
+    /// `fmi2GetString`, copied into `out` at once (the FMU's pointers are
+    /// only valid until its next call). Text that is not UTF-8 is read
+    /// lossily; a null pointer is an error of the FMU's.
+    pub fn get_string(&mut self, vr: &[u32], out: &mut [String]) -> Result<(), CallError> {
+        let n = vr.len().min(out.len());
+        let mut ptrs: Vec<fmi2String> = vec![std::ptr::null(); n];
+        // SAFETY: `vr` and `ptrs` have at least `n` entries.
+        let s = unsafe { (self.api.get_string)(self.c, vr.as_ptr(), n, ptrs.as_mut_ptr()) };
+        self.check("fmi2GetString", s)?;
+        for (o, &p) in out.iter_mut().zip(&ptrs) {
+            if p.is_null() {
+                return Err(CallError {
+                    function: "fmi2GetString",
+                    status: fmi2Status::fmi2Error,
+                    log: vec![LogRecord {
+                        status: fmi2Status::fmi2Error,
+                        category: "master".to_string(),
+                        message: "the FMU returned a null string".to_string(),
+                    }],
+                });
+            }
+            // SAFETY: the FMU returned fmi2OK with a non-null pointer to a
+            // NUL-terminated string, valid until its next call; it is
+            // copied before any other call.
+            *o = unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+        }
+        Ok(())
+    }
+
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU asks to
     /// stop (after fmi2DoStep returned fmi2Discard).
     pub fn terminated(&mut self) -> Result<bool, CallError> {
