@@ -2,6 +2,22 @@
 //! every start tag, so that readers of XML written by other tools (the
 //! model description, SSP system files) can say where a fault is. Text
 //! content is dropped: the schemas we read keep everything in attributes.
+//!
+//! The document must be well-formed XML 1.0 with namespaces, checked here
+//! because quick-xml leaves part of it to its caller: characters XML
+//! forbids (NUL and the other C0 controls but tab and line ends), element
+//! and attribute names, comments (`--` inside, an unclosed `<!--`), entity
+//! references (the five predefined ones and character references only),
+//! a raw `<` in an attribute value, prefixes bound by an `xmlns:` in scope,
+//! one root element, nothing but white space, comments and processing
+//! instructions around it, and an XML declaration only at the very start.
+//! A document type declaration is refused: nothing we read has one, and
+//! entity declarations are the classic way to make a reader blow up.
+//!
+//! Resources are bounded: nesting deeper than [`MAX_DEPTH`] is an error
+//! (the tree is dropped recursively, so an unbounded depth would overflow
+//! the stack), and line and column are tracked incrementally, so that a
+//! document is read in time linear in its length.
 
 use std::str::FromStr;
 
@@ -9,6 +25,10 @@ use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 
 use crate::description::ReadError;
+
+/// The deepest nesting of elements accepted. The FMI and SSP schemas need
+/// fewer than ten levels; vendor annotations get the rest.
+pub const MAX_DEPTH: usize = 256;
 
 /// An element of the parsed document.
 #[derive(Debug)]
@@ -113,38 +133,159 @@ impl Element {
     }
 }
 
-fn line_col(text: &str, pos: usize) -> (usize, usize) {
-    let before = &text.as_bytes()[..pos.min(text.len())];
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let column = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
-    (line, column)
+/// Line and column (1-based, column in bytes) of byte offsets, walked
+/// forward incrementally: the whole document costs one pass.
+struct Lines<'a> {
+    text: &'a [u8],
+    pos: usize,
+    line: usize,
+    line_start: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn new(text: &'a str) -> Self {
+        Lines {
+            text: text.as_bytes(),
+            pos: 0,
+            line: 1,
+            line_start: 0,
+        }
+    }
+
+    fn at(&mut self, pos: usize) -> (usize, usize) {
+        let pos = pos.min(self.text.len());
+        if pos < self.pos {
+            // Only an error looks back; start over.
+            *self = Lines {
+                text: self.text,
+                pos: 0,
+                line: 1,
+                line_start: 0,
+            };
+        }
+        for (i, &b) in self.text[self.pos..pos].iter().enumerate() {
+            if b == b'\n' {
+                self.line += 1;
+                self.line_start = self.pos + i + 1;
+            }
+        }
+        self.pos = pos;
+        (self.line, pos - self.line_start + 1)
+    }
+
+    fn err(&mut self, pos: usize, message: impl Into<String>) -> ReadError {
+        let (line, column) = self.at(pos);
+        ReadError {
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+}
+
+/// Whether XML 1.0 allows `c` in a document.
+fn allowed_char(c: char) -> bool {
+    matches!(c, '\t' | '\n' | '\r' | '\u{20}'..='\u{D7FF}' | '\u{E000}'..='\u{FFFD}' | '\u{10000}'..)
+}
+
+fn name_start(c: char) -> bool {
+    c.is_ascii_alphabetic() || c == '_' || c == ':' || (!c.is_ascii() && c.is_alphabetic())
+}
+
+fn name_char(c: char) -> bool {
+    name_start(c)
+        || c.is_ascii_digit()
+        || c == '-'
+        || c == '.'
+        || (!c.is_ascii() && (c.is_alphanumeric() || c == '\u{B7}'))
+}
+
+/// Checks an element or attribute name: an XML name with at most one
+/// colon, neither first nor last.
+fn check_name(name: &str, what: &str) -> Result<(), String> {
+    let mut chars = name.chars();
+    let ok = chars.next().is_some_and(name_start)
+        && chars.all(name_char)
+        && name.matches(':').count() <= 1
+        && !name.starts_with(':')
+        && !name.ends_with(':');
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{what} '{name}' is not a valid XML name"))
+    }
+}
+
+/// Namespace prefixes in scope: declarations, and per open element how
+/// many it added.
+#[derive(Default)]
+struct Scopes {
+    bound: Vec<String>,
+    added: Vec<usize>,
+}
+
+impl Scopes {
+    fn is_bound(&self, prefix: &str) -> bool {
+        prefix == "xml" || prefix == "xmlns" || self.bound.iter().any(|p| p == prefix)
+    }
+}
+
+fn prefix_of(name: &str) -> Option<&str> {
+    name.split_once(':').map(|(p, _)| p)
 }
 
 fn element(
-    text: &str,
+    lines: &mut Lines,
+    scopes: &mut Scopes,
     reader: &Reader<&[u8]>,
     start: &BytesStart,
     pos: usize,
 ) -> Result<Element, ReadError> {
-    let (line, column) = line_col(text, pos);
-    let name = String::from_utf8_lossy(start.name().as_ref()).into_owned();
+    let (line, column) = lines.at(pos);
+    let here = |message: String| ReadError {
+        line,
+        column,
+        message,
+    };
+    let name = std::str::from_utf8(start.name().as_ref())
+        .map_err(|_| here("an element name is not UTF-8".to_string()))?
+        .to_string();
+    check_name(&name, "the element name").map_err(here)?;
     let mut attrs = Vec::new();
+    let mut added = 0;
     for a in start.attributes() {
-        let a = a.map_err(|e| ReadError {
-            line,
-            column,
-            message: format!("bad attribute in <{name}>: {e}"),
-        })?;
+        let a = a.map_err(|e| here(format!("bad attribute in <{name}>: {e}")))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        check_name(&key, &format!("the attribute name in <{name}>")).map_err(here)?;
+        if a.value.contains(&b'<') {
+            return Err(here(format!(
+                "the value of {key} in <{name}> holds a '<' (write &lt;)"
+            )));
+        }
         let value = a
             .decode_and_unescape_value(reader.decoder())
-            .map_err(|e| ReadError {
-                line,
-                column,
-                message: format!("bad value of {key} in <{name}>: {e}"),
-            })?
+            .map_err(|e| here(format!("bad value of {key} in <{name}>: {e}")))?
             .into_owned();
+        if let Some(p) = key.strip_prefix("xmlns:") {
+            if value.is_empty() {
+                return Err(here(format!(
+                    "<{name}> binds the prefix '{p}' to an empty namespace name"
+                )));
+            }
+            scopes.bound.push(p.to_string());
+            added += 1;
+        }
         attrs.push((key, value));
+    }
+    scopes.added.push(added);
+    for n in std::iter::once(name.as_str()).chain(attrs.iter().map(|(k, _)| k.as_str())) {
+        if let Some(p) = prefix_of(n) {
+            if !scopes.is_bound(p) {
+                return Err(here(format!(
+                    "the namespace prefix '{p}' of '{n}' is not declared (no xmlns:{p} in scope)"
+                )));
+            }
+        }
     }
     Ok(Element {
         name,
@@ -155,43 +296,110 @@ fn element(
     })
 }
 
+/// Leaves an element's namespace scope.
+fn close_scope(scopes: &mut Scopes) {
+    let n = scopes.added.pop().unwrap_or(0);
+    let keep = scopes.bound.len().saturating_sub(n);
+    scopes.bound.truncate(keep);
+}
+
 /// Parses the XML text into a tree of elements (text content is ignored:
-/// the FMI 2.0 schema keeps everything in attributes).
+/// the FMI 2.0 schema keeps everything in attributes), refusing any text
+/// that is not well-formed (see the module's note) with its line and
+/// column.
 pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
+    let mut lines = Lines::new(text);
+    if let Some((i, c)) = text.char_indices().find(|&(_, c)| !allowed_char(c)) {
+        return Err(lines.err(
+            i,
+            format!("the character U+{:04X} is not allowed in XML", u32::from(c)),
+        ));
+    }
     let mut reader = Reader::from_str(text);
+    reader.config_mut().check_comments = true;
     let mut stack: Vec<Element> = Vec::new();
+    let mut scopes = Scopes::default();
     let mut root = None;
+    let mut first = true;
     loop {
         let pos = reader.buffer_position() as usize;
-        let ev = reader.read_event().map_err(|e| {
-            let (line, column) = line_col(text, reader.error_position() as usize);
-            ReadError {
-                line,
-                column,
-                message: format!("XML error: {e}"),
-            }
-        })?;
         // The event starts after any whitespace consumed before it.
         let start_pos = pos + text[pos.min(text.len())..].len()
             - text[pos.min(text.len())..].trim_start().len();
+        let ev = match reader.read_event() {
+            Ok(ev) => ev,
+            // Said at the start of the markup that failed (a comment, a
+            // tag), which is where a reader looks.
+            Err(e) => return Err(lines.err(start_pos, format!("XML error: {e}"))),
+        };
+        let top = stack.is_empty();
+        match &ev {
+            Event::Decl(_) if !(first && text[..pos].trim_start_matches('\u{FEFF}').is_empty()) => {
+                return Err(lines.err(
+                    start_pos,
+                    "an XML declaration is only allowed at the very start of the document",
+                ))
+            }
+            Event::DocType(_) => {
+                return Err(lines.err(
+                    start_pos,
+                    "a document type declaration (<!DOCTYPE>) is not accepted",
+                ))
+            }
+            Event::Start(_) | Event::Empty(_) if top && root.is_some() => {
+                return Err(lines.err(
+                    start_pos,
+                    "a second root element (a document has exactly one)",
+                ))
+            }
+            Event::Text(t) if top && !t.iter().all(u8::is_ascii_whitespace) => {
+                return Err(lines.err(start_pos, "text outside the root element"))
+            }
+            Event::CData(_) | Event::GeneralRef(_) if top => {
+                return Err(lines.err(start_pos, "text outside the root element"))
+            }
+            Event::GeneralRef(r) => {
+                let known = if r.is_char_ref() {
+                    matches!(r.resolve_char_ref(), Ok(Some(c)) if allowed_char(c))
+                } else {
+                    matches!(&**r, b"lt" | b"gt" | b"amp" | b"apos" | b"quot")
+                };
+                if !known {
+                    return Err(lines.err(
+                        start_pos,
+                        format!(
+                            "unknown or forbidden reference &{};",
+                            String::from_utf8_lossy(r.as_ref())
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+        first = false;
         match ev {
-            Event::Start(s) => stack.push(element(text, &reader, &s, start_pos)?),
+            Event::Start(s) => {
+                if stack.len() >= MAX_DEPTH {
+                    return Err(lines.err(
+                        start_pos,
+                        format!("elements nest deeper than {MAX_DEPTH} levels"),
+                    ));
+                }
+                stack.push(element(&mut lines, &mut scopes, &reader, &s, start_pos)?);
+            }
             Event::Empty(s) => {
-                let e = element(text, &reader, &s, start_pos)?;
+                let e = element(&mut lines, &mut scopes, &reader, &s, start_pos)?;
+                close_scope(&mut scopes);
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(e),
                     None => root = Some(e),
                 }
             }
             Event::End(_) => {
-                let e = stack.pop().ok_or_else(|| {
-                    let (line, column) = line_col(text, pos);
-                    ReadError {
-                        line,
-                        column,
-                        message: "unbalanced closing tag".to_string(),
-                    }
-                })?;
+                let e = stack
+                    .pop()
+                    .ok_or_else(|| lines.err(pos, "unbalanced closing tag"))?;
+                close_scope(&mut scopes);
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(e),
                     None => root = Some(e),
