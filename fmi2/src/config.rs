@@ -112,9 +112,31 @@ pub fn check_model_name(file: &str, name: &str) -> Result<(), ConfigError> {
     }
 }
 
+/// Checks the lengths of a config's lists (`("states", 4)`) against
+/// [`crate::limits::MAX_SIGNALS`], before anything is built from them.
+pub fn check_lists(file: &str, lists: &[(&str, usize)]) -> Result<(), ConfigError> {
+    for &(key, len) in lists {
+        crate::limits::check_len(len, crate::limits::MAX_SIGNALS)
+            .map_err(|reason| ConfigError::new(file, key, reason))?;
+    }
+    Ok(())
+}
+
 /// Parses TOML text strictly (the types deny unknown keys); `file` names
-/// the source in errors, which carry the line.
+/// the source in errors, which carry the line. A text longer than
+/// [`crate::limits::MAX_CONFIG_BYTES`] is refused before it is parsed.
 pub fn parse<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T, ConfigError> {
+    let limit = crate::limits::MAX_CONFIG_BYTES;
+    if text.len() > limit {
+        return Err(ConfigError::new(
+            file,
+            "(file)",
+            format!(
+                "is longer than the limit of {} for a config file",
+                crate::limits::bytes(limit as u64)
+            ),
+        ));
+    }
     toml::from_str(text).map_err(|e| {
         let key = e.span().map(|s| {
             format!(
@@ -129,8 +151,19 @@ pub fn parse<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T
 /// Reads and parses a configuration file.
 pub fn read<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, ConfigError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+    // Read at most one byte past the limit: a huge file is refused without
+    // being read whole.
+    let limit = crate::limits::MAX_CONFIG_BYTES as u64;
+    let mut text = String::new();
+    std::io::Read::read_to_string(
+        &mut std::io::Read::take(
+            std::fs::File::open(path)
+                .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?,
+            limit + 1,
+        ),
+        &mut text,
+    )
+    .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
     parse(&file, &text)
 }
 

@@ -7,6 +7,8 @@
 //! - [`description`]: modelDescription.xml as data, with a deterministic
 //!   writer (the GUID is a hash of its output), a reader that reports line
 //!   and column, and [`description::guid_of`];
+//! - [`limits`]: the sizes every reader and FMU accepts, checked before
+//!   anything of that size is allocated;
 //! - [`slave`] with the [`export_fmu!`] macro: the layers between the C ABI
 //!   and a safe [`slave::Model`] (export macro -> pointer checks and panic
 //!   barrier -> state machine and variable table -> model).
@@ -18,6 +20,7 @@
 pub mod config;
 pub mod description;
 pub mod export;
+pub mod limits;
 pub mod functions;
 pub mod slave;
 pub mod types;

@@ -249,6 +249,25 @@ impl ControllerConfig {
     /// Checks everything; returns the law ready to run.
     pub fn validate(&self, file: &str) -> Result<Law, ConfigError> {
         check_model_name(file, &self.name)?;
+        fmi2::config::check_lists(
+            file,
+            &[
+                ("measurements", self.measurements.len()),
+                ("commands", self.commands.len()),
+                ("outputs", self.outputs.len()),
+            ],
+        )?;
+        if self.groups.len() > fmi2::limits::MAX_GROUPS {
+            return Err(ConfigError::new(
+                file,
+                "groups",
+                format!(
+                    "{} groups is more than the limit of {}",
+                    self.groups.len(),
+                    fmi2::limits::MAX_GROUPS
+                ),
+            ));
+        }
         let frame_ticks = to_ticks("", self.base_period, self.tick).map_err(|e| {
             ConfigError::new(
                 file,
@@ -381,6 +400,19 @@ impl ControllerConfig {
                         })
                 })
                 .collect::<Result<Vec<_>, _>>()?;
+            // The delay line holds `delay` vectors of the outputs: checked
+            // before anything allocates it.
+            if g.delay > fmi2::limits::MAX_DELAY_FRAMES {
+                return Err(ConfigError::new(
+                    file,
+                    &key("delay"),
+                    format!(
+                        "{} base frames is more than the limit of {}",
+                        g.delay,
+                        fmi2::limits::MAX_DELAY_FRAMES
+                    ),
+                ));
+            }
             let k = inputs.len();
             let h = DMatrix::from_row_slice(
                 m,

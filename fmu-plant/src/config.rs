@@ -180,6 +180,14 @@ impl PlantConfig {
             reason,
         };
         check_model_name(file, &self.name)?;
+        fmi2::config::check_lists(
+            file,
+            &[
+                ("states", self.states.len()),
+                ("inputs", self.inputs.len()),
+                ("outputs", self.outputs.len()),
+            ],
+        )?;
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(err(
                 "step",

@@ -272,11 +272,10 @@ pub struct StimulusConfig {
     pub signals: Vec<SignalConfig>,
 }
 
-/// The most signals and table points a stimulus takes (a size that cannot
-/// be honoured is a config error, not an allocation failure).
-pub const MAX_SIGNALS: usize = 1024;
-/// The most points of one table.
-pub const MAX_POINTS: usize = 1_000_000;
+/// Signals of one stimulus: [`fmi2::limits::MAX_SIGNALS`].
+pub use fmi2::limits::MAX_SIGNALS;
+/// Points of one table: [`fmi2::limits::MAX_TABLE_ROWS`].
+pub const MAX_POINTS: usize = fmi2::limits::MAX_TABLE_ROWS;
 
 fn signal(name: &str, unit: &str, display: Option<&str>, description: &str) -> SignalConfig {
     SignalConfig {

@@ -249,6 +249,7 @@ impl ZohConfig {
                 "at least one channel is needed",
             ));
         }
+        fmi2::config::check_lists(file, &[("channels", self.channels.len())])?;
         self.unit_definitions(file)?;
         let mut names = std::collections::HashSet::new();
         let mut out = Vec::new();
@@ -289,6 +290,28 @@ impl ZohConfig {
                     format!("{} s must be less than the period {} s", c.offset, c.period),
                 ));
             }
+            if !(c.min.is_finite() && c.max.is_finite() && c.min < c.max) {
+                return Err(ConfigError::new(
+                    file,
+                    &key("min"),
+                    format!(
+                        "the range needs finite min < max, got [{}, {}]",
+                        c.min, c.max
+                    ),
+                ));
+            }
+            // An ideal channel saturates at the range too: its width must
+            // be a number.
+            if !(c.max - c.min).is_finite() {
+                return Err(ConfigError::new(
+                    file,
+                    &key("min"),
+                    format!(
+                        "the range's width max - min overflows, got [{}, {}]",
+                        c.min, c.max
+                    ),
+                ));
+            }
             let quantiser = match c.bits {
                 Bits::Ideal(_) => None,
                 Bits::Bits(w) => {
@@ -314,16 +337,6 @@ impl ZohConfig {
                     )
                 }
             };
-            if !(c.min.is_finite() && c.max.is_finite() && c.min < c.max) {
-                return Err(ConfigError::new(
-                    file,
-                    &key("min"),
-                    format!(
-                        "the range needs finite min < max, got [{}, {}]",
-                        c.min, c.max
-                    ),
-                ));
-            }
             out.push(Channel {
                 name: c.name.clone(),
                 period,

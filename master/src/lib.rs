@@ -19,3 +19,20 @@ pub mod plot;
 pub mod simulate;
 pub mod ssp;
 pub mod table;
+
+/// An error chain as one line, each cause said once: our errors carry
+/// their source in their own text (`file: line 3: reason`), so a layer
+/// whose text the line already holds is left out instead of repeated.
+pub fn say_once(chain: impl Iterator<Item = String>) -> String {
+    let mut line = String::new();
+    for layer in chain {
+        if line.contains(&layer) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&layer);
+    }
+    line
+}

@@ -55,6 +55,8 @@ pub struct SimulateArgs {
     pub record: Vec<String>,
     /// What connected inputs hold in Initialization Mode.
     pub initial: crate::cosim::Initial,
+    /// The most communication steps the run may take.
+    pub max_steps: u64,
 }
 
 /// A system built and configured, with its input driver.
@@ -208,6 +210,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     };
     // Check the grid now, so that a bad step is reported before any FMU
     // is initialised.
+    system.set_max_steps(args.max_steps);
     let (h, by_rule) = system.choose_step(options.step, options.stop - options.start)?;
     if by_rule {
         notes.push(format!(

@@ -58,8 +58,9 @@ pub enum SspError {
     System {
         /// The file.
         file: String,
-        /// Why.
-        source: SystemError,
+        /// Why (boxed: an error is rare, a large `Result` on every path
+        /// is not).
+        source: Box<SystemError>,
     },
     /// File system trouble.
     #[error("{0}")]
@@ -405,6 +406,8 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
                 file: file.clone(),
                 reason,
             },
+            // The entry's own message, with the system file's name.
+            e @ ImportError::Entry { .. } => SspError::Io(e.to_string()),
             e => SspError::Io(e.to_string()),
         })?;
         (dir.0.clone(), Some(dir))
@@ -414,8 +417,16 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
     } else {
         path.to_path_buf()
     };
-    let text =
-        std::fs::read_to_string(&ssd_path).map_err(|_| SspError::NoSsd { file: file.clone() })?;
+    let limit = fmi2::limits::MAX_XML_BYTES;
+    let too_long = |part: &str| {
+        format!(
+            "{part} is longer than the limit of {} for an XML file",
+            fmi2::limits::bytes(limit)
+        )
+    };
+    let text = crate::import::read_limited(&ssd_path, limit)
+        .map_err(|_| SspError::NoSsd { file: file.clone() })?
+        .ok_or_else(|| SspError::Io(format!("{file}: {}", too_long("SystemStructure.ssd"))))?;
     let inside = |rel: &str| -> Result<PathBuf, String> {
         let p = Path::new(rel);
         if p.is_absolute()
@@ -428,13 +439,14 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
     };
     let ssv = |rel: &str| -> Result<String, String> {
         let p = inside(rel)?;
-        std::fs::read_to_string(&p)
-            .map_err(|e| format!("cannot read the parameter file '{rel}': {e}"))
+        crate::import::read_limited(&p, limit)
+            .map_err(|e| format!("cannot read the parameter file '{rel}': {e}"))?
+            .ok_or_else(|| too_long(&format!("the parameter file '{rel}'")))
     };
     let sf = read_ssd(&file, &text, &ssv)?;
     let sys_err = |source| SspError::System {
         file: file.clone(),
-        source,
+        source: Box::new(source),
     };
     let mut system = System::new();
     for (name, source) in &sf.components {

@@ -54,7 +54,8 @@ pub struct Quantiser {
 }
 
 impl Quantiser {
-    /// Validates `1 <= bits <= 32`, finite `min < max`.
+    /// Validates `1 <= bits <= 32`, finite `min < max` with a finite width
+    /// and a normal step.
     pub fn new(
         bits: u32,
         min: f64,
@@ -74,7 +75,24 @@ impl Quantiser {
                 format!("needs finite min < max, got [{min}, {max}]"),
             ));
         }
+        // Both ends finite is not enough: [-1e308, 1e308) has no finite
+        // width, and a step that is subnormal loses the precision that the
+        // codes' arithmetic needs.
+        if !(max - min).is_finite() {
+            return Err(Error::invalid(
+                "quantiser range",
+                format!("its width max - min overflows, got [{min}, {max}]"),
+            ));
+        }
         let step = (max - min) / 2f64.powi(bits as i32);
+        if step < f64::MIN_POSITIVE {
+            return Err(Error::invalid(
+                "quantiser range",
+                format!(
+                    "its step (max - min) / 2^{bits} = {step:e} is too small to represent, got [{min}, {max}]"
+                ),
+            ));
+        }
         Ok(Quantiser {
             bits,
             min,

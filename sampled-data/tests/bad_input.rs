@@ -264,6 +264,26 @@ fn quantiser_and_wordlength_arguments() {
         )),
         "quantiser range: needs finite min < max, got [1, 1]"
     );
+    assert_eq!(
+        msg(Quantiser::new(
+            8,
+            -1e308,
+            1e308,
+            Rounding::Nearest,
+            Overflow::Saturate
+        )),
+        "quantiser range: its width max - min overflows, got [-1e308, 1e308]"
+    );
+    assert_eq!(
+        msg(Quantiser::new(
+            32,
+            0.0,
+            1e-300,
+            Rounding::Nearest,
+            Overflow::Saturate
+        )),
+        "quantiser range: its step (max - min) / 2^32 = 2.3283064365386964e-310 is too small to represent, got [0, 1e-300]"
+    );
     let q = Quantiser::new(8, -1.0, 1.0, Rounding::Nearest, Overflow::Saturate).unwrap();
     assert_eq!(
         msg(q.quantise(f64::NAN)),

@@ -345,6 +345,29 @@ fn bad_converter_and_controller_configs_name_the_key_and_reason() {
         rejected("q", &OFFSET.replace("min = -10.0", "min = 10.0")),
         "channels[0].min: the range needs finite min < max, got [10, 10]"
     );
+    // Finite ends whose width is not: refused for ideal and quantised
+    // channels alike (it used to pass and output NaN).
+    let wide = OFFSET
+        .replace("min = -10.0", "min = -1e308")
+        .replace("max = 10.0", "max = 1e308");
+    assert_eq!(
+        rejected("q", &wide),
+        "channels[0].min: the range's width max - min overflows, got [-1e308, 1e308]"
+    );
+    assert_eq!(
+        rejected("q", &wide.replace("bits = \"none\"", "bits = 12")),
+        "channels[0].min: the range's width max - min overflows, got [-1e308, 1e308]"
+    );
+    assert_eq!(
+        rejected(
+            "q",
+            &OFFSET
+                .replace("min = -10.0", "min = 0.0")
+                .replace("max = 10.0", "max = 1e-300")
+                .replace("bits = \"none\"", "bits = 32")
+        ),
+        "channels[0].min: quantiser range: its step (max - min) / 2^32 = 2.3283064365386964e-310 is too small to represent, got [0, 1e-300]"
+    );
     assert_eq!(
         rejected("q", &OFFSET.replace("offset = 0.003", "offset = 0.00035")),
         "channels[0].offset: 0.00035 s is not a whole number of ticks of 0.0001 s"

@@ -14,6 +14,15 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use master::cosim::{CsvSink, Mode, Sink};
 
+/// A line to stderr. Unlike `eprintln!`, a stderr that cannot be written
+/// (closed, full) is no panic: there is nobody left to tell.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(name = "dfc", version, about = "Digital flight control co-simulation")]
 struct Cli {
@@ -67,6 +76,10 @@ enum Cmd {
         /// step, as fmpy's simulate_ssp does).
         #[arg(long, value_enum, default_value = "propagated")]
         initial_inputs: InitialInputs,
+        /// The most communication steps the run may take (a run that
+        /// would take more is refused before it starts).
+        #[arg(long, default_value_t = fmi2::limits::DEFAULT_MAX_STEPS)]
+        max_steps: u64,
         /// Variables to record, comma-separated (default: every output);
         /// repeatable. A comma inside brackets (`m.A[1,1]`) does not split;
         /// a name in double quotes is taken as it is (`"pl,ant.q"`).
@@ -391,7 +404,7 @@ impl Sink for CliSink {
         self.warnings += 1;
         match &self.bar {
             Some(b) => b.println(format!("warning: {message}")),
-            None => eprintln!("warning: {message}"),
+            None => say!("warning: {message}"),
         }
     }
 }
@@ -405,11 +418,24 @@ enum InitialInputs {
     Start,
 }
 
+/// Writes the command's output to stdout. A closed pipe (`dfc info X |
+/// head -1`) or a full disk is an error with its reason, not a panic.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .context("writing to stdout")
+}
+
 fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            say!(
+                "error: {}",
+                master::say_once(e.chain().map(|c| c.to_string()))
+            );
             ExitCode::FAILURE
         }
     }
@@ -437,6 +463,7 @@ fn run() -> Result<ExitCode> {
             input,
             jacobi,
             initial_inputs,
+            max_steps,
             record,
         } => {
             let args = master::simulate::SimulateArgs {
@@ -453,6 +480,7 @@ fn run() -> Result<ExitCode> {
                     Mode::GaussSeidel
                 },
                 record: names(&record)?,
+                max_steps,
                 initial: match initial_inputs {
                     InitialInputs::Propagated => master::cosim::Initial::Propagated,
                     InitialInputs::Start => master::cosim::Initial::StartValues,
@@ -460,7 +488,7 @@ fn run() -> Result<ExitCode> {
             };
             let mut prepared = master::simulate::prepare(&args)?;
             for n in &prepared.notes {
-                eprintln!("note: {n}");
+                say!("note: {n}");
             }
             let mut sink = CliSink {
                 csv: CsvSink::create(&output)?,
@@ -476,9 +504,9 @@ fn run() -> Result<ExitCode> {
             match prepared.run(&mut sink) {
                 Ok(report) => {
                     if let Some((component, t)) = &report.terminated_by {
-                        eprintln!("note: component '{component}' asked to terminate at t = {t} (fmi2DoStep returned fmi2Discard and fmi2Terminated is true): the run ends there");
+                        say!("note: component '{component}' asked to terminate at t = {t} (fmi2DoStep returned fmi2Discard and fmi2Terminated is true): the run ends there");
                     }
-                    eprintln!(
+                    say!(
                         "{} steps of {} s, {} rows written to {}{}",
                         report.steps,
                         report.step,
@@ -493,8 +521,8 @@ fn run() -> Result<ExitCode> {
                     Ok(ExitCode::SUCCESS)
                 }
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    eprintln!(
+                    say!("error: {e}");
+                    say!(
                         "the rows recorded up to the failure are in {}",
                         output.display()
                     );
@@ -529,7 +557,7 @@ fn run() -> Result<ExitCode> {
             let title = title.unwrap_or_else(|| labels.join(" vs "));
             master::plot::write_svg(&out, &title, "time (s)", &panels)
                 .map_err(anyhow::Error::msg)?;
-            eprintln!("{} panels written to {}", panels.len(), out.display());
+            say!("{} panels written to {}", panels.len(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Cmd::CaseStudy { fmus, out } => {
@@ -538,60 +566,62 @@ fn run() -> Result<ExitCode> {
             let text = master::case_study::summary(&study);
             let path = out.join("summary.md");
             std::fs::write(&path, &text).with_context(|| format!("writing {}", path.display()))?;
-            println!(
-                "{text}\nCSV files, SVG plots and summary.md are in {}",
+            emit(&format!(
+                "{text}\nCSV files, SVG plots and summary.md are in {}\n",
                 out.display()
-            );
+            ))?;
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Design { command } => {
             let report = design(command).map_err(anyhow::Error::msg)?;
-            println!("{}", report.text);
+            emit(&format!("{}\n", report.text))?;
             for p in &report.plots {
-                eprintln!("wrote {}", p.display());
+                say!("wrote {}", p.display());
             }
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Info { fmu } => {
             let f = master::import::Fmu::open(&fmu)?;
             let d = &f.description;
-            println!(
-                "{} ({})\nGUID {}\nFMI {}, generated by {}",
+            let mut text = String::new();
+            text.push_str(&format!(
+                "{} ({})\nGUID {}\nFMI {}, generated by {}\n",
                 d.model_name,
                 d.description.as_deref().unwrap_or(""),
                 d.guid,
                 d.fmi_version,
                 d.generation_tool.as_deref().unwrap_or("?")
-            );
+            ));
             if let Some(cs) = &d.co_simulation {
-                println!(
-                    "Co-Simulation: {} (variable step {}, FMU state {})",
+                text.push_str(&format!(
+                    "Co-Simulation: {} (variable step {}, FMU state {})\n",
                     cs.model_identifier,
                     cs.can_handle_variable_communication_step_size,
                     cs.can_get_and_set_fmu_state
-                );
+                ));
             }
             if d.model_exchange.is_some() {
-                println!("Model Exchange: also provided");
+                text.push_str("Model Exchange: also provided\n");
             }
             if let Some(e) = &d.default_experiment {
-                println!(
-                    "default experiment: start {:?}, stop {:?}, step {:?}",
+                text.push_str(&format!(
+                    "default experiment: start {:?}, stop {:?}, step {:?}\n",
                     e.start_time, e.stop_time, e.step_size
-                );
+                ));
             }
             for s in &d.sampling {
-                println!("samples every {} s from {} s", s.period, s.offset);
+                text.push_str(&format!("samples every {} s from {} s\n", s.period, s.offset));
             }
             for v in &d.model_variables {
-                println!(
-                    "  {:>5}  {:<24} {:<10} {}",
+                text.push_str(&format!(
+                    "  {:>5}  {:<24} {:<10} {}\n",
                     v.value_reference,
                     v.name,
                     v.causality.as_str(),
                     v.description.as_deref().unwrap_or("")
-                );
+                ));
             }
+            emit(&text)?;
             Ok(ExitCode::SUCCESS)
         }
     }

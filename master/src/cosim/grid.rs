@@ -131,9 +131,35 @@ impl System {
         requested: Option<f64>,
         span: f64,
     ) -> Result<(f64, bool), SystemError> {
-        Ok(match self.derive_step(requested)? {
+        let (h, by_rule) = match self.derive_step(requested)? {
             Some(h) => (h, false),
             None => (fmpy_step(span), true),
-        })
+        };
+        // Refused up front: a step a foreign FMU suggests (1e-300 s) must
+        // not turn into a run that never ends.
+        let steps = span / h;
+        // A NaN count (from a NaN step) is no count at all: refused too.
+        let within = matches!(
+            steps.partial_cmp(&(self.max_steps as f64)),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        );
+        if span.is_finite() && span > 0.0 && !within {
+            let count = if steps < 1e15 {
+                format!("{steps:.0}")
+            } else {
+                format!("{steps:.3e}")
+            };
+            return Err(SystemError::Grid(format!(
+                "the run of {span:?} s would take {count} steps of {h:?} s, more than the limit of {} (give a larger step, or raise the limit with --max-steps)",
+                self.max_steps
+            )));
+        }
+        Ok((h, by_rule))
+    }
+
+    /// Sets the most communication steps a run may take
+    /// ([`fmi2::limits::DEFAULT_MAX_STEPS`] unless raised).
+    pub fn set_max_steps(&mut self, steps: u64) {
+        self.max_steps = steps;
     }
 }

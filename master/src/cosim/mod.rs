@@ -207,6 +207,8 @@ pub struct System {
     starts: Vec<(Endpoint, Value)>,
     plan: Option<Plan>,
     warnings: Vec<String>,
+    /// The most communication steps a run may take.
+    max_steps: u64,
 }
 
 /// The three names nearest to `want` (Levenshtein distance), quoted, to
@@ -248,6 +250,7 @@ impl System {
             starts: Vec::new(),
             plan: None,
             warnings: Vec::new(),
+            max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
         }
     }
 

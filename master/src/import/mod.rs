@@ -10,9 +10,11 @@ use fmi2::functions::*;
 use fmi2::types::*;
 use thiserror::Error;
 
+mod archive;
 mod me;
 
 pub use me::{EventInfo, MeApi};
+pub(crate) use archive::{read_limited, unzip};
 
 /// Why an FMU could not be opened or instantiated.
 #[derive(Debug, Error)]
@@ -85,6 +87,16 @@ pub enum ImportError {
         /// The FMU file.
         file: String,
         /// Why not.
+        reason: String,
+    },
+    /// An entry of the archive could not be extracted or is refused.
+    #[error("{file}: entry '{entry}': {reason}")]
+    Entry {
+        /// The archive.
+        file: String,
+        /// The entry's name as the archive writes it.
+        entry: String,
+        /// Why.
         reason: String,
     },
     /// File system trouble.
@@ -284,56 +296,6 @@ impl Api {
     }
 }
 
-/// Extracts an archive into a fresh private folder. `enclosed_name`
-/// refuses absolute paths and `..`, so an archive cannot write outside it.
-pub(crate) fn unzip(path: &Path) -> Result<TempDir, ImportError> {
-    let file = path.display().to_string();
-    let f = std::fs::File::open(path).map_err(|e| ImportError::Io {
-        what: format!("opening {file}"),
-        source: e,
-    })?;
-    let mut zip = zip::ZipArchive::new(f).map_err(|e| ImportError::NotZip {
-        file: file.clone(),
-        reason: e.to_string(),
-    })?;
-    let dir = TempDir::new().map_err(|e| ImportError::Io {
-        what: "creating a temporary folder".to_string(),
-        source: e,
-    })?;
-    for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
-            file: file.clone(),
-            reason: e.to_string(),
-        })?;
-        let Some(rel) = entry.enclosed_name() else {
-            continue;
-        };
-        let out = dir.0.join(rel);
-        if entry.is_dir() {
-            std::fs::create_dir_all(&out).map_err(|e| ImportError::Io {
-                what: format!("extracting {file}"),
-                source: e,
-            })?;
-            continue;
-        }
-        if let Some(parent) = out.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| ImportError::Io {
-                what: format!("extracting {file}"),
-                source: e,
-            })?;
-        }
-        let mut w = std::fs::File::create(&out).map_err(|e| ImportError::Io {
-            what: format!("extracting {file}"),
-            source: e,
-        })?;
-        std::io::copy(&mut entry, &mut w).map_err(|e| ImportError::Io {
-            what: format!("extracting {file}"),
-            source: e,
-        })?;
-    }
-    Ok(dir)
-}
-
 /// An opened FMU: its extracted files, description and loaded binary.
 pub struct Fmu {
     file: String,
@@ -350,8 +312,17 @@ impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
         let dir = unzip(path)?;
-        let xml = std::fs::read_to_string(dir.0.join("modelDescription.xml"))
-            .map_err(|_| ImportError::NoDescription { file: file.clone() })?;
+        let limit = fmi2::limits::MAX_XML_BYTES;
+        let xml = read_limited(&dir.0.join("modelDescription.xml"), limit)
+            .map_err(|_| ImportError::NoDescription { file: file.clone() })?
+            .ok_or_else(|| ImportError::Entry {
+                file: file.clone(),
+                entry: "modelDescription.xml".to_string(),
+                reason: format!(
+                    "longer than the limit of {} for an XML file",
+                    fmi2::limits::bytes(limit)
+                ),
+            })?;
         let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {
             file: file.clone(),
             source,
@@ -411,7 +382,7 @@ impl Fmu {
         kind: fmi2Type,
         logging: bool,
     ) -> Result<Instance, ImportError> {
-        let sink = Box::new(LogSink::default());
+        let sink = Box::new(LogSink::renaming(&self.dir.0, &self.file));
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_entry()),
             allocateMemory: Some(calloc_entry),
@@ -478,19 +449,38 @@ pub const LOG_LINES_KEPT: usize = 64;
 
 /// Where an instance's log lines go: the last [`LOG_LINES_KEPT`] lines.
 #[derive(Default)]
-pub struct LogSink(Mutex<std::collections::VecDeque<LogRecord>>);
+pub struct LogSink {
+    lines: Mutex<std::collections::VecDeque<LogRecord>>,
+    /// The extraction folder (with its trailing separator) and what the
+    /// user knows it by (`ADC.fmu:`): an FMU names its resources by the
+    /// path it was given, which means nothing once the folder is deleted.
+    rename: Option<(String, String)>,
+}
 
 impl LogSink {
+    /// A sink that writes `dir/...` in messages as `file:...`.
+    fn renaming(dir: &Path, file: &str) -> Self {
+        LogSink {
+            lines: Mutex::default(),
+            rename: Some((format!("{}/", dir.display()), format!("{file}:"))),
+        }
+    }
+
     /// Takes every line logged so far.
     pub fn take(&self) -> Vec<LogRecord> {
-        self.0
+        self.lines
             .lock()
             .map(|mut v| std::mem::take(&mut *v).into())
             .unwrap_or_default()
     }
 
-    fn push(&self, r: LogRecord) {
-        if let Ok(mut v) = self.0.lock() {
+    fn push(&self, mut r: LogRecord) {
+        if let Some((dir, file)) = &self.rename {
+            if r.message.contains(dir.as_str()) {
+                r.message = r.message.replace(dir.as_str(), file);
+            }
+        }
+        if let Ok(mut v) = self.lines.lock() {
             if v.len() == LOG_LINES_KEPT {
                 v.pop_front();
             }

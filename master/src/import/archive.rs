@@ -1,0 +1,252 @@
+//! Unpacking an archive (`.fmu`, `.ssp`) into a private folder, within
+//! the limits of [`fmi2::limits`]: entry count, and bytes counted while
+//! they inflate (a header may lie); every error names the entry. And
+//! reading a text file of bounded length.
+
+use std::path::Path;
+
+use super::{ImportError, TempDir};
+
+/// Extracts an archive into a fresh private folder. An entry whose name
+/// would land outside it (absolute, `..`) is refused, as are more than
+/// [`fmi2::limits::MAX_ARCHIVE_ENTRIES`] entries and entries that inflate
+/// past [`fmi2::limits::MAX_ENTRY_BYTES`] (or all together past
+/// [`fmi2::limits::MAX_ARCHIVE_BYTES`]): the bytes are counted while they
+/// inflate, whatever the entry's header claims. Errors name the entry.
+pub(crate) fn unzip(path: &Path) -> Result<TempDir, ImportError> {
+    unzip_with(
+        path,
+        Limits {
+            entries: fmi2::limits::MAX_ARCHIVE_ENTRIES,
+            entry_bytes: fmi2::limits::MAX_ENTRY_BYTES,
+            archive_bytes: fmi2::limits::MAX_ARCHIVE_BYTES,
+        },
+    )
+}
+
+/// The bounds [`unzip`] applies (smaller ones in tests).
+struct Limits {
+    entries: usize,
+    entry_bytes: u64,
+    archive_bytes: u64,
+}
+
+fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
+    use fmi2::limits::bytes;
+    let Limits {
+        entries: max_entries,
+        entry_bytes: max_entry,
+        archive_bytes: max_archive,
+    } = limits;
+    let file = path.display().to_string();
+    let f = std::fs::File::open(path).map_err(|e| ImportError::Io {
+        what: format!("opening {file}"),
+        source: e,
+    })?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| ImportError::NotZip {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    if zip.len() > max_entries {
+        return Err(ImportError::NotZip {
+            file,
+            reason: format!(
+                "{} entries is more than the limit of {max_entries}",
+                zip.len()
+            ),
+        });
+    }
+    // The zip reader keys entries by name, so of two entries with one name
+    // it keeps one without a word; the central directory says whether
+    // there were two.
+    if let Some(names) = central_names(path) {
+        let mut seen = std::collections::HashSet::new();
+        if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(ImportError::Entry {
+                file,
+                entry: twice.clone(),
+                reason: "the archive holds this name twice".to_string(),
+            });
+        }
+    }
+    let dir = TempDir::new().map_err(|e| ImportError::Io {
+        what: "creating a temporary folder".to_string(),
+        source: e,
+    })?;
+    let mut total = 0u64;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
+            file: file.clone(),
+            reason: e.to_string(),
+        })?;
+        let name = entry.name().to_string();
+        let bad = |reason: String| ImportError::Entry {
+            file: file.clone(),
+            entry: name.clone(),
+            reason,
+        };
+        let Some(rel) = entry.enclosed_name() else {
+            return Err(bad(
+                "the name leads outside the archive's folder (absolute or with '..')".to_string(),
+            ));
+        };
+        let out = dir.0.join(rel);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&out).map_err(|e| bad(e.to_string()))?;
+            continue;
+        }
+        if let Some(parent) = out.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| bad(e.to_string()))?;
+        }
+        // A second entry of the same name would silently replace the
+        // first; which one a tool reads is then anybody's guess.
+        if out.exists() {
+            return Err(bad("the archive holds this name twice".to_string()));
+        }
+        let mut w = std::fs::File::create(&out).map_err(|e| bad(e.to_string()))?;
+        let room = max_entry.min(max_archive - total);
+        let n = std::io::copy(&mut std::io::Read::take(&mut entry, room + 1), &mut w)
+            .map_err(|e| bad(e.to_string()))?;
+        if n > room {
+            return Err(bad(if room == max_entry {
+                format!("inflates past the limit of {} for one entry", bytes(max_entry))
+            } else {
+                format!(
+                    "the entries inflate past the limit of {} for an archive",
+                    bytes(max_archive)
+                )
+            }));
+        }
+        total += n;
+    }
+    Ok(dir)
+}
+
+/// The entry names of an archive's central directory, in order, read
+/// directly (the end-of-central-directory record, then each file header).
+/// `None` for anything this plain reading does not cover (ZIP64, a damaged
+/// record): the zip reader then has the last word.
+fn central_names(path: &Path) -> Option<Vec<String>> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).ok()?;
+    let len = f.metadata().ok()?.len();
+    // The record is 22 bytes plus a comment of up to 65535.
+    let tail_len = len.min(22 + 65_535);
+    f.seek(SeekFrom::Start(len - tail_len)).ok()?;
+    let mut tail = vec![0; tail_len as usize];
+    f.read_exact(&mut tail).ok()?;
+    let at = (0..tail.len().checked_sub(21)?)
+        .rev()
+        .find(|&i| tail[i..i + 4] == [0x50, 0x4b, 0x05, 0x06])?;
+    let u16_at = |b: &[u8], i: usize| Some(u16::from_le_bytes(b.get(i..i + 2)?.try_into().ok()?));
+    let u32_at = |b: &[u8], i: usize| Some(u32::from_le_bytes(b.get(i..i + 4)?.try_into().ok()?));
+    let count = u16_at(&tail, at + 10)?;
+    let size = u32_at(&tail, at + 12)?;
+    let offset = u32_at(&tail, at + 16)?;
+    if count == u16::MAX || size == u32::MAX || offset == u32::MAX {
+        return None;
+    }
+    if u64::from(offset) + u64::from(size) > len {
+        return None;
+    }
+    f.seek(SeekFrom::Start(u64::from(offset))).ok()?;
+    let mut dir = vec![0; size as usize];
+    f.read_exact(&mut dir).ok()?;
+    let mut names = Vec::with_capacity(usize::from(count));
+    let mut i = 0;
+    for _ in 0..count {
+        if dir.get(i..i + 4)? != [0x50, 0x4b, 0x01, 0x02] {
+            return None;
+        }
+        let n = usize::from(u16_at(&dir, i + 28)?);
+        let extra = usize::from(u16_at(&dir, i + 30)?);
+        let comment = usize::from(u16_at(&dir, i + 32)?);
+        names.push(String::from_utf8_lossy(dir.get(i + 46..i + 46 + n)?).into_owned());
+        i += 46 + n + extra + comment;
+    }
+    Some(names)
+}
+
+/// Reads a text file of at most `limit` bytes; `Ok(None)` when it is
+/// longer (refused without reading it whole).
+pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<String>> {
+    let f = std::fs::File::open(path)?;
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut std::io::Read::take(f, limit + 1), &mut text)?;
+    Ok((text.len() as u64 <= limit).then_some(text))
+}
+
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    fn zip_of(name: &str, entries: &[(&str, Vec<u8>)]) -> std::path::PathBuf {
+        use std::io::Write;
+        let dir = std::env::temp_dir().join(format!("dfc-archive-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated);
+        for (n, bytes) in entries {
+            zip.start_file(*n, opts).unwrap();
+            zip.write_all(bytes).unwrap();
+        }
+        zip.finish().unwrap();
+        path
+    }
+
+    fn small(entries: usize, entry_bytes: u64, archive_bytes: u64) -> Limits {
+        Limits {
+            entries,
+            entry_bytes,
+            archive_bytes,
+        }
+    }
+
+    #[test]
+    fn inflation_is_counted_as_it_happens_and_refused_past_the_limits() {
+        // 1 MiB of zeros deflates to about a kilobyte: the bytes are
+        // counted while inflating, not read from the header.
+        let bomb = zip_of("bomb.zip", &[("a.bin", vec![0; 1 << 20])]);
+        assert!(std::fs::metadata(&bomb).unwrap().len() < 10_000);
+        let e = unzip_with(&bomb, small(10, 1 << 19, 1 << 30)).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: entry 'a.bin': inflates past the limit of 524288 bytes for one entry",
+                bomb.display()
+            )
+        );
+        assert!(unzip_with(&bomb, small(10, 1 << 20, 1 << 30)).is_ok());
+        let two = zip_of("two.zip", &[("a", vec![1; 600]), ("b", vec![2; 600])]);
+        let e = unzip_with(&two, small(10, 1000, 1000)).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: entry 'b': the entries inflate past the limit of 1000 bytes for an archive",
+                two.display()
+            )
+        );
+        let e = unzip_with(&two, small(1, 1000, 2000)).err().unwrap();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: not an FMU (not a zip archive: 2 entries is more than the limit of 1)",
+                two.display()
+            )
+        );
+    }
+
+    #[test]
+    fn a_long_text_is_refused_without_being_read_whole() {
+        let dir = std::env::temp_dir().join(format!("dfc-limited-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("t.xml");
+        std::fs::write(&p, "x".repeat(101)).unwrap();
+        assert_eq!(read_limited(&p, 100).unwrap(), None);
+        assert_eq!(read_limited(&p, 101).unwrap().unwrap().len(), 101);
+    }
+}
