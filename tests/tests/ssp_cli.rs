@@ -687,3 +687,73 @@ fn string_parameters_and_connections_round_trip_through_an_ssp_file() {
         vec![format!("{label}#0#0"); 2]
     );
 }
+
+#[test]
+fn dfc_ends_cleanly_on_a_full_or_closed_stdout_and_says_each_cause_once() {
+    let adc = fmu_dir().join("ADC.fmu");
+    let dfc_bin = integration_tests::binary_dir().join("dfc");
+    let full = std::process::Command::new(&dfc_bin)
+        .args(["info", adc.to_str().unwrap()])
+        .stdout(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(full.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&full.stderr),
+        "error: writing to stdout: No space left on device (os error 28)\n"
+    );
+    // A pipe whose reader is gone (`dfc info X | head -1` once head has
+    // exited): the first write fails.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let closed = std::process::Command::new(&dfc_bin)
+        .args(["info", adc.to_str().unwrap()])
+        .stdout(writer)
+        .output()
+        .unwrap();
+    assert_eq!(closed.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&closed.stderr),
+        "error: writing to stdout: Broken pipe (os error 32)\n"
+    );
+
+    // A broken description: its cause once, with the file and the place.
+    let dir = scratch("cli-once");
+    let bad = dir.join("Broken.fmu");
+    integration_tests::lag_archive(
+        &bad,
+        &integration_tests::lag_description().replace("<ModelVariables>", "<ModelVariables><!-- x -- y -->"),
+        None,
+    );
+    let (ok, out, err) = dfc(&["info", bad.to_str().unwrap()]);
+    assert!(!ok && out.is_empty());
+    let line = integration_tests::lag_description()
+        .lines()
+        .position(|l| l.contains("<ModelVariables>"))
+        .unwrap()
+        + 1;
+    assert_eq!(
+        err,
+        format!(
+            "error: {}: modelDescription.xml, line {line}, column 19: XML error: ill-formed document: forbidden string `--` was found in a comment\n",
+            bad.display()
+        )
+    );
+
+    // A refused run leaves no results file and does not point at one.
+    let csv = dir.join("refused.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        lag_fmu().to_str().unwrap(),
+        "--record",
+        "nosuch",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        "error: Lag.nosuch: component 'Lag' has no variable 'nosuch' (nearest: 'countIn', 'failAt', 'stopAt')\n"
+    );
+    assert!(!csv.exists());
+}

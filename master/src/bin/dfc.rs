@@ -522,10 +522,14 @@ fn run() -> Result<ExitCode> {
                 }
                 Err(e) => {
                     say!("error: {e}");
-                    say!(
-                        "the rows recorded up to the failure are in {}",
-                        output.display()
-                    );
+                    // Only a run that got as far as its first row has a
+                    // file to point at.
+                    if sink.csv.written() {
+                        say!(
+                            "the rows recorded up to the failure are in {}",
+                            output.display()
+                        );
+                    }
                     Ok(ExitCode::FAILURE)
                 }
             }

@@ -107,38 +107,58 @@ impl Sink for Recording {
 }
 
 /// Rows streamed to a CSV file as they come (buffered; flushed on finish
-/// and on drop).
+/// and on drop). The file is created with the header, when the run has
+/// passed every check and initialised: a refused run leaves no file.
 pub struct CsvSink {
-    out: std::io::BufWriter<std::fs::File>,
+    path: std::path::PathBuf,
+    out: Option<std::io::BufWriter<std::fs::File>>,
     text_columns: Vec<usize>,
 }
 
 impl CsvSink {
-    /// Creates (truncates) `path`.
+    /// A sink that will create (truncate) `path` when the header comes.
     pub fn create(path: &Path) -> Result<CsvSink, SystemError> {
-        let f = std::fs::File::create(path)
-            .map_err(|e| SystemError::Output(format!("{}: {e}", path.display())))?;
         Ok(CsvSink {
-            out: std::io::BufWriter::new(f),
+            path: path.to_path_buf(),
+            out: None,
             text_columns: Vec::new(),
         })
+    }
+
+    /// Whether the file has been created (the run reached its header).
+    pub fn written(&self) -> bool {
+        self.out.is_some()
+    }
+
+    fn out(&mut self) -> std::io::Result<&mut std::io::BufWriter<std::fs::File>> {
+        match &mut self.out {
+            Some(o) => Ok(o),
+            None => Err(std::io::Error::other("the header must come first")),
+        }
     }
 }
 
 impl Sink for CsvSink {
     fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()> {
         use std::io::Write;
+        let f = std::fs::File::create(&self.path).map_err(|e| {
+            std::io::Error::new(e.kind(), format!("{}: {e}", self.path.display()))
+        })?;
         self.text_columns = text_columns.to_vec();
-        self.out.write_all(csv_header(columns).as_bytes())
+        let out = self.out.insert(std::io::BufWriter::new(f));
+        out.write_all(csv_header(columns).as_bytes())
     }
     fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()> {
         use std::io::Write;
-        self.out
-            .write_all(csv_row(row, &self.text_columns, texts).as_bytes())
+        let line = csv_row(row, &self.text_columns, texts);
+        self.out()?.write_all(line.as_bytes())
     }
     fn finish(&mut self) -> std::io::Result<()> {
         use std::io::Write;
-        self.out.flush()
+        match &mut self.out {
+            Some(o) => o.flush(),
+            None => Ok(()),
+        }
     }
 }
 
