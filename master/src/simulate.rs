@@ -57,6 +57,8 @@ pub struct SimulateArgs {
     pub initial: crate::cosim::Initial,
     /// The most communication steps the run may take.
     pub max_steps: u64,
+    /// Record NaN and infinite outputs and go on, instead of stopping.
+    pub allow_non_finite: bool,
 }
 
 /// A system built and configured, with its input driver.
@@ -211,6 +213,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     // Check the grid now, so that a bad step is reported before any FMU
     // is initialised.
     system.set_max_steps(args.max_steps);
+    system.set_allow_non_finite(args.allow_non_finite);
     let (h, by_rule) = system.choose_step(options.step, options.stop - options.start)?;
     if by_rule {
         notes.push(format!(

@@ -815,3 +815,51 @@ fn a_failed_run_still_terminates_every_instance() {
         assert!(log.contains(&"fmi2Terminate".to_string()), "{c}: {log:?}");
     }
 }
+
+#[test]
+fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
+    let record = ["a.signalOut"];
+    // Recorded: the row that holds it is written, then the run stops.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.set_start("a.signalIn", Value::Real(f64::INFINITY)).unwrap();
+    let mut rec = Recording::default();
+    let e = s
+        .run(&options(0.05, 0.01, Mode::GaussSeidel, &record), &mut |_, _| {}, &mut rec)
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "component 'a' at t = 0: the output 'signalOut' is inf; the run stops here (--allow-non-finite records it and goes on)"
+    );
+    assert_eq!(rec.rows.len(), 1);
+
+    // Connected but not recorded: caught where it leaves the FMU, before
+    // it reaches the next one. A NaN input gives a NaN output.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.add("b", &lag_fmu()).unwrap();
+    s.connect("a.signalOut", "b.signalIn").unwrap();
+    s.set_start("a.signalIn", Value::Real(f64::NAN)).unwrap();
+    let e = s
+        .run(
+            &options(0.05, 0.01, Mode::GaussSeidel, &["b.stepCount"]),
+            &mut |_, _| {},
+            &mut Recording::default(),
+        )
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "component 'a' at t = 0: the output 'signalOut' is NaN; the run stops here (--allow-non-finite records it and goes on)"
+    );
+
+    // Allowed: recorded as it is, to the end.
+    let mut s = System::new();
+    s.add("a", &lag_fmu()).unwrap();
+    s.set_start("a.signalIn", Value::Real(f64::INFINITY)).unwrap();
+    s.set_allow_non_finite(true);
+    let mut rec = Recording::default();
+    s.run(&options(0.05, 0.01, Mode::GaussSeidel, &record), &mut |_, _| {}, &mut rec)
+        .unwrap();
+    assert_eq!(rec.rows.len(), 6);
+    assert!(rec.rows.iter().all(|r| r[1].is_infinite() || r[1].is_nan()));
+}

@@ -80,6 +80,10 @@ enum Cmd {
         /// would take more is refused before it starts).
         #[arg(long, default_value_t = fmi2::limits::DEFAULT_MAX_STEPS)]
         max_steps: u64,
+        /// Pass NaN and infinite outputs on and record them, instead of
+        /// stopping the run at the first one.
+        #[arg(long)]
+        allow_non_finite: bool,
         /// Variables to record, comma-separated (default: every output);
         /// repeatable. A comma inside brackets (`m.A[1,1]`) does not split;
         /// a name in double quotes is taken as it is (`"pl,ant.q"`).
@@ -464,6 +468,7 @@ fn run() -> Result<ExitCode> {
             jacobi,
             initial_inputs,
             max_steps,
+            allow_non_finite,
             record,
         } => {
             let args = master::simulate::SimulateArgs {
@@ -481,6 +486,7 @@ fn run() -> Result<ExitCode> {
                 },
                 record: names(&record)?,
                 max_steps,
+                allow_non_finite,
                 initial: match initial_inputs {
                     InitialInputs::Propagated => master::cosim::Initial::Propagated,
                     InitialInputs::Start => master::cosim::Initial::StartValues,

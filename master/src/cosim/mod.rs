@@ -103,6 +103,20 @@ pub enum SystemError {
         /// The failed call with its status and log lines.
         source: CallError,
     },
+    /// An FMU gave an output that is not a finite number: the run stops
+    /// there (the rows so far are kept) unless the system allows it
+    /// ([`System::set_allow_non_finite`]).
+    #[error("component '{component}' at t = {time}: the output '{variable}' is {value}; the run stops here (--allow-non-finite records it and goes on)")]
+    NonFinite {
+        /// The component.
+        component: String,
+        /// The output.
+        variable: String,
+        /// Its value (NaN or an infinity).
+        value: f64,
+        /// Communication point.
+        time: f64,
+    },
     /// The results could not be written.
     #[error("writing results: {0}")]
     Output(String),
@@ -209,6 +223,9 @@ pub struct System {
     warnings: Vec<String>,
     /// The most communication steps a run may take.
     max_steps: u64,
+    /// Whether NaN and infinite outputs are passed on and recorded
+    /// instead of stopping the run.
+    allow_non_finite: bool,
 }
 
 /// The three names nearest to `want` (Levenshtein distance), quoted, to
@@ -251,6 +268,7 @@ impl System {
             plan: None,
             warnings: Vec::new(),
             max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
+            allow_non_finite: false,
         }
     }
 
@@ -674,6 +692,35 @@ impl System {
         }
         self.collect_warnings(start);
         Ok(order)
+    }
+
+    /// Whether a NaN or infinite output goes on into connections and
+    /// results (`true`) or stops the run with [`SystemError::NonFinite`]
+    /// (`false`, the default: a clearance result must not rest on NaN).
+    pub fn set_allow_non_finite(&mut self, allow: bool) {
+        self.allow_non_finite = allow;
+    }
+
+    /// The error for a non-finite Real output `vr` of component `c`.
+    pub(super) fn non_finite(&self, c: usize, vr: u32, value: f64, time: f64) -> SystemError {
+        let comp = &self.comps[c];
+        let variable = comp
+            .fmu
+            .description
+            .model_variables
+            .iter()
+            .find(|v| {
+                v.value_reference == vr
+                    && v.causality == Causality::Output
+                    && VarType::of(v) == VarType::Real
+            })
+            .map_or_else(|| format!("#{vr}"), |v| v.name.clone());
+        SystemError::NonFinite {
+            component: comp.name.clone(),
+            variable,
+            value,
+            time,
+        }
     }
 
     /// Sets the value of system input `index` for the coming steps.

@@ -256,7 +256,15 @@ impl System {
         }
         let out = &mut p.slots[*first..first + vrs.len()];
         let r = self.comps[c].inst.get_real(vrs, out);
-        self.call(c, t, r)
+        // A NaN fed on would spread through every FMU downstream.
+        let bad = (r.is_ok() && !self.allow_non_finite)
+            .then(|| out.iter().position(|v| !v.is_finite()).map(|k| (vrs[k], out[k])))
+            .flatten();
+        self.call(c, t, r)?;
+        match bad {
+            Some((vr, value)) => Err(self.non_finite(c, vr, value, t)),
+            None => Ok(()),
+        }
     }
 
     /// Sets every input at communication point `t` (without stepping).

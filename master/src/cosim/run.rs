@@ -212,6 +212,26 @@ impl System {
                     }
                     sink.row(&row, &texts).map_err(output)?;
                     rows += 1;
+                    // The row is written (it is what the FMU said), then the
+                    // run stops.
+                    if !self.allow_non_finite {
+                        let bad = cols.iter().zip(&row[1..]).zip(&columns).find(
+                            |(((_, _, ty), v), _)| *ty == VarType::Real && !v.is_finite(),
+                        );
+                        if let Some((((c, _, _), v), name)) = bad {
+                            let component = self.comps[*c].name.clone();
+                            let variable = name
+                                .strip_prefix(&format!("{component}."))
+                                .unwrap_or(name)
+                                .to_string();
+                            return Err(SystemError::NonFinite {
+                                component,
+                                variable,
+                                value: *v,
+                                time: t,
+                            });
+                        }
+                    }
                 }
                 if resolve && jacobi {
                     self.resolve_inputs(t, opts.mode)?;
