@@ -1210,6 +1210,11 @@ impl ModelDescription {
             }
         }
         let structure = root.child("ModelStructure");
+        if structure.is_none() {
+            return Err(root.err(
+                "<fmiModelDescription> lacks the required element <ModelStructure>",
+            ));
+        }
         let model_structure = ModelStructure {
             outputs: read_unknowns(structure.and_then(|s| s.child("Outputs")))?,
             derivatives: read_unknowns(structure.and_then(|s| s.child("Derivatives")))?,

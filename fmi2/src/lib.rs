@@ -7,6 +7,8 @@
 //! - [`description`]: modelDescription.xml as data, with a deterministic
 //!   writer (the GUID is a hash of its output), a reader that reports line
 //!   and column, and [`description::guid_of`];
+//! - [`check`]: the FMI 2.0 rules a description can break while being
+//!   well-formed, as errors and warnings naming the variable;
 //! - [`limits`]: the sizes every reader and FMU accepts, checked before
 //!   anything of that size is allocated;
 //! - [`slave`] with the [`export_fmu!`] macro: the layers between the C ABI
@@ -17,6 +19,7 @@
 //! block carries a `// SAFETY:` comment. FMU crates implement
 //! [`slave::Model`] without any and call [`export_fmu!`] once.
 
+pub mod check;
 pub mod config;
 pub mod description;
 pub mod export;

@@ -7,6 +7,10 @@
                                   simulate as Co-Simulation with fmpy's own
                                   default step and output interval and the
                                   given start values; write time,signalOut
+    fmpy_lag.py --validate FMU ...
+                                  print "PATH N" per FMU: how many problems
+                                  fmpy's validate_fmu finds (a description
+                                  fmpy cannot read at all counts as 1)
 
 fmpy's validation of the description must find no problem; the CS run
 uses a 0.01 s step to 2 s. Both print 'ok' on success.
@@ -43,6 +47,15 @@ def fmu(path, csv):
     print("ok")
 
 
+def validate(*paths):
+    for p in paths:
+        try:
+            n = len(validate_fmu(p))
+        except Exception:  # noqa: BLE001 - an unreadable description is a problem too
+            n = 1
+        print("%s %d" % (p, n))
+
+
 def ssp(path):
     from fmpy.ssp.ssd import read_ssd
     read_ssd(path, validate=True)
@@ -52,6 +65,8 @@ def ssp(path):
 if __name__ == "__main__":
     if sys.argv[1] == "--ssp":
         ssp(sys.argv[2])
+    elif sys.argv[1] == "--validate":
+        validate(*sys.argv[2:])
     elif sys.argv[1] == "--default":
         default(*sys.argv[2:])
     else:

@@ -130,6 +130,11 @@ enum Cmd {
     Info {
         /// The `.fmu` file.
         fmu: PathBuf,
+        /// Instead, list every FMI 2.0 rule the description breaks
+        /// (errors, which stop a run, then warnings); the status is 1 when
+        /// there is an error.
+        #[arg(long)]
+        check: bool,
     },
 }
 
@@ -590,7 +595,31 @@ fn run() -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Cmd::Info { fmu } => {
+        Cmd::Info { fmu, check: true } => {
+            let (_, problems) = master::import::inspect(&fmu)?;
+            let mut text = String::new();
+            for p in &problems {
+                text.push_str(&format!("{p}\n"));
+            }
+            let errors = problems
+                .iter()
+                .filter(|p| p.severity == fmi2::check::Severity::Error)
+                .count();
+            text.push_str(&format!(
+                "{}: {errors} error{}, {} warning{}\n",
+                fmu.display(),
+                if errors == 1 { "" } else { "s" },
+                problems.len() - errors,
+                if problems.len() - errors == 1 { "" } else { "s" },
+            ));
+            emit(&text)?;
+            Ok(if errors > 0 {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            })
+        }
+        Cmd::Info { fmu, check: false } => {
             let f = master::import::Fmu::open(&fmu)?;
             let d = &f.description;
             let mut text = String::new();

@@ -285,6 +285,13 @@ impl System {
         };
         let fmu = Fmu::open(path).map_err(err)?;
         let inst = fmu.instantiate(name, false).map_err(err)?;
+        // Said once, when the run's first warnings are passed on.
+        for w in &fmu.warnings {
+            self.warnings.push(format!(
+                "component '{name}': {}: modelDescription.xml: {w}",
+                path.display()
+            ));
+        }
         self.comps.push(Component {
             name: name.to_string(),
             fmu,

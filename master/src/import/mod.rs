@@ -5,6 +5,7 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use fmi2::check::{Problem, Severity};
 use fmi2::description::{ModelDescription, ReadError};
 use fmi2::functions::*;
 use fmi2::types::*;
@@ -88,6 +89,16 @@ pub enum ImportError {
         file: String,
         /// Why not.
         reason: String,
+    },
+    /// The description breaks an FMI 2.0 rule a run relies on.
+    #[error("{file}: modelDescription.xml breaks FMI 2.0: {first}{}", if *more == 0 { String::new() } else { format!(" (and {more} more; `dfc info --check` lists them)") })]
+    Invalid {
+        /// The FMU file.
+        file: String,
+        /// The first error.
+        first: String,
+        /// How many other errors.
+        more: usize,
     },
     /// An entry of the archive could not be extracted or is refused.
     #[error("{file}: entry '{entry}': {reason}")]
@@ -304,29 +315,63 @@ pub struct Fmu {
     dir: Arc<TempDir>,
     /// The parsed modelDescription.xml.
     pub description: ModelDescription,
+    /// The FMI 2.0 rules the description breaks that leave a run
+    /// meaningful ([`fmi2::check::Severity::Warning`]).
+    pub warnings: Vec<String>,
     api: Arc<Api>,
 }
 
+/// Unpacks an archive and reads its modelDescription.xml (bounded in
+/// length), without judging it.
+fn unpack(path: &Path) -> Result<(TempDir, ModelDescription), ImportError> {
+    let file = path.display().to_string();
+    let dir = unzip(path)?;
+    let limit = fmi2::limits::MAX_XML_BYTES;
+    let xml = read_limited(&dir.0.join("modelDescription.xml"), limit)
+        .map_err(|_| ImportError::NoDescription { file: file.clone() })?
+        .ok_or_else(|| ImportError::Entry {
+            file: file.clone(),
+            entry: "modelDescription.xml".to_string(),
+            reason: format!(
+                "longer than the limit of {} for an XML file",
+                fmi2::limits::bytes(limit)
+            ),
+        })?;
+    let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {
+        file: file.clone(),
+        source,
+    })?;
+    Ok((dir, description))
+}
+
+/// The description of an FMU as it stands, with every FMI 2.0 rule it
+/// breaks ([`fmi2::check`]); nothing is loaded. For `dfc info --check`.
+pub fn inspect(path: &Path) -> Result<(ModelDescription, Vec<Problem>), ImportError> {
+    let (_dir, d) = unpack(path)?;
+    let problems = fmi2::check::check(&d);
+    Ok((d, problems))
+}
+
 impl Fmu {
-    /// Opens an `.fmu` archive.
+    /// Opens an `.fmu` archive. A description that breaks an FMI 2.0 rule
+    /// a run relies on is refused with the first such rule; the others it
+    /// breaks are kept in [`Fmu::warnings`].
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
-        let dir = unzip(path)?;
-        let limit = fmi2::limits::MAX_XML_BYTES;
-        let xml = read_limited(&dir.0.join("modelDescription.xml"), limit)
-            .map_err(|_| ImportError::NoDescription { file: file.clone() })?
-            .ok_or_else(|| ImportError::Entry {
-                file: file.clone(),
-                entry: "modelDescription.xml".to_string(),
-                reason: format!(
-                    "longer than the limit of {} for an XML file",
-                    fmi2::limits::bytes(limit)
-                ),
-            })?;
-        let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {
-            file: file.clone(),
-            source,
-        })?;
+        let (dir, description) = unpack(path)?;
+        let problems = fmi2::check::check(&description);
+        let errors: Vec<&Problem> = problems
+            .iter()
+            .filter(|p| p.severity == Severity::Error)
+            .collect();
+        if let Some(first) = errors.first() {
+            return Err(ImportError::Invalid {
+                file,
+                first: first.message.clone(),
+                more: errors.len() - 1,
+            });
+        }
+        let warnings = problems.into_iter().map(|p| p.message).collect();
         let Some(cs) = &description.co_simulation else {
             return Err(ImportError::ModelExchangeOnly { file });
         };
@@ -343,6 +388,7 @@ impl Fmu {
             file,
             dir: Arc::new(dir),
             description,
+            warnings,
             api,
         })
     }
