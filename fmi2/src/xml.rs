@@ -35,6 +35,9 @@ pub const MAX_DEPTH: usize = 256;
 pub struct Element {
     /// Qualified name as written (`ssd:System`).
     pub name: String,
+    /// The namespace name (URI) its prefix, or the default namespace in
+    /// scope, binds; `None` for an element in no namespace.
+    pub namespace: Option<String>,
     /// Attributes, unescaped, in document order.
     pub attrs: Vec<(String, String)>,
     /// Child elements.
@@ -216,17 +219,30 @@ fn check_name(name: &str, what: &str) -> Result<(), String> {
     }
 }
 
-/// Namespace prefixes in scope: declarations, and per open element how
-/// many it added.
+/// Namespace declarations in scope (prefix, namespace name; the default
+/// namespace under the prefix ""), innermost last, and per open element
+/// how many it added.
 #[derive(Default)]
 struct Scopes {
-    bound: Vec<String>,
+    bound: Vec<(String, String)>,
     added: Vec<usize>,
 }
 
 impl Scopes {
     fn is_bound(&self, prefix: &str) -> bool {
-        prefix == "xml" || prefix == "xmlns" || self.bound.iter().any(|p| p == prefix)
+        prefix == "xml" || prefix == "xmlns" || self.bound.iter().any(|(p, _)| p == prefix)
+    }
+
+    /// The namespace name of `prefix` ("" for the default namespace);
+    /// `None` when unbound, or when the default namespace is undeclared or
+    /// undeclared again (`xmlns=""`).
+    fn resolve(&self, prefix: &str) -> Option<String> {
+        self.bound
+            .iter()
+            .rev()
+            .find(|(p, _)| p == prefix)
+            .map(|(_, uri)| uri.clone())
+            .filter(|uri| !uri.is_empty())
     }
 }
 
@@ -272,7 +288,10 @@ fn element(
                     "<{name}> binds the prefix '{p}' to an empty namespace name"
                 )));
             }
-            scopes.bound.push(p.to_string());
+            scopes.bound.push((p.to_string(), value.clone()));
+            added += 1;
+        } else if key == "xmlns" {
+            scopes.bound.push((String::new(), value.clone()));
             added += 1;
         }
         attrs.push((key, value));
@@ -287,8 +306,10 @@ fn element(
             }
         }
     }
+    let namespace = scopes.resolve(prefix_of(&name).unwrap_or(""));
     Ok(Element {
         name,
+        namespace,
         attrs,
         children: Vec::new(),
         line,

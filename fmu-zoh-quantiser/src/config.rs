@@ -307,7 +307,7 @@ impl ZohConfig {
                     file,
                     &key("min"),
                     format!(
-                        "the range's width max - min overflows, got [{}, {}]",
+                        "the range's width max - min overflows, got [{:?}, {:?}]",
                         c.min, c.max
                     ),
                 ));

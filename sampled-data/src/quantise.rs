@@ -81,7 +81,7 @@ impl Quantiser {
         if !(max - min).is_finite() {
             return Err(Error::invalid(
                 "quantiser range",
-                format!("its width max - min overflows, got [{min}, {max}]"),
+                format!("its width max - min overflows, got [{min:?}, {max:?}]"),
             ));
         }
         let step = (max - min) / 2f64.powi(bits as i32);
@@ -89,7 +89,7 @@ impl Quantiser {
             return Err(Error::invalid(
                 "quantiser range",
                 format!(
-                    "its step (max - min) / 2^{bits} = {step:e} is too small to represent, got [{min}, {max}]"
+                    "its step (max - min) / 2^{bits} = {step:e} is too small to represent, got [{min:?}, {max:?}]"
                 ),
             ));
         }

@@ -282,7 +282,7 @@ fn quantiser_and_wordlength_arguments() {
             Rounding::Nearest,
             Overflow::Saturate
         )),
-        "quantiser range: its step (max - min) / 2^32 = 2.3283064365386964e-310 is too small to represent, got [0, 1e-300]"
+        "quantiser range: its step (max - min) / 2^32 = 2.3283064365387e-310 is too small to represent, got [0.0, 1e-300]"
     );
     let q = Quantiser::new(8, -1.0, 1.0, Rounding::Nearest, Overflow::Saturate).unwrap();
     assert_eq!(

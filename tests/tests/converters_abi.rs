@@ -366,7 +366,7 @@ fn bad_converter_and_controller_configs_name_the_key_and_reason() {
                 .replace("max = 10.0", "max = 1e-300")
                 .replace("bits = \"none\"", "bits = 32")
         ),
-        "channels[0].min: quantiser range: its step (max - min) / 2^32 = 2.3283064365386964e-310 is too small to represent, got [0, 1e-300]"
+        "channels[0].min: quantiser range: its step (max - min) / 2^32 = 2.3283064365387e-310 is too small to represent, got [0.0, 1e-300]"
     );
     assert_eq!(
         rejected("q", &OFFSET.replace("offset = 0.003", "offset = 0.00035")),

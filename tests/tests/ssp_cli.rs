@@ -155,7 +155,11 @@ fn system_file_errors_say_where() {
     let p = lags_ssp(&dir, "typo.ssp", &typo);
     assert_eq!(
         master::ssp::open(&p).err().unwrap().to_string(),
-        format!("{}: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'countIn', 'failAt')", p.display())
+        format!(
+            "{}: SystemStructure.ssd, line {}, column 7: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'countIn', 'failAt')",
+            p.display(),
+            line_of(&typo, "sigIn")
+        )
     );
 
     let missing = SSD.replace("resources/system.ssv", "resources/missing.ssv");
@@ -756,4 +760,120 @@ fn dfc_ends_cleanly_on_a_full_or_closed_stdout_and_says_each_cause_once() {
         "error: Lag.nosuch: component 'Lag' has no variable 'nosuch' (nearest: 'countIn', 'failAt', 'stopAt')\n"
     );
     assert!(!csv.exists());
+}
+
+#[test]
+fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
+    let dir = scratch("ssd-strict");
+    let err = |name: &str, text: &str, needle: &str, column: usize| -> (String, String) {
+        let p = lags_ssp(&dir, name, text);
+        let e = master::ssp::open(&p).err().expect("refused").to_string();
+        let prefix = format!(
+            "{}: SystemStructure.ssd, line {}, column {column}: ",
+            p.display(),
+            line_of(text, needle)
+        );
+        assert!(e.starts_with(&prefix), "{e}\nwanted {prefix}");
+        (e[prefix.len()..].to_string(), text.to_string())
+    };
+    let swap = |from: &str, to: &str| {
+        assert!(SSD.contains(from), "{from}");
+        SSD.replacen(from, to, 1)
+    };
+    // A misspelt element used to drop the connection: b read 0.
+    let (m, _) = err(
+        "misspelt.ssp",
+        &swap("<ssd:Connection startElement=\"a\"", "<ssd:Conection startElement=\"a\""),
+        "ssd:Conection",
+        7,
+    );
+    assert_eq!(
+        m,
+        "<ssd:Conection> is not allowed inside <ssd:Connections> in SSP 1.0 (allowed: Connection)"
+    );
+    let (m, _) = err(
+        "attribute.ssp",
+        &swap("endElement=\"b\"", "endElemnt=\"b\""),
+        "endElemnt",
+        7,
+    );
+    assert_eq!(
+        m,
+        "<ssd:Connection> has no attribute 'endElemnt' in SSP 1.0 (it takes: startElement, startConnector, endElement, endConnector, suppressUnitConversion, id, description)"
+    );
+    // A connection that lost its endElement is no system output.
+    let (m, _) = err(
+        "no-end.ssp",
+        &swap("endElement=\"b\" endConnector=\"signalIn\"", "endConnector=\"signalIn\""),
+        "startElement=\"a\" startConnector=\"signalOut\"",
+        7,
+    );
+    assert_eq!(
+        m,
+        "connection a.signalOut -> signalIn: the connection has no endElement, and the system has no output connector 'signalIn'"
+    );
+    let (m, _) = err(
+        "two-systems.ssp",
+        &swap("  <ssd:DefaultExperiment", "  <ssd:System name=\"again\"/>\n  <ssd:DefaultExperiment"),
+        "name=\"again\"",
+        3,
+    );
+    assert_eq!(
+        m,
+        "a second <ssd:System> (a system structure description has exactly one)"
+    );
+    let (m, _) = err(
+        "foreign.ssp",
+        &swap("<ssd:Elements>", "<ssd:Elements>\n      <x:Extra xmlns:x=\"urn:x\"/>"),
+        "x:Extra",
+        7,
+    );
+    assert_eq!(
+        m,
+        "<x:Extra> is not allowed inside <ssd:Elements> in SSP 1.0 (allowed: Component, System, SignalDictionaryReference)"
+    );
+    // Foreign content is fine inside an annotation.
+    let annotated = swap(
+        "<ssd:Elements>",
+        "<ssd:Annotations><ssc:Annotation type=\"org.example\"><x:Extra xmlns:x=\"urn:x\"><x:Deep/></x:Extra></ssc:Annotation></ssd:Annotations>\n    <ssd:Elements>",
+    );
+    assert!(master::ssp::open(&lags_ssp(&dir, "annotated.ssp", &annotated)).is_ok());
+
+    // Connectors a component declares are checked against its FMU.
+    let declare = |connector: &str| {
+        swap(
+            "<ssd:Component name=\"b\" source=\"resources/Lag.fmu\"/>",
+            &format!("<ssd:Component name=\"b\" source=\"resources/Lag.fmu\"><ssd:Connectors>{connector}</ssd:Connectors></ssd:Component>"),
+        )
+    };
+    let ok = declare("<ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector>");
+    assert!(master::ssp::open(&lags_ssp(&dir, "declared.ssp", &ok)).is_ok());
+    for (name, connector, want) in [
+        (
+            "kind.ssp",
+            "<ssd:Connector name=\"signalIn\" kind=\"output\"><ssc:Real/></ssd:Connector>",
+            "connector 'signalIn' of component 'b': declared kind output, but the FMU's variable has causality input",
+        ),
+        (
+            "type.ssp",
+            "<ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Integer/></ssd:Connector>",
+            "connector 'signalIn' of component 'b': declared Integer, but the FMU's variable is Real",
+        ),
+        (
+            "missing.ssp",
+            "<ssd:Connector name=\"sigIn\" kind=\"input\"><ssc:Real/></ssd:Connector>",
+            "connector 'sigIn' of component 'b': component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'countIn', 'failAt')",
+        ),
+    ] {
+        let text = declare(connector);
+        let column = text
+            .lines()
+            .find(|l| l.contains(connector))
+            .unwrap()
+            .find(connector)
+            .unwrap()
+            + 1;
+        let (m, _) = err(name, &text, connector, column);
+        assert_eq!(m, want);
+    }
 }

@@ -22,6 +22,8 @@ use thiserror::Error;
 use crate::cosim::{System, SystemError, Value};
 use crate::import::{unzip, Fmu, ImportError, TempDir};
 
+mod schema;
+
 /// Why a system file could not be read or written.
 #[derive(Debug, Error)]
 pub enum SspError {
@@ -78,6 +80,27 @@ pub struct SspConnection {
     pub end_element: Option<String>,
     /// End connector.
     pub end_connector: String,
+    /// Line and column of its `<ssd:Connection>`.
+    pub line: usize,
+    /// Column.
+    pub column: usize,
+}
+
+/// A connector a component declares: checked against the FMU's variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComponentConnector {
+    /// The component.
+    pub component: String,
+    /// The connector (the FMU's variable name).
+    pub name: String,
+    /// `kind` as written.
+    pub kind: String,
+    /// The type element's local name (`Real`, ...), if any.
+    pub ty: Option<String>,
+    /// Line of the `<ssd:Connector>`.
+    pub line: usize,
+    /// Column.
+    pub column: usize,
 }
 
 /// The content of a SystemStructure.ssd that this master runs.
@@ -93,6 +116,8 @@ pub struct SystemFile {
     pub outputs: Vec<String>,
     /// Connections.
     pub connections: Vec<SspConnection>,
+    /// The connectors components declare.
+    pub component_connectors: Vec<ComponentConnector>,
     /// Parameter values, `component.variable`, in the order they apply
     /// (a later entry for the same name wins).
     pub parameters: Vec<Parameter>,
@@ -131,6 +156,7 @@ pub fn read_ssd(
 ) -> Result<SystemFile, SspError> {
     const SSD: &str = "SystemStructure.ssd";
     let root = parse_tree(text).map_err(|e| located(file, SSD, e))?;
+    schema::check(&root).map_err(|(e, m)| content(file, SSD, e, m))?;
     if root.local_name() != "SystemStructureDescription" {
         return Err(content(
             file,
@@ -156,10 +182,18 @@ pub fn read_ssd(
             ))
         }
     }
-    let system = root
-        .children_local("System")
+    let mut systems = root.children_local("System");
+    let system = systems
         .next()
         .ok_or_else(|| content(file, SSD, &root, "no <ssd:System>".to_string()))?;
+    if let Some(second) = systems.next() {
+        return Err(content(
+            file,
+            SSD,
+            second,
+            "a second <ssd:System> (a system structure description has exactly one)".to_string(),
+        ));
+    }
     let mut out = SystemFile {
         name: system.attr("name").unwrap_or_default().to_string(),
         ..SystemFile::default()
@@ -216,6 +250,23 @@ pub fn read_ssd(
                     }
                 }
                 let source = e.required("source").map_err(|x| located(file, SSD, x))?;
+                for k in e
+                    .children_local("Connectors")
+                    .flat_map(|c| c.children_local("Connector"))
+                {
+                    out.component_connectors.push(ComponentConnector {
+                        component: name.clone(),
+                        name: k.required("name").map_err(|x| located(file, SSD, x))?,
+                        kind: k.required("kind").map_err(|x| located(file, SSD, x))?,
+                        ty: k
+                            .children
+                            .iter()
+                            .find(|t| schema::is_type(t))
+                            .map(|t| t.local_name().to_string()),
+                        line: k.line,
+                        column: k.column,
+                    });
+                }
                 for mut p in bindings(file, e, ssv)? {
                     p.name = format!("{name}.{}", p.name);
                     component_params.push(p);
@@ -257,6 +308,8 @@ pub fn read_ssd(
             start_connector,
             end_element: c.string("endElement"),
             end_connector,
+            line: c.line,
+            column: c.column,
         });
     }
     if let Some(d) = root.children_local("DefaultExperiment").next() {
@@ -291,6 +344,15 @@ fn bindings(
         if let Some(source) = b.attr("source") {
             let text = ssv(source).map_err(|m| content(file, SSD, b, m))?;
             holder = parse_tree(&text).map_err(|x| located(file, source, x))?;
+            schema::check(&holder).map_err(|(e, m)| content(file, source, e, m))?;
+            if holder.local_name() != "ParameterSet" {
+                return Err(content(
+                    file,
+                    source,
+                    &holder,
+                    format!("the root element is <{}>, not <ssv:ParameterSet>", holder.name),
+                ));
+            }
             set = &holder;
             part = source.to_string();
         } else {
@@ -377,6 +439,48 @@ pub struct Parameter {
     pub column: usize,
 }
 
+const SSD: &str = "SystemStructure.ssd";
+
+/// Each connector a component declares must be a variable of its FMU, of
+/// the same kind and type: a connector declared `output` or `Integer` on a
+/// Real input is a mistake in the file, said where it is.
+fn check_connectors(file: &str, sf: &SystemFile, system: &System) -> Result<(), SspError> {
+    for k in &sf.component_connectors {
+        let at = |message: String| SspError::Content {
+            file: file.to_string(),
+            part: SSD.to_string(),
+            line: k.line,
+            column: k.column,
+            message: format!("connector '{}' of component '{}': {message}", k.name, k.component),
+        };
+        let v = system
+            .variable(&format!("{}.{}", k.component, k.name))
+            .map_err(at)?;
+        let causality = v.causality.as_str();
+        if k.kind != causality {
+            return Err(at(format!(
+                "declared kind {}, but the FMU's variable has causality {causality}",
+                k.kind
+            )));
+        }
+        let ty = match v.kind {
+            VariableKind::Real { .. } => "Real",
+            VariableKind::Integer { .. } => "Integer",
+            VariableKind::Boolean { .. } => "Boolean",
+            VariableKind::String { .. } => "String",
+            VariableKind::Enumeration { .. } => "Enumeration",
+        };
+        if let Some(t) = &k.ty {
+            if t != ty {
+                return Err(at(format!(
+                    "declared {t}, but the FMU's variable is {ty}"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A system file opened and built into a [`System`], ready to run.
 pub struct OpenedSystem {
     /// What the file says.
@@ -454,34 +558,49 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
             inside(source).map_err(|m| SspError::Io(format!("{file}: component '{name}': {m}")))?;
         system.add(name, &p).map_err(sys_err)?;
     }
+    check_connectors(&file, &sf, &system)?;
     let mut inputs: Vec<(String, Vec<String>)> =
         sf.inputs.iter().map(|i| (i.clone(), Vec::new())).collect();
     for c in &sf.connections {
+        let at = |message: String| SspError::Content {
+            file: file.clone(),
+            part: SSD.to_string(),
+            line: c.line,
+            column: c.column,
+            message,
+        };
+        let end = |e: &Option<String>, k: &str| match e {
+            Some(e) => format!("{e}.{k}"),
+            None => k.to_string(),
+        };
+        let (from, to) = (
+            end(&c.start_element, &c.start_connector),
+            end(&c.end_element, &c.end_connector),
+        );
         match (&c.start_element, &c.end_element) {
-            (Some(a), Some(b)) => system
-                .connect(
-                    &format!("{a}.{}", c.start_connector),
-                    &format!("{b}.{}", c.end_connector),
-                )
-                .map_err(sys_err)?,
-            (None, Some(b)) => {
-                let target = format!("{b}.{}", c.end_connector);
-                match inputs.iter_mut().find(|(n, _)| *n == c.start_connector) {
-                    Some((_, t)) => t.push(target),
-                    None => {
-                        return Err(sys_err(SystemError::Connection {
-                            from: c.start_connector.clone(),
-                            to: target,
-                            reason: format!(
-                                "the system has no input connector '{}'",
-                                c.start_connector
-                            ),
-                        }))
-                    }
+            (Some(_), Some(_)) => system
+                .connect(&from, &to)
+                .map_err(|e| at(e.to_string()))?,
+            (None, Some(_)) => match inputs.iter_mut().find(|(n, _)| *n == c.start_connector) {
+                Some((_, t)) => t.push(to),
+                None => {
+                    return Err(at(format!(
+                        "connection {from} -> {to}: the system has no input connector '{}'",
+                        c.start_connector
+                    )))
+                }
+            },
+            // An output of the system: recorded by name, nothing to wire,
+            // but it must be one the system declares (a Connection that
+            // lost its endElement must not pass for one).
+            (_, None) => {
+                if !sf.outputs.contains(&c.end_connector) {
+                    return Err(at(format!(
+                        "connection {from} -> {to}: the connection has no endElement, and the system has no output connector '{}'",
+                        c.end_connector
+                    )));
                 }
             }
-            // Outputs of the system are recorded by name; nothing to wire.
-            (_, None) => {}
         }
     }
     for (name, targets) in &inputs {
