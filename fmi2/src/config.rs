@@ -144,7 +144,14 @@ pub fn parse<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T
                 text[..s.start.min(text.len())].matches('\n').count() + 1
             )
         });
-        ConfigError::new(file, key.as_deref().unwrap_or("(document)"), e.message())
+        // The TOML parser names no key in this one; its span does.
+        let mut reason = e.message().to_string();
+        if reason == "duplicate key" {
+            if let Some(name) = e.span().and_then(|s| text.get(s)) {
+                reason = format!("duplicate key '{}' (a key is given once per table)", name.trim());
+            }
+        }
+        ConfigError::new(file, key.as_deref().unwrap_or("(document)"), reason)
     })
 }
 

@@ -75,7 +75,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("xtask: error: {e:#}");
+            eprintln!(
+                "xtask: error: {}",
+                master::say_once(e.chain().map(|c| c.to_string()))
+            );
             ExitCode::FAILURE
         }
     }

@@ -153,6 +153,12 @@ fn unknown_keys_and_duplicate_names_are_errors() {
         ),
         "outputs[0].name: duplicate name 'u' (also inputs[0].name)"
     );
+    // TOML's own duplicate: the key is named (the parser's message alone
+    // does not).
+    assert_eq!(
+        reject("dupkey", &format!("{GOOD}D = [[1.0]]\n")),
+        "line 10: duplicate key 'D' (a key is given once per table)"
+    );
     assert_eq!(
         reject(
             "badname",
