@@ -14,7 +14,14 @@ use crate::cosim::Recording;
 fn read_records(path: &Path) -> Result<(Vec<String>, Vec<crate::csv::Record>), String> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
-    let mut records = crate::csv::records(&text)
+    parse_records(&file, &text)
+}
+
+/// The header (after `time`) and the data records of CSV text; `file`
+/// names it in errors. More than [`fmi2::limits::MAX_TABLE_ROWS`] rows are
+/// refused.
+fn parse_records(file: &str, text: &str) -> Result<(Vec<String>, Vec<crate::csv::Record>), String> {
+    let mut records = crate::csv::records(text)
         .map_err(|e| format!("{file}, {e}"))?
         .into_iter();
     let header = records.next().ok_or_else(|| format!("{file}: empty file"))?;
@@ -24,6 +31,13 @@ fn read_records(path: &Path) -> Result<(Vec<String>, Vec<crate::csv::Record>), S
     }
     let columns: Vec<String> = cols.collect();
     let rows: Vec<crate::csv::Record> = records.collect();
+    if rows.len() > fmi2::limits::MAX_TABLE_ROWS {
+        return Err(format!(
+            "{file}: {} rows is more than the limit of {}",
+            rows.len(),
+            fmi2::limits::MAX_TABLE_ROWS
+        ));
+    }
     for r in &rows {
         if r.fields.len() != columns.len() + 1 {
             return Err(format!(
@@ -89,8 +103,14 @@ impl InputTable {
     /// Reads and checks a table (RFC 4180 CSV): numbers only, times
     /// non-decreasing, each column named once.
     pub fn read(path: &Path) -> Result<InputTable, String> {
-        let file = path.display();
-        let (names, records) = read_records(path)?;
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: {e}"))?;
+        InputTable::parse(&file, &text)
+    }
+
+    /// [`InputTable::read`] of CSV text; `file` names it in errors.
+    pub fn parse(file: &str, text: &str) -> Result<InputTable, String> {
+        let (names, records) = parse_records(file, text)?;
         let mut rows = Vec::with_capacity(records.len());
         for r in &records {
             let mut row = Vec::with_capacity(r.fields.len());

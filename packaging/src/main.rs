@@ -69,6 +69,24 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Run one fuzz target (cargo-fuzz, on the nightly toolchain) for a
+    /// time: its committed seeds in fuzz/corpus/TARGET, its growing corpus
+    /// in target/fuzz-corpus/TARGET, crashes in fuzz/artifacts/TARGET.
+    /// Targets: model_description, ssd, ssp_archive, plant_config,
+    /// converter_config, controller_config, stimulus_config, input_table,
+    /// fmu_state, fmu_abi.
+    Fuzz {
+        /// The target.
+        target: String,
+        /// How long to run, seconds.
+        #[arg(long, default_value_t = 600)]
+        seconds: u64,
+    },
+    /// Run valgrind's memcheck (full leak check) over instantiate /
+    /// initialise / step / get-set state / free loops of every FMU through
+    /// its C ABI and over `dfc simulate` of the case study and of
+    /// Aircraft.fmu; fails on any error or definite leak.
+    Valgrind,
 }
 
 fn main() -> ExitCode {
@@ -183,6 +201,8 @@ fn run() -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Cmd::Fuzz { target, seconds } => fuzz(&root, &target, seconds),
+        Cmd::Valgrind => valgrind(&root),
         Cmd::Test { cargo_args } => {
             let py = ensure_venv(&root)?;
             let bin = build_fmu_binaries(&root)?;
@@ -224,6 +244,139 @@ fn run() -> Result<ExitCode> {
             })
         }
     }
+}
+
+/// The fuzz targets (fuzz/fuzz_targets/*.rs, fuzz-harness's TARGETS).
+const FUZZ_TARGETS: [&str; 10] = [
+    "model_description",
+    "ssd",
+    "ssp_archive",
+    "plant_config",
+    "converter_config",
+    "controller_config",
+    "stimulus_config",
+    "input_table",
+    "fmu_state",
+    "fmu_abi",
+];
+
+/// `cargo xtask fuzz`: one target for `seconds`, then its numbers.
+fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
+    if !FUZZ_TARGETS.contains(&target) {
+        bail!(
+            "unknown fuzz target '{target}' (targets: {})",
+            FUZZ_TARGETS.join(", ")
+        );
+    }
+    let work = root.join("target").join("fuzz-corpus").join(target);
+    std::fs::create_dir_all(&work).with_context(|| format!("creating {}", work.display()))?;
+    let seeds = root.join("fuzz").join("corpus").join(target);
+    let status = Command::new("cargo")
+        .current_dir(root.join("fuzz"))
+        .args(["+nightly", "fuzz", "run", target])
+        .arg(&work)
+        .arg(&seeds)
+        .arg("--")
+        .arg(format!("-max_total_time={seconds}"))
+        // A slow input is a hang to report: every target reads or steps in
+        // well under a second.
+        .arg("-timeout=10")
+        .arg("-rss_limit_mb=4096")
+        .arg("-print_final_stats=1")
+        .status()
+        .context("could not start cargo +nightly fuzz (cargo install cargo-fuzz)")?;
+    Ok(if status.success() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// `cargo xtask valgrind`: memcheck over the C ABI loops (the
+/// `abi_loops` example of fuzz-harness, which links every FMU) and over
+/// `dfc simulate` of CaseStudy.ssp and Aircraft.fmu.
+fn valgrind(root: &Path) -> Result<ExitCode> {
+    let bin = build_fmu_binaries(root)?;
+    let fmu_dir = root.join("target").join("fmu");
+    packaging::package_defaults(&bin, &fmu_dir)?;
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let built = Command::new(&cargo)
+        .current_dir(root)
+        .args(["build", "--release", "-p", "fuzz-harness", "--example", "abi_loops"])
+        .status()
+        .context("building the ABI loops")?;
+    if !built.success() {
+        bail!("building the ABI loops failed");
+    }
+    let out = root.join("target").join("valgrind");
+    std::fs::create_dir_all(&out)?;
+    let csv = out.join("run.csv");
+    let runs: Vec<(&str, Vec<String>)> = vec![
+        (
+            "abi-loops",
+            vec![bin.join("examples").join("abi_loops").display().to_string()],
+        ),
+        (
+            "case-study",
+            vec![
+                bin.join("dfc").display().to_string(),
+                "simulate".into(),
+                fmu_dir.join("CaseStudy.ssp").display().to_string(),
+                "--stop".into(),
+                "2".into(),
+                "--set".into(),
+                "eta_cmd=0.1".into(),
+                "--output".into(),
+                csv.display().to_string(),
+            ],
+        ),
+        (
+            "aircraft",
+            vec![
+                bin.join("dfc").display().to_string(),
+                "simulate".into(),
+                fmu_dir.join("Aircraft.fmu").display().to_string(),
+                "--stop".into(),
+                "2".into(),
+                "--output".into(),
+                csv.display().to_string(),
+            ],
+        ),
+    ];
+    let mut failed = false;
+    for (name, cmd) in runs {
+        let started = std::time::Instant::now();
+        let log = out.join(format!("{name}.log"));
+        let status = Command::new("valgrind")
+            .args([
+                "--tool=memcheck",
+                "--leak-check=full",
+                "--errors-for-leak-kinds=definite",
+                "--error-exitcode=99",
+            ])
+            .arg(format!("--log-file={}", log.display()))
+            .args(&cmd)
+            .status()
+            .context("could not start valgrind")?;
+        let text = std::fs::read_to_string(&log).unwrap_or_default();
+        let summary = text
+            .lines()
+            .filter(|l| l.contains("ERROR SUMMARY") || l.contains("definitely lost"))
+            .map(|l| l.split_once("== ").map_or(l, |(_, r)| r).trim().to_string())
+            .collect::<Vec<_>>()
+            .join("; ");
+        println!(
+            "valgrind {name}: {} in {:.0} s: {summary}",
+            if status.success() { "clean" } else { "FAILED" },
+            started.elapsed().as_secs_f64()
+        );
+        failed |= !status.success();
+    }
+    Ok(if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 /// Passed and failed counts summed over `cargo test`'s per-binary lines

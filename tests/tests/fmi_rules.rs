@@ -186,14 +186,19 @@ fn errors_refuse_the_fmu_warnings_reach_the_run_and_dfc_info_check_lists_all() {
 #[test]
 fn every_fmu_we_package_breaks_no_rule() {
     let mut fmus: Vec<std::path::PathBuf> = Vec::new();
-    for d in [fmu_dir(), fmu_dir().join("case-study")] {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.extension().is_some_and(|x| x == "fmu") {
-                fmus.push(p);
-            }
+    for e in std::fs::read_dir(fmu_dir()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "fmu") {
+            fmus.push(p);
         }
     }
+    let variants = scratch("fmi-rules-variants");
+    fmus.extend(
+        packaging::package_case_study(&integration_tests::binary_dir(), &variants)
+            .unwrap()
+            .into_iter()
+            .filter(|p| p.extension().is_some_and(|x| x == "fmu")),
+    );
     // The default set, the case study's 27 variants (three laws, four
     // converter wordlengths, with and without arithmetic quantisation) and
     // the stimuli.

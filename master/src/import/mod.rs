@@ -611,6 +611,20 @@ fn logger_entry() -> unsafe extern "C" fn(
     unsafe { std::mem::transmute(f) }
 }
 
+/// The callbacks this importer hands to an FMU, logging into `sink`: for
+/// drivers that call an FMU's functions themselves (the fuzz harness
+/// drives the C ABI of our FMUs in-process with them). `sink` must outlive
+/// every instance made with them.
+pub fn callbacks_for(sink: &LogSink) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: Some(logger_entry()),
+        allocateMemory: Some(calloc_entry),
+        freeMemory: Some(free_entry),
+        stepFinished: None,
+        componentEnvironment: sink as *const LogSink as *mut c_void,
+    }
+}
+
 unsafe extern "C" fn calloc_entry(n: usize, size: usize) -> *mut c_void {
     // SAFETY: plain C allocation as FMI's allocateMemory asks.
     unsafe { libc_calloc(n, size) }

@@ -494,9 +494,27 @@ pub struct OpenedSystem {
     _dir: Option<TempDir>,
 }
 
-/// Opens an `.ssp` archive, or a bare `.ssd` whose sources are relative to
-/// its folder, and builds the system.
-pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
+/// A path inside the system file's folder, refusing one that leads out.
+fn inside(base: &Path, rel: &str) -> Result<PathBuf, String> {
+    let p = Path::new(rel);
+    if p.is_absolute()
+        || p.components()
+            .any(|c| matches!(c, std::path::Component::ParentDir))
+    {
+        return Err(format!("'{rel}' points outside the system file"));
+    }
+    Ok(base.join(p))
+}
+
+/// Reads what a system file says (the SSD and the parameter files it
+/// refers to), without opening any FMU.
+pub fn read_file(path: &Path) -> Result<SystemFile, SspError> {
+    read_parts(path).map(|(sf, _, _)| sf)
+}
+
+/// [`read_file`], with the folder the file's parts are in (and the
+/// temporary folder holding them, for an archive).
+fn read_parts(path: &Path) -> Result<(SystemFile, PathBuf, Option<TempDir>), SspError> {
     let file = path.display().to_string();
     let (base, dir) = if path.extension().is_some_and(|e| e == "ssd") {
         (
@@ -510,8 +528,7 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
                 file: file.clone(),
                 reason,
             },
-            // The entry's own message, with the system file's name.
-            e @ ImportError::Entry { .. } => SspError::Io(e.to_string()),
+            // The entry's own message names the system file and the entry.
             e => SspError::Io(e.to_string()),
         })?;
         (dir.0.clone(), Some(dir))
@@ -531,31 +548,29 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
     let text = crate::import::read_limited(&ssd_path, limit)
         .map_err(|_| SspError::NoSsd { file: file.clone() })?
         .ok_or_else(|| SspError::Io(format!("{file}: {}", too_long("SystemStructure.ssd"))))?;
-    let inside = |rel: &str| -> Result<PathBuf, String> {
-        let p = Path::new(rel);
-        if p.is_absolute()
-            || p.components()
-                .any(|c| matches!(c, std::path::Component::ParentDir))
-        {
-            return Err(format!("'{rel}' points outside the system file"));
-        }
-        Ok(base.join(p))
-    };
     let ssv = |rel: &str| -> Result<String, String> {
-        let p = inside(rel)?;
+        let p = inside(&base, rel)?;
         crate::import::read_limited(&p, limit)
             .map_err(|e| format!("cannot read the parameter file '{rel}': {e}"))?
             .ok_or_else(|| too_long(&format!("the parameter file '{rel}'")))
     };
     let sf = read_ssd(&file, &text, &ssv)?;
+    Ok((sf, base, dir))
+}
+
+/// Opens an `.ssp` archive, or a bare `.ssd` whose sources are relative to
+/// its folder, and builds the system.
+pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
+    let file = path.display().to_string();
+    let (sf, base, dir) = read_parts(path)?;
     let sys_err = |source| SspError::System {
         file: file.clone(),
         source: Box::new(source),
     };
     let mut system = System::new();
     for (name, source) in &sf.components {
-        let p =
-            inside(source).map_err(|m| SspError::Io(format!("{file}: component '{name}': {m}")))?;
+        let p = inside(&base, source)
+            .map_err(|m| SspError::Io(format!("{file}: component '{name}': {m}")))?;
         system.add(name, &p).map_err(sys_err)?;
     }
     check_connectors(&file, &sf, &system)?;
