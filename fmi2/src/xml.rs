@@ -203,20 +203,16 @@ fn name_char(c: char) -> bool {
         || (!c.is_ascii() && (c.is_alphanumeric() || c == '\u{B7}'))
 }
 
-/// Checks an element or attribute name: an XML name with at most one
-/// colon, neither first nor last.
-fn check_name(name: &str, what: &str) -> Result<(), String> {
+/// Whether `name` is an element or attribute name: an XML name with at
+/// most one colon, neither first nor last. (Called for every name of the
+/// document: the message is built by the caller, only on failure.)
+fn valid_name(name: &str) -> bool {
     let mut chars = name.chars();
-    let ok = chars.next().is_some_and(name_start)
+    chars.next().is_some_and(name_start)
         && chars.all(name_char)
-        && name.matches(':').count() <= 1
+        && name.bytes().filter(|&b| b == b':').count() <= 1
         && !name.starts_with(':')
-        && !name.ends_with(':');
-    if ok {
-        Ok(())
-    } else {
-        Err(format!("{what} '{name}' is not a valid XML name"))
-    }
+        && !name.ends_with(':')
 }
 
 /// Namespace declarations in scope (prefix, namespace name; the default
@@ -266,13 +262,21 @@ fn element(
     let name = std::str::from_utf8(start.name().as_ref())
         .map_err(|_| here("an element name is not UTF-8".to_string()))?
         .to_string();
-    check_name(&name, "the element name").map_err(here)?;
+    if !valid_name(&name) {
+        return Err(here(format!(
+            "the element name '{name}' is not a valid XML name"
+        )));
+    }
     let mut attrs = Vec::new();
     let mut added = 0;
     for a in start.attributes() {
         let a = a.map_err(|e| here(format!("bad attribute in <{name}>: {e}")))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        check_name(&key, &format!("the attribute name in <{name}>")).map_err(here)?;
+        if !valid_name(&key) {
+            return Err(here(format!(
+                "the attribute name in <{name}> '{key}' is not a valid XML name"
+            )));
+        }
         if a.value.contains(&b'<') {
             return Err(here(format!(
                 "the value of {key} in <{name}> holds a '<' (write &lt;)"
@@ -344,9 +348,14 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
     let mut first = true;
     loop {
         let pos = reader.buffer_position() as usize;
-        // The event starts after any whitespace consumed before it.
-        let start_pos = pos + text[pos.min(text.len())..].len()
-            - text[pos.min(text.len())..].trim_start().len();
+        // The event starts after any whitespace consumed before it. (In
+        // bytes: quick-xml's position need not fall on a char boundary,
+        // as the fuzzer found with a Cyrillic letter after a bad name.)
+        let bytes = text.as_bytes();
+        let mut start_pos = pos.min(bytes.len());
+        while bytes.get(start_pos).is_some_and(u8::is_ascii_whitespace) {
+            start_pos += 1;
+        }
         let ev = match reader.read_event() {
             Ok(ev) => ev,
             // Said at the start of the markup that failed (a comment, a
@@ -355,7 +364,12 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
         };
         let top = stack.is_empty();
         match &ev {
-            Event::Decl(_) if !(first && text[..pos].trim_start_matches('\u{FEFF}').is_empty()) => {
+            Event::Decl(_)
+                if !(first
+                    && text
+                        .get(..pos)
+                        .is_some_and(|b| b.trim_start_matches('\u{FEFF}').is_empty())) =>
+            {
                 return Err(lines.err(
                     start_pos,
                     "an XML declaration is only allowed at the very start of the document",
