@@ -1140,6 +1140,13 @@ impl ModelDescription {
         }
         let mut model_variables = Vec::new();
         if let Some(vars) = root.child("ModelVariables") {
+            let limit = crate::limits::MAX_VARIABLES;
+            if vars.children.len() > limit {
+                return Err(vars.err(format!(
+                    "{} variables is more than the limit of {limit}",
+                    vars.children.len()
+                )));
+            }
             for v in vars.children_named("ScalarVariable") {
                 let inner = v
                     .children

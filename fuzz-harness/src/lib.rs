@@ -89,64 +89,65 @@ fn instantiate_from<M: fmi2::slave::Model>(text: &str) -> Result<(), String> {
     M::instantiate(&ctx).map(|_| ())
 }
 
-/// The plant's config: parse, validate, instantiate.
-pub fn plant_config(data: &[u8]) {
+/// A config target: the text parsed by the FMU crate's reader, and if it
+/// validates, model `M` instantiated from it, which must then succeed.
+fn config<M: fmi2::slave::Model, C>(
+    data: &[u8],
+    what: &str,
+    parse: fn(&str, &str) -> Result<C, fmi2::config::ConfigError>,
+    valid: fn(&C) -> bool,
+) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(c) = fmu_plant::config::PlantConfig::from_toml("fuzz.toml", text) else {
+    let Ok(c) = parse("fuzz.toml", text) else {
         return;
     };
-    if c.validate("fuzz.toml").is_ok() {
-        if let Err(e) = instantiate_from::<fmu_plant::model::Aircraft>(text) {
-            panic!("the config validates, but the plant does not instantiate: {e}");
+    if valid(&c) {
+        if let Err(e) = instantiate_from::<M>(text) {
+            panic!("the config validates, but the {what} does not instantiate: {e}");
         }
     }
+}
+
+/// The plant's config: parse, validate, instantiate.
+pub fn plant_config(data: &[u8]) {
+    config::<fmu_plant::model::Aircraft, _>(
+        data,
+        "plant",
+        fmu_plant::config::PlantConfig::from_toml,
+        |c| c.validate("fuzz.toml").is_ok(),
+    );
 }
 
 /// A converter's config: parse, validate, instantiate.
 pub fn converter_config(data: &[u8]) {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let Ok(c) = fmu_zoh_quantiser::config::ZohConfig::from_toml("fuzz.toml", text) else {
-        return;
-    };
-    if c.validate("fuzz.toml").is_ok() {
-        if let Err(e) = instantiate_from::<fmu_zoh_quantiser::model::ZohQuantiser>(text) {
-            panic!("the config validates, but the converter does not instantiate: {e}");
-        }
-    }
+    config::<fmu_zoh_quantiser::model::ZohQuantiser, _>(
+        data,
+        "converter",
+        fmu_zoh_quantiser::config::ZohConfig::from_toml,
+        |c| c.validate("fuzz.toml").is_ok(),
+    );
 }
 
 /// The controller's config: parse, validate, instantiate.
 pub fn controller_config(data: &[u8]) {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let Ok(c) = fmu_controller::config::ControllerConfig::from_toml("fuzz.toml", text) else {
-        return;
-    };
-    if c.validate("fuzz.toml").is_ok() {
-        if let Err(e) = instantiate_from::<fmu_controller::model::MultirateController>(text) {
-            panic!("the config validates, but the controller does not instantiate: {e}");
-        }
-    }
+    config::<fmu_controller::model::MultirateController, _>(
+        data,
+        "controller",
+        fmu_controller::config::ControllerConfig::from_toml,
+        |c| c.validate("fuzz.toml").is_ok(),
+    );
 }
 
 /// A stimulus config: parse, validate, instantiate.
 pub fn stimulus_config(data: &[u8]) {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let Ok(c) = fmu_stimulus::config::StimulusConfig::from_toml("fuzz.toml", text) else {
-        return;
-    };
-    if c.validate("fuzz.toml").is_ok() {
-        if let Err(e) = instantiate_from::<fmu_stimulus::Stimulus>(text) {
-            panic!("the config validates, but the stimulus does not instantiate: {e}");
-        }
-    }
+    config::<fmu_stimulus::Stimulus, _>(
+        data,
+        "stimulus",
+        fmu_stimulus::config::StimulusConfig::from_toml,
+        |c| c.validate("fuzz.toml").is_ok(),
+    );
 }
 
 /// An input table of `dfc simulate --input`: RFC 4180 records, then the

@@ -147,6 +147,28 @@ fn located(file: &str, part: &str, e: fmi2::description::ReadError) -> SspError 
     }
 }
 
+/// Parses one SSP document (`part` of `file`): well-formed XML, shaped as
+/// the SSP schemas say, with the root element `prefix:root`.
+fn parse_document(
+    file: &str,
+    part: &str,
+    text: &str,
+    root: &str,
+    prefix: &str,
+) -> Result<Element, SspError> {
+    let doc = parse_tree(text).map_err(|e| located(file, part, e))?;
+    schema::check(&doc).map_err(|(e, m)| content(file, part, e, m))?;
+    if doc.local_name() != root {
+        return Err(content(
+            file,
+            part,
+            &doc,
+            format!("the root element is <{}>, not <{prefix}:{root}>", doc.name),
+        ));
+    }
+    Ok(doc)
+}
+
 /// Reads a SystemStructure.ssd. `file` names the system file in errors;
 /// `ssv` returns the text of a parameter file the SSD refers to.
 pub fn read_ssd(
@@ -155,19 +177,7 @@ pub fn read_ssd(
     ssv: &dyn Fn(&str) -> Result<String, String>,
 ) -> Result<SystemFile, SspError> {
     const SSD: &str = "SystemStructure.ssd";
-    let root = parse_tree(text).map_err(|e| located(file, SSD, e))?;
-    schema::check(&root).map_err(|(e, m)| content(file, SSD, e, m))?;
-    if root.local_name() != "SystemStructureDescription" {
-        return Err(content(
-            file,
-            SSD,
-            &root,
-            format!(
-                "the root element is <{}>, not <ssd:SystemStructureDescription>",
-                root.name
-            ),
-        ));
-    }
+    let root = parse_document(file, SSD, text, "SystemStructureDescription", "ssd")?;
     match root.attr("version") {
         Some(v) if v == "1.0" || v.starts_with("1.0.") => {}
         v => {
@@ -343,16 +353,7 @@ fn bindings(
         let (set, part, holder);
         if let Some(source) = b.attr("source") {
             let text = ssv(source).map_err(|m| content(file, SSD, b, m))?;
-            holder = parse_tree(&text).map_err(|x| located(file, source, x))?;
-            schema::check(&holder).map_err(|(e, m)| content(file, source, e, m))?;
-            if holder.local_name() != "ParameterSet" {
-                return Err(content(
-                    file,
-                    source,
-                    &holder,
-                    format!("the root element is <{}>, not <ssv:ParameterSet>", holder.name),
-                ));
-            }
+            holder = parse_document(file, source, &text, "ParameterSet", "ssv")?;
             set = &holder;
             part = source.to_string();
         } else {
