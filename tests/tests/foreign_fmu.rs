@@ -863,3 +863,30 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     assert_eq!(rec.rows.len(), 6);
     assert!(rec.rows.iter().all(|r| r[1].is_infinite() || r[1].is_nan()));
 }
+
+#[test]
+fn a_component_name_with_a_comma_keeps_the_csv_columns_aligned() {
+    // The black-box case: `pl,ant` wrote a header of more fields than its
+    // rows. Quoted, the file reads back with one column per variable.
+    let mut s = System::new();
+    s.add("pl,ant", &lag_fmu()).unwrap();
+    s.set_start("pl,ant.signalIn", Value::Real(1.0)).unwrap();
+    let dir = scratch("lag-comma");
+    let csv = dir.join("comma.csv");
+    let mut sink = CsvSink::create(&csv).unwrap();
+    s.run(
+        &options(0.02, 0.01, Mode::GaussSeidel, &["pl,ant.signalOut", "pl,ant.stepCount"]),
+        &mut |_, _| {},
+        &mut sink,
+    )
+    .unwrap();
+    drop(sink);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.starts_with("time,\"pl,ant.signalOut\",\"pl,ant.stepCount\"\n0.0,0.25,0.0\n"),
+        "{text}"
+    );
+    let back = master::table::read_csv(&csv).unwrap();
+    assert_eq!(back.columns, ["pl,ant.signalOut", "pl,ant.stepCount"]);
+    assert!(back.rows.iter().all(|r| r.len() == 3));
+}
