@@ -228,3 +228,27 @@ fn archives_are_bounded_and_their_entries_named() {
         "X.fmu: entry 'resources/config.toml': File exists (os error 17)"
     );
 }
+
+#[test]
+fn a_description_with_a_hundred_thousand_extra_variables_is_read_and_checked() {
+    // The black-box case that did not finish in 10 s (the reader was
+    // quadratic). Its time is in the benchmark; here, that it completes
+    // and that every rule still holds.
+    let dir = scratch("limits-many-vars");
+    let mut extra = String::new();
+    for i in 0..100_000 {
+        extra.push_str(&format!(
+            "    <ScalarVariable name=\"p{i}\" valueReference=\"{}\" causality=\"parameter\" variability=\"fixed\"><Real start=\"{i}\"/></ScalarVariable>\n",
+            10_000 + i
+        ));
+    }
+    let text = lag_description().replacen("  </ModelVariables>", &format!("{extra}  </ModelVariables>"), 1);
+    let p = dir.join("Many.fmu");
+    integration_tests::lag_archive(&p, &text, None);
+    let (ok, out, err) = dfc(&["info", "--check", p.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert_eq!(out, format!("{}: 0 errors, 0 warnings\n", p.display()));
+    let (ok, out, _) = dfc(&["info", p.to_str().unwrap()]);
+    assert!(!ok, "no binary in this archive");
+    assert!(out.is_empty());
+}
