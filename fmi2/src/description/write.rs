@@ -1,0 +1,398 @@
+//! The deterministic writer of modelDescription.xml: the same description
+//! always gives the same text (the GUID is a hash of it).
+
+use std::fmt::Write as _;
+
+use super::*;
+
+/// Escapes text for an attribute value.
+fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\n' => out.push_str("&#10;"),
+            '\t' => out.push_str("&#9;"),
+            '\r' => out.push_str("&#13;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Formats a double so it parses back to the same bits.
+fn real(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:?}")
+    } else if v.is_nan() {
+        "NaN".to_string()
+    } else if v > 0.0 {
+        "INF".to_string()
+    } else {
+        "-INF".to_string()
+    }
+}
+
+/// Builds one element's attribute list.
+struct Attrs(String);
+
+impl Attrs {
+    fn new() -> Self {
+        Attrs(String::new())
+    }
+    fn s(mut self, name: &str, v: &str) -> Self {
+        let _ = write!(self.0, " {name}=\"{}\"", escape(v));
+        self
+    }
+    fn opt(self, name: &str, v: &Option<String>) -> Self {
+        match v {
+            Some(v) => self.s(name, v),
+            None => self,
+        }
+    }
+    fn f(self, name: &str, v: Option<f64>) -> Self {
+        match v {
+            Some(v) => self.s(name, &real(v)),
+            None => self,
+        }
+    }
+    fn i<T: std::fmt::Display>(self, name: &str, v: Option<T>) -> Self {
+        match v {
+            Some(v) => self.s(name, &v.to_string()),
+            None => self,
+        }
+    }
+    /// A boolean written only when it differs from the schema default.
+    fn b(self, name: &str, v: bool, default: bool) -> Self {
+        if v == default {
+            self
+        } else {
+            self.s(name, if v { "true" } else { "false" })
+        }
+    }
+}
+
+fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
+    a.opt("quantity", &r.quantity)
+        .opt("unit", &r.unit)
+        .opt("displayUnit", &r.display_unit)
+        .b("relativeQuantity", r.relative_quantity, false)
+        .f("min", r.min)
+        .f("max", r.max)
+        .f("nominal", r.nominal)
+        .b("unbounded", r.unbounded, false)
+}
+
+fn indices(v: &[u32]) -> String {
+    v.iter().map(u32::to_string).collect::<Vec<_>>().join(" ")
+}
+
+fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
+    if list.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "    <{tag}>");
+    for u in list {
+        let mut a = Attrs::new().s("index", &u.index.to_string());
+        if let Some(d) = &u.dependencies {
+            a = a.s("dependencies", &indices(d));
+        }
+        if let Some(k) = &u.dependencies_kind {
+            a = a.s(
+                "dependenciesKind",
+                &k.iter().map(|k| k.as_str()).collect::<Vec<_>>().join(" "),
+            );
+        }
+        let _ = writeln!(out, "      <Unknown{}/>", a.0);
+    }
+    let _ = writeln!(out, "    </{tag}>");
+}
+
+impl ModelDescription {
+    /// The description as modelDescription.xml text (UTF-8, indented).
+    /// Deterministic: the same value always gives the same bytes, which the
+    /// GUID, a hash of this text, relies on.
+    pub fn to_xml(&self) -> String {
+        let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        let top = Attrs::new()
+            .s("fmiVersion", &self.fmi_version)
+            .s("modelName", &self.model_name)
+            .s("guid", &self.guid)
+            .opt("description", &self.description)
+            .opt("author", &self.author)
+            .opt("version", &self.version)
+            .opt("copyright", &self.copyright)
+            .opt("license", &self.license)
+            .opt("generationTool", &self.generation_tool)
+            .opt("generationDateAndTime", &self.generation_date_and_time)
+            .opt("variableNamingConvention", &self.variable_naming_convention)
+            .i("numberOfEventIndicators", self.number_of_event_indicators);
+        let _ = writeln!(out, "<fmiModelDescription{}>", top.0);
+        if let Some(me) = &self.model_exchange {
+            let a = Attrs::new()
+                .s("modelIdentifier", &me.model_identifier)
+                .b("needsExecutionTool", me.needs_execution_tool, false)
+                .b(
+                    "completedIntegratorStepNotNeeded",
+                    me.completed_integrator_step_not_needed,
+                    false,
+                )
+                .b(
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    me.can_be_instantiated_only_once_per_process,
+                    false,
+                )
+                .b(
+                    "canNotUseMemoryManagementFunctions",
+                    me.can_not_use_memory_management_functions,
+                    false,
+                )
+                .b("canGetAndSetFMUstate", me.can_get_and_set_fmu_state, false)
+                .b("canSerializeFMUstate", me.can_serialize_fmu_state, false)
+                .b(
+                    "providesDirectionalDerivative",
+                    me.provides_directional_derivative,
+                    false,
+                );
+            let _ = writeln!(out, "  <ModelExchange{}/>", a.0);
+        }
+        if let Some(cs) = &self.co_simulation {
+            let a = Attrs::new()
+                .s("modelIdentifier", &cs.model_identifier)
+                .b("needsExecutionTool", cs.needs_execution_tool, false)
+                .b(
+                    "canHandleVariableCommunicationStepSize",
+                    cs.can_handle_variable_communication_step_size,
+                    false,
+                )
+                .b("canInterpolateInputs", cs.can_interpolate_inputs, false)
+                .i(
+                    "maxOutputDerivativeOrder",
+                    (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
+                )
+                .b("canRunAsynchronuously", cs.can_run_asynchronuously, false)
+                .b(
+                    "canBeInstantiatedOnlyOncePerProcess",
+                    cs.can_be_instantiated_only_once_per_process,
+                    false,
+                )
+                .b(
+                    "canNotUseMemoryManagementFunctions",
+                    cs.can_not_use_memory_management_functions,
+                    false,
+                )
+                .b("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state, false)
+                .b("canSerializeFMUstate", cs.can_serialize_fmu_state, false)
+                .b(
+                    "providesDirectionalDerivative",
+                    cs.provides_directional_derivative,
+                    false,
+                );
+            let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
+        }
+        if !self.unit_definitions.is_empty() {
+            out.push_str("  <UnitDefinitions>\n");
+            for u in &self.unit_definitions {
+                let _ = writeln!(out, "    <Unit{}>", Attrs::new().s("name", &u.name).0);
+                if let Some(b) = &u.base_unit {
+                    let mut a = Attrs::new();
+                    for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
+                        a = a.i(name, (e != 0).then_some(e));
+                    }
+                    a = a
+                        .f("factor", (b.factor != 1.0).then_some(b.factor))
+                        .f("offset", (b.offset != 0.0).then_some(b.offset));
+                    let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
+                }
+                for d in &u.display_units {
+                    let a = Attrs::new()
+                        .s("name", &d.name)
+                        .f("factor", (d.factor != 1.0).then_some(d.factor))
+                        .f("offset", (d.offset != 0.0).then_some(d.offset));
+                    let _ = writeln!(out, "      <DisplayUnit{}/>", a.0);
+                }
+                out.push_str("    </Unit>\n");
+            }
+            out.push_str("  </UnitDefinitions>\n");
+        }
+        if !self.type_definitions.is_empty() {
+            out.push_str("  <TypeDefinitions>\n");
+            for t in &self.type_definitions {
+                let _ = writeln!(
+                    out,
+                    "    <SimpleType{}>",
+                    Attrs::new()
+                        .s("name", &t.name)
+                        .opt("description", &t.description)
+                        .0
+                );
+                match &t.kind {
+                    TypeKind::Real(r) => {
+                        let _ = writeln!(out, "      <Real{}/>", real_attrs(Attrs::new(), r).0);
+                    }
+                    TypeKind::Integer { quantity, min, max } => {
+                        let a = Attrs::new()
+                            .opt("quantity", quantity)
+                            .i("min", *min)
+                            .i("max", *max);
+                        let _ = writeln!(out, "      <Integer{}/>", a.0);
+                    }
+                    TypeKind::Boolean => out.push_str("      <Boolean/>\n"),
+                    TypeKind::String => out.push_str("      <String/>\n"),
+                    TypeKind::Enumeration { quantity, items } => {
+                        let _ = writeln!(
+                            out,
+                            "      <Enumeration{}>",
+                            Attrs::new().opt("quantity", quantity).0
+                        );
+                        for (name, value, description) in items {
+                            let a = Attrs::new()
+                                .s("name", name)
+                                .s("value", &value.to_string())
+                                .opt("description", description);
+                            let _ = writeln!(out, "        <Item{}/>", a.0);
+                        }
+                        out.push_str("      </Enumeration>\n");
+                    }
+                }
+                out.push_str("    </SimpleType>\n");
+            }
+            out.push_str("  </TypeDefinitions>\n");
+        }
+        if !self.log_categories.is_empty() {
+            out.push_str("  <LogCategories>\n");
+            for c in &self.log_categories {
+                let _ = writeln!(
+                    out,
+                    "    <Category{}/>",
+                    Attrs::new()
+                        .s("name", &c.name)
+                        .opt("description", &c.description)
+                        .0
+                );
+            }
+            out.push_str("  </LogCategories>\n");
+        }
+        if let Some(d) = &self.default_experiment {
+            let a = Attrs::new()
+                .f("startTime", d.start_time)
+                .f("stopTime", d.stop_time)
+                .f("tolerance", d.tolerance)
+                .f("stepSize", d.step_size);
+            let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
+        }
+        if !self.sampling.is_empty() {
+            out.push_str("  <VendorAnnotations>\n");
+            // The schema allows one element inside <Tool>: a wrapper in
+            // our namespace holds the schedules.
+            let _ = writeln!(out, "    <Tool name=\"{ANNOTATION_TOOL}\">");
+            let _ = writeln!(
+                out,
+                "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
+            );
+            for sm in &self.sampling {
+                let a = Attrs::new()
+                    .f("period", Some(sm.period))
+                    .f("offset", Some(sm.offset));
+                let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
+            }
+            out.push_str("      </dfc:Schedules>\n    </Tool>\n  </VendorAnnotations>\n");
+        }
+        out.push_str("  <ModelVariables>\n");
+        for (i, v) in self.model_variables.iter().enumerate() {
+            let a = Attrs::new()
+                .s("name", &v.name)
+                .s("valueReference", &v.value_reference.to_string())
+                .opt("description", &v.description)
+                .s("causality", v.causality.as_str())
+                .s("variability", v.variability.as_str())
+                .i("initial", v.initial.map(|i| i.as_str()))
+                .i(
+                    "canHandleMultipleSetPerTimeInstant",
+                    v.can_handle_multiple_set_per_time_instant,
+                );
+            let _ = writeln!(out, "    <!-- index {} -->", i + 1);
+            let _ = writeln!(out, "    <ScalarVariable{}>", a.0);
+            let inner = match &v.kind {
+                VariableKind::Real {
+                    declared_type,
+                    attributes,
+                    start,
+                    derivative,
+                    reinit,
+                } => {
+                    let a = real_attrs(Attrs::new().opt("declaredType", declared_type), attributes)
+                        .f("start", *start)
+                        .i("derivative", *derivative)
+                        .b("reinit", *reinit, false);
+                    format!("<Real{}/>", a.0)
+                }
+                VariableKind::Integer {
+                    declared_type,
+                    quantity,
+                    min,
+                    max,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .opt("quantity", quantity)
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
+                    format!("<Integer{}/>", a.0)
+                }
+                VariableKind::Boolean {
+                    declared_type,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .i("start", *start);
+                    format!("<Boolean{}/>", a.0)
+                }
+                VariableKind::String {
+                    declared_type,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .opt("declaredType", declared_type)
+                        .opt("start", start);
+                    format!("<String{}/>", a.0)
+                }
+                VariableKind::Enumeration {
+                    declared_type,
+                    quantity,
+                    min,
+                    max,
+                    start,
+                } => {
+                    let a = Attrs::new()
+                        .s("declaredType", declared_type)
+                        .opt("quantity", quantity)
+                        .i("min", *min)
+                        .i("max", *max)
+                        .i("start", *start);
+                    format!("<Enumeration{}/>", a.0)
+                }
+            };
+            let _ = writeln!(out, "      {inner}");
+            out.push_str("    </ScalarVariable>\n");
+        }
+        out.push_str("  </ModelVariables>\n");
+        out.push_str("  <ModelStructure>\n");
+        write_unknowns(&mut out, "Outputs", &self.model_structure.outputs);
+        write_unknowns(&mut out, "Derivatives", &self.model_structure.derivatives);
+        write_unknowns(
+            &mut out,
+            "InitialUnknowns",
+            &self.model_structure.initial_unknowns,
+        );
+        out.push_str("  </ModelStructure>\n");
+        out.push_str("</fmiModelDescription>\n");
+        out
+    }
+}
