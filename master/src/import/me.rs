@@ -105,7 +105,7 @@ impl Instance {
     /// The ME functions, or the error of calling one on a binary that
     /// lacks them.
     fn me(&self, function: &'static str) -> Result<&MeApi, CallError> {
-        super::optional(self.api.me.as_ref(), function)
+        super::instance::optional(self.api.me.as_ref(), function)
     }
 
     /// `fmi2EnterEventMode`.
