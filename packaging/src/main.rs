@@ -282,6 +282,9 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
         // well under a second.
         .arg("-timeout=10")
         .arg("-rss_limit_mb=4096")
+        // Call sequences may be long (a byte or a few per call); libFuzzer
+        // would otherwise start from the seeds' length.
+        .arg("-max_len=4096")
         .arg("-print_final_stats=1")
         .status()
         .context("could not start cargo +nightly fuzz (cargo install cargo-fuzz)")?;
