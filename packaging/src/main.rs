@@ -271,8 +271,8 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
     let work = root.join("target").join("fuzz-corpus").join(target);
     std::fs::create_dir_all(&work).with_context(|| format!("creating {}", work.display()))?;
     let seeds = root.join("fuzz").join("corpus").join(target);
-    let status = Command::new("cargo")
-        .current_dir(root.join("fuzz"))
+    let mut cmd = Command::new("cargo");
+    cmd.current_dir(root.join("fuzz"))
         .args(["+nightly", "fuzz", "run", target])
         .arg(&work)
         .arg(&seeds)
@@ -282,10 +282,13 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
         // well under a second.
         .arg("-timeout=10")
         .arg("-rss_limit_mb=4096")
+        .arg("-print_final_stats=1");
+    if target.starts_with("fmu_") {
         // Call sequences may be long (a byte or a few per call); libFuzzer
-        // would otherwise start from the seeds' length.
-        .arg("-max_len=4096")
-        .arg("-print_final_stats=1")
+        // would otherwise keep to the seeds' length.
+        cmd.arg("-max_len=4096");
+    }
+    let status = cmd
         .status()
         .context("could not start cargo +nightly fuzz (cargo install cargo-fuzz)")?;
     Ok(if status.success() {
