@@ -511,7 +511,9 @@ impl<M: Model> Drop for Run<'_, M> {
 fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
     let sink = LogSink::default();
     let callbacks = callbacks_for(&sink);
-    let me = setup.model_exchange && b.u8() % 4 == 0;
+    // The state target steps its instance first: Co-Simulation only. (The
+    // fuzzer's first input, the empty one, found that this was missing.)
+    let me = !ops_only_state && setup.model_exchange && b.u8() % 4 == 0;
     let kind = if me {
         fmi2Type::fmi2ModelExchange
     } else {
