@@ -196,6 +196,8 @@ fn checked(function: &str, st: fmi2Status) -> fmi2Status {
 struct Run<'a, M: Model> {
     c: fmi2Component,
     setup: &'a Setup,
+    /// The instance's log, for the messages of a broken invariant.
+    sink: &'a LogSink,
     /// FMU states got and not yet freed.
     states: Vec<fmi2FMUstate>,
     /// The time of the last accepted step's end (what a master tracks).
@@ -489,7 +491,8 @@ impl<M: Model> Run<'_, M> {
             assert_eq!(
                 checked(f, st),
                 fmi2Status::fmi2OK,
-                "{f} after the fuzzed sequence: the instance was left unusable"
+                "{f} after the fuzzed sequence: the instance was left unusable; its log: {:?}",
+                self.sink.take()
             );
         }
     }
@@ -537,6 +540,7 @@ fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
     let mut run = Run::<M> {
         c,
         setup,
+        sink: &sink,
         states: Vec::new(),
         now: 0.0,
         _m: std::marker::PhantomData,
@@ -547,7 +551,9 @@ fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
         run.now = setup.step;
         let mut got: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `got` is writable.
-        if unsafe { s::get_fmu_state::<M>(c, &mut got) } == fmi2Status::fmi2OK {
+        if checked("fmi2GetFMUstate", unsafe { s::get_fmu_state::<M>(c, &mut got) })
+            == fmi2Status::fmi2OK
+        {
             run.states.push(got);
         }
         while !b.done() {

@@ -236,3 +236,42 @@ fn resource_locations_are_uris_and_outlive_the_fmu_handle() {
         "the extraction is removed with the last instance"
     );
 }
+
+#[test]
+fn a_deserialised_state_must_name_a_phase_and_time_the_instance_can_take() {
+    // The fuzzer flipped the phase byte of a genuine serialised state to
+    // "fatal" and restored it: the instance was left dead with no Fatal
+    // ever returned. Bytes are not trusted: the phase and time are checked.
+    for name in ["Aircraft", "ADC", "MultirateController", "PilotDoublet"] {
+        let fmu = open(name);
+        let mut i = started(&fmu, false, None);
+        i.do_step(0.0, 0.0125).unwrap();
+        let saved = i.save_state().unwrap();
+        // Magic (8 bytes), GUID length (4), GUID, then the phase code.
+        let guid_len = u32::from_le_bytes(saved[8..12].try_into().unwrap()) as usize;
+        let at = 12 + guid_len;
+        assert_eq!(saved[at], 2, "{name}: a stepped state is 'step complete'");
+        for (code, phase) in [(5u8, "fatal"), (6, "event mode"), (7, "continuous-time mode")] {
+            let mut bad = saved.clone();
+            bad[at] = code;
+            let e = i.restore_state(&bad).unwrap_err();
+            assert_eq!(
+                e.log.last().unwrap().message,
+                format!("fmi2DeSerializeFMUstate: the state is in the {phase} phase, which a Co-Simulation instance cannot be restored to"),
+                "{name}"
+            );
+        }
+        let mut bad = saved.clone();
+        bad[at + 1..at + 9].copy_from_slice(&f64::NAN.to_le_bytes());
+        let e = i.restore_state(&bad).unwrap_err();
+        assert_eq!(
+            e.log.last().unwrap().message,
+            "fmi2DeSerializeFMUstate: the state's time is not a finite number",
+            "{name}"
+        );
+        // Nothing changed: the instance steps on from where it was.
+        i.do_step(0.0125, 0.0125).unwrap();
+        i.restore_state(&saved).unwrap();
+        i.do_step(0.0125, 0.0125).unwrap();
+    }
+}

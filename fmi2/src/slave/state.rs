@@ -198,6 +198,20 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             // SAFETY: `size` readable bytes by contract.
             let data = std::slice::from_raw_parts(bytes as *const u8, size);
             match parse_snapshot::<M>(&inst.model, data) {
+                // Bytes are not a snapshot we took: the phase they name
+                // must be one this instance's interface can be in and a
+                // state can be taken in (the fuzzer restored "fatal" into a
+                // Co-Simulation instance, leaving it dead without a Fatal).
+                Ok(snap) if snap.guid == inst.guid && !restorable(snap.phase, inst.model_exchange) => {
+                    inst.error(&format!(
+                        "fmi2DeSerializeFMUstate: the state is in the {} phase, which a {} instance cannot be restored to",
+                        snap.phase.name(),
+                        if inst.model_exchange { "Model Exchange" } else { "Co-Simulation" }
+                    ))
+                }
+                Ok(snap) if snap.guid == inst.guid && !(snap.time.is_finite() && snap.start_time.is_finite()) => {
+                    inst.error("fmi2DeSerializeFMUstate: the state's time is not a finite number")
+                }
                 Ok(snap) if snap.guid == inst.guid => {
                     *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
                     fmi2Status::fmi2OK
@@ -209,6 +223,17 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             }
         })
     }
+}
+
+/// Whether a deserialised state's phase is one an instance of this
+/// interface can take a state in.
+fn restorable(phase: Phase, model_exchange: bool) -> bool {
+    STATE_PHASES.contains(&phase)
+        && match phase {
+            Phase::StepComplete => !model_exchange,
+            Phase::EventMode | Phase::ContinuousTimeMode => model_exchange,
+            _ => true,
+        }
 }
 
 fn parse_snapshot<M: Model>(template: &M, data: &[u8]) -> Result<Snapshot<M>, String> {
