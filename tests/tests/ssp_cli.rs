@@ -780,58 +780,56 @@ fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
         assert!(SSD.contains(from), "{from}");
         SSD.replacen(from, to, 1)
     };
-    // A misspelt element used to drop the connection: b read 0.
-    let (m, _) = err(
-        "misspelt.ssp",
-        &swap("<ssd:Connection startElement=\"a\"", "<ssd:Conection startElement=\"a\""),
-        "ssd:Conection",
-        7,
-    );
-    assert_eq!(
-        m,
-        "<ssd:Conection> is not allowed inside <ssd:Connections> in SSP 1.0 (allowed: Connection)"
-    );
-    let (m, _) = err(
-        "attribute.ssp",
-        &swap("endElement=\"b\"", "endElemnt=\"b\""),
-        "endElemnt",
-        7,
-    );
-    assert_eq!(
-        m,
-        "<ssd:Connection> has no attribute 'endElemnt' in SSP 1.0 (it takes: startElement, startConnector, endElement, endConnector, suppressUnitConversion, id, description)"
-    );
-    // A connection that lost its endElement is no system output.
-    let (m, _) = err(
-        "no-end.ssp",
-        &swap("endElement=\"b\" endConnector=\"signalIn\"", "endConnector=\"signalIn\""),
-        "startElement=\"a\" startConnector=\"signalOut\"",
-        7,
-    );
-    assert_eq!(
-        m,
-        "connection a.signalOut -> signalIn: the connection has no endElement, and the system has no output connector 'signalIn'"
-    );
-    let (m, _) = err(
-        "two-systems.ssp",
-        &swap("  <ssd:DefaultExperiment", "  <ssd:System name=\"again\"/>\n  <ssd:DefaultExperiment"),
-        "name=\"again\"",
-        3,
-    );
-    assert_eq!(
-        m,
-        "a second <ssd:System> (a system structure description has exactly one)"
-    );
-    let (m, _) = err(
-        "foreign.ssp",
-        &swap("<ssd:Elements>", "<ssd:Elements>\n      <x:Extra xmlns:x=\"urn:x\"/>"),
-        "x:Extra",
-        7,
-    );
-    assert_eq!(
-        m,
-        "<x:Extra> is not allowed inside <ssd:Elements> in SSP 1.0 (allowed: Component, System, SignalDictionaryReference)"
-    );
+    // (file, replaced, replacement, the text on the faulty line, its
+    // column, the message)
+    let cases = [
+        // A misspelt element used to drop the connection: b read 0.
+        (
+            "misspelt.ssp",
+            "<ssd:Connection startElement=\"a\"",
+            "<ssd:Conection startElement=\"a\"",
+            "ssd:Conection",
+            7,
+            "<ssd:Conection> is not allowed inside <ssd:Connections> in SSP 1.0 (allowed: Connection)",
+        ),
+        (
+            "attribute.ssp",
+            "endElement=\"b\"",
+            "endElemnt=\"b\"",
+            "endElemnt",
+            7,
+            "<ssd:Connection> has no attribute 'endElemnt' in SSP 1.0 (it takes: startElement, startConnector, endElement, endConnector, suppressUnitConversion, id, description)",
+        ),
+        // A connection that lost its endElement is no system output.
+        (
+            "no-end.ssp",
+            "endElement=\"b\" endConnector=\"signalIn\"",
+            "endConnector=\"signalIn\"",
+            "startElement=\"a\" startConnector=\"signalOut\"",
+            7,
+            "connection a.signalOut -> signalIn: the connection has no endElement, and the system has no output connector 'signalIn'",
+        ),
+        (
+            "two-systems.ssp",
+            "  <ssd:DefaultExperiment",
+            "  <ssd:System name=\"again\"/>\n  <ssd:DefaultExperiment",
+            "name=\"again\"",
+            3,
+            "a second <ssd:System> (a system structure description has exactly one)",
+        ),
+        (
+            "foreign.ssp",
+            "<ssd:Elements>",
+            "<ssd:Elements>\n      <x:Extra xmlns:x=\"urn:x\"/>",
+            "x:Extra",
+            7,
+            "<x:Extra> is not allowed inside <ssd:Elements> in SSP 1.0 (allowed: Component, System, SignalDictionaryReference)",
+        ),
+    ];
+    for (name, from, to, needle, column, want) in cases {
+        let (m, _) = err(name, &swap(from, to), needle, column);
+        assert_eq!(m, want, "{name}");
+    }
     // Foreign content is fine inside an annotation.
     let annotated = swap(
         "<ssd:Elements>",

@@ -127,24 +127,23 @@ pub struct SystemFile {
     pub stop_time: Option<f64>,
 }
 
-fn content(file: &str, part: &str, e: &Element, message: String) -> SspError {
+/// A fault at `line:column` of `part` (the SSD or an .ssv) of `file`.
+fn place(file: &str, part: &str, line: usize, column: usize, message: String) -> SspError {
     SspError::Content {
         file: file.to_string(),
         part: part.to_string(),
-        line: e.line,
-        column: e.column,
+        line,
+        column,
         message,
     }
 }
 
+fn content(file: &str, part: &str, e: &Element, message: String) -> SspError {
+    place(file, part, e.line, e.column, message)
+}
+
 fn located(file: &str, part: &str, e: fmi2::description::ReadError) -> SspError {
-    SspError::Content {
-        file: file.to_string(),
-        part: part.to_string(),
-        line: e.line,
-        column: e.column,
-        message: e.message,
-    }
+    place(file, part, e.line, e.column, e.message)
 }
 
 /// Parses one SSP document (`part` of `file`): well-formed XML, shaped as
@@ -447,12 +446,9 @@ const SSD: &str = "SystemStructure.ssd";
 /// Real input is a mistake in the file, said where it is.
 fn check_connectors(file: &str, sf: &SystemFile, system: &System) -> Result<(), SspError> {
     for k in &sf.component_connectors {
-        let at = |message: String| SspError::Content {
-            file: file.to_string(),
-            part: SSD.to_string(),
-            line: k.line,
-            column: k.column,
-            message: format!("connector '{}' of component '{}': {message}", k.name, k.component),
+        let at = |message: String| {
+            let message = format!("connector '{}' of component '{}': {message}", k.name, k.component);
+            place(file, SSD, k.line, k.column, message)
         };
         let v = system
             .variable(&format!("{}.{}", k.component, k.name))
@@ -578,13 +574,7 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
     let mut inputs: Vec<(String, Vec<String>)> =
         sf.inputs.iter().map(|i| (i.clone(), Vec::new())).collect();
     for c in &sf.connections {
-        let at = |message: String| SspError::Content {
-            file: file.clone(),
-            part: SSD.to_string(),
-            line: c.line,
-            column: c.column,
-            message,
-        };
+        let at = |message: String| place(&file, SSD, c.line, c.column, message);
         let end = |e: &Option<String>, k: &str| match e {
             Some(e) => format!("{e}.{k}"),
             None => k.to_string(),
@@ -637,13 +627,8 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
             }
             // A value the variable cannot take: said where the value is.
             Err(SystemError::Variable { reason, .. }) => {
-                return Err(SspError::Content {
-                    file: file.clone(),
-                    part: p.part.clone(),
-                    line: p.line,
-                    column: p.column,
-                    message: format!("parameter '{name}' {reason}"),
-                })
+                let message = format!("parameter '{name}' {reason}");
+                return Err(place(&file, &p.part, p.line, p.column, message));
             }
             Err(e) => return Err(sys_err(e)),
         }
