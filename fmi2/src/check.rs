@@ -138,8 +138,14 @@ impl Report {
 pub fn check(d: &ModelDescription) -> Vec<Problem> {
     let mut r = Report(Vec::new());
     for (what, id) in [
-        ("CoSimulation", d.co_simulation.as_ref().map(|c| &c.model_identifier)),
-        ("ModelExchange", d.model_exchange.as_ref().map(|m| &m.model_identifier)),
+        (
+            "CoSimulation",
+            d.co_simulation.as_ref().map(|c| &c.model_identifier),
+        ),
+        (
+            "ModelExchange",
+            d.model_exchange.as_ref().map(|m| &m.model_identifier),
+        ),
     ] {
         if let Some(id) = id {
             if !is_identifier(id) {
@@ -316,7 +322,12 @@ fn variable<'a>(
 fn bounds(r: &mut Report, v: &ScalarVariable, declared: Option<&TypeKind>) {
     let n = &v.name;
     let (min, max, start) = match (&v.kind, declared) {
-        (VariableKind::Real { attributes, start, .. }, d) => {
+        (
+            VariableKind::Real {
+                attributes, start, ..
+            },
+            d,
+        ) => {
             let t = match d {
                 Some(TypeKind::Real(a)) => Some(a),
                 _ => None,
@@ -327,7 +338,12 @@ fn bounds(r: &mut Report, v: &ScalarVariable, declared: Option<&TypeKind>) {
                 *start,
             )
         }
-        (VariableKind::Integer { min, max, start, .. }, d) => {
+        (
+            VariableKind::Integer {
+                min, max, start, ..
+            },
+            d,
+        ) => {
             let (tmin, tmax) = match d {
                 Some(TypeKind::Integer { min, max, .. }) => (*min, *max),
                 _ => (None, None),
@@ -338,7 +354,12 @@ fn bounds(r: &mut Report, v: &ScalarVariable, declared: Option<&TypeKind>) {
                 start.map(f64::from),
             )
         }
-        (VariableKind::Enumeration { min, max, start, .. }, d) => {
+        (
+            VariableKind::Enumeration {
+                min, max, start, ..
+            },
+            d,
+        ) => {
             let (lo, hi) = match d {
                 Some(TypeKind::Enumeration { items, .. }) => (
                     items.iter().map(|i| i.1).min(),

@@ -148,7 +148,10 @@ pub fn parse<T: serde::de::DeserializeOwned>(file: &str, text: &str) -> Result<T
         let mut reason = e.message().to_string();
         if reason == "duplicate key" {
             if let Some(name) = e.span().and_then(|s| text.get(s)) {
-                reason = format!("duplicate key '{}' (a key is given once per table)", name.trim());
+                reason = format!(
+                    "duplicate key '{}' (a key is given once per table)",
+                    name.trim()
+                );
             }
         }
         ConfigError::new(file, key.as_deref().unwrap_or("(document)"), reason)

@@ -26,7 +26,10 @@ fn main() {
     // and set, values read and written; 10 instances each.
     for model in 0..4u8 {
         for _ in 0..10 {
-            let mut program = vec![model, 1, 0, 23, 40, 13, 16, 0, 1, 13, 17, 1, 0, 14, 1, 7, 3, 1, 2, 3, 8, 2, 1, 1, 0, 2, 12, 1, 2, 3, 65, 66, 67, 15, 0, 20, 1, 2, 23, 8, 3];
+            let mut program = vec![
+                model, 1, 0, 23, 40, 13, 16, 0, 1, 13, 17, 1, 0, 14, 1, 7, 3, 1, 2, 3, 8, 2, 1, 1,
+                0, 2, 12, 1, 2, 3, 65, 66, 67, 15, 0, 20, 1, 2, 23, 8, 3,
+            ];
             program.extend_from_slice(&[13, 16, 1, 1, 14, 0, 23, 4]);
             fuzz_harness::abi::fmu_abi(&program);
             fuzz_harness::abi::fmu_state(&program);

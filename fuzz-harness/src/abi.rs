@@ -292,8 +292,14 @@ impl<M: Model> Run<'_, M> {
                 let st = unsafe { s::set_real::<M>(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
                 if checked("fmi2SetReal", st) == fmi2Status::fmi2Error {
                     if let (Some(a), Some(after)) = (before, self.get_reals(&vrs)) {
-                        let same = a.iter().zip(&after).all(|(x, y)| x.to_bits() == y.to_bits());
-                        assert!(same, "a refused fmi2SetReal changed values: {a:?} -> {after:?}");
+                        let same = a
+                            .iter()
+                            .zip(&after)
+                            .all(|(x, y)| x.to_bits() == y.to_bits());
+                        assert!(
+                            same,
+                            "a refused fmi2SetReal changed values: {a:?} -> {after:?}"
+                        );
                     }
                 }
             }
@@ -333,7 +339,10 @@ impl<M: Model> Run<'_, M> {
                 });
                 if st == fmi2Status::fmi2OK {
                     for p in out {
-                        assert!(!p.is_null(), "fmi2GetString returned fmi2OK and a NULL string");
+                        assert!(
+                            !p.is_null(),
+                            "fmi2GetString returned fmi2OK and a NULL string"
+                        );
                         // SAFETY: non-null, NUL-terminated, valid until the
                         // next call (we read it now).
                         let _ = unsafe { CStr::from_ptr(p) };
@@ -360,7 +369,9 @@ impl<M: Model> Run<'_, M> {
             13 => {
                 let mut st_ptr: fmi2FMUstate = std::ptr::null_mut();
                 // SAFETY: `st_ptr` is a valid place for the FMU to write.
-                let st = checked("fmi2GetFMUstate", unsafe { s::get_fmu_state::<M>(c, &mut st_ptr) });
+                let st = checked("fmi2GetFMUstate", unsafe {
+                    s::get_fmu_state::<M>(c, &mut st_ptr)
+                });
                 if st == fmi2Status::fmi2OK && !st_ptr.is_null() {
                     self.states.push(st_ptr);
                 }
@@ -373,14 +384,18 @@ impl<M: Model> Run<'_, M> {
                 };
                 // SAFETY: `state` is null or a state this instance gave and
                 // we have not freed.
-                checked("fmi2SetFMUstate", unsafe { s::set_fmu_state::<M>(c, state) });
+                checked("fmi2SetFMUstate", unsafe {
+                    s::set_fmu_state::<M>(c, state)
+                });
             }
             15 => {
                 if !self.states.is_empty() {
                     let k = usize::from(b.u8()) % self.states.len();
                     let mut state = self.states.swap_remove(k);
                     // SAFETY: a state this instance gave, freed once.
-                    checked("fmi2FreeFMUstate", unsafe { s::free_fmu_state::<M>(c, &mut state) });
+                    checked("fmi2FreeFMUstate", unsafe {
+                        s::free_fmu_state::<M>(c, &mut state)
+                    });
                 }
             }
             16 | 17 => self.serialise_round_trip(b),
@@ -401,7 +416,13 @@ impl<M: Model> Run<'_, M> {
                 let mut t = 0.0;
                 // SAFETY: `t` is a valid place to write.
                 checked("fmi2GetRealStatus", unsafe {
-                    s::get_status::<M, f64>(c, "fmi2GetRealStatus", kind, &mut t, s::real_status::<M>)
+                    s::get_status::<M, f64>(
+                        c,
+                        "fmi2GetRealStatus",
+                        kind,
+                        &mut t,
+                        s::real_status::<M>,
+                    )
                 });
             }
             20 => {
@@ -459,7 +480,12 @@ impl<M: Model> Run<'_, M> {
         let mut out: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` holds `bytes.len()` bytes; `out` is writable.
         let st = checked("fmi2DeSerializeFMUstate", unsafe {
-            s::de_serialize_fmu_state::<M>(c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut out)
+            s::de_serialize_fmu_state::<M>(
+                c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut out,
+            )
         });
         if st == fmi2Status::fmi2OK && !out.is_null() {
             self.states.push(out);
@@ -482,8 +508,14 @@ impl<M: Model> Run<'_, M> {
                     "fmi2SetupExperiment",
                     s::setup_experiment::<M>(c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
                 ),
-                ("fmi2EnterInitializationMode", s::enter_initialization_mode::<M>(c)),
-                ("fmi2ExitInitializationMode", s::exit_initialization_mode::<M>(c)),
+                (
+                    "fmi2EnterInitializationMode",
+                    s::enter_initialization_mode::<M>(c),
+                ),
+                (
+                    "fmi2ExitInitializationMode",
+                    s::exit_initialization_mode::<M>(c),
+                ),
                 ("fmi2DoStep", s::do_step::<M>(c, 0.0, h, fmi2False)),
             ]
         };
@@ -536,7 +568,11 @@ fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
             b.bool().into(),
         )
     };
-    assert!(!c.is_null(), "the default FMU did not instantiate: {:?}", sink.take());
+    assert!(
+        !c.is_null(),
+        "the default FMU did not instantiate: {:?}",
+        sink.take()
+    );
     let mut run = Run::<M> {
         c,
         setup,
@@ -551,8 +587,9 @@ fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
         run.now = setup.step;
         let mut got: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `got` is writable.
-        if checked("fmi2GetFMUstate", unsafe { s::get_fmu_state::<M>(c, &mut got) })
-            == fmi2Status::fmi2OK
+        if checked("fmi2GetFMUstate", unsafe {
+            s::get_fmu_state::<M>(c, &mut got)
+        }) == fmi2Status::fmi2OK
         {
             run.states.push(got);
         }

@@ -20,7 +20,10 @@ fn every_seed_and_every_regression_passes_its_target() {
     for (target, run) in fuzz_harness::TARGETS {
         let seeds = files(&root.join("corpus").join(target));
         assert!(!seeds.is_empty(), "target {target} has no committed seed");
-        for p in seeds.iter().chain(&files(&root.join("regressions").join(target))) {
+        for p in seeds
+            .iter()
+            .chain(&files(&root.join("regressions").join(target)))
+        {
             let bytes = std::fs::read(p).unwrap_or_default();
             run(&bytes);
             count += 1;
@@ -38,7 +41,10 @@ fn the_targets_are_the_fuzz_crates() {
         .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
         .collect();
     on_disk.sort();
-    let mut ours: Vec<String> = fuzz_harness::TARGETS.iter().map(|(n, _)| n.to_string()).collect();
+    let mut ours: Vec<String> = fuzz_harness::TARGETS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
     ours.sort();
     assert_eq!(on_disk, ours);
 }

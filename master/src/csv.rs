@@ -202,7 +202,14 @@ mod tests {
 
     #[test]
     fn what_is_written_reads_back() {
-        let names = ["time", "pl,ant.q", "m.A[1,1]", "say \"hi\"", "a\r\nb", " x "];
+        let names = [
+            "time",
+            "pl,ant.q",
+            "m.A[1,1]",
+            "say \"hi\"",
+            "a\r\nb",
+            " x ",
+        ];
         let mut text = String::new();
         write_record(&mut text, names);
         write_record(&mut text, ["0", "1.5", "", "x,y", "\"", "z"]);

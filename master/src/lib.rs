@@ -1,6 +1,13 @@
-//! # master: the FMI 2.0 importer (and, to come, master and CLI)
+//! # master: the FMI 2.0 importer, the co-simulation master and SSP
 //!
 //! ## Design note
+//!
+//! This crate runs FMUs and knows nothing of flight control: [`import`]
+//! opens an FMU, [`cosim`] connects instances into a system and steps it
+//! on one communication grid, [`ssp`] reads and writes the system files,
+//! [`table`] and [`csv`] read input tables and write results. The
+//! application (the `dfc` command line, design, case study, plots,
+//! sweeps) is the `dfc` crate above it.
 //!
 //! [`import`] opens any FMI 2.0 Co-Simulation `.fmu`: it unzips the archive
 //! into a private temporary folder (removed when the [`import::Fmu`] is
@@ -10,13 +17,9 @@
 //! carrying the FMU's status and its log lines. This crate and fmi2 are the
 //! only ones with `unsafe`; each block has a `// SAFETY:` comment.
 
-pub mod case_study;
 pub mod cosim;
 pub mod csv;
-pub mod design;
 pub mod import;
-pub mod plot;
-pub mod simulate;
 pub mod ssp;
 pub mod table;
 

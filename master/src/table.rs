@@ -24,7 +24,9 @@ fn parse_records(file: &str, text: &str) -> Result<(Vec<String>, Vec<crate::csv:
     let mut records = crate::csv::records(text)
         .map_err(|e| format!("{file}, {e}"))?
         .into_iter();
-    let header = records.next().ok_or_else(|| format!("{file}: empty file"))?;
+    let header = records
+        .next()
+        .ok_or_else(|| format!("{file}: empty file"))?;
     let mut cols = header.fields.into_iter();
     if cols.next().as_deref() != Some("time") {
         return Err(format!("{file}: the first column must be 'time'"));
@@ -117,7 +119,10 @@ impl InputTable {
             for (k, f) in r.fields.iter().enumerate() {
                 let v = f.parse::<f64>().map_err(|_| {
                     let col = if k == 0 { "time" } else { &names[k - 1] };
-                    format!("{file}, line {}, column '{col}': '{f}' is not a number", r.line)
+                    format!(
+                        "{file}, line {}, column '{col}': '{f}' is not a number",
+                        r.line
+                    )
                 })?;
                 row.push(v);
             }

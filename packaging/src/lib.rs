@@ -443,14 +443,14 @@ pub fn package_case_study(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathB
         out_dir,
     )?];
     let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
-    for master::case_study::Law {
+    for dfc::case_study::Law {
         name: law,
         base,
         sas: n1,
         decoupling: n2,
         adc: adc_periods,
         dac: dac_periods,
-    } in master::case_study::LAWS
+    } in dfc::case_study::LAWS
     {
         let mut c = ControllerConfig {
             name: format!("Law_{law}"),
@@ -467,7 +467,7 @@ pub fn package_case_study(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathB
             &binary_dir.join("libfmu_controller_export.so"),
             out_dir,
         )?);
-        for bits in master::case_study::BITS {
+        for bits in dfc::case_study::BITS {
             let tag = bits.map_or("ideal".to_string(), |b| b.to_string());
             for (mut cfg, periods, kind) in [
                 (ZohConfig::adc(), adc_periods.to_vec(), "ADC"),

@@ -124,7 +124,7 @@ fn run() -> Result<ExitCode> {
                     "--release",
                     "--quiet",
                     "-p",
-                    "master",
+                    "dfc",
                     "--bin",
                     "dfc",
                     "--",
@@ -308,7 +308,14 @@ fn valgrind(root: &Path) -> Result<ExitCode> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let built = Command::new(&cargo)
         .current_dir(root)
-        .args(["build", "--release", "-p", "fuzz-harness", "--example", "abi_loops"])
+        .args([
+            "build",
+            "--release",
+            "-p",
+            "fuzz-harness",
+            "--example",
+            "abi_loops",
+        ])
         .status()
         .context("building the ABI loops")?;
     if !built.success() {
@@ -452,11 +459,11 @@ fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
     // The CLI too: the integration tests drive `dfc` as a user would.
     // (`--lib` keeps the export crates' cdylibs selected: a target filter
     // such as `--bin` alone would build nothing else.)
-    cmd.args(["-p", "master", "--lib", "--bin", "dfc"]);
+    cmd.args(["-p", "dfc", "--lib", "--bin", "dfc"]);
     run_checked(
         &mut cmd,
         &format!(
-            "cargo build --release -p {} -p master --lib --bin dfc",
+            "cargo build --release -p {} -p dfc --lib --bin dfc",
             crates.join(" -p ")
         ),
     )?;

@@ -17,7 +17,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     assert_eq!(files.len(), 1 + 3 * (1 + 2 * 4));
     let out = dir.join("out");
     // Short runs keep the test quick; the real study uses 1 s and 10 s.
-    let study = master::case_study::run(&fmus, &out, (0.2, 2.5)).unwrap();
+    let study = dfc::case_study::run(&fmus, &out, (0.2, 2.5)).unwrap();
     let (analyses, results) = (&study.analyses, &study.results);
     assert_eq!(results.len(), 24);
     // Eight plots: per law and input the four wordlengths, per input the
@@ -95,7 +95,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         uni12.exact
     );
     assert!(uni12.passes());
-    let text = master::case_study::summary(&study);
+    let text = dfc::case_study::summary(&study);
     assert!(
         text.contains("- [multirate_doublet.svg](multirate_doublet.svg)"),
         "{text}"
@@ -110,7 +110,7 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
 /// output is its code's level and within half a step of its input (inside
 /// the range); between instants it holds. And the quantised responses
 /// depart from the ideal one by amounts ordered by wordlength.
-fn check_converters(results: &[master::case_study::RunResult]) {
+fn check_converters(results: &[dfc::case_study::RunResult]) {
     // The converters' ranges, written out here (README: the defaults).
     let adc = [
         ("u", -50.0, 50.0),
@@ -122,7 +122,7 @@ fn check_converters(results: &[master::case_study::RunResult]) {
     let mut departures = std::collections::BTreeMap::new();
     for r in results {
         let cols = integration_tests::csv_columns(&r.csv);
-        let law = master::case_study::LAWS
+        let law = dfc::case_study::LAWS
             .iter()
             .find(|l| l.name == r.law)
             .unwrap();

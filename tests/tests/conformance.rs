@@ -251,7 +251,11 @@ fn a_deserialised_state_must_name_a_phase_and_time_the_instance_can_take() {
         let guid_len = u32::from_le_bytes(saved[8..12].try_into().unwrap()) as usize;
         let at = 12 + guid_len;
         assert_eq!(saved[at], 2, "{name}: a stepped state is 'step complete'");
-        for (code, phase) in [(5u8, "fatal"), (6, "event mode"), (7, "continuous-time mode")] {
+        for (code, phase) in [
+            (5u8, "fatal"),
+            (6, "event mode"),
+            (7, "continuous-time mode"),
+        ] {
             let mut bad = saved.clone();
             bad[at] = code;
             let e = i.restore_state(&bad).unwrap_err();

@@ -309,7 +309,10 @@ fn the_ideal_case_study_as_an_ssp_file_reads_back_and_its_gauss_seidel_run_equal
         .iter()
         .map(|p| (p.name.as_str(), p.value.clone()))
         .collect();
-    assert_eq!(params, [("plant.A[1,1]", master::cosim::Value::Real(-0.068))]);
+    assert_eq!(
+        params,
+        [("plant.A[1,1]", master::cosim::Value::Real(-0.068))]
+    );
     assert_eq!(
         opened.system.connections(),
         master::ssp::case_study_connections()

@@ -95,7 +95,11 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
     ]
 }
 
-const FMPY_SILENT: [&str; 3] = ["empty name", "input with an initial", "start outside [min, max]"];
+const FMPY_SILENT: [&str; 3] = [
+    "empty name",
+    "input with an initial",
+    "start outside [min, max]",
+];
 
 #[test]
 fn each_class_of_broken_rule_is_named_with_its_variable_and_fmpy_agrees() {
@@ -115,7 +119,11 @@ fn each_class_of_broken_rule_is_named_with_its_variable_and_fmpy_agrees() {
     let out = run_python("fmpy_lag.py", &args);
     for (line, (what, _, _)) in out.lines().zip(cases()) {
         let n: usize = line.rsplit(' ').next().unwrap().parse().unwrap();
-        assert_eq!(n > 0, !FMPY_SILENT.contains(&what), "fmpy on the {what} case: {line}");
+        assert_eq!(
+            n > 0,
+            !FMPY_SILENT.contains(&what),
+            "fmpy on the {what} case: {line}"
+        );
     }
     assert_eq!(out.lines().count(), cases().len(), "{out}");
 }
@@ -150,7 +158,10 @@ fn errors_refuse_the_fmu_warnings_reach_the_run_and_dfc_info_check_lists_all() {
     );
 
     // A warning: the FMU runs, and the run says it once.
-    let warn = mutated("<Real start=\"0.5\" min=\"1e-6\"/>", "<Real start=\"0.5\" min=\"1\"/>");
+    let warn = mutated(
+        "<Real start=\"0.5\" min=\"1e-6\"/>",
+        "<Real start=\"0.5\" min=\"1\"/>",
+    );
     let fmu = integration_tests::lag_variant("fmi-rules-warn", &[], Some(&warn));
     let csv = dir.join("warn.csv");
     let (ok, _, err) = dfc(&[
@@ -210,10 +221,17 @@ fn every_fmu_we_package_breaks_no_rule() {
         assert!(problems.iter().all(|p| p.severity != Severity::Error));
     }
     // fmpy agrees on the default set.
-    let defaults: Vec<String> = ["ADC", "DAC", "Aircraft", "MultirateController", "PilotStep", "PilotDoublet"]
-        .iter()
-        .map(|n| fmu_dir().join(format!("{n}.fmu")).display().to_string())
-        .collect();
+    let defaults: Vec<String> = [
+        "ADC",
+        "DAC",
+        "Aircraft",
+        "MultirateController",
+        "PilotStep",
+        "PilotDoublet",
+    ]
+    .iter()
+    .map(|n| fmu_dir().join(format!("{n}.fmu")).display().to_string())
+    .collect();
     let mut args: Vec<&str> = vec!["--validate"];
     args.extend(defaults.iter().map(String::as_str));
     let out = run_python("fmpy_lag.py", &args);

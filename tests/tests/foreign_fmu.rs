@@ -736,23 +736,41 @@ fn string_variables_connect_set_record_and_survive_csv_quoting() {
         vec![format!("{label}#3#6"); 3]
     );
     assert_eq!(back.column("b.countIn").unwrap(), [6.0; 3]);
-    assert_eq!(back.column("b.labelOut"), None, "a String column is no number");
+    assert_eq!(
+        back.column("b.labelOut"),
+        None,
+        "a String column is no number"
+    );
 
     // The same run in memory, and a String read by name.
     let mut s = System::new();
     s.add("a", &lag_fmu()).unwrap();
     s.set_start("a.labelIn", Value::String("x".into())).unwrap();
     let mut rec = Recording::default();
-    s.run(&options(0.01, 0.01, Mode::Jacobi, &[]), &mut |_, _| {}, &mut rec)
-        .unwrap();
+    s.run(
+        &options(0.01, 0.01, Mode::Jacobi, &[]),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
     // Every output is a default column, the String one included.
     assert_eq!(
         rec.columns,
-        ["a.signalOut", "a.stepCount", "a.countOut", "a.aboveHalf", "a.labelOut"]
+        [
+            "a.signalOut",
+            "a.stepCount",
+            "a.countOut",
+            "a.aboveHalf",
+            "a.labelOut"
+        ]
     );
     assert_eq!(rec.text_column("a.labelOut").unwrap(), ["x#0", "x#0"]);
     assert!(rec.rows[0][5].is_nan());
-    assert!(rec.to_csv().ends_with("\n0.01,0.0,1.0,0.0,0.0,x#0\n"), "{}", rec.to_csv());
+    assert!(
+        rec.to_csv().ends_with("\n0.01,0.0,1.0,0.0,0.0,x#0\n"),
+        "{}",
+        rec.to_csv()
+    );
 
     // Refusals, by name.
     let mut s = System::new();
@@ -769,14 +787,18 @@ fn string_variables_connect_set_record_and_survive_csv_quoting() {
         "a.labelIn: is a String; the value given holds a NUL byte, which no FMI string can carry"
     );
     assert_eq!(
-        s.set_start("a.labelIn", Value::Real(1.0)).unwrap_err().to_string(),
+        s.set_start("a.labelIn", Value::Real(1.0))
+            .unwrap_err()
+            .to_string(),
         "a.labelIn: is String; the value given is a Real (1.0)"
     );
     // The FMU's own refusal of a value too long for it reaches the user.
-    s.set_start("a.labelIn", Value::String("x".repeat(300))).unwrap();
+    s.set_start("a.labelIn", Value::String("x".repeat(300)))
+        .unwrap();
     let e = s.initialize(0.0).unwrap_err().to_string();
     assert!(
-        e.contains("fmi2SetString returned fmi2Error") && e.contains("labelIn takes at most 255 bytes"),
+        e.contains("fmi2SetString returned fmi2Error")
+            && e.contains("labelIn takes at most 255 bytes"),
         "{e}"
     );
     let mut s = System::new();
@@ -822,10 +844,15 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     // Recorded: the row that holds it is written, then the run stops.
     let mut s = System::new();
     s.add("a", &lag_fmu()).unwrap();
-    s.set_start("a.signalIn", Value::Real(f64::INFINITY)).unwrap();
+    s.set_start("a.signalIn", Value::Real(f64::INFINITY))
+        .unwrap();
     let mut rec = Recording::default();
     let e = s
-        .run(&options(0.05, 0.01, Mode::GaussSeidel, &record), &mut |_, _| {}, &mut rec)
+        .run(
+            &options(0.05, 0.01, Mode::GaussSeidel, &record),
+            &mut |_, _| {},
+            &mut rec,
+        )
         .unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -855,11 +882,16 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     // Allowed: recorded as it is, to the end.
     let mut s = System::new();
     s.add("a", &lag_fmu()).unwrap();
-    s.set_start("a.signalIn", Value::Real(f64::INFINITY)).unwrap();
+    s.set_start("a.signalIn", Value::Real(f64::INFINITY))
+        .unwrap();
     s.set_allow_non_finite(true);
     let mut rec = Recording::default();
-    s.run(&options(0.05, 0.01, Mode::GaussSeidel, &record), &mut |_, _| {}, &mut rec)
-        .unwrap();
+    s.run(
+        &options(0.05, 0.01, Mode::GaussSeidel, &record),
+        &mut |_, _| {},
+        &mut rec,
+    )
+    .unwrap();
     assert_eq!(rec.rows.len(), 6);
     assert!(rec.rows.iter().all(|r| r[1].is_infinite() || r[1].is_nan()));
 }
@@ -875,7 +907,12 @@ fn a_component_name_with_a_comma_keeps_the_csv_columns_aligned() {
     let csv = dir.join("comma.csv");
     let mut sink = CsvSink::create(&csv).unwrap();
     s.run(
-        &options(0.02, 0.01, Mode::GaussSeidel, &["pl,ant.signalOut", "pl,ant.stepCount"]),
+        &options(
+            0.02,
+            0.01,
+            Mode::GaussSeidel,
+            &["pl,ant.signalOut", "pl,ant.stepCount"],
+        ),
         &mut |_, _| {},
         &mut sink,
     )

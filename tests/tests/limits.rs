@@ -34,7 +34,10 @@ fn rezip(name: &str, dir: &Path, replace: &[(&str, String)]) -> PathBuf {
         entries.push((n, bytes));
     }
     let out = dir.join(name);
-    let refs: Vec<(&str, Vec<u8>)> = entries.iter().map(|(n, b)| (n.as_str(), b.clone())).collect();
+    let refs: Vec<(&str, Vec<u8>)> = entries
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.clone()))
+        .collect();
     write_zip(&out, &refs);
     out
 }
@@ -54,7 +57,11 @@ fn controller_config() -> String {
 /// What fmi2Instantiate of `fmu` says when it refuses.
 fn refused_instantiation(fmu: &Path) -> String {
     let f = Fmu::open(fmu).unwrap();
-    let e = f.instantiate("c", false).err().expect("refused").to_string();
+    let e = f
+        .instantiate("c", false)
+        .err()
+        .expect("refused")
+        .to_string();
     e.strip_prefix(&format!("{}: fmi2Instantiate failed: ", fmu.display()))
         .unwrap_or(&e)
         .to_string()
@@ -70,7 +77,10 @@ fn an_fmu_refuses_a_config_size_it_cannot_honour_and_its_host_lives() {
     let fmu = rezip(
         "MultirateController.fmu",
         &dir,
-        &[("resources/config.toml", text.replacen("delay = 0", "delay = 1000000000", 1))],
+        &[(
+            "resources/config.toml",
+            text.replacen("delay = 0", "delay = 1000000000", 1),
+        )],
     );
     let e = refused_instantiation(&fmu);
     assert!(
@@ -81,14 +91,21 @@ fn an_fmu_refuses_a_config_size_it_cannot_honour_and_its_host_lives() {
     let fmu = rezip(
         "MultirateController.fmu",
         &dir,
-        &[("resources/config.toml", text.replacen("delay = 0", "delay = 1000", 1))],
+        &[(
+            "resources/config.toml",
+            text.replacen("delay = 0", "delay = 1000", 1),
+        )],
     );
     assert!(Fmu::open(&fmu).unwrap().instantiate("c", false).is_ok());
 
     // 100 000 groups: refused at the file's size, before TOML parses it.
     let group = text[text.find("[[groups]]").unwrap()..].to_string();
     let many = format!("{text}{}", group.repeat(100_000 / 2));
-    let fmu = rezip("MultirateController.fmu", &dir, &[("resources/config.toml", many.clone())]);
+    let fmu = rezip(
+        "MultirateController.fmu",
+        &dir,
+        &[("resources/config.toml", many.clone())],
+    );
     assert!(many.len() > limits::MAX_CONFIG_BYTES);
     // The FMU names its resource by the path it was given; the importer
     // says it as the user knows it.
@@ -103,9 +120,16 @@ fn an_fmu_refuses_a_config_size_it_cannot_honour_and_its_host_lives() {
     let second = group[1..].find("[[groups]]").unwrap() + 1;
     assert_eq!(text.matches("[[groups]]").count(), 2);
     let some = format!("{text}{}", group[second..].repeat(99));
-    let fmu = rezip("MultirateController.fmu", &dir, &[("resources/config.toml", some)]);
+    let fmu = rezip(
+        "MultirateController.fmu",
+        &dir,
+        &[("resources/config.toml", some)],
+    );
     let e = refused_instantiation(&fmu);
-    assert!(e.ends_with("resources/config.toml: groups: 101 groups is more than the limit of 100"), "{e}");
+    assert!(
+        e.ends_with("resources/config.toml: groups: 101 groups is more than the limit of 100"),
+        "{e}"
+    );
 
     // Lists: 1001 converter channels.
     let src = fmu_dir().join("ADC.fmu");
@@ -116,7 +140,9 @@ fn an_fmu_refuses_a_config_size_it_cannot_honour_and_its_host_lives() {
         .read_to_string(&mut adc)
         .unwrap();
     let at = adc.find("[[channels]]").unwrap();
-    let first_end = adc[at + 1..].find("[[channels]]").map_or(adc.len(), |k| at + 1 + k);
+    let first_end = adc[at + 1..]
+        .find("[[channels]]")
+        .map_or(adc.len(), |k| at + 1 + k);
     let one = &adc[at..first_end];
     let mut channels = adc[..at].to_string();
     for i in 0..=limits::MAX_SIGNALS {
@@ -124,7 +150,10 @@ fn an_fmu_refuses_a_config_size_it_cannot_honour_and_its_host_lives() {
     }
     let fmu = rezip("ADC.fmu", &dir, &[("resources/config.toml", channels)]);
     let e = refused_instantiation(&fmu);
-    assert!(e.ends_with("channels: 1001 entries is more than the limit of 1000"), "{e}");
+    assert!(
+        e.ends_with("channels: 1001 entries is more than the limit of 1000"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -132,7 +161,10 @@ fn a_run_that_would_take_more_steps_than_the_limit_is_refused_up_front() {
     // A foreign FMU suggesting a step of 1e-300 s: dfc used to set out to
     // take 10^301 steps.
     let text = lag_description().replace("stepSize=\"0.01\"", "stepSize=\"1e-300\"");
-    assert!(text.contains("stepSize=\"1e-300\""), "the fixture has a DefaultExperiment");
+    assert!(
+        text.contains("stepSize=\"1e-300\""),
+        "the fixture has a DefaultExperiment"
+    );
     let fmu = lag_variant("limits-tiny-step", &[], Some(&text));
     let dir = scratch("limits-steps");
     let never = dir.join("never.csv");
@@ -155,7 +187,15 @@ fn a_run_that_would_take_more_steps_than_the_limit_is_refused_up_front() {
     let lag = ok_fmu.to_str().unwrap();
     let args = |max: &str| {
         dfc(&[
-            "simulate", lag, "--stop", "1", "--step", "0.01", "--max-steps", max, "--output",
+            "simulate",
+            lag,
+            "--stop",
+            "1",
+            "--step",
+            "0.01",
+            "--max-steps",
+            max,
+            "--output",
             never.to_str().unwrap(),
         ])
     };
@@ -242,7 +282,11 @@ fn a_description_with_a_hundred_thousand_extra_variables_is_read_and_checked() {
             10_000 + i
         ));
     }
-    let text = lag_description().replacen("  </ModelVariables>", &format!("{extra}  </ModelVariables>"), 1);
+    let text = lag_description().replacen(
+        "  </ModelVariables>",
+        &format!("{extra}  </ModelVariables>"),
+        1,
+    );
     let p = dir.join("Many.fmu");
     integration_tests::lag_archive(&p, &text, None);
     let (ok, out, err) = dfc(&["info", "--check", p.to_str().unwrap()]);

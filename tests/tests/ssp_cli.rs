@@ -96,11 +96,36 @@ fn parameter_bindings_apply_with_system_bindings_winning() {
     assert_eq!(
         params,
         [
-            ("a.timeConstant", Value::Real(0.2), ssd, line_of(SSD, "\"timeConstant\"")),
-            ("a.feedthrough", Value::Real(0.0), ssd, line_of(SSD, "\"feedthrough\"")),
-            ("a.timeConstant", Value::Real(0.1), ssv, line_of(SSV, "a.timeConstant")),
-            ("b.feedthrough", Value::Real(0.0), ssv, line_of(SSV, "b.feedthrough")),
-            ("ghost.gain", Value::Real(1.0), ssv, line_of(SSV, "ghost.gain")),
+            (
+                "a.timeConstant",
+                Value::Real(0.2),
+                ssd,
+                line_of(SSD, "\"timeConstant\"")
+            ),
+            (
+                "a.feedthrough",
+                Value::Real(0.0),
+                ssd,
+                line_of(SSD, "\"feedthrough\"")
+            ),
+            (
+                "a.timeConstant",
+                Value::Real(0.1),
+                ssv,
+                line_of(SSV, "a.timeConstant")
+            ),
+            (
+                "b.feedthrough",
+                Value::Real(0.0),
+                ssv,
+                line_of(SSV, "b.feedthrough")
+            ),
+            (
+                "ghost.gain",
+                Value::Real(1.0),
+                ssv,
+                line_of(SSV, "ghost.gain")
+            ),
         ]
     );
     assert_eq!(
@@ -580,7 +605,12 @@ fn dfc_sets_and_records_strings_quotes_names_and_takes_negative_numbers() {
     );
     // dfc plot draws the numeric columns and says why it cannot draw text.
     let svg = dir.join("strings.svg");
-    let (ok, _, err) = dfc(&["plot", csv.to_str().unwrap(), "--out", svg.to_str().unwrap()]);
+    let (ok, _, err) = dfc(&[
+        "plot",
+        csv.to_str().unwrap(),
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     assert_eq!(err, format!("2 panels written to {}\n", svg.display()));
     let (ok, _, err) = dfc(&["plot", csv.to_str().unwrap(), "--vars", "Lag.labelOut"]);
@@ -674,7 +704,10 @@ fn string_parameters_and_connections_round_trip_through_an_ssp_file() {
     let out = run_python("fmpy_lag.py", &["--ssp", ssp.to_str().unwrap()]);
     assert_eq!(out.trim(), "ok", "fmpy's schema validation");
     let mut opened = master::ssp::open(&ssp).unwrap();
-    assert_eq!(opened.file.parameters[0].value, Value::String(label.to_string()));
+    assert_eq!(
+        opened.file.parameters[0].value,
+        Value::String(label.to_string())
+    );
     let mut rec = Recording::default();
     let opts = RunOptions {
         start: 0.0,
@@ -726,7 +759,8 @@ fn dfc_ends_cleanly_on_a_full_or_closed_stdout_and_says_each_cause_once() {
     let bad = dir.join("Broken.fmu");
     integration_tests::lag_archive(
         &bad,
-        &integration_tests::lag_description().replace("<ModelVariables>", "<ModelVariables><!-- x -- y -->"),
+        &integration_tests::lag_description()
+            .replace("<ModelVariables>", "<ModelVariables><!-- x -- y -->"),
         None,
     );
     let (ok, out, err) = dfc(&["info", bad.to_str().unwrap()]);

@@ -319,9 +319,9 @@ impl ModelDescription {
         }
         let structure = root.child("ModelStructure");
         if structure.is_none() {
-            return Err(root.err(
-                "<fmiModelDescription> lacks the required element <ModelStructure>",
-            ));
+            return Err(
+                root.err("<fmiModelDescription> lacks the required element <ModelStructure>")
+            );
         }
         let model_structure = ModelStructure {
             outputs: read_unknowns(structure.and_then(|s| s.child("Outputs")))?,

@@ -774,7 +774,12 @@ impl System {
     }
 
     /// Reads a String variable.
-    pub(super) fn read_text(&mut self, c: usize, vr: u32, time: f64) -> Result<String, SystemError> {
+    pub(super) fn read_text(
+        &mut self,
+        c: usize,
+        vr: u32,
+        time: f64,
+    ) -> Result<String, SystemError> {
         let mut out = [String::new()];
         let r = self.comps[c].inst.get_string(&[vr], &mut out);
         self.call(c, time, r)?;
@@ -817,9 +822,7 @@ impl System {
                     .map(|()| f64::from(u8::from(out[0])))
             }
             VarType::String => {
-                return Err(SystemError::Usage(
-                    "is a String, not a number".to_string(),
-                ))
+                return Err(SystemError::Usage("is a String, not a number".to_string()))
             }
         };
         self.call(c, time, r)

@@ -258,7 +258,11 @@ impl System {
         let r = self.comps[c].inst.get_real(vrs, out);
         // A NaN fed on would spread through every FMU downstream.
         let bad = (r.is_ok() && !self.allow_non_finite)
-            .then(|| out.iter().position(|v| !v.is_finite()).map(|k| (vrs[k], out[k])))
+            .then(|| {
+                out.iter()
+                    .position(|v| !v.is_finite())
+                    .map(|k| (vrs[k], out[k]))
+            })
             .flatten();
         self.call(c, t, r)?;
         match bad {

@@ -215,9 +215,10 @@ impl System {
                     // The row is written (it is what the FMU said), then the
                     // run stops.
                     if !self.allow_non_finite {
-                        let bad = cols.iter().zip(&row[1..]).zip(&columns).find(
-                            |(((_, _, ty), v), _)| *ty == VarType::Real && !v.is_finite(),
-                        );
+                        let bad =
+                            cols.iter().zip(&row[1..]).zip(&columns).find(
+                                |(((_, _, ty), v), _)| *ty == VarType::Real && !v.is_finite(),
+                            );
                         if let Some((((c, _, _), v), name)) = bad {
                             let component = self.comps[*c].name.clone();
                             let variable = name

@@ -141,9 +141,8 @@ impl CsvSink {
 impl Sink for CsvSink {
     fn header(&mut self, columns: &[String], text_columns: &[usize]) -> std::io::Result<()> {
         use std::io::Write;
-        let f = std::fs::File::create(&self.path).map_err(|e| {
-            std::io::Error::new(e.kind(), format!("{}: {e}", self.path.display()))
-        })?;
+        let f = std::fs::File::create(&self.path)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", self.path.display())))?;
         self.text_columns = text_columns.to_vec();
         let out = self.out.insert(std::io::BufWriter::new(f));
         out.write_all(csv_header(columns).as_bytes())

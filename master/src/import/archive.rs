@@ -109,7 +109,10 @@ fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
             .map_err(|e| bad(e.to_string()))?;
         if n > room {
             return Err(bad(if room == max_entry {
-                format!("inflates past the limit of {} for one entry", bytes(max_entry))
+                format!(
+                    "inflates past the limit of {} for one entry",
+                    bytes(max_entry)
+                )
             } else {
                 format!(
                     "the entries inflate past the limit of {} for an archive",
@@ -176,7 +179,6 @@ pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<St
     Ok((text.len() as u64 <= limit).then_some(text))
 }
 
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -212,7 +214,9 @@ mod tests {
         // counted while inflating, not read from the header.
         let bomb = zip_of("bomb.zip", &[("a.bin", vec![0; 1 << 20])]);
         assert!(std::fs::metadata(&bomb).unwrap().len() < 10_000);
-        let e = unzip_with(&bomb, small(10, 1 << 19, 1 << 30)).err().unwrap();
+        let e = unzip_with(&bomb, small(10, 1 << 19, 1 << 30))
+            .err()
+            .unwrap();
         assert_eq!(
             e.to_string(),
             format!(

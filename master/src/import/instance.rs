@@ -32,7 +32,11 @@ impl Instance {
     /// fmi2OK and fmi2Warning succeed (a warning is counted, its log lines
     /// stay in the sink for [`Instance::take_warnings`]); any other status
     /// is an error carrying the FMU's last log lines.
-    pub(super) fn check(&self, function: &'static str, status: fmi2Status) -> Result<(), CallError> {
+    pub(super) fn check(
+        &self,
+        function: &'static str,
+        status: fmi2Status,
+    ) -> Result<(), CallError> {
         match status {
             fmi2Status::fmi2OK => Ok(()),
             fmi2Status::fmi2Warning => {
@@ -403,4 +407,3 @@ impl Drop for Instance {
         unsafe { (self.api.free_instance)(self.c) }
     }
 }
-

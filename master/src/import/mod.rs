@@ -16,11 +16,11 @@ mod instance;
 mod log;
 mod me;
 
+pub(crate) use archive::{read_limited, unzip};
 pub use instance::Instance;
 pub use log::{callbacks_for, LogRecord, LogSink, LOG_LINES_KEPT};
 use log::{calloc_entry, free_entry, logger_entry};
 pub use me::{EventInfo, MeApi};
-pub(crate) use archive::{read_limited, unzip};
 
 /// Why an FMU could not be opened or instantiated.
 #[derive(Debug, Error)]
@@ -153,7 +153,6 @@ pub struct CallError {
     /// The log lines it produced.
     pub log: Vec<LogRecord>,
 }
-
 
 /// A private temporary folder, removed on drop.
 #[derive(Debug)]

@@ -447,7 +447,10 @@ const SSD: &str = "SystemStructure.ssd";
 fn check_connectors(file: &str, sf: &SystemFile, system: &System) -> Result<(), SspError> {
     for k in &sf.component_connectors {
         let at = |message: String| {
-            let message = format!("connector '{}' of component '{}': {message}", k.name, k.component);
+            let message = format!(
+                "connector '{}' of component '{}': {message}",
+                k.name, k.component
+            );
             place(file, SSD, k.line, k.column, message)
         };
         let v = system
@@ -469,9 +472,7 @@ fn check_connectors(file: &str, sf: &SystemFile, system: &System) -> Result<(), 
         };
         if let Some(t) = &k.ty {
             if t != ty {
-                return Err(at(format!(
-                    "declared {t}, but the FMU's variable is {ty}"
-                )));
+                return Err(at(format!("declared {t}, but the FMU's variable is {ty}")));
             }
         }
     }
@@ -584,9 +585,7 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
             end(&c.end_element, &c.end_connector),
         );
         match (&c.start_element, &c.end_element) {
-            (Some(_), Some(_)) => system
-                .connect(&from, &to)
-                .map_err(|e| at(e.to_string()))?,
+            (Some(_), Some(_)) => system.connect(&from, &to).map_err(|e| at(e.to_string()))?,
             (None, Some(_)) => match inputs.iter_mut().find(|(n, _)| *n == c.start_connector) {
                 Some((_, t)) => t.push(to),
                 None => {

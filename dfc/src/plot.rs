@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::cosim::{nearest, Recording};
+use master::cosim::{nearest, Recording};
 
 /// One line on a panel.
 #[derive(Debug, Clone)]

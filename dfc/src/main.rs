@@ -273,8 +273,8 @@ enum DesignCmd {
     },
 }
 
-fn design(cmd: DesignCmd) -> Result<master::design::Report, String> {
-    use master::design as d;
+fn design(cmd: DesignCmd) -> Result<dfc::design::Report, String> {
+    use dfc::design as d;
     match cmd {
         DesignCmd::Policy {
             plant,
@@ -476,7 +476,7 @@ fn run() -> Result<ExitCode> {
             allow_non_finite,
             record,
         } => {
-            let args = master::simulate::SimulateArgs {
+            let args = dfc::simulate::SimulateArgs {
                 file,
                 start,
                 stop,
@@ -497,7 +497,7 @@ fn run() -> Result<ExitCode> {
                     InitialInputs::Start => master::cosim::Initial::StartValues,
                 },
             };
-            let mut prepared = master::simulate::prepare(&args)?;
+            let mut prepared = dfc::simulate::prepare(&args)?;
             for n in &prepared.notes {
                 say!("note: {n}");
             }
@@ -567,18 +567,16 @@ fn run() -> Result<ExitCode> {
                 .collect();
             let pairs: Vec<(&str, &master::cosim::Recording)> =
                 labels.iter().map(String::as_str).zip(recs.iter()).collect();
-            let panels =
-                master::plot::panels(&pairs, &names(&vars)?).map_err(anyhow::Error::msg)?;
+            let panels = dfc::plot::panels(&pairs, &names(&vars)?).map_err(anyhow::Error::msg)?;
             let title = title.unwrap_or_else(|| labels.join(" vs "));
-            master::plot::write_svg(&out, &title, "time (s)", &panels)
-                .map_err(anyhow::Error::msg)?;
+            dfc::plot::write_svg(&out, &title, "time (s)", &panels).map_err(anyhow::Error::msg)?;
             say!("{} panels written to {}", panels.len(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Cmd::CaseStudy { fmus, out } => {
             let study =
-                master::case_study::run(&fmus, &out, (1.0, 10.0)).map_err(anyhow::Error::msg)?;
-            let text = master::case_study::summary(&study);
+                dfc::case_study::run(&fmus, &out, (1.0, 10.0)).map_err(anyhow::Error::msg)?;
+            let text = dfc::case_study::summary(&study);
             let path = out.join("summary.md");
             std::fs::write(&path, &text).with_context(|| format!("writing {}", path.display()))?;
             emit(&format!(
@@ -610,7 +608,11 @@ fn run() -> Result<ExitCode> {
                 fmu.display(),
                 if errors == 1 { "" } else { "s" },
                 problems.len() - errors,
-                if problems.len() - errors == 1 { "" } else { "s" },
+                if problems.len() - errors == 1 {
+                    ""
+                } else {
+                    "s"
+                },
             ));
             emit(&text)?;
             Ok(if errors > 0 {
@@ -649,7 +651,10 @@ fn run() -> Result<ExitCode> {
                 ));
             }
             for s in &d.sampling {
-                text.push_str(&format!("samples every {} s from {} s\n", s.period, s.offset));
+                text.push_str(&format!(
+                    "samples every {} s from {} s\n",
+                    s.period, s.offset
+                ));
             }
             for v in &d.model_variables {
                 text.push_str(&format!(

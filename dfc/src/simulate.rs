@@ -14,9 +14,9 @@ use std::path::{Path, PathBuf};
 use fmi2::description::VariableKind;
 use thiserror::Error;
 
-use crate::cosim::{Mode, RunOptions, RunReport, Sink, System, SystemError, Value};
-use crate::ssp::SspError;
-use crate::table::InputTable;
+use master::cosim::{Mode, RunOptions, RunReport, Sink, System, SystemError, Value};
+use master::ssp::SspError;
+use master::table::InputTable;
 
 /// Why a simulation could not be prepared or run.
 #[derive(Debug, Error)]
@@ -54,7 +54,7 @@ pub struct SimulateArgs {
     /// Columns to record (default: every output).
     pub record: Vec<String>,
     /// What connected inputs hold in Initialization Mode.
-    pub initial: crate::cosim::Initial,
+    pub initial: master::cosim::Initial,
     /// The most communication steps the run may take.
     pub max_steps: u64,
     /// Record NaN and infinite outputs and go on, instead of stopping.
@@ -65,7 +65,7 @@ pub struct SimulateArgs {
 pub struct Prepared {
     system: System,
     /// Kept alive for the extracted FMUs of an `.ssp`.
-    _ssp: Option<crate::ssp::OpenedSystem>,
+    _ssp: Option<master::ssp::OpenedSystem>,
     /// The run's options.
     pub options: RunOptions,
     driver: Driver,
@@ -121,7 +121,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
     let (mut system, ssp, single, default_start, default_stop, mut notes) = match ext {
         "ssp" | "ssd" => {
-            let mut opened = crate::ssp::open(&args.file)?;
+            let mut opened = master::ssp::open(&args.file)?;
             let system = std::mem::take(&mut opened.system);
             let (a, b) = (opened.file.start_time, opened.file.stop_time);
             let notes = opened.ignored.clone();
@@ -129,7 +129,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
         }
         "fmu" => {
             let fmu =
-                crate::import::Fmu::open(&args.file).map_err(|source| SystemError::Import {
+                master::import::Fmu::open(&args.file).map_err(|source| SystemError::Import {
                     component: stem(&args.file),
                     source,
                 })?;

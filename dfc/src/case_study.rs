@@ -14,7 +14,7 @@ use sampled_data::multirate::{ClosedLoopProgram, FeedbackGroup, MultirateLaw};
 use sampled_data::wplane::to_w;
 use sampled_data::{Complex, Continuous, DMatrix};
 
-use crate::cosim::{Mode, Recording, RunOptions, System};
+use master::cosim::{Mode, Recording, RunOptions, System};
 
 /// One law of the case study and the converter rates that go with it.
 #[derive(Debug, Clone, Copy)]
@@ -219,7 +219,7 @@ pub fn simulate(
 ) -> Result<Recording, String> {
     let tag = bits_tag(bits);
     let mut s = System::new();
-    let e = |e: crate::cosim::SystemError| e.to_string();
+    let e = |e: master::cosim::SystemError| e.to_string();
     s.add("plant", &fmus.join("Aircraft.fmu")).map_err(e)?;
     s.add("adc", &fmus.join(format!("ADC_{}_{tag}.fmu", law.name)))
         .map_err(e)?;
@@ -272,7 +272,7 @@ pub fn simulate(
         interval: None,
         mode: Mode::GaussSeidel,
         record: columns.iter().map(|c| c.to_string()).collect(),
-        initial: crate::cosim::Initial::Propagated,
+        initial: master::cosim::Initial::Propagated,
     };
     // Step: 0.1 rad throughout; doublet: +0.1 on [0, 1), -0.1 on [1, 2).
     let mut drive = |t: f64, v: &mut [f64]| {
@@ -349,7 +349,7 @@ fn state_panels(runs: &[(String, &Recording)]) -> Result<Vec<crate::plot::Panel>
 /// Runs the whole study; `stops` are the step and doublet durations.
 pub fn run(fmus: &Path, out: &Path, stops: (f64, f64)) -> Result<Study, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))?;
-    let plant = crate::import::Fmu::open(&fmus.join("Aircraft.fmu"))
+    let plant = master::import::Fmu::open(&fmus.join("Aircraft.fmu"))
         .map_err(|e| e.to_string())?
         .description
         .clone();
@@ -357,7 +357,7 @@ pub fn run(fmus: &Path, out: &Path, stops: (f64, f64)) -> Result<Study, String> 
     let mut results = Vec::new();
     let mut recordings = std::collections::BTreeMap::new();
     for law in &LAWS {
-        let law_fmu = crate::import::Fmu::open(&fmus.join(format!("Law_{}.fmu", law.name)))
+        let law_fmu = master::import::Fmu::open(&fmus.join(format!("Law_{}.fmu", law.name)))
             .map_err(|e| e.to_string())?
             .description
             .clone();
