@@ -17,3 +17,4 @@ pub mod case_study;
 pub mod design;
 pub mod plot;
 pub mod simulate;
+pub mod sweep;

@@ -126,6 +126,18 @@ enum Cmd {
         #[command(subcommand)]
         command: DesignCmd,
     },
+    /// Run the cases of a study file (system, factors, design, metrics)
+    /// on every core: one row per case appended to OUT/results.csv as it
+    /// finishes (a study run again resumes where it stopped), then
+    /// OUT/summary.md and SVG plots.
+    Sweep {
+        /// The study file (TOML).
+        study: PathBuf,
+        /// Worker threads (default: the study's `workers`, else one per
+        /// core).
+        #[arg(long)]
+        workers: Option<usize>,
+    },
     /// Print what an FMU declares: name, GUID, capabilities, variables.
     Info {
         /// The `.fmu` file.
@@ -484,6 +496,7 @@ fn run() -> Result<ExitCode> {
                 interval,
                 sets,
                 input,
+                table: None,
                 mode: if jacobi {
                     Mode::Jacobi
                 } else {
@@ -583,6 +596,25 @@ fn run() -> Result<ExitCode> {
                 "{text}\nCSV files, SVG plots and summary.md are in {}\n",
                 out.display()
             ))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Cmd::Sweep { study, workers } => {
+            if workers == Some(0) {
+                anyhow::bail!("--workers must be at least 1");
+            }
+            let study =
+                std::sync::Arc::new(dfc::sweep::Study::read(&study).map_err(anyhow::Error::msg)?);
+            let options = dfc::sweep::SweepOptions {
+                workers,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let report = dfc::sweep::run(study, &options).map_err(anyhow::Error::msg)?;
+            emit(&report.text)?;
+            say!(
+                "results in {}, summary in {}",
+                report.results.display(),
+                report.summary.display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Cmd::Design { command } => {

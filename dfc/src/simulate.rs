@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use fmi2::description::VariableKind;
 use thiserror::Error;
 
-use master::cosim::{Mode, RunOptions, RunReport, Sink, System, SystemError, Value};
+use master::cosim::{Mode, RunOptions, RunReport, Sink, StartMark, System, SystemError, Value};
 use master::ssp::SspError;
 use master::table::InputTable;
 
@@ -47,8 +47,11 @@ pub struct SimulateArgs {
     pub interval: Option<f64>,
     /// `name=value` settings.
     pub sets: Vec<String>,
-    /// Input table.
+    /// Input table (a CSV file).
     pub input: Option<PathBuf>,
+    /// An input table given as data (the Python extension's `inputs`),
+    /// with the name its errors use; taken when `input` is `None`.
+    pub table: Option<(String, InputTable)>,
     /// Gauss-Seidel or Jacobi.
     pub mode: Mode,
     /// Columns to record (default: every output).
@@ -64,6 +67,9 @@ pub struct SimulateArgs {
 /// A system built and configured, with its input driver.
 pub struct Prepared {
     system: System,
+    /// The model name when the file is one FMU: its variables may be
+    /// named without the component.
+    single: Option<String>,
     /// Kept alive for the extracted FMUs of an `.ssp`.
     _ssp: Option<master::ssp::OpenedSystem>,
     /// The run's options.
@@ -74,6 +80,7 @@ pub struct Prepared {
 }
 
 /// Fills the system inputs at each communication point.
+#[derive(Clone)]
 struct Driver {
     constants: Vec<(usize, f64)>,
     table: Option<(InputTable, Vec<usize>, Vec<f64>)>,
@@ -119,7 +126,7 @@ fn parse_value(text: &str, kind: &VariableKind) -> Result<Value, String> {
 pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     let arg = SimulateError::Argument;
     let ext = args.file.extension().and_then(|e| e.to_str()).unwrap_or("");
-    let (mut system, ssp, single, default_start, default_stop, mut notes) = match ext {
+    let (system, ssp, single, default_start, default_stop, mut notes) = match ext {
         "ssp" | "ssd" => {
             let mut opened = master::ssp::open(&args.file)?;
             let system = std::mem::take(&mut opened.system);
@@ -151,53 +158,58 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
             )))
         }
     };
-    // A single FMU's variables may be named without the component.
-    let qualify = |name: &str| -> String {
-        match &single {
-            Some(c) if !name.starts_with(&format!("{c}.")) => format!("{c}.{name}"),
-            _ => name.to_string(),
-        }
+    let table = match (&args.input, &args.table) {
+        (Some(p), _) => Some((p.display().to_string(), InputTable::read(p).map_err(arg)?)),
+        (None, Some((name, t))) => Some((name.clone(), t.clone())),
+        (None, None) => None,
     };
-    let mut constants = Vec::new();
+    let mut prepared = Prepared {
+        system,
+        single,
+        _ssp: ssp,
+        options: RunOptions {
+            start: 0.0,
+            stop: 0.0,
+            step: args.step,
+            interval: args.interval,
+            mode: args.mode,
+            record: Vec::new(),
+            initial: args.initial,
+        },
+        driver: Driver {
+            constants: Vec::new(),
+            table: None,
+        },
+        notes: Vec::new(),
+    };
     for s in &args.sets {
-        let (name, value) = s
-            .split_once('=')
-            .ok_or_else(|| arg(format!("--set {s}: expected name=value")))?;
-        let name = name.trim();
-        if let Some(i) = system.input_index(name) {
-            let v: f64 = value
-                .trim()
-                .parse()
-                .map_err(|_| arg(format!("--set {s}: '{}' is not a number", value.trim())))?;
-            constants.push((i, v));
-            continue;
-        }
-        let q = qualify(name);
-        let kind = variable_kind(&system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
-        let v = parse_value(value, &kind).map_err(|e| arg(format!("--set {s}: {e}")))?;
-        system.set_start(&q, v)?;
+        prepared.apply_set(s)?;
     }
-    let table = match &args.input {
-        None => None,
-        Some(p) => {
-            let t = InputTable::read(p).map_err(arg)?;
-            let mut map = Vec::new();
-            for name in &t.names {
-                let i = match system.input_index(name) {
-                    Some(i) => i,
-                    None => system.add_input(name, &[&qualify(name)]).map_err(|e| {
+    if let Some((file, t)) = table {
+        let mut map = Vec::new();
+        for name in &t.names {
+            let system = &mut prepared.system;
+            let i = match system.input_index(name) {
+                Some(i) => i,
+                None => {
+                    let q = qualify(&prepared.single, name);
+                    system.add_input(name, &[&q]).map_err(|e| {
                         arg(format!(
-                            "{}: column '{name}' is not a system input, and {e}",
-                            p.display()
+                            "{file}: column '{name}' is not a system input, and {e}"
                         ))
-                    })?,
-                };
-                map.push(i);
-            }
-            let n = map.len();
-            Some((t, map, vec![0.0; n]))
+                    })?
+                }
+            };
+            map.push(i);
         }
-    };
+        let n = map.len();
+        prepared.driver.table = Some((t, map, vec![0.0; n]));
+    }
+    let Prepared {
+        ref mut system,
+        ref single,
+        ..
+    } = prepared;
     let stop = args.stop.or(default_stop).ok_or_else(|| {
         arg("no stop time: give --stop (the file has no default experiment)".to_string())
     })?;
@@ -207,7 +219,7 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
         step: args.step,
         interval: args.interval,
         mode: args.mode,
-        record: args.record.iter().map(|r| qualify(r)).collect(),
+        record: args.record.iter().map(|r| qualify(single, r)).collect(),
         initial: args.initial,
     };
     // Check the grid now, so that a bad step is reported before any FMU
@@ -221,13 +233,18 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
             options.stop - options.start
         ));
     }
-    Ok(Prepared {
-        system,
-        _ssp: ssp,
-        options,
-        driver: Driver { constants, table },
-        notes,
-    })
+    prepared.options = options;
+    prepared.notes = notes;
+    Ok(prepared)
+}
+
+/// `name` with the component in front when the file is one FMU and the
+/// name lacks it.
+fn qualify(single: &Option<String>, name: &str) -> String {
+    match single {
+        Some(c) if !name.starts_with(&format!("{c}.")) => format!("{c}.{name}"),
+        _ => name.to_string(),
+    }
 }
 
 fn stem(p: &Path) -> String {
@@ -246,10 +263,103 @@ fn variable_kind(system: &System, q: &str) -> Result<VariableKind, String> {
     system.variable(q).map(|v| v.kind.clone())
 }
 
+/// What one `--set` does.
+enum Setting {
+    /// Holds system input `.0` at `.1`.
+    Input(usize, f64),
+    /// Gives `comp.var` a start value.
+    Start(String, Value),
+}
+
+/// Where a [`Prepared`] system's start values and constant inputs stood,
+/// to come back to ([`Prepared::reset`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Mark {
+    starts: StartMark,
+    constants: usize,
+}
+
 impl Prepared {
     /// The system, for inspection.
     pub fn system(&self) -> &System {
         &self.system
+    }
+
+    /// The system, to set, get and step by hand.
+    pub fn system_mut(&mut self) -> &mut System {
+        &mut self.system
+    }
+
+    /// Gives one `name=value` as `--set` does: a system input's name holds
+    /// that input constant; `comp.var` (or `var` for a single FMU) sets a
+    /// start value, parsed by the variable's type.
+    pub fn apply_set(&mut self, s: &str) -> Result<(), SimulateError> {
+        match self.resolve_set(s)? {
+            Setting::Input(i, v) => self.driver.constants.push((i, v)),
+            Setting::Start(q, v) => self.system.set_start(&q, v)?,
+        }
+        Ok(())
+    }
+
+    /// Whether [`Prepared::apply_set`] would take `s`, without taking it.
+    pub fn check_set(&self, s: &str) -> Result<(), SimulateError> {
+        match self.resolve_set(s)? {
+            Setting::Input(..) => Ok(()),
+            Setting::Start(q, v) => Ok(self.system.check_start(&q, &v)?),
+        }
+    }
+
+    fn resolve_set(&self, s: &str) -> Result<Setting, SimulateError> {
+        let arg = SimulateError::Argument;
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| arg(format!("--set {s}: expected name=value")))?;
+        let name = name.trim();
+        if let Some(i) = self.system.input_index(name) {
+            let v: f64 = value
+                .trim()
+                .parse()
+                .map_err(|_| arg(format!("--set {s}: '{}' is not a number", value.trim())))?;
+            return Ok(Setting::Input(i, v));
+        }
+        let q = qualify(&self.single, name);
+        let kind = variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
+        let v = parse_value(value, &kind).map_err(|e| arg(format!("--set {s}: {e}")))?;
+        Ok(Setting::Start(q, v))
+    }
+
+    /// The full name (`comp.var`) a user's name stands for.
+    pub fn qualified(&self, name: &str) -> String {
+        qualify(&self.single, name)
+    }
+
+    /// Where the start values and constant inputs stand now.
+    pub fn mark(&self) -> Mark {
+        Mark {
+            starts: self.system.start_mark(),
+            constants: self.driver.constants.len(),
+        }
+    }
+
+    /// Resets every instance (fmi2Reset) and forgets what was set since
+    /// `mark`, so the system runs again as prepared.
+    pub fn reset(&mut self, mark: Mark) -> Result<(), SystemError> {
+        self.system.reset(mark.starts)?;
+        self.driver.constants.truncate(mark.constants);
+        Ok(())
+    }
+
+    /// A second prepared system over the same unpacked FMUs, with new
+    /// instances ([`System::duplicate`]).
+    pub fn duplicate(&self) -> Result<Prepared, SystemError> {
+        Ok(Prepared {
+            system: self.system.duplicate()?,
+            single: self.single.clone(),
+            _ssp: None,
+            options: self.options.clone(),
+            driver: self.driver.clone(),
+            notes: self.notes.clone(),
+        })
     }
 
     /// Runs to the stop time, rows to `sink` (flushed on failure).

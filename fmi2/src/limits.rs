@@ -49,6 +49,9 @@ pub const MAX_ARCHIVE_BYTES: u64 = 8 << 30;
 /// Communication steps of one run, unless the user raises it.
 pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
 
+/// Cases of one sweep study (each is listed before the first runs).
+pub const MAX_SWEEP_CASES: usize = 10_000_000;
+
 /// `n` as a short size for messages: `4 MiB`, `2 GiB`, `1000`.
 pub fn bytes(n: u64) -> String {
     match n {

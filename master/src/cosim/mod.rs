@@ -212,6 +212,10 @@ struct SystemInput {
     targets: Vec<Endpoint>,
 }
 
+/// A point in a system's list of start values ([`System::start_mark`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StartMark(usize);
+
 /// A system of connected FMUs.
 pub struct System {
     comps: Vec<Component>,
@@ -298,6 +302,89 @@ impl System {
             inst,
         });
         self.plan = None;
+        Ok(())
+    }
+
+    /// A second system like this one: the same FMUs (their unpacked files
+    /// and loaded binaries shared, not unpacked again), each with a new
+    /// instance, the same connections, system inputs, start values and
+    /// settings. A sweep gives each worker thread one.
+    pub fn duplicate(&self) -> Result<System, SystemError> {
+        let mut comps = Vec::with_capacity(self.comps.len());
+        for c in &self.comps {
+            let inst = c
+                .fmu
+                .instantiate(&c.name, false)
+                .map_err(|source| SystemError::Import {
+                    component: c.name.clone(),
+                    source,
+                })?;
+            comps.push(Component {
+                name: c.name.clone(),
+                fmu: c.fmu.clone(),
+                inst,
+            });
+        }
+        Ok(System {
+            comps,
+            conns: self.conns.clone(),
+            names: self.names.clone(),
+            inputs: self
+                .inputs
+                .iter()
+                .map(|i| SystemInput {
+                    name: i.name.clone(),
+                    targets: i.targets.clone(),
+                })
+                .collect(),
+            starts: self.starts.clone(),
+            plan: None,
+            warnings: Vec::new(),
+            max_steps: self.max_steps,
+            allow_non_finite: self.allow_non_finite,
+        })
+    }
+
+    /// The start value `comp.var` will be given: the last one set, else
+    /// the one its description declares (`None` when it declares none).
+    pub fn start_value(&self, what: &str) -> Result<Option<Value>, String> {
+        let (c, v) = self.lookup(what)?;
+        let end = Endpoint {
+            comp: c,
+            vr: v.value_reference,
+            ty: VarType::of(v),
+        };
+        if let Some((_, value)) = self.starts.iter().rev().find(|(e, _)| *e == end) {
+            return Ok(Some(value.clone()));
+        }
+        Ok(match &v.kind {
+            VariableKind::Real { start, .. } => start.map(Value::Real),
+            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
+                start.map(Value::Integer)
+            }
+            VariableKind::Boolean { start, .. } => start.map(Value::Boolean),
+            VariableKind::String { start, .. } => start.clone().map(Value::String),
+        })
+    }
+
+    /// Where the list of start values stands now, to come back to with
+    /// [`System::reset`].
+    pub fn start_mark(&self) -> StartMark {
+        StartMark(self.starts.len())
+    }
+
+    /// Puts every instance back where fmi2Instantiate left it (fmi2Reset)
+    /// and forgets the start values given since `mark`, so the system runs
+    /// again as it was built: a sweep reuses one set of instances for
+    /// every case. An instance that cannot be reset (one that reported
+    /// fmi2Fatal) is an error; the caller builds a new system.
+    pub fn reset(&mut self, mark: StartMark) -> Result<(), SystemError> {
+        for c in 0..self.comps.len() {
+            let r = self.comps[c].inst.reset();
+            self.call(c, 0.0, r)?;
+        }
+        self.starts.truncate(mark.0);
+        self.warnings.clear();
         Ok(())
     }
 
@@ -481,6 +568,20 @@ impl System {
     /// value, or a constant input). Type and causality are checked now;
     /// the FMU checks the value when [`System::initialize`] applies it.
     pub fn set_start(&mut self, what: &str, value: Value) -> Result<(), SystemError> {
+        let end = self.start_endpoint(what, &value)?;
+        // The last value given wins when the starts are applied in order;
+        // earlier ones stay, so that [`System::reset`] can go back to a mark.
+        self.starts.push((end, value));
+        Ok(())
+    }
+
+    /// Whether [`System::set_start`] would take `value` for `what`,
+    /// without taking it.
+    pub fn check_start(&self, what: &str, value: &Value) -> Result<(), SystemError> {
+        self.start_endpoint(what, value).map(|_| ())
+    }
+
+    fn start_endpoint(&self, what: &str, value: &Value) -> Result<Endpoint, SystemError> {
         let err = |reason: String| SystemError::Variable {
             what: what.to_string(),
             reason,
@@ -488,14 +589,14 @@ impl System {
         let (c, v) = self.lookup(what).map_err(err)?;
         let ty = VarType::of(v);
         let ok = matches!(
-            (ty, &value),
+            (ty, value),
             (VarType::Real, Value::Real(_))
                 | (VarType::Integer, Value::Integer(_))
                 | (VarType::Boolean, Value::Boolean(_))
                 | (VarType::String, Value::String(_))
         );
         if !ok {
-            let (kind, shown) = match &value {
+            let (kind, shown) = match value {
                 Value::Real(x) => ("a Real", format!("{x:?}")),
                 Value::Integer(i) => ("an Integer", i.to_string()),
                 Value::Boolean(b) => ("a Boolean", b.to_string()),
@@ -506,7 +607,7 @@ impl System {
                 ty.name()
             )));
         }
-        if matches!(&value, Value::String(t) if t.contains('\0')) {
+        if matches!(value, Value::String(t) if t.contains('\0')) {
             return Err(err(
                 "is a String; the value given holds a NUL byte, which no FMI string can carry"
                     .to_string(),
@@ -533,9 +634,7 @@ impl System {
                 )));
             }
         }
-        self.starts.retain(|(e, _)| *e != end);
-        self.starts.push((end, value));
-        Ok(())
+        Ok(end)
     }
 
     /// The Gauss-Seidel order, or the algebraic loop that prevents one.

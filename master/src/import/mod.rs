@@ -300,7 +300,11 @@ impl Api {
     }
 }
 
-/// An opened FMU: its extracted files, description and loaded binary.
+/// An opened FMU: its extracted files, description and loaded binary. A
+/// clone shares the files and the loaded binary (both stay until the last
+/// clone and instance are gone), so one unpacked FMU serves many
+/// instances, on any thread.
+#[derive(Clone)]
 pub struct Fmu {
     file: String,
     /// Shared with every instance: the files stay until the last instance

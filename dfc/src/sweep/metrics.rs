@@ -1,0 +1,144 @@
+//! Per-case metrics, computed as the rows come: a run of a sweep keeps no
+//! time history beyond what a metric needs (the settling time keeps its
+//! variable's samples, since the band is relative to the final value).
+
+use master::cosim::Sink;
+
+use super::study::{CheckedMetric, MetricKind};
+
+/// One metric's running state.
+#[derive(Debug, Clone)]
+struct Acc {
+    column: usize,
+    kind: MetricKind,
+    after: f64,
+    n: u64,
+    sum_sq: f64,
+    max: f64,
+    min: f64,
+    max_abs: f64,
+    first: f64,
+    last: f64,
+    /// `(time, value)`, for the settling time only.
+    history: Vec<(f64, f64)>,
+    start: f64,
+}
+
+/// A sink that measures a case: one accumulator per metric. When a
+/// divergence metric passes its limit, the sink stops the run (an I/O
+/// error the sweep recognises by [`MetricSink::diverged`]).
+#[derive(Debug, Clone)]
+pub struct MetricSink {
+    accs: Vec<Acc>,
+    /// The first divergence: (metric, time, value).
+    diverged: Option<(usize, f64, f64)>,
+}
+
+/// The message of the error that stops a diverged case.
+pub const DIVERGED: &str = "the case diverged";
+
+impl MetricSink {
+    /// A sink for `metrics`, whose variables are recorded in the run's
+    /// columns `columns` (positions in the run's record list).
+    pub fn new(metrics: &[CheckedMetric], columns: &[usize]) -> MetricSink {
+        MetricSink {
+            accs: metrics
+                .iter()
+                .zip(columns)
+                .map(|(m, &c)| Acc {
+                    column: c,
+                    kind: m.kind,
+                    after: m.after,
+                    n: 0,
+                    sum_sq: 0.0,
+                    max: f64::NEG_INFINITY,
+                    min: f64::INFINITY,
+                    max_abs: 0.0,
+                    first: f64::NAN,
+                    last: f64::NAN,
+                    history: Vec::new(),
+                    start: f64::NAN,
+                })
+                .collect(),
+            diverged: None,
+        }
+    }
+
+    /// Whether (and where) a divergence limit stopped the run.
+    pub fn diverged(&self) -> Option<(usize, f64, f64)> {
+        self.diverged
+    }
+
+    /// One value per metric. A diverged case reports 1 for its divergence
+    /// metrics and NaN for what the unfinished run cannot tell.
+    pub fn values(&self) -> Vec<f64> {
+        let stopped = self.diverged.is_some();
+        self.accs
+            .iter()
+            .map(|a| {
+                let diverged = matches!(a.kind, MetricKind::Diverged(_));
+                if diverged {
+                    return if stopped { 1.0 } else { 0.0 };
+                }
+                if stopped || a.n == 0 {
+                    return f64::NAN;
+                }
+                match a.kind {
+                    MetricKind::Diverged(_) => 0.0,
+                    MetricKind::Peak => a.max_abs,
+                    MetricKind::Rms => (a.sum_sq / a.n as f64).sqrt(),
+                    MetricKind::PeakToPeak => a.max - a.min,
+                    MetricKind::Final => a.last,
+                    MetricKind::Saturations => a.last - a.first,
+                    MetricKind::Overshoot => (a.max - a.last) / a.last.abs(),
+                    MetricKind::SettlingTime(band) => {
+                        let tol = band * a.last.abs();
+                        a.history
+                            .iter()
+                            .rev()
+                            .find(|(_, x)| (x - a.last).abs() > tol)
+                            .map_or(a.start, |(t, _)| *t)
+                    }
+                }
+            })
+            .collect()
+    }
+}
+
+impl Sink for MetricSink {
+    fn header(&mut self, _columns: &[String], _text_columns: &[usize]) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn row(&mut self, row: &[f64], _texts: &[String]) -> std::io::Result<()> {
+        let t = row[0];
+        for (k, a) in self.accs.iter_mut().enumerate() {
+            let x = row[a.column + 1];
+            if let MetricKind::Diverged(limit) = a.kind {
+                // NaN is past every limit.
+                let within = x.abs() <= limit;
+                if !within && self.diverged.is_none() {
+                    self.diverged = Some((k, t, x));
+                    return Err(std::io::Error::other(DIVERGED));
+                }
+            }
+            if t < a.after {
+                continue;
+            }
+            if a.n == 0 {
+                a.first = x;
+                a.start = t;
+            }
+            a.n += 1;
+            a.sum_sq += x * x;
+            a.max = a.max.max(x);
+            a.min = a.min.min(x);
+            a.max_abs = a.max_abs.max(x.abs());
+            a.last = x;
+            if matches!(a.kind, MetricKind::SettlingTime(_)) {
+                a.history.push((t, x));
+            }
+        }
+        Ok(())
+    }
+}
