@@ -607,6 +607,7 @@ fn run() -> Result<ExitCode> {
             let options = dfc::sweep::SweepOptions {
                 workers,
                 progress: std::io::stderr().is_terminal(),
+                cancel: None,
             };
             let report = dfc::sweep::run(study, &options).map_err(anyhow::Error::msg)?;
             emit(&report.text)?;

@@ -318,6 +318,9 @@ pub struct SweepOptions {
     pub workers: Option<usize>,
     /// Show a progress bar (on a terminal).
     pub progress: bool,
+    /// Set from elsewhere to stop handing out cases: the cases running
+    /// finish and are kept, the rest wait for the study to run again.
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Runs every case of `study` not yet in its results file, on worker
@@ -345,7 +348,14 @@ pub fn run(study: Arc<Study>, options: &SweepOptions) -> Result<SweepReport, Str
         std::thread::scope(|scope| {
             for mut runner in runners {
                 let (tx, queue, study) = (tx.clone(), queue.clone(), study.clone());
+                let cancel = options.cancel.clone();
                 scope.spawn(move || loop {
+                    if cancel
+                        .as_ref()
+                        .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+                    {
+                        break;
+                    }
                     let next = queue.lock().unwrap_or_else(|p| p.into_inner()).next();
                     let Some(i) = next else { break };
                     if tx.send(runner.run(&study.case(i))).is_err() {
