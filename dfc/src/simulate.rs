@@ -362,6 +362,16 @@ impl Prepared {
         })
     }
 
+    /// The system inputs' values at time `t` as a run would drive them:
+    /// start values, then the constants set, then the input table.
+    pub fn input_values(&mut self, t: f64) -> Vec<f64> {
+        let mut v: Vec<f64> = (0..self.system.input_names().len())
+            .map(|i| self.system.input_start(i))
+            .collect();
+        self.driver.fill(t, &mut v);
+        v
+    }
+
     /// Runs to the stop time, rows to `sink` (flushed on failure).
     pub fn run(&mut self, sink: &mut dyn Sink) -> Result<RunReport, SystemError> {
         let starts: Vec<f64> = (0..self.system.input_names().len())

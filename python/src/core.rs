@@ -116,17 +116,24 @@ fn w_to_z_points<'py>(py: Python<'py>, w: Vec<num_complex::Complex64>) -> Bound<
     complex_array(py, &z)
 }
 
-/// The w'-plane frequency `(2/h) tan(omega h / 2)` of a real frequency
-/// (rad/s), below the Nyquist frequency.
+/// The frequency in the w' plane, `(2/h) tan(omega h / 2)` (rad/s), of a
+/// real frequency `omega` (rad/s); with `prime=False` the w-plane one,
+/// `tan(omega h / 2)`.
 #[pyfunction]
-fn warp(omega: f64, h: f64) -> PyResult<f64> {
-    w_frequency(omega, h).map_err(numerics)
+#[pyo3(signature = (omega, h, prime=true))]
+fn warp(omega: f64, h: f64, prime: bool) -> PyResult<f64> {
+    let w = w_frequency(omega, h).map_err(numerics)?;
+    Ok(if prime { w * 2.0 / h } else { w })
 }
 
-/// The real frequency `(2/h) atan(nu h / 2)` of a w'-plane frequency.
+/// The real frequency (rad/s) of a w'-plane frequency `nu`,
+/// `(2/h) atan(nu h / 2)`; with `prime=False` of a w-plane one,
+/// `(2/h) atan(nu)`.
 #[pyfunction]
-fn unwarp(nu: f64, h: f64) -> PyResult<f64> {
-    from_w_frequency(nu, h).map_err(numerics)
+#[pyo3(signature = (nu, h, prime=true))]
+fn unwarp(nu: f64, h: f64, prime: bool) -> PyResult<f64> {
+    let w = if prime { nu * h / 2.0 } else { nu };
+    from_w_frequency(w, h).map_err(numerics)
 }
 
 /// The program-period model of a plant under a multirate sampling

@@ -27,17 +27,20 @@ const SIGNAL_CHECK: Duration = Duration::from_millis(100);
 fn prepare_error(e: SimulateError) -> PyErr {
     match e {
         SimulateError::Argument(m) => error(Kind::Argument, m),
-        other => {
-            let text = other.to_string();
-            // A name the system lacks is the caller's mistake.
-            let kind = if matches!(&other, SimulateError::System(master::cosim::SystemError::Variable { .. })) {
-                Kind::Argument
-            } else {
-                Kind::Simulation
-            };
-            error(kind, text)
-        }
+        SimulateError::System(e) => system_error(e),
+        other => error(Kind::Simulation, other.to_string()),
     }
+}
+
+/// A system's error: a name it lacks is the caller's mistake, the rest is
+/// the run's.
+fn system_error(e: master::cosim::SystemError) -> PyErr {
+    let kind = if matches!(e, master::cosim::SystemError::Variable { .. }) {
+        Kind::Argument
+    } else {
+        Kind::Simulation
+    };
+    error(kind, e.to_string())
 }
 
 fn mode_of(mode: &str) -> PyResult<Mode> {
@@ -176,7 +179,7 @@ fn simulate<'py>(
     let report = match outcome {
         Ok(r) => Some(r),
         Err(_) if interrupted => None,
-        Err(e) => return Err(error(Kind::Simulation, e.to_string())),
+        Err(e) => return Err(system_error(e)),
     };
     result_dict(py, sink.rec, interrupted, report, prepared.notes.clone())
 }
@@ -264,6 +267,8 @@ enum Phase {
 /// What a [`System`] holds, behind its lock.
 struct Hand {
     prepared: Prepared,
+    /// The system inputs' values, given to the FMUs at initialize.
+    inputs: Vec<f64>,
     mode: Mode,
     time: f64,
     phase: Phase,
@@ -302,10 +307,12 @@ impl System {
             max_steps: u64::MAX,
             allow_non_finite: true,
         };
-        let prepared = py.detach(|| prepare(&args)).map_err(prepare_error)?;
+        let mut prepared = py.detach(|| prepare(&args)).map_err(prepare_error)?;
+        let inputs = prepared.input_values(0.0);
         Ok(System {
             hand: std::sync::Mutex::new(Hand {
                 prepared,
+                inputs,
                 mode,
                 time: 0.0,
                 phase: Phase::Built,
@@ -363,7 +370,10 @@ impl System {
             let v: f64 = value
                 .extract()
                 .map_err(|_| error(Kind::Argument, format!("{name}: a system input takes a number")))?;
-            this.prepared.system_mut().set_input(i, v);
+            this.inputs[i] = v;
+            if this.phase == Phase::Running {
+                this.prepared.system_mut().set_input(i, v);
+            }
             return Ok(());
         }
         let kind = this
@@ -419,8 +429,9 @@ impl System {
         if !start.is_finite() {
             return Err(error(Kind::Argument, format!("initialize: start must be finite, got {start}")));
         }
+        let inputs = this.inputs.clone();
         let system = this.prepared.system_mut();
-        py.detach(|| system.initialize(start))
+        py.detach(|| system.initialize_with(start, Initial::Propagated, Some(&inputs)))
             .map_err(|e| error(Kind::Simulation, e.to_string()))?;
         this.time = start;
         this.phase = Phase::Running;

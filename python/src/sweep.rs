@@ -143,6 +143,12 @@ fn sweep_finish<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDi
     report_dict(py, &report)
 }
 
+/// How many sweep runners (opened systems) this process has made.
+#[pyfunction]
+fn sweep_runners_made() -> usize {
+    sweep::RUNNERS_MADE.load(Ordering::Relaxed)
+}
+
 /// Adds this module's functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_local, m)?)?;
@@ -151,5 +157,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_run_cases, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_append, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_finish, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_runners_made, m)?)?;
     Ok(())
 }

@@ -274,6 +274,11 @@ impl Runner {
 type Pool = HashMap<(PathBuf, String), Vec<Runner>>;
 static RUNNERS: Mutex<Option<Pool>> = Mutex::new(None);
 
+/// How many runners [`run_cases`] has made in this process: one per
+/// study and thread that ran cases at the same time, however many chunks
+/// it ran (what the Dask tests check).
+pub static RUNNERS_MADE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 /// Runs `indices` of `study` on a runner from this process's pool (made
 /// the first time), and returns their results in the order given.
 pub fn run_cases(
@@ -290,7 +295,11 @@ pub fn run_cases(
     };
     let mut runner = match taken {
         Some(r) => r,
-        None => Runner::new(study.clone())?,
+        None => {
+            let r = Runner::new(study.clone())?;
+            RUNNERS_MADE.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            r
+        }
     };
     let n = study.count() as usize;
     let mut out = Vec::with_capacity(indices.len());

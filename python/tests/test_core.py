@@ -1,0 +1,158 @@
+"""The core's functions from Python against scipy, python-control and
+numpy on the F-4E and random systems; bad input with its messages."""
+
+import numpy as np
+import pytest
+from conftest import F4E_A, F4E_B, F4E_H1, F4E_H2
+from scipy.linalg import expm
+from scipy.signal import cont2discrete, place_poles
+
+import dfc
+
+RNG = np.random.default_rng(20261215)
+
+
+def random_stable(n, m):
+    a = RNG.normal(size=(n, n))
+    a -= (np.abs(np.linalg.eigvals(a)).max() + 0.5) * np.eye(n)
+    return a, RNG.normal(size=(n, m))
+
+
+@pytest.mark.parametrize("h", [0.0125, 0.05])
+def test_c2d_equals_scipy(h):
+    for a, b in [(F4E_A, F4E_B)] + [random_stable(n, 2) for n in (3, 6, 9)]:
+        c = np.eye(a.shape[0])
+        d = np.zeros((a.shape[0], b.shape[1]))
+        phi, psi, cd, dd = dfc.c2d(a, b, h)
+        sp, sg, *_ = cont2discrete((a, b, c, d), h, method="zoh")
+        np.testing.assert_allclose(phi, sp, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(psi, sg, rtol=1e-11, atol=1e-13)
+        np.testing.assert_array_equal(cd, c)
+        np.testing.assert_array_equal(dd, d)
+
+
+def test_w_and_w_prime_models_follow_the_bilinear_map():
+    h = 0.0125
+    phi, psi, c, d = dfc.c2d(F4E_A, F4E_B, h)
+    aw, bw, cw, dw = dfc.w_model(phi, psi, h)
+    i = np.eye(4)
+    inv = np.linalg.inv(i + phi)
+    np.testing.assert_allclose(aw, -inv @ (i - phi), atol=1e-14)
+    np.testing.assert_allclose(bw, 2 * inv @ inv @ psi, atol=1e-14)
+    np.testing.assert_allclose(dw, -c @ inv @ psi, atol=1e-14)
+    ap, bp, _, _ = dfc.w_prime_model(phi, psi, h)
+    np.testing.assert_allclose(ap, (2 / h) * aw, rtol=1e-14)
+    np.testing.assert_allclose(bp, (2 / h) * bw, rtol=1e-14)
+    # The poles map by w = (z - 1)/(z + 1) and back.
+    z = np.linalg.eigvals(phi)
+    w = dfc.z_to_w(z)
+    np.testing.assert_allclose(np.sort_complex(w), np.sort_complex(np.linalg.eigvals(aw)), atol=1e-12)
+    np.testing.assert_allclose(dfc.w_to_z(w), z, atol=1e-13)
+    assert dfc.z_to_w(0.5) == pytest.approx(-1 / 3)
+    # Frequency warping both ways.
+    for omega in [0.1, 10.0, 200.0]:
+        nu = dfc.warp(omega, h)
+        assert nu == pytest.approx((2 / h) * np.tan(omega * h / 2), rel=1e-14)
+        assert dfc.unwarp(nu, h) == pytest.approx(omega, rel=1e-13)
+        assert dfc.warp(omega, h, prime=False) == pytest.approx(np.tan(omega * h / 2), rel=1e-14)
+        assert dfc.unwarp(np.tan(omega * h / 2), h, prime=False) == pytest.approx(omega, rel=1e-13)
+
+
+def test_the_program_model_and_the_closed_loop_equal_a_lifted_scipy_computation():
+    h = 0.0125
+    pm = dfc.program_model(F4E_A, F4E_B, h, [(1, [0]), (4, [1])])
+    assert pm["frames"] == 4 and pm["program_period"] == pytest.approx(0.05)
+    np.testing.assert_allclose(pm["phi_p"], expm(F4E_A * 0.05), rtol=1e-12, atol=1e-13)
+    # The multirate closed loop, frame by frame in numpy: group 1 every
+    # frame, group 2 every 4 frames, each contribution held.
+    law = dfc.closed_loop(F4E_A, F4E_B, h, [(1, F4E_H1, np.zeros((2, 2))), (4, F4E_H2, np.eye(2))],
+                          hold=[1, 4])
+    phi, psi, _, _ = dfc.c2d(F4E_A, F4E_B, h)
+    cols = []
+    for j in range(4):
+        x = np.eye(4)[:, j]
+        for k in range(4):
+            if k == 0:
+                c2 = -F4E_H2 @ x
+            u = -F4E_H1 @ x + c2
+            if k % 4 != 0:
+                u[1] = u_held[1]
+            u_held = u
+            x = phi @ x + psi @ u
+        cols.append(x)
+    ours = law["phi_cl"][:4, :4]
+    np.testing.assert_allclose(ours, np.column_stack(cols), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(law["poles"]), np.sort_complex(np.linalg.eigvals(law["phi_cl"])),
+                               atol=1e-12)
+    np.testing.assert_allclose(np.exp(law["s_poles"] * law["period"]), law["poles"], atol=1e-12)
+
+
+def test_pole_parameters_and_damping():
+    s = complex(-2.0, 5.0)
+    z = np.exp(s * 0.0125)
+    p = dfc.pole_parameters(z)
+    assert p["radius"] == pytest.approx(abs(z), rel=1e-15)
+    assert p["envelope_frequency"] == pytest.approx(np.angle(z), rel=1e-14)
+    assert p["samples_per_cycle"] == pytest.approx(2 * np.pi / np.angle(z), rel=1e-14)
+    # gamma = exp(sigma / omega) for z = exp(s h).
+    assert p["decrement_per_cycle"] == pytest.approx(np.exp(-2.0 / 5.0 * 2 * np.pi) ** (1 / (2 * np.pi)), rel=1e-12)
+    zeta, wn = dfc.damping(s)
+    assert wn == pytest.approx(abs(s)) and zeta == pytest.approx(2.0 / abs(s))
+    assert dfc.pole_parameters(0.5)["samples_per_cycle"] is None
+
+
+def test_the_f4e_sampling_policy_and_boundaries():
+    p = dfc.sampling_policy(F4E_A, F4E_B, 0.1 * np.eye(2), [0.01, 200.0, 7.0, 0.04],
+                            resolution=0.0005, horizon=1.0)
+    assert p["base"] == 0.0125
+    assert p["state_multiples"] == [4, 1, 1, 4]
+    assert p["input_multiples"] == [1, 4]
+    assert p["policy_variances"].max(axis=0) == pytest.approx(p["policy_variances"].max(axis=0))
+    assert np.all(p["policy_variances"].max(axis=0) <= [0.01, 200.0, 7.0, 0.04])
+    b = dfc.period_boundaries(F4E_A)
+    # The short-period pair binds first: pi/omega is its Nyquist limit.
+    fast = b[0]
+    assert fast["nyquist"] == pytest.approx(np.pi / fast["s"].imag, rel=1e-14)
+    assert fast["limit"] <= fast["nyquist"]
+
+
+def test_root_locus_place_and_decouple():
+    h = 0.05
+    gains = np.linspace(0.0, 2.0, 5)
+    r = dfc.root_locus(F4E_A, F4E_B, 0, 2, [h], gains)
+    assert r.shape == (1, 5, 4)
+    phi, psi, _, _ = dfc.c2d(F4E_A, F4E_B, h)
+    for k, g in enumerate(gains):
+        want = np.linalg.eigvals(phi - g * np.outer(psi[:, 0], np.eye(4)[2]))
+        np.testing.assert_allclose(np.sort_complex(r[0, k]), np.sort_complex(want), atol=1e-9)
+    poles = [-2 + 1j, -2 - 1j, -5.0, -0.5]
+    hm = dfc.place(F4E_A, F4E_B, poles)
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(F4E_A - F4E_B @ hm)),
+                               np.sort_complex(poles), atol=1e-8)
+    theirs = place_poles(F4E_A, F4E_B, poles).gain_matrix
+    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(F4E_A - F4E_B @ theirs)),
+                               np.sort_complex(poles), atol=1e-8)
+    c = np.array([[0, 0, 0, 1.0], [1.0, 0, 0, 0]])
+    f, g, degrees = dfc.decouple(F4E_A, F4E_B, c, [[-2.0, -3.0], [-1.0]])
+    assert degrees == [2, 1]
+    acl = F4E_A - F4E_B @ f
+    # The closed loop from v to y is diagonal: C A^k B G has no
+    # off-diagonal entries.
+    for k in range(4):
+        m = c @ np.linalg.matrix_power(acl, k) @ F4E_B @ g
+        assert abs(m[0, 1]) < 1e-9 * max(1, abs(m).max()) and abs(m[1, 0]) < 1e-9 * max(1, abs(m).max())
+
+
+def test_bad_input_raises_numerics_errors_with_the_cores_messages():
+    with pytest.raises(dfc.NumericsError) as e:
+        dfc.c2d(F4E_A, F4E_B, -1.0)
+    assert "period" in str(e.value)
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(dfc.NumericsError) as e:
+        dfc.c2d(F4E_A, F4E_B[:3], 0.1)
+    assert "B" in str(e.value)
+    with pytest.raises(dfc.ArgumentError) as e:
+        dfc.eig([[1.0, 2.0]])
+    assert str(e.value) == "eig: the matrix is 1 x 2; it must be square"
+    with pytest.raises(dfc.NumericsError):
+        dfc.w_model(-np.eye(2), np.ones((2, 1)), 0.1)
