@@ -211,6 +211,7 @@ fn run() -> Result<ExitCode> {
                 eprintln!("xtask: packaged {}", p.display());
             }
             let header = write_header(&root)?;
+            install_python_package(&root, &py)?;
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut child = Command::new(cargo)
                 .current_dir(&root)
@@ -236,8 +237,25 @@ fn run() -> Result<ExitCode> {
                 }
             }
             let status = child.wait().context("waiting for cargo test")?;
+            // The Python package's tests, against the same FMUs and binary.
+            let mut pytest = Command::new(&py)
+                .current_dir(root.join("python"))
+                .args(["-m", "pytest", "tests", "-q", "-p", "no:cacheprovider"])
+                .env("DFC_FMU_DIR", &fmu_dir)
+                .env("DFC_BINARY_DIR", &bin)
+                .stdout(Stdio::piped())
+                .spawn()
+                .context("could not start pytest")?;
+            if let Some(out) = pytest.stdout.take() {
+                for line in BufReader::new(out).lines() {
+                    let line = line.context("reading pytest output")?;
+                    println!("{line}");
+                    totals.add_pytest(&line);
+                }
+            }
+            let py_status = pytest.wait().context("waiting for pytest")?;
             println!("tests: {} passed, {} failed", totals.passed, totals.failed);
-            Ok(if status.success() {
+            Ok(if status.success() && py_status.success() {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::FAILURE
@@ -422,6 +440,66 @@ impl Totals {
     }
 }
 
+impl Totals {
+    /// pytest's closing line: `3 failed, 40 passed, 1 error in 5.2s`.
+    fn add_pytest(&mut self, line: &str) {
+        let Some((counts, _)) = line.rsplit_once(" in ") else {
+            return;
+        };
+        for part in counts.trim_matches('=').trim().split(", ") {
+            let mut words = part.split_whitespace();
+            let (Some(count), Some(kind), None) = (words.next(), words.next(), words.next()) else {
+                return;
+            };
+            let Ok(count) = count.parse::<u64>() else {
+                return;
+            };
+            match kind {
+                "passed" => self.passed += count,
+                "failed" | "error" | "errors" => self.failed += count,
+                _ => {}
+            }
+        }
+    }
+}
+
+/// Builds the Python package's wheel with maturin (release, abi3) and
+/// installs it into the test environment, replacing any older build.
+fn install_python_package(root: &Path, py: &Path) -> Result<()> {
+    let wheels = root.join("target").join("wheels");
+    let _ = std::fs::remove_dir_all(&wheels);
+    run_checked(
+        Command::new(py)
+            .current_dir(root)
+            .args(["-m", "maturin", "build", "--release", "--quiet", "-m"])
+            .arg(root.join("python").join("Cargo.toml"))
+            .arg("-o")
+            .arg(&wheels),
+        "maturin build --release -m python/Cargo.toml",
+    )?;
+    let wheel = std::fs::read_dir(&wheels)
+        .with_context(|| format!("reading {}", wheels.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|e| e == "whl"))
+        .with_context(|| format!("maturin left no wheel in {}", wheels.display()))?;
+    run_checked(
+        Command::new(py)
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "--force-reinstall",
+                "--no-deps",
+            ])
+            .arg(&wheel),
+        "pip install the dfc wheel",
+    )?;
+    eprintln!("xtask: installed {}", wheel.display());
+    Ok(())
+}
+
 /// The workspace root: the parent of this crate's manifest directory.
 fn workspace_root() -> Result<PathBuf> {
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -537,5 +615,15 @@ mod tests {
         t.add("test result: FAILED. 3 passed; 2 failed; 0 ignored; 0 measured; 0 filtered out");
         t.add("test foo ... ok");
         assert_eq!((t.passed, t.failed), (11, 2));
+    }
+
+    #[test]
+    fn totals_add_up_pytest_summaries() {
+        let mut t = Totals::default();
+        t.add_pytest("17 passed in 2.40s");
+        t.add_pytest("1 failed, 16 passed, 2 errors in 3.1s");
+        t.add_pytest("=== 4 passed, 1 warning in 0.5s ===");
+        t.add_pytest("tests/test_core.py .......   [100%]");
+        assert_eq!((t.passed, t.failed), (37, 3));
     }
 }

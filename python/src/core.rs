@@ -24,7 +24,12 @@ type Vector<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 
 /// `(A, B, C, D)` as a continuous system; `C` defaults to the identity
 /// (state output) and `D` to zero.
-fn continuous(a: &Matrix<'_>, b: &Matrix<'_>, c: Option<&Matrix<'_>>, d: Option<&Matrix<'_>>) -> PyResult<Continuous> {
+fn continuous(
+    a: &Matrix<'_>,
+    b: &Matrix<'_>,
+    c: Option<&Matrix<'_>>,
+    d: Option<&Matrix<'_>>,
+) -> PyResult<Continuous> {
     let (a, b) = (matrix(a), matrix(b));
     let n = a.nrows();
     let c = matrix_or(c).unwrap_or_else(|| DMatrix::identity(n, n));
@@ -71,7 +76,15 @@ fn plane<'py>(
     let d = matrix_or(d.as_ref()).unwrap_or_else(|| DMatrix::zeros(c.nrows(), psi.ncols()));
     let sys = Discrete::new(phi, psi, c, d, h).map_err(numerics)?;
     let m = if prime { to_w_prime(&sys) } else { to_w(&sys) }.map_err(numerics)?;
-    pyo3::types::PyTuple::new(py, [array(py, &m.a), array(py, &m.b), array(py, &m.c), array(py, &m.d)])
+    pyo3::types::PyTuple::new(
+        py,
+        [
+            array(py, &m.a),
+            array(py, &m.b),
+            array(py, &m.c),
+            array(py, &m.d),
+        ],
+    )
 }
 
 /// The w-plane model `(A_w, B_w, C_w, D_w)` of a discrete model.
@@ -104,14 +117,20 @@ fn w_prime_model<'py>(
 
 /// `w = (z - 1) / (z + 1)` of each z.
 #[pyfunction]
-fn z_to_w_points<'py>(py: Python<'py>, z: Vec<num_complex::Complex64>) -> Bound<'py, PyArray1<num_complex::Complex64>> {
+fn z_to_w_points<'py>(
+    py: Python<'py>,
+    z: Vec<num_complex::Complex64>,
+) -> Bound<'py, PyArray1<num_complex::Complex64>> {
     let w: Vec<Complex<f64>> = complexes(&z).into_iter().map(z_to_w).collect();
     complex_array(py, &w)
 }
 
 /// `z = (1 + w) / (1 - w)` of each w.
 #[pyfunction]
-fn w_to_z_points<'py>(py: Python<'py>, w: Vec<num_complex::Complex64>) -> Bound<'py, PyArray1<num_complex::Complex64>> {
+fn w_to_z_points<'py>(
+    py: Python<'py>,
+    w: Vec<num_complex::Complex64>,
+) -> Bound<'py, PyArray1<num_complex::Complex64>> {
     let z: Vec<Complex<f64>> = complexes(&w).into_iter().map(w_to_z).collect();
     complex_array(py, &z)
 }
@@ -197,7 +216,9 @@ fn closed_loop<'py>(
     if let Some(hold) = hold {
         law = law.with_input_hold(hold).map_err(numerics)?;
     }
-    let cl = py.detach(|| ClosedLoopProgram::new(&sys, &law)).map_err(numerics)?;
+    let cl = py
+        .detach(|| ClosedLoopProgram::new(&sys, &law))
+        .map_err(numerics)?;
     let poles = eigenvalues(&cl.phi_cl, "Phi_cl").map_err(numerics)?;
     let s = continuous_poles(&poles, cl.period).map_err(numerics)?;
     let out = PyDict::new(py);
@@ -215,7 +236,10 @@ fn closed_loop<'py>(
 /// `natural_frequency`, `resonance_magnification`, `resonance_frequency`
 /// (None where a parameter is undefined).
 #[pyfunction]
-fn pole_parameters<'py>(py: Python<'py>, z: num_complex::Complex64) -> PyResult<Bound<'py, PyDict>> {
+fn pole_parameters<'py>(
+    py: Python<'py>,
+    z: num_complex::Complex64,
+) -> PyResult<Bound<'py, PyDict>> {
     let p = PoleParameters::of(Complex::new(z.re, z.im)).map_err(numerics)?;
     let out = PyDict::new(py);
     out.set_item("radius", p.radius)?;
@@ -346,10 +370,7 @@ fn root_locus_z<'py>(
     let roots = py
         .detach(|| root_locus(&sys, input, output, &periods, &gains))
         .map_err(numerics)?;
-    let n = roots
-        .first()
-        .and_then(|p| p.first())
-        .map_or(0, |g| g.len());
+    let n = roots.first().and_then(|p| p.first()).map_or(0, |g| g.len());
     let arr = numpy::ndarray::Array3::from_shape_fn((roots.len(), gains.len(), n), |(i, j, k)| {
         let z = roots[i][j][k];
         num_complex::Complex64::new(z.re, z.im)
@@ -396,12 +417,19 @@ fn decouple<'py>(
 
 /// The eigenvalues of a square matrix.
 #[pyfunction]
-fn eig<'py>(py: Python<'py>, m: Matrix<'py>) -> PyResult<Bound<'py, PyArray1<num_complex::Complex64>>> {
+fn eig<'py>(
+    py: Python<'py>,
+    m: Matrix<'py>,
+) -> PyResult<Bound<'py, PyArray1<num_complex::Complex64>>> {
     let m = matrix(&m);
     if m.nrows() != m.ncols() {
         return Err(error(
             Kind::Argument,
-            format!("eig: the matrix is {} x {}; it must be square", m.nrows(), m.ncols()),
+            format!(
+                "eig: the matrix is {} x {}; it must be square",
+                m.nrows(),
+                m.ncols()
+            ),
         ));
     }
     let v = eigenvalues(&m, "matrix").map_err(numerics)?;

@@ -122,11 +122,15 @@ fn table(
                 ));
             }
             let rows: Vec<Vec<f64>> = v.rows().into_iter().map(|r| r.to_vec()).collect();
-            let t = InputTable::new(names, rows).map_err(|e| error(Kind::Argument, format!("inputs: {e}")))?;
+            let t = InputTable::new(names, rows)
+                .map_err(|e| error(Kind::Argument, format!("inputs: {e}")))?;
             Ok(Some(("inputs".to_string(), t)))
         }
         (None, None) => Ok(None),
-        _ => Err(error(Kind::Argument, "inputs: give names and rows together")),
+        _ => Err(error(
+            Kind::Argument,
+            "inputs: give names and rows together",
+        )),
     }
 }
 
@@ -226,12 +230,19 @@ fn result_dict<'py>(
 }
 
 /// A Python value as one of ours, for a variable of `kind`.
-fn value_for(kind: &fmi2::description::VariableKind, v: &Bound<'_, PyAny>, name: &str) -> PyResult<Value> {
+fn value_for(
+    kind: &fmi2::description::VariableKind,
+    v: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<Value> {
     use fmi2::description::VariableKind as K;
     let bad = |what: &str| {
         error(
             Kind::Argument,
-            format!("{name}: expected {what}, got {}", v.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())),
+            format!(
+                "{name}: expected {what}, got {}",
+                v.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+            ),
         )
     };
     Ok(match kind {
@@ -240,7 +251,10 @@ fn value_for(kind: &fmi2::description::VariableKind, v: &Bound<'_, PyAny>, name:
             if v.is_instance_of::<pyo3::types::PyBool>() {
                 return Err(bad("an integer"));
             }
-            Value::Integer(v.extract::<i32>().map_err(|_| bad("an integer (32 bits)"))?)
+            Value::Integer(
+                v.extract::<i32>()
+                    .map_err(|_| bad("an integer (32 bits)"))?,
+            )
         }
         K::Boolean { .. } => Value::Boolean(v.extract::<bool>().map_err(|_| bad("a bool"))?),
         K::String { .. } => Value::String(v.extract::<String>().map_err(|_| bad("a str"))?),
@@ -251,7 +265,10 @@ fn value_to_py(py: Python<'_>, v: Value) -> PyResult<Py<PyAny>> {
     Ok(match v {
         Value::Real(x) => x.into_pyobject(py)?.into_any().unbind(),
         Value::Integer(i) => i.into_pyobject(py)?.into_any().unbind(),
-        Value::Boolean(b) => pyo3::types::PyBool::new(py, b).to_owned().into_any().unbind(),
+        Value::Boolean(b) => pyo3::types::PyBool::new(py, b)
+            .to_owned()
+            .into_any()
+            .unbind(),
         Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
     })
 }
@@ -331,7 +348,12 @@ impl System {
     fn inputs(&self) -> Vec<String> {
         let mut guard = self.lock();
         let this = &mut *guard;
-        this.prepared.system().input_names().iter().map(|s| s.to_string()).collect()
+        this.prepared
+            .system()
+            .input_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
     }
 
     /// Every component output, `comp.var`.
@@ -367,9 +389,12 @@ impl System {
         this.check_open("set")?;
         let q = this.prepared.qualified(name);
         if let Some(i) = this.prepared.system().input_index(name) {
-            let v: f64 = value
-                .extract()
-                .map_err(|_| error(Kind::Argument, format!("{name}: a system input takes a number")))?;
+            let v: f64 = value.extract().map_err(|_| {
+                error(
+                    Kind::Argument,
+                    format!("{name}: a system input takes a number"),
+                )
+            })?;
             this.inputs[i] = v;
             if this.phase == Phase::Running {
                 this.prepared.system_mut().set_input(i, v);
@@ -405,7 +430,10 @@ impl System {
         let mut guard = self.lock();
         let this = &mut *guard;
         if this.phase == Phase::Built {
-            return Err(error(Kind::Argument, format!("get {name}: call initialize() first")));
+            return Err(error(
+                Kind::Argument,
+                format!("get {name}: call initialize() first"),
+            ));
         }
         let q = this.prepared.qualified(name);
         let t = this.time;
@@ -424,10 +452,16 @@ impl System {
         let mut guard = self.lock();
         let this = &mut *guard;
         if this.phase != Phase::Built {
-            return Err(error(Kind::Argument, "initialize: the system is already initialised"));
+            return Err(error(
+                Kind::Argument,
+                "initialize: the system is already initialised",
+            ));
         }
         if !start.is_finite() {
-            return Err(error(Kind::Argument, format!("initialize: start must be finite, got {start}")));
+            return Err(error(
+                Kind::Argument,
+                format!("initialize: start must be finite, got {start}"),
+            ));
         }
         let inputs = this.inputs.clone();
         let system = this.prepared.system_mut();
@@ -451,7 +485,10 @@ impl System {
             ));
         }
         if !(h.is_finite() && h > 0.0) {
-            return Err(error(Kind::Argument, format!("step: h must be a positive number of seconds, got {h}")));
+            return Err(error(
+                Kind::Argument,
+                format!("step: h must be a positive number of seconds, got {h}"),
+            ));
         }
         let (mode, start) = (this.mode, this.time);
         let system = this.prepared.system_mut();
@@ -473,7 +510,10 @@ impl System {
         let mut guard = self.lock();
         let this = &mut *guard;
         if this.phase != Phase::Running {
-            return Err(error(Kind::Argument, "terminate: the system is not running"));
+            return Err(error(
+                Kind::Argument,
+                "terminate: the system is not running",
+            ));
         }
         let t = this.time;
         this.phase = Phase::Ended;
@@ -518,12 +558,20 @@ impl System {
 
 impl Hand {
     fn components(&self) -> Vec<String> {
-        self.prepared.system().components().iter().map(|s| s.to_string()).collect()
+        self.prepared
+            .system()
+            .components()
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
     }
 
     fn check_open(&self, what: &str) -> PyResult<()> {
         if self.phase == Phase::Ended {
-            return Err(error(Kind::Argument, format!("{what}: the system has been terminated (reset() to run again)")));
+            return Err(error(
+                Kind::Argument,
+                format!("{what}: the system has been terminated (reset() to run again)"),
+            ));
         }
         Ok(())
     }

@@ -107,8 +107,22 @@ fn sweep_info<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict
     d.set_item("columns", study.columns())?;
     d.set_item("out", study.out.clone())?;
     d.set_item("results", study.out.join("results.csv"))?;
-    d.set_item("factors", study.factors.iter().map(|f| f.column.clone()).collect::<Vec<_>>())?;
-    d.set_item("metrics", study.metrics.iter().map(|m| m.name.clone()).collect::<Vec<_>>())?;
+    d.set_item(
+        "factors",
+        study
+            .factors
+            .iter()
+            .map(|f| f.column.clone())
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "metrics",
+        study
+            .metrics
+            .iter()
+            .map(|m| m.name.clone())
+            .collect::<Vec<_>>(),
+    )?;
     Ok(d)
 }
 
@@ -116,7 +130,12 @@ fn sweep_info<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict
 /// task: the text travels with the task) on this process's runners, and
 /// returns their results-file lines.
 #[pyfunction]
-fn sweep_run_cases(py: Python<'_>, path: PathBuf, text: String, indices: Vec<usize>) -> PyResult<Vec<String>> {
+fn sweep_run_cases(
+    py: Python<'_>,
+    path: PathBuf,
+    text: String,
+    indices: Vec<usize>,
+) -> PyResult<Vec<String>> {
     let study = Arc::new(Study::parse(&path, &text).map_err(study_error)?);
     py.detach(|| sweep::run_cases(&study, &text, &indices))
         .map(|rs| rs.iter().map(sweep::results::row_text).collect())

@@ -382,6 +382,10 @@ impl System {
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.reset();
             self.call(c, 0.0, r)?;
+            // What the FMU logged before is another run's: an error of the
+            // next run must carry its own lines only, whatever ran before.
+            drop(self.comps[c].inst.take_warnings());
+            drop(self.comps[c].inst.take_log());
         }
         self.starts.truncate(mark.0);
         self.warnings.clear();
