@@ -8,6 +8,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use packaging::PackageError;
+
 use sampled_data::analysis::damping_and_frequency;
 use sampled_data::c2d::{continuous_poles, eigenvalues, zoh};
 use sampled_data::multirate::{ClosedLoopProgram, FeedbackGroup, MultirateLaw};
@@ -66,6 +68,75 @@ pub const BITS: [Option<u32>; 4] = [None, Some(8), Some(10), Some(12)];
 
 /// Plant communication step.
 pub const PLANT_STEP: f64 = 0.0005;
+
+/// Packages every FMU variant the case study runs into `out_dir`:
+/// `Aircraft.fmu`, `Law_<law>.fmu` and `ADC_<law>_<bits>.fmu` /
+/// `DAC_<law>_<bits>.fmu` (bits `ideal`, 8, 10, 12), from the cdylibs in
+/// `binary_dir`.
+pub fn package(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
+    let io = |what: String, source: std::io::Error| PackageError::Io { what, source };
+    use fmu_controller::config::ControllerConfig;
+    use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
+    let tmp = out_dir.join("configs");
+    std::fs::create_dir_all(&tmp).map_err(|e| io(format!("creating {}", tmp.display()), e))?;
+    let mut out = vec![packaging::package_plant(
+        None,
+        None,
+        &binary_dir.join("libfmu_plant_export.so"),
+        out_dir,
+    )?];
+    let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
+    for Law {
+        name: law,
+        base,
+        sas: n1,
+        decoupling: n2,
+        adc: adc_periods,
+        dac: dac_periods,
+    } in LAWS
+    {
+        let mut c = ControllerConfig {
+            name: format!("Law_{law}"),
+            base_period: base,
+            ..ControllerConfig::default()
+        };
+        c.groups[0].multiple = Some(n1);
+        c.groups[1].multiple = Some(n2);
+        let path = tmp.join(format!("{}.toml", c.name));
+        std::fs::write(&path, c.to_toml())
+            .map_err(|e| io(format!("writing {}", path.display()), e))?;
+        out.push(packaging::package_controller(
+            Some(&path),
+            None,
+            &binary_dir.join("libfmu_controller_export.so"),
+            out_dir,
+        )?);
+        for bits in BITS {
+            let tag = bits.map_or("ideal".to_string(), |b| b.to_string());
+            for (mut cfg, periods, kind) in [
+                (ZohConfig::adc(), adc_periods.to_vec(), "ADC"),
+                (ZohConfig::dac(), dac_periods.to_vec(), "DAC"),
+            ] {
+                cfg.name = format!("{kind}_{law}_{tag}");
+                for (ch, p) in cfg.channels.iter_mut().zip(periods) {
+                    ch.period = p;
+                    ch.bits = bits.map_or(Bits::Ideal(IdealTag::None), Bits::Bits);
+                }
+                let path = tmp.join(format!("{}.toml", cfg.name));
+                std::fs::write(&path, cfg.to_toml())
+                    .map_err(|e| io(format!("writing {}", path.display()), e))?;
+                out.push(packaging::package_quantiser(
+                    Some(&path),
+                    ZohConfig::adc(),
+                    None,
+                    &q,
+                    out_dir,
+                )?);
+            }
+        }
+    }
+    Ok(out)
+}
 
 /// What one run measured.
 #[derive(Debug, Clone, PartialEq)]

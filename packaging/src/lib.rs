@@ -11,8 +11,6 @@
 //! written, and the archive is written to a temporary file renamed into
 //! place at the end, so a failure never leaves a partial `.fmu` behind.
 
-pub mod header;
-
 pub use fmu_zoh_quantiser::config::ZohConfig as QuantiserConfig;
 
 use std::io::Write;
@@ -425,71 +423,4 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
     all.push(ssp);
     all.extend(closed);
     Ok(all)
-}
-
-/// Packages every FMU variant the case study runs into `out_dir`:
-/// `Aircraft.fmu`, `Law_<law>.fmu` and `ADC_<law>_<bits>.fmu` /
-/// `DAC_<law>_<bits>.fmu` (bits `ideal`, 8, 10, 12), from the cdylibs in
-/// `binary_dir`.
-pub fn package_case_study(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
-    use fmu_controller::config::ControllerConfig;
-    use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
-    let tmp = out_dir.join("configs");
-    std::fs::create_dir_all(&tmp).map_err(io(format!("creating {}", tmp.display())))?;
-    let mut out = vec![package_plant(
-        None,
-        None,
-        &binary_dir.join("libfmu_plant_export.so"),
-        out_dir,
-    )?];
-    let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
-    for dfc::case_study::Law {
-        name: law,
-        base,
-        sas: n1,
-        decoupling: n2,
-        adc: adc_periods,
-        dac: dac_periods,
-    } in dfc::case_study::LAWS
-    {
-        let mut c = ControllerConfig {
-            name: format!("Law_{law}"),
-            base_period: base,
-            ..ControllerConfig::default()
-        };
-        c.groups[0].multiple = Some(n1);
-        c.groups[1].multiple = Some(n2);
-        let path = tmp.join(format!("{}.toml", c.name));
-        std::fs::write(&path, c.to_toml()).map_err(io(format!("writing {}", path.display())))?;
-        out.push(package_controller(
-            Some(&path),
-            None,
-            &binary_dir.join("libfmu_controller_export.so"),
-            out_dir,
-        )?);
-        for bits in dfc::case_study::BITS {
-            let tag = bits.map_or("ideal".to_string(), |b| b.to_string());
-            for (mut cfg, periods, kind) in [
-                (ZohConfig::adc(), adc_periods.to_vec(), "ADC"),
-                (ZohConfig::dac(), dac_periods.to_vec(), "DAC"),
-            ] {
-                cfg.name = format!("{kind}_{law}_{tag}");
-                for (ch, p) in cfg.channels.iter_mut().zip(periods) {
-                    ch.period = p;
-                    ch.bits = bits.map_or(Bits::Ideal(IdealTag::None), Bits::Bits);
-                }
-                let path = tmp.join(format!("{}.toml", cfg.name));
-                std::fs::write(&path, cfg.to_toml())
-                    .map_err(io(format!("writing {}", path.display())))?;
-                out.push(package_quantiser(
-                    Some(&path),
-                    ZohConfig::adc(),
-                    None,
-                    &q,
-                    out_dir,
-                )?);
-            }
-        }
-    }
-    Ok(out)
 }

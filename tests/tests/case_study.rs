@@ -13,7 +13,7 @@ use sampled_data::DMatrix;
 fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     let dir = scratch("case-study");
     let fmus = dir.join("fmus");
-    let files = packaging::package_case_study(&binary_dir(), &fmus).unwrap();
+    let files = dfc::case_study::package(&binary_dir(), &fmus).unwrap();
     assert_eq!(files.len(), 1 + 3 * (1 + 2 * 4));
     let out = dir.join("out");
     // Short runs keep the test quick; the real study uses 1 s and 10 s.

@@ -7,6 +7,8 @@
 //! environment's interpreter, so the cross-checks against scipy (and later
 //! fmpy) find what they need. Arguments after `--` go to `cargo test`.
 
+mod header;
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
@@ -114,7 +116,7 @@ fn run() -> Result<ExitCode> {
         Cmd::CaseStudy => {
             let bin = build_fmu_binaries(&root)?;
             let fmus = root.join("target").join("fmu").join("case-study");
-            let n = packaging::package_case_study(&bin, &fmus)?.len();
+            let n = dfc::case_study::package(&bin, &fmus)?.len();
             eprintln!("xtask: packaged {n} FMUs into {}", fmus.display());
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let status = Command::new(cargo)
@@ -505,12 +507,12 @@ fn workspace_root() -> Result<PathBuf> {
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     here.parent()
         .map(Path::to_path_buf)
-        .context("the packaging crate has no parent directory")
+        .context("the xtask crate has no parent directory")
 }
 
 /// Writes the generated C header; returns its path.
 fn write_header(root: &Path) -> Result<PathBuf> {
-    let text = packaging::header::generate().map_err(anyhow::Error::msg)?;
+    let text = header::generate().map_err(anyhow::Error::msg)?;
     let dir = root.join("target").join("fmu").join("include");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = dir.join("dfc_fmi2.h");
