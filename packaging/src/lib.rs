@@ -175,6 +175,8 @@ pub trait Packable: Sized {
     const SEMANTICS: &'static str;
     /// Reads the configuration file.
     fn read(path: &Path) -> Result<Self, String>;
+    /// Parses configuration text; `file` names it in errors.
+    fn parse(file: &str, text: &str) -> Result<Self, String>;
     /// The model name (and identifier), to rename.
     fn name_mut(&mut self) -> &mut String;
     /// Validates and describes; `file` names the source in errors.
@@ -187,6 +189,9 @@ impl Packable for fmu_plant::config::PlantConfig {
     const SEMANTICS: &'static str = PLANT_SEMANTICS;
     fn read(path: &Path) -> Result<Self, String> {
         Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn parse(file: &str, text: &str) -> Result<Self, String> {
+        Self::from_toml(file, text).map_err(|e| e.to_string())
     }
     fn name_mut(&mut self) -> &mut String {
         &mut self.name
@@ -205,6 +210,9 @@ impl Packable for fmu_zoh_quantiser::config::ZohConfig {
     fn read(path: &Path) -> Result<Self, String> {
         Self::from_file(path).map_err(|e| e.to_string())
     }
+    fn parse(file: &str, text: &str) -> Result<Self, String> {
+        Self::from_toml(file, text).map_err(|e| e.to_string())
+    }
     fn name_mut(&mut self) -> &mut String {
         &mut self.name
     }
@@ -221,6 +229,9 @@ impl Packable for fmu_controller::config::ControllerConfig {
     const SEMANTICS: &'static str = CONTROLLER_SEMANTICS;
     fn read(path: &Path) -> Result<Self, String> {
         Self::from_file(path).map_err(|e| e.to_string())
+    }
+    fn parse(file: &str, text: &str) -> Result<Self, String> {
+        Self::from_toml(file, text).map_err(|e| e.to_string())
     }
     fn name_mut(&mut self) -> &mut String {
         &mut self.name
@@ -239,6 +250,9 @@ impl Packable for fmu_stimulus::config::StimulusConfig {
     fn read(path: &Path) -> Result<Self, String> {
         Self::from_file(path).map_err(|e| e.to_string())
     }
+    fn parse(file: &str, text: &str) -> Result<Self, String> {
+        Self::from_toml(file, text).map_err(|e| e.to_string())
+    }
     fn name_mut(&mut self) -> &mut String {
         &mut self.name
     }
@@ -249,6 +263,75 @@ impl Packable for fmu_stimulus::config::StimulusConfig {
     fn to_toml(&self) -> String {
         fmu_stimulus::config::StimulusConfig::to_toml(self)
     }
+}
+
+/// One of our FMUs rebuilt from `text`, an edited copy of the
+/// config.toml it ships: if `text` is a configuration of kind `C`, the
+/// archive `out` gets the same binary as `fmu`, `text` (as the model
+/// writes it) and the description generated from it. `Ok(false)`: `text`
+/// is not a `C` configuration (the caller tries the next kind).
+pub fn rebuild_as<C: Packable>(
+    fmu: &Path,
+    file: &str,
+    text: &str,
+    binary: &Path,
+    out: &Path,
+) -> Result<bool, PackageError> {
+    let Ok(cfg) = C::parse(file, text) else {
+        return Ok(false);
+    };
+    let description = cfg.describe(file).map_err(PackageError::Config)?;
+    let docs = documentation(&description, C::SEMANTICS);
+    write_fmu(
+        out,
+        &description,
+        binary,
+        &[("config.toml", cfg.to_toml().into_bytes())],
+        &docs,
+    )
+    .map_err(|e| match e {
+        PackageError::Io { what, source } => PackageError::Io {
+            what: format!("rebuilding {}: {what}", fmu.display()),
+            source,
+        },
+        other => other,
+    })?;
+    Ok(true)
+}
+
+/// [`rebuild_as`] for whichever of our four kinds of FMU `text`
+/// configures (plant, converter, controller, stimulus); an error when it
+/// configures none, with each kind's reason.
+pub fn rebuild(
+    fmu: &Path,
+    file: &str,
+    text: &str,
+    binary: &Path,
+    out: &Path,
+) -> Result<(), PackageError> {
+    if rebuild_as::<QuantiserConfig>(fmu, file, text, binary, out)?
+        || rebuild_as::<fmu_controller::config::ControllerConfig>(fmu, file, text, binary, out)?
+        || rebuild_as::<fmu_plant::config::PlantConfig>(fmu, file, text, binary, out)?
+        || rebuild_as::<fmu_stimulus::config::StimulusConfig>(fmu, file, text, binary, out)?
+    {
+        return Ok(());
+    }
+    // Say why for the kind the FMU is: the one whose parse fails last in
+    // the text (the right kind gets furthest).
+    let reasons: Vec<String> = [
+        QuantiserConfig::parse(file, text).err(),
+        fmu_controller::config::ControllerConfig::parse(file, text).err(),
+        fmu_plant::config::PlantConfig::parse(file, text).err(),
+        fmu_stimulus::config::StimulusConfig::parse(file, text).err(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    Err(PackageError::Config(format!(
+        "{}: the edited configuration is no FMU's of ours: {}",
+        fmu.display(),
+        reasons.join("; ")
+    )))
 }
 
 /// Packages one FMU: the configuration from `config` (a TOML file) or

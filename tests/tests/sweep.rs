@@ -425,3 +425,86 @@ fn bad_studies_are_refused_with_file_line_and_key_before_any_case_runs() {
         assert!(!out.join("results.csv").exists(), "{name}");
     }
 }
+
+#[test]
+fn rebuild_factors_package_the_converter_as_the_packager_does() {
+    let dir = scratch("sweep-rebuild");
+    let ssp = fmu_dir().join("CaseStudyStep.ssp");
+    let text = format!(
+        "system = \"{}\"\nstop = 1.0\n\n[design]\nkind = \"grid\"\n\n[[factors]]\nrebuild = \"adc\"\nkey = \"channels.bits\"\nvalues = [8, 12]\n\n[[metrics]]\nname = \"q_peak\"\nkind = \"peak\"\nvariable = \"plant.q\"\n",
+        ssp.display()
+    );
+    let p = write_study(&dir, "bits.toml", &text);
+    let report = sweep::run(Arc::new(Study::read(&p).unwrap()), &SweepOptions::default()).unwrap();
+    assert_eq!(report.ok, 2, "{}", report.text);
+    let got = rows(&report.results);
+    assert_eq!(got[&0]["adc:channels.bits"], "8");
+    // 12 bits is what the ADC of CaseStudyStep.ssp has: the rebuilt
+    // system runs as the original does, bit for bit.
+    let csv = dir.join("plain.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        ssp.to_str().unwrap(),
+        "--stop",
+        "1",
+        "--output",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let q = &csv_columns(&csv)["plant.q"];
+    let peak = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert_eq!(got[&1]["q_peak"].parse::<f64>().unwrap(), peak);
+    assert_ne!(got[&0]["q_peak"], got[&1]["q_peak"], "8 bits must show");
+    // The 8-bit variant's ADC is the FMU the packager makes from the same
+    // configuration with 8 bits: the same description, GUID included.
+    let variants: Vec<PathBuf> = std::fs::read_dir(dir.join("bits").join("variants"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(variants.len(), 2, "{variants:?}");
+    let mut cfg = fmu_zoh_quantiser::config::ZohConfig::adc();
+    for ch in &mut cfg.channels {
+        ch.bits = fmu_zoh_quantiser::config::Bits::Bits(8);
+    }
+    let cfg_path = dir.join("adc8.toml");
+    std::fs::write(&cfg_path, cfg.to_toml()).unwrap();
+    let ours = packaging::package_quantiser(
+        Some(&cfg_path),
+        fmu_zoh_quantiser::config::ZohConfig::adc(),
+        None,
+        &integration_tests::binary_dir().join("libfmu_zoh_quantiser_export.so"),
+        &dir,
+    )
+    .unwrap();
+    let want = read_entry(&ours, "modelDescription.xml");
+    let found = variants.iter().any(|v| {
+        let fmu = dir.join("inner.fmu");
+        std::fs::write(&fmu, read_entry(v, "resources/ADC.fmu")).unwrap();
+        read_entry(&fmu, "modelDescription.xml") == want
+    });
+    assert!(found, "no variant holds the packager's 8-bit ADC");
+    // A key the configuration lacks is refused before any case runs.
+    let bad = write_study(
+        &dir,
+        "badkey.toml",
+        &text.replace("channels.bits", "channels.bitz"),
+    );
+    let (ok, _, err) = dfc(&["sweep", bad.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains(&format!(
+            "{}: line 8: factor 'adc:channels.bitz' = 8: adc: channels.bitz: no key 'bitz' (the configuration has ",
+            bad.display()
+        )),
+        "{err}"
+    );
+    assert!(!dir.join("badkey").join("results.csv").exists());
+}
+
+fn read_entry(archive: &Path, name: &str) -> Vec<u8> {
+    use std::io::Read;
+    let mut z = zip::ZipArchive::new(std::fs::File::open(archive).unwrap()).unwrap();
+    let mut out = Vec::new();
+    z.by_name(name).unwrap().read_to_end(&mut out).unwrap();
+    out
+}

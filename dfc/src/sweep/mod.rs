@@ -24,6 +24,7 @@ use master::cosim::{Mode, Value};
 use crate::simulate::{prepare, Mark, Prepared, SimulateArgs};
 
 pub mod metrics;
+mod rebuild;
 pub mod results;
 mod rng;
 pub mod study;
@@ -69,26 +70,42 @@ pub struct CaseResult {
     pub error: String,
 }
 
-/// One system, opened once, that runs the cases of a study one after the
-/// other.
-pub struct Runner {
-    study: Arc<Study>,
+/// One variant of the study's system, opened, with what its factors act
+/// on.
+struct Opened {
     prepared: Prepared,
     mark: Mark,
     /// Per factor, the full variable name it acts on (and a scale
-    /// factor's base value).
+    /// factor's base value); unused for a rebuild factor.
     targets: Vec<(String, f64)>,
-    /// Per metric, its column in the run's record list.
+}
+
+/// Opened systems kept per process, one per system file and study, as
+/// templates: a runner takes a duplicate (new instances over the same
+/// unpacked FMUs), so each FMU is unpacked once per process however many
+/// threads or chunks run its cases.
+type Templates = HashMap<(PathBuf, String), Prepared>;
+static TEMPLATES: Mutex<Option<Templates>> = Mutex::new(None);
+
+/// A runner: the study's system (each variant a rebuild factor asks for,
+/// opened when a case first needs it) running one case after another on
+/// the same instances.
+pub struct Runner {
+    study: Arc<Study>,
+    /// The variables the metrics read, each once.
+    record: Vec<String>,
+    /// Per metric, its column in `record`.
     metric_columns: Vec<usize>,
+    /// By the values of the rebuild factors (empty without any).
+    opened: HashMap<Vec<String>, Opened>,
 }
 
 impl Runner {
     /// Opens the study's system and checks every factor and metric
-    /// against it: a name the system does not have, or a level its
-    /// variable cannot take, is refused here, before any case runs.
+    /// against it: a name the system does not have, a level its variable
+    /// cannot take, a configuration key a rebuilt FMU lacks, is refused
+    /// here, before any case runs.
     pub fn new(study: Arc<Study>) -> Result<Runner, String> {
-        let file = study.file.display().to_string();
-        // Record each metric variable once.
         let mut record: Vec<String> = Vec::new();
         let mut metric_columns = Vec::new();
         for m in &study.metrics {
@@ -101,53 +118,171 @@ impl Runner {
                 });
             metric_columns.push(k);
         }
-        let args = SimulateArgs {
-            file: study.system.clone(),
-            start: None,
-            stop: Some(study.stop),
-            step: study.step,
-            interval: None,
-            sets: study.set.clone(),
-            input: study.input.clone(),
-            table: None,
-            mode: if study.jacobi {
-                Mode::Jacobi
-            } else {
-                Mode::GaussSeidel
-            },
-            record: record.clone(),
-            initial: master::cosim::Initial::Propagated,
-            max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
-            allow_non_finite: study
-                .metrics
-                .iter()
-                .any(|m| matches!(m.kind, study::MetricKind::Diverged(_))),
+        let mut runner = Runner {
+            study: study.clone(),
+            record,
+            metric_columns,
+            opened: HashMap::new(),
         };
-        let prepared = prepare(&args).map_err(|e| format!("{file}: {e}"))?;
-        for (m, r) in study.metrics.iter().zip(&metric_columns) {
-            let q = prepared.qualified(&record[*r]);
+        // Every level of every rebuild factor must build (the others at
+        // their first level); then the first case's system is opened and
+        // checked.
+        let first: Vec<String> = runner.rebuild_key(&study.case(0));
+        let mut slot = 0;
+        for f in &study.factors {
+            if let (FactorTarget::Rebuild { .. }, study::Levels::List(levels)) =
+                (&f.target, &f.levels)
+            {
+                for level in levels {
+                    let mut key = first.clone();
+                    key[slot] = level.clone();
+                    runner.variant_file(&key).map_err(|e| {
+                        format!(
+                            "{}: line {}: factor '{}' = {level}: {e}",
+                            study.file.display(),
+                            f.line,
+                            f.column
+                        )
+                    })?;
+                }
+                slot += 1;
+            }
+        }
+        runner.open(&first)?;
+        Ok(runner)
+    }
+
+    /// A second runner for another thread: the same study; its systems
+    /// are duplicates of this process's templates (new instances, the
+    /// FMUs not unpacked again).
+    pub fn duplicate(&self) -> Result<Runner, String> {
+        let mut r = Runner {
+            study: self.study.clone(),
+            record: self.record.clone(),
+            metric_columns: self.metric_columns.clone(),
+            opened: HashMap::new(),
+        };
+        for key in self.opened.keys() {
+            r.open(key)?;
+        }
+        Ok(r)
+    }
+
+    /// The study this runner runs.
+    pub fn study(&self) -> &Study {
+        &self.study
+    }
+
+    /// The values of the case's rebuild factors, in factor order.
+    fn rebuild_key(&self, case: &Case) -> Vec<String> {
+        self.study
+            .factors
+            .iter()
+            .zip(&case.values)
+            .filter(|(f, _)| matches!(f.target, FactorTarget::Rebuild { .. }))
+            .map(|(_, v)| v.clone())
+            .collect()
+    }
+
+    /// The system file for rebuild values `key`: the study's system, or
+    /// its variant (built into `OUT/variants` the first time).
+    fn variant_file(&self, key: &[String]) -> Result<PathBuf, String> {
+        if key.is_empty() {
+            return Ok(self.study.system.clone());
+        }
+        let edits: Vec<rebuild::Edit> = self
+            .study
+            .factors
+            .iter()
+            .filter_map(|f| match &f.target {
+                FactorTarget::Rebuild { component, key } => Some((component, key)),
+                _ => None,
+            })
+            .zip(key)
+            .map(|((component, k), v)| rebuild::Edit {
+                component: component.clone(),
+                key: k.clone(),
+                value: v.clone(),
+            })
+            .collect();
+        rebuild::variant(&self.study.system, &edits, &self.study.out.join("variants"))
+    }
+
+    /// The opened system for rebuild values `key`.
+    fn open(&mut self, key: &[String]) -> Result<&mut Opened, String> {
+        if !self.opened.contains_key(key) {
+            let file = self.variant_file(key)?;
+            let opened = self.open_file(&file)?;
+            self.opened.insert(key.to_vec(), opened);
+        }
+        self.opened
+            .get_mut(key)
+            .ok_or_else(|| "the opened system went missing".to_string())
+    }
+
+    fn open_file(&self, file: &std::path::Path) -> Result<Opened, String> {
+        let study = &self.study;
+        let name = study.file.display().to_string();
+        let cache_key = (
+            file.to_path_buf(),
+            format!("{name}\u{1}{:?}", study.as_ref()),
+        );
+        let prepared = {
+            let mut t = TEMPLATES.lock().unwrap_or_else(|p| p.into_inner());
+            let t = t.get_or_insert_with(HashMap::new);
+            if !t.contains_key(&cache_key) {
+                let args = SimulateArgs {
+                    file: file.to_path_buf(),
+                    start: None,
+                    stop: Some(study.stop),
+                    step: study.step,
+                    interval: None,
+                    sets: study.set.clone(),
+                    input: study.input.clone(),
+                    table: None,
+                    mode: if study.jacobi {
+                        Mode::Jacobi
+                    } else {
+                        Mode::GaussSeidel
+                    },
+                    record: self.record.clone(),
+                    initial: master::cosim::Initial::Propagated,
+                    max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
+                    allow_non_finite: study
+                        .metrics
+                        .iter()
+                        .any(|m| matches!(m.kind, study::MetricKind::Diverged(_))),
+                };
+                let p = prepare(&args).map_err(|e| format!("{name}: {e}"))?;
+                t.insert(cache_key.clone(), p);
+            }
+            t.get(&cache_key)
+                .ok_or_else(|| "the opened system went missing".to_string())?
+                .duplicate()
+                .map_err(|e| format!("{name}: {e}"))?
+        };
+        for (m, r) in study.metrics.iter().zip(&self.metric_columns) {
+            let q = prepared.qualified(&self.record[*r]);
             let v = prepared
                 .system()
                 .variable(&q)
-                .map_err(|e| format!("{file}: line {}: metric '{}': {e}", m.line, m.name))?;
-            if !matches!(
-                v.kind,
-                fmi2::description::VariableKind::Real { .. }
-                    | fmi2::description::VariableKind::Integer { .. }
-                    | fmi2::description::VariableKind::Enumeration { .. }
-                    | fmi2::description::VariableKind::Boolean { .. }
-            ) {
+                .map_err(|e| format!("{name}: line {}: metric '{}': {e}", m.line, m.name))?;
+            if matches!(v.kind, fmi2::description::VariableKind::String { .. }) {
                 return Err(format!(
-                    "{file}: line {}: metric '{}': '{q}' is a String; a metric needs a number",
+                    "{name}: line {}: metric '{}': '{q}' is a String; a metric needs a number",
                     m.line, m.name
                 ));
             }
         }
         let mut targets = Vec::new();
         for f in &study.factors {
-            let at = |e: String| format!("{file}: line {}: factor '{}': {e}", f.line, f.column);
-            let (name, base) = match &f.target {
-                FactorTarget::Set(n) => (n.clone(), 1.0),
+            let at = |e: String| format!("{name}: line {}: factor '{}': {e}", f.line, f.column);
+            let (target, base) = match &f.target {
+                FactorTarget::Set(n) | FactorTarget::Seed(n) => (n.clone(), 1.0),
+                FactorTarget::Rebuild { .. } => {
+                    targets.push((String::new(), 1.0));
+                    continue;
+                }
                 FactorTarget::Scale(n) => {
                     let q = prepared.qualified(n);
                     let base = match prepared.system().start_value(&q).map_err(at)? {
@@ -161,7 +296,6 @@ impl Runner {
                     };
                     (q, base)
                 }
-                FactorTarget::Seed(n) => (n.clone(), 1.0),
             };
             // Every level the factor can take is tried against the system
             // now (a sampled range by its ends).
@@ -176,36 +310,17 @@ impl Runner {
             };
             for v in samples {
                 prepared
-                    .check_set(&format!("{name}={v}"))
+                    .check_set(&format!("{target}={v}"))
                     .map_err(|e| at(e.to_string()))?;
             }
-            targets.push((name, base));
+            targets.push((target, base));
         }
         let mark = prepared.mark();
-        Ok(Runner {
-            study,
+        Ok(Opened {
             prepared,
             mark,
             targets,
-            metric_columns,
         })
-    }
-
-    /// A second runner over the same unpacked FMUs, with its own
-    /// instances, for another thread.
-    pub fn duplicate(&self) -> Result<Runner, String> {
-        Ok(Runner {
-            study: self.study.clone(),
-            prepared: self.prepared.duplicate().map_err(|e| e.to_string())?,
-            mark: self.mark,
-            targets: self.targets.clone(),
-            metric_columns: self.metric_columns.clone(),
-        })
-    }
-
-    /// The study this runner runs.
-    pub fn study(&self) -> &Study {
-        &self.study
     }
 
     /// Runs one case. A failure is the case's result, not an error: the
@@ -234,20 +349,23 @@ impl Runner {
     }
 
     fn try_run(&mut self, case: &Case, sink: &mut MetricSink) -> Result<(), String> {
-        if self.prepared.reset(self.mark).is_err() {
+        let key = self.rebuild_key(case);
+        let study = self.study.clone();
+        let opened = self.open(&key)?;
+        if opened.prepared.reset(opened.mark).is_err() {
             // An instance that reported fmi2Fatal cannot be reset: build a
             // new set of instances over the same files.
-            self.prepared = self.prepared.duplicate().map_err(|e| e.to_string())?;
-            self.prepared.reset(self.mark).map_err(|e| e.to_string())?;
+            opened.prepared = opened.prepared.duplicate().map_err(|e| e.to_string())?;
+            opened
+                .prepared
+                .reset(opened.mark)
+                .map_err(|e| e.to_string())?;
         }
-        for ((f, (name, base)), value) in self
-            .study
-            .factors
-            .iter()
-            .zip(&self.targets)
-            .zip(&case.values)
+        for ((f, (name, base)), value) in
+            study.factors.iter().zip(&opened.targets).zip(&case.values)
         {
             let text = match f.target {
+                FactorTarget::Rebuild { .. } => continue,
                 FactorTarget::Scale(_) => {
                     let s: f64 = value
                         .parse()
@@ -256,11 +374,13 @@ impl Runner {
                 }
                 _ => value.clone(),
             };
-            self.prepared
+            opened
+                .prepared
                 .apply_set(&format!("{name}={text}"))
                 .map_err(|e| e.to_string())?;
         }
-        self.prepared
+        opened
+            .prepared
             .run(sink)
             .map(|_| ())
             .map_err(|e| e.to_string())

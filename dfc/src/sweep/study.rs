@@ -83,6 +83,14 @@ pub struct Factor {
     /// An Integer variable that takes the case's seed.
     #[serde(default)]
     pub seed: Option<Spanned<String>>,
+    /// A component whose FMU each case rebuilds with `key` of its
+    /// config.toml set to the level (a converter's bits, a period).
+    #[serde(default)]
+    pub rebuild: Option<Spanned<String>>,
+    /// The config key a rebuild factor sets: `channels.bits` (every
+    /// channel), `channels[1].period`, `base_period`.
+    #[serde(default)]
+    pub key: Option<String>,
     /// The levels (a grid takes each; the samplers choose among them).
     #[serde(default)]
     pub values: Option<Vec<toml::Value>>,
@@ -144,6 +152,14 @@ pub enum FactorTarget {
     Scale(String),
     /// The case seed into this Integer variable.
     Seed(String),
+    /// The component's FMU rebuilt with `key` of its configuration set to
+    /// the level.
+    Rebuild {
+        /// The component.
+        component: String,
+        /// The configuration key.
+        key: String,
+    },
 }
 
 /// A factor's values: levels, or a uniform range.
@@ -363,6 +379,14 @@ impl Study {
                 ),
                 (f.scale.as_ref(), FactorTarget::Scale, "scale"),
                 (f.seed.as_ref(), FactorTarget::Seed, "seed"),
+                (
+                    f.rebuild.as_ref(),
+                    |c| FactorTarget::Rebuild {
+                        component: c,
+                        key: String::new(),
+                    },
+                    "rebuild",
+                ),
             ]
             .into_iter()
             .filter_map(|(s, t, k)| s.map(|s| (s, t, k)))
@@ -371,22 +395,44 @@ impl Study {
                 [one] => *one,
                 [] => {
                     return Err(format!(
-                        "{file}: {key}: give one of name (a value to set), scale (a parameter to scale) or seed (the variable taking the case seed)"
+                        "{file}: {key}: give one of name (a value to set), scale (a parameter to scale), seed (the variable taking the case seed) or rebuild (a component whose FMU each case rebuilds)"
                     ))
                 }
                 [a, b, ..] => {
                     return Err(at(
                         b.0.span(),
                         &key,
-                        format!("give one of name, scale or seed, not both {} and {}", a.2, b.2),
+                        format!("give one of name, scale, seed or rebuild, not both {} and {}", a.2, b.2),
                     ))
                 }
             };
             let line = line_of(text, spanned.span().start);
             let target_name = spanned.get_ref().trim().to_string();
-            let target = make(target_name.clone());
+            let mut target = make(target_name.clone());
+            match (&mut target, &f.key) {
+                (FactorTarget::Rebuild { key: k, .. }, Some(given)) => {
+                    *k = given.trim().to_string()
+                }
+                (FactorTarget::Rebuild { .. }, None) => {
+                    return Err(at(
+                        spanned.span(),
+                        &format!("{key}.key"),
+                        "a rebuild factor needs the config key it sets (for example channels.bits)"
+                            .to_string(),
+                    ))
+                }
+                (_, Some(_)) => {
+                    return Err(at(
+                        spanned.span(),
+                        &format!("{key}.key"),
+                        "only a rebuild factor takes a key".to_string(),
+                    ))
+                }
+                _ => {}
+            }
             let column = match &target {
                 FactorTarget::Scale(n) => format!("scale({n})"),
+                FactorTarget::Rebuild { component, key } => format!("{component}:{key}"),
                 _ => target_name.clone(),
             };
             if columns.contains(&column) {
@@ -436,6 +482,13 @@ impl Study {
                         texts.push(t);
                     }
                     Levels::List(texts)
+                }
+                (FactorTarget::Rebuild { .. }, None, Some(_)) => {
+                    return Err(at(
+                        spanned.span(),
+                        &format!("{key}.range"),
+                        "a rebuild factor takes values (each level is an FMU to build), not a range".to_string(),
+                    ))
                 }
                 (_, None, Some([lo, hi])) => {
                     if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
