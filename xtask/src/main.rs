@@ -240,9 +240,12 @@ fn run() -> Result<ExitCode> {
             }
             let status = child.wait().context("waiting for cargo test")?;
             // The Python package's tests, against the same FMUs and binary.
+            // From the tests' own folder, and with -P: python/ on the path
+            // would import the package's sources, which lack the built
+            // extension, instead of the installed wheel.
             let mut pytest = Command::new(&py)
-                .current_dir(root.join("python"))
-                .args(["-m", "pytest", "tests", "-q", "-p", "no:cacheprovider"])
+                .current_dir(root.join("python").join("tests"))
+                .args(["-P", "-m", "pytest", ".", "-q", "-p", "no:cacheprovider"])
                 .env("DFC_FMU_DIR", &fmu_dir)
                 .env("DFC_BINARY_DIR", &bin)
                 .stdout(Stdio::piped())
