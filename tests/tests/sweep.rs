@@ -508,3 +508,50 @@ fn read_entry(archive: &Path, name: &str) -> Vec<u8> {
     z.by_name(name).unwrap().read_to_end(&mut out).unwrap();
     out
 }
+
+#[test]
+fn the_damping_metric_is_the_ideal_laws_exact_closed_loop_damping() {
+    use sampled_data::analysis::damping_and_frequency;
+    use sampled_data::c2d::{continuous_poles, eigenvalues};
+    use sampled_data::multirate::ClosedLoopProgram;
+    let dir = scratch("sweep-damping");
+    let text = format!(
+        "system = \"{}\"\nstop = 0.1\n\n[design]\nkind = \"grid\"\n\n[[factors]]\nscale = \"plant.A[3,3]\"\nvalues = [1.0, 1.3]\n\n[[metrics]]\nname = \"zeta\"\nkind = \"damping\"\nplant = \"plant\"\nlaw = \"controller\"\n",
+        fmu_dir().join("CaseStudyStep.ssp").display()
+    );
+    let p = write_study(&dir, "zeta.toml", &text);
+    let report = sweep::run(Arc::new(Study::read(&p).unwrap()), &SweepOptions::default()).unwrap();
+    let got = rows(&report.results);
+    // The same loop in the core, from the matrices and gains written out
+    // in the tests (independently of the FMUs' defaults).
+    for (case, scale) in [(0usize, 1.0), (1, 1.3)] {
+        let (mut a, b) = integration_tests::f4e_matrices();
+        a[(2, 2)] *= scale;
+        let plant = sampled_data::Continuous::with_state_output(a, b).unwrap();
+        let cl = ClosedLoopProgram::new(&plant, &integration_tests::f4e_core_law(0)).unwrap();
+        let z = eigenvalues(&cl.phi_cl, "Phi_cl").unwrap();
+        let s = continuous_poles(&z, cl.period).unwrap();
+        let want = s
+            .iter()
+            .map(|&p| damping_and_frequency(p).0)
+            .fold(f64::INFINITY, f64::min);
+        let ours: f64 = got[&case]["zeta"].parse().unwrap();
+        assert!((ours - want).abs() < 1e-9, "case {case}: {ours} vs {want}");
+    }
+    assert_ne!(got[&0]["zeta"], got[&1]["zeta"]);
+    // Asked of a system without our plant, it is refused up front.
+    let bad = write_study(
+        &dir,
+        "nolaw.toml",
+        &text.replace("law = \"controller\"", "law = \"pilot\""),
+    );
+    let (ok, _, err) = dfc(&["sweep", bad.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains(&format!(
+            "{}: line 12: metric 'zeta': component 'pilot' is not one of our controllers",
+            bad.display()
+        )),
+        "{err}"
+    );
+}

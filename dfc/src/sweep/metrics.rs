@@ -9,7 +9,8 @@ use super::study::{CheckedMetric, MetricKind};
 /// One metric's running state.
 #[derive(Debug, Clone)]
 struct Acc {
-    column: usize,
+    /// The run's column it reads (none for `damping`).
+    column: Option<usize>,
     kind: MetricKind,
     after: f64,
     n: u64,
@@ -40,14 +41,14 @@ pub const DIVERGED: &str = "the case diverged";
 impl MetricSink {
     /// A sink for `metrics`, whose variables are recorded in the run's
     /// columns `columns` (positions in the run's record list).
-    pub fn new(metrics: &[CheckedMetric], columns: &[usize]) -> MetricSink {
+    pub fn new(metrics: &[CheckedMetric], columns: &[Option<usize>]) -> MetricSink {
         MetricSink {
             accs: metrics
                 .iter()
                 .zip(columns)
                 .map(|(m, &c)| Acc {
                     column: c,
-                    kind: m.kind,
+                    kind: m.kind.clone(),
                     after: m.after,
                     n: 0,
                     sum_sq: 0.0,
@@ -84,7 +85,7 @@ impl MetricSink {
                     return f64::NAN;
                 }
                 match a.kind {
-                    MetricKind::Diverged(_) => 0.0,
+                    MetricKind::Diverged(_) | MetricKind::Damping { .. } => f64::NAN,
                     MetricKind::Peak => a.max_abs,
                     MetricKind::Rms => (a.sum_sq / a.n as f64).sqrt(),
                     MetricKind::PeakToPeak => a.max - a.min,
@@ -113,7 +114,8 @@ impl Sink for MetricSink {
     fn row(&mut self, row: &[f64], _texts: &[String]) -> std::io::Result<()> {
         let t = row[0];
         for (k, a) in self.accs.iter_mut().enumerate() {
-            let x = row[a.column + 1];
+            let Some(column) = a.column else { continue };
+            let x = row[column + 1];
             if let MetricKind::Diverged(limit) = a.kind {
                 // NaN is past every limit.
                 let within = x.abs() <= limit;

@@ -23,6 +23,7 @@ use master::cosim::{Mode, Value};
 
 use crate::simulate::{prepare, Mark, Prepared, SimulateArgs};
 
+mod damping;
 pub mod metrics;
 mod rebuild;
 pub mod results;
@@ -95,7 +96,7 @@ pub struct Runner {
     /// The variables the metrics read, each once.
     record: Vec<String>,
     /// Per metric, its column in `record`.
-    metric_columns: Vec<usize>,
+    metric_columns: Vec<Option<usize>>,
     /// By the values of the rebuild factors (empty without any).
     opened: HashMap<Vec<String>, Opened>,
 }
@@ -109,6 +110,10 @@ impl Runner {
         let mut record: Vec<String> = Vec::new();
         let mut metric_columns = Vec::new();
         for m in &study.metrics {
+            if matches!(m.kind, study::MetricKind::Damping { .. }) {
+                metric_columns.push(None);
+                continue;
+            }
             let k = record
                 .iter()
                 .position(|r| *r == m.variable)
@@ -116,7 +121,7 @@ impl Runner {
                     record.push(m.variable.clone());
                     record.len() - 1
                 });
-            metric_columns.push(k);
+            metric_columns.push(Some(k));
         }
         let mut runner = Runner {
             study: study.clone(),
@@ -262,6 +267,15 @@ impl Runner {
                 .map_err(|e| format!("{name}: {e}"))?
         };
         for (m, r) in study.metrics.iter().zip(&self.metric_columns) {
+            let Some(r) = r else {
+                // A damping metric must be defined on this system.
+                if let study::MetricKind::Damping { plant, law } = &m.kind {
+                    damping::ideal_damping(prepared.system(), plant, law).map_err(|e| {
+                        format!("{name}: line {}: metric '{}': {e}", m.line, m.name)
+                    })?;
+                }
+                continue;
+            };
             let q = prepared.qualified(&self.record[*r]);
             let v = prepared
                 .system()
@@ -328,7 +342,8 @@ impl Runner {
     /// by a new one before the next case).
     pub fn run(&mut self, case: &Case) -> CaseResult {
         let mut sink = MetricSink::new(&self.study.metrics, &self.metric_columns);
-        let outcome = self.try_run(case, &mut sink);
+        let mut dampings = Vec::new();
+        let outcome = self.try_run(case, &mut sink, &mut dampings);
         let (status, error) = match (outcome, sink.diverged()) {
             (_, Some((k, t, x))) => (
                 Status::Diverged,
@@ -340,15 +355,24 @@ impl Runner {
             (Ok(()), None) => (Status::Ok, String::new()),
             (Err(e), None) => (Status::Failed, e),
         };
+        let mut metrics = sink.values();
+        for (k, v) in dampings {
+            metrics[k] = v;
+        }
         CaseResult {
             case: case.clone(),
-            metrics: sink.values(),
+            metrics,
             status,
             error,
         }
     }
 
-    fn try_run(&mut self, case: &Case, sink: &mut MetricSink) -> Result<(), String> {
+    fn try_run(
+        &mut self,
+        case: &Case,
+        sink: &mut MetricSink,
+        dampings: &mut Vec<(usize, f64)>,
+    ) -> Result<(), String> {
         let key = self.rebuild_key(case);
         let study = self.study.clone();
         let opened = self.open(&key)?;
@@ -378,6 +402,14 @@ impl Runner {
                 .prepared
                 .apply_set(&format!("{name}={text}"))
                 .map_err(|e| e.to_string())?;
+        }
+        // The ideal law's damping, from the start values the case gave.
+        for (k, m) in study.metrics.iter().enumerate() {
+            if let study::MetricKind::Damping { plant, law } = &m.kind {
+                let d = damping::ideal_damping(opened.prepared.system(), plant, law)
+                    .unwrap_or(f64::NAN);
+                dampings.push((k, d));
+            }
         }
         opened
             .prepared

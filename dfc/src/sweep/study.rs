@@ -107,8 +107,15 @@ pub struct Metric {
     pub name: Spanned<String>,
     /// What is measured (see [`MetricKind`]).
     pub kind: Spanned<String>,
-    /// The variable, `comp.var`.
-    pub variable: Spanned<String>,
+    /// The variable, `comp.var` (every kind but `damping`).
+    #[serde(default)]
+    pub variable: Option<Spanned<String>>,
+    /// The plant component (`damping`).
+    #[serde(default)]
+    pub plant: Option<String>,
+    /// The controller component (`damping`).
+    #[serde(default)]
+    pub law: Option<String>,
     /// Only the samples at or after this time count.
     #[serde(default)]
     pub after: Option<f64>,
@@ -121,7 +128,7 @@ pub struct Metric {
 }
 
 /// What a metric measures.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum MetricKind {
     /// The largest |value|.
     Peak,
@@ -141,6 +148,14 @@ pub enum MetricKind {
     /// 1 when |value| passes the limit or is not finite (the case stops
     /// there), else 0.
     Diverged(f64),
+    /// The ideal law's exact closed-loop damping (the smallest damping
+    /// ratio of its poles), from the core ([`super::damping`]).
+    Damping {
+        /// The plant component.
+        plant: String,
+        /// The controller component.
+        law: String,
+    },
 }
 
 /// What each factor does to a case.
@@ -193,7 +208,7 @@ pub struct CheckedMetric {
     pub name: String,
     /// What it measures.
     pub kind: MetricKind,
-    /// The variable.
+    /// The variable (empty for `damping`).
     pub variable: String,
     /// Samples before this time do not count.
     pub after: f64,
@@ -562,11 +577,24 @@ impl Study {
                 "overshoot" => MetricKind::Overshoot,
                 "saturations" => MetricKind::Saturations,
                 "diverged" => MetricKind::Diverged(need(m.limit, "limit", "diverged")?),
+                "damping" => match (&m.plant, &m.law) {
+                    (Some(p), Some(l)) => MetricKind::Damping {
+                        plant: p.trim().to_string(),
+                        law: l.trim().to_string(),
+                    },
+                    _ => {
+                        return Err(at(
+                            m.kind.span(),
+                            &key,
+                            "a damping metric needs plant and law (the components of the plant and the controller)".to_string(),
+                        ))
+                    }
+                },
                 other => {
                     return Err(at(
                         m.kind.span(),
                         &format!("{key}.kind"),
-                        format!("'{other}' is not a metric (peak, rms, peak-to-peak, final, settling-time, overshoot, saturations, diverged)"),
+                        format!("'{other}' is not a metric (peak, rms, peak-to-peak, final, settling-time, overshoot, saturations, diverged, damping)"),
                     ))
                 }
             };
@@ -578,10 +606,36 @@ impl Study {
                     format!("must be a time of at least 0, got {after}"),
                 ));
             }
+            let variable = match (&kind, &m.variable) {
+                (MetricKind::Damping { .. }, None) => String::new(),
+                (MetricKind::Damping { .. }, Some(v)) => {
+                    return Err(at(
+                        v.span(),
+                        &format!("{key}.variable"),
+                        "a damping metric reads no variable: it comes from the plant's and the law's parameters".to_string(),
+                    ))
+                }
+                (_, Some(v)) => v.get_ref().trim().to_string(),
+                (_, None) => {
+                    return Err(at(
+                        m.kind.span(),
+                        &format!("{key}.variable"),
+                        "the metric needs the variable it reads".to_string(),
+                    ))
+                }
+            };
+            if !matches!(kind, MetricKind::Damping { .. }) && (m.plant.is_some() || m.law.is_some())
+            {
+                return Err(at(
+                    m.kind.span(),
+                    &key,
+                    "only a damping metric takes plant and law".to_string(),
+                ));
+            }
             metrics.push(CheckedMetric {
                 name,
                 kind,
-                variable: m.variable.get_ref().trim().to_string(),
+                variable,
                 after,
                 line,
             });

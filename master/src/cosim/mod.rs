@@ -31,7 +31,7 @@
 //! the per-step plan and the step itself; `grid` the communication step;
 //! `run` a whole experiment; `sink` where its rows go.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use fmi2::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
 use fmi2::types::fmi2Status;
@@ -967,6 +967,14 @@ impl System {
             self.call(c, t, r)?;
         }
         Ok(())
+    }
+
+    /// The extracted `resources/` folder of a component's FMU.
+    pub fn resources_of(&self, component: &str) -> Option<PathBuf> {
+        self.comps
+            .iter()
+            .find(|c| c.name == component)
+            .map(|c| c.fmu.resources())
     }
 
     /// The last log lines of a component (for reports after a failure).

@@ -394,7 +394,12 @@ impl Fmu {
     /// asks (`file:///abs/path`, every byte outside the unreserved set and
     /// `/` percent-encoded: spaces, `%`, `#`, non-ASCII).
     pub fn resource_uri(&self) -> String {
-        file_uri(&self.dir.0.join("resources"))
+        file_uri(&self.resources())
+    }
+
+    /// The extracted `resources/` folder.
+    pub fn resources(&self) -> PathBuf {
+        self.dir.0.join("resources")
     }
 
     /// The resolved C API, for tests that need to make raw calls.
