@@ -4,7 +4,7 @@
 //!
 //! The `master` crate imports FMUs, runs a system of them and reads and
 //! writes SSP; it knows nothing of flight control. This crate is what a
-//! user meets: the `dfc` command line ([`main.rs`](../src/dfc/main.rs.html)),
+//! user meets: the `dfc` command line (`src/main.rs`),
 //! and, shared by the command line and the Python extension, the argument
 //! layer that turns names and files into a ready system ([`simulate`]),
 //! the design commands over the numerical core ([`design`]), the F-4E case

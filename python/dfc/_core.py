@@ -4,7 +4,7 @@ nested lists; complex results are complex128 arrays."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -12,7 +12,6 @@ from . import _native
 
 c2d = _native.c2d
 w_model = _native.w_model
-w_prime_model = _native.w_prime_model
 warp = _native.warp
 unwarp = _native.unwarp
 program_model = _native.program_model
@@ -26,20 +25,26 @@ decouple = _native.decouple
 eig = _native.eig
 
 
-def _points(f, x):
+def w_prime_model(phi: Any, psi: Any, h: float, c: Any = None, d: Any = None):
+    """The w'-plane model ``(A_w', B_w', C, D_w)`` of a discrete model:
+    ``w_model`` scaled by ``2/h``."""
+    return _native.w_model(phi, psi, h, c, d, True)
+
+
+def _points(x: Any, inverse: bool) -> Any:
     arr = np.asarray(x, dtype=complex)
-    out = f(arr.reshape(-1).tolist())
+    out = _native.bilinear(arr.reshape(-1).tolist(), inverse)
     return complex(out[0]) if arr.ndim == 0 else out.reshape(arr.shape)
 
 
 def z_to_w(z: Any) -> Any:
     """``w = (z - 1) / (z + 1)``, for one point or an array of them."""
-    return _points(_native.z_to_w_points, z)
+    return _points(z, False)
 
 
 def w_to_z(w: Any) -> Any:
     """``z = (1 + w) / (1 - w)``, for one point or an array of them."""
-    return _points(_native.w_to_z_points, w)
+    return _points(w, True)
 
 
 def root_locus(

@@ -87,9 +87,10 @@ fn plane<'py>(
     )
 }
 
-/// The w-plane model `(A_w, B_w, C_w, D_w)` of a discrete model.
+/// The w-plane model `(A_w, B_w, C_w, D_w)` of a discrete model; with
+/// `prime=True` the w'-plane one `(A_w', B_w', C, D_w)`.
 #[pyfunction]
-#[pyo3(signature = (phi, psi, h, c=None, d=None))]
+#[pyo3(signature = (phi, psi, h, c=None, d=None, prime=false))]
 fn w_model<'py>(
     py: Python<'py>,
     phi: Matrix<'py>,
@@ -97,42 +98,23 @@ fn w_model<'py>(
     h: f64,
     c: Option<Matrix<'py>>,
     d: Option<Matrix<'py>>,
+    prime: bool,
 ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-    plane(py, phi, psi, h, c, d, false)
+    plane(py, phi, psi, h, c, d, prime)
 }
 
-/// The w'-plane model `(A_w', B_w', C, D_w)` of a discrete model.
+/// The bilinear map of each point: `w = (z - 1) / (z + 1)`, or with
+/// `inverse=True` `z = (1 + w) / (1 - w)`.
 #[pyfunction]
-#[pyo3(signature = (phi, psi, h, c=None, d=None))]
-fn w_prime_model<'py>(
+#[pyo3(signature = (points, inverse=false))]
+fn bilinear<'py>(
     py: Python<'py>,
-    phi: Matrix<'py>,
-    psi: Matrix<'py>,
-    h: f64,
-    c: Option<Matrix<'py>>,
-    d: Option<Matrix<'py>>,
-) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-    plane(py, phi, psi, h, c, d, true)
-}
-
-/// `w = (z - 1) / (z + 1)` of each z.
-#[pyfunction]
-fn z_to_w_points<'py>(
-    py: Python<'py>,
-    z: Vec<num_complex::Complex64>,
+    points: Vec<num_complex::Complex64>,
+    inverse: bool,
 ) -> Bound<'py, PyArray1<num_complex::Complex64>> {
-    let w: Vec<Complex<f64>> = complexes(&z).into_iter().map(z_to_w).collect();
-    complex_array(py, &w)
-}
-
-/// `z = (1 + w) / (1 - w)` of each w.
-#[pyfunction]
-fn w_to_z_points<'py>(
-    py: Python<'py>,
-    w: Vec<num_complex::Complex64>,
-) -> Bound<'py, PyArray1<num_complex::Complex64>> {
-    let z: Vec<Complex<f64>> = complexes(&w).into_iter().map(w_to_z).collect();
-    complex_array(py, &z)
+    let map = if inverse { w_to_z } else { z_to_w };
+    let out: Vec<Complex<f64>> = complexes(&points).into_iter().map(map).collect();
+    complex_array(py, &out)
 }
 
 /// The frequency in the w' plane, `(2/h) tan(omega h / 2)` (rad/s), of a
@@ -440,9 +422,7 @@ fn eig<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(c2d, m)?)?;
     m.add_function(wrap_pyfunction!(w_model, m)?)?;
-    m.add_function(wrap_pyfunction!(w_prime_model, m)?)?;
-    m.add_function(wrap_pyfunction!(z_to_w_points, m)?)?;
-    m.add_function(wrap_pyfunction!(w_to_z_points, m)?)?;
+    m.add_function(wrap_pyfunction!(bilinear, m)?)?;
     m.add_function(wrap_pyfunction!(warp, m)?)?;
     m.add_function(wrap_pyfunction!(unwarp, m)?)?;
     m.add_function(wrap_pyfunction!(program_model, m)?)?;

@@ -231,14 +231,7 @@ fn run() -> Result<ExitCode> {
             // Pass the output through as it comes, and add up the per-binary
             // summaries so the run ends with one line for the whole suite.
             let mut totals = Totals::default();
-            if let Some(out) = child.stdout.take() {
-                for line in BufReader::new(out).lines() {
-                    let line = line.context("reading cargo test output")?;
-                    println!("{line}");
-                    totals.add(&line);
-                }
-            }
-            let status = child.wait().context("waiting for cargo test")?;
+            let status = pass_through(&mut child, "cargo test", |line| totals.add(line))?;
             // The Python package's tests, against the same FMUs and binary.
             // From the tests' own folder, and with -P: python/ on the path
             // would import the package's sources, which lack the built
@@ -251,14 +244,7 @@ fn run() -> Result<ExitCode> {
                 .stdout(Stdio::piped())
                 .spawn()
                 .context("could not start pytest")?;
-            if let Some(out) = pytest.stdout.take() {
-                for line in BufReader::new(out).lines() {
-                    let line = line.context("reading pytest output")?;
-                    println!("{line}");
-                    totals.add_pytest(&line);
-                }
-            }
-            let py_status = pytest.wait().context("waiting for pytest")?;
+            let py_status = pass_through(&mut pytest, "pytest", |line| totals.add_pytest(line))?;
             println!("tests: {} passed, {} failed", totals.passed, totals.failed);
             Ok(if status.success() && py_status.success() {
                 ExitCode::SUCCESS
@@ -466,6 +452,23 @@ impl Totals {
             }
         }
     }
+}
+
+/// Prints a child's standard output line by line as it comes, handing
+/// each line to `count`, and waits for it.
+fn pass_through(
+    child: &mut std::process::Child,
+    what: &str,
+    mut count: impl FnMut(&str),
+) -> Result<std::process::ExitStatus> {
+    if let Some(out) = child.stdout.take() {
+        for line in BufReader::new(out).lines() {
+            let line = line.with_context(|| format!("reading {what} output"))?;
+            println!("{line}");
+            count(&line);
+        }
+    }
+    child.wait().with_context(|| format!("waiting for {what}"))
 }
 
 /// Builds the Python package's wheel with maturin (release, abi3) and

@@ -104,8 +104,7 @@ pub fn ideal_damping(system: &System, plant: &str, law: &str) -> Result<f64, Str
         });
     }
     let plant_model = Continuous::with_state_output(a, b).map_err(|e| e.to_string())?;
-    let core =
-        MultirateLaw::new(cfg.base_period, groups, delay).map_err(|e| e.to_string())?;
+    let core = MultirateLaw::new(cfg.base_period, groups, delay).map_err(|e| e.to_string())?;
     let cl = ClosedLoopProgram::new(&plant_model, &core).map_err(|e| e.to_string())?;
     let z = eigenvalues(&cl.phi_cl, "Phi_cl").map_err(|e| e.to_string())?;
     // Poles at the origin (the delay states) have no s-plane equivalent.

@@ -149,7 +149,7 @@ pub enum MetricKind {
     /// there), else 0.
     Diverged(f64),
     /// The ideal law's exact closed-loop damping (the smallest damping
-    /// ratio of its poles), from the core ([`super::damping`]).
+    /// ratio of its poles), from the core (see `sweep/damping.rs`).
     Damping {
         /// The plant component.
         plant: String,
