@@ -60,6 +60,7 @@ pub mod design;
 pub mod error;
 pub mod linalg;
 pub mod lyapunov;
+pub mod margins;
 pub mod multirate;
 pub mod noise;
 pub mod quantise;

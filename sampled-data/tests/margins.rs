@@ -1,0 +1,342 @@
+//! Frequency responses and margins of broken sampled loops: the F-4E
+//! unirate 12.5 ms law broken at the elevator and at the thrust, and
+//! random stable loops, against python-control 0.10.2 where it is right
+//! and against eigenvalues of the closed loop everywhere (a gain margin is
+//! where a pole reaches the unit circle: just below it the loop is stable,
+//! just above it is not). The case python-control gets wrong: the F-4E
+//! elevator loop's phase reaches -180 deg exactly at z = -1, where
+//! python-control reports no gain margin and the loop does lose stability.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+use std::f64::consts::PI;
+use std::process::Command;
+
+use sampled_data::c2d::{eigenvalues, zoh};
+use sampled_data::margins::{bode, discrete_response, plane_response, BrokenLoop};
+use sampled_data::wplane::to_w_prime;
+use sampled_data::{Complex, Continuous, DMatrix};
+
+fn f4e() -> Continuous {
+    Continuous::with_state_output(
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0,
+                0.0, 1.0, 0.0,
+            ],
+        ),
+        DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]),
+    )
+    .unwrap()
+}
+
+/// The unirate law: stability augmentation plus decoupling, every frame
+/// (`u = v - (H1 + H2) x`).
+fn f4e_law() -> DMatrix<f64> {
+    DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0])
+        + DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0])
+}
+
+struct Peer {
+    gm: f64,
+    pm: f64,
+    wpc: f64,
+    wgc: f64,
+    dm: f64,
+    response: Vec<Complex<f64>>,
+}
+
+fn matrix_json(m: &DMatrix<f64>) -> String {
+    let rows: Vec<String> = (0..m.nrows())
+        .map(|i| {
+            let r: Vec<String> = (0..m.ncols()).map(|j| format!("{:?}", m[(i, j)])).collect();
+            format!("[{}]", r.join(","))
+        })
+        .collect();
+    format!("[{}]", rows.join(","))
+}
+
+fn peer(l: &BrokenLoop, omegas: &[f64], tag: &str) -> Peer {
+    let psi = DMatrix::from_column_slice(l.psi.len(), 1, l.psi.as_slice());
+    let w: Vec<String> = omegas.iter().map(|w| format!("{w:?}")).collect();
+    let json = format!(
+        "{{\"a\":{},\"b\":{},\"c\":{},\"h\":{:?},\"omegas\":[{}]}}",
+        matrix_json(&l.a_others),
+        matrix_json(&psi),
+        matrix_json(&l.gain),
+        l.h,
+        w.join(",")
+    );
+    let path = std::env::temp_dir().join(format!("dfc-margins-{}-{tag}.json", std::process::id()));
+    std::fs::write(&path, json).unwrap();
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/margins_peer.py");
+    let out = Command::new(common::python())
+        .arg(script)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    Peer {
+        gm: lines[0][0],
+        pm: lines[0][1],
+        wpc: lines[0][2],
+        wgc: lines[0][3],
+        dm: lines[1][0],
+        response: lines[2..]
+            .iter()
+            .map(|v| Complex::new(v[0], v[1]))
+            .collect(),
+    }
+}
+
+fn grid(h: f64, n: usize) -> Vec<f64> {
+    // Log-spaced up to just below Nyquist, then Nyquist itself.
+    let nyq = PI / h;
+    let mut w: Vec<f64> = (0..n)
+        .map(|k| 1e-3 * (nyq * 0.999 / 1e-3).powf(k as f64 / (n - 1) as f64))
+        .collect();
+    w.push(nyq);
+    w
+}
+
+/// A gain margin is where the loop leaves the unit circle.
+fn assert_crossing(l: &BrokenLoop, db: f64) {
+    let k = 10f64.powf(db / 20.0);
+    let (below, above) = if k > 1.0 {
+        (k * (1.0 - 1e-7), k * (1.0 + 1e-7))
+    } else {
+        (k * (1.0 + 1e-7), k * (1.0 - 1e-7))
+    };
+    assert!(
+        l.radius(below).unwrap() < 1.0,
+        "stable inside the margin at k = {below}"
+    );
+    assert!(
+        l.radius(above).unwrap() > 1.0,
+        "unstable past the margin at k = {above}"
+    );
+}
+
+#[test]
+fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no_margin() {
+    let h = 0.0125;
+    let l = BrokenLoop::new(&f4e(), h, &f4e_law(), 0).unwrap();
+    let m = l.margins().unwrap();
+    let (db, w) = m
+        .upper_gain
+        .expect("the elevator loop has an upper gain margin");
+    assert!(
+        (w - PI / h).abs() < 1e-9 * PI / h,
+        "the crossing is at z = -1: {w}"
+    );
+    assert_crossing(&l, db);
+    // L(-1) is real: the phase is -180 deg exactly there.
+    let lm1 = l.at(Complex::new(-1.0, 0.0)).unwrap();
+    assert!(lm1.re < 0.0 && lm1.im.abs() < 1e-15 * lm1.re.abs());
+    assert!((db - 20.0 * (-1.0 / lm1.re).log10()).abs() < 1e-12);
+    // The grid holds the frequency of our disk-margin peak, so that
+    // python-control's grid minimum is the same point.
+    let mut omegas = grid(h, 400);
+    omegas.push(m.disk.frequency);
+    omegas.sort_by(f64::total_cmp);
+    let theirs = peer(&l, &omegas, "elevator");
+    assert!(
+        theirs.gm.is_infinite(),
+        "python-control 0.10.2 reports gm = {}",
+        theirs.gm
+    );
+    // Where it is right it agrees: the response on the grid and the
+    // phase margin.
+    let ours = l.response(&omegas).unwrap();
+    for (a, b) in ours.iter().zip(&theirs.response) {
+        assert!((a - b).norm() <= 1e-6 * b.norm().max(1e-12), "{a} vs {b}");
+    }
+    let (pm, wgc) = m.phase.unwrap();
+    assert!(
+        (pm - theirs.pm).abs() <= 1e-6 * theirs.pm.abs(),
+        "pm {pm} vs {}",
+        theirs.pm
+    );
+    assert!(
+        (wgc - theirs.wgc).abs() <= 1e-6 * theirs.wgc,
+        "wgc {wgc} vs {}",
+        theirs.wgc
+    );
+    assert!(
+        (m.disk.alpha - theirs.dm).abs() <= 1e-6 * theirs.dm,
+        "disk {} vs {}",
+        m.disk.alpha,
+        theirs.dm
+    );
+    // A delay margin exists and is where the loop with that extra delay
+    // loses stability.
+    let tau = m.delay.unwrap();
+    let rho = |t: f64| {
+        eigenvalues(&l.delayed(t).unwrap(), "x")
+            .unwrap()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        rho(tau * (1.0 - 1e-6)) < 1.0 && rho(tau * (1.0 + 1e-6)) > 1.0,
+        "tau {tau}"
+    );
+}
+
+#[test]
+fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
+    // Deterministic pseudo-random plants, stabilised by a placed law.
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut checked = 0;
+    for case in 0..12 {
+        let n = 2 + case % 4;
+        let a = DMatrix::from_fn(n, n, |_, _| rnd());
+        let b = DMatrix::from_fn(n, 2, |_, _| rnd());
+        let poles: Vec<Complex<f64>> = (0..n).map(|k| Complex::new(-1.0 - k as f64, 0.0)).collect();
+        let Ok(gain) = sampled_data::design::place_poles(&a, &b, &poles) else {
+            continue;
+        };
+        let plant = Continuous::with_state_output(a, b).unwrap();
+        let h = 0.1;
+        let Ok(l) = BrokenLoop::new(&plant, h, &gain, 0) else {
+            continue;
+        };
+        let m = l.margins().unwrap();
+        if let Some((db, _)) = m.upper_gain {
+            assert_crossing(&l, db);
+        }
+        if let Some((db, _)) = m.lower_gain {
+            assert_crossing(&l, db);
+        }
+        let mut omegas = grid(h, 300);
+        omegas.push(m.disk.frequency);
+        omegas.sort_by(f64::total_cmp);
+        let theirs = peer(&l, &omegas, &format!("r{case}"));
+        let ours = l.response(&omegas).unwrap();
+        for (x, y) in ours.iter().zip(&theirs.response) {
+            assert!(
+                (x - y).norm() <= 1e-6 * y.norm().max(1e-12),
+                "case {case}: {x} vs {y}"
+            );
+        }
+        if let (Some((pm, _)), true) = (m.phase, theirs.pm.is_finite()) {
+            // python-control reports the crossover it finds first; ours is
+            // the smallest |PM|: equal when there is one crossover.
+            assert!(
+                pm.abs() <= theirs.pm.abs() + 1e-6 * theirs.pm.abs().max(1.0),
+                "case {case}: {pm} vs {}",
+                theirs.pm
+            );
+        }
+        if theirs.gm.is_finite() && theirs.gm > 1.0 {
+            let (db, _) = m.upper_gain.expect("python-control found one");
+            let k = 10f64.powf(db / 20.0);
+            assert!(
+                k <= theirs.gm * (1.0 + 1e-6),
+                "case {case}: {k} vs {}",
+                theirs.gm
+            );
+        }
+        // With our peak's frequency in its grid, python-control's disk
+        // margin is ours.
+        assert!(
+            (m.disk.alpha - theirs.dm).abs() <= 1e-6 * theirs.dm,
+            "case {case}: {} vs {}",
+            m.disk.alpha,
+            theirs.dm
+        );
+        let _ = (theirs.wpc, theirs.wgc);
+        checked += 1;
+    }
+    assert!(
+        checked >= 6,
+        "only {checked} random loops were stable to check"
+    );
+}
+
+#[test]
+fn w_prime_responses_equal_the_z_plane_at_warped_frequencies() {
+    let h = 0.05;
+    let d = zoh(&f4e(), h).unwrap();
+    let wp = to_w_prime(&d).unwrap();
+    let omegas = grid(h, 50);
+    let omegas = &omegas[..omegas.len() - 1];
+    let z = discrete_response(&d, omegas).unwrap();
+    let nus: Vec<f64> = omegas
+        .iter()
+        .map(|w| (2.0 / h) * (w * h / 2.0).tan())
+        .collect();
+    let p = plane_response(&wp, &nus).unwrap();
+    for (a, b) in z.iter().zip(&p) {
+        let big = a.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let diff = (a - b).iter().map(|v| v.norm()).fold(0.0, f64::max);
+        assert!(diff <= 1e-10 * big, "{a} vs {b}");
+    }
+    // Bode data: magnitude in dB and an unwrapped phase.
+    let siso: Vec<Complex<f64>> = z.iter().map(|m| m[(2, 0)]).collect();
+    let b = bode(&siso);
+    assert_eq!(b.len(), siso.len());
+    assert!((b[0].0 - 20.0 * siso[0].norm().log10()).abs() < 1e-12);
+    for w in b.windows(2) {
+        assert!((w[1].1 - w[0].1).abs() < 180.0);
+    }
+}
+
+#[test]
+fn bad_breaks_and_grids_are_errors() {
+    let law = f4e_law();
+    let e = BrokenLoop::new(&f4e(), 0.0125, &law, 2)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "loop break: input 2 does not exist: the plant has 2 inputs (numbered from 0)"
+    );
+    let mut one = law.clone();
+    one.row_mut(1).fill(0.0);
+    let e = BrokenLoop::new(&f4e(), 0.0125, &one, 1)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "loop break: the law does not use input 1: its row of H is zero, so there is no loop to break");
+    let e = BrokenLoop::new(&f4e(), 0.0125, &(law.clone() * -3.0), 0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("loop break: the closed loop is unstable before the break (spectral radius "),
+        "{e}"
+    );
+    assert!(e.ends_with("): margins are undefined"), "{e}");
+    let l = BrokenLoop::new(&f4e(), 0.0125, &law, 0).unwrap();
+    assert_eq!(
+        l.response(&[]).unwrap_err().to_string(),
+        "frequencies: the grid has no points"
+    );
+    assert_eq!(
+        l.response(&[1e6]).unwrap_err().to_string(),
+        format!(
+            "frequencies: 1000000 rad/s is outside [0, pi/h] = [0, {}]",
+            PI / 0.0125
+        )
+    );
+}
