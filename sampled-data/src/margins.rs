@@ -473,3 +473,79 @@ fn golden_max(mut a: f64, mut b: f64, f: impl Fn(f64) -> Result<f64>) -> Result<
         |acc, (x, v)| if v > acc.1 { (x, v) } else { acc },
     ))
 }
+
+/// The gain margins of a multirate law broken at plant input `input`,
+/// through the program-period (lifted) closed loop: the scalar gain `k`
+/// on that input path (the plant's column `b_j` scaled, so the whole law
+/// output of that input, every group and every frame, is scaled) at which
+/// the program-period closed loop's spectral radius reaches 1, above and
+/// below 1. Found by a scan in steps of 1 % of `k` (up to `k = 10^4` and
+/// down to `k = 10^-4`) and bisection to 1e-13 relative. For a unirate
+/// law they are [`BrokenLoop`]'s gain margins. Returns `(upper dB,
+/// lower dB)`, `None` where the loop stays stable to the end of the scan.
+pub fn multirate_gain_margins(
+    plant: &Continuous,
+    law: &crate::multirate::MultirateLaw,
+    input: usize,
+) -> Result<(Option<f64>, Option<f64>)> {
+    let m = plant.inputs();
+    if input >= m {
+        return Err(Error::invalid(
+            "loop break",
+            format!("input {input} does not exist: the plant has {m} inputs (numbered from 0)"),
+        ));
+    }
+    if law
+        .groups()
+        .iter()
+        .all(|g| g.gain.row(input).iter().all(|v| *v == 0.0))
+    {
+        return Err(Error::invalid(
+            "loop break",
+            format!("the law does not use input {input}: no group feeds back to it, so there is no loop to break"),
+        ));
+    }
+    let rho = |k: f64| -> Result<f64> {
+        let mut b = plant.b().clone();
+        b.column_mut(input).scale_mut(k);
+        let p = Continuous::new(plant.a().clone(), b, plant.c().clone(), plant.d().clone())?;
+        let cl = crate::multirate::ClosedLoopProgram::new(&p, law)?;
+        Ok(eigenvalues(&cl.phi_cl, "the program-period closed loop")?
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max))
+    };
+    let nominal = rho(1.0)?;
+    if nominal >= 1.0 {
+        return Err(Error::invalid(
+            "loop break",
+            format!("the closed loop is unstable before the break (spectral radius {nominal:.6}): margins are undefined"),
+        ));
+    }
+    let search = |up: bool| -> Result<Option<f64>> {
+        let mut k = 1.0;
+        let ratio: f64 = if up { 1.01 } else { 1.0 / 1.01 };
+        for _ in 0..930 {
+            let next = k * ratio;
+            if rho(next)? >= 1.0 {
+                // Bisect in log k between the last stable and first unstable.
+                let (mut lo, mut hi) = (k.ln(), next.ln());
+                for _ in 0..100 {
+                    let mid = 0.5 * (lo + hi);
+                    if rho(mid.exp())? >= 1.0 {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                    if (hi - lo).abs() < 1e-13 {
+                        break;
+                    }
+                }
+                return Ok(Some(20.0 * (0.5 * (lo + hi)).exp().log10()));
+            }
+            k = next;
+        }
+        Ok(None)
+    };
+    Ok((search(true)?, search(false)?))
+}

@@ -185,6 +185,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
     // A delay margin exists and is where the loop with that extra delay
     // loses stability.
     let tau = m.delay.unwrap();
+    eprintln!("F-4E unirate 12.5 ms, elevator break: {m:?}");
     let rho = |t: f64| {
         eigenvalues(&l.delayed(t).unwrap(), "x")
             .unwrap()
@@ -338,5 +339,80 @@ fn bad_breaks_and_grids_are_errors() {
             "frequencies: 1000000 rad/s is outside [0, pi/h] = [0, {}]",
             PI / 0.0125
         )
+    );
+}
+
+#[test]
+fn multirate_gain_margins_reduce_to_the_unirate_ones_and_bound_the_lifted_loop() {
+    use sampled_data::margins::multirate_gain_margins;
+    use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
+    let h = 0.0125;
+    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    let law = |n2: usize| {
+        MultirateLaw::new(
+            h,
+            vec![
+                FeedbackGroup {
+                    multiple: 1,
+                    gain: h1.clone(),
+                    mixing: DMatrix::zeros(2, 2),
+                },
+                FeedbackGroup {
+                    multiple: n2,
+                    gain: h2.clone(),
+                    mixing: DMatrix::identity(2, 2),
+                },
+            ],
+            0,
+        )
+        .unwrap()
+    };
+    // Unirate: both groups every frame; the lifted answer is the
+    // ordinary one.
+    let (up, low) = multirate_gain_margins(&f4e(), &law(1), 0).unwrap();
+    let ordinary = BrokenLoop::new(&f4e(), h, &f4e_law(), 0)
+        .unwrap()
+        .margins()
+        .unwrap();
+    assert!(
+        (up.unwrap() - ordinary.upper_gain.unwrap().0).abs() < 1e-9,
+        "{up:?} vs {:?}",
+        ordinary.upper_gain
+    );
+    match (low, ordinary.lower_gain) {
+        (Some(a), Some((b, _))) => assert!((a - b).abs() < 1e-9, "{a} vs {b}"),
+        (None, None) => {}
+        other => panic!("lower margins differ: {other:?}"),
+    }
+    // The F-4E multirate law (decoupling every 4 frames): the margin is
+    // where the program-period loop leaves the unit circle.
+    let (up, _) = multirate_gain_margins(&f4e(), &law(4), 0).unwrap();
+    let k = 10f64.powf(up.unwrap() / 20.0);
+    let rho = |k: f64| {
+        let mut b = f4e().b().clone();
+        b.column_mut(0).scale_mut(k);
+        let p = Continuous::with_state_output(f4e().a().clone(), b).unwrap();
+        let cl = sampled_data::multirate::ClosedLoopProgram::new(&p, &law(4)).unwrap();
+        eigenvalues(&cl.phi_cl, "x")
+            .unwrap()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        rho(k * (1.0 - 1e-9)) < 1.0 && rho(k * (1.0 + 1e-9)) > 1.0,
+        "k = {k}"
+    );
+    eprintln!(
+        "F-4E elevator break: unirate 12.5 ms upper GM {:?} dB, multirate {up:?} dB",
+        ordinary.upper_gain
+    );
+    let e = multirate_gain_margins(&f4e(), &law(4), 3)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "loop break: input 3 does not exist: the plant has 2 inputs (numbered from 0)"
     );
 }
