@@ -41,6 +41,7 @@ use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
 
 mod grid;
 mod plan;
+mod reuse;
 mod run;
 mod sink;
 
@@ -181,14 +182,15 @@ impl VarType {
     }
 }
 
-fn has_start(v: &ScalarVariable) -> bool {
+/// The start value a variable's description declares, if any.
+fn declared_start(v: &ScalarVariable) -> Option<Value> {
     match &v.kind {
-        VariableKind::Real { start, .. } => start.is_some(),
+        VariableKind::Real { start, .. } => start.map(Value::Real),
         VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
-            start.is_some()
+            start.map(Value::Integer)
         }
-        VariableKind::Boolean { start, .. } => start.is_some(),
-        VariableKind::String { start, .. } => start.is_some(),
+        VariableKind::Boolean { start, .. } => start.map(Value::Boolean),
+        VariableKind::String { start, .. } => start.clone().map(Value::String),
     }
 }
 
@@ -207,6 +209,7 @@ struct Endpoint {
 }
 
 /// A system-level input: one value fed to one or more component inputs.
+#[derive(Clone)]
 struct SystemInput {
     name: String,
     targets: Vec<Endpoint>,
@@ -305,46 +308,6 @@ impl System {
         Ok(())
     }
 
-    /// A second system like this one: the same FMUs (their unpacked files
-    /// and loaded binaries shared, not unpacked again), each with a new
-    /// instance, the same connections, system inputs, start values and
-    /// settings. A sweep gives each worker thread one.
-    pub fn duplicate(&self) -> Result<System, SystemError> {
-        let mut comps = Vec::with_capacity(self.comps.len());
-        for c in &self.comps {
-            let inst = c
-                .fmu
-                .instantiate(&c.name, false)
-                .map_err(|source| SystemError::Import {
-                    component: c.name.clone(),
-                    source,
-                })?;
-            comps.push(Component {
-                name: c.name.clone(),
-                fmu: c.fmu.clone(),
-                inst,
-            });
-        }
-        Ok(System {
-            comps,
-            conns: self.conns.clone(),
-            names: self.names.clone(),
-            inputs: self
-                .inputs
-                .iter()
-                .map(|i| SystemInput {
-                    name: i.name.clone(),
-                    targets: i.targets.clone(),
-                })
-                .collect(),
-            starts: self.starts.clone(),
-            plan: None,
-            warnings: Vec::new(),
-            max_steps: self.max_steps,
-            allow_non_finite: self.allow_non_finite,
-        })
-    }
-
     /// The start value `comp.var` will be given: the last one set, else
     /// the one its description declares (`None` when it declares none).
     pub fn start_value(&self, what: &str) -> Result<Option<Value>, String> {
@@ -357,39 +320,7 @@ impl System {
         if let Some((_, value)) = self.starts.iter().rev().find(|(e, _)| *e == end) {
             return Ok(Some(value.clone()));
         }
-        Ok(match &v.kind {
-            VariableKind::Real { start, .. } => start.map(Value::Real),
-            VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
-                start.map(Value::Integer)
-            }
-            VariableKind::Boolean { start, .. } => start.map(Value::Boolean),
-            VariableKind::String { start, .. } => start.clone().map(Value::String),
-        })
-    }
-
-    /// Where the list of start values stands now, to come back to with
-    /// [`System::reset`].
-    pub fn start_mark(&self) -> StartMark {
-        StartMark(self.starts.len())
-    }
-
-    /// Puts every instance back where fmi2Instantiate left it (fmi2Reset)
-    /// and forgets the start values given since `mark`, so the system runs
-    /// again as it was built: a sweep reuses one set of instances for
-    /// every case. An instance that cannot be reset (one that reported
-    /// fmi2Fatal) is an error; the caller builds a new system.
-    pub fn reset(&mut self, mark: StartMark) -> Result<(), SystemError> {
-        for c in 0..self.comps.len() {
-            let r = self.comps[c].inst.reset();
-            self.call(c, 0.0, r)?;
-            // What the FMU logged before is another run's: an error of the
-            // next run must carry its own lines only, whatever ran before.
-            drop(self.comps[c].inst.take_warnings());
-            drop(self.comps[c].inst.take_log());
-        }
-        self.starts.truncate(mark.0);
-        self.warnings.clear();
-        Ok(())
+        Ok(declared_start(v))
     }
 
     /// The variable `comp.var` names, or why there is none (unknown
@@ -705,7 +636,7 @@ impl System {
     fn check_inputs(&self) -> Result<(), SystemError> {
         for (c, comp) in self.comps.iter().enumerate() {
             for v in &comp.fmu.description.model_variables {
-                if v.causality != Causality::Input || has_start(v) {
+                if v.causality != Causality::Input || declared_start(v).is_some() {
                     continue;
                 }
                 let end = Endpoint {
