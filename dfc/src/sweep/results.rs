@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::Write as _;
+use std::io::{Read as _, Write as _};
 use std::path::PathBuf;
 
 use master::csv;
@@ -67,6 +67,39 @@ pub fn row_text(r: &CaseResult) -> String {
     s
 }
 
+/// Refuses a results file whose header is not `study`'s columns.
+fn check_header(file: &str, fields: &[String], study: &Study) -> Result<(), String> {
+    let want = study.columns();
+    if fields != want {
+        return Err(format!(
+            "{file}: holds the results of another study (columns {}; this study's are {}): remove it or give the study another out folder",
+            fields.join(","),
+            want.join(",")
+        ));
+    }
+    Ok(())
+}
+
+/// The length of `file` up to and including its last line end (0 when it
+/// has none), read backwards from the end a block at a time, so that
+/// opening a long results file costs one block, not the whole file.
+fn complete_length(file: &mut std::fs::File) -> std::io::Result<u64> {
+    use std::io::{Seek, SeekFrom};
+    let mut end = file.seek(SeekFrom::End(0))?;
+    let mut block = vec![0u8; 64 * 1024];
+    while end > 0 {
+        let start = end.saturating_sub(block.len() as u64);
+        let chunk = &mut block[..(end - start) as usize];
+        file.seek(SeekFrom::Start(start))?;
+        file.read_exact(chunk)?;
+        if let Some(i) = chunk.iter().rposition(|&b| b == b'\n') {
+            return Ok(start + i as u64 + 1);
+        }
+        end = start;
+    }
+    Ok(0)
+}
+
 /// The rows of the results file (without the header), checked against
 /// the study's columns; no file is no rows.
 fn read_rows(study: &Study) -> Result<Vec<Vec<String>>, String> {
@@ -88,15 +121,8 @@ fn read_rows(study: &Study) -> Result<Vec<Vec<String>>, String> {
     let Some(head) = records.next() else {
         return Ok(Vec::new());
     };
-    let want = study.columns();
-    if head.fields != want {
-        return Err(format!(
-            "{file}: holds the results of another study (columns {}; this study's are {}): remove it or give the study another out folder",
-            head.fields.join(","),
-            want.join(",")
-        ));
-    }
-    let n = want.len();
+    check_header(&file, &head.fields, study)?;
+    let n = head.fields.len();
     let mut rows = Vec::new();
     for r in records {
         if r.fields.len() != n {
@@ -133,24 +159,40 @@ pub struct Appender {
 
 impl Appender {
     /// Opens the results file for appending, made with its header (and
-    /// the out folder) when there is none. A last line cut off by an
-    /// interruption is cut away first.
+    /// the out folder) when it has no complete header line. Only the
+    /// header is read (and checked), not the rows: the Dask path opens the
+    /// file once per chunk. A last line cut off by an interruption is cut
+    /// away first.
     pub fn open(study: &Study) -> Result<Appender, String> {
         let path = results_path(study);
-        let err = |e: std::io::Error| format!("{}: {e}", path.display());
-        if read_rows(study)?.is_empty() {
+        let file_name = path.display().to_string();
+        let err = |e: std::io::Error| format!("{file_name}: {e}");
+        let mut first = String::new();
+        match std::fs::File::open(&path) {
+            Ok(f) => {
+                std::io::BufRead::read_line(&mut std::io::BufReader::new(f), &mut first)
+                    .map_err(err)?;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(err(e)),
+        }
+        if first.ends_with('\n') {
+            let head = csv::records(&first).map_err(|e| format!("{file_name}, {e}"))?;
+            if let Some(head) = head.first() {
+                check_header(&file_name, &head.fields, study)?;
+            }
+        } else {
             std::fs::create_dir_all(&study.out)
                 .map_err(|e| format!("creating {}: {e}", study.out.display()))?;
             std::fs::write(&path, header(study)).map_err(err)?;
         }
-        let text = std::fs::read(&path).map_err(err)?;
-        let keep = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        let file = std::fs::OpenOptions::new()
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
             .write(true)
             .open(&path)
             .map_err(err)?;
-        file.set_len(keep as u64).map_err(err)?;
-        let mut file = file;
+        let keep = complete_length(&mut file).map_err(err)?;
+        file.set_len(keep).map_err(err)?;
         std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0)).map_err(err)?;
         Ok(Appender { file, path })
     }
