@@ -22,19 +22,38 @@ use crate::errors::{error, numerics, Kind};
 type Matrix<'py> = PyArrayLike2<'py, f64, AllowTypeChange>;
 type Vector<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 
-/// `(A, B, C, D)` as a continuous system; `C` defaults to the identity
-/// (state output) and `D` to zero.
+/// `(A, B, C, D)` from array likes: `C` defaults to the identity (state
+/// output) and `D` to zero.
+fn quadruple(
+    a: &Matrix<'_>,
+    b: &Matrix<'_>,
+    c: Option<&Matrix<'_>>,
+    d: Option<&Matrix<'_>>,
+) -> [DMatrix<f64>; 4] {
+    let (a, b) = (matrix(a), matrix(b));
+    let n = a.nrows();
+    let c = matrix_or(c).unwrap_or_else(|| DMatrix::identity(n, n));
+    let d = matrix_or(d).unwrap_or_else(|| DMatrix::zeros(c.nrows(), b.ncols()));
+    [a, b, c, d]
+}
+
+/// A continuous system from array likes ([`quadruple`]'s defaults).
 fn continuous(
     a: &Matrix<'_>,
     b: &Matrix<'_>,
     c: Option<&Matrix<'_>>,
     d: Option<&Matrix<'_>>,
 ) -> PyResult<Continuous> {
-    let (a, b) = (matrix(a), matrix(b));
-    let n = a.nrows();
-    let c = matrix_or(c).unwrap_or_else(|| DMatrix::identity(n, n));
-    let d = matrix_or(d).unwrap_or_else(|| DMatrix::zeros(c.nrows(), b.ncols()));
+    let [a, b, c, d] = quadruple(a, b, c, d);
     Continuous::new(a, b, c, d).map_err(numerics)
+}
+
+/// Four matrices as a tuple of arrays.
+fn tuple4<'py>(
+    py: Python<'py>,
+    m: [&DMatrix<f64>; 4],
+) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+    pyo3::types::PyTuple::new(py, m.map(|m| array(py, m)))
 }
 
 /// Zero-order-hold discretisation at period `h`: `(Phi, Psi, C_D, D_D)`.
@@ -50,41 +69,7 @@ fn c2d<'py>(
 ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
     let sys = continuous(&a, &b, c.as_ref(), d.as_ref())?;
     let dsys = py.detach(|| zoh(&sys, h)).map_err(numerics)?;
-    pyo3::types::PyTuple::new(
-        py,
-        [
-            array(py, dsys.phi()),
-            array(py, dsys.psi()),
-            array(py, dsys.c()),
-            array(py, dsys.d()),
-        ],
-    )
-}
-
-fn plane<'py>(
-    py: Python<'py>,
-    phi: Matrix<'py>,
-    psi: Matrix<'py>,
-    h: f64,
-    c: Option<Matrix<'py>>,
-    d: Option<Matrix<'py>>,
-    prime: bool,
-) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-    let (phi, psi) = (matrix(&phi), matrix(&psi));
-    let n = phi.nrows();
-    let c = matrix_or(c.as_ref()).unwrap_or_else(|| DMatrix::identity(n, n));
-    let d = matrix_or(d.as_ref()).unwrap_or_else(|| DMatrix::zeros(c.nrows(), psi.ncols()));
-    let sys = Discrete::new(phi, psi, c, d, h).map_err(numerics)?;
-    let m = if prime { to_w_prime(&sys) } else { to_w(&sys) }.map_err(numerics)?;
-    pyo3::types::PyTuple::new(
-        py,
-        [
-            array(py, &m.a),
-            array(py, &m.b),
-            array(py, &m.c),
-            array(py, &m.d),
-        ],
-    )
+    tuple4(py, [dsys.phi(), dsys.psi(), dsys.c(), dsys.d()])
 }
 
 /// The w-plane model `(A_w, B_w, C_w, D_w)` of a discrete model; with
@@ -100,7 +85,10 @@ fn w_model<'py>(
     d: Option<Matrix<'py>>,
     prime: bool,
 ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
-    plane(py, phi, psi, h, c, d, prime)
+    let [phi, psi, c, d] = quadruple(&phi, &psi, c.as_ref(), d.as_ref());
+    let sys = Discrete::new(phi, psi, c, d, h).map_err(numerics)?;
+    let m = if prime { to_w_prime(&sys) } else { to_w(&sys) }.map_err(numerics)?;
+    tuple4(py, [&m.a, &m.b, &m.c, &m.d])
 }
 
 /// The bilinear map of each point: `w = (z - 1) / (z + 1)`, or with
