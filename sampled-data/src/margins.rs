@@ -147,8 +147,35 @@ pub struct BrokenLoop {
     pub h: f64,
     /// The input broken, from 0.
     pub input: usize,
-    /// The continuous plant and its law, for the delay margin.
-    plant: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    /// The continuous plant's `A` and the broken input's column of `B`,
+    /// for the delay margin.
+    plant: (DMatrix<f64>, DMatrix<f64>),
+}
+
+/// An input that does not exist cannot be broken.
+fn check_input(input: usize, inputs: usize) -> Result<()> {
+    if input >= inputs {
+        return Err(Error::invalid(
+            "loop break",
+            format!(
+                "input {input} does not exist: the plant has {inputs} inputs (numbered from 0)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Margins are measured from a stable loop only.
+fn check_stable(radius: f64) -> Result<()> {
+    if radius >= 1.0 {
+        return Err(Error::invalid(
+            "loop break",
+            format!(
+                "the closed loop is unstable before the break (spectral radius {radius:.6}): margins are undefined"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 impl BrokenLoop {
@@ -159,12 +186,7 @@ impl BrokenLoop {
         let (n, m) = (plant.states(), plant.inputs());
         check_shape("H", gain, m, n, "inputs x states")?;
         check_finite("H", gain)?;
-        if input >= m {
-            return Err(Error::invalid(
-                "loop break",
-                format!("input {input} does not exist: the plant has {m} inputs (numbered from 0)"),
-            ));
-        }
+        check_input(input, m)?;
         if gain.row(input).iter().all(|v| *v == 0.0) {
             return Err(Error::invalid(
                 "loop break",
@@ -181,17 +203,12 @@ impl BrokenLoop {
             gain: DMatrix::from_row_slice(1, n, gain.row(input).transpose().as_slice()),
             h,
             input,
-            plant: (plant.a().clone(), plant.b().clone(), gain.clone()),
+            plant: (
+                plant.a().clone(),
+                DMatrix::from_column_slice(n, 1, plant.b().column(input).as_slice()),
+            ),
         };
-        if l.radius(1.0)? >= 1.0 {
-            return Err(Error::invalid(
-                "loop break",
-                format!(
-                    "the closed loop is unstable before the break (spectral radius {:.6}): margins are undefined",
-                    l.radius(1.0)?
-                ),
-            ));
-        }
+        check_stable(l.radius(1.0)?)?;
         Ok(l)
     }
 
@@ -328,17 +345,22 @@ impl BrokenLoop {
                 format!("{tau} s is not a delay of at least 0"),
             ));
         }
-        let (a, b, _) = &self.plant;
+        let (a, bj) = &self.plant;
         let h = self.h;
-        let m = (tau / h).floor();
-        let d = (tau - m * h).clamp(0.0, h);
+        let mut m = (tau / h).floor();
+        let mut d = (tau - m * h).max(0.0);
+        // A whole number of periods whose quotient rounded down leaves
+        // d = h: that is one period more and no fraction.
+        if d >= h {
+            m += 1.0;
+            d = 0.0;
+        }
         let m = m as usize;
         let n = a.nrows();
-        let bj = DMatrix::from_column_slice(n, 1, b.column(self.input).as_slice());
-        let (phi_rest, g_new) = phi_psi(a, &bj, h - d)?;
+        let (phi_rest, g_new) = phi_psi(a, bj, h - d)?;
         // No fractional part: the older value is in force for no time.
         let g_old = if d > 0.0 {
-            &phi_rest * phi_psi(a, &bj, d)?.1
+            &phi_rest * phi_psi(a, bj, d)?.1
         } else {
             DMatrix::zeros(n, 1)
         };
@@ -488,13 +510,7 @@ pub fn multirate_gain_margins(
     law: &crate::multirate::MultirateLaw,
     input: usize,
 ) -> Result<(Option<f64>, Option<f64>)> {
-    let m = plant.inputs();
-    if input >= m {
-        return Err(Error::invalid(
-            "loop break",
-            format!("input {input} does not exist: the plant has {m} inputs (numbered from 0)"),
-        ));
-    }
+    check_input(input, plant.inputs())?;
     if law
         .groups()
         .iter()
@@ -515,13 +531,7 @@ pub fn multirate_gain_margins(
             .map(|z| z.norm())
             .fold(0.0, f64::max))
     };
-    let nominal = rho(1.0)?;
-    if nominal >= 1.0 {
-        return Err(Error::invalid(
-            "loop break",
-            format!("the closed loop is unstable before the break (spectral radius {nominal:.6}): margins are undefined"),
-        ));
-    }
+    check_stable(rho(1.0)?)?;
     let search = |up: bool| -> Result<Option<f64>> {
         let mut k = 1.0;
         let ratio: f64 = if up { 1.01 } else { 1.0 / 1.01 };
