@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use std::process::Command;
 
 use sampled_data::c2d::{eigenvalues, zoh};
-use sampled_data::margins::{bode, discrete_response, plane_response, BrokenLoop};
+use sampled_data::margins::{bode, discrete_response, plane_response, BrokenLoop, Margins};
 use sampled_data::wplane::to_w_prime;
 use sampled_data::{Complex, Continuous, DMatrix};
 
@@ -60,14 +60,14 @@ fn matrix_json(m: &DMatrix<f64>) -> String {
 }
 
 fn peer(l: &BrokenLoop, omegas: &[f64], tag: &str) -> Peer {
-    let psi = DMatrix::from_column_slice(l.psi.len(), 1, l.psi.as_slice());
+    let (a, b, c, _) = l.realization();
     let w: Vec<String> = omegas.iter().map(|w| format!("{w:?}")).collect();
     let json = format!(
         "{{\"a\":{},\"b\":{},\"c\":{},\"h\":{:?},\"omegas\":[{}]}}",
-        matrix_json(&l.a_others),
-        matrix_json(&psi),
-        matrix_json(&l.gain),
-        l.h,
+        matrix_json(a),
+        matrix_json(b),
+        matrix_json(c),
+        l.period(),
         w.join(",")
     );
     let path = std::env::temp_dir().join(format!("dfc-margins-{}-{tag}.json", std::process::id()));
@@ -113,6 +113,13 @@ fn grid(h: f64, n: usize) -> Vec<f64> {
     w
 }
 
+/// The one locus of a unirate loop on a grid.
+fn siso(l: &BrokenLoop, omegas: &[f64]) -> Vec<Complex<f64>> {
+    let r = l.response(omegas).unwrap();
+    assert!(r.iter().all(|v| v.len() == 1));
+    r.iter().map(|v| v[0]).collect()
+}
+
 /// A gain margin is where the loop leaves the unit circle.
 fn assert_crossing(l: &BrokenLoop, db: f64) {
     let k = 10f64.powf(db / 20.0);
@@ -145,7 +152,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
     );
     assert_crossing(&l, db);
     // L(-1) is real: the phase is -180 deg exactly there.
-    let lm1 = l.at(Complex::new(-1.0, 0.0)).unwrap();
+    let lm1 = l.at(Complex::new(-1.0, 0.0)).unwrap()[(0, 0)];
     assert!(lm1.re < 0.0 && lm1.im.abs() < 1e-15 * lm1.re.abs());
     assert!((db - 20.0 * (-1.0 / lm1.re).log10()).abs() < 1e-12);
     // The grid holds the frequency of our disk-margin peak, so that
@@ -161,7 +168,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
     );
     // Where it is right it agrees: the response on the grid and the
     // phase margin.
-    let ours = l.response(&omegas).unwrap();
+    let ours = siso(&l, &omegas);
     for (a, b) in ours.iter().zip(&theirs.response) {
         assert!((a - b).norm() <= 1e-6 * b.norm().max(1e-12), "{a} vs {b}");
     }
@@ -234,7 +241,7 @@ fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
         omegas.push(m.disk.frequency);
         omegas.sort_by(f64::total_cmp);
         let theirs = peer(&l, &omegas, &format!("r{case}"));
-        let ours = l.response(&omegas).unwrap();
+        let ours = siso(&l, &omegas);
         for (x, y) in ours.iter().zip(&theirs.response) {
             assert!(
                 (x - y).norm() <= 1e-6 * y.norm().max(1e-12),
@@ -320,6 +327,12 @@ fn bad_breaks_and_grids_are_errors() {
         .unwrap_err()
         .to_string();
     assert_eq!(e, "loop break: the law does not use input 1: its row of H is zero, so there is no loop to break");
+    let e = BrokenLoop::new(&f4e(), 0.0125, &law, 0)
+        .unwrap()
+        .delayed(-1.0)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "delay: -1 s is not a delay of at least 0");
     let e = BrokenLoop::new(&f4e(), 0.0125, &(law.clone() * -3.0), 0)
         .unwrap_err()
         .to_string();
@@ -342,77 +355,200 @@ fn bad_breaks_and_grids_are_errors() {
     );
 }
 
-#[test]
-fn multirate_gain_margins_reduce_to_the_unirate_ones_and_bound_the_lifted_loop() {
-    use sampled_data::margins::multirate_gain_margins;
+/// The F-4E law as a multirate law: stability augmentation every frame,
+/// decoupling every `n2` frames, and optionally an idle group (zero gain)
+/// every `idle` frames, which changes the program period and nothing
+/// else.
+fn f4e_multirate(n2: usize, idle: Option<usize>) -> sampled_data::multirate::MultirateLaw {
     use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
-    let h = 0.0125;
     let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
-    let law = |n2: usize| {
-        MultirateLaw::new(
-            h,
-            vec![
-                FeedbackGroup {
-                    multiple: 1,
-                    gain: h1.clone(),
-                    mixing: DMatrix::zeros(2, 2),
-                },
-                FeedbackGroup {
-                    multiple: n2,
-                    gain: h2.clone(),
-                    mixing: DMatrix::identity(2, 2),
-                },
-            ],
-            0,
-        )
-        .unwrap()
-    };
-    // Unirate: both groups every frame; the lifted answer is the
-    // ordinary one.
-    let (up, low) = multirate_gain_margins(&f4e(), &law(1), 0).unwrap();
-    let ordinary = BrokenLoop::new(&f4e(), h, &f4e_law(), 0)
-        .unwrap()
-        .margins()
-        .unwrap();
-    assert!(
-        (up.unwrap() - ordinary.upper_gain.unwrap().0).abs() < 1e-9,
-        "{up:?} vs {:?}",
-        ordinary.upper_gain
-    );
-    match (low, ordinary.lower_gain) {
-        (Some(a), Some((b, _))) => assert!((a - b).abs() < 1e-9, "{a} vs {b}"),
-        (None, None) => {}
-        other => panic!("lower margins differ: {other:?}"),
+    let mut groups = vec![
+        FeedbackGroup {
+            multiple: 1,
+            gain: h1,
+            mixing: DMatrix::zeros(2, 2),
+        },
+        FeedbackGroup {
+            multiple: n2,
+            gain: h2,
+            mixing: DMatrix::identity(2, 2),
+        },
+    ];
+    if let Some(k) = idle {
+        groups.push(FeedbackGroup {
+            multiple: k,
+            gain: DMatrix::zeros(2, 4),
+            mixing: DMatrix::zeros(2, 2),
+        });
     }
-    // The F-4E multirate law (decoupling every 4 frames): the margin is
-    // where the program-period loop leaves the unit circle.
-    let (up, _) = multirate_gain_margins(&f4e(), &law(4), 0).unwrap();
-    let k = 10f64.powf(up.unwrap() / 20.0);
-    let rho = |k: f64| {
-        let mut b = f4e().b().clone();
-        b.column_mut(0).scale_mut(k);
-        let p = Continuous::with_state_output(f4e().a().clone(), b).unwrap();
-        let cl = sampled_data::multirate::ClosedLoopProgram::new(&p, &law(4)).unwrap();
-        eigenvalues(&cl.phi_cl, "x")
+    MultirateLaw::new(0.0125, groups, 0).unwrap()
+}
+
+/// The spectral radius of the program-period closed loop with the plant's
+/// input column scaled by `k`: the lifted loop's gain margin computed
+/// without the lifted return ratio.
+fn scaled_radius(law: &sampled_data::multirate::MultirateLaw, input: usize, k: f64) -> f64 {
+    let mut b = f4e().b().clone();
+    b.column_mut(input).scale_mut(k);
+    let p = Continuous::with_state_output(f4e().a().clone(), b).unwrap();
+    let cl = sampled_data::multirate::ClosedLoopProgram::new(&p, law).unwrap();
+    eigenvalues(&cl.phi_cl, "x")
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * b.abs().max(1.0)
+}
+
+fn same_margins(a: &Margins, b: &Margins, tol: f64, frequencies: bool) {
+    let pair = |x: Option<(f64, f64)>, y: Option<(f64, f64)>, what: &str| match (x, y) {
+        (Some(x), Some(y)) => {
+            assert!(close(x.0, y.0, tol), "{what}: {x:?} vs {y:?}");
+            if frequencies {
+                assert!(close(x.1, y.1, tol), "{what} frequency: {x:?} vs {y:?}");
+            }
+        }
+        (None, None) => {}
+        other => panic!("{what} differ: {other:?}"),
+    };
+    pair(a.upper_gain, b.upper_gain, "upper gain");
+    pair(a.lower_gain, b.lower_gain, "lower gain");
+    pair(a.phase, b.phase, "phase");
+    assert!(
+        close(a.disk.alpha, b.disk.alpha, tol),
+        "disk {:?} vs {:?}",
+        a.disk,
+        b.disk
+    );
+    match (a.delay, b.delay) {
+        (Some(x), Some(y)) => assert!(close(x, y, tol), "delay {x} vs {y}"),
+        (None, None) => {}
+        other => panic!("delay margins differ: {other:?}"),
+    }
+}
+
+#[test]
+fn lifted_margins_reduce_to_the_unirate_ones_and_the_f4e_multirate_law_has_its_own() {
+    // Unirate: both groups every frame, lifted over one frame, two frames
+    // (an idle group every 2) and three; each is the ordinary loop.
+    for input in [0, 1] {
+        let ordinary = BrokenLoop::new(&f4e(), 0.0125, &f4e_law(), input)
+            .unwrap()
+            .margins()
+            .unwrap();
+        let one = BrokenLoop::multirate(&f4e(), &f4e_multirate(1, None), input).unwrap();
+        assert_eq!(one.frames(), 1);
+        same_margins(&one.margins().unwrap(), &ordinary, 1e-9, true);
+        for idle in [2, 3] {
+            let lifted =
+                BrokenLoop::multirate(&f4e(), &f4e_multirate(1, Some(idle)), input).unwrap();
+            assert_eq!(lifted.frames(), idle);
+            // Frequencies of a lifted loop are folded into [0, pi/T]; the
+            // margins themselves are the same.
+            same_margins(&lifted.margins().unwrap(), &ordinary, 1e-9, false);
+        }
+    }
+    // The F-4E multirate law (decoupling every 4 frames), elevator break.
+    let law = f4e_multirate(4, None);
+    let l = BrokenLoop::multirate(&f4e(), &law, 0).unwrap();
+    assert_eq!(l.frames(), 4);
+    assert!((l.period() - 0.05).abs() < 1e-15);
+    let m = l.margins().unwrap();
+    eprintln!("F-4E multirate law, elevator break: {m:?}");
+    // Gain margins: where the program-period loop with the elevator path
+    // scaled leaves the unit circle.
+    let (db, _) = m.upper_gain.unwrap();
+    let k = 10f64.powf(db / 20.0);
+    assert!(
+        scaled_radius(&law, 0, k * (1.0 - 1e-9)) < 1.0
+            && scaled_radius(&law, 0, k * (1.0 + 1e-9)) > 1.0,
+        "k = {k}"
+    );
+    // The closed loop at gain 1 is the law's own program-period loop.
+    let own = sampled_data::multirate::ClosedLoopProgram::new(&f4e(), &law).unwrap();
+    let diff = (l.closed(1.0).unwrap() - &own.phi_cl).amax();
+    assert!(diff < 1e-12, "{diff}");
+    // Phase margin: at its crossover a locus is on the unit circle at
+    // 180 deg + PM, and the loop with that phase factor on every frame
+    // has a pole on the unit circle.
+    let (pm, w) = m.phase.unwrap();
+    let theta = w * l.period();
+    let target = Complex::from_polar(1.0, (pm - 180.0).to_radians());
+    let nearest = l
+        .loci(theta)
+        .unwrap()
+        .iter()
+        .map(|z| (z - target).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest < 1e-9, "{nearest}");
+    // Disk margin: the peak of |(1 - lambda)/(1 + lambda)| over the loci is
+    // no lower on a fine grid than where we found it.
+    let one = Complex::new(1.0, 0.0);
+    let peak = (0..=20000)
+        .map(|k| {
+            l.loci(PI * k as f64 / 20000.0)
+                .unwrap()
+                .iter()
+                .map(|z| ((one - z) / (one + z)).norm())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        2.0 / m.disk.alpha >= peak * (1.0 - 1e-12),
+        "{} vs {peak}",
+        2.0 / m.disk.alpha
+    );
+    assert!(2.0 / m.disk.alpha <= peak * (1.0 + 1e-4));
+    // Delay margin: the delayed loop is stable just below it and not just
+    // above; and the delayed loop at no delay is the law's own.
+    let tau = m.delay.unwrap();
+    let rho = |t: f64| {
+        eigenvalues(&l.delayed(t).unwrap(), "x")
             .unwrap()
             .iter()
             .map(|z| z.norm())
             .fold(0.0, f64::max)
     };
     assert!(
-        rho(k * (1.0 - 1e-9)) < 1.0 && rho(k * (1.0 + 1e-9)) > 1.0,
-        "k = {k}"
+        rho(tau * (1.0 - 1e-6)) < 1.0 && rho(tau * (1.0 + 1e-6)) > 1.0,
+        "tau {tau}"
     );
-    eprintln!(
-        "F-4E elevator break: unirate 12.5 ms upper GM {:?} dB, multirate {up:?} dB",
-        ordinary.upper_gain
-    );
-    let e = multirate_gain_margins(&f4e(), &law(4), 3)
+    let own_radius = eigenvalues(&own.phi_cl, "x")
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    assert!((rho(0.0) - own_radius).abs() < 1e-12);
+    let e = BrokenLoop::multirate(&f4e(), &law, 3)
         .unwrap_err()
         .to_string();
     assert_eq!(
         e,
         "loop break: input 3 does not exist: the plant has 2 inputs (numbered from 0)"
+    );
+    let mut idle = f4e_multirate(4, None);
+    idle = sampled_data::multirate::MultirateLaw::new(
+        0.0125,
+        idle.groups()
+            .iter()
+            .map(|g| {
+                let mut g = g.clone();
+                g.gain.row_mut(1).fill(0.0);
+                g
+            })
+            .collect(),
+        0,
+    )
+    .unwrap();
+    let e = BrokenLoop::multirate(&f4e(), &idle, 1)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "loop break: the law does not use input 1: its row of H is zero in every group, so there is no loop to break"
     );
 }

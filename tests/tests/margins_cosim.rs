@@ -1,8 +1,16 @@
-//! The core's gain margin of the F-4E multirate law, broken at the
-//! elevator, checked by co-simulation: the packaged loop
+//! The core's gain and delay margins of the F-4E multirate law, broken at
+//! the elevator, checked by co-simulation: the packaged loop
 //! (`CaseStudyStep.ssp`: pilot step, 12-bit ADC, MultirateController,
 //! DAC, Aircraft) with the elevator path's gain (every group's elevator
-//! row of H and G) scaled by 0.98 x GM settles, and by 1.02 x GM does not.
+//! row of H and G) scaled by 0.98 x GM settles, and by 1.02 x GM does not;
+//! and the same loop with the elevator command delayed by 0.98 x and 1.02 x
+//! the delay margin. The delay is built from the FMUs' own parameters,
+//! nothing added to the loop: whole frames by the controller's
+//! computational delay on the groups' elevator rows (the decoupling
+//! group is split in two so the thrust row keeps no delay), the fraction
+//! of a frame by the DAC's elevator sampling offset (the DAC samples the
+//! command `d` after each frame and holds it, so the plant sees the
+//! staircase `d` late).
 //!
 //! The criterion, since the controller limits its elevator command to
 //! +-0.5 rad and the converters quantise: below the margin the
@@ -14,8 +22,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use integration_tests::{csv_columns, dfc, f4e_core_law, f4e_matrices, fmu_dir, scratch};
-use sampled_data::margins::multirate_gain_margins;
+use integration_tests::{
+    binary_dir, csv_columns, dfc, f4e_core_law, f4e_matrices, fmu_dir, scratch,
+};
+use sampled_data::margins::BrokenLoop;
 use sampled_data::Continuous;
 
 /// The elevator rows of the case-study law (written out here): H1, H2 and
@@ -26,27 +36,47 @@ const ROWS: [(&str, [f64; 4]); 2] = [
 ];
 
 fn run(k: f64, tag: &str) -> (f64, f64, f64) {
-    let dir = scratch("margins-cosim");
+    let mut sets = Vec::new();
+    for (group, row) in ROWS {
+        for (j, v) in row.iter().enumerate() {
+            sets.push(format!("controller.{group}[1,{}]={:?}", j + 1, v * k));
+        }
+    }
+    for (j, v) in [1.0, 0.0].iter().enumerate() {
+        sets.push(format!("controller.decoupling.G[1,{}]={:?}", j + 1, v * k));
+    }
+    simulate(&fmu_dir().join("CaseStudyStep.ssp"), None, 10.0, &sets, tag)
+}
+
+/// Runs a closed system for `stop` s (at `step` if given) and returns the
+/// peak |q| over the first second and over the last 5 s, and the peak
+/// |eta| over the last 5 s.
+fn simulate(
+    ssp: &std::path::Path,
+    step: Option<f64>,
+    stop: f64,
+    sets: &[String],
+    tag: &str,
+) -> (f64, f64, f64) {
+    let dir = scratch(&format!("margins-cosim-{tag}"));
     let csv = dir.join(format!("{tag}.csv"));
     let mut args: Vec<String> = vec![
         "simulate".into(),
-        fmu_dir().join("CaseStudyStep.ssp").display().to_string(),
+        ssp.display().to_string(),
         "--stop".into(),
-        "10".into(),
+        format!("{stop:?}"),
         "--record".into(),
         "plant.q,controller.eta".into(),
         "--output".into(),
         csv.display().to_string(),
     ];
-    for (group, row) in ROWS {
-        for (j, v) in row.iter().enumerate() {
-            args.push("--set".into());
-            args.push(format!("controller.{group}[1,{}]={:?}", j + 1, v * k));
-        }
-    }
-    for (j, v) in [1.0, 0.0].iter().enumerate() {
+    for s in sets {
         args.push("--set".into());
-        args.push(format!("controller.decoupling.G[1,{}]={:?}", j + 1, v * k));
+        args.push(s.clone());
+    }
+    if let Some(h) = step {
+        args.push("--step".into());
+        args.push(format!("{h:?}"));
     }
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     let (ok, _, err) = dfc(&refs);
@@ -59,15 +89,23 @@ fn run(k: f64, tag: &str) -> (f64, f64, f64) {
             .filter(|(t, _)| **t >= from && **t < to)
             .fold(0.0f64, |m, (_, v)| m.max(v.abs()))
     };
-    (peak(0.0, 1.0, q), peak(5.0, 10.1, q), peak(5.0, 10.1, eta))
+    (
+        peak(0.0, 1.0, q),
+        peak(stop - 5.0, stop + 0.1, q),
+        peak(stop - 5.0, stop + 0.1, eta),
+    )
 }
 
 #[test]
 fn the_loop_settles_just_inside_the_gain_margin_and_not_just_outside() {
     let (a, b) = f4e_matrices();
     let plant = Continuous::with_state_output(a, b).unwrap();
-    let (upper, _) = multirate_gain_margins(&plant, &f4e_core_law(0), 0).unwrap();
-    let gm = 10f64.powf(upper.expect("an upper gain margin") / 20.0);
+    let margins = BrokenLoop::multirate(&plant, &f4e_core_law(0), 0)
+        .unwrap()
+        .margins()
+        .unwrap();
+    let (upper, _) = margins.upper_gain.expect("an upper gain margin");
+    let gm = 10f64.powf(upper / 20.0);
     assert!(gm > 2.0, "GM {gm}");
     let (first, late, _) = run(0.98 * gm, "inside");
     assert!(late < 0.05 * first, "inside the margin: {late} vs {first}");
@@ -75,6 +113,130 @@ fn the_loop_settles_just_inside_the_gain_margin_and_not_just_outside() {
     let (first, late, eta) = run(1.02 * gm, "outside");
     eprintln!(
         "outside: peak q {first:.4} in the first second, {late:.4} over 5..10 s, |eta| up to {eta}"
+    );
+    assert!(late > 0.2 * first, "outside the margin: {late} vs {first}");
+    assert!(
+        (eta - 0.5).abs() < 1e-9,
+        "the elevator command saturates: {eta}"
+    );
+}
+
+/// The case-study loop with the elevator command `tau` late: the
+/// controller's elevator rows delayed by whole frames, the DAC's elevator
+/// channel sampling the fraction of a frame late.
+fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
+    use fmu_controller::config::ControllerConfig;
+    use fmu_zoh_quantiser::config::ZohConfig;
+    let h = 0.0125;
+    let frames = (tau / h).floor();
+    let fraction = tau - frames * h;
+    let dir = scratch(&format!("margins-delay-{tag}"));
+    let mut law = ControllerConfig::default();
+    law.name = "DelayedController".to_string();
+    // Split the decoupling group: its elevator row delayed, its thrust row
+    // not; the stability augmentation only feeds the elevator.
+    let mut thrust = law.groups[1].clone();
+    thrust.name = "decoupling_thrust".to_string();
+    thrust.h[0] = vec![0.0; 4];
+    thrust.g[0] = vec![0.0; 2];
+    law.groups[1].h[1] = vec![0.0; 4];
+    law.groups[1].g[1] = vec![0.0; 2];
+    for g in &mut law.groups {
+        g.delay = frames as u32;
+    }
+    law.groups.push(thrust);
+    let controller = packaging::package(
+        None,
+        law,
+        None,
+        &binary_dir().join("libfmu_controller_export.so"),
+        &dir,
+    )
+    .unwrap();
+    let mut dac = ZohConfig::dac();
+    dac.name = "DelayedDAC".to_string();
+    dac.channels[0].offset = fraction;
+    let dac = packaging::package(
+        None,
+        dac,
+        None,
+        &binary_dir().join("libfmu_zoh_quantiser_export.so"),
+        &dir,
+    )
+    .unwrap();
+    let (pilot, plant, adc) = (
+        fmu_dir().join("PilotStep.fmu"),
+        fmu_dir().join("Aircraft.fmu"),
+        fmu_dir().join("ADC.fmu"),
+    );
+    let mut connections = master::ssp::case_study_connections();
+    for c in ["eta_cmd", "thrust_cmd"] {
+        connections.push((format!("pilot.{c}"), format!("controller.{c}")));
+    }
+    let ssp = dir.join("DelayedLoop.ssp");
+    master::ssp::write_ssp(
+        &ssp,
+        &master::ssp::SspSystem {
+            name: "DelayedLoop",
+            components: vec![
+                ("pilot", &pilot),
+                ("plant", &plant),
+                ("adc", &adc),
+                ("controller", &controller),
+                ("dac", &dac),
+            ],
+            connections,
+            inputs: Vec::new(),
+            parameters: Vec::new(),
+            stop_time: 10.0,
+        },
+    )
+    .unwrap();
+    ssp
+}
+
+#[test]
+fn the_loop_settles_just_inside_the_delay_margin_and_not_just_outside() {
+    let (a, b) = f4e_matrices();
+    let plant = Continuous::with_state_output(a, b).unwrap();
+    let tau = BrokenLoop::multirate(&plant, &f4e_core_law(0), 0)
+        .unwrap()
+        .delay_margin()
+        .unwrap()
+        .expect("a delay margin");
+    assert!(tau > 0.05 && tau < 0.2, "{tau}");
+    // The delays on a 0.1 ms grid, the master's step, so that every
+    // sampling instant of the DAC is a communication point.
+    let step = 1e-4;
+    let on_grid = |t: f64| (t / step).round() * step;
+    let (inside, outside) = (on_grid(0.98 * tau), on_grid(1.02 * tau));
+    // So close to the margin the oscillation decays (or grows) by e in
+    // about 9.5 s (the core's spectral radius of the delayed loop: 0.9947
+    // per 50 ms at 0.98 x, 1.0051 at 1.02 x): a minute shows it.
+    let stop = 60.0;
+    let (first, late, _) = simulate(
+        &delayed_loop(inside, "inside"),
+        Some(step),
+        stop,
+        &[],
+        "delay-inside",
+    );
+    eprintln!(
+        "delay margin {:.2} ms; {:.1} ms: peak q {first:.4} in the first second, {late:.5} over 55..60 s",
+        tau * 1e3,
+        inside * 1e3
+    );
+    assert!(late < 0.05 * first, "inside the margin: {late} vs {first}");
+    let (first, late, eta) = simulate(
+        &delayed_loop(outside, "outside"),
+        Some(step),
+        stop,
+        &[],
+        "delay-outside",
+    );
+    eprintln!(
+        "{:.1} ms: peak q {first:.4} in the first second, {late:.4} over 55..60 s, |eta| up to {eta}",
+        outside * 1e3
     );
     assert!(late > 0.2 * first, "outside the margin: {late} vs {first}");
     assert!(

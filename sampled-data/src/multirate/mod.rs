@@ -23,6 +23,11 @@ use crate::error::{Error, Result};
 use crate::linalg::{check_finite, check_period, check_shape};
 use crate::statespace::{check_vector, Continuous, Discrete};
 
+mod frames;
+
+pub use frames::ClosedLoopProgram;
+pub(crate) use frames::{stack_end, unit_start, Frames};
+
 /// Greatest common divisor.
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 {
@@ -442,7 +447,7 @@ impl MultirateLaw {
         self.commands
     }
 
-    fn check_plant(&self, plant: &Continuous) -> Result<()> {
+    pub(crate) fn check_plant(&self, plant: &Continuous) -> Result<()> {
         if plant.states() != self.states || plant.inputs() != self.inputs {
             return Err(Error::Dimension {
                 what: "gains of the multirate law".to_string(),
@@ -456,111 +461,6 @@ impl MultirateLaw {
             });
         }
         Ok(())
-    }
-}
-
-/// The loop closed by a [`MultirateLaw`] over one program period:
-/// `z(rho) = Phi_cl z(0) + Gamma_cl [v(0); v(1); ...; v(rho-1)]`, where
-/// `z = [x; u(-d); ...; u(-1)]` holds the plant state followed by the
-/// inputs already computed but not yet applied (none without delay), and
-/// `v(k)` is the command at base frame `k`; a group reads `v(k)` only at
-/// its own update frames.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ClosedLoopProgram {
-    /// Closed-loop transition over one program period.
-    pub phi_cl: DMatrix<f64>,
-    /// Stacked commands to the state at the end of the program period.
-    pub gamma_cl: DMatrix<f64>,
-    /// Base frames per program period.
-    pub frames: usize,
-    /// Program period in seconds.
-    pub period: f64,
-}
-
-impl ClosedLoopProgram {
-    /// Builds the closed-loop program model of `plant` under `law`.
-    pub fn new(plant: &Continuous, law: &MultirateLaw) -> Result<Self> {
-        law.check_plant(plant)?;
-        let (phi, psi) = phi_psi(plant.a(), plant.b(), law.base_period)?;
-        let (n, m, p) = (law.states, law.inputs, law.commands);
-        let (rho, d) = (law.frames, law.delay_frames);
-        let nz = n + d * m;
-        let nv = rho * p;
-        // Every quantity is an affine map of (z(0), V); each is stored as the
-        // pair of its matrices on z(0) and on V.
-        let mut x = (DMatrix::<f64>::zeros(n, nz), DMatrix::<f64>::zeros(n, nv));
-        x.0.view_mut((0, 0), (n, n)).fill_with_identity();
-        let mut held: Vec<(DMatrix<f64>, DMatrix<f64>)> =
-            vec![(DMatrix::zeros(m, nz), DMatrix::zeros(m, nv)); law.groups.len()];
-        let mut computed: Vec<(DMatrix<f64>, DMatrix<f64>)> = Vec::with_capacity(rho);
-        let mut dac = (DMatrix::<f64>::zeros(m, nz), DMatrix::<f64>::zeros(m, nv));
-        for k in 0..rho {
-            for (g, group) in law.groups.iter().enumerate() {
-                if k % group.multiple == 0 {
-                    let mut on_v = -&group.gain * &x.1;
-                    let mut block = on_v.view_mut((0, k * p), (m, p));
-                    block += &group.mixing;
-                    held[g] = (-&group.gain * &x.0, on_v);
-                }
-            }
-            let mut u = (DMatrix::<f64>::zeros(m, nz), DMatrix::<f64>::zeros(m, nv));
-            for h in &held {
-                u.0 += &h.0;
-                u.1 += &h.1;
-            }
-            computed.push(u);
-            let applied = applied_input(k, d, m, nz, nv, &computed);
-            // Converter hold: input i follows the law only at its own
-            // frames. Every input updates at frame 0, so nothing is carried
-            // across program periods.
-            for i in 0..m {
-                if k % law.hold[i] == 0 {
-                    dac.0.row_mut(i).copy_from(&applied.0.row(i));
-                    dac.1.row_mut(i).copy_from(&applied.1.row(i));
-                }
-            }
-            x = (&phi * &x.0 + &psi * &dac.0, &phi * &x.1 + &psi * &dac.1);
-        }
-        let mut phi_cl = DMatrix::zeros(nz, nz);
-        let mut gamma_cl = DMatrix::zeros(nz, nv);
-        phi_cl.view_mut((0, 0), (n, nz)).copy_from(&x.0);
-        gamma_cl.view_mut((0, 0), (n, nv)).copy_from(&x.1);
-        // The pending slots for the next period: slot j holds u(rho + j - d).
-        for j in 0..d {
-            let pending = applied_input(rho + j, d, m, nz, nv, &computed);
-            phi_cl
-                .view_mut((n + j * m, 0), (m, nz))
-                .copy_from(&pending.0);
-            gamma_cl
-                .view_mut((n + j * m, 0), (m, nv))
-                .copy_from(&pending.1);
-        }
-        Ok(ClosedLoopProgram {
-            phi_cl,
-            gamma_cl,
-            frames: rho,
-            period: rho as f64 * law.base_period,
-        })
-    }
-}
-
-/// The input applied at frame `k`, `u(k - d)`: from the pending slots of
-/// `z(0)` while `k < d`, else from the inputs computed this period.
-fn applied_input(
-    k: usize,
-    d: usize,
-    m: usize,
-    nz: usize,
-    nv: usize,
-    computed: &[(DMatrix<f64>, DMatrix<f64>)],
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    if k >= d {
-        computed[k - d].clone()
-    } else {
-        let n = nz - d * m;
-        let mut on_z = DMatrix::zeros(m, nz);
-        on_z.view_mut((0, n + k * m), (m, m)).fill_with_identity();
-        (on_z, DMatrix::zeros(m, nv))
     }
 }
 

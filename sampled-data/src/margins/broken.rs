@@ -1,0 +1,340 @@
+//! [`BrokenLoop`]: a state-feedback loop, unirate or multirate, broken at
+//! one plant input, as the lifted return ratio over one program period,
+//! with its closed loop at a gain, its loop delayed at the input, and all
+//! its margins.
+
+use std::f64::consts::PI;
+
+use super::search::bisect;
+use super::{check_frequencies, loci, transfer, Margins, C};
+use crate::c2d::{eigenvalues, phi_psi};
+use crate::linalg::{check_finite, check_period, check_shape};
+use crate::multirate::{stack_end, unit_start, FeedbackGroup, Frames, MultirateLaw};
+use crate::{Continuous, DMatrix, Error, Result};
+
+/// A state-feedback loop broken at one plant input. The return ratio is
+/// `L(Z) = C (Z I - A)^-1 B + D` over one program period (see the module
+/// documentation), `rho x rho` for a law of `rho` frames: its inputs are
+/// the values fed to the plant's input in each frame of a period, its
+/// outputs the values the law computes for that input, negated, so that
+/// a gain `k` at the break closes `det(I + k L) = 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrokenLoop {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    c: DMatrix<f64>,
+    d: DMatrix<f64>,
+    plant: Continuous,
+    law: MultirateLaw,
+    input: usize,
+}
+
+/// An input that does not exist cannot be broken.
+fn check_input(input: usize, inputs: usize) -> Result<()> {
+    if input >= inputs {
+        return Err(Error::invalid(
+            "loop break",
+            format!(
+                "input {input} does not exist: the plant has {inputs} inputs (numbered from 0)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Margins are measured from a stable loop only.
+fn check_stable(radius: f64) -> Result<()> {
+    if radius >= 1.0 {
+        return Err(Error::invalid(
+            "loop break",
+            format!(
+                "the closed loop is unstable before the break (spectral radius {radius:.6}): margins are undefined"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn spectral_radius(m: &DMatrix<f64>, what: &str) -> Result<f64> {
+    Ok(eigenvalues(m, what)?
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max))
+}
+
+/// The eigenvalues of a small complex matrix.
+fn complex_eigenvalues(m: DMatrix<C>) -> Result<Vec<C>> {
+    if m.nrows() == 1 {
+        return Ok(vec![m[(0, 0)]]);
+    }
+    let schur = nalgebra::linalg::Schur::try_new(m, 1e-15, 10_000).ok_or_else(|| {
+        Error::invalid(
+            "characteristic loci",
+            "the eigenvalue iteration did not converge",
+        )
+    })?;
+    Ok(schur.unpack().1.diagonal().iter().copied().collect())
+}
+
+impl BrokenLoop {
+    /// Breaks the unirate law `u = v - H x` (H: inputs x states) on plant
+    /// `(A, B)` sampled at `h` with a zero-order hold, at plant input
+    /// `input` (from 0).
+    pub fn new(plant: &Continuous, h: f64, gain: &DMatrix<f64>, input: usize) -> Result<Self> {
+        check_period("sampling period h", h)?;
+        let (n, m) = (plant.states(), plant.inputs());
+        check_shape("H", gain, m, n, "inputs x states")?;
+        check_finite("H", gain)?;
+        let law = MultirateLaw::new(
+            h,
+            vec![FeedbackGroup {
+                multiple: 1,
+                gain: gain.clone(),
+                mixing: DMatrix::zeros(m, 1),
+            }],
+            0,
+        )?;
+        Self::multirate(plant, &law, input)
+    }
+
+    /// Breaks a multirate law at plant input `input` (from 0), lifted over
+    /// its program period.
+    pub fn multirate(plant: &Continuous, law: &MultirateLaw, input: usize) -> Result<Self> {
+        law.check_plant(plant)?;
+        check_input(input, plant.inputs())?;
+        let groups = law.groups();
+        if groups
+            .iter()
+            .all(|g| g.gain.row(input).iter().all(|v| *v == 0.0))
+        {
+            let which = if groups.len() == 1 {
+                "its row of H is zero"
+            } else {
+                "its row of H is zero in every group"
+            };
+            return Err(Error::invalid(
+                "loop break",
+                format!(
+                    "the law does not use input {input}: {which}, so there is no loop to break"
+                ),
+            ));
+        }
+        let (phi, psi) = phi_psi(plant.a(), plant.b(), law.base_period())?;
+        let (n, m) = (plant.states(), plant.inputs());
+        let nz = n + law.delay_frames() * m;
+        let rho = law.frames();
+        let cols = nz + rho;
+        let mut others = psi.clone();
+        others.column_mut(input).fill(0.0);
+        let psi_j = psi.column(input).into_owned();
+        // The law's output for the input, frame by frame.
+        let mut outputs = DMatrix::zeros(rho, cols);
+        let (x0, pending) = unit_start(law, cols);
+        let end = Frames::new(law, cols, None).run(x0, &pending, |k, x, dac| {
+            outputs.row_mut(k).copy_from(&dac.row(input));
+            let mut next = &phi * x + &others * dac;
+            let mut fed = next.column_mut(nz + k);
+            fed += &psi_j;
+            Ok(next)
+        })?;
+        let all = stack_end(&end, nz);
+        let l = BrokenLoop {
+            a: all.columns(0, nz).into_owned(),
+            b: all.columns(nz, rho).into_owned(),
+            c: -outputs.columns(0, nz),
+            d: -outputs.columns(nz, rho),
+            plant: plant.clone(),
+            law: law.clone(),
+            input,
+        };
+        check_stable(l.radius(1.0)?)?;
+        Ok(l)
+    }
+
+    /// The return ratio's realisation `(A, B, C, D)` over one program
+    /// period. For a unirate law `A = A_o`, `B = psi_j`, `C = h_j`, `D = 0`.
+    pub fn realization(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>) {
+        (&self.a, &self.b, &self.c, &self.d)
+    }
+
+    /// The program period `T`, s (the sampling period for a unirate law).
+    pub fn period(&self) -> f64 {
+        self.law.base_period() * self.law.frames() as f64
+    }
+
+    /// The plant input broken, from 0.
+    pub fn input(&self) -> usize {
+        self.input
+    }
+
+    /// Base frames per program period: the size of `L`.
+    pub fn frames(&self) -> usize {
+        self.law.frames()
+    }
+
+    /// `L(Z)`, `rho x rho`.
+    pub fn at(&self, z: C) -> Result<DMatrix<C>> {
+        transfer(&self.a, &self.b, &self.c, &self.d, z)
+    }
+
+    /// `L` at `Z = 1` or `Z = -1`, where it is real.
+    fn at_real(&self, z: f64) -> Result<DMatrix<f64>> {
+        Ok(self.at(C::new(z, 0.0))?.map(|v| v.re))
+    }
+
+    /// The characteristic loci at `Z = e^{j theta}`: the eigenvalues of
+    /// `L`, in no particular order (the one value of `L` for a unirate law).
+    pub fn loci(&self, theta: f64) -> Result<Vec<C>> {
+        complex_eigenvalues(self.at(C::from_polar(1.0, theta))?)
+    }
+
+    /// The loci at `Z = e^{j w T}` for each `w` (rad/s, `0 <= w <= pi/T`).
+    pub fn response(&self, omegas: &[f64]) -> Result<Vec<Vec<C>>> {
+        let t = self.period();
+        check_frequencies(omegas, Some(PI / t))?;
+        omegas.iter().map(|&w| self.loci(w * t)).collect()
+    }
+
+    /// The response of the continuous loop the law stands for, broken at
+    /// the same input: the plant under `u = -H x` with `H` the sum of the
+    /// groups' gains, no sampling, `h_j (s I - A + sum_{i != j} b_i h_i)^-1
+    /// b_j` at `s = j w` for each `w` (rad/s).
+    pub fn continuous_response(&self, omegas: &[f64]) -> Result<Vec<C>> {
+        check_frequencies(omegas, None)?;
+        let j = self.input;
+        let gain = self.law.groups().iter().fold(
+            DMatrix::zeros(self.plant.inputs(), self.plant.states()),
+            |acc, g| acc + &g.gain,
+        );
+        let mut others = self.plant.b().clone();
+        others.column_mut(j).fill(0.0);
+        let a = self.plant.a() - &others * &gain;
+        let b = self.plant.b().columns(j, 1).into_owned();
+        let c = gain.rows(j, 1).into_owned();
+        let d = DMatrix::zeros(1, 1);
+        omegas
+            .iter()
+            .map(|&w| Ok(transfer(&a, &b, &c, &d, C::new(0.0, w))?[(0, 0)]))
+            .collect()
+    }
+
+    /// The closed loop over one program period with gain `k` at the break:
+    /// `A - k B (I + k D)^-1 C`.
+    pub fn closed(&self, k: f64) -> Result<DMatrix<f64>> {
+        let rho = self.d.nrows();
+        let ret = DMatrix::<f64>::identity(rho, rho) + &self.d * k;
+        // D is strictly lower triangular (a frame's output depends on
+        // earlier frames' inputs only), so I + k D is always invertible.
+        let solved = ret.lu().solve(&self.c).ok_or_else(|| {
+            Error::singular("the broken loop", format!("I + k D is singular at k = {k}"))
+        })?;
+        Ok(&self.a - &self.b * solved * k)
+    }
+
+    /// The spectral radius of [`BrokenLoop::closed`].
+    pub fn radius(&self, k: f64) -> Result<f64> {
+        spectral_radius(&self.closed(k)?, "the closed loop")
+    }
+
+    /// All margins of this break.
+    pub fn margins(&self) -> Result<Margins> {
+        let ends = [
+            eigenvalues(&self.at_real(1.0)?, "L(1)")?,
+            eigenvalues(&self.at_real(-1.0)?, "L(-1)")?,
+        ];
+        let l = loci::margins(|t| self.loci(t), ends, self.period())?;
+        Ok(Margins {
+            upper_gain: l.upper_gain,
+            lower_gain: l.lower_gain,
+            phase: l.phase,
+            disk: l.disk,
+            delay: self.delay_margin()?,
+        })
+    }
+
+    /// The closed loop over one program period with an extra transport
+    /// delay `tau` (s) of the plant input, exactly. With `tau = m h + d`
+    /// (`h` the base period, `0 <= d < h`), the plant sees, in frame `k`,
+    /// the law's held value of frame `k - m - 1` for the first `d` seconds
+    /// and that of frame `k - m` for the remaining `h - d`:
+    /// `x(k+1) = Phi x(k) + (others) + e^{A (h-d)} G(d) c(k-m-1) + G(h-d)
+    /// c(k-m)`, `G(t) = int_0^t e^{A s} ds b_j`. The state is the loop's
+    /// own followed by the values in flight, `c(k-1), ..., c(k-m-1)`.
+    pub fn delayed(&self, tau: f64) -> Result<DMatrix<f64>> {
+        if !(tau.is_finite() && tau >= 0.0) {
+            return Err(Error::invalid(
+                "delay",
+                format!("{tau} s is not a delay of at least 0"),
+            ));
+        }
+        let (plant, law, j) = (&self.plant, &self.law, self.input);
+        let h = law.base_period();
+        let mut whole = (tau / h).floor();
+        let mut d = (tau - whole * h).max(0.0);
+        // A whole number of periods whose quotient rounded down leaves
+        // d = h: that is one period more and no fraction.
+        if d >= h {
+            whole += 1.0;
+            d = 0.0;
+        }
+        let m = whole as usize;
+        let (n, inputs) = (plant.states(), plant.inputs());
+        let bj = plant.b().columns(j, 1).into_owned();
+        let (phi, psi) = phi_psi(plant.a(), plant.b(), h)?;
+        let (phi_rest, g_new) = phi_psi(plant.a(), &bj, h - d)?;
+        // No fractional part: the older value is in force for no time.
+        let g_old = if d > 0.0 {
+            &phi_rest * phi_psi(plant.a(), &bj, d)?.1
+        } else {
+            DMatrix::zeros(n, 1)
+        };
+        let mut others = psi;
+        others.column_mut(j).fill(0.0);
+        let nz = n + law.delay_frames() * inputs;
+        let cols = nz + m + 1;
+        // flight[i]: the law's value for the input i + 1 frames ago.
+        let mut flight: Vec<DMatrix<f64>> = (0..=m)
+            .map(|i| {
+                let mut row = DMatrix::zeros(1, cols);
+                row[(0, nz + i)] = 1.0;
+                row
+            })
+            .collect();
+        let (x0, pending) = unit_start(law, cols);
+        let end = Frames::new(law, cols, None).run(x0, &pending, |_, x, dac| {
+            let now = dac.rows(j, 1).into_owned();
+            let newer = if m == 0 {
+                now.clone()
+            } else {
+                flight[m - 1].clone()
+            };
+            let next = &phi * x + &others * dac + &g_new * newer + &g_old * &flight[m];
+            flight.rotate_right(1);
+            flight[0] = now;
+            Ok(next)
+        })?;
+        let mut z = stack_end(&end, cols);
+        for (i, row) in flight.iter().enumerate() {
+            z.row_mut(nz + i).copy_from(row);
+        }
+        Ok(z)
+    }
+
+    /// The smallest extra delay (s) that makes the loop unstable, or
+    /// `None` when it stays stable up to 20 program periods: a scan in
+    /// steps of a sixteenth of a base period, then bisection.
+    pub fn delay_margin(&self) -> Result<Option<f64>> {
+        let rho = |tau: f64| spectral_radius(&self.delayed(tau)?, "the delayed loop");
+        let step = self.law.base_period() / 16.0;
+        let limit = 20.0 * self.period();
+        let mut lo = 0.0;
+        while lo < limit {
+            let hi = lo + step;
+            if rho(hi)? >= 1.0 {
+                return Ok(Some(bisect(lo, hi, |t| Ok(rho(t)? - 1.0))?));
+            }
+            lo = hi;
+        }
+        Ok(None)
+    }
+}
