@@ -131,8 +131,10 @@ fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
     let frames = (tau / h).floor();
     let fraction = tau - frames * h;
     let dir = scratch(&format!("margins-delay-{tag}"));
-    let mut law = ControllerConfig::default();
-    law.name = "DelayedController".to_string();
+    let mut law = ControllerConfig {
+        name: "DelayedController".to_string(),
+        ..ControllerConfig::default()
+    };
     // Split the decoupling group: its elevator row delayed, its thrust row
     // not; the stability augmentation only feeds the elevator.
     let mut thrust = law.groups[1].clone();
