@@ -242,6 +242,39 @@ enum DesignCmd {
         #[arg(long, default_value = "0.35,1.3")]
         band: String,
     },
+    /// Stability margins of a law, one loop broken at a time at each plant
+    /// input it feeds back to: gain margins both ways, phase, disk and
+    /// delay margins, against MIL-F-9490D's 6 dB and 45 deg; Bode (z, w',
+    /// continuous) and Nichols SVGs per break. A multirate law is broken
+    /// through its program-period loop (characteristic loci).
+    Margins {
+        /// Plant config.
+        plant: Option<PathBuf>,
+        /// Controller config with the feedback groups (default: the
+        /// case-study law).
+        #[arg(long)]
+        law: Option<PathBuf>,
+        /// Hold of plant inputs, `input=period` (default: the fastest group
+        /// writing each).
+        #[arg(long = "schedule", value_name = "INPUT=PERIOD")]
+        schedule: Vec<String>,
+        /// Break only at this plant input (repeatable; default: every input
+        /// the law feeds back to).
+        #[arg(long = "input", value_name = "INPUT")]
+        inputs: Vec<String>,
+        /// Required gain margin both ways, dB.
+        #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+        gm: f64,
+        /// Required phase margin, deg.
+        #[arg(long, default_value_t = 45.0, allow_negative_numbers = true)]
+        pm: f64,
+        /// Frequency points of the charts.
+        #[arg(long, default_value_t = 400)]
+        points: usize,
+        /// Folder for the SVGs.
+        #[arg(long, default_value = "target/design")]
+        out: PathBuf,
+    },
     /// Robust state-feedback pole placement in the w' plane (and, for
     /// comparison, exactly in z), for closed-loop targets given as s-plane
     /// poles; prints H and the law in the controller config format.
@@ -279,6 +312,14 @@ enum DesignCmd {
             allow_hyphen_values = true
         )]
         poles: Vec<String>,
+        /// Decouple the sampled plant exactly in the z plane (poles at
+        /// z = exp(s h)) instead of the study's w'-plane design.
+        #[arg(long)]
+        exact: bool,
+        /// Write the law even when it cancels transmission zeros outside
+        /// the stable region (its hidden modes then diverge).
+        #[arg(long)]
+        insist: bool,
         /// Write the law (controller config TOML) here.
         #[arg(long)]
         law: Option<PathBuf>,
@@ -324,12 +365,16 @@ fn design(cmd: DesignCmd) -> Result<dfc::design::Report, String> {
             period,
             outputs,
             poles,
+            exact,
+            insist,
             law,
         } => d::decouple(&d::DecoupleArgs {
             plant,
             period,
             outputs,
             poles,
+            exact,
+            insist,
             law,
         }),
         DesignCmd::Wordlength {
@@ -360,6 +405,25 @@ fn design(cmd: DesignCmd) -> Result<dfc::design::Report, String> {
             &d::parse_range("--gains", &gains)?,
             &out,
         ),
+        DesignCmd::Margins {
+            plant,
+            law,
+            schedule,
+            inputs,
+            gm,
+            pm,
+            points,
+            out,
+        } => d::margins(&d::MarginsArgs {
+            plant,
+            law,
+            schedule,
+            inputs,
+            gm,
+            pm,
+            points,
+            out,
+        }),
         DesignCmd::Wplane {
             plant,
             law,

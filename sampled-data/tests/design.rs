@@ -457,3 +457,79 @@ fn falb_wolovich_decoupling_gives_a_diagonal_closed_loop() {
         "{e}"
     );
 }
+
+#[test]
+fn discrete_decoupling_is_diagonal_with_unit_dc_gain_and_its_cancelled_zeros_are_the_plants() {
+    // The F-4E sampled at 12.5 ms, outputs theta and u: each relative
+    // degree 1 in shifts, so the law cancels the two transmission zeros.
+    let (a, b) = f4e();
+    let plant = Continuous::with_state_output(a, b).unwrap();
+    let h = 0.0125;
+    let d = zoh(&plant, h).unwrap();
+    let c = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let poles = [vec![(-2.0f64 * h).exp()], vec![(-1.0f64 * h).exp()]];
+    let dec = decouple_in(
+        Plane::Discrete,
+        d.phi(),
+        d.psi(),
+        &c,
+        &DMatrix::zeros(2, 2),
+        &poles,
+    )
+    .unwrap();
+    assert_eq!(dec.degrees, [1, 1]);
+    let ac = d.phi() - d.psi() * &dec.f;
+    let bc = d.psi() * &dec.g;
+    for z in [
+        Complex::new(1.0, 0.0),
+        Complex::from_polar(1.0, 0.3),
+        Complex::new(-0.2, 0.9),
+    ] {
+        let m = ac.map(|v| Complex::new(-v, 0.0)) + DMatrix::identity(4, 4) * z;
+        let t = c.map(|v| Complex::new(v, 0.0))
+            * m.try_inverse().unwrap()
+            * bc.map(|v| Complex::new(v, 0.0));
+        // Each channel is (1 - p) / (z - p): unit gain at z = 1.
+        for (i, p) in [poles[0][0], poles[1][0]].iter().enumerate() {
+            let want = Complex::new(1.0 - p, 0.0) / (z - *p);
+            assert!(
+                (t[(i, i)] - want).norm() < 1e-9 * want.norm(),
+                "z = {z}: {t}"
+            );
+        }
+        assert!(
+            t[(0, 1)].norm() < 1e-9 && t[(1, 0)].norm() < 1e-9,
+            "z = {z}: {t}"
+        );
+    }
+    // The cancelled zeros make the Rosenbrock matrix of (Phi, Psi, C) lose
+    // rank: its determinant vanishes there and not beside them.
+    let zeros = cancelled_zeros(d.phi(), d.psi(), &dec, &poles).unwrap();
+    assert_eq!(zeros.len(), 2);
+    let rosenbrock = |z: Complex<f64>| {
+        let mut r = DMatrix::<Complex<f64>>::zeros(6, 6);
+        for i in 0..4 {
+            for j in 0..4 {
+                r[(i, j)] = Complex::new(-d.phi()[(i, j)], 0.0);
+            }
+            r[(i, i)] += z;
+            for j in 0..2 {
+                r[(i, 4 + j)] = Complex::new(-d.psi()[(i, j)], 0.0);
+                r[(4 + j, i)] = Complex::new(c[(j, i)], 0.0);
+            }
+        }
+        r.determinant().norm()
+    };
+    for z in &zeros {
+        let beside = rosenbrock(z * 1.01 + 0.01);
+        assert!(
+            rosenbrock(*z) < 1e-7 * beside,
+            "{z}: {} vs {beside}",
+            rosenbrock(*z)
+        );
+        assert!(Plane::Discrete.is_stable(*z), "{z}");
+    }
+    // In continuous time (the w' model's plane) a zero at +160 is not.
+    assert!(!Plane::Continuous.is_stable(Complex::new(160.0, 0.0)));
+    assert!(Plane::Continuous.is_stable(Complex::new(-1.0, 5.0)));
+}

@@ -407,11 +407,31 @@ fn place_writes_a_law_the_controller_fmu_takes_and_its_exact_design_hits_the_tar
     assert!(master::import::Fmu::open(&fmu).is_ok());
 }
 
+/// The worst `|T_ij| / |T_ii|` of `C (z I - A)^-1 B` over a few points.
+fn coupling(
+    a: &sampled_data::DMatrix<f64>,
+    b: &sampled_data::DMatrix<f64>,
+    c: &sampled_data::DMatrix<f64>,
+    points: &[Complex<f64>],
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for &p in points {
+        let m = a.map(|v| Complex::new(-v, 0.0))
+            + sampled_data::DMatrix::identity(a.nrows(), a.nrows()) * p;
+        let t = c.map(|v| Complex::new(v, 0.0))
+            * m.try_inverse().unwrap()
+            * b.map(|v| Complex::new(v, 0.0));
+        let scale = t[(0, 0)].norm().min(t[(1, 1)].norm());
+        worst = worst.max(t[(0, 1)].norm().max(t[(1, 0)].norm()) / scale);
+    }
+    worst
+}
+
 #[test]
-fn decouple_gives_a_diagonal_w_prime_closed_loop_and_warns_of_what_it_cancels() {
+fn decouple_refuses_to_cancel_an_unstable_zero_and_offers_the_exact_z_plane_law() {
     let dir = scratch("design-decouple");
     let law = dir.join("dec.toml");
-    let (ok, out, err) = dfc(&[
+    let base = [
         "design",
         "decouple",
         "--period",
@@ -422,39 +442,94 @@ fn decouple_gives_a_diagonal_w_prime_closed_loop_and_warns_of_what_it_cancels() 
         "theta=-2",
         "--poles",
         "u=-1",
-        "--law",
-        law.to_str().unwrap(),
-    ]);
-    assert!(ok, "{err}");
-    assert!(out.contains("Relative degrees: theta 1, u 1."), "{out}");
-    // Checked independently: the w'-model loop with the law's F and G is
-    // diagonal at several frequencies.
+    ];
+    let with = |extra: &[&str]| {
+        let mut v: Vec<&str> = base.to_vec();
+        v.extend_from_slice(extra);
+        v.push("--law");
+        v.push(law.to_str().unwrap());
+        dfc(&v)
+    };
+    // The F-4E theta/u case: the w'-plane law cancels the zero the hold
+    // puts near w' = 2/h, which leaves the sampled loop a pole at
+    // s = +87. Refused, with the exact design offered, and no law written.
+    let (ok, out, err) = with(&[]);
+    assert!(!ok && out.is_empty(), "{out}");
+    assert_eq!(
+        err,
+        "error: the w'-plane decoupling of theta, u at h = 0.0125 s cancels transmission zeros of the w' model outside the stable region: w' = 160.819579, which leaves the sampled loop unstable (poles at s = 87.414057); the exact z-plane decoupling is stable here (sampled-loop poles, s equivalents: -1.000000, -1.897548, z = -0.990032 (no s equivalent: at the Nyquist frequency), -2.000000): give --exact for it; or give --insist to write this law anyway\n"
+    );
+    assert!(!law.exists());
     let h = 0.0125;
     let plant = PlantConfig::default().validate("<test>").unwrap().system;
-    let wp = sampled_data::wplane::to_w_prime(&sampled_data::c2d::zoh(&plant, h).unwrap()).unwrap();
-    let (f, g) = law_gains(&law);
+    let d = sampled_data::c2d::zoh(&plant, h).unwrap();
+    let wp = sampled_data::wplane::to_w_prime(&d).unwrap();
+    // The zero is a zero: the Rosenbrock matrix of (A_w', B_w', C) loses
+    // rank there (checked without the core's decoupling).
     let c = sampled_data::DMatrix::from_fn(2, 4, |i, j| wp.c[([3, 0][i], j)]);
-    let ac = &wp.a - &wp.b * &f;
-    let bc = &wp.b * &g;
-    for w in [
+    let rosenbrock = |w: f64| {
+        let mut r = sampled_data::DMatrix::zeros(6, 6);
+        r.view_mut((0, 0), (4, 4))
+            .copy_from(&(sampled_data::DMatrix::identity(4, 4) * w - &wp.a));
+        r.view_mut((0, 4), (4, 2)).copy_from(&(-&wp.b));
+        r.view_mut((4, 0), (2, 4)).copy_from(&c);
+        r.determinant()
+    };
+    let (at, near) = (rosenbrock(160.819579), rosenbrock(150.0));
+    assert!(at.abs() < 1e-5 * near.abs(), "{at} vs {near}");
+    // With --insist the w' law is written, diagonal in the w' model and
+    // with the warning.
+    let (ok, out, err) = with(&["--insist"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("Relative degrees: theta 1, u 1."), "{out}");
+    assert!(
+        out.contains("| 160.819579 | -391.444154 | - (negative real z) | NO |"),
+        "{out}"
+    );
+    assert!(out.contains("WARNING: unstable: 87.414057"), "{out}");
+    let (f, g) = law_gains(&law);
+    let w_points = [
         Complex::new(0.0, 0.0),
         Complex::new(0.0, 0.3),
         Complex::new(0.0, 3.0),
         Complex::new(-0.5, 10.0),
-    ] {
-        let m = ac.map(|v| Complex::new(-v, 0.0)) + sampled_data::DMatrix::identity(4, 4) * w;
-        let t = c.map(|v| Complex::new(v, 0.0))
-            * m.try_inverse().unwrap()
-            * bc.map(|v| Complex::new(v, 0.0));
-        let scale = t[(0, 0)].norm().min(t[(1, 1)].norm());
+    ];
+    assert!(coupling(&(&wp.a - &wp.b * &f), &(&wp.b * &g), &c, &w_points) < 1e-9);
+    // --exact: the law decouples the sampled loop itself, with the chosen
+    // poles at z = exp(s h), unit steady-state gains, and a stable loop.
+    let (ok, out, err) = with(&["--exact"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("| -0.990032 | - (negative real z) | yes |"),
+        "{out}"
+    );
+    assert!(out.contains("intersample ripple"), "{out}");
+    let (f, g) = law_gains(&law);
+    let cz = sampled_data::DMatrix::from_fn(2, 4, |i, j| d.c()[([3, 0][i], j)]);
+    let (phi_cl, psi_cl) = (d.phi() - d.psi() * &f, d.psi() * &g);
+    let z_points: Vec<Complex<f64>> = [0.0, 0.5, 2.0, 20.0]
+        .iter()
+        .map(|w: &f64| Complex::new(0.0, w * h).exp())
+        .collect();
+    assert!(coupling(&phi_cl, &psi_cl, &cz, &z_points) < 1e-9);
+    let poles = sampled_data::c2d::eigenvalues(&phi_cl, "x").unwrap();
+    assert!(poles.iter().all(|z| z.norm() < 1.0), "{poles:?}");
+    for s in [-2.0f64, -1.0] {
+        let z = (s * h).exp();
         assert!(
-            t[(0, 1)].norm() < 1e-9 * scale && t[(1, 0)].norm() < 1e-9 * scale,
-            "w' = {w}: {t}"
+            poles.iter().any(|p| (p - z).norm() < 1e-9),
+            "{z} in {poles:?}"
         );
     }
-    // The sampled loop is unstable here: the law cancels the w'-plane zero
-    // that the hold puts in the right half plane; the command says so.
-    assert!(out.contains("WARNING: unstable: "), "{out}");
+    let dc = &cz
+        * (sampled_data::DMatrix::identity(4, 4) - &phi_cl)
+            .try_inverse()
+            .unwrap()
+        * &psi_cl;
+    assert!(
+        (dc.clone() - sampled_data::DMatrix::identity(2, 2)).amax() < 1e-9,
+        "{dc}"
+    );
 }
 
 #[test]

@@ -10,6 +10,7 @@ use fmu_plant::config::Plant;
 use sampled_data::c2d::continuous_poles;
 use sampled_data::c2d::eigenvalues;
 use sampled_data::c2d::zoh;
+use sampled_data::design::Plane;
 use sampled_data::wplane::to_w_prime;
 use sampled_data::Complex;
 use sampled_data::DMatrix;
@@ -209,11 +210,69 @@ pub struct DecoupleArgs {
     pub outputs: Vec<String>,
     /// `output=p1,p2` s-plane poles per output (its relative degree many).
     pub poles: Vec<String>,
+    /// Decouple the sampled plant exactly in the z plane.
+    pub exact: bool,
+    /// Write the law even when it cancels zeros outside the stable region.
+    pub insist: bool,
     /// Where to write the controller config (TOML).
     pub law: Option<PathBuf>,
 }
 
-/// `dfc design decouple`: Falb-Wolovich decoupling in the w' plane.
+/// A cancelled zero in the design's plane, as z, and as s where it has one.
+type Zero = (Complex<f64>, Complex<f64>, Option<Complex<f64>>);
+
+/// One decoupling design and what it cancels.
+struct Design {
+    dec: sampled_data::design::Decoupling,
+    zeros: Vec<Zero>,
+    /// Closed-loop poles of the sampled loop (z).
+    z_cl: Vec<Complex<f64>>,
+}
+
+impl Design {
+    fn unstable_zeros(&self, plane: Plane) -> Vec<Complex<f64>> {
+        self.zeros
+            .iter()
+            .filter(|(p, _, _)| !plane.is_stable(*p))
+            .map(|(p, _, _)| *p)
+            .collect()
+    }
+    fn stable_loop(&self) -> bool {
+        self.z_cl.iter().all(|z| z.norm() < 1.0)
+    }
+    fn unstable_poles(&self) -> Vec<Complex<f64>> {
+        self.z_cl
+            .iter()
+            .filter(|z| z.norm() >= 1.0)
+            .copied()
+            .collect()
+    }
+}
+
+fn list(v: &[Complex<f64>]) -> String {
+    v.iter().map(|z| fmt_c(*z)).collect::<Vec<_>>().join(", ")
+}
+
+/// Sampled poles as s equivalents, or as z where none exists (on the
+/// negative real axis: a mode at the Nyquist frequency).
+fn s_list(z: &[Complex<f64>], h: f64) -> String {
+    let mut v: Vec<String> = Vec::new();
+    for p in z {
+        match continuous_poles(&[*p], h) {
+            Ok(s) if p.im >= 0.0 => v.push(fmt_c(s[0])),
+            Ok(_) => {}
+            Err(_) => v.push(format!(
+                "z = {} (no s equivalent: at the Nyquist frequency)",
+                fmt_c(*p)
+            )),
+        }
+    }
+    v.join(", ")
+}
+
+/// `dfc design decouple`: Falb-Wolovich decoupling in the w' plane (the
+/// study's design) or exactly in the z plane, refusing a law that cancels
+/// transmission zeros outside the stable region unless told to insist.
 pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
     let plant = load_plant(args.plant.as_deref())?;
     state_feedback_plant(&plant, "decouple")?;
@@ -232,7 +291,7 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
         .iter()
         .map(|o| index_of("output", &names(&plant.config.outputs), o))
         .collect::<Result<_, _>>()?;
-    let mut poles = vec![Vec::new(); m];
+    let mut poles_s = vec![Vec::new(); m];
     for p in &args.poles {
         let (name, list) = p
             .split_once('=')
@@ -249,25 +308,113 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
                 fmt_c(*c)
             ));
         }
-        poles[k] = s.iter().map(|c| s_to_w_prime(*c, h).re).collect();
+        poles_s[k] = s.iter().map(|c| c.re).collect();
     }
     let d = zoh(sys, h).map_err(|e| e.to_string())?;
     let wp = to_w_prime(&d).map_err(|e| e.to_string())?;
-    let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| wp.c[(idx[i], j)]);
-    // The study's w'-plane design: D_w' is left out (as in A_w - B_w H).
-    let dec = sampled_data::design::decouple(&wp.a, &wp.b, &c_sel, &DMatrix::zeros(m, m), &poles)
-        .map_err(|e| {
+    let name_outputs = |e: sampled_data::Error, plane: &str| {
         // Name the outputs: the core counts them.
-        let mut text = format!("{e} (in the w' model at h = {h} s)");
+        let mut text = format!("{e} (in the {plane} at h = {h} s)");
         for (k, o) in args.outputs.iter().enumerate() {
             text = text.replace(&format!("output {k} "), &format!("output '{o}' "));
         }
         text
-    })?;
+    };
+    let sampled = |f: &DMatrix<f64>| {
+        eigenvalues(&(d.phi() - d.psi() * f), "the sampled loop").map_err(|e| e.to_string())
+    };
+    // The study's w'-plane design: D_w' is left out (as in A_w - B_w H).
+    let design_w = || -> Result<Design, String> {
+        let poles: Vec<Vec<f64>> = poles_s
+            .iter()
+            .map(|ps| {
+                ps.iter()
+                    .map(|s| s_to_w_prime(Complex::new(*s, 0.0), h).re)
+                    .collect()
+            })
+            .collect();
+        let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| wp.c[(idx[i], j)]);
+        let dec =
+            sampled_data::design::decouple(&wp.a, &wp.b, &c_sel, &DMatrix::zeros(m, m), &poles)
+                .map_err(|e| name_outputs(e, "w' model"))?;
+        let zeros = sampled_data::design::cancelled_zeros(&wp.a, &wp.b, &dec, &poles)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|w| {
+                let z = sampled_data::wplane::w_to_z(w * (h / 2.0));
+                (w, z, continuous_poles(&[z], h).ok().map(|s| s[0]))
+            })
+            .collect();
+        Ok(Design {
+            z_cl: sampled(&dec.f)?,
+            dec,
+            zeros,
+        })
+    };
+    // The exact design on the sampled plant, poles at z = exp(s h).
+    let design_z = || -> Result<Design, String> {
+        let poles: Vec<Vec<f64>> = poles_s
+            .iter()
+            .map(|ps| ps.iter().map(|s| (s * h).exp()).collect())
+            .collect();
+        let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| d.c()[(idx[i], j)]);
+        let dec = sampled_data::design::decouple_in(
+            Plane::Discrete,
+            d.phi(),
+            d.psi(),
+            &c_sel,
+            &DMatrix::zeros(m, m),
+            &poles,
+        )
+        .map_err(|e| name_outputs(e, "sampled plant"))?;
+        let zeros = sampled_data::design::cancelled_zeros(d.phi(), d.psi(), &dec, &poles)
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .map(|z| (z, z, continuous_poles(&[z], h).ok().map(|s| s[0])))
+            .collect();
+        Ok(Design {
+            z_cl: sampled(&dec.f)?,
+            dec,
+            zeros,
+        })
+    };
+    let (chosen, plane, other) = if args.exact {
+        (design_z()?, Plane::Discrete, None)
+    } else {
+        // The exact design is only an offer: a plant it cannot decouple
+        // leaves the w' design as it is.
+        (design_w()?, Plane::Continuous, design_z().ok())
+    };
+    let unstable = chosen.unstable_zeros(plane);
+    if !args.insist && (!unstable.is_empty() || !chosen.stable_loop()) {
+        let what = if args.exact {
+            format!("the exact z-plane decoupling of {} at h = {h} s cancels transmission zeros of the sampled plant outside the unit circle: z = {}", args.outputs.join(", "), list(&unstable))
+        } else {
+            format!("the w'-plane decoupling of {} at h = {h} s cancels transmission zeros of the w' model outside the stable region: w' = {}", args.outputs.join(", "), list(&unstable))
+        };
+        let offer = match &other {
+            Some(z) if z.stable_loop() && z.unstable_zeros(Plane::Discrete).is_empty() => format!(
+                "; the exact z-plane decoupling is stable here (sampled-loop poles, s equivalents: {}): give --exact for it",
+                s_list(&z.z_cl, h)
+            ),
+            Some(_) => "; the exact z-plane decoupling is no better (it cancels zeros outside the unit circle too): these outputs cannot be decoupled stably".to_string(),
+            None => String::new(),
+        };
+        return Err(format!(
+            "{what}, which leaves the sampled loop unstable (poles at s = {}){offer}; or give --insist to write this law anyway",
+            s_list(&chosen.unstable_poles(), h)
+        ));
+    }
+    let dec = &chosen.dec;
     let mut t = format!(
-        "# Falb-Wolovich decoupling: {} at h = {h} s, outputs {}\n\nDesigned on the w' model (A_w', B_w', C_w'; D_w' left out, as the study's A_w - B_w H does), u = v_g - F x, v_g = G v. Relative degrees: {}.\n",
+        "# Falb-Wolovich decoupling: {} at h = {h} s, outputs {}\n\n{} u = v_g - F x, v_g = G v. Relative degrees: {}.\n",
         plant.config.name,
         args.outputs.join(", "),
+        if args.exact {
+            "Designed exactly on the sampled plant (Phi, Psi, C), the poles at z = exp(s h)."
+        } else {
+            "Designed on the w' model (A_w', B_w', C_w'; D_w' left out, as the study's A_w - B_w H does)."
+        },
         args.outputs
             .iter()
             .zip(&dec.degrees)
@@ -275,7 +422,38 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    if chosen.zeros.is_empty() {
+        let _ = writeln!(
+            t,
+            "\nThe law cancels no transmission zeros (the relative degrees add up to the states)."
+        );
+    } else {
+        let (head, rule) = if args.exact {
+            ("| z | s equivalent | stable |", "|---|---|---|")
+        } else {
+            ("| w' | z | s equivalent | stable |", "|---|---|---|---|")
+        };
+        let _ = writeln!(
+            t,
+            "\nTransmission zeros the law cancels (its zero dynamics, unobservable from the outputs):\n\n{head}\n{rule}"
+        );
+        for (p, z, s) in &chosen.zeros {
+            let w = if args.exact {
+                String::new()
+            } else {
+                format!(" {} |", fmt_c(*p))
+            };
+            let _ = writeln!(
+                t,
+                "|{w} {} | {} | {} |",
+                fmt_c(*z),
+                s.map_or("- (negative real z)".to_string(), fmt_c),
+                if plane.is_stable(*p) { "yes" } else { "NO" }
+            );
+        }
+    }
     // The sampled loop: coupling |T_ij| / |T_ii| at a few frequencies.
+    let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| d.c()[(idx[i], j)]);
     let phi_cl = d.phi() - d.psi() * &dec.f;
     let psi_cl = d.psi() * &dec.g;
     let _ = writeln!(
@@ -303,28 +481,36 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
         }
         let _ = writeln!(t, "| {omega} | {worst:.3e} |");
     }
-    let s_cl = s_equivalents(&phi_cl, h)?;
-    let unstable: Vec<String> = s_cl
-        .iter()
-        .filter(|s| s.re >= 0.0)
-        .map(|s| fmt_c(*s))
-        .collect();
+    let unstable = chosen.unstable_poles();
     let _ = writeln!(
         t,
         "\nClosed-loop poles (s equivalents of the sampled loop): {}{}",
-        s_cl.iter()
-            .map(|s| fmt_c(*s))
-            .collect::<Vec<_>>()
-            .join(", "),
+        s_list(&chosen.z_cl, h),
         if unstable.is_empty() {
             String::new()
         } else {
             format!(
-                "\n\nWARNING: unstable: {} (the decoupling law cancels plant zeros; with zeros in the right half plane the remaining dynamics diverge)",
-                unstable.join(", ")
+                "\n\nWARNING: unstable: {} (written because of --insist: the law cancels plant zeros outside the stable region, and the modes it hides diverge)",
+                s_list(&unstable, h)
             )
         }
     );
+    // A cancelled zero near z = -1 is a mode that alternates every sample:
+    // the outputs do not show it at the sampling instants, the continuous
+    // plant does between them.
+    let ringing: Vec<Complex<f64>> = chosen
+        .zeros
+        .iter()
+        .map(|(_, z, _)| *z)
+        .filter(|z| z.re < -0.5 && z.im.abs() < 1e-9 && z.norm() < 1.0)
+        .collect();
+    if !ringing.is_empty() {
+        let _ = writeln!(
+            t,
+            "\nNote: the law cancels z = {}, a mode near the Nyquist frequency that alternates every sample; hidden from the outputs at the sampling instants, it shows between them as intersample ripple (simulate the loop to see it).",
+            list(&ringing)
+        );
+    }
     let _ = writeln!(
         t,
         "\nF (rows {}, columns {}):\n\n```\n{}```\nG (rows inputs, columns commands {}):\n\n```\n{}```",

@@ -26,12 +26,16 @@ use master::cosim::nearest;
 use sampled_data::{Complex, DMatrix};
 
 mod law;
+mod loaded;
 mod locus;
+mod margins;
 mod policy;
 mod wplane;
 
 pub use law::{decouple, place, DecoupleArgs, PlaceArgs};
+pub use loaded::{load_law, LoadedLaw};
 pub use locus::rootlocus;
+pub use margins::{margins, MarginsArgs};
 pub use policy::{boundary, policy, wordlength, PolicyArgs};
 pub use wplane::{wplane, WplaneArgs};
 

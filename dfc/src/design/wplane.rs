@@ -16,7 +16,7 @@ use sampled_data::wplane::z_to_w;
 use sampled_data::Complex;
 use sampled_data::DMatrix;
 
-use super::{fmt_c, index_of, load_plant, names, parse_pairs, positive, upper, Report};
+use super::{fmt_c, load_law, load_plant, names, upper, LoadedLaw, Report};
 
 /// Arguments of `dfc design wplane`.
 #[derive(Debug, Clone)]
@@ -34,95 +34,18 @@ pub struct WplaneArgs {
 
 /// `dfc design wplane`.
 pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
-    use fmu_controller::config::ControllerConfig;
-    use sampled_data::multirate::{
-        ClosedLoopProgram, FeedbackGroup, InputGroup, MultirateLaw, ProgramModel, Schedule,
-    };
+    use sampled_data::multirate::{ClosedLoopProgram, InputGroup, ProgramModel, Schedule};
     let plant = load_plant(args.plant.as_deref())?;
     let sys = &plant.system;
-    let (cfg, file) = match &args.law {
-        Some(p) => (
-            ControllerConfig::from_file(p).map_err(|e| e.to_string())?,
-            p.display().to_string(),
-        ),
-        None => (
-            ControllerConfig::default(),
-            "<default F-4E law>".to_string(),
-        ),
-    };
-    let law = cfg.validate(&file).map_err(|e| e.to_string())?;
-    let (inputs, outputs) = (names(&plant.config.inputs), names(&plant.config.outputs));
+    let LoadedLaw {
+        cfg,
+        law,
+        core,
+        hold,
+    } = load_law(&plant, args.law.as_deref(), &args.schedule)?;
+    let inputs = names(&plant.config.inputs);
     let base = cfg.base_period;
-    // Law outputs drive plant inputs of the same name; measurements are
-    // plant outputs (y = C x + D u with D = 0 needed for state feedback).
-    if sys.d().iter().any(|v| *v != 0.0) {
-        return Err("the plant has D != 0: the w-plane law analysis needs y = C x".to_string());
-    }
-    let out_to_input: Vec<usize> = cfg
-        .outputs
-        .iter()
-        .map(|o| index_of("plant input (a law output)", &inputs, &o.name))
-        .collect::<Result<_, _>>()?;
-    let meas: Vec<usize> = cfg
-        .measurements
-        .iter()
-        .map(|m| index_of("plant output (a law measurement)", &outputs, &m.name))
-        .collect::<Result<_, _>>()?;
     let (n, m) = (sys.states(), sys.inputs());
-    let mut groups = Vec::new();
-    for g in &law.groups {
-        let mut gain = DMatrix::zeros(m, n);
-        for (r, &pi) in out_to_input.iter().enumerate() {
-            for (c, &mi) in g.inputs.iter().enumerate() {
-                let row = sys.c().row(meas[mi]);
-                for k in 0..n {
-                    gain[(pi, k)] += g.h[(r, c)] * row[k];
-                }
-            }
-        }
-        let mut mixing = DMatrix::zeros(m, g.g.ncols());
-        for (r, &pi) in out_to_input.iter().enumerate() {
-            for c in 0..g.g.ncols() {
-                mixing[(pi, c)] = g.g[(r, c)];
-            }
-        }
-        groups.push(FeedbackGroup {
-            multiple: g.multiple as usize,
-            gain,
-            mixing,
-        });
-    }
-    // The hold of each plant input: given, or the fastest group that
-    // writes it.
-    let mut hold = vec![0usize; m];
-    for (pi, h) in hold.iter_mut().enumerate() {
-        *h = law
-            .groups
-            .iter()
-            .zip(&groups)
-            .filter(|(_, fg)| {
-                fg.gain.row(pi).iter().any(|v| *v != 0.0)
-                    || fg.mixing.row(pi).iter().any(|v| *v != 0.0)
-            })
-            .map(|(g, _)| g.multiple as usize)
-            .min()
-            .unwrap_or(1);
-    }
-    for (name, period) in parse_pairs("--schedule", &args.schedule)? {
-        let i = index_of("input", &inputs, &name)?;
-        positive("--schedule", period)?;
-        let k = (period / base).round();
-        if k < 1.0 || (k * base - period).abs() > 1e-9 * period {
-            return Err(format!(
-                "--schedule {name}={period}: not a whole multiple of the base period {base} s"
-            ));
-        }
-        hold[i] = k as usize;
-    }
-    let delay = law.groups.iter().map(|g| g.delay).max().unwrap_or(0);
-    let core = MultirateLaw::new(base, groups, delay)
-        .and_then(|l| l.with_input_hold(hold.clone()))
-        .map_err(|e| e.to_string())?;
     let cl = ClosedLoopProgram::new(sys, &core).map_err(|e| e.to_string())?;
     // Open loop over the program period: one input group per hold.
     let mut by_hold: Vec<(usize, Vec<usize>)> = Vec::new();

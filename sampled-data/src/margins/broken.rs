@@ -27,7 +27,15 @@ pub struct BrokenLoop {
     plant: Continuous,
     law: MultirateLaw,
     input: usize,
+    /// The plant over one base frame, and its input matrix with the broken
+    /// input's column zeroed (the inputs that stay closed).
+    phi: DMatrix<f64>,
+    others: DMatrix<f64>,
 }
+
+/// How far the delay-margin scan goes, in base periods: a sampled loop
+/// that takes 20 frames of delay has a margin no requirement asks more of.
+pub const DELAY_SCAN_FRAMES: usize = 20;
 
 /// An input that does not exist cannot be broken.
 fn check_input(input: usize, inputs: usize) -> Result<()> {
@@ -146,6 +154,8 @@ impl BrokenLoop {
             plant: plant.clone(),
             law: law.clone(),
             input,
+            phi,
+            others,
         };
         check_stable(l.radius(1.0)?)?;
         Ok(l)
@@ -267,8 +277,7 @@ impl BrokenLoop {
                 format!("{tau} s is not a delay of at least 0"),
             ));
         }
-        let (plant, law, j) = (&self.plant, &self.law, self.input);
-        let h = law.base_period();
+        let h = self.law.base_period();
         let mut whole = (tau / h).floor();
         let mut d = (tau - whole * h).max(0.0);
         // A whole number of periods whose quotient rounded down leaves
@@ -277,19 +286,35 @@ impl BrokenLoop {
             whole += 1.0;
             d = 0.0;
         }
-        let m = whole as usize;
-        let (n, inputs) = (plant.states(), plant.inputs());
-        let bj = plant.b().columns(j, 1).into_owned();
-        let (phi, psi) = phi_psi(plant.a(), plant.b(), h)?;
-        let (phi_rest, g_new) = phi_psi(plant.a(), &bj, h - d)?;
+        self.delayed_by(whole as usize, &self.split(d)?)
+    }
+
+    /// The effect of one frame's held input when it arrives `d` late
+    /// (`0 <= d < h`): `(G(h - d), e^{A (h-d)} G(d))`, the parts the newer
+    /// and the older value contribute.
+    fn split(&self, d: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+        let (a, h) = (self.plant.a(), self.law.base_period());
+        let bj = self.plant.b().columns(self.input, 1).into_owned();
+        let (phi_rest, g_new) = phi_psi(a, &bj, h - d)?;
         // No fractional part: the older value is in force for no time.
         let g_old = if d > 0.0 {
-            &phi_rest * phi_psi(plant.a(), &bj, d)?.1
+            &phi_rest * phi_psi(a, &bj, d)?.1
         } else {
-            DMatrix::zeros(n, 1)
+            DMatrix::zeros(a.nrows(), 1)
         };
-        let mut others = psi;
-        others.column_mut(j).fill(0.0);
+        Ok((g_new, g_old))
+    }
+
+    /// [`BrokenLoop::delayed`] for `m` whole frames and a fraction split
+    /// `(g_new, g_old)` from [`BrokenLoop::split`].
+    fn delayed_by(
+        &self,
+        m: usize,
+        (g_new, g_old): &(DMatrix<f64>, DMatrix<f64>),
+    ) -> Result<DMatrix<f64>> {
+        let (plant, law, j) = (&self.plant, &self.law, self.input);
+        let (n, inputs) = (plant.states(), plant.inputs());
+        let (phi, others) = (&self.phi, &self.others);
         let nz = n + law.delay_frames() * inputs;
         let cols = nz + m + 1;
         // flight[i]: the law's value for the input i + 1 frames ago.
@@ -308,7 +333,7 @@ impl BrokenLoop {
             } else {
                 flight[m - 1].clone()
             };
-            let next = &phi * x + &others * dac + &g_new * newer + &g_old * &flight[m];
+            let next = phi * x + others * dac + g_new * newer + g_old * &flight[m];
             flight.rotate_right(1);
             flight[0] = now;
             Ok(next)
@@ -321,19 +346,25 @@ impl BrokenLoop {
     }
 
     /// The smallest extra delay (s) that makes the loop unstable, or
-    /// `None` when it stays stable up to 20 program periods: a scan in
-    /// steps of a sixteenth of a base period, then bisection.
+    /// `None` when it stays stable up to [`DELAY_SCAN_FRAMES`] base
+    /// periods: a scan in steps of a sixteenth of a base period (the
+    /// sixteen splits of a frame computed once), then bisection.
     pub fn delay_margin(&self) -> Result<Option<f64>> {
-        let rho = |tau: f64| spectral_radius(&self.delayed(tau)?, "the delayed loop");
-        let step = self.law.base_period() / 16.0;
-        let limit = 20.0 * self.period();
-        let mut lo = 0.0;
-        while lo < limit {
-            let hi = lo + step;
-            if rho(hi)? >= 1.0 {
-                return Ok(Some(bisect(lo, hi, |t| Ok(rho(t)? - 1.0))?));
+        let h = self.law.base_period();
+        let splits: Vec<_> = (0..16)
+            .map(|k| self.split(h * k as f64 / 16.0))
+            .collect::<Result<_>>()?;
+        let rho = |m: usize, k: usize| {
+            spectral_radius(&self.delayed_by(m, &splits[k])?, "the delayed loop")
+        };
+        for step in 1..=16 * DELAY_SCAN_FRAMES {
+            let (m, k) = (step / 16, step % 16);
+            if rho(m, k)? >= 1.0 {
+                let lo = h * (step - 1) as f64 / 16.0;
+                let hi = h * step as f64 / 16.0;
+                let radius = |t: f64| spectral_radius(&self.delayed(t)?, "the delayed loop");
+                return Ok(Some(bisect(lo, hi, |t| Ok(radius(t)? - 1.0))?));
             }
-            lo = hi;
         }
         Ok(None)
     }

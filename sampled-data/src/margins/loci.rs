@@ -17,7 +17,7 @@ use crate::Result;
 /// bit; the grid only has to separate them, and loops whose loci cross
 /// twice within `pi / GRID` of each other are beyond any margin a designer
 /// would accept.
-const GRID: usize = 2000;
+const GRID: usize = 500;
 
 /// The margins the loci give (the delay margin is the loop's own).
 pub(crate) struct LociMargins {

@@ -54,7 +54,7 @@
 //!   unstable, from the exact discretisation of the fractional delay (the
 //!   held values split each base frame in two; the state carries the values
 //!   still in flight), found by a scan (a sixteenth of a base period at a
-//!   time, up to 20 program periods) and bisection on the spectral radius.
+//!   time, up to 20 base periods) and bisection on the spectral radius.
 //!
 //! Crossings are found on a grid of the half circle and refined by
 //! bisection on the number of loci above the real axis (or outside the unit
@@ -70,7 +70,7 @@ mod broken;
 mod loci;
 mod search;
 
-pub use broken::BrokenLoop;
+pub use broken::{BrokenLoop, DELAY_SCAN_FRAMES};
 
 type C = Complex<f64>;
 
@@ -183,7 +183,7 @@ pub struct Margins {
     pub phase: Option<(f64, f64)>,
     /// The symmetric disk margin.
     pub disk: DiskMargin,
-    /// The delay margin, s (`None`: stable up to 20 program periods of
+    /// The delay margin, s (`None`: stable up to 20 base periods of
     /// delay).
     pub delay: Option<f64>,
 }

@@ -27,6 +27,10 @@
 
 use std::f64::consts::PI;
 
+mod decouple;
+
+pub use decouple::{cancelled_zeros, decouple, decouple_in, Decoupling, Plane};
+
 use crate::analysis::{MarginRule, PoleLimit};
 use crate::c2d::{eigenvalues, zoh};
 use crate::linalg::{check_finite, check_period, check_shape};
@@ -754,132 +758,4 @@ fn full_q(b: &DMatrix<f64>) -> DMatrix<f64> {
     }
     let qr = aug.qr();
     qr.q()
-}
-
-// ------------------------------------------- Falb-Wolovich decoupling
-
-/// A decoupling law `u = v_g - F x`, `v_g = G v`, and what it gives.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Decoupling {
-    /// Relative degree of each output.
-    pub degrees: Vec<usize>,
-    /// State feedback `F` (inputs x states), in the `u = v - F x` sense.
-    pub f: DMatrix<f64>,
-    /// Command mixing `G` (inputs x outputs).
-    pub g: DMatrix<f64>,
-}
-
-/// Falb-Wolovich input-output decoupling of a square system
-/// (`x' = A x + B u`, `y = C x + D u`): output `i` of relative degree `d_i`
-/// (0 when row `i` of `D` is non-zero) follows
-/// `y_i^(d_i) + a_1 y_i^(d_i - 1) + ... + a_d y_i = a_d v_i` with the
-/// closed-loop poles `poles[i]` (d_i of them; unit steady-state gain), so
-/// the closed loop is diagonal. Fails, naming the cause, when the
-/// decoupling matrix is singular.
-pub fn decouple(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    c: &DMatrix<f64>,
-    d: &DMatrix<f64>,
-    poles: &[Vec<f64>],
-) -> Result<Decoupling> {
-    let n = a.nrows();
-    let m = b.ncols();
-    check_shape("A", a, n, n, "states x states")?;
-    check_shape("B", b, n, m, "states x inputs")?;
-    check_shape(
-        "C",
-        c,
-        m,
-        n,
-        "outputs x states (square: as many outputs as inputs)",
-    )?;
-    check_shape("D", d, m, m, "outputs x inputs")?;
-    let scale = a.norm().max(b.norm()).max(c.norm()).max(1.0);
-    let mut degrees = Vec::with_capacity(m);
-    let mut bstar = DMatrix::zeros(m, m);
-    let mut cstar = DMatrix::zeros(m, n);
-    for i in 0..m {
-        let di = d.row(i);
-        if di.iter().any(|v| v.abs() > 1e-14 * scale) {
-            degrees.push(0);
-            bstar.set_row(i, &di);
-            let p = poles.get(i).map_or(0, Vec::len);
-            if p != 0 {
-                return Err(Error::invalid(
-                    "poles",
-                    format!("output {i} has relative degree 0 (direct feedthrough): give it no pole, got {p}"),
-                ));
-            }
-            cstar.set_row(i, &c.row(i));
-            continue;
-        }
-        let mut row = c.row(i).into_owned();
-        let mut k = 1;
-        let found = loop {
-            let cb = &row * b;
-            if cb
-                .iter()
-                .any(|v| v.abs() > 1e-12 * scale.powi(k as i32 + 1))
-            {
-                break Some(cb);
-            }
-            if k >= n {
-                break None;
-            }
-            row = &row * a;
-            k += 1;
-        };
-        let Some(cb) = found else {
-            return Err(Error::invalid(
-                format!("output {i}"),
-                "is not affected by any input (infinite relative degree)",
-            ));
-        };
-        let want = poles.get(i).map_or(0, Vec::len);
-        if want != k {
-            return Err(Error::invalid(
-                "poles",
-                format!("output {i} has relative degree {k}: give it {k} pole(s), got {want}"),
-            ));
-        }
-        degrees.push(k);
-        bstar.set_row(i, &cb);
-        // c_i A^k + a_1 c_i A^(k-1) + ... + a_k c_i, from the monic
-        // polynomial with the chosen poles.
-        let coeffs = poly_from_roots(
-            &poles[i]
-                .iter()
-                .map(|p| Complex::new(*p, 0.0))
-                .collect::<Vec<_>>(),
-        );
-        let mut acc = DMatrix::zeros(1, n);
-        let mut power = c.row(i).into_owned();
-        for j in (0..=k).rev() {
-            acc += &power * coeffs[j];
-            power = &power * a;
-        }
-        cstar.set_row(i, &acc.row(0));
-    }
-    let f = crate::linalg::solve(
-        &bstar,
-        &cstar,
-        "the decoupling matrix B*",
-        "the outputs cannot be steered independently: B* is singular",
-    )?;
-    let mut lam = DMatrix::zeros(m, m);
-    for i in 0..m {
-        lam[(i, i)] = if degrees[i] == 0 {
-            1.0
-        } else {
-            poly_from_roots(
-                &poles[i]
-                    .iter()
-                    .map(|p| Complex::new(*p, 0.0))
-                    .collect::<Vec<_>>(),
-            )[degrees[i]]
-        };
-    }
-    let g = crate::linalg::solve(&bstar, &lam, "the decoupling matrix B*", "B* is singular")?;
-    Ok(Decoupling { degrees, f, g })
 }
