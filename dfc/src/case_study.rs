@@ -169,6 +169,10 @@ pub struct LawAnalysis {
     pub exact: (f64, f64),
     /// The study's w-plane approximation `A_w - B_w H` (unirate laws).
     pub approx: Option<(f64, f64)>,
+    /// The base period, s.
+    pub base: f64,
+    /// The margins at each loop break, by plant input (eta, thrust).
+    pub margins: Vec<(String, sampled_data::margins::Margins)>,
 }
 
 impl LawAnalysis {
@@ -269,10 +273,21 @@ pub fn analyse(
     } else {
         None
     };
+    let mut margins = Vec::new();
+    for (i, input) in ["eta", "thrust"].iter().enumerate() {
+        if crate::design::fed_back(&core, i) {
+            let m = sampled_data::margins::BrokenLoop::multirate(&sys, &core, i)
+                .and_then(|l| l.margins())
+                .map_err(|e| format!("{}: margins at {input}: {e}", law.name))?;
+            margins.push((input.to_string(), m));
+        }
+    }
     Ok(LawAnalysis {
         law: law.name.to_string(),
         exact,
         approx,
+        base: law.base,
+        margins,
     })
 }
 
@@ -510,6 +525,16 @@ pub fn summary(study: &Study) -> String {
             if a.passes() { "pass" } else { "FAIL" }
         );
     }
+    s.push_str("\n## Stability margins (core, one loop broken at a time at each plant input; multirate laws through their program-period loop; frequencies in rad/s)\n\n");
+    let breaks: Vec<(String, f64, sampled_data::margins::Margins)> = analyses
+        .iter()
+        .flat_map(|a| {
+            a.margins
+                .iter()
+                .map(|(input, m)| (format!("{} at {input}", a.law), a.base, m.clone()))
+        })
+        .collect();
+    s.push_str(&crate::design::margins_table(&breaks, 6.0, 45.0));
     s.push_str("\n## Responses (plant stepped at 0.5 ms; q in rad/s)\n\n| law | converters | input | peak q | q ripple at the sampling frequency | residual q p-p (last 2 s) |\n|---|---|---|---:|---:|---:|\n");
     for r in results {
         let bits = r.bits.map_or("ideal".to_string(), |b| format!("{b} bits"));

@@ -467,7 +467,7 @@ fn discrete_decoupling_is_diagonal_with_unit_dc_gain_and_its_cancelled_zeros_are
     let h = 0.0125;
     let d = zoh(&plant, h).unwrap();
     let c = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
-    let poles = [vec![(-2.0f64 * h).exp()], vec![(-1.0f64 * h).exp()]];
+    let poles = [vec![(-2.0f64 * h).exp()], vec![(-h).exp()]];
     let dec = decouple_in(
         Plane::Discrete,
         d.phi(),

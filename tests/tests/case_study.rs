@@ -104,6 +104,32 @@ fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
         text.contains(&format!("| uni12 | {zeta:.3} | {wn:.2} |")),
         "{text}"
     );
+    // The margins table: the multirate law at the elevator, from the core
+    // on the tests' own numbers, and every break passing 6 dB / 45 deg.
+    let (a, b) = integration_tests::f4e_matrices();
+    let plant = sampled_data::Continuous::with_state_output(a, b).unwrap();
+    let m = sampled_data::margins::BrokenLoop::multirate(
+        &plant,
+        &integration_tests::f4e_core_law(0),
+        0,
+    )
+    .unwrap()
+    .margins()
+    .unwrap();
+    let (gm, _) = m.upper_gain.unwrap();
+    let (pm, w) = m.phase.unwrap();
+    assert!(
+        text.contains(&format!(
+            "| multirate at eta | none (stable down to 0) | {gm:+.2} dB at 0.00 | {pm:.2} deg at {w:.2} |"
+        )),
+        "{text}"
+    );
+    let rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains(" at eta |") || l.contains(" at thrust |"))
+        .collect();
+    assert_eq!(rows.len(), 6, "{text}");
+    assert!(rows.iter().all(|r| r.ends_with("| pass |")), "{rows:?}");
 }
 
 /// Every quantised run, at every row: at a converter's sample instant its

@@ -71,13 +71,13 @@ fn gain_cell(g: Option<(f64, f64)>, none: &str) -> String {
     g.map_or(none.to_string(), |(db, w)| format!("{db:+.2} dB at {w:.2}"))
 }
 
-/// The margins table of `breaks`, each `(input name, margins)`, in
-/// markdown; `base` the law's base period.
-pub fn margins_table(breaks: &[(String, Margins)], base: f64, gm: f64, pm: f64) -> String {
+/// The margins table of `breaks`, each `(name, base period of the law,
+/// margins)`, in markdown, judged against `gm` dB and `pm` deg.
+pub fn margins_table(breaks: &[(String, f64, Margins)], gm: f64, pm: f64) -> String {
     let mut t = format!(
         "| break | GM low (rad/s) | GM high (rad/s) | PM (rad/s) | disk margin alpha: gains, phase (rad/s) | delay margin | {gm} dB / {pm} deg |\n|---|---|---|---|---|---|---|\n"
     );
-    for (name, m) in breaks {
+    for (name, base, m) in breaks {
         let d = &m.disk;
         let disk = if d.gains.1.is_finite() {
             format!(
@@ -188,7 +188,7 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
         let m = l
             .margins()
             .map_err(|e| format!("breaking at '{}': {e}", inputs[i]))?;
-        breaks.push((inputs[i].clone(), m));
+        breaks.push((inputs[i].clone(), base, m));
         loops.push(l);
     }
     let period = loops[0].period();
@@ -213,10 +213,10 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
             PI / period
         );
     }
-    t.push_str(&margins_table(&breaks, base, args.gm, args.pm));
+    t.push_str(&margins_table(&breaks, args.gm, args.pm));
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut plots = Vec::new();
-    for (l, (name, m)) in loops.iter().zip(&breaks) {
+    for (l, (name, _, m)) in loops.iter().zip(&breaks) {
         plots.extend(charts(l, name, m, args.points, &args.out)?);
     }
     let _ = writeln!(
@@ -303,11 +303,11 @@ fn charts(
     };
     let magnitude = |p: &(f64, f64)| p.0;
     let phase = |p: &(f64, f64)| p.1;
-    // The w' axis runs to infinity at Nyquist: drop that point.
+    // The w' axis runs to infinity at Nyquist: keep it to a decade above.
     let finite_nus: Vec<f64> = nus
         .iter()
         .map(|&n| {
-            if n.is_finite() && n < 1e12 {
+            if n.is_finite() && n <= 10.0 * nyquist {
                 n
             } else {
                 f64::NAN

@@ -1,0 +1,211 @@
+//! `dfc design margins` against the core on the tests' own F-4E numbers:
+//! the table of the case-study multirate law and of a unirate law, the
+//! charts it writes, the pass/fail verdict, and the refusals.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use fmu_controller::config::ControllerConfig;
+use integration_tests::{dfc, f4e_core_law, f4e_matrices, scratch};
+use sampled_data::margins::{BrokenLoop, Margins};
+use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
+use sampled_data::{Continuous, DMatrix};
+
+fn plant() -> Continuous {
+    let (a, b) = f4e_matrices();
+    Continuous::with_state_output(a, b).unwrap()
+}
+
+/// The table row the command should print for one break, formatted here
+/// from the core's margins.
+fn row(name: &str, m: &Margins) -> String {
+    let gain = |g: Option<(f64, f64)>, none: &str| {
+        g.map_or(none.to_string(), |(db, w)| format!("{db:+.2} dB at {w:.2}"))
+    };
+    let (pm, wpm) = m.phase.unwrap();
+    format!(
+        "| {name} | {} | {} | {pm:.2} deg at {wpm:.2} | {:.4}: {:+.2}..{:+.2} dB, +-{:.2} deg at {:.2} |",
+        gain(m.lower_gain, "none (stable down to 0)"),
+        gain(m.upper_gain, "none"),
+        m.disk.alpha,
+        20.0 * m.disk.gains.0.log10(),
+        20.0 * m.disk.gains.1.log10(),
+        m.disk.phase_deg,
+        m.disk.frequency
+    )
+}
+
+fn write_law(
+    dir: &std::path::Path,
+    name: &str,
+    edit: impl FnOnce(&mut ControllerConfig),
+) -> String {
+    let mut cfg = ControllerConfig {
+        name: name.to_string(),
+        ..ControllerConfig::default()
+    };
+    edit(&mut cfg);
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, cfg.to_toml()).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn the_table_is_the_cores_for_the_multirate_and_a_unirate_law_and_the_charts_are_written() {
+    let dir = scratch("margins-cli");
+    let out = dir.join("charts");
+    let (ok, text, err) = dfc(&["design", "margins", "--out", out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let core = f4e_core_law(0);
+    let eta = BrokenLoop::multirate(&plant(), &core, 0)
+        .unwrap()
+        .margins()
+        .unwrap();
+    let thrust = BrokenLoop::multirate(&plant(), &core, 1)
+        .unwrap()
+        .margins()
+        .unwrap();
+    assert!(
+        text.contains(&row("eta", &eta)),
+        "{text}\n{}",
+        row("eta", &eta)
+    );
+    assert!(text.contains(&row("thrust", &thrust)), "{text}");
+    assert!(
+        text.contains(&format!("| {:.2} ms | pass |", eta.delay.unwrap() * 1e3)),
+        "{text}"
+    );
+    assert!(text.contains("| > 250.0 ms (20 frames) | pass |"), "{text}");
+    assert!(text.contains("4 characteristic loci"), "{text}");
+    // The published-style numbers of this law (elevator break).
+    let (db, _) = eta.upper_gain.unwrap();
+    assert!((db - 26.786).abs() < 1e-3, "{db}");
+    for name in ["eta-bode", "eta-nichols", "thrust-bode", "thrust-nichols"] {
+        let svg = std::fs::read_to_string(out.join(format!("margins-{name}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("</svg>"), "{name}");
+        assert!(
+            svg.contains(if name.ends_with("bode") {
+                "Bode"
+            } else {
+                "Nichols"
+            }),
+            "{name}"
+        );
+    }
+    // A unirate law (both groups every frame): the ordinary margins.
+    let uni = write_law(&dir, "Unirate", |c| c.groups[1].multiple = Some(1));
+    let (ok, text, err) = dfc(&[
+        "design",
+        "margins",
+        "--law",
+        &uni,
+        "--out",
+        out.to_str().unwrap(),
+        "--schedule",
+        "thrust=0.0125",
+    ]);
+    assert!(ok, "{err}");
+    let gain = core
+        .groups()
+        .iter()
+        .fold(DMatrix::zeros(2, 4), |acc, g| acc + &g.gain);
+    let ordinary = BrokenLoop::new(&plant(), 0.0125, &gain, 0)
+        .unwrap()
+        .margins()
+        .unwrap();
+    assert!(text.contains(&row("eta", &ordinary)), "{text}");
+    assert!(!text.contains("characteristic loci"), "{text}");
+    // The same law as the core's unirate MultirateLaw gives the same.
+    let law = MultirateLaw::new(
+        0.0125,
+        vec![FeedbackGroup {
+            multiple: 1,
+            gain,
+            mixing: DMatrix::zeros(2, 2),
+        }],
+        0,
+    )
+    .unwrap();
+    let again = BrokenLoop::multirate(&plant(), &law, 0)
+        .unwrap()
+        .margins()
+        .unwrap();
+    assert_eq!(row("eta", &again), row("eta", &ordinary));
+    // Stricter requirements fail, naming what falls short.
+    let (ok, text, err) = dfc(&[
+        "design",
+        "margins",
+        "--gm",
+        "30",
+        "--pm",
+        "70",
+        "--input",
+        "eta",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        text.contains(&format!(
+            "| FAIL: GM high {db:.2} < 30 dB, PM {:.2} < 70 deg |",
+            eta.phase.unwrap().0
+        )),
+        "{text}"
+    );
+    assert!(!text.contains("| thrust |"), "{text}");
+}
+
+#[test]
+fn bad_breaks_laws_and_grids_are_refused_with_a_message() {
+    let dir = scratch("margins-cli-bad");
+    let out = dir.join("charts");
+    let out = out.to_str().unwrap();
+    let bad = |args: &[&str]| {
+        let (ok, stdout, err) = dfc(args);
+        assert!(!ok && stdout.is_empty(), "{args:?}: {stdout}");
+        err
+    };
+    // A law that does not feed back to the thrust.
+    let no_thrust = write_law(&dir, "NoThrust", |c| {
+        for g in &mut c.groups {
+            g.h[1] = vec![0.0; 4];
+        }
+    });
+    assert_eq!(
+        bad(&["design", "margins", "--law", &no_thrust, "--input", "thrust", "--out", out]),
+        "error: --input thrust: the law 'NoThrust' does not feed back to this input (its rows of H are zero), so there is no loop to break\n"
+    );
+    assert_eq!(
+        bad(&["design", "margins", "--input", "elevator", "--out", out]),
+        "error: unknown input 'elevator' (nearest: 'eta', 'thrust')\n"
+    );
+    // A law that destabilises the aircraft: margins are undefined.
+    let unstable = write_law(&dir, "Unstable", |c| {
+        for v in &mut c.groups[0].h[0] {
+            *v *= -30.0;
+        }
+    });
+    let e = bad(&["design", "margins", "--law", &unstable, "--out", out]);
+    assert!(
+        e.starts_with(
+            "error: the law 'Unstable' does not stabilise the plant 'Aircraft' (spectral radius "
+        ),
+        "{e}"
+    );
+    assert!(e.ends_with("): margins are undefined\n"), "{e}");
+    assert_eq!(
+        bad(&["design", "margins", "--points", "0", "--out", out]),
+        "error: --points 0: the frequency grid needs at least 2 points\n"
+    );
+    assert_eq!(
+        bad(&["design", "margins", "--gm", "-1", "--out", out]),
+        "error: --gm -1: give a gain margin of at least 0 dB\n"
+    );
+    assert_eq!(
+        bad(&["design", "margins", "--pm", "200", "--out", out]),
+        "error: --pm 200: give a phase margin from 0 to 180 deg\n"
+    );
+    assert!(
+        !std::path::Path::new(out).exists(),
+        "no charts for refused runs"
+    );
+}
