@@ -7,7 +7,8 @@
 //! `solve_continuous_lyapunov` and `solve_discrete_lyapunov` on identical
 //! inputs. Run both and get the ratios with
 //! `.venv/bin/python sampled-data/benches/scipy_peer.py --with-cargo`
-//! (see BENCHMARKS.md).
+//! (see BENCHMARKS.md). The `root_locus` and `margins` groups have
+//! python-control peers in `benches/control_peer.py`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sampled_data::c2d::phi_psi;
@@ -110,5 +111,78 @@ fn root_locus(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(core, benches, root_locus);
+/// All margins (gain both ways, phase, disk, delay) of the F-4E laws at
+/// both loop breaks (elevator, thrust), at 100 base periods (5.2 to 25 ms):
+/// the multirate law (decoupling every 4 frames, thrust held 4 frames)
+/// through its lifted loop, and the unirate law (both groups every frame).
+/// `benches/control_peer.py --margins` times python-control on the unirate
+/// loops of the same grid.
+fn margins(c: &mut Criterion) {
+    use sampled_data::margins::BrokenLoop;
+    use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
+    let a = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
+            1.0, 0.0,
+        ],
+    );
+    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+    let sys = sampled_data::Continuous::with_state_output(a, b)
+        .unwrap_or_else(|e| panic!("benchmark system: {e}"));
+    let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
+    let periods: Vec<f64> = (1..=100).map(|k| 0.005 + 0.0002 * k as f64).collect();
+    let multirate = |base: f64| {
+        MultirateLaw::new(
+            base,
+            vec![
+                FeedbackGroup {
+                    multiple: 1,
+                    gain: h1.clone(),
+                    mixing: DMatrix::zeros(2, 2),
+                },
+                FeedbackGroup {
+                    multiple: 4,
+                    gain: h2.clone(),
+                    mixing: DMatrix::identity(2, 2),
+                },
+            ],
+            0,
+        )
+        .and_then(|l| l.with_input_hold(vec![1, 4]))
+        .unwrap_or_else(|e| panic!("benchmark law: {e}"))
+    };
+    let unirate = &h1 + &h2;
+    let mut g = c.benchmark_group("margins");
+    g.sample_size(10);
+    g.bench_function("f4e_multirate_100_periods", |bench| {
+        bench.iter(|| {
+            for &base in &periods {
+                for input in 0..2 {
+                    let m = BrokenLoop::multirate(black_box(&sys), &multirate(base), input)
+                        .and_then(|l| l.margins())
+                        .unwrap_or_else(|e| panic!("{base}: {e}"));
+                    black_box(m);
+                }
+            }
+        })
+    });
+    g.bench_function("f4e_unirate_100_periods", |bench| {
+        bench.iter(|| {
+            for &base in &periods {
+                for input in 0..2 {
+                    let m = BrokenLoop::new(black_box(&sys), base, &unirate, input)
+                        .and_then(|l| l.margins())
+                        .unwrap_or_else(|e| panic!("{base}: {e}"));
+                    black_box(m);
+                }
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(core, benches, root_locus, margins);
 criterion_main!(core);

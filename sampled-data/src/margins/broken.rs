@@ -63,25 +63,36 @@ fn check_stable(radius: f64) -> Result<()> {
     Ok(())
 }
 
+/// The largest eigenvalue modulus. The searches call this thousands of
+/// times, so it asks for the eigenvalues alone (no Schur vectors); the
+/// QR iteration converges on any finite matrix, so non-finite entries are
+/// refused first.
 fn spectral_radius(m: &DMatrix<f64>, what: &str) -> Result<f64> {
-    Ok(eigenvalues(m, what)?
+    check_finite(what, m)?;
+    Ok(m.complex_eigenvalues()
         .iter()
         .map(|z| z.norm())
         .fold(0.0, f64::max))
 }
 
-/// The eigenvalues of a small complex matrix.
+/// The eigenvalues of a small complex matrix (`L` at one point).
 fn complex_eigenvalues(m: DMatrix<C>) -> Result<Vec<C>> {
-    if m.nrows() == 1 {
-        return Ok(vec![m[(0, 0)]]);
-    }
-    let schur = nalgebra::linalg::Schur::try_new(m, 1e-15, 10_000).ok_or_else(|| {
-        Error::invalid(
+    match m.nrows() {
+        1 => Ok(vec![m[(0, 0)]]),
+        _ if m.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) => Err(Error::invalid(
             "characteristic loci",
-            "the eigenvalue iteration did not converge",
-        )
-    })?;
-    Ok(schur.unpack().1.diagonal().iter().copied().collect())
+            "L has non-finite entries (a pole of the loop on the unit circle)",
+        )),
+        _ => m
+            .eigenvalues()
+            .map(|v| v.iter().copied().collect())
+            .ok_or_else(|| {
+                Error::invalid(
+                    "characteristic loci",
+                    "the eigenvalue iteration did not converge",
+                )
+            }),
+    }
 }
 
 impl BrokenLoop {
@@ -354,18 +365,16 @@ impl BrokenLoop {
         let splits: Vec<_> = (0..16)
             .map(|k| self.split(h * k as f64 / 16.0))
             .collect::<Result<_>>()?;
-        let rho = |m: usize, k: usize| {
-            spectral_radius(&self.delayed_by(m, &splits[k])?, "the delayed loop")
-        };
         for step in 1..=16 * DELAY_SCAN_FRAMES {
-            let (m, k) = (step / 16, step % 16);
-            if rho(m, k)? >= 1.0 {
-                let lo = h * (step - 1) as f64 / 16.0;
-                let hi = h * step as f64 / 16.0;
+            let delayed = self.delayed_by(step / 16, &splits[step % 16])?;
+            if spectral_radius(&delayed, "the delayed loop")? >= 1.0 {
+                let (a, b) = (h * (step - 1) as f64 / 16.0, h * step as f64 / 16.0);
                 let radius = |t: f64| spectral_radius(&self.delayed(t)?, "the delayed loop");
-                return Ok(Some(bisect(lo, hi, |t| Ok(radius(t)? - 1.0))?));
+                return Ok(Some(bisect(a, b, |t| Ok(radius(t)? - 1.0))?));
             }
         }
         Ok(None)
     }
+
+
 }

@@ -17,7 +17,10 @@ use crate::Result;
 /// bit; the grid only has to separate them, and loops whose loci cross
 /// twice within `pi / GRID` of each other are beyond any margin a designer
 /// would accept.
-const GRID: usize = 500;
+const GRID: usize = 256;
+
+/// Loci smaller than this are zero to the margins.
+const NEGLIGIBLE: f64 = 1e-9;
 
 /// The margins the loci give (the delay margin is the loop's own).
 pub(crate) struct LociMargins {
@@ -43,14 +46,22 @@ pub(crate) fn margins(
             k => loci(theta(k)),
         })
         .collect::<Result<_>>()?;
-    let above = |l: &[C]| l.iter().filter(|z| z.im > 0.0).count();
+    // Loci at the origin carry no crossing (a gain above 10^9 would be
+    // needed to reach -1 from there), and a lifted loop has them wherever
+    // an input holds over several frames; their rounding-level imaginary
+    // parts would flip the count at every grid point.
+    let above = |l: &[C]| l.iter().filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE).count();
     let outside = |l: &[C]| l.iter().filter(|z| z.norm() > 1.0).count();
 
     // Real-axis crossings, `-1/k` on a locus: the ends' real loci, then
     // every change of the count above the axis.
     let mut crossings: Vec<(f64, f64)> = Vec::new();
     for (t, l) in [(0.0, &ends[0]), (PI, &ends[1])] {
-        crossings.extend(l.iter().filter(|z| z.im == 0.0).map(|z| (t, z.re)));
+        crossings.extend(
+            l.iter()
+                .filter(|z| z.im == 0.0 && z.norm() > NEGLIGIBLE)
+                .map(|z| (t, z.re)),
+        );
     }
     for k in 0..GRID {
         let count = above(&grid[k]);
