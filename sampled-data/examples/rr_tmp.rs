@@ -33,15 +33,43 @@ fn main() {
     .unwrap()
     .with_input_hold(vec![1, 4])
     .unwrap();
-    let mk = |base: f64| MultirateLaw::new(base, law.groups().to_vec(), 0).unwrap().with_input_hold(vec![1,4]).unwrap();
-    for k in 1..=40 { let b = k as f64 * 0.001; let ok0 = BrokenLoop::multirate(&p,&mk(b),0).is_ok(); let ok1 = BrokenLoop::multirate(&p,&mk(b),1).is_ok(); if !(ok0 && ok1) { println!("unstable at base {b}"); } }
+    let mk = |base: f64| {
+        MultirateLaw::new(base, law.groups().to_vec(), 0)
+            .unwrap()
+            .with_input_hold(vec![1, 4])
+            .unwrap()
+    };
+    for k in 1..=40 {
+        let b = k as f64 * 0.001;
+        let ok0 = BrokenLoop::multirate(&p, &mk(b), 0).is_ok();
+        let ok1 = BrokenLoop::multirate(&p, &mk(b), 1).is_ok();
+        if !(ok0 && ok1) {
+            println!("unstable at base {b}");
+        }
+    }
     let t0 = std::time::Instant::now();
-    for k in 1..=100 { let b = 0.0002 * k as f64 + 0.0025; for j in 0..2 { let _ = BrokenLoop::multirate(&p,&mk(b),j).unwrap().margins().unwrap(); } }
+    for k in 1..=100 {
+        let b = 0.0002 * k as f64 + 0.0025;
+        for j in 0..2 {
+            let _ = BrokenLoop::multirate(&p, &mk(b), j)
+                .unwrap()
+                .margins()
+                .unwrap();
+        }
+    }
     println!("100 periods, 2 breaks: {:?}", t0.elapsed());
-    let lt = BrokenLoop::multirate(&p,&law,1).unwrap();
-    let t0 = std::time::Instant::now(); let _ = lt.delay_margin(); println!("thrust delay {:?}", t0.elapsed());
-    let t0 = std::time::Instant::now(); let _ = lt.margins(); println!("thrust all {:?}", t0.elapsed());
-    let t0 = std::time::Instant::now(); for k in 0..256 { let _ = lt.loci(k as f64 * 0.01); } println!("thrust 256 loci {:?}", t0.elapsed());
+    let lt = BrokenLoop::multirate(&p, &law, 1).unwrap();
+    let t0 = std::time::Instant::now();
+    let _ = lt.delay_margin();
+    println!("thrust delay {:?}", t0.elapsed());
+    let t0 = std::time::Instant::now();
+    let _ = lt.margins();
+    println!("thrust all {:?}", t0.elapsed());
+    let t0 = std::time::Instant::now();
+    for k in 0..256 {
+        let _ = lt.loci(k as f64 * 0.01);
+    }
+    println!("thrust 256 loci {:?}", t0.elapsed());
     let l = BrokenLoop::multirate(&p, &law, 0).unwrap();
     let t0 = std::time::Instant::now();
     let m = l.margins().unwrap();

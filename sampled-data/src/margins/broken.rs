@@ -375,6 +375,4 @@ impl BrokenLoop {
         }
         Ok(None)
     }
-
-
 }

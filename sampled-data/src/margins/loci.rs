@@ -50,7 +50,11 @@ pub(crate) fn margins(
     // needed to reach -1 from there), and a lifted loop has them wherever
     // an input holds over several frames; their rounding-level imaginary
     // parts would flip the count at every grid point.
-    let above = |l: &[C]| l.iter().filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE).count();
+    let above = |l: &[C]| {
+        l.iter()
+            .filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE)
+            .count()
+    };
     let outside = |l: &[C]| l.iter().filter(|z| z.norm() > 1.0).count();
 
     // Real-axis crossings, `-1/k` on a locus: the ends' real loci, then
