@@ -1,5 +1,35 @@
 //! # fmi2: FMI 2.0 Co-Simulation for Rust FMUs and masters
 //!
+//! What both sides of the FMI 2.0 C interface need: the C types, the
+//! modelDescription.xml data model with its reader, writer and rule
+//! checks, and the export layer that turns a safe Rust [`Model`] into a
+//! Co-Simulation (and Model Exchange) FMU binary. A master uses the
+//! description and the checks (the `master` crate does); an FMU crate
+//! implements [`Model`] and calls [`export_fmu!`] once.
+//!
+//! ```
+//! use fmi2::ModelDescription;
+//!
+//! let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+//! <fmiModelDescription fmiVersion="2.0" modelName="Gain" guid="{0}">
+//!   <CoSimulation modelIdentifier="Gain"/>
+//!   <ModelVariables>
+//!     <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous">
+//!       <Real start="0"/>
+//!     </ScalarVariable>
+//!     <ScalarVariable name="y" valueReference="1" causality="output" variability="continuous">
+//!       <Real/>
+//!     </ScalarVariable>
+//!   </ModelVariables>
+//!   <ModelStructure><Outputs><Unknown index="2"/></Outputs></ModelStructure>
+//! </fmiModelDescription>"#;
+//! let d = ModelDescription::from_xml(xml)?;
+//! assert_eq!(d.model_variables[1].name, "y");
+//! // Written back deterministically, and read again to the same data.
+//! assert_eq!(ModelDescription::from_xml(&d.to_xml())?, d);
+//! # Ok::<(), fmi2::description::ReadError>(())
+//! ```
+//!
 //! ## Design note
 //!
 //! Three parts, each usable alone:
@@ -30,5 +60,5 @@ pub mod types;
 pub mod units;
 pub mod xml;
 
-pub use description::ModelDescription;
+pub use description::{ModelDescription, ScalarVariable};
 pub use slave::{InstantiateContext, Model};

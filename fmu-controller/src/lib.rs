@@ -1,5 +1,25 @@
 //! # fmu-controller: the MultirateController FMU
 //!
+//! The model runs in-process too, which is how a Rust test checks a law
+//! without the C interface:
+//!
+//! ```
+//! use fmi2::Model;
+//! use fmu_controller::config::ControllerConfig;
+//! use fmu_controller::MultirateController;
+//!
+//! // The case-study law: u = v - H x, H1 every frame, H2 every 4 frames.
+//! let cfg = ControllerConfig::default();
+//! let (mut law, d) = MultirateController::new(&cfg, cfg.validate("<defaults>")?);
+//! let vr = |n: &str| d.model_variables.iter().find(|v| v.name == n).map(|v| v.value_reference);
+//! let (q, eta) = (vr("q").ok_or("q")?, vr("eta").ok_or("eta")?);
+//! law.set_real(q, 1.0);
+//! law.do_step(0.0, 0.0125)?;
+//! // Both groups update at frame 0: eta = -(-0.12 - 0.034) q.
+//! assert!((law.get_real(eta) - 0.154).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! ## Design note
 //!
 //! The flight control computer (DADT) running a multirate state-feedback

@@ -1,5 +1,22 @@
 //! # fmu-stimulus: the Stimulus FMU
 //!
+//! The model runs in-process too:
+//!
+//! ```
+//! use fmi2::Model;
+//! use fmu_stimulus::config::StimulusConfig;
+//! use fmu_stimulus::Stimulus;
+//!
+//! let cfg = StimulusConfig::pilot_step();
+//! let ready = cfg.validate("<defaults>")?;
+//! let (mut pilot, d) = Stimulus::new(&cfg, ready, "<defaults>");
+//! let eta = d.model_variables.iter().find(|v| v.name == "eta_cmd").ok_or("eta_cmd")?;
+//! pilot.do_step(0.0, 0.0125)?;
+//! // The case study's pilot: a 0.1 rad elevator step from the start.
+//! assert_eq!(pilot.get_real(eta.value_reference), 0.1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! ## Design note
 //!
 //! Test signals as a Co-Simulation FMU with outputs and no inputs, so that

@@ -1,5 +1,25 @@
 //! # fmu-zoh-quantiser: the ADC/DAC FMU
 //!
+//! The model runs in-process too, which is how a Rust test checks a
+//! converter without the C interface:
+//!
+//! ```
+//! use fmi2::Model;
+//! use fmu_zoh_quantiser::config::ZohConfig;
+//! use fmu_zoh_quantiser::ZohQuantiser;
+//!
+//! let cfg = ZohConfig::dac();
+//! let (mut dac, d) = ZohQuantiser::new(&cfg, cfg.validate("<defaults>")?);
+//! let vr = |n: &str| d.model_variables.iter().find(|v| v.name == n).map(|v| v.value_reference);
+//! let (eta, out) = (vr("eta").ok_or("eta")?, vr("eta_out").ok_or("eta_out")?);
+//! dac.set_real(eta, 0.1);
+//! dac.do_step(0.0, 0.0125)?;
+//! // 12 bits over [-0.5, 0.5): steps of 2^-12 rad, 0.1 rounded to one.
+//! let step: f64 = 1.0 / 4096.0;
+//! assert_eq!(dac.get_real(out), (0.1 / step).round() * step);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! ## Design note
 //!
 //! One FMU type for both converters of a digital loop: N channels, each a

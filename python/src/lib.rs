@@ -7,11 +7,11 @@
 //! the `dfc` application crate and the numerical core: every run, sweep
 //! and computation is the same Rust code the command line runs, so the
 //! two give the same numbers and the same error messages. The conversions
-//! live here: numpy arrays in and out ([`convert`]), our errors as the
-//! Python exception classes of `dfc.errors` ([`errors`]). A run steps with
+//! live here: numpy arrays in and out (`convert.rs`), our errors as the
+//! Python exception classes of `dfc.errors` (`errors.rs`). A run steps with
 //! the GIL released and looks for Ctrl-C every tenth of a second
-//! ([`run`]); the sweep's runners are kept per process, so a Dask worker
-//! unpacks each FMU once ([`sweep`]).
+//! (`run.rs`); the sweep's runners are kept per process, so a Dask worker
+//! unpacks each FMU once (`sweep.rs`).
 
 use pyo3::prelude::*;
 

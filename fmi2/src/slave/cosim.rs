@@ -5,7 +5,7 @@ use super::*;
 /// `fmi2DoStep`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     t: fmi2Real,
@@ -80,7 +80,7 @@ impl<M: Model> Instance<M> {
 /// The functions this framework does not provide: log and return fmi2Error.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -94,7 +94,7 @@ pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str)
 /// time) and the boolean one (terminated: never) are available.
 ///
 /// # Safety
-/// `out` is valid for one write; see [`with_instance`].
+/// `out` is valid for one write; see `with_instance` (the private guard every export goes through).
 pub unsafe fn get_status<M: Model, T>(
     c: fmi2Component,
     function: &str,

@@ -62,7 +62,7 @@ impl<M: Model> Instance<M> {
 /// `fmi2EnterEventMode`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -80,7 +80,7 @@ pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `fmi2NewDiscreteStates`: no discrete states, no time events.
 ///
 /// # Safety
-/// `info` is valid for one write; see [`with_instance`].
+/// `info` is valid for one write; see `with_instance` (the private guard every export goes through).
 pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
@@ -104,7 +104,7 @@ pub unsafe fn new_discrete_states<M: Model>(
 /// `fmi2EnterContinuousTimeMode`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -121,7 +121,7 @@ pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `fmi2CompletedIntegratorStep`: never asks for an event or to stop.
 ///
 /// # Safety
-/// The two out-pointers are valid for one write; see [`with_instance`].
+/// The two out-pointers are valid for one write; see `with_instance` (the private guard every export goes through).
 pub unsafe fn completed_integrator_step<M: Model>(
     c: fmi2Component,
     _no_prior: fmi2Boolean,
@@ -151,7 +151,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
 /// `fmi2SetTime`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -178,7 +178,7 @@ pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
 /// `fmi2SetContinuousStates`.
 ///
 /// # Safety
-/// `x` has `nx` entries; see [`with_instance`].
+/// `x` has `nx` entries; see `with_instance` (the private guard every export goes through).
 pub unsafe fn set_continuous_states<M: Model>(
     c: fmi2Component,
     x: *const fmi2Real,
@@ -217,7 +217,7 @@ pub unsafe fn set_continuous_states<M: Model>(
 /// The shared body of the four functions that write `n` reals.
 ///
 /// # Safety
-/// `out` has `n` writable entries; see [`with_instance`].
+/// `out` has `n` writable entries; see `with_instance` (the private guard every export goes through).
 unsafe fn get_reals<M: Model>(
     c: fmi2Component,
     function: &'static str,
@@ -252,7 +252,7 @@ unsafe fn get_reals<M: Model>(
 /// `fmi2GetDerivatives`.
 ///
 /// # Safety
-/// See [`get_reals`].
+/// See `get_reals`.
 pub unsafe fn get_derivatives<M: Model>(
     c: fmi2Component,
     dx: *mut fmi2Real,
@@ -275,7 +275,7 @@ pub unsafe fn get_derivatives<M: Model>(
 /// `fmi2GetContinuousStates`.
 ///
 /// # Safety
-/// See [`get_reals`].
+/// See `get_reals`.
 pub unsafe fn get_continuous_states<M: Model>(
     c: fmi2Component,
     x: *mut fmi2Real,
@@ -299,7 +299,7 @@ pub unsafe fn get_continuous_states<M: Model>(
 /// known better than the integrator's own).
 ///
 /// # Safety
-/// See [`get_reals`].
+/// See `get_reals`.
 pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     c: fmi2Component,
     x: *mut fmi2Real,
@@ -322,7 +322,7 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
 /// `fmi2GetEventIndicators`: our models have none.
 ///
 /// # Safety
-/// See [`get_reals`].
+/// See `get_reals`.
 pub unsafe fn get_event_indicators<M: Model>(
     c: fmi2Component,
     z: *mut fmi2Real,

@@ -744,7 +744,7 @@ pub unsafe fn instantiate<M: Model>(
 /// `fmi2FreeInstance`: a null component is ignored.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     if c.is_null() {
         return;
@@ -761,7 +761,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 /// `fmi2SetDebugLogging`.
 ///
 /// # Safety
-/// `categories` points to `n` strings when `n > 0`; see [`with_instance`].
+/// `categories` points to `n` strings when `n > 0`; see `with_instance` (the private guard every export goes through).
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     on: fmi2Boolean,
@@ -816,7 +816,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// `fmi2SetupExperiment`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
@@ -860,7 +860,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// `fmi2EnterInitializationMode`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -880,7 +880,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 /// `fmi2ExitInitializationMode`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -906,7 +906,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// `fmi2Terminate`.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -931,7 +931,7 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `fmi2Reset`: back to the freshly instantiated state.
 ///
 /// # Safety
-/// See [`with_instance`].
+/// See `with_instance` (the private guard every export goes through).
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {

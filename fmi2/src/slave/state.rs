@@ -33,7 +33,7 @@ const STATE_PHASES: [Phase; 7] = [
 ///
 /// # Safety
 /// `state` is valid for reading and writing one pointer, which is null or a
-/// snapshot from this FMU; see [`with_instance`].
+/// snapshot from this FMU; see `with_instance` (the private guard every export goes through).
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -67,7 +67,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// `fmi2SetFMUstate`.
 ///
 /// # Safety
-/// `state` is null or a snapshot from this FMU type; see [`with_instance`].
+/// `state` is null or a snapshot from this FMU type; see `with_instance` (the private guard every export goes through).
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -98,7 +98,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 ///
 /// # Safety
 /// `state` is null or valid for reading and writing one pointer, which is
-/// null or our snapshot; see [`with_instance`].
+/// null or our snapshot; see `with_instance` (the private guard every export goes through).
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {

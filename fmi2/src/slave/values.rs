@@ -16,7 +16,7 @@ const GET_PHASES: [Phase; 6] = [
 /// Shared body of the four getters.
 ///
 /// # Safety
-/// `vr` and `out` have `n` entries when `n > 0`; see [`with_instance`].
+/// `vr` and `out` have `n` entries when `n > 0`; see `with_instance` (the private guard every export goes through).
 unsafe fn get<M: Model, T>(
     c: fmi2Component,
     function: &str,
@@ -59,7 +59,7 @@ unsafe fn get<M: Model, T>(
 /// before the first is applied.
 ///
 /// # Safety
-/// `vr` and `values` have `n` entries when `n > 0`; see [`with_instance`].
+/// `vr` and `values` have `n` entries when `n > 0`; see `with_instance` (the private guard every export goes through).
 #[allow(clippy::too_many_arguments)]
 unsafe fn set<M: Model, T: Copy>(
     c: fmi2Component,
@@ -126,7 +126,7 @@ unsafe fn set<M: Model, T: Copy>(
 /// `fmi2GetReal`.
 ///
 /// # Safety
-/// See [`get`].
+/// See `get`.
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -144,7 +144,7 @@ pub unsafe fn get_real<M: Model>(
 /// `fmi2GetInteger`.
 ///
 /// # Safety
-/// See [`get`].
+/// See `get`.
 pub unsafe fn get_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -168,7 +168,7 @@ pub unsafe fn get_integer<M: Model>(
 /// `fmi2GetBoolean`.
 ///
 /// # Safety
-/// See [`get`].
+/// See `get`.
 pub unsafe fn get_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -199,7 +199,7 @@ pub unsafe fn get_boolean<M: Model>(
 /// instance.
 ///
 /// # Safety
-/// See [`get`].
+/// See `get`.
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -236,7 +236,7 @@ fn not_nan(v: f64) -> Result<(), String> {
 /// `fmi2SetReal`.
 ///
 /// # Safety
-/// See [`set`].
+/// See `set`.
 pub unsafe fn set_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -261,7 +261,7 @@ pub unsafe fn set_real<M: Model>(
 /// `fmi2SetInteger`.
 ///
 /// # Safety
-/// See [`set`].
+/// See `set`.
 pub unsafe fn set_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -286,7 +286,7 @@ pub unsafe fn set_integer<M: Model>(
 /// `fmi2SetBoolean`.
 ///
 /// # Safety
-/// See [`set`].
+/// See `set`.
 pub unsafe fn set_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -311,7 +311,7 @@ pub unsafe fn set_boolean<M: Model>(
 /// `fmi2SetString`.
 ///
 /// # Safety
-/// See [`set`]; every string is null or NUL-terminated.
+/// See `set`; every string is null or NUL-terminated.
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,

@@ -115,6 +115,16 @@ pub enum ImportError {
         /// Why.
         reason: String,
     },
+    /// No variable of that name.
+    #[error("{file}: no variable '{name}' (nearest: {nearest})")]
+    UnknownVariable {
+        /// The FMU file.
+        file: String,
+        /// The name asked for.
+        name: String,
+        /// The closest names it has.
+        nearest: String,
+    },
     /// File system trouble.
     #[error("{what}: {source}")]
     Io {
@@ -388,6 +398,37 @@ impl Fmu {
             warnings,
             api,
         })
+    }
+
+    /// The variable called `name`, or an error naming the closest ones.
+    ///
+    /// ```no_run
+    /// # fn main() -> Result<(), master::import::ImportError> {
+    /// let fmu = master::import::Fmu::open("target/fmu/Aircraft.fmu".as_ref())?;
+    /// let q = fmu.variable("q")?;
+    /// assert_eq!(q.name, "q");
+    /// # Ok(()) }
+    /// ```
+    pub fn variable(&self, name: &str) -> Result<&fmi2::ScalarVariable, ImportError> {
+        let vars = &self.description.model_variables;
+        vars.iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| ImportError::UnknownVariable {
+                file: self.file.clone(),
+                name: name.to_string(),
+                nearest: crate::cosim::nearest(name, vars.iter().map(|v| v.name.as_str())),
+            })
+    }
+
+    /// The value reference of the variable called `name` (what
+    /// [`Instance::set_real`] and its kin take).
+    pub fn value_reference(&self, name: &str) -> Result<u32, ImportError> {
+        self.variable(name).map(|v| v.value_reference)
+    }
+
+    /// The value references of several variables, in order.
+    pub fn value_references(&self, names: &[&str]) -> Result<Vec<u32>, ImportError> {
+        names.iter().map(|n| self.value_reference(n)).collect()
     }
 
     /// The `file:` URI of the extracted `resources/` folder, as RFC 3986
