@@ -2,10 +2,12 @@
 //!
 //! `cargo xtask test` is the one command that runs every test on a fresh
 //! machine: it creates (or refreshes) the Python virtual environment in
-//! `.venv` with the packages of `requirements.txt`, then runs
-//! `cargo test --workspace` with `DFC_PYTHON` pointing at that
-//! environment's interpreter, so the cross-checks against scipy (and later
-//! fmpy) find what they need. Arguments after `--` go to `cargo test`.
+//! `.venv` with the packages of `requirements.txt`, packages the FMUs,
+//! builds the Python package into it, checks that the API documentation
+//! builds without warnings, then runs `cargo test --workspace` with
+//! `DFC_PYTHON` pointing at that environment's interpreter (so the
+//! cross-checks against scipy and fmpy find what they need) and the Python
+//! package's pytest suite. Arguments after `--` go to `cargo test`.
 
 mod header;
 
@@ -215,6 +217,17 @@ fn run() -> Result<ExitCode> {
             let header = write_header(&root)?;
             install_python_package(&root, &py)?;
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            // The API documentation builds without a warning (broken links,
+            // items without docs); its examples run with the tests below.
+            let doc = Command::new(&cargo)
+                .current_dir(&root)
+                .args(["doc", "--workspace", "--no-deps"])
+                .env("RUSTDOCFLAGS", "-D warnings")
+                .status()
+                .context("could not start cargo doc")?;
+            if !doc.success() {
+                bail!("cargo doc --workspace --no-deps found warnings in the API documentation");
+            }
             let mut child = Command::new(cargo)
                 .current_dir(&root)
                 // Every test binary runs even after one fails, so the closing

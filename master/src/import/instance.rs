@@ -69,6 +69,10 @@ impl Instance {
         (n, if n > 0 { self.sink.take() } else { Vec::new() })
     }
 
+    // Raw access to the C interface, for the ABI tests that call the
+    // functions directly; hidden from the documentation and outside the
+    // supported API (no semver promise).
+    #[doc(hidden)]
     /// The raw component handle, for tests that make raw calls.
     pub fn raw(&self) -> fmi2Component {
         self.c

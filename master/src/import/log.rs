@@ -25,6 +25,10 @@ pub struct LogRecord {
 /// a long run.
 pub const LOG_LINES_KEPT: usize = 64;
 
+// Raw access to the C interface, for the ABI tests that call the
+// functions directly; hidden from the documentation and outside the
+// supported API (no semver promise).
+#[doc(hidden)]
 /// Where an instance's log lines go: the last [`LOG_LINES_KEPT`] lines.
 #[derive(Default)]
 pub struct LogSink {
@@ -143,6 +147,10 @@ pub(super) fn logger_entry() -> unsafe extern "C" fn(
     unsafe { std::mem::transmute(f) }
 }
 
+// Raw access to the C interface, for the ABI tests that call the
+// functions directly; hidden from the documentation and outside the
+// supported API (no semver promise).
+#[doc(hidden)]
 /// The callbacks this importer hands to an FMU, logging into `sink`: for
 /// drivers that call an FMU's functions themselves (the fuzz harness
 /// drives the C ABI of our FMUs in-process with them). `sink` must outlive

@@ -6,6 +6,10 @@
 
 use super::*;
 
+// Raw access to the C interface, for the ABI tests that call the
+// functions directly; hidden from the documentation and outside the
+// supported API (no semver promise).
+#[doc(hidden)]
 /// The ten Model Exchange functions of one binary.
 #[allow(missing_docs)]
 pub struct MeApi {

@@ -192,6 +192,10 @@ impl Drop for TempDir {
     }
 }
 
+// Raw access to the C interface, for the ABI tests that call the
+// functions directly; hidden from the documentation and outside the
+// supported API (no semver promise).
+#[doc(hidden)]
 /// The resolved C API of one binary. The functions every master needs are
 /// required; those of optional capabilities (FMU states, derivatives,
 /// asynchronous steps, statuses) are `None` when the binary lacks them.
@@ -443,6 +447,10 @@ impl Fmu {
         self.dir.0.join("resources")
     }
 
+    // Raw access to the C interface, for the ABI tests that call the
+    // functions directly; hidden from the documentation and outside the
+    // supported API (no semver promise).
+    #[doc(hidden)]
     /// The resolved C API, for tests that need to make raw calls.
     pub fn api(&self) -> &Arc<Api> {
         &self.api
