@@ -460,7 +460,7 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
         ("CaseStudyDoublet", &pilots[1], 10.0),
     ] {
         let ssp = out_dir.join(format!("{name}.ssp"));
-        let mut connections = master::ssp::case_study_connections();
+        let mut connections = case_study_connections();
         for c in ["eta_cmd", "thrust_cmd"] {
             connections.push((format!("pilot.{c}"), format!("controller.{c}")));
         }
@@ -492,7 +492,7 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
             ("controller", &fmus[3]),
             ("dac", &fmus[2]),
         ],
-        connections: master::ssp::case_study_connections(),
+        connections: case_study_connections(),
         inputs: vec![
             ("eta_cmd", "controller.eta_cmd".to_string()),
             ("thrust_cmd", "controller.thrust_cmd".to_string()),
@@ -506,4 +506,18 @@ pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf
     all.push(ssp);
     all.extend(closed);
     Ok(all)
+}
+
+/// The F-4E loop's connections: plant -> adc -> controller -> dac -> plant.
+pub fn case_study_connections() -> Vec<(String, String)> {
+    let mut c = Vec::new();
+    for x in ["u", "w", "q", "theta"] {
+        c.push((format!("plant.{x}"), format!("adc.{x}")));
+        c.push((format!("adc.{x}_out"), format!("controller.{x}")));
+    }
+    for u in ["eta", "thrust"] {
+        c.push((format!("controller.{u}"), format!("dac.{u}")));
+        c.push((format!("dac.{u}_out"), format!("plant.{u}")));
+    }
+    c
 }

@@ -7,7 +7,7 @@
   cluster (``client=``).
 - The sampled-data core: :func:`c2d`, :func:`w_model`,
   :func:`w_prime_model`, :func:`z_to_w`, :func:`w_to_z`, :func:`warp`,
-  :func:`unwarp`, :func:`program_model`, :func:`closed_loop`,
+  :func:`unwarp`, :func:`program_model`, :func:`closed_loop`, :func:`margins`,
   :func:`pole_parameters`, :func:`damping`, :func:`sampling_policy`,
   :func:`period_boundaries`, :func:`root_locus`, :func:`place`,
   :func:`decouple`, :func:`eig`.

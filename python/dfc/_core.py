@@ -16,6 +16,7 @@ warp = _native.warp
 unwarp = _native.unwarp
 program_model = _native.program_model
 closed_loop = _native.closed_loop
+margins = _native.margins
 pole_parameters = _native.pole_parameters
 damping = _native.damping
 sampling_policy = _native.sampling_policy
@@ -73,6 +74,7 @@ __all__ = [
     "unwarp",
     "program_model",
     "closed_loop",
+    "margins",
     "pole_parameters",
     "damping",
     "sampling_policy",

@@ -80,6 +80,16 @@ def closed_loop(
     delay: int = 0,
     hold: Optional[Sequence[int]] = None,
 ) -> Dict[str, Any]: ...
+def margins(
+    a: _Matrix,
+    b: _Matrix,
+    base_period: float,
+    groups: Sequence[Tuple[int, _Matrix, _Matrix]],
+    input: int,
+    delay: int = 0,
+    hold: Optional[Sequence[int]] = None,
+    omegas: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]: ...
 def pole_parameters(z: complex) -> Dict[str, Optional[float]]: ...
 def damping(s: complex) -> Tuple[float, float]: ...
 def sampling_policy(

@@ -156,6 +156,87 @@ fn program_model<'py>(
     Ok(out)
 }
 
+/// The plant `(A, B)` (states measured) and a multirate law from its
+/// `(multiple, H, G)` groups, delay and holds.
+fn plant_and_law(
+    a: &Matrix<'_>,
+    b: &Matrix<'_>,
+    base_period: f64,
+    groups: &[(usize, Matrix<'_>, Matrix<'_>)],
+    delay: usize,
+    hold: Option<Vec<usize>>,
+) -> PyResult<(Continuous, MultirateLaw)> {
+    let sys = Continuous::with_state_output(matrix(a), matrix(b)).map_err(numerics)?;
+    let groups = groups
+        .iter()
+        .map(|(multiple, h, g)| FeedbackGroup {
+            multiple: *multiple,
+            gain: matrix(h),
+            mixing: matrix(g),
+        })
+        .collect();
+    let mut law = MultirateLaw::new(base_period, groups, delay).map_err(numerics)?;
+    if let Some(hold) = hold {
+        law = law.with_input_hold(hold).map_err(numerics)?;
+    }
+    Ok((sys, law))
+}
+
+/// The stability margins of a multirate (or, with one group of multiple
+/// 1, unirate) state-feedback law broken at plant input `input` (from 0),
+/// the other loops closed, through the program-period loop: a dict of
+/// `upper_gain` and `lower_gain` (`(dB, rad/s)` or None), `phase`
+/// (`(deg, rad/s)` or None), `disk_alpha`, `disk_frequency`,
+/// `disk_gains` (low, high), `disk_phase` (deg), `delay` (s, or None
+/// when stable up to 20 base periods of delay), `frames` and `period`; with
+/// `omegas`, also `loci`: the characteristic loci at each frequency
+/// (complex, frequencies x frames).
+#[pyfunction]
+#[pyo3(signature = (a, b, base_period, groups, input, delay=0, hold=None, omegas=None))]
+#[allow(clippy::too_many_arguments)]
+fn margins<'py>(
+    py: Python<'py>,
+    a: Matrix<'py>,
+    b: Matrix<'py>,
+    base_period: f64,
+    groups: Vec<(usize, Matrix<'py>, Matrix<'py>)>,
+    input: usize,
+    delay: usize,
+    hold: Option<Vec<usize>>,
+    omegas: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use sampled_data::margins::BrokenLoop;
+    let (sys, law) = plant_and_law(&a, &b, base_period, &groups, delay, hold)?;
+    let (l, m, loci) = py
+        .detach(|| -> sampled_data::Result<_> {
+            let l = BrokenLoop::multirate(&sys, &law, input)?;
+            let m = l.margins()?;
+            let loci = omegas.as_deref().map(|w| l.response(w)).transpose()?;
+            Ok((l, m, loci))
+        })
+        .map_err(numerics)?;
+    let out = PyDict::new(py);
+    out.set_item("upper_gain", m.upper_gain)?;
+    out.set_item("lower_gain", m.lower_gain)?;
+    out.set_item("phase", m.phase)?;
+    out.set_item("disk_alpha", m.disk.alpha)?;
+    out.set_item("disk_frequency", m.disk.frequency)?;
+    out.set_item("disk_gains", m.disk.gains)?;
+    out.set_item("disk_phase", m.disk.phase_deg)?;
+    out.set_item("delay", m.delay)?;
+    out.set_item("frames", l.frames())?;
+    out.set_item("period", l.period())?;
+    if let Some(loci) = loci {
+        use numpy::IntoPyArray;
+        let arr = numpy::ndarray::Array2::from_shape_fn((loci.len(), l.frames()), |(i, k)| {
+            let z = loci[i][k];
+            num_complex::Complex64::new(z.re, z.im)
+        });
+        out.set_item("loci", arr.into_pyarray(py))?;
+    }
+    Ok(out)
+}
+
 /// The loop closed by a multirate state-feedback law over one program
 /// period: `groups` are `(multiple, H, G)` (each group holds
 /// `G v - H x`), `delay` whole base frames of computational delay, `hold`
@@ -173,19 +254,7 @@ fn closed_loop<'py>(
     delay: usize,
     hold: Option<Vec<usize>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let sys = Continuous::with_state_output(matrix(&a), matrix(&b)).map_err(numerics)?;
-    let groups = groups
-        .iter()
-        .map(|(multiple, h, g)| FeedbackGroup {
-            multiple: *multiple,
-            gain: matrix(h),
-            mixing: matrix(g),
-        })
-        .collect();
-    let mut law = MultirateLaw::new(base_period, groups, delay).map_err(numerics)?;
-    if let Some(hold) = hold {
-        law = law.with_input_hold(hold).map_err(numerics)?;
-    }
+    let (sys, law) = plant_and_law(&a, &b, base_period, &groups, delay, hold)?;
     let cl = py
         .detach(|| ClosedLoopProgram::new(&sys, &law))
         .map_err(numerics)?;
@@ -415,6 +484,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(unwarp, m)?)?;
     m.add_function(wrap_pyfunction!(program_model, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(margins, m)?)?;
     m.add_function(wrap_pyfunction!(pole_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(damping, m)?)?;
     m.add_function(wrap_pyfunction!(sampling_policy, m)?)?;

@@ -156,3 +156,71 @@ def test_bad_input_raises_numerics_errors_with_the_cores_messages():
     assert str(e.value) == "eig: the matrix is 1 x 2; it must be square"
     with pytest.raises(dfc.NumericsError):
         dfc.w_model(-np.eye(2), np.ones((2, 1)), 0.1)
+
+
+def _radius(a, b, base, groups, hold, k, j):
+    """Spectral radius of the program-period loop with input j's path
+    scaled by k, built frame by frame here with numpy (the margins'
+    independent check): each group holds -H x from its update frames,
+    each input's converter takes the sum at its own frames."""
+    b = np.array(b, dtype=float)
+    b[:, j] *= k
+    phi, psi, _, _ = dfc.c2d(a, b, base)
+    n, m = b.shape
+    hold = hold or [1] * m
+    frames = int(np.lcm.reduce([g[0] for g in groups] + list(hold)))
+    x = np.eye(n)
+    held = [np.zeros((m, n)) for _ in groups]
+    dac = np.zeros((m, n))
+    for f in range(frames):
+        for i, (mult, gain, _) in enumerate(groups):
+            if f % mult == 0:
+                held[i] = -np.asarray(gain) @ x
+        u = sum(held)
+        for i in range(m):
+            if f % hold[i] == 0:
+                dac[i] = u[i]
+        x = phi @ x + psi @ dac
+    return np.abs(np.linalg.eigvals(x)).max()
+
+
+def test_margins_agree_with_python_control_and_the_closed_loop():
+    import control
+
+    h = 0.0125
+    unirate = [(1, F4E_H1 + F4E_H2, np.zeros((2, 2)))]
+    m = dfc.margins(F4E_A, F4E_B, h, unirate, 0, omegas=[1.0, 10.0])
+    assert m["frames"] == 1 and m["period"] == h
+    # python-control on the same loop (the others closed, broken at eta).
+    phi, psi, _, _ = dfc.c2d(F4E_A, F4E_B, h)
+    hh = F4E_H1 + F4E_H2
+    others = hh.copy()
+    others[0, :] = 0.0
+    loop = control.ss(phi - psi @ others, psi[:, [0]], hh[[0], :], 0, h)
+    gm, pm, _, _, wgc, _ = control.stability_margins(loop)
+    assert m["phase"][0] == pytest.approx(pm, rel=1e-6)
+    assert m["phase"][1] == pytest.approx(wgc, rel=1e-6)
+    resp = np.array([complex(loop(np.exp(1j * w * h))) for w in (1.0, 10.0)])
+    np.testing.assert_allclose(m["loci"][:, 0], resp, rtol=1e-9)
+    # Where python-control sees no gain margin, the loop leaves the unit
+    # circle at z = -1 (pi/h): just below stable, just above not.
+    assert np.isinf(gm)
+    db, w = m["upper_gain"]
+    assert w == pytest.approx(np.pi / h, rel=1e-9)
+    k = 10 ** (db / 20)
+    assert _radius(F4E_A, F4E_B, h, unirate, None, k * (1 - 1e-7), 0) < 1
+    assert _radius(F4E_A, F4E_B, h, unirate, None, k * (1 + 1e-7), 0) > 1
+    # The multirate law through its lifted loop, likewise.
+    multirate = [(1, F4E_H1, np.zeros((2, 2))), (4, F4E_H2, np.eye(2))]
+    mm = dfc.margins(F4E_A, F4E_B, h, multirate, 0, hold=[1, 4])
+    assert mm["frames"] == 4
+    k = 10 ** (mm["upper_gain"][0] / 20)
+    assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 - 1e-9), 0) < 1
+    assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 + 1e-9), 0) > 1
+    assert 0.05 < mm["delay"] < 0.2 and mm["lower_gain"] is None
+    # A law that does not feed back to the input: no loop to break.
+    with pytest.raises(dfc.NumericsError) as e:
+        dfc.margins(F4E_A, F4E_B, h, [(1, F4E_H1, np.zeros((2, 2)))], 1)
+    assert str(e.value) == (
+        "loop break: the law does not use input 1: its row of H is zero, so there is no loop to break"
+    )

@@ -273,7 +273,7 @@ fn the_ideal_case_study_as_an_ssp_file_reads_back_and_its_gauss_seidel_run_equal
                 ("controller", &ctrl),
                 ("dac", &dac),
             ],
-            connections: master::ssp::case_study_connections(),
+            connections: packaging::case_study_connections(),
             inputs: vec![
                 ("eta_cmd", "controller.eta_cmd".to_string()),
                 ("thrust_cmd", "controller.thrust_cmd".to_string()),
@@ -315,7 +315,7 @@ fn the_ideal_case_study_as_an_ssp_file_reads_back_and_its_gauss_seidel_run_equal
     );
     assert_eq!(
         opened.system.connections(),
-        master::ssp::case_study_connections()
+        packaging::case_study_connections()
     );
     assert!(opened.ignored.is_empty(), "{:?}", opened.ignored);
     let (eta, thrust) = (

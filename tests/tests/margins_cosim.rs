@@ -171,7 +171,7 @@ fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
         fmu_dir().join("Aircraft.fmu"),
         fmu_dir().join("ADC.fmu"),
     );
-    let mut connections = master::ssp::case_study_connections();
+    let mut connections = packaging::case_study_connections();
     for c in ["eta_cmd", "thrust_cmd"] {
         connections.push((format!("pilot.{c}"), format!("controller.{c}")));
     }

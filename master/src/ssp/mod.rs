@@ -801,17 +801,3 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
     }
     result
 }
-
-/// The F-4E loop's connections: plant -> adc -> controller -> dac -> plant.
-pub fn case_study_connections() -> Vec<(String, String)> {
-    let mut c = Vec::new();
-    for x in ["u", "w", "q", "theta"] {
-        c.push((format!("plant.{x}"), format!("adc.{x}")));
-        c.push((format!("adc.{x}_out"), format!("controller.{x}")));
-    }
-    for u in ["eta", "thrust"] {
-        c.push((format!("controller.{u}"), format!("dac.{u}")));
-        c.push((format!("dac.{u}_out"), format!("plant.{u}")));
-    }
-    c
-}
