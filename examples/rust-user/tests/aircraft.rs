@@ -137,3 +137,46 @@ fn the_closed_loop_case_study_follows_the_multirate_theory() -> Result<(), Failu
     );
     Ok(())
 }
+
+#[test]
+fn the_loop_built_in_code_equals_the_ssp() -> Result<(), Failure> {
+    use master::cosim::{System, Value};
+    let dir = fmu_dir();
+    let mut built = System::new();
+    for (name, file) in [
+        ("plant", "Aircraft"),
+        ("adc", "ADC"),
+        ("controller", "MultirateController"),
+        ("dac", "DAC"),
+    ] {
+        built.add(name, &dir.join(format!("{file}.fmu")))?;
+    }
+    for x in ["u", "w", "q", "theta"] {
+        built.connect(&format!("plant.{x}"), &format!("adc.{x}"))?;
+        built.connect(&format!("adc.{x}_out"), &format!("controller.{x}"))?;
+    }
+    for u in ["eta", "thrust"] {
+        built.connect(&format!("controller.{u}"), &format!("dac.{u}"))?;
+        built.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))?;
+    }
+    // The SSP's pilot commands a 0.1 rad elevator step from the start.
+    built.set_start("controller.eta_cmd", Value::Real(0.1))?;
+    let opts = RunOptions {
+        start: 0.0,
+        stop: 2.0,
+        step: Some(H),
+        interval: None,
+        mode: Mode::GaussSeidel,
+        record: vec!["plant.q".to_string()],
+        initial: Initial::default(),
+    };
+    let mut by_hand = Recording::default();
+    let report = built.run(&opts, &mut |_, _| {}, &mut by_hand)?;
+    assert_eq!(report.steps, 160);
+    let mut from_file = Recording::default();
+    master::ssp::open(&dir.join("CaseStudyStep.ssp"))?
+        .system
+        .run(&opts, &mut |_, _| {}, &mut from_file)?;
+    assert_eq!(by_hand.column("plant.q"), from_file.column("plant.q"));
+    Ok(())
+}

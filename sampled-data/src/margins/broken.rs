@@ -18,6 +18,27 @@ use crate::{Continuous, DMatrix, Error, Result};
 /// the values fed to the plant's input in each frame of a period, its
 /// outputs the values the law computes for that input, negated, so that
 /// a gain `k` at the break closes `det(I + k L) = 0`.
+///
+/// ```
+/// use sampled_data::margins::BrokenLoop;
+/// use sampled_data::{Continuous, DMatrix};
+///
+/// // The F-4E and its unirate law u = v - H x at 12.5 ms, broken at the
+/// // elevator (input 0).
+/// let a = DMatrix::from_row_slice(4, 4, &[
+///     -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0,
+///     0.011, -0.16, -2.2, 0.0, 0.0, 0.0, 1.0, 0.0,
+/// ]);
+/// let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
+/// let h = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.154, -1.27, 0.23, 0.0, 0.0, 0.0]);
+/// let plant = Continuous::with_state_output(a, b)?;
+/// let m = BrokenLoop::new(&plant, 0.0125, &h, 0)?.margins()?;
+/// // The upper gain margin is at z = -1 (pi/h), the phase margin near 71 deg.
+/// let (gm, w) = m.upper_gain.unwrap_or_default();
+/// assert!((gm - 24.617).abs() < 1e-3 && (w - std::f64::consts::PI / 0.0125).abs() < 1e-6);
+/// assert!((m.phase.unwrap_or_default().0 - 70.923).abs() < 1e-3);
+/// # Ok::<(), sampled_data::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct BrokenLoop {
     a: DMatrix<f64>,
