@@ -84,12 +84,8 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
-/// The two-parameter root locus of the F-4E channel eta -> q (4 states):
-/// 100 periods (1 to 100 ms) x 200 gains (0 to 1.99), discretisation
-/// included. `benches/control_peer.py` times python-control on the same
-/// grid.
-fn root_locus(c: &mut Criterion) {
-    use sampled_data::design::root_locus;
+/// The F-4E longitudinal model (states u, w, q, theta; inputs eta, thrust).
+fn f4e() -> sampled_data::Continuous {
     let a = DMatrix::from_row_slice(
         4,
         4,
@@ -99,8 +95,17 @@ fn root_locus(c: &mut Criterion) {
         ],
     );
     let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
-    let sys = sampled_data::Continuous::with_state_output(a, b)
-        .unwrap_or_else(|e| panic!("benchmark system: {e}"));
+    sampled_data::Continuous::with_state_output(a, b)
+        .unwrap_or_else(|e| panic!("benchmark system: {e}"))
+}
+
+/// The two-parameter root locus of the F-4E channel eta -> q (4 states):
+/// 100 periods (1 to 100 ms) x 200 gains (0 to 1.99), discretisation
+/// included. `benches/control_peer.py` times python-control on the same
+/// grid.
+fn root_locus(c: &mut Criterion) {
+    use sampled_data::design::root_locus;
+    let sys = f4e();
     let periods: Vec<f64> = (1..=100).map(|k| k as f64 * 0.001).collect();
     let gains: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
     let mut g = c.benchmark_group("root_locus");
@@ -120,17 +125,7 @@ fn root_locus(c: &mut Criterion) {
 fn margins(c: &mut Criterion) {
     use sampled_data::margins::BrokenLoop;
     use sampled_data::multirate::{FeedbackGroup, MultirateLaw};
-    let a = DMatrix::from_row_slice(
-        4,
-        4,
-        &[
-            -0.068, -0.011, 0.0, -9.81, 0.023, -2.1, 375.0, 0.0, 0.011, -0.16, -2.2, 0.0, 0.0, 0.0,
-            1.0, 0.0,
-        ],
-    );
-    let b = DMatrix::from_row_slice(4, 2, &[-0.41, 1.0, -77.0, -0.09, -61.0, -0.11, 0.0, 0.0]);
-    let sys = sampled_data::Continuous::with_state_output(a, b)
-        .unwrap_or_else(|e| panic!("benchmark system: {e}"));
+    let sys = f4e();
     let h1 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.12, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let h2 = DMatrix::from_row_slice(2, 4, &[0.0, 0.0, -0.034, -1.27, 0.23, 0.0, 0.0, 0.0]);
     let periods: Vec<f64> = (1..=100).map(|k| 0.005 + 0.0002 * k as f64).collect();

@@ -24,6 +24,18 @@ pub struct LoadedLaw {
     pub hold: Vec<usize>,
 }
 
+impl LoadedLaw {
+    /// "eta every 0.0125 s, thrust every 0.05 s": each plant input's hold.
+    pub fn holds_text(&self, inputs: &[String]) -> String {
+        inputs
+            .iter()
+            .zip(&self.hold)
+            .map(|(n, k)| format!("{n} every {} s", *k as f64 * self.cfg.base_period))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// Reads `path` (default: the case-study law) against `plant`;
 /// `schedule` holds are `input=period` pairs.
 pub fn load_law(

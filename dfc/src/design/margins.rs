@@ -143,10 +143,10 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
         ));
     }
     let plant = load_plant(args.plant.as_deref())?;
-    let LoadedLaw {
-        cfg, core, hold, ..
-    } = load_law(&plant, args.law.as_deref(), &args.schedule)?;
+    let loaded = load_law(&plant, args.law.as_deref(), &args.schedule)?;
     let inputs = names(&plant.config.inputs);
+    let holds = loaded.holds_text(&inputs);
+    let LoadedLaw { cfg, core, .. } = loaded;
     let chosen: Vec<usize> = if args.inputs.is_empty() {
         (0..inputs.len()).filter(|&i| fed_back(&core, i)).collect()
     } else {
@@ -197,12 +197,7 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
         "# Stability margins: {} with {}\n\nOne loop broken at a time at each plant input the law feeds back to (u = v - H x), the other loops closed; base period {base} s, program period {period} s; input holds: {}. Requirements: gain margin {} dB both ways, phase margin {} deg (MIL-F-9490D).\n\n",
         plant.config.name,
         cfg.name,
-        inputs
-            .iter()
-            .zip(&hold)
-            .map(|(n, k)| format!("{n} every {} s", *k as f64 * base))
-            .collect::<Vec<_>>()
-            .join(", "),
+        holds,
         args.gm,
         args.pm
     );

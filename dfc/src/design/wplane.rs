@@ -37,13 +37,14 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
     use sampled_data::multirate::{ClosedLoopProgram, InputGroup, ProgramModel, Schedule};
     let plant = load_plant(args.plant.as_deref())?;
     let sys = &plant.system;
+    let loaded = load_law(&plant, args.law.as_deref(), &args.schedule)?;
+    let holds = loaded.holds_text(&names(&plant.config.inputs));
     let LoadedLaw {
         cfg,
         law,
         core,
         hold,
-    } = load_law(&plant, args.law.as_deref(), &args.schedule)?;
-    let inputs = names(&plant.config.inputs);
+    } = loaded;
     let base = cfg.base_period;
     let (n, m) = (sys.states(), sys.inputs());
     let cl = ClosedLoopProgram::new(sys, &core).map_err(|e| e.to_string())?;
@@ -77,12 +78,7 @@ pub fn wplane(args: &WplaneArgs) -> Result<Report, String> {
         "# Multirate w-plane analysis: {} with {}\n\nBase period {base} s, program period {hp} s; input holds: {}; feedback u = v - H x per group ({}).\n",
         plant.config.name,
         cfg.name,
-        inputs
-            .iter()
-            .zip(&hold)
-            .map(|(n, k)| format!("{n} every {} s", *k as f64 * base))
-            .collect::<Vec<_>>()
-            .join(", "),
+        holds,
         law.groups
             .iter()
             .map(|g| format!("{} every {} s", g.name, g.multiple as f64 * base))

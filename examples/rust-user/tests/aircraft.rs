@@ -15,6 +15,19 @@ type Failure = Box<dyn std::error::Error>;
 
 const H: f64 = 0.0125;
 
+/// Two seconds at one step per frame, recording `column`.
+fn two_seconds_of(column: &str) -> RunOptions {
+    RunOptions {
+        start: 0.0,
+        stop: 2.0,
+        step: Some(H),
+        interval: None,
+        mode: Mode::GaussSeidel,
+        record: vec![column.to_string()],
+        initial: Initial::default(),
+    }
+}
+
 #[test]
 fn the_aircraft_steps_as_its_sampled_model_predicts() -> Result<(), Failure> {
     let fmu = Fmu::open(&fmu_dir().join("Aircraft.fmu"))?;
@@ -85,15 +98,7 @@ fn the_closed_loop_case_study_follows_the_multirate_theory() -> Result<(), Failu
     // thrust every 4 frames).
     let mut opened = master::ssp::open(&fmu_dir().join("CaseStudyStep.ssp"))?;
     let mut rec = Recording::default();
-    let opts = RunOptions {
-        start: 0.0,
-        stop: 2.0,
-        step: Some(H),
-        interval: None,
-        mode: Mode::GaussSeidel,
-        record: vec!["plant.q".to_string(), "plant.theta".to_string()],
-        initial: Initial::default(),
-    };
+    let opts = two_seconds_of("plant.q");
     opened.system.run(&opts, &mut |_, _| {}, &mut rec)?;
     let q = rec.column("plant.q").ok_or("no q column")?;
 
@@ -161,15 +166,7 @@ fn the_loop_built_in_code_equals_the_ssp() -> Result<(), Failure> {
     }
     // The SSP's pilot commands a 0.1 rad elevator step from the start.
     built.set_start("controller.eta_cmd", Value::Real(0.1))?;
-    let opts = RunOptions {
-        start: 0.0,
-        stop: 2.0,
-        step: Some(H),
-        interval: None,
-        mode: Mode::GaussSeidel,
-        record: vec!["plant.q".to_string()],
-        initial: Initial::default(),
-    };
+    let opts = two_seconds_of("plant.q");
     let mut by_hand = Recording::default();
     let report = built.run(&opts, &mut |_, _| {}, &mut by_hand)?;
     assert_eq!(report.steps, 160);
