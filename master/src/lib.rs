@@ -90,6 +90,7 @@
 pub mod cosim;
 pub mod csv;
 pub mod import;
+pub mod nearest;
 pub mod ssp;
 pub mod table;
 

@@ -420,7 +420,7 @@ impl Fmu {
             .ok_or_else(|| ImportError::UnknownVariable {
                 file: self.file.clone(),
                 name: name.to_string(),
-                nearest: crate::cosim::nearest(name, vars.iter().map(|v| v.name.as_str())),
+                nearest: crate::nearest::nearest(name, vars.iter().map(|v| v.name.as_str())),
             })
     }
 
