@@ -275,7 +275,7 @@ pub fn analyse(
     };
     let mut margins = Vec::new();
     for (i, input) in ["eta", "thrust"].iter().enumerate() {
-        if crate::design::fed_back(&core, i) {
+        if core.feeds_back(i) {
             let m = sampled_data::margins::BrokenLoop::multirate(&sys, &core, i)
                 .and_then(|l| l.margins())
                 .map_err(|e| format!("{}: margins at {input}: {e}", law.name))?;

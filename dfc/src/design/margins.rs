@@ -115,13 +115,6 @@ pub fn margins_table(breaks: &[(String, f64, Margins)], gm: f64, pm: f64) -> Str
     t
 }
 
-/// The plant inputs the law feeds back to.
-pub fn fed_back(law: &sampled_data::multirate::MultirateLaw, input: usize) -> bool {
-    law.groups()
-        .iter()
-        .any(|g| g.gain.row(input).iter().any(|v| *v != 0.0))
-}
-
 /// `dfc design margins`.
 pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
     if !(args.gm.is_finite() && args.gm >= 0.0) {
@@ -148,13 +141,13 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
     let holds = loaded.holds_text(&inputs);
     let LoadedLaw { cfg, core, .. } = loaded;
     let chosen: Vec<usize> = if args.inputs.is_empty() {
-        (0..inputs.len()).filter(|&i| fed_back(&core, i)).collect()
+        (0..inputs.len()).filter(|&i| core.feeds_back(i)).collect()
     } else {
         args.inputs
             .iter()
             .map(|name| {
                 let i = index_of("input", &inputs, name)?;
-                if fed_back(&core, i) {
+                if core.feeds_back(i) {
                     Ok(i)
                 } else {
                     Err(format!(

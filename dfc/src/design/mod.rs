@@ -35,7 +35,7 @@ mod wplane;
 pub use law::{decouple, place, DecoupleArgs, PlaceArgs};
 pub use loaded::{load_law, LoadedLaw};
 pub use locus::rootlocus;
-pub use margins::{fed_back, margins, margins_table, MarginsArgs};
+pub use margins::{margins, margins_table, MarginsArgs};
 pub use policy::{boundary, policy, wordlength, PolicyArgs};
 pub use wplane::{wplane, WplaneArgs};
 

@@ -142,12 +142,8 @@ impl BrokenLoop {
     pub fn multirate(plant: &Continuous, law: &MultirateLaw, input: usize) -> Result<Self> {
         law.check_plant(plant)?;
         check_input(input, plant.inputs())?;
-        let groups = law.groups();
-        if groups
-            .iter()
-            .all(|g| g.gain.row(input).iter().all(|v| *v == 0.0))
-        {
-            let which = if groups.len() == 1 {
+        if !law.feeds_back(input) {
+            let which = if law.groups().len() == 1 {
                 "its row of H is zero"
             } else {
                 "its row of H is zero in every group"

@@ -447,6 +447,15 @@ impl MultirateLaw {
         self.commands
     }
 
+    /// Whether some group feeds the state back to plant input `input`
+    /// (a non-zero entry in its row of `H`): whether there is a loop to
+    /// break there.
+    pub fn feeds_back(&self, input: usize) -> bool {
+        self.groups
+            .iter()
+            .any(|g| input < g.gain.nrows() && g.gain.row(input).iter().any(|v| *v != 0.0))
+    }
+
     pub(crate) fn check_plant(&self, plant: &Continuous) -> Result<()> {
         if plant.states() != self.states || plant.inputs() != self.inputs {
             return Err(Error::Dimension {
