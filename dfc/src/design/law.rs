@@ -323,26 +323,36 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
     let sampled = |f: &DMatrix<f64>| {
         eigenvalues(&(d.phi() - d.psi() * f), "the sampled loop").map_err(|e| e.to_string())
     };
-    // The study's w'-plane design: D_w' is left out (as in A_w - B_w H).
-    let design_w = || -> Result<Design, String> {
+    // One design in either plane: the study's on the w' model (D_w' left
+    // out, as in A_w - B_w H), or the exact one on the sampled plant with
+    // the poles at z = exp(s h).
+    let design = |plane: Plane| -> Result<Design, String> {
+        let (a, b, c, what) = match plane {
+            Plane::Continuous => (&wp.a, &wp.b, &wp.c, "w' model"),
+            Plane::Discrete => (d.phi(), d.psi(), d.c(), "sampled plant"),
+        };
+        let pole = |s: f64| match plane {
+            Plane::Continuous => s_to_w_prime(Complex::new(s, 0.0), h).re,
+            Plane::Discrete => (s * h).exp(),
+        };
+        let as_z = |p: Complex<f64>| match plane {
+            Plane::Continuous => sampled_data::wplane::w_to_z(p * (h / 2.0)),
+            Plane::Discrete => p,
+        };
         let poles: Vec<Vec<f64>> = poles_s
             .iter()
-            .map(|ps| {
-                ps.iter()
-                    .map(|s| s_to_w_prime(Complex::new(*s, 0.0), h).re)
-                    .collect()
-            })
+            .map(|ps| ps.iter().map(|s| pole(*s)).collect())
             .collect();
-        let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| wp.c[(idx[i], j)]);
+        let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| c[(idx[i], j)]);
         let dec =
-            sampled_data::design::decouple(&wp.a, &wp.b, &c_sel, &DMatrix::zeros(m, m), &poles)
-                .map_err(|e| name_outputs(e, "w' model"))?;
-        let zeros = sampled_data::design::cancelled_zeros(&wp.a, &wp.b, &dec, &poles)
+            sampled_data::design::decouple_in(plane, a, b, &c_sel, &DMatrix::zeros(m, m), &poles)
+                .map_err(|e| name_outputs(e, what))?;
+        let zeros = sampled_data::design::cancelled_zeros(a, b, &dec, &poles)
             .map_err(|e| e.to_string())?
             .into_iter()
-            .map(|w| {
-                let z = sampled_data::wplane::w_to_z(w * (h / 2.0));
-                (w, z, continuous_poles(&[z], h).ok().map(|s| s[0]))
+            .map(|p| {
+                let z = as_z(p);
+                (p, z, continuous_poles(&[z], h).ok().map(|s| s[0]))
             })
             .collect();
         Ok(Design {
@@ -351,39 +361,18 @@ pub fn decouple(args: &DecoupleArgs) -> Result<Report, String> {
             zeros,
         })
     };
-    // The exact design on the sampled plant, poles at z = exp(s h).
-    let design_z = || -> Result<Design, String> {
-        let poles: Vec<Vec<f64>> = poles_s
-            .iter()
-            .map(|ps| ps.iter().map(|s| (s * h).exp()).collect())
-            .collect();
-        let c_sel = DMatrix::from_fn(m, sys.states(), |i, j| d.c()[(idx[i], j)]);
-        let dec = sampled_data::design::decouple_in(
-            Plane::Discrete,
-            d.phi(),
-            d.psi(),
-            &c_sel,
-            &DMatrix::zeros(m, m),
-            &poles,
-        )
-        .map_err(|e| name_outputs(e, "sampled plant"))?;
-        let zeros = sampled_data::design::cancelled_zeros(d.phi(), d.psi(), &dec, &poles)
-            .map_err(|e| e.to_string())?
-            .into_iter()
-            .map(|z| (z, z, continuous_poles(&[z], h).ok().map(|s| s[0])))
-            .collect();
-        Ok(Design {
-            z_cl: sampled(&dec.f)?,
-            dec,
-            zeros,
-        })
-    };
-    let (chosen, plane, other) = if args.exact {
-        (design_z()?, Plane::Discrete, None)
+    let plane = if args.exact {
+        Plane::Discrete
     } else {
-        // The exact design is only an offer: a plant it cannot decouple
-        // leaves the w' design as it is.
-        (design_w()?, Plane::Continuous, design_z().ok())
+        Plane::Continuous
+    };
+    let chosen = design(plane)?;
+    // Beside the w' design, the exact one is only an offer: a plant it
+    // cannot decouple leaves the w' design as it is.
+    let other = if args.exact {
+        None
+    } else {
+        design(Plane::Discrete).ok()
     };
     let unstable = chosen.unstable_zeros(plane);
     if !args.insist && (!unstable.is_empty() || !chosen.stable_loop()) {
