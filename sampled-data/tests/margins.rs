@@ -113,6 +113,15 @@ fn grid(h: f64, n: usize) -> Vec<f64> {
     w
 }
 
+/// The largest eigenvalue modulus of a loop's transition matrix.
+fn radius(m: &DMatrix<f64>) -> f64 {
+    eigenvalues(m, "the loop")
+        .unwrap()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
 /// The one locus of a unirate loop on a grid.
 fn siso(l: &BrokenLoop, omegas: &[f64]) -> Vec<Complex<f64>> {
     let r = l.response(omegas).unwrap();
@@ -193,13 +202,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
     // loses stability.
     let tau = m.delay.unwrap();
     eprintln!("F-4E unirate 12.5 ms, elevator break: {m:?}");
-    let rho = |t: f64| {
-        eigenvalues(&l.delayed(t).unwrap(), "x")
-            .unwrap()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max)
-    };
+    let rho = |t: f64| radius(&l.delayed(t).unwrap());
     assert!(
         rho(tau * (1.0 - 1e-6)) < 1.0 && rho(tau * (1.0 + 1e-6)) > 1.0,
         "tau {tau}"
@@ -393,11 +396,7 @@ fn scaled_radius(law: &sampled_data::multirate::MultirateLaw, input: usize, k: f
     b.column_mut(input).scale_mut(k);
     let p = Continuous::with_state_output(f4e().a().clone(), b).unwrap();
     let cl = sampled_data::multirate::ClosedLoopProgram::new(&p, law).unwrap();
-    eigenvalues(&cl.phi_cl, "x")
-        .unwrap()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max)
+    radius(&cl.phi_cl)
 }
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -506,23 +505,12 @@ fn lifted_margins_reduce_to_the_unirate_ones_and_the_f4e_multirate_law_has_its_o
     // Delay margin: the delayed loop is stable just below it and not just
     // above; and the delayed loop at no delay is the law's own.
     let tau = m.delay.unwrap();
-    let rho = |t: f64| {
-        eigenvalues(&l.delayed(t).unwrap(), "x")
-            .unwrap()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max)
-    };
+    let rho = |t: f64| radius(&l.delayed(t).unwrap());
     assert!(
         rho(tau * (1.0 - 1e-6)) < 1.0 && rho(tau * (1.0 + 1e-6)) > 1.0,
         "tau {tau}"
     );
-    let own_radius = eigenvalues(&own.phi_cl, "x")
-        .unwrap()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
-    assert!((rho(0.0) - own_radius).abs() < 1e-12);
+    assert!((rho(0.0) - radius(&own.phi_cl)).abs() < 1e-12);
     let e = BrokenLoop::multirate(&f4e(), &law, 3)
         .unwrap_err()
         .to_string();
