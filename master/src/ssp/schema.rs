@@ -34,6 +34,18 @@ fn short(ns: &str) -> Option<&'static str> {
 
 const TOP: &[&str] = &["id", "description"];
 const GEOMETRY: &[&str] = &["x1", "y1", "x2", "y2"];
+/// The attributes of a document's root element (ATopLevelMetaData and
+/// the version and name every SSP document carries).
+const DOCUMENT: &[&str] = &[
+    "version",
+    "name",
+    "generationTool",
+    "generationDateAndTime",
+    "author",
+    "fileversion",
+    "copyright",
+    "license",
+];
 const TYPES: &[&str] = &[
     "ssc:Real",
     "ssc:Integer",
@@ -49,16 +61,7 @@ const TYPES: &[&str] = &[
 const TABLE: &[(&str, &[&str], &[&str])] = &[
     (
         "ssd:SystemStructureDescription",
-        &[
-            "version",
-            "name",
-            "generationTool",
-            "generationDateAndTime",
-            "author",
-            "fileversion",
-            "copyright",
-            "license",
-        ],
+        DOCUMENT,
         &[
             "ssd:System",
             "ssd:Enumerations",
@@ -218,16 +221,7 @@ const TABLE: &[(&str, &[&str], &[&str])] = &[
     ("ssc:MapEntry", &["source", "target"], &[]),
     (
         "ssv:ParameterSet",
-        &[
-            "version",
-            "name",
-            "generationTool",
-            "generationDateAndTime",
-            "author",
-            "fileversion",
-            "copyright",
-            "license",
-        ],
+        DOCUMENT,
         &[
             "ssv:Enumerations",
             "ssv:Units",
