@@ -526,12 +526,12 @@ pub fn summary(study: &Study) -> String {
         );
     }
     s.push_str("\n## Stability margins (core, one loop broken at a time at each plant input; multirate laws through their program-period loop; frequencies in rad/s)\n\n");
-    let breaks: Vec<(String, f64, sampled_data::margins::Margins)> = analyses
+    let breaks: Vec<(String, sampled_data::margins::Margins)> = analyses
         .iter()
         .flat_map(|a| {
             a.margins
                 .iter()
-                .map(|(input, m)| (format!("{} at {input}", a.law), a.base, m.clone()))
+                .map(|(input, m)| (format!("{} at {input}", a.law), m.clone()))
         })
         .collect();
     s.push_str(&crate::design::margins_table(&breaks, 6.0, 45.0));

@@ -188,9 +188,10 @@ fn plant_and_law(
 /// `upper_gain` and `lower_gain` (`(dB, rad/s)` or None), `phase`
 /// (`(deg, rad/s)` or None), `disk_alpha`, `disk_frequency`,
 /// `disk_gains` (low, high), `disk_phase` (deg), `delay` (s, or None
-/// when stable up to 20 base periods of delay), `frames` and `period`; with
+/// when no locus reaches the unit circle), `frames` and `period`; with
 /// `omegas`, also `loci`: the characteristic loci at each frequency
-/// (complex, frequencies x frames).
+/// (complex, frequencies x values the input takes per period: frames
+/// divided by the input's hold).
 #[pyfunction]
 #[pyo3(signature = (a, b, base_period, groups, input, delay=0, hold=None, omegas=None))]
 #[allow(clippy::too_many_arguments)]
@@ -228,7 +229,10 @@ fn margins<'py>(
     out.set_item("period", l.period())?;
     if let Some(loci) = loci {
         use numpy::IntoPyArray;
-        let arr = numpy::ndarray::Array2::from_shape_fn((loci.len(), l.frames()), |(i, k)| {
+        // Every frequency has the same number of loci (one per value the
+        // input takes in a period).
+        let width = loci.first().map_or(0, Vec::len);
+        let arr = numpy::ndarray::Array2::from_shape_fn((loci.len(), width), |(i, k)| {
             let z = loci[i][k];
             num_complex::Complex64::new(z.re, z.im)
         });

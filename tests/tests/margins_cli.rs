@@ -74,8 +74,15 @@ fn the_table_is_the_cores_for_the_multirate_and_a_unirate_law_and_the_charts_are
         text.contains(&format!("| {:.2} ms | pass |", eta.delay.unwrap() * 1e3)),
         "{text}"
     );
-    assert!(text.contains("| > 250.0 ms (20 frames) | pass |"), "{text}");
-    assert!(text.contains("4 characteristic loci"), "{text}");
+    // The thrust loop's delay margin is seconds (its crossover is the
+    // phugoid's 0.22 rad/s with 107 deg to spare).
+    let tau = thrust.delay.unwrap();
+    assert!((tau - 8.371).abs() < 1e-3, "{tau}");
+    assert!(
+        text.contains(&format!("| {:.2} ms | pass |", tau * 1e3)),
+        "{text}"
+    );
+    assert!(text.contains("one per value the input takes in a period (4 divided by the input's hold)"), "{text}");
     // The published-style numbers of this law (elevator break).
     let (db, _) = eta.upper_gain.unwrap();
     assert!((db - 26.786).abs() < 1e-3, "{db}");

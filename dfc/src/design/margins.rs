@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use sampled_data::margins::{bode, BrokenLoop, Margins, DELAY_SCAN_FRAMES};
+use sampled_data::margins::{bode, BrokenLoop, Margins};
 use sampled_data::Complex;
 
 use super::{index_of, load_law, load_plant, names, LoadedLaw, Report};
@@ -71,13 +71,13 @@ fn gain_cell(g: Option<(f64, f64)>, none: &str) -> String {
     g.map_or(none.to_string(), |(db, w)| format!("{db:+.2} dB at {w:.2}"))
 }
 
-/// The margins table of `breaks`, each `(name, base period of the law,
-/// margins)`, in markdown, judged against `gm` dB and `pm` deg.
-pub fn margins_table(breaks: &[(String, f64, Margins)], gm: f64, pm: f64) -> String {
+/// The margins table of `breaks`, each `(name, margins)`, in markdown,
+/// judged against `gm` dB and `pm` deg.
+pub fn margins_table(breaks: &[(String, Margins)], gm: f64, pm: f64) -> String {
     let mut t = format!(
         "| break | GM low (rad/s) | GM high (rad/s) | PM (rad/s) | disk margin alpha: gains, phase (rad/s) | delay margin | {gm} dB / {pm} deg |\n|---|---|---|---|---|---|---|\n"
     );
-    for (name, base, m) in breaks {
+    for (name, m) in breaks {
         let d = &m.disk;
         let disk = if d.gains.1.is_finite() {
             format!(
@@ -102,13 +102,10 @@ pub fn margins_table(breaks: &[(String, f64, Margins)], gm: f64, pm: f64) -> Str
             m.phase.map_or("no crossover".to_string(), |(p, w)| format!(
                 "{p:.2} deg at {w:.2}"
             )),
-            m.delay.map_or(
-                format!(
-                    "> {:.1} ms ({DELAY_SCAN_FRAMES} frames)",
-                    DELAY_SCAN_FRAMES as f64 * base * 1e3
-                ),
-                |tau| format!("{:.2} ms", tau * 1e3)
-            ),
+            m.delay.map_or("none (no crossover)".to_string(), |tau| format!(
+                "{:.2} ms",
+                tau * 1e3
+            )),
             verdict(m, gm, pm)
         );
     }
@@ -181,7 +178,7 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
         let m = l
             .margins()
             .map_err(|e| format!("breaking at '{}': {e}", inputs[i]))?;
-        breaks.push((inputs[i].clone(), base, m));
+        breaks.push((inputs[i].clone(), m));
         loops.push(l);
     }
     let period = loops[0].period();
@@ -197,14 +194,14 @@ pub fn margins(args: &MarginsArgs) -> Result<Report, String> {
     if frames > 1 {
         let _ = writeln!(
             t,
-            "The law is multirate: each break is the program-period (lifted) loop, {frames} values per period, and its margins are those of its {frames} characteristic loci (a gain, phase or disk factor common to every frame); frequencies are folded into 0..pi/T = {:.2} rad/s, so a crossing at the base rate's Nyquist frequency shows at 0 or pi/T.\n",
+            "The law is multirate: each break is the program-period (lifted) loop, {frames} frames per period, and its margins are those of its characteristic loci, one per value the input takes in a period ({frames} divided by the input's hold), taken together (a gain, phase or disk factor common to every frame); frequencies are folded into 0..pi/T = {:.2} rad/s, so a crossing at the base rate's Nyquist frequency shows at 0 or pi/T.\n",
             PI / period
         );
     }
     t.push_str(&margins_table(&breaks, args.gm, args.pm));
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut plots = Vec::new();
-    for (l, (name, _, m)) in loops.iter().zip(&breaks) {
+    for (l, (name, m)) in loops.iter().zip(&breaks) {
         plots.extend(charts(l, name, m, args.points, &args.out)?);
     }
     let _ = writeln!(

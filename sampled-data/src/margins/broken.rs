@@ -5,9 +5,10 @@
 
 use std::f64::consts::PI;
 
-use super::search::bisect;
+use super::delay::DelayedLoops;
+use super::lifted::{Basis, Evaluator, Scratch};
 use super::{check_frequencies, loci, transfer, Margins, C};
-use crate::c2d::{eigenvalues, phi_psi};
+use crate::c2d::phi_psi;
 use crate::linalg::{check_finite, check_period, check_shape};
 use crate::multirate::{stack_end, unit_start, FeedbackGroup, Frames, MultirateLaw};
 use crate::{Continuous, DMatrix, Error, Result};
@@ -52,11 +53,13 @@ pub struct BrokenLoop {
     /// input's column zeroed (the inputs that stay closed).
     phi: DMatrix<f64>,
     others: DMatrix<f64>,
+    /// The broken input's column of `Psi`.
+    psi_j: Vec<f64>,
+    /// The lifted loop per plant-state basis vector, and the reduced loop
+    /// the searches evaluate.
+    basis: Basis,
+    reduced: Evaluator,
 }
-
-/// How far the delay-margin scan goes, in base periods: a sampled loop
-/// that takes 20 frames of delay has a margin no requirement asks more of.
-pub const DELAY_SCAN_FRAMES: usize = 20;
 
 /// An input that does not exist cannot be broken.
 fn check_input(input: usize, inputs: usize) -> Result<()> {
@@ -94,26 +97,6 @@ fn spectral_radius(m: &DMatrix<f64>, what: &str) -> Result<f64> {
         .iter()
         .map(|z| z.norm())
         .fold(0.0, f64::max))
-}
-
-/// The eigenvalues of a small complex matrix (`L` at one point).
-fn complex_eigenvalues(m: DMatrix<C>) -> Result<Vec<C>> {
-    match m.nrows() {
-        1 => Ok(vec![m[(0, 0)]]),
-        _ if m.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) => Err(Error::invalid(
-            "characteristic loci",
-            "L has non-finite entries (a pole of the loop on the unit circle)",
-        )),
-        _ => m
-            .eigenvalues()
-            .map(|v| v.iter().copied().collect())
-            .ok_or_else(|| {
-                Error::invalid(
-                    "characteristic loci",
-                    "the eigenvalue iteration did not converge",
-                )
-            }),
-    }
 }
 
 impl BrokenLoop {
@@ -159,31 +142,55 @@ impl BrokenLoop {
         let (n, m) = (plant.states(), plant.inputs());
         let nz = n + law.delay_frames() * m;
         let rho = law.frames();
-        let cols = nz + rho;
+        // Columns: the period's start state, then a unit value fed along
+        // each plant state e_i in each frame k (column nz + i rho + k).
+        let cols = nz + n * rho;
         let mut others = psi.clone();
         others.column_mut(input).fill(0.0);
-        let psi_j = psi.column(input).into_owned();
-        // The law's output for the input, frame by frame.
+        let psi_j: Vec<f64> = psi.column(input).iter().copied().collect();
         let mut outputs = DMatrix::zeros(rho, cols);
         let (x0, pending) = unit_start(law, cols);
         let end = Frames::new(law, cols, None).run(x0, &pending, |k, x, dac| {
             outputs.row_mut(k).copy_from(&dac.row(input));
             let mut next = &phi * x + &others * dac;
-            let mut fed = next.column_mut(nz + k);
-            fed += &psi_j;
+            for i in 0..n {
+                next[(i, nz + i * rho + k)] += 1.0;
+            }
             Ok(next)
         })?;
         let all = stack_end(&end, nz);
-        let l = BrokenLoop {
+        let basis = Basis {
             a: all.columns(0, nz).into_owned(),
-            b: all.columns(nz, rho).into_owned(),
+            b: (0..n)
+                .map(|i| all.columns(nz + i * rho, rho).into_owned())
+                .collect(),
             c: -outputs.columns(0, nz),
-            d: -outputs.columns(nz, rho),
+            d: (0..n)
+                .map(|i| -outputs.columns(nz + i * rho, rho))
+                .collect(),
+            hold: law.input_hold()[input],
+        };
+        // The loop itself: the frame's input vector is psi_j.
+        let combine = |parts: &[DMatrix<f64>]| {
+            parts
+                .iter()
+                .zip(&psi_j)
+                .fold(DMatrix::zeros(parts[0].nrows(), rho), |acc, (p, &g)| acc + p * g)
+        };
+        let none = vec![0.0; n];
+        let l = BrokenLoop {
+            a: basis.a.clone(),
+            b: combine(&basis.b),
+            c: basis.c.clone(),
+            d: combine(&basis.d),
             plant: plant.clone(),
             law: law.clone(),
             input,
             phi,
             others,
+            reduced: basis.reduced(0, &psi_j, &none),
+            psi_j,
+            basis,
         };
         check_stable(l.radius(1.0)?)?;
         Ok(l)
@@ -215,22 +222,29 @@ impl BrokenLoop {
         transfer(&self.a, &self.b, &self.c, &self.d, z)
     }
 
-    /// `L` at `Z = 1` or `Z = -1`, where it is real.
-    fn at_real(&self, z: f64) -> Result<DMatrix<f64>> {
-        Ok(self.at(C::new(z, 0.0))?.map(|v| v.re))
-    }
-
-    /// The characteristic loci at `Z = e^{j theta}`: the eigenvalues of
-    /// `L`, in no particular order (the one value of `L` for a unirate law).
+    /// The characteristic loci at `Z = e^{j theta}`, in no particular
+    /// order: the eigenvalues of `L` (the one value of `L` for a unirate
+    /// law). An input held over several frames gives `L` repeated rows,
+    /// so only `frames / hold` loci can be nonzero: those are the ones
+    /// returned (one for an input held the whole period).
     pub fn loci(&self, theta: f64) -> Result<Vec<C>> {
-        complex_eigenvalues(self.at(C::from_polar(1.0, theta))?)
+        let mut s = Scratch::default();
+        self.reduced.loci(C::from_polar(1.0, theta), &mut s)?;
+        Ok(s.loci)
     }
 
     /// The loci at `Z = e^{j w T}` for each `w` (rad/s, `0 <= w <= pi/T`).
     pub fn response(&self, omegas: &[f64]) -> Result<Vec<Vec<C>>> {
         let t = self.period();
         check_frequencies(omegas, Some(PI / t))?;
-        omegas.iter().map(|&w| self.loci(w * t)).collect()
+        let mut s = Scratch::default();
+        omegas
+            .iter()
+            .map(|&w| {
+                self.reduced.loci(C::from_polar(1.0, w * t), &mut s)?;
+                Ok(s.loci.clone())
+            })
+            .collect()
     }
 
     /// The response of the continuous loop the law stands for, broken at
@@ -276,18 +290,43 @@ impl BrokenLoop {
 
     /// All margins of this break.
     pub fn margins(&self) -> Result<Margins> {
-        let ends = [
-            eigenvalues(&self.at_real(1.0)?, "L(1)")?,
-            eigenvalues(&self.at_real(-1.0)?, "L(-1)")?,
-        ];
-        let l = loci::margins(|t| self.loci(t), ends, self.period())?;
+        let l = self.loci_margins()?;
         Ok(Margins {
             upper_gain: l.upper_gain,
             lower_gain: l.lower_gain,
             phase: l.phase,
             disk: l.disk,
-            delay: self.delay_margin()?,
+            delay: self.delayed_loops().margin(&l.crossovers)?,
         })
+    }
+
+    /// The margins the characteristic loci give, with every gain crossover.
+    fn loci_margins(&self) -> Result<loci::LociMargins> {
+        let mut s = Scratch::default();
+        let ends = [
+            self.reduced.real_loci(1.0, &mut s)?,
+            self.reduced.real_loci(-1.0, &mut s)?,
+        ];
+        let ev = &self.reduced;
+        loci::margins(
+            |t| {
+                ev.loci(C::from_polar(1.0, t), &mut s)?;
+                Ok(s.loci.clone())
+            },
+            ends,
+            self.period(),
+        )
+    }
+
+    /// The loop under extra delays, for the delay margin.
+    fn delayed_loops(&self) -> DelayedLoops<'_> {
+        DelayedLoops::new(
+            &self.basis,
+            self.plant.a(),
+            self.plant.b().columns(self.input, 1).into_owned(),
+            self.psi_j.clone(),
+            self.law.base_period(),
+        )
     }
 
     /// The closed loop over one program period with an extra transport
@@ -373,23 +412,13 @@ impl BrokenLoop {
         Ok(z)
     }
 
-    /// The smallest extra delay (s) that makes the loop unstable, or
-    /// `None` when it stays stable up to [`DELAY_SCAN_FRAMES`] base
-    /// periods: a scan in steps of a sixteenth of a base period (the
-    /// sixteen splits of a frame computed once), then bisection.
+    /// The smallest extra delay (s) of the plant input that makes the
+    /// loop unstable, or `None` when no locus reaches the unit circle (no
+    /// delay then destabilises it): found in the frequency domain, see
+    /// [`crate::margins`]. [`BrokenLoop::delayed`] is the same loop in the
+    /// time domain.
     pub fn delay_margin(&self) -> Result<Option<f64>> {
-        let h = self.law.base_period();
-        let splits: Vec<_> = (0..16)
-            .map(|k| self.split(h * k as f64 / 16.0))
-            .collect::<Result<_>>()?;
-        for step in 1..=16 * DELAY_SCAN_FRAMES {
-            let delayed = self.delayed_by(step / 16, &splits[step % 16])?;
-            if spectral_radius(&delayed, "the delayed loop")? >= 1.0 {
-                let (a, b) = (h * (step - 1) as f64 / 16.0, h * step as f64 / 16.0);
-                let radius = |t: f64| spectral_radius(&self.delayed(t)?, "the delayed loop");
-                return Ok(Some(bisect(a, b, |t| Ok(radius(t)? - 1.0))?));
-            }
-        }
-        Ok(None)
+        let crossovers = self.loci_margins()?.crossovers;
+        self.delayed_loops().margin(&crossovers)
     }
 }

@@ -4,12 +4,14 @@
 //! The loci are the eigenvalues of `L(e^{j theta})`, given in no
 //! particular order. A crossing (of the real axis for a gain margin, of
 //! the unit circle for a phase margin) changes how many loci lie on one
-//! side, so the grid brackets it by that count and bisection on the count
-//! refines it: no locus has to be followed from one point to the next.
+//! side, so the grid brackets it by that count, and the count keeps the
+//! bracket while the distance of the nearest locus to the boundary drives
+//! the refinement ([`crossing`]): no locus has to be followed from one
+//! point to the next.
 
 use std::f64::consts::PI;
 
-use super::search::{bisect_by, golden_max};
+use super::search::{crossing, golden_max};
 use super::{DiskMargin, C};
 use crate::Result;
 
@@ -28,34 +30,80 @@ pub(crate) struct LociMargins {
     pub lower_gain: Option<(f64, f64)>,
     pub phase: Option<(f64, f64)>,
     pub disk: DiskMargin,
+    /// Every gain crossover: `theta` and the locus on the unit circle there.
+    pub crossovers: Vec<(f64, C)>,
+}
+
+/// How close to its boundary a crossing's locus is refined: relative to
+/// the locus for the real axis, absolute for the unit circle.
+const TOLERANCE: f64 = 1e-13;
+
+/// Loci above the real axis (the ones at the origin left out).
+fn above(l: &[C]) -> usize {
+    l.iter()
+        .filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE)
+        .count()
+}
+
+/// Loci outside the unit circle.
+fn outside(l: &[C]) -> usize {
+    l.iter().filter(|z| z.norm() > 1.0).count()
+}
+
+/// The locus nearest the real axis and its distance from it, relative.
+fn nearest_axis(l: &[C]) -> Option<(C, f64)> {
+    l.iter()
+        .filter(|z| z.norm() > NEGLIGIBLE)
+        .map(|&z| (z, z.im.abs() / z.norm()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The locus nearest the unit circle and its distance from it.
+pub(crate) fn nearest_circle(l: &[C]) -> Option<(C, f64)> {
+    l.iter()
+        .map(|&z| (z, (z.norm() - 1.0).abs()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Where the count changes between grid points `(a, la)` and `(b, lb)`:
+/// the point and the locus at the boundary there.
+fn refine(
+    loci: &mut impl FnMut(f64) -> Result<Vec<C>>,
+    (a, la): (f64, &[C]),
+    (b, lb): (f64, &[C]),
+    count: fn(&[C]) -> usize,
+    nearest: fn(&[C]) -> Option<(C, f64)>,
+) -> Result<Option<(f64, C)>> {
+    let side = count(la);
+    let dist = |l: &[C]| nearest(l).map_or(f64::INFINITY, |(_, d)| d);
+    let t = crossing(a, b, dist(la), dist(lb), TOLERANCE, |t| {
+        let l = loci(t)?;
+        Ok((count(&l) == side, dist(&l)))
+    })?;
+    Ok(nearest(&loci(t)?).map(|(z, _)| (t, z)))
 }
 
 /// The margins of a loop of period `period` whose loci at `theta` are
 /// `loci(theta)`; `ends` are the loci at `Z = 1` and `Z = -1`, computed
 /// from the real `L` there so that the real loci are exactly real.
 pub(crate) fn margins(
-    loci: impl Fn(f64) -> Result<Vec<C>>,
+    mut loci: impl FnMut(f64) -> Result<Vec<C>>,
     ends: [Vec<C>; 2],
     period: f64,
 ) -> Result<LociMargins> {
     let theta = |k: usize| PI * k as f64 / GRID as f64;
-    let grid: Vec<Vec<C>> = (0..=GRID)
-        .map(|k| match k {
-            0 => Ok(ends[0].clone()),
-            k if k == GRID => Ok(ends[1].clone()),
-            k => loci(theta(k)),
-        })
-        .collect::<Result<_>>()?;
+    let mut grid: Vec<Vec<C>> = Vec::with_capacity(GRID + 1);
+    for k in 0..=GRID {
+        grid.push(match k {
+            0 => ends[0].clone(),
+            k if k == GRID => ends[1].clone(),
+            k => loci(theta(k))?,
+        });
+    }
     // Loci at the origin carry no crossing (a gain above 10^9 would be
-    // needed to reach -1 from there), and a lifted loop has them wherever
-    // an input holds over several frames; their rounding-level imaginary
-    // parts would flip the count at every grid point.
-    let above = |l: &[C]| {
-        l.iter()
-            .filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE)
-            .count()
-    };
-    let outside = |l: &[C]| l.iter().filter(|z| z.norm() > 1.0).count();
+    // needed to reach -1 from there), and a lifted loop can have them;
+    // their rounding-level imaginary parts would flip the count at every
+    // grid point, so the counts leave them out.
 
     // Real-axis crossings, `-1/k` on a locus: the ends' real loci, then
     // every change of the count above the axis.
@@ -68,11 +116,9 @@ pub(crate) fn margins(
         );
     }
     for k in 0..GRID {
-        let count = above(&grid[k]);
-        if above(&grid[k + 1]) != count {
-            let t = bisect_by(theta(k), theta(k + 1), |t| Ok(above(&loci(t)?) == count))?;
-            let l = loci(t)?;
-            if let Some(z) = l.iter().min_by(|a, b| a.im.abs().total_cmp(&b.im.abs())) {
+        if above(&grid[k]) != above(&grid[k + 1]) {
+            let ends = ((theta(k), &grid[k][..]), (theta(k + 1), &grid[k + 1][..]));
+            if let Some((t, z)) = refine(&mut loci, ends.0, ends.1, above, nearest_axis)? {
                 crossings.push((t, z.re));
             }
         }
@@ -94,17 +140,14 @@ pub(crate) fn margins(
 
     // Gain crossovers: a locus crosses the unit circle.
     let mut phase: Option<(f64, f64)> = None;
+    let mut crossovers = Vec::new();
     for k in 0..GRID {
-        let count = outside(&grid[k]);
-        if outside(&grid[k + 1]) != count {
-            let t = bisect_by(theta(k), theta(k + 1), |t| Ok(outside(&loci(t)?) == count))?;
-            let l = loci(t)?;
-            let Some(z) = l
-                .iter()
-                .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
-            else {
+        if outside(&grid[k]) != outside(&grid[k + 1]) {
+            let ends = ((theta(k), &grid[k][..]), (theta(k + 1), &grid[k + 1][..]));
+            let Some((t, z)) = refine(&mut loci, ends.0, ends.1, outside, nearest_circle)? else {
                 continue;
             };
+            crossovers.push((t, z));
             // 180 deg + arg lambda, wrapped into (-180, 180].
             let mut pm = (z.arg() + PI).to_degrees();
             while pm > 180.0 {
@@ -120,7 +163,9 @@ pub(crate) fn margins(
     }
 
     // The symmetric disk margin: 2 / max |(1 - lambda)/(1 + lambda)|, the
-    // maximum refined around the grid's largest value.
+    // maximum refined around the grid's largest value (to a relative
+    // width of 1e-7 in theta: the peak value is then exact to rounding,
+    // the error being quadratic in the distance from the maximum).
     let one = C::new(1.0, 0.0);
     let worst = |l: &[C]| {
         l.iter()
@@ -143,7 +188,7 @@ pub(crate) fn margins(
             Ok(worst(&loci(t)?))
         }
     };
-    let (t_disk, peak) = golden_max(lo, hi, at)?;
+    let (t_disk, peak) = golden_max(lo, hi, 1e-7, at)?;
     let alpha = 2.0 / peak;
     let disk = DiskMargin {
         alpha,
@@ -161,5 +206,6 @@ pub(crate) fn margins(
         lower_gain: lower.map(db),
         phase,
         disk,
+        crossovers,
     })
 }

@@ -51,14 +51,20 @@
 //!   once;
 //! - the delay margin: the smallest extra transport delay of the plant
 //!   input (the held staircase arrives `tau` later) that makes the loop
-//!   unstable, from the exact discretisation of the fractional delay (the
-//!   held values split each base frame in two; the state carries the values
-//!   still in flight), found by a scan (a sixteenth of a base period at a
-//!   time, up to 20 base periods) and bisection on the spectral radius.
+//!   unstable, exactly: in the frequency domain, each gain crossover
+//!   followed as the delay's fraction of a program period goes round once,
+//!   whole periods being the phase factor `Z^-q` (the `delay` module says how and
+//!   what it assumes); [`BrokenLoop::delayed`] is the delayed loop in the
+//!   time domain (the fractional delay discretised exactly, the state
+//!   carrying the values in flight), to check it against.
 //!
-//! Crossings are found on a grid of the half circle and refined by
-//! bisection on the number of loci above the real axis (or outside the unit
-//! circle), which needs no tracking of which locus is which.
+//! Crossings are found on a grid of the half circle, bracketed by the
+//! number of loci above the real axis (or outside the unit circle), which
+//! needs no tracking of which locus is which, and refined by a regula falsi
+//! on the nearest locus' distance to the boundary. The loop is evaluated
+//! reduced to the values its input takes (`lifted.rs`: a held input's
+//! repeated frames removed) by small allocation-free kernels (`small.rs`),
+//! since the searches evaluate it some hundreds of times per break.
 
 use std::f64::consts::PI;
 
@@ -67,10 +73,13 @@ use crate::wplane::PlaneModel;
 use crate::{Complex, DMatrix, Error, Result};
 
 mod broken;
+mod delay;
+mod lifted;
 mod loci;
 mod search;
+mod small;
 
-pub use broken::{BrokenLoop, DELAY_SCAN_FRAMES};
+pub use broken::BrokenLoop;
 
 type C = Complex<f64>;
 
@@ -183,8 +192,8 @@ pub struct Margins {
     pub phase: Option<(f64, f64)>,
     /// The symmetric disk margin.
     pub disk: DiskMargin,
-    /// The delay margin, s (`None`: stable up to 20 base periods of
-    /// delay).
+    /// The delay margin, s (`None`: no locus reaches the unit circle, so no
+    /// delay destabilises the loop).
     pub delay: Option<f64>,
 }
 

@@ -446,6 +446,11 @@ impl MultirateLaw {
     pub fn commands(&self) -> usize {
         self.commands
     }
+    /// Base frames each plant input's converter holds its value (1: every
+    /// frame).
+    pub fn input_hold(&self) -> &[usize] {
+        &self.hold
+    }
 
     /// Whether some group feeds the state back to plant input `input`
     /// (a non-zero entry in its row of `H`): whether there is a loop to

@@ -1,0 +1,303 @@
+//! The delay margin in the frequency domain, exactly: the smallest extra
+//! transport delay of the plant input at which the sampled loop has a
+//! pole on the unit circle.
+//!
+//! Write the delay `tau = q T + r`, `q` whole program periods and `0 <= r
+//! < T`. The loop is periodic with period `T`, so whole periods are the
+//! pure factor `Z^-q` on the lifted loop: `L_tau(Z) = Z^-q L_r(Z)`, with
+//! `L_r` the reduced loop delayed by `r` ([`super::lifted`]). A pole
+//! reaches the unit circle exactly where a locus of `L_r(e^{j theta})`
+//! equals `-e^{j q theta}`: at a gain crossover `theta_c(r)` (a locus
+//! `lambda` with `|lambda| = 1`) whose phase satisfies `arg lambda - q
+//! theta_c = pi (mod 2 pi)`. Each crossover of the undelayed loop is
+//! followed as `r` goes once round `[0, T]` (it comes back to itself,
+//! `L_T = Z^-1 L_0`), and with it the number of whole periods its phase
+//! needs, `w(r) = (arg lambda - pi) / theta_c` unwrapped. Where `w` passes
+//! an integer `q >= 0` the loop with delay `q T + r` is critical; the
+//! margin is the smallest such delay over all crossovers. It depends on
+//! no horizon: a loop with a delay margin of hundreds of periods costs
+//! what one with a fraction does. The delay is exact in time, not a Pade
+//! approximation: `L_r` is the loop the plant sees with its input late by
+//! `r`, the frame split into the parts held from two frames.
+//!
+//! What it assumes: the gain crossovers of the delayed loop are those of
+//! the undelayed loop moved, not new ones. Delay changes the loci's phase
+//! far more than their size (a pure delay would change only the phase),
+//! so a crossover appears only where a locus peaks at almost exactly 1,
+//! a loop no margin check would pass anyway. [`super::BrokenLoop::delayed`]
+//! is the loop in the time domain, to check against.
+
+use super::lifted::{Basis, Evaluator, Scratch};
+use super::C;
+use crate::c2d::phi_psi;
+use crate::{DMatrix, Result};
+use std::f64::consts::PI;
+
+/// The delayed loops the margin probes, over one broken loop.
+pub(crate) struct DelayedLoops<'a> {
+    basis: &'a Basis,
+    a: &'a DMatrix<f64>,
+    bj: DMatrix<f64>,
+    psi_j: Vec<f64>,
+    h: f64,
+    scratch: Scratch,
+}
+
+/// A crossover followed in `r`: where it is, its locus, and the whole
+/// periods of delay its phase needs, unwrapped.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    r: f64,
+    theta: f64,
+    locus: C,
+    w: f64,
+}
+
+/// Steps per program period at which each crossover is followed (at
+/// least two per base frame): the crossover moves little in a step, and
+/// `w` falls by about one per period, so a step brackets at most one
+/// integer of it.
+fn steps(frames: usize) -> usize {
+    (2 * frames).max(8)
+}
+
+impl<'a> DelayedLoops<'a> {
+    pub(crate) fn new(
+        basis: &'a Basis,
+        a: &'a DMatrix<f64>,
+        bj: DMatrix<f64>,
+        psi_j: Vec<f64>,
+        h: f64,
+    ) -> Self {
+        DelayedLoops {
+            basis,
+            a,
+            bj,
+            psi_j,
+            h,
+            scratch: Scratch::default(),
+        }
+    }
+
+    fn period(&self) -> f64 {
+        self.h * self.basis.frames() as f64
+    }
+
+    /// The reduced loop delayed by `r` (`0 <= r < T`).
+    fn at(&self, r: f64) -> Result<Evaluator> {
+        let rho = self.basis.frames();
+        let m = ((r / self.h).floor() as usize).min(rho - 1);
+        let d = (r - m as f64 * self.h).clamp(0.0, self.h);
+        if d == 0.0 {
+            let none = vec![0.0; self.psi_j.len()];
+            return Ok(self.basis.reduced(m, &self.psi_j, &none));
+        }
+        // G(h - d) is the part of the frame's input held from m frames
+        // ago; the rest of psi_j, from m + 1 frames ago.
+        let g_new: Vec<f64> = if d >= self.h {
+            vec![0.0; self.psi_j.len()]
+        } else {
+            phi_psi(self.a, &self.bj, self.h - d)?.1.iter().copied().collect()
+        };
+        let g_old: Vec<f64> = self.psi_j.iter().zip(&g_new).map(|(p, g)| p - g).collect();
+        Ok(self.basis.reduced(m, &g_new, &g_old))
+    }
+
+    /// The gain crossover of `ev` near `theta` whose locus is nearest
+    /// `guess`, by the secant method on `|lambda| - 1`; `None` when it is
+    /// gone (merged with another or pushed past the half circle).
+    fn crossover(&mut self, ev: &Evaluator, theta: f64, guess: C) -> Result<Option<(f64, C)>> {
+        let s = &mut self.scratch;
+        let mut probe = |t: f64, near: C| -> Result<(f64, C)> {
+            ev.loci(C::from_polar(1.0, t), s)?;
+            let z = s
+                .loci
+                .iter()
+                .copied()
+                .min_by(|a, b| (a - near).norm().total_cmp(&(b - near).norm()))
+                .unwrap_or(near);
+            Ok((z.norm() - 1.0, z))
+        };
+        let clamp = |t: f64| t.clamp(1e-12, PI);
+        let (mut t0, (mut f0, mut z0)) = (theta, probe(theta, guess)?);
+        if f0.abs() <= 1e-14 {
+            return Ok(Some((t0, z0)));
+        }
+        let mut t1 = clamp(theta * (1.0 + 1e-6) + 1e-9);
+        if t1 == t0 {
+            t1 = clamp(theta * (1.0 - 1e-6));
+        }
+        let (mut f1, mut z1) = probe(t1, z0)?;
+        for _ in 0..40 {
+            if f1.abs() <= 1e-14 {
+                return Ok(Some((t1, z1)));
+            }
+            if f1 == f0 {
+                return Ok(None);
+            }
+            let t2 = clamp(t1 - f1 * (t1 - t0) / (f1 - f0));
+            if (t2 - t1).abs() > 0.5 {
+                return Ok(None);
+            }
+            let (f2, z2) = probe(t2, z1)?;
+            (t0, f0, z0) = (t1, f1, z1);
+            (t1, f1, z1) = (t2, f2, z2);
+            let _ = z0;
+        }
+        Ok((f1.abs() <= 1e-10).then_some((t1, z1)))
+    }
+
+    /// The crossover at `r`, followed from `from`: the phase unwrapped
+    /// from the pure-delay prediction, so that `w` is continuous.
+    fn follow(&mut self, from: &Point, r: f64, offset: f64) -> Result<Option<Point>> {
+        let t = self.period();
+        let ev = self.at(r)?;
+        // A pure delay of r - from.r rotates the locus by -theta (r -
+        // from.r) / T: the prediction the nearest locus is matched to.
+        let lag = from.theta * (r - from.r) / t;
+        let guess = from.locus * C::from_polar(1.0, -lag);
+        let Some((theta, locus)) = self.crossover(&ev, from.theta, guess)? else {
+            return Ok(None);
+        };
+        let predicted = from.w * from.theta - lag;
+        let mut phase = locus.arg() - PI - offset;
+        phase += 2.0 * PI * ((predicted - phase) / (2.0 * PI)).round();
+        Ok(Some(Point {
+            r,
+            theta,
+            locus,
+            w: phase / theta,
+        }))
+    }
+
+    /// The smallest delay (s) at which the loop with gain crossovers
+    /// `crossovers` (`theta`, locus) is critical; `None` without any.
+    pub(crate) fn margin(&mut self, crossovers: &[(f64, C)]) -> Result<Option<f64>> {
+        let t = self.period();
+        let n = steps(self.basis.frames());
+        let mut best: Option<f64> = None;
+        for &(theta, locus) in crossovers {
+            // w(0) in [0, 2 pi / theta): the fewest whole periods whose
+            // phase lag takes this locus to -1.
+            let raw = locus.arg() - PI;
+            let offset = 2.0 * PI * (raw / (2.0 * PI)).floor();
+            let start = Point {
+                r: 0.0,
+                theta,
+                locus,
+                w: (raw - offset) / theta,
+            };
+            let mut prev = start;
+            for k in 1..=n {
+                let r = t * k as f64 / n as f64;
+                // At r = T the loop is the undelayed one a period later.
+                let next = if k == n {
+                    self.follow(&prev, r * (1.0 - 1e-15), offset)?
+                } else {
+                    self.follow(&prev, r, offset)?
+                };
+                let Some(next) = next else {
+                    break;
+                };
+                self.solutions(&prev, &next, offset, &mut best)?;
+                prev = next;
+            }
+        }
+        Ok(best)
+    }
+
+    /// Every whole number of periods `q >= 0` that `w` (or `w` one phase
+    /// turn either way) passes between two followed points: the critical
+    /// delays there, refined in `r`, the smallest kept in `best`.
+    fn solutions(
+        &mut self,
+        a: &Point,
+        b: &Point,
+        offset: f64,
+        best: &mut Option<f64>,
+    ) -> Result<()> {
+        let t = self.period();
+        for turn in [-1.0, 0.0, 1.0] {
+            let fa = a.w - turn * 2.0 * PI / a.theta;
+            let fb = b.w - turn * 2.0 * PI / b.theta;
+            let (lo, hi) = (fa.min(fb), fa.max(fb));
+            let first = lo.ceil().max(0.0);
+            let mut q = first;
+            while q <= hi {
+                let tau = q * t;
+                if best.is_some_and(|b| tau >= b) {
+                    break;
+                }
+                let r = self.root(a, b, offset, turn, q, fa, fb)?;
+                let tau = q * t + r;
+                if best.is_none_or(|b| tau < b) {
+                    *best = Some(tau);
+                }
+                q += 1.0;
+            }
+        }
+        Ok(())
+    }
+
+    /// The `r` in `[a.r, b.r]` where `w - turn 2 pi / theta = q`, by
+    /// regula falsi (Illinois) from the bracket, each probe following the
+    /// crossover from the nearer end.
+    #[allow(clippy::too_many_arguments)]
+    fn root(
+        &mut self,
+        a: &Point,
+        b: &Point,
+        offset: f64,
+        turn: f64,
+        q: f64,
+        fa: f64,
+        fb: f64,
+    ) -> Result<f64> {
+        let (mut pa, mut pb) = (*a, *b);
+        let (mut ga, mut gb) = (fa - q, fb - q);
+        if ga == 0.0 {
+            return Ok(pa.r);
+        }
+        if gb == 0.0 {
+            return Ok(pb.r);
+        }
+        let mut last = 0i8;
+        for _ in 0..60 {
+            if (pb.r - pa.r).abs() <= 4.0 * f64::EPSILON * pb.r.max(self.h) {
+                break;
+            }
+            let mut r = pa.r + (pb.r - pa.r) * ga / (ga - gb);
+            if !(r > pa.r.min(pb.r) && r < pa.r.max(pb.r)) {
+                r = 0.5 * (pa.r + pb.r);
+            }
+            let from = if (r - pa.r).abs() <= (r - pb.r).abs() {
+                pa
+            } else {
+                pb
+            };
+            let Some(p) = self.follow(&from, r, offset)? else {
+                break;
+            };
+            let g = p.w - turn * 2.0 * PI / p.theta - q;
+            if g.abs() <= 1e-12 * q.max(1.0) {
+                return Ok(p.r);
+            }
+            if (g < 0.0) == (ga < 0.0) {
+                pa = p;
+                ga = g;
+                if last == 1 {
+                    gb *= 0.5;
+                }
+                last = 1;
+            } else {
+                pb = p;
+                gb = g;
+                if last == -1 {
+                    ga *= 0.5;
+                }
+                last = -1;
+            }
+        }
+        Ok(if ga.abs() <= gb.abs() { pa.r } else { pb.r })
+    }
+}
