@@ -41,6 +41,9 @@ pub(crate) struct DelayedLoops<'a> {
     psi_j: Vec<f64>,
     h: f64,
     scratch: Scratch,
+    /// `G(h - d)` at the steps' fractions `d = j h / steps`, computed once
+    /// for every crossover and frame.
+    splits: Vec<Vec<f64>>,
 }
 
 /// A crossover followed in `r`: where it is, its locus, and the whole
@@ -53,12 +56,12 @@ struct Point {
     w: f64,
 }
 
-/// Steps per program period at which each crossover is followed (at
-/// least two per base frame): the crossover moves little in a step, and
+/// Steps per base frame at which each crossover is followed (at least
+/// eight per program period): the crossover moves little in a step, and
 /// `w` falls by about one per period, so a step brackets at most one
 /// integer of it.
 fn steps(frames: usize) -> usize {
-    (2 * frames).max(8)
+    8usize.div_ceil(frames).max(2)
 }
 
 impl<'a> DelayedLoops<'a> {
@@ -76,6 +79,7 @@ impl<'a> DelayedLoops<'a> {
             psi_j,
             h,
             scratch: Scratch::default(),
+            splits: Vec::new(),
         }
     }
 
@@ -88,19 +92,26 @@ impl<'a> DelayedLoops<'a> {
         let rho = self.basis.frames();
         let m = ((r / self.h).floor() as usize).min(rho - 1);
         let d = (r - m as f64 * self.h).clamp(0.0, self.h);
-        if d == 0.0 {
-            let none = vec![0.0; self.psi_j.len()];
-            return Ok(self.basis.reduced(m, &self.psi_j, &none));
-        }
-        // G(h - d) is the part of the frame's input held from m frames
-        // ago; the rest of psi_j, from m + 1 frames ago.
-        let g_new: Vec<f64> = if d >= self.h {
-            vec![0.0; self.psi_j.len()]
+        let g_new = if d > 0.0 {
+            self.part_held(d)?
         } else {
-            phi_psi(self.a, &self.bj, self.h - d)?.1.iter().copied().collect()
+            self.psi_j.clone()
         };
-        let g_old: Vec<f64> = self.psi_j.iter().zip(&g_new).map(|(p, g)| p - g).collect();
-        Ok(self.basis.reduced(m, &g_new, &g_old))
+        Ok(self.split(m, &g_new))
+    }
+
+    /// `G(h - d)`: the part of a frame's input vector held from the newer
+    /// of the two values a delay of `d` (plus whole frames) splits it into.
+    fn part_held(&self, d: f64) -> Result<Vec<f64>> {
+        Ok(phi_psi(self.a, &self.bj, self.h - d)?.1.iter().copied().collect())
+    }
+
+    /// The reduced loop with `m` whole frames of delay and `g_new` of the
+    /// input vector from the newer value (the rest of `psi_j` from the
+    /// older).
+    fn split(&self, m: usize, g_new: &[f64]) -> Evaluator {
+        let g_old: Vec<f64> = self.psi_j.iter().zip(g_new).map(|(p, g)| p - g).collect();
+        self.basis.reduced(m, g_new, &g_old)
     }
 
     /// The gain crossover of `ev` near `theta` whose locus is nearest
@@ -150,13 +161,24 @@ impl<'a> DelayedLoops<'a> {
     /// The crossover at `r`, followed from `from`: the phase unwrapped
     /// from the pure-delay prediction, so that `w` is continuous.
     fn follow(&mut self, from: &Point, r: f64, offset: f64) -> Result<Option<Point>> {
-        let t = self.period();
         let ev = self.at(r)?;
+        self.follow_in(&ev, from, r, offset)
+    }
+
+    /// [`DelayedLoops::follow`] in the loop `ev` delayed by `r`.
+    fn follow_in(
+        &mut self,
+        ev: &Evaluator,
+        from: &Point,
+        r: f64,
+        offset: f64,
+    ) -> Result<Option<Point>> {
+        let t = self.period();
         // A pure delay of r - from.r rotates the locus by -theta (r -
         // from.r) / T: the prediction the nearest locus is matched to.
         let lag = from.theta * (r - from.r) / t;
         let guess = from.locus * C::from_polar(1.0, -lag);
-        let Some((theta, locus)) = self.crossover(&ev, from.theta, guess)? else {
+        let Some((theta, locus)) = self.crossover(ev, from.theta, guess)? else {
             return Ok(None);
         };
         let predicted = from.w * from.theta - lag;
@@ -173,8 +195,17 @@ impl<'a> DelayedLoops<'a> {
     /// The smallest delay (s) at which the loop with gain crossovers
     /// `crossovers` (`theta`, locus) is critical; `None` without any.
     pub(crate) fn margin(&mut self, crossovers: &[(f64, C)]) -> Result<Option<f64>> {
-        let t = self.period();
-        let n = steps(self.basis.frames());
+        let rho = self.basis.frames();
+        let per_frame = steps(rho);
+        if self.splits.is_empty() {
+            self.splits = (0..per_frame)
+                .map(|j| match j {
+                    0 => Ok(self.psi_j.clone()),
+                    j => self.part_held(self.h * j as f64 / per_frame as f64),
+                })
+                .collect::<Result<_>>()?;
+        }
+        let n = rho * per_frame;
         let mut best: Option<f64> = None;
         for &(theta, locus) in crossovers {
             // w(0) in [0, 2 pi / theta): the fewest whole periods whose
@@ -189,13 +220,20 @@ impl<'a> DelayedLoops<'a> {
             };
             let mut prev = start;
             for k in 1..=n {
-                let r = t * k as f64 / n as f64;
-                // At r = T the loop is the undelayed one a period later.
-                let next = if k == n {
-                    self.follow(&prev, r * (1.0 - 1e-15), offset)?
+                // At r = T the loop is the undelayed one a period later:
+                // the last step ends just short of it.
+                let (m, j) = if k == n {
+                    (rho - 1, per_frame)
                 } else {
-                    self.follow(&prev, r, offset)?
+                    (k / per_frame, k % per_frame)
                 };
+                let r = self.h * (m as f64 + j as f64 / per_frame as f64);
+                let ev = if j == per_frame {
+                    self.split(m, &vec![0.0; self.psi_j.len()])
+                } else {
+                    self.split(m, &self.splits[j].clone())
+                };
+                let next = self.follow_in(&ev, &prev, r, offset)?;
                 let Some(next) = next else {
                     break;
                 };

@@ -53,6 +53,8 @@ pub(crate) struct Scratch {
     l: Vec<C>,
     /// The loci of the last [`Evaluator::loci`] call.
     pub loci: Vec<C>,
+    /// Those of the call before, the next one's hints.
+    hints: Vec<C>,
 }
 
 /// The lifted loop's realisation per basis vector of the plant state, from
@@ -171,7 +173,8 @@ impl Evaluator {
     /// The loci at `z` into `s.loci`.
     pub fn loci(&self, z: C, s: &mut Scratch) -> Result<()> {
         self.at(z, s)?;
-        small::eigenvalues(self.p, &mut s.l, &mut s.loci)
+        std::mem::swap(&mut s.loci, &mut s.hints);
+        small::eigenvalues(self.p, &mut s.l, &s.hints, &mut s.loci)
     }
 
     /// The loci at `z` where `L` is real (`z = +-1`): a real locus comes

@@ -15,11 +15,26 @@ use super::search::{crossing, golden_max};
 use super::{DiskMargin, C};
 use crate::Result;
 
-/// Grid points on the half circle. The crossings are refined to the last
-/// bit; the grid only has to separate them, and loops whose loci cross
-/// twice within `pi / GRID` of each other are beyond any margin a designer
-/// would accept.
-const GRID: usize = 256;
+/// Equal steps of the grid on the half circle. The crossings are refined
+/// to the last bit; the grid only has to separate them, and loops whose
+/// loci cross the same boundary twice within `pi / GRID` (1.4 deg of
+/// `theta`) of each other are beyond any margin a designer would accept.
+const GRID: usize = 128;
+
+/// Below the first step the grid halves towards `theta = 0`, this many
+/// times, so that the low-frequency crossovers of a loop sampled fast
+/// beside its slow modes (the F-4E thrust loop's phugoid crossover is at
+/// `theta = 0.011` at 50 ms) are separated too.
+const OCTAVES: i32 = 10;
+
+/// The grid: 0, the octaves below `pi / GRID`, then the equal steps.
+fn grid_points() -> Vec<f64> {
+    let step = PI / GRID as f64;
+    std::iter::once(0.0)
+        .chain((1..=OCTAVES).rev().map(|j| step * 2f64.powi(-j)))
+        .chain((1..=GRID).map(|k| step * k as f64))
+        .collect()
+}
 
 /// Loci smaller than this are zero to the margins.
 const NEGLIGIBLE: f64 = 1e-9;
@@ -91,12 +106,14 @@ pub(crate) fn margins(
     ends: [Vec<C>; 2],
     period: f64,
 ) -> Result<LociMargins> {
-    let theta = |k: usize| PI * k as f64 / GRID as f64;
-    let mut grid: Vec<Vec<C>> = Vec::with_capacity(GRID + 1);
-    for k in 0..=GRID {
+    let thetas = grid_points();
+    let theta = |k: usize| thetas[k];
+    let last = thetas.len() - 1;
+    let mut grid: Vec<Vec<C>> = Vec::with_capacity(last + 1);
+    for k in 0..=last {
         grid.push(match k {
             0 => ends[0].clone(),
-            k if k == GRID => ends[1].clone(),
+            k if k == last => ends[1].clone(),
             k => loci(theta(k))?,
         });
     }
@@ -115,7 +132,7 @@ pub(crate) fn margins(
                 .map(|z| (t, z.re)),
         );
     }
-    for k in 0..GRID {
+    for k in 0..last {
         if above(&grid[k]) != above(&grid[k + 1]) {
             let ends = ((theta(k), &grid[k][..]), (theta(k + 1), &grid[k + 1][..]));
             if let Some((t, z)) = refine(&mut loci, ends.0, ends.1, above, nearest_axis)? {
@@ -141,7 +158,7 @@ pub(crate) fn margins(
     // Gain crossovers: a locus crosses the unit circle.
     let mut phase: Option<(f64, f64)> = None;
     let mut crossovers = Vec::new();
-    for k in 0..GRID {
+    for k in 0..last {
         if outside(&grid[k]) != outside(&grid[k + 1]) {
             let ends = ((theta(k), &grid[k][..]), (theta(k + 1), &grid[k + 1][..]));
             let Some((t, z)) = refine(&mut loci, ends.0, ends.1, outside, nearest_circle)? else {
@@ -176,7 +193,7 @@ pub(crate) fn margins(
         (0, f64::NEG_INFINITY),
         |acc, (k, v)| if v > acc.1 { (k, v) } else { acc },
     );
-    let (lo, hi) = (theta(kmax.saturating_sub(1)), theta((kmax + 1).min(GRID)));
+    let (lo, hi) = (theta(kmax.saturating_sub(1)), theta((kmax + 1).min(last)));
     let at = |t: f64| -> Result<f64> {
         // The ends' loci come from the real L, which the complex one
         // reproduces only to rounding.

@@ -65,8 +65,12 @@ pub(crate) fn solve(n: usize, m: &mut [C], k: usize, r: &mut [C]) -> Option<()> 
 }
 
 /// The eigenvalues of `a` (`n x n`, row-major, destroyed), appended to
-/// `out` in no particular order.
-pub(crate) fn eigenvalues(n: usize, a: &mut [C], out: &mut Vec<C>) -> Result<()> {
+/// `out` in no particular order. `hints` are approximations of them if
+/// any (the loci at a nearby point: every search moves in small steps):
+/// each split-off block starts with a QR step shifted by the hint nearest
+/// its corner, which saves about one step of the iteration per eigenvalue
+/// and changes nothing else (a shift only decides how fast it converges).
+pub(crate) fn eigenvalues(n: usize, a: &mut [C], hints: &[C], out: &mut Vec<C>) -> Result<()> {
     out.clear();
     if a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
         return Err(Error::invalid(
@@ -74,73 +78,104 @@ pub(crate) fn eigenvalues(n: usize, a: &mut [C], out: &mut Vec<C>) -> Result<()>
             "L has non-finite entries (a pole of the loop on the unit circle)",
         ));
     }
-    hessenberg(n, a);
-    let at = |i: usize, j: usize| i * n + j;
+    // Fixed-size copies let the compiler unroll the loops of the sizes a
+    // lifted loop has (a value per frame of a program period); a loop of
+    // more than 16 values goes to the library.
+    match n {
+        0 => Ok(()),
+        1 => {
+            out.push(a[0]);
+            Ok(())
+        }
+        2 => {
+            let (x, y) = pair(a[0], a[1], a[2], a[3]);
+            out.extend([x, y]);
+            Ok(())
+        }
+        3 => fixed::<3>(3, a, hints, out),
+        4 => fixed::<4>(4, a, hints, out),
+        5..=8 => fixed::<8>(n, a, hints, out),
+        9..=16 => fixed::<16>(n, a, hints, out),
+        _ => {
+            let m = nalgebra::DMatrix::from_fn(n, n, |i, j| a[i * n + j]);
+            let e = m.eigenvalues().ok_or_else(not_converged)?;
+            out.extend(e.iter().copied());
+            Ok(())
+        }
+    }
+}
+
+fn not_converged() -> Error {
+    Error::invalid(
+        "characteristic loci",
+        "the eigenvalue iteration did not converge",
+    )
+}
+
+/// [`eigenvalues`] on an `N x N` array whose leading `n x n` block is the
+/// matrix.
+fn fixed<const N: usize>(n: usize, src: &[C], hints: &[C], out: &mut Vec<C>) -> Result<()> {
+    let mut a = [[ZERO; N]; N];
+    for (i, row) in a.iter_mut().enumerate().take(n) {
+        row[..n].copy_from_slice(&src[i * n..i * n + n]);
+    }
+    hessenberg(n, &mut a);
     let mut hi = n;
     let mut iterations = 0;
     while hi > 0 {
         if hi == 1 {
-            out.push(a[0]);
+            out.push(a[0][0]);
             break;
         }
         // The active block is rows and columns lo..hi, split off where a
         // subdiagonal entry is negligible beside its diagonal neighbours.
         let mut lo = hi - 1;
         while lo > 0 {
-            let sub = abs1(a[at(lo, lo - 1)]);
-            let beside = abs1(a[at(lo, lo)]) + abs1(a[at(lo - 1, lo - 1)]);
+            let sub = abs1(a[lo][lo - 1]);
+            let beside = abs1(a[lo][lo]) + abs1(a[lo - 1][lo - 1]);
             if sub <= f64::EPSILON * beside || sub < f64::MIN_POSITIVE {
-                a[at(lo, lo - 1)] = ZERO;
+                a[lo][lo - 1] = ZERO;
                 break;
             }
             lo -= 1;
         }
         if lo == hi - 1 {
-            out.push(a[at(hi - 1, hi - 1)]);
+            out.push(a[hi - 1][hi - 1]);
             hi -= 1;
             iterations = 0;
             continue;
         }
         if lo == hi - 2 {
-            let (x, y) = pair(
-                a[at(lo, lo)],
-                a[at(lo, lo + 1)],
-                a[at(lo + 1, lo)],
-                a[at(lo + 1, lo + 1)],
-            );
-            out.push(x);
-            out.push(y);
+            let (x, y) = pair(a[lo][lo], a[lo][lo + 1], a[lo + 1][lo], a[lo + 1][lo + 1]);
+            out.extend([x, y]);
             hi -= 2;
             iterations = 0;
             continue;
         }
         iterations += 1;
         if iterations > 100 {
-            return Err(Error::invalid(
-                "characteristic loci",
-                "the eigenvalue iteration did not converge",
-            ));
+            return Err(not_converged());
         }
         // Wilkinson's shift: the trailing 2 x 2 block's eigenvalue nearer
         // its last diagonal entry; every tenth step an exceptional one
         // breaks a cycle.
-        let d = a[at(hi - 1, hi - 1)];
-        let mu = if iterations % 10 == 0 {
-            d + C::new(abs1(a[at(hi - 1, hi - 2)]), 0.0)
+        let d = a[hi - 1][hi - 1];
+        let hint = hints
+            .iter()
+            .min_by(|x, y| abs1(**x - d).total_cmp(&abs1(**y - d)));
+        let mu = if let (1, Some(&h)) = (iterations, hint) {
+            h
+        } else if iterations % 10 == 0 {
+            d + C::new(abs1(a[hi - 1][hi - 2]), 0.0)
         } else {
-            let (x, y) = pair(
-                a[at(hi - 2, hi - 2)],
-                a[at(hi - 2, hi - 1)],
-                a[at(hi - 1, hi - 2)],
-                d,
-            );
+            let (x, y) = pair(a[hi - 2][hi - 2], a[hi - 2][hi - 1], a[hi - 1][hi - 2], d);
             if abs1(x - d) <= abs1(y - d) {
                 x
             } else {
                 y
             }
         };
-        qr_step(n, a, lo, hi, mu);
+        qr_step(&mut a, lo, hi, mu);
     }
     Ok(())
 }
@@ -184,23 +219,16 @@ fn pair(a: C, b: C, c: C, d: C) -> (C, C) {
     (big, (a * d - b * c) / big)
 }
 
-/// Reduces `a` to upper Hessenberg form by Householder reflections (a
-/// similarity, so the eigenvalues are kept).
-fn hessenberg(n: usize, a: &mut [C]) {
-    let mut v = [ZERO; 16];
-    let mut heap;
-    let v: &mut [C] = if n <= 16 {
-        &mut v[..n]
-    } else {
-        heap = vec![ZERO; n];
-        &mut heap
-    };
+/// Reduces the leading `n x n` block of `a` to upper Hessenberg form by
+/// Householder reflections (a similarity, so the eigenvalues are kept).
+fn hessenberg<const N: usize>(n: usize, a: &mut [[C; N]; N]) {
+    let mut v = [ZERO; N];
     for k in 0..n.saturating_sub(2) {
-        let norm = (k + 1..n).map(|i| a[i * n + k].norm_sqr()).sum::<f64>().sqrt();
+        let norm = (k + 1..n).map(|i| a[i][k].norm_sqr()).sum::<f64>().sqrt();
         if norm == 0.0 {
             continue;
         }
-        let x0 = a[(k + 1) * n + k];
+        let x0 = a[k + 1][k];
         let phase = if x0 == ZERO {
             C::new(1.0, 0.0)
         } else {
@@ -209,34 +237,36 @@ fn hessenberg(n: usize, a: &mut [C]) {
         // v = x + e^{i arg x0} |x| e1, normalised: the reflection maps x to
         // a multiple of e1 without cancellation.
         for i in 0..n {
-            v[i] = if i > k { a[i * n + k] } else { ZERO };
+            v[i] = if i > k { a[i][k] } else { ZERO };
         }
         v[k + 1] += phase * norm;
-        let vn = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-        for z in v.iter_mut() {
+        let vn = v[..n].iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        for z in v[..n].iter_mut() {
             *z /= vn;
         }
         // a <- (I - 2 v v^H) a (I - 2 v v^H)
         for j in 0..n {
             let mut s = ZERO;
             for i in k + 1..n {
-                s += v[i].conj() * a[i * n + j];
+                s += v[i].conj() * a[i][j];
             }
+            let s = s * 2.0;
             for i in k + 1..n {
-                a[i * n + j] -= v[i] * s * 2.0;
+                a[i][j] -= v[i] * s;
             }
         }
-        for i in 0..n {
+        for row in a.iter_mut().take(n) {
             let mut s = ZERO;
             for j in k + 1..n {
-                s += a[i * n + j] * v[j];
+                s += row[j] * v[j];
             }
+            let s = s * 2.0;
             for j in k + 1..n {
-                a[i * n + j] -= s * v[j].conj() * 2.0;
+                row[j] -= s * v[j].conj();
             }
         }
-        for i in k + 2..n {
-            a[i * n + k] = ZERO;
+        for row in a.iter_mut().take(n).skip(k + 2) {
+            row[k] = ZERO;
         }
     }
 }
@@ -244,21 +274,13 @@ fn hessenberg(n: usize, a: &mut [C]) {
 /// One explicitly shifted QR step on the Hessenberg block `lo..hi`:
 /// `H - mu I = Q R`, `H <- R Q + mu I`, by Givens rotations. Only the
 /// block is updated: its eigenvalues are all that is wanted.
-fn qr_step(n: usize, a: &mut [C], lo: usize, hi: usize, mu: C) {
-    let at = |i: usize, j: usize| i * n + j;
-    let mut rotations = [(0.0, ZERO); 16];
-    let mut heap;
-    let rot: &mut [(f64, C)] = if hi - lo <= 16 {
-        &mut rotations[..hi - lo]
-    } else {
-        heap = vec![(0.0, ZERO); hi - lo];
-        &mut heap
-    };
+fn qr_step<const N: usize>(a: &mut [[C; N]; N], lo: usize, hi: usize, mu: C) {
+    let mut rot = [(0.0, ZERO); N];
     for i in lo..hi {
-        a[at(i, i)] -= mu;
+        a[i][i] -= mu;
     }
     for k in lo..hi - 1 {
-        let (x, y) = (a[at(k, k)], a[at(k + 1, k)]);
+        let (x, y) = (a[k][k], a[k + 1][k]);
         let (nx, ny) = (x.norm_sqr(), y.norm_sqr());
         let (c, s) = if ny == 0.0 {
             (1.0, ZERO)
@@ -268,23 +290,23 @@ fn qr_step(n: usize, a: &mut [C], lo: usize, hi: usize, mu: C) {
             let (ax, r) = (nx.sqrt(), (nx + ny).sqrt());
             (ax / r, x * y.conj() / (ax * r))
         };
-        rot[k - lo] = (c, s);
+        rot[k] = (c, s);
         for j in k..hi {
-            let (p, q) = (a[at(k, j)], a[at(k + 1, j)]);
-            a[at(k, j)] = p * c + s * q;
-            a[at(k + 1, j)] = q * c - s.conj() * p;
+            let (p, q) = (a[k][j], a[k + 1][j]);
+            a[k][j] = p * c + s * q;
+            a[k + 1][j] = q * c - s.conj() * p;
         }
     }
     for k in lo..hi - 1 {
-        let (c, s) = rot[k - lo];
-        for i in lo..(k + 2).min(hi) {
-            let (p, q) = (a[at(i, k)], a[at(i, k + 1)]);
-            a[at(i, k)] = p * c + q * s.conj();
-            a[at(i, k + 1)] = q * c - p * s;
+        let (c, s) = rot[k];
+        for row in a.iter_mut().take((k + 2).min(hi)).skip(lo) {
+            let (p, q) = (row[k], row[k + 1]);
+            row[k] = p * c + q * s.conj();
+            row[k + 1] = q * c - p * s;
         }
     }
     for i in lo..hi {
-        a[at(i, i)] += mu;
+        a[i][i] += mu;
     }
 }
 
@@ -337,13 +359,19 @@ mod tests {
                     m = m.map(|z| C::new(z.re, 0.0));
                 }
                 let want: Vec<C> = m.clone().eigenvalues().unwrap().iter().copied().collect();
-                let mut buf: Vec<C> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
-                eigenvalues(n, &mut buf, &mut out).unwrap();
                 let scale = m.iter().map(|z| z.norm()).fold(1.0, f64::max);
-                assert!(
-                    same_set(out.clone(), &want, 1e-10 * scale * n as f64),
-                    "n {n} case {case}: {out:?} vs {want:?}"
-                );
+                // Without hints, with good ones (the eigenvalues moved a
+                // little) and with useless ones: the same eigenvalues.
+                let good: Vec<C> = want.iter().map(|z| z * 1.01 + 1e-3).collect();
+                let useless = vec![C::new(1e3, -1e3); 2];
+                for hints in [&[][..], &good, &useless] {
+                    let mut buf: Vec<C> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
+                    eigenvalues(n, &mut buf, hints, &mut out).unwrap();
+                    assert!(
+                        same_set(out.clone(), &want, 1e-10 * scale * n as f64),
+                        "n {n} case {case} hints {hints:?}: {out:?} vs {want:?}"
+                    );
+                }
             }
         }
     }
@@ -370,7 +398,7 @@ mod tests {
     #[test]
     fn non_finite_entries_are_refused() {
         let mut a = vec![C::new(f64::NAN, 0.0); 4];
-        let e = eigenvalues(2, &mut a, &mut Vec::new()).unwrap_err().to_string();
+        let e = eigenvalues(2, &mut a, &[], &mut Vec::new()).unwrap_err().to_string();
         assert_eq!(
             e,
             "characteristic loci: L has non-finite entries (a pole of the loop on the unit circle)"
