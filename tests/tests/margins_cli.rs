@@ -82,7 +82,10 @@ fn the_table_is_the_cores_for_the_multirate_and_a_unirate_law_and_the_charts_are
         text.contains(&format!("| {:.2} ms | pass |", tau * 1e3)),
         "{text}"
     );
-    assert!(text.contains("one per value the input takes in a period (4 divided by the input's hold)"), "{text}");
+    assert!(
+        text.contains("one per value the input takes in a period (4 divided by the input's hold)"),
+        "{text}"
+    );
     // The published-style numbers of this law (elevator break).
     let (db, _) = eta.upper_gain.unwrap();
     assert!((db - 26.786).abs() < 1e-3, "{db}");

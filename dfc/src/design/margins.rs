@@ -102,10 +102,11 @@ pub fn margins_table(breaks: &[(String, Margins)], gm: f64, pm: f64) -> String {
             m.phase.map_or("no crossover".to_string(), |(p, w)| format!(
                 "{p:.2} deg at {w:.2}"
             )),
-            m.delay.map_or("none (no crossover)".to_string(), |tau| format!(
-                "{:.2} ms",
-                tau * 1e3
-            )),
+            m.delay
+                .map_or("none (no crossover)".to_string(), |tau| format!(
+                    "{:.2} ms",
+                    tau * 1e3
+                )),
             verdict(m, gm, pm)
         );
     }

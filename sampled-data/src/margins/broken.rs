@@ -175,7 +175,9 @@ impl BrokenLoop {
             parts
                 .iter()
                 .zip(&psi_j)
-                .fold(DMatrix::zeros(parts[0].nrows(), rho), |acc, (p, &g)| acc + p * g)
+                .fold(DMatrix::zeros(parts[0].nrows(), rho), |acc, (p, &g)| {
+                    acc + p * g
+                })
         };
         let none = vec![0.0; n];
         let l = BrokenLoop {

@@ -103,7 +103,11 @@ impl<'a> DelayedLoops<'a> {
     /// `G(h - d)`: the part of a frame's input vector held from the newer
     /// of the two values a delay of `d` (plus whole frames) splits it into.
     fn part_held(&self, d: f64) -> Result<Vec<f64>> {
-        Ok(phi_psi(self.a, &self.bj, self.h - d)?.1.iter().copied().collect())
+        Ok(phi_psi(self.a, &self.bj, self.h - d)?
+            .1
+            .iter()
+            .copied()
+            .collect())
     }
 
     /// The reduced loop with `m` whole frames of delay and `g_new` of the

@@ -10,6 +10,10 @@
 //! reduction to Hessenberg form, then QR steps with Wilkinson shifts and
 //! deflation, the last 2 x 2 block solved in closed form.
 
+// Matrix kernels index rows and columns together; iterators would hide
+// the algebra.
+#![allow(clippy::needless_range_loop)]
+
 use crate::{Complex, Error, Result};
 
 type C = Complex<f64>;
@@ -22,8 +26,11 @@ const ZERO: C = C::new(0.0, 0.0);
 /// singular.
 pub(crate) fn solve(n: usize, m: &mut [C], k: usize, r: &mut [C]) -> Option<()> {
     for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&i, &j| m[i * n + col].norm_sqr().total_cmp(&m[j * n + col].norm_sqr()))?;
+        let pivot = (col..n).max_by(|&i, &j| {
+            m[i * n + col]
+                .norm_sqr()
+                .total_cmp(&m[j * n + col].norm_sqr())
+        })?;
         if m[pivot * n + col] == ZERO {
             return None;
         }
@@ -380,7 +387,8 @@ mod tests {
     fn the_solve_matches_the_library_and_refuses_a_singular_matrix() {
         let mut seed = 11;
         for n in 1..=6 {
-            let m = DMatrix::<C>::from_fn(n, n, |_, _| C::new(random(&mut seed), random(&mut seed)));
+            let m =
+                DMatrix::<C>::from_fn(n, n, |_, _| C::new(random(&mut seed), random(&mut seed)));
             let r = DMatrix::<C>::from_fn(n, 3, |_, _| C::new(random(&mut seed), 0.0));
             let want = m.clone().lu().solve(&r).unwrap();
             let mut mb: Vec<C> = (0..n * n).map(|k| m[(k / n, k % n)]).collect();
@@ -390,7 +398,12 @@ mod tests {
                 assert!((rb[k] - want[(k / 3, k % 3)]).norm() < 1e-10);
             }
         }
-        let mut singular = vec![C::new(1.0, 0.0), C::new(2.0, 0.0), C::new(2.0, 0.0), C::new(4.0, 0.0)];
+        let mut singular = vec![
+            C::new(1.0, 0.0),
+            C::new(2.0, 0.0),
+            C::new(2.0, 0.0),
+            C::new(4.0, 0.0),
+        ];
         let mut r = vec![ZERO; 2];
         assert!(solve(2, &mut singular, 1, &mut r).is_none());
     }
@@ -398,7 +411,9 @@ mod tests {
     #[test]
     fn non_finite_entries_are_refused() {
         let mut a = vec![C::new(f64::NAN, 0.0); 4];
-        let e = eigenvalues(2, &mut a, &[], &mut Vec::new()).unwrap_err().to_string();
+        let e = eigenvalues(2, &mut a, &[], &mut Vec::new())
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             e,
             "characteristic loci: L has non-finite entries (a pole of the loop on the unit circle)"
