@@ -46,15 +46,22 @@ pub(crate) struct DelayedLoops<'a> {
     splits: Vec<Vec<f64>>,
 }
 
-/// A crossover followed in `r`: where it is, its locus, and the whole
-/// periods of delay its phase needs, unwrapped.
+/// A crossover followed in `r`: where it is, its locus, the whole periods
+/// of delay its phase needs, unwrapped, and the slope of `|lambda|` in
+/// `theta` there (`NaN` until known), the next search's first step.
 #[derive(Debug, Clone, Copy)]
 struct Point {
     r: f64,
     theta: f64,
     locus: C,
     w: f64,
+    slope: f64,
 }
+
+/// How exactly `|lambda| = 1` is solved: loosely at the steps, which only
+/// bracket, fully where the margin is refined.
+const STEP_TOLERANCE: f64 = 1e-10;
+const ROOT_TOLERANCE: f64 = 1e-14;
 
 /// Steps per base frame at which each crossover is followed (at least
 /// eight per program period): the crossover moves little in a step, and
@@ -119,9 +126,18 @@ impl<'a> DelayedLoops<'a> {
     }
 
     /// The gain crossover of `ev` near `theta` whose locus is nearest
-    /// `guess`, by the secant method on `|lambda| - 1`; `None` when it is
-    /// gone (merged with another or pushed past the half circle).
-    fn crossover(&mut self, ev: &Evaluator, theta: f64, guess: C) -> Result<Option<(f64, C)>> {
+    /// `guess`, by the secant method on `|lambda| - 1` from a first step
+    /// along `slope` (when known), to `tol`: `(theta, lambda, slope)`, or
+    /// `None` when it is gone (merged with another or pushed past the half
+    /// circle).
+    fn crossover(
+        &mut self,
+        ev: &Evaluator,
+        theta: f64,
+        guess: C,
+        slope: f64,
+        tol: f64,
+    ) -> Result<Option<(f64, C, f64)>> {
         let s = &mut self.scratch;
         let mut probe = |t: f64, near: C| -> Result<(f64, C)> {
             ev.loci(C::from_polar(1.0, t), s)?;
@@ -134,39 +150,44 @@ impl<'a> DelayedLoops<'a> {
             Ok((z.norm() - 1.0, z))
         };
         let clamp = |t: f64| t.clamp(1e-12, PI);
-        let (mut t0, (mut f0, mut z0)) = (theta, probe(theta, guess)?);
-        if f0.abs() <= 1e-14 {
-            return Ok(Some((t0, z0)));
+        let (mut t0, (mut f0, z0)) = (theta, probe(theta, guess)?);
+        if f0.abs() <= tol {
+            return Ok(Some((t0, z0, slope)));
         }
-        let mut t1 = clamp(theta * (1.0 + 1e-6) + 1e-9);
+        let step = -f0 / slope;
+        let mut t1 = if step.is_finite() && step.abs() < 0.1 {
+            clamp(theta + step)
+        } else {
+            clamp(theta * (1.0 + 1e-6) + 1e-9)
+        };
         if t1 == t0 {
             t1 = clamp(theta * (1.0 - 1e-6));
         }
         let (mut f1, mut z1) = probe(t1, z0)?;
         for _ in 0..40 {
-            if f1.abs() <= 1e-14 {
-                return Ok(Some((t1, z1)));
-            }
             if f1 == f0 {
                 return Ok(None);
             }
-            let t2 = clamp(t1 - f1 * (t1 - t0) / (f1 - f0));
+            let slope = (f1 - f0) / (t1 - t0);
+            if f1.abs() <= tol {
+                return Ok(Some((t1, z1, slope)));
+            }
+            let t2 = clamp(t1 - f1 / slope);
             if (t2 - t1).abs() > 0.5 {
                 return Ok(None);
             }
             let (f2, z2) = probe(t2, z1)?;
-            (t0, f0, z0) = (t1, f1, z1);
+            (t0, f0) = (t1, f1);
             (t1, f1, z1) = (t2, f2, z2);
-            let _ = z0;
         }
-        Ok((f1.abs() <= 1e-10).then_some((t1, z1)))
+        Ok((f1.abs() <= 1e-10).then_some((t1, z1, f64::NAN)))
     }
 
     /// The crossover at `r`, followed from `from`: the phase unwrapped
     /// from the pure-delay prediction, so that `w` is continuous.
     fn follow(&mut self, from: &Point, r: f64, offset: f64) -> Result<Option<Point>> {
         let ev = self.at(r)?;
-        self.follow_in(&ev, from, r, offset)
+        self.follow_in(&ev, from, r, offset, ROOT_TOLERANCE)
     }
 
     /// [`DelayedLoops::follow`] in the loop `ev` delayed by `r`.
@@ -176,13 +197,15 @@ impl<'a> DelayedLoops<'a> {
         from: &Point,
         r: f64,
         offset: f64,
+        tol: f64,
     ) -> Result<Option<Point>> {
         let t = self.period();
         // A pure delay of r - from.r rotates the locus by -theta (r -
         // from.r) / T: the prediction the nearest locus is matched to.
         let lag = from.theta * (r - from.r) / t;
         let guess = from.locus * C::from_polar(1.0, -lag);
-        let Some((theta, locus)) = self.crossover(ev, from.theta, guess)? else {
+        let Some((theta, locus, slope)) = self.crossover(ev, from.theta, guess, from.slope, tol)?
+        else {
             return Ok(None);
         };
         let predicted = from.w * from.theta - lag;
@@ -193,6 +216,7 @@ impl<'a> DelayedLoops<'a> {
             theta,
             locus,
             w: phase / theta,
+            slope,
         }))
     }
 
@@ -221,6 +245,7 @@ impl<'a> DelayedLoops<'a> {
                 theta,
                 locus,
                 w: (raw - offset) / theta,
+                slope: f64::NAN,
             };
             let mut prev = start;
             for k in 1..=n {
@@ -237,7 +262,7 @@ impl<'a> DelayedLoops<'a> {
                 } else {
                     self.split(m, &self.splits[j].clone())
                 };
-                let next = self.follow_in(&ev, &prev, r, offset)?;
+                let next = self.follow_in(&ev, &prev, r, offset, STEP_TOLERANCE)?;
                 let Some(next) = next else {
                     break;
                 };

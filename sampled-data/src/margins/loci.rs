@@ -11,7 +11,7 @@
 
 use std::f64::consts::PI;
 
-use super::search::{crossing, golden_max};
+use super::search::{crossing, maximum};
 use super::{DiskMargin, C};
 use crate::Result;
 
@@ -180,32 +180,23 @@ pub(crate) fn margins(
     }
 
     // The symmetric disk margin: 2 / max |(1 - lambda)/(1 + lambda)|, the
-    // maximum refined around the grid's largest value (to a relative
-    // width of 1e-7 in theta: the peak value is then exact to rounding,
-    // the error being quadratic in the distance from the maximum).
+    // maximum refined around the grid's largest value (to 1e-9 relative in
+    // theta: the peak value is then exact to rounding, its error being
+    // quadratic in the distance from the maximum). The grid's ends come
+    // from the real L, and the search starts from the grid's best point,
+    // so a maximum at Z = +-1 keeps its exact value.
     let one = C::new(1.0, 0.0);
     let worst = |l: &[C]| {
         l.iter()
             .map(|z| ((one - z) / (one + z)).norm())
             .fold(0.0, f64::max)
     };
-    let (kmax, _) = grid.iter().enumerate().map(|(k, l)| (k, worst(l))).fold(
+    let (kmax, vmax) = grid.iter().enumerate().map(|(k, l)| (k, worst(l))).fold(
         (0, f64::NEG_INFINITY),
         |acc, (k, v)| if v > acc.1 { (k, v) } else { acc },
     );
     let (lo, hi) = (theta(kmax.saturating_sub(1)), theta((kmax + 1).min(last)));
-    let at = |t: f64| -> Result<f64> {
-        // The ends' loci come from the real L, which the complex one
-        // reproduces only to rounding.
-        if t <= 0.0 {
-            Ok(worst(&ends[0]))
-        } else if t >= PI {
-            Ok(worst(&ends[1]))
-        } else {
-            Ok(worst(&loci(t)?))
-        }
-    };
-    let (t_disk, peak) = golden_max(lo, hi, 1e-7, at)?;
+    let (t_disk, peak) = maximum(lo, hi, (theta(kmax), vmax), 1e-9, |t| Ok(worst(&loci(t)?)))?;
     let alpha = 2.0 / peak;
     let disk = DiskMargin {
         alpha,

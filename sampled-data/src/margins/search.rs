@@ -64,40 +64,85 @@ pub(crate) fn crossing(
     Ok(best.0)
 }
 
-/// The maximum of a unimodal `f` on `[a, b]` by golden-section search:
-/// `(where, value)`.
-pub(crate) fn golden_max(
+/// The maximum of `f` on `[a, b]` near `x` (whose value `fx` is known),
+/// by Brent's method: parabolic steps through the three best points where
+/// they are safe, golden-section steps where not, until the bracket is
+/// `tol` (relative to `x`, at least `1e-12` absolute) either side of the
+/// best point. Returns `(where, value)`, the best point seen, which is `x`
+/// itself when nothing beats it (a maximum at an end of the bracket).
+pub(crate) fn maximum(
     mut a: f64,
     mut b: f64,
+    (x, fx): (f64, f64),
     tol: f64,
     mut f: impl FnMut(f64) -> Result<f64>,
 ) -> Result<(f64, f64)> {
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    for _ in 0..200 {
-        if (b - a).abs() <= tol * b.abs().max(1.0) {
+    let golden = 0.5 * (3.0 - 5f64.sqrt());
+    // The best point, the second best and the one before; minimising -f.
+    let (mut x, mut gx) = (x, -fx);
+    let (mut w, mut gw) = (x, gx);
+    let (mut v, mut gv) = (x, gx);
+    // The last two steps: parabolic steps must keep shrinking.
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (a + b);
+        let tol1 = tol * x.abs() + 1e-12;
+        if (x - mid).abs() <= 2.0 * tol1 - 0.5 * (b - a) {
             break;
         }
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c)?;
+        let mut parabolic = false;
+        if e.abs() > tol1 {
+            let r = (x - w) * (gx - gv);
+            let q = (x - v) * (gx - gw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol1 || b - u < 2.0 * tol1 {
+                    d = tol1.copysign(mid - x);
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x < mid { b - x } else { a - x };
+            d = golden * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
         } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d)?;
+            x + tol1.copysign(d)
+        };
+        let gu = -f(u)?;
+        if gu <= gx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, gv) = (w, gw);
+            (w, gw) = (x, gx);
+            (x, gx) = (u, gu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if gu <= gw || w == x {
+                (v, gv) = (w, gw);
+                (w, gw) = (u, gu);
+            } else if gu <= gv || v == x || v == w {
+                (v, gv) = (u, gu);
+            }
         }
     }
-    let t = 0.5 * (a + b);
-    let ends = [(a, f(a)?), (b, f(b)?), (t, f(t)?)];
-    Ok(ends.into_iter().fold(
-        (t, f64::NEG_INFINITY),
-        |acc, (x, v)| if v > acc.1 { (x, v) } else { acc },
-    ))
+    Ok((x, -gx))
 }
