@@ -145,7 +145,7 @@ impl<'a> DelayedLoops<'a> {
                 .loci
                 .iter()
                 .copied()
-                .min_by(|a, b| (a - near).norm().total_cmp(&(b - near).norm()))
+                .min_by(|a, b| (a - near).norm_sqr().total_cmp(&(b - near).norm_sqr()))
                 .unwrap_or(near);
             Ok((z.norm() - 1.0, z))
         };

@@ -140,13 +140,10 @@ impl Evaluator {
     fn at(&self, z: C, s: &mut Scratch) -> Result<()> {
         let (nz, p) = (self.nz, self.p);
         s.m.clear();
-        s.m.extend(self.a.iter().enumerate().map(|(k, &v)| {
-            if k / nz == k % nz {
-                z - v
-            } else {
-                C::new(-v, 0.0)
-            }
-        }));
+        s.m.extend(self.a.iter().map(|&v| C::new(-v, 0.0)));
+        for i in 0..nz {
+            s.m[i * nz + i] += z;
+        }
         let zi = C::new(1.0, 0.0) / z;
         s.x.clear();
         s.x.extend(

@@ -56,13 +56,13 @@ const TOLERANCE: f64 = 1e-13;
 /// Loci above the real axis (the ones at the origin left out).
 fn above(l: &[C]) -> usize {
     l.iter()
-        .filter(|z| z.im > 0.0 && z.norm() > NEGLIGIBLE)
+        .filter(|z| z.im > 0.0 && z.norm_sqr() > NEGLIGIBLE * NEGLIGIBLE)
         .count()
 }
 
 /// Loci outside the unit circle.
 fn outside(l: &[C]) -> usize {
-    l.iter().filter(|z| z.norm() > 1.0).count()
+    l.iter().filter(|z| z.norm_sqr() > 1.0).count()
 }
 
 /// The locus nearest the real axis and its distance from it, relative.
@@ -188,8 +188,9 @@ pub(crate) fn margins(
     let one = C::new(1.0, 0.0);
     let worst = |l: &[C]| {
         l.iter()
-            .map(|z| ((one - z) / (one + z)).norm())
+            .map(|z| (one - z).norm_sqr() / (one + z).norm_sqr())
             .fold(0.0, f64::max)
+            .sqrt()
     };
     let (kmax, vmax) = grid.iter().enumerate().map(|(k, l)| (k, worst(l))).fold(
         (0, f64::NEG_INFINITY),

@@ -25,12 +25,10 @@ const ZERO: C = C::new(0.0, 0.0);
 /// Gaussian elimination with partial pivoting. `None` when `M` is
 /// singular.
 pub(crate) fn solve(n: usize, m: &mut [C], k: usize, r: &mut [C]) -> Option<()> {
+    let (m, r) = (&mut m[..n * n], &mut r[..n * k]);
     for col in 0..n {
-        let pivot = (col..n).max_by(|&i, &j| {
-            m[i * n + col]
-                .norm_sqr()
-                .total_cmp(&m[j * n + col].norm_sqr())
-        })?;
+        let pivot =
+            (col..n).max_by(|&i, &j| abs1(m[i * n + col]).total_cmp(&abs1(m[j * n + col])))?;
         if m[pivot * n + col] == ZERO {
             return None;
         }
@@ -42,30 +40,38 @@ pub(crate) fn solve(n: usize, m: &mut [C], k: usize, r: &mut [C]) -> Option<()> 
                 r.swap(pivot * k + j, col * k + j);
             }
         }
-        let inv = C::new(1.0, 0.0) / m[col * n + col];
-        for i in col + 1..n {
-            let f = m[i * n + col] * inv;
+        // Rows below the pivot row, eliminated with it.
+        let (top, below) = m.split_at_mut((col + 1) * n);
+        let (rtop, rbelow) = r.split_at_mut((col + 1) * k);
+        let prow = &top[col * n..];
+        let rrow = &rtop[col * k..];
+        let inv = C::new(1.0, 0.0) / prow[col];
+        for (row, rhs) in below.chunks_exact_mut(n).zip(rbelow.chunks_exact_mut(k)) {
+            let f = row[col] * inv;
             if f == ZERO {
                 continue;
             }
-            for j in col + 1..n {
-                let v = m[col * n + j];
-                m[i * n + j] -= f * v;
+            for (x, &p) in row[col + 1..].iter_mut().zip(&prow[col + 1..]) {
+                *x -= f * p;
             }
-            for j in 0..k {
-                let v = r[col * k + j];
-                r[i * k + j] -= f * v;
+            for (x, &p) in rhs.iter_mut().zip(rrow) {
+                *x -= f * p;
             }
         }
     }
     for col in (0..n).rev() {
-        let inv = C::new(1.0, 0.0) / m[col * n + col];
-        for j in 0..k {
-            let mut v = r[col * k + j];
-            for i in col + 1..n {
-                v -= m[col * n + i] * r[i * k + j];
+        let (upto, after) = r.split_at_mut((col + 1) * k);
+        let row = &m[col * n..(col + 1) * n];
+        let inv = C::new(1.0, 0.0) / row[col];
+        let target = &mut upto[col * k..];
+        for (i, solved) in after.chunks_exact(k).enumerate() {
+            let c = row[col + 1 + i];
+            for (x, &s) in target.iter_mut().zip(solved) {
+                *x -= c * s;
             }
-            r[col * k + j] = v * inv;
+        }
+        for x in target.iter_mut() {
+            *x *= inv;
         }
     }
     Some(())
