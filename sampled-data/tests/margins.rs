@@ -220,6 +220,7 @@ fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
         ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     let mut checked = 0;
+    let mut delays = 0;
     for case in 0..12 {
         let n = 2 + case % 4;
         let a = DMatrix::from_fn(n, n, |_, _| rnd());
@@ -278,12 +279,21 @@ fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
             theirs.dm
         );
         let _ = (theirs.wpc, theirs.wgc);
+        // The delay margin, from the frequency domain, against the loop
+        // delayed in the time domain (up to 100 frames of delay, where the
+        // delayed loop is still a small matrix).
+        if let Some(tau) = m.delay.filter(|t| *t < 100.0 * h) {
+            assert_delay_margin(&l, tau, &format!("case {case}"));
+            delays += 1;
+        }
         checked += 1;
     }
     assert!(
         checked >= 6,
         "only {checked} random loops were stable to check"
     );
+    assert!(delays >= 4, "only {delays} delay margins were checked");
+    eprintln!("{checked} random loops, {delays} delay margins checked");
 }
 
 #[test]
@@ -539,4 +549,97 @@ fn lifted_margins_reduce_to_the_unirate_ones_and_the_f4e_multirate_law_has_its_o
         e,
         "loop break: the law does not use input 1: its row of H is zero in every group, so there is no loop to break"
     );
+}
+
+/// The F-4E multirate law at base period `h`: decoupling every 4 frames,
+/// `delay` frames of computational delay, the thrust held `hold` frames.
+fn f4e_law_at(h: f64, delay: usize, hold: usize) -> sampled_data::multirate::MultirateLaw {
+    let law = f4e_multirate(4, None);
+    sampled_data::multirate::MultirateLaw::new(h, law.groups().to_vec(), delay)
+        .and_then(|l| l.with_input_hold(vec![1, hold]))
+        .unwrap()
+}
+
+/// The frequency-domain delay margin against the loop delayed in the time
+/// domain: stable just below it, not just above, and stable at delays
+/// well below it (the margin is the *first* delay that destabilises).
+fn assert_delay_margin(l: &BrokenLoop, tau: f64, what: &str) {
+    let rho = |t: f64| radius(&l.delayed(t).unwrap());
+    assert!(
+        rho(tau * (1.0 - 1e-6)) < 1.0 && rho(tau * (1.0 + 1e-6)) > 1.0,
+        "{what}: tau {tau}"
+    );
+    for k in 1..=4 {
+        let t = tau * k as f64 / 5.0;
+        assert!(
+            rho(t) < 1.0,
+            "{what}: unstable at {t} below the margin {tau}"
+        );
+    }
+}
+
+#[test]
+fn delay_margins_of_held_delayed_and_slow_loops_are_where_the_time_domain_loop_loses_stability() {
+    // The benchmark's law (thrust held 4 frames), both breaks; the same
+    // with a frame of computational delay (its state carries the pending
+    // inputs); and the thrust loop, whose margin is seconds: its crossover
+    // is the phugoid's 0.22 rad/s with 107 deg of phase to spare.
+    for (h, delay, input, want) in [
+        (0.0125, 0, 0, Some(0.084346)),
+        (0.0125, 1, 0, None),
+        (0.025, 0, 1, Some(8.3471)),
+    ] {
+        let l = BrokenLoop::multirate(&f4e(), &f4e_law_at(h, delay, 4), input).unwrap();
+        let tau = l.delay_margin().unwrap().unwrap();
+        eprintln!("h {h} delay {delay} input {input}: delay margin {tau}");
+        if let Some(w) = want {
+            assert!((tau - w).abs() < 1e-4 * w, "{tau} vs {w}");
+        }
+        assert_delay_margin(&l, tau, &format!("h {h} delay {delay} input {input}"));
+    }
+}
+
+#[test]
+fn a_held_input_loop_has_the_nonzero_loci_of_the_full_lifted_loop() {
+    // The thrust is held 4 frames: the lifted L repeats its rows, so one
+    // locus is all it has, the one nonzero eigenvalue of the 4 x 4 L.
+    let l = BrokenLoop::multirate(&f4e(), &f4e_law_at(0.0125, 0, 4), 1).unwrap();
+    assert_eq!(l.frames(), 4);
+    for theta in [0.01, 0.3, 1.7, 3.0] {
+        let loci = l.loci(theta).unwrap();
+        assert_eq!(loci.len(), 1);
+        let full: Vec<Complex<f64>> = l
+            .at(Complex::from_polar(1.0, theta))
+            .unwrap()
+            .eigenvalues()
+            .unwrap()
+            .iter()
+            .copied()
+            .collect();
+        let mut by_size = full.clone();
+        by_size.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+        assert!(
+            (by_size[0] - loci[0]).norm() < 1e-12 * loci[0].norm(),
+            "{theta}: {loci:?} vs {full:?}"
+        );
+        assert!(by_size[1..]
+            .iter()
+            .all(|z| z.norm() < 1e-12 * loci[0].norm()));
+    }
+    // The elevator is fed every frame: four loci, those of the full L.
+    let l = BrokenLoop::multirate(&f4e(), &f4e_law_at(0.0125, 0, 4), 0).unwrap();
+    let loci = l.loci(0.7).unwrap();
+    let full = l
+        .at(Complex::from_polar(1.0, 0.7))
+        .unwrap()
+        .eigenvalues()
+        .unwrap();
+    assert_eq!(loci.len(), 4);
+    for z in full.iter() {
+        let d = loci
+            .iter()
+            .map(|w| (w - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-12 * z.norm().max(1.0), "{z} not in {loci:?}");
+    }
 }
