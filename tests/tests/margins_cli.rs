@@ -78,10 +78,7 @@ fn the_table_is_the_cores_for_the_multirate_and_a_unirate_law_and_the_charts_are
     // phugoid's 0.22 rad/s with 107 deg to spare).
     let tau = thrust.delay.unwrap();
     assert!((tau - 8.371).abs() < 1e-3, "{tau}");
-    assert!(
-        text.contains(&format!("| {:.2} ms | pass |", tau * 1e3)),
-        "{text}"
-    );
+    assert!(text.contains("| 8.371 s | pass |"), "{text}");
     assert!(
         text.contains("one per value the input takes in a period (4 divided by the input's hold)"),
         "{text}"

@@ -71,6 +71,16 @@ fn gain_cell(g: Option<(f64, f64)>, none: &str) -> String {
     g.map_or(none.to_string(), |(db, w)| format!("{db:+.2} dB at {w:.2}"))
 }
 
+/// A delay margin in ms, or in s from a second up (a slow loop's margin
+/// is seconds).
+fn delay_cell(tau: f64) -> String {
+    if tau < 1.0 {
+        format!("{:.2} ms", tau * 1e3)
+    } else {
+        format!("{tau:.3} s")
+    }
+}
+
 /// The margins table of `breaks`, each `(name, margins)`, in markdown,
 /// judged against `gm` dB and `pm` deg.
 pub fn margins_table(breaks: &[(String, Margins)], gm: f64, pm: f64) -> String {
@@ -103,10 +113,7 @@ pub fn margins_table(breaks: &[(String, Margins)], gm: f64, pm: f64) -> String {
                 "{p:.2} deg at {w:.2}"
             )),
             m.delay
-                .map_or("none (no crossover)".to_string(), |tau| format!(
-                    "{:.2} ms",
-                    tau * 1e3
-                )),
+                .map_or("none (no crossover)".to_string(), delay_cell),
             verdict(m, gm, pm)
         );
     }
