@@ -218,6 +218,11 @@ def test_margins_agree_with_python_control_and_the_closed_loop():
     assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 - 1e-9), 0) < 1
     assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 + 1e-9), 0) > 1
     assert 0.05 < mm["delay"] < 0.2 and mm["lower_gain"] is None
+    # The thrust, held the whole period, is one value per period: one locus
+    # per frequency; its delay margin is seconds (the phugoid crossover).
+    mt = dfc.margins(F4E_A, F4E_B, h, multirate, 1, hold=[1, 4], omegas=[0.1, 1.0, 10.0])
+    assert mt["frames"] == 4 and mt["loci"].shape == (3, 1)
+    assert mt["delay"] == pytest.approx(8.3713, rel=1e-4)
     # A law that does not feed back to the input: no loop to break.
     with pytest.raises(dfc.NumericsError) as e:
         dfc.margins(F4E_A, F4E_B, h, [(1, F4E_H1, np.zeros((2, 2)))], 1)
