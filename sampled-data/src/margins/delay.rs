@@ -28,6 +28,7 @@
 //! is the loop in the time domain, to check against.
 
 use super::lifted::{Basis, Evaluator, Scratch};
+use super::search::{regula_falsi, Probe};
 use super::C;
 use crate::c2d::phi_psi;
 use crate::{DMatrix, Result};
@@ -295,7 +296,7 @@ impl<'a> DelayedLoops<'a> {
                 if best.is_some_and(|b| tau >= b) {
                     break;
                 }
-                let r = self.root(a, b, offset, turn, q, fa, fb)?;
+                let r = self.root((a, b), offset, turn, q)?;
                 let tau = q * t + r;
                 if best.is_none_or(|b| tau < b) {
                     *best = Some(tau);
@@ -307,64 +308,18 @@ impl<'a> DelayedLoops<'a> {
     }
 
     /// The `r` in `[a.r, b.r]` where `w - turn 2 pi / theta = q`, by
-    /// regula falsi (Illinois) from the bracket, each probe following the
-    /// crossover from the nearer end.
-    #[allow(clippy::too_many_arguments)]
-    fn root(
-        &mut self,
-        a: &Point,
-        b: &Point,
-        offset: f64,
-        turn: f64,
-        q: f64,
-        fa: f64,
-        fb: f64,
-    ) -> Result<f64> {
-        let (mut pa, mut pb) = (*a, *b);
-        let (mut ga, mut gb) = (fa - q, fb - q);
-        if ga == 0.0 {
-            return Ok(pa.r);
-        }
-        if gb == 0.0 {
-            return Ok(pb.r);
-        }
-        let mut last = 0i8;
-        for _ in 0..60 {
-            if (pb.r - pa.r).abs() <= 4.0 * f64::EPSILON * pb.r.max(self.h) {
-                break;
-            }
-            let mut r = pa.r + (pb.r - pa.r) * ga / (ga - gb);
-            if !(r > pa.r.min(pb.r) && r < pa.r.max(pb.r)) {
-                r = 0.5 * (pa.r + pb.r);
-            }
-            let from = if (r - pa.r).abs() <= (r - pb.r).abs() {
-                pa
-            } else {
-                pb
-            };
-            let Some(p) = self.follow(&from, r, offset)? else {
-                break;
-            };
-            let g = p.w - turn * 2.0 * PI / p.theta - q;
-            if g.abs() <= 1e-12 * q.max(1.0) {
-                return Ok(p.r);
-            }
-            if (g < 0.0) == (ga < 0.0) {
-                pa = p;
-                ga = g;
-                if last == 1 {
-                    gb *= 0.5;
-                }
-                last = 1;
-            } else {
-                pb = p;
-                gb = g;
-                if last == -1 {
-                    ga *= 0.5;
-                }
-                last = -1;
-            }
-        }
-        Ok(if ga.abs() <= gb.abs() { pa.r } else { pb.r })
+    /// regula falsi from the bracket, each probe following the crossover
+    /// from the nearer end.
+    fn root(&mut self, (a, b): (&Point, &Point), offset: f64, turn: f64, q: f64) -> Result<f64> {
+        let g = |p: &Point| p.w - turn * 2.0 * PI / p.theta - q;
+        let end = |p: &Point| Probe {
+            t: p.r,
+            g: g(p),
+            at: *p,
+        };
+        let found = regula_falsi(end(a), end(b), 1e-12 * q.max(1.0), |r, from| {
+            Ok(self.follow(from, r, offset)?.map(|p| end(&p)))
+        })?;
+        Ok(found.t)
     }
 }

@@ -6,12 +6,12 @@
 //! the unit circle for a phase margin) changes how many loci lie on one
 //! side, so the grid brackets it by that count, and the count keeps the
 //! bracket while the distance of the nearest locus to the boundary drives
-//! the refinement ([`crossing`]): no locus has to be followed from one
+//! the refinement ([`regula_falsi`]): no locus has to be followed from one
 //! point to the next.
 
 use std::f64::consts::PI;
 
-use super::search::{crossing, maximum};
+use super::search::{maximum, regula_falsi, Probe};
 use super::{DiskMargin, C};
 use crate::Result;
 
@@ -91,10 +91,15 @@ fn refine(
 ) -> Result<Option<(f64, C)>> {
     let side = count(la);
     let dist = |l: &[C]| nearest(l).map_or(f64::INFINITY, |(_, d)| d);
-    let t = crossing(a, b, dist(la), dist(lb), TOLERANCE, |t| {
+    // The distance signed by the side: the count keeps the bracket, the
+    // distance drives the steps.
+    let end = |t: f64, g: f64| Probe { t, g, at: () };
+    let found = regula_falsi(end(a, dist(la)), end(b, -dist(lb)), TOLERANCE, |t, _| {
         let l = loci(t)?;
-        Ok((count(&l) == side, dist(&l)))
+        let d = dist(&l);
+        Ok(Some(end(t, if count(&l) == side { d } else { -d })))
     })?;
+    let t = found.t;
     Ok(nearest(&loci(t)?).map(|(z, _)| (t, z)))
 }
 

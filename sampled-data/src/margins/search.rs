@@ -1,67 +1,79 @@
 //! One-dimensional searches the margins refine with: a safeguarded regula
-//! falsi for a crossing whose side and distance to the boundary are known,
-//! and golden-section search for a maximum.
+//! falsi on a bracket, and Brent's method for a maximum.
 
 use crate::Result;
 
-/// A crossing in `[a, b]`, where `probe(t)` says whether `t` is on `a`'s
-/// side and how far the nearest locus is from the boundary there. The
-/// side decides the bracket, so the crossing is never lost; the distance,
-/// signed by the side, drives a regula falsi (Illinois variant), with a
-/// bisection whenever the bracket fails to halve, so a misleading
-/// distance (another locus near the boundary) only slows it down. Ends
-/// when the distance is below `tol` or the bracket is down to the last
-/// bit; returns the point of smallest distance seen and that distance.
-pub(crate) fn crossing(
-    mut a: f64,
-    mut b: f64,
-    mut fa: f64,
-    mut fb: f64,
+/// A point of a bracketed search: where, the signed value there, and
+/// whatever the probe carries from it to the next probe.
+#[derive(Debug, Clone)]
+pub(crate) struct Probe<P> {
+    pub t: f64,
+    pub g: f64,
+    pub at: P,
+}
+
+/// A zero of `g` between `a` and `b` (values of opposite signs), by
+/// regula falsi with the Illinois modification (the end that stays has its
+/// value halved, so neither end sticks), and a bisection whenever the
+/// bracket fails to halve in three steps, so a poorly behaved `g` only
+/// slows it down. `probe(t, from)` gives the point at `t`, starting from
+/// what the nearer end carries, or `None` when there is none (the search
+/// then stops). Ends when `|g| <= tol` or the bracket is down to the last
+/// bits; returns the point of smallest `|g|` seen, ends included.
+pub(crate) fn regula_falsi<P: Clone>(
+    mut a: Probe<P>,
+    mut b: Probe<P>,
     tol: f64,
-    mut probe: impl FnMut(f64) -> Result<(bool, f64)>,
-) -> Result<f64> {
-    // fa >= 0 on a's side, fb <= 0 on the other.
-    fa = fa.abs();
-    fb = -fb.abs();
-    let mut best = if fa <= -fb { (a, fa) } else { (b, -fb) };
+    mut probe: impl FnMut(f64, &P) -> Result<Option<Probe<P>>>,
+) -> Result<Probe<P>> {
+    let mut best = if a.g.abs() <= b.g.abs() {
+        a.clone()
+    } else {
+        b.clone()
+    };
     let mut last = 0i8;
-    let mut width = b - a;
+    let mut width = (b.t - a.t).abs();
     for step in 0..200 {
-        if best.1 <= tol || b - a <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
+        let (lo, hi) = (a.t.min(b.t), a.t.max(b.t));
+        if best.g.abs() <= tol || hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
             break;
         }
-        let mut t = a + (b - a) * fa / (fa - fb);
-        // Every third step the bracket must have halved, or it is halved.
+        let mut t = a.t + (b.t - a.t) * a.g / (a.g - b.g);
         if step % 3 == 2 {
-            if b - a > 0.5 * width {
-                t = 0.5 * (a + b);
+            if hi - lo > 0.5 * width {
+                t = 0.5 * (lo + hi);
             }
-            width = b - a;
+            width = hi - lo;
         }
-        if !(t > a && t < b) {
-            t = 0.5 * (a + b);
+        if !(t > lo && t < hi) {
+            t = 0.5 * (lo + hi);
         }
-        let (same, d) = probe(t)?;
-        if d < best.1 {
-            best = (t, d);
+        let from = if (t - a.t).abs() <= (t - b.t).abs() {
+            &a.at
+        } else {
+            &b.at
+        };
+        let Some(p) = probe(t, from)? else {
+            break;
+        };
+        if p.g.abs() < best.g.abs() {
+            best = p.clone();
         }
-        if same {
-            a = t;
-            fa = d;
+        if (p.g < 0.0) == (a.g < 0.0) {
+            a = p;
             if last == 1 {
-                fb *= 0.5;
+                b.g *= 0.5;
             }
             last = 1;
         } else {
-            b = t;
-            fb = -d;
+            b = p;
             if last == -1 {
-                fa *= 0.5;
+                a.g *= 0.5;
             }
             last = -1;
         }
     }
-    Ok(best.0)
+    Ok(best)
 }
 
 /// The maximum of `f` on `[a, b]` near `x` (whose value `fx` is known),
