@@ -643,3 +643,56 @@ fn a_held_input_loop_has_the_nonzero_loci_of_the_full_lifted_loop() {
         assert!(d < 1e-12 * z.norm().max(1.0), "{z} not in {loci:?}");
     }
 }
+
+#[test]
+fn delay_margins_of_slowly_sampled_random_loops_agree_with_a_brute_force_time_domain_scan() {
+    // Random plants with fast modes sampled slowly (h up to 0.55 s), under
+    // a placed law: a fraction of a frame of delay changes the size of
+    // their loci, crossovers appear and vanish, and the frequency-domain
+    // search hands over to the time domain. Whichever answers, the margin
+    // is the first delay, on a grid of h / 32 up to 30 frames, at which
+    // the time-domain delayed loop is unstable.
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut checked = 0;
+    for case in 0..400 {
+        let n = 2 + case % 3;
+        let a = DMatrix::from_fn(n, n, |_, _| rnd() * 3.0);
+        let b = DMatrix::from_fn(n, 1, |_, _| rnd());
+        let h = 0.05 + 0.5 * (rnd() + 1.0);
+        let k = 1.0 + 3.0 * (rnd() + 1.0);
+        let poles: Vec<Complex<f64>> = (0..n)
+            .map(|i| Complex::new(-k * (1.0 + i as f64), 0.0))
+            .collect();
+        let Ok(gain) = sampled_data::design::place_poles(&a, &b, &poles) else {
+            continue;
+        };
+        let plant = Continuous::with_state_output(a, b).unwrap();
+        let Ok(l) = BrokenLoop::new(&plant, h, &gain, 0) else {
+            continue;
+        };
+        let ours = l.margins().unwrap().delay;
+        let step = h / 32.0;
+        let brute = (1..=32 * 30)
+            .map(|s| step * s as f64)
+            .find(|&t| radius(&l.delayed(t).unwrap()) >= 1.0);
+        match (ours, brute) {
+            (Some(d), Some(f)) => assert!(
+                d <= f + 1e-12 && d > f - step - 1e-12,
+                "case {case}: {d} vs the scan's {f}"
+            ),
+            (Some(d), None) => {
+                assert!(d > 30.0 * h - step, "case {case}: {d} not seen by the scan")
+            }
+            (None, Some(f)) => panic!("case {case}: no margin, the scan finds {f}"),
+            (None, None) => {}
+        }
+        checked += 1;
+    }
+    assert!(checked >= 30, "only {checked} loops were stable to check");
+}

@@ -5,8 +5,9 @@
 
 use std::f64::consts::PI;
 
-use super::delay::DelayedLoops;
+use super::delay::{Answer, DelayedLoops};
 use super::lifted::{Basis, Evaluator, Scratch};
+use super::search::{regula_falsi, Probe};
 use super::{check_frequencies, loci, transfer, Margins, C};
 use crate::c2d::phi_psi;
 use crate::linalg::{check_finite, check_period, check_shape};
@@ -60,6 +61,10 @@ pub struct BrokenLoop {
     basis: Basis,
     reduced: Evaluator,
 }
+
+/// How far the time-domain check of a delay margin looks when the
+/// frequency domain found no critical delay, in base periods.
+pub const DELAY_SCAN_FRAMES: usize = 40;
 
 /// An input that does not exist cannot be broken.
 fn check_input(input: usize, inputs: usize) -> Result<()> {
@@ -298,7 +303,7 @@ impl BrokenLoop {
             lower_gain: l.lower_gain,
             phase: l.phase,
             disk: l.disk,
-            delay: self.delayed_loops().margin(&l.crossovers)?,
+            delay: self.delay_from(&l.crossovers)?,
         })
     }
 
@@ -415,12 +420,59 @@ impl BrokenLoop {
     }
 
     /// The smallest extra delay (s) of the plant input that makes the
-    /// loop unstable, or `None` when no locus reaches the unit circle (no
-    /// delay then destabilises it): found in the frequency domain, see
-    /// [`crate::margins`]. [`BrokenLoop::delayed`] is the same loop in the
-    /// time domain.
+    /// loop unstable: found in the frequency domain, or checked in the time
+    /// domain where the loop is far from what that search assumes (see
+    /// [`crate::margins`] and [`Margins::delay`] for what `None` means).
     pub fn delay_margin(&self) -> Result<Option<f64>> {
-        let crossovers = self.loci_margins()?.crossovers;
-        self.delayed_loops().margin(&crossovers)
+        self.delay_from(&self.loci_margins()?.crossovers)
+    }
+
+    /// The delay margin from the loop's gain crossovers: the frequency
+    /// domain's answer, checked in the time domain where the loop is far
+    /// from what that search assumes.
+    fn delay_from(&self, crossovers: &[(f64, C)]) -> Result<Option<f64>> {
+        match self.delayed_loops().margin(crossovers)? {
+            Answer::Sure(tau) => Ok(tau),
+            Answer::Unsure(tau) => self.delay_scan(tau),
+        }
+    }
+
+    /// The delay margin in the time domain: the delayed loop's spectral
+    /// radius in steps of a sixteenth of a base period up to `found` (a
+    /// critical delay the frequency domain found) but no further than
+    /// [`DELAY_SCAN_FRAMES`] base periods, then the crossing of 1 refined.
+    /// The loops that need it are sampled slowly beside their own dynamics,
+    /// so that a fraction of a frame of delay changes the size of their
+    /// loci, not only the phase; the scan is exact to its step, as the
+    /// frequency-domain search is to its assumption. Returns the first
+    /// delay that destabilises the loop, or `found` when none comes before
+    /// it.
+    fn delay_scan(&self, found: Option<f64>) -> Result<Option<f64>> {
+        let h = self.law.base_period();
+        // The delayed loop grows a state per frame of delay, so the scan
+        // stops at DELAY_SCAN_FRAMES whatever the frequency domain found.
+        let horizon = h * DELAY_SCAN_FRAMES as f64;
+        let limit = found.map_or(horizon, |f| f.min(horizon));
+        let splits: Vec<_> = (0..16)
+            .map(|k| self.split(h * k as f64 / 16.0))
+            .collect::<Result<_>>()?;
+        let radius = |t: f64| spectral_radius(&self.delayed(t)?, "the delayed loop");
+        for step in 1.. {
+            let b = h * step as f64 / 16.0;
+            if b >= limit {
+                break;
+            }
+            let delayed = self.delayed_by(step / 16, &splits[step % 16])?;
+            if spectral_radius(&delayed, "the delayed loop")? >= 1.0 {
+                let a = h * (step - 1) as f64 / 16.0;
+                let end = |t: f64, g: f64| Probe { t, g, at: () };
+                let g = |t: f64| -> Result<f64> { Ok(radius(t)? - 1.0) };
+                let root = regula_falsi(end(a, g(a)?), end(b, g(b)?), 0.0, |t, _| {
+                    Ok(Some(end(t, g(t)?)))
+                })?;
+                return Ok(Some(root.t));
+            }
+        }
+        Ok(found)
     }
 }

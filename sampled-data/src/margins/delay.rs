@@ -21,11 +21,16 @@
 //! `r`, the frame split into the parts held from two frames.
 //!
 //! What it assumes: the gain crossovers of the delayed loop are those of
-//! the undelayed loop moved, not new ones. Delay changes the loci's phase
-//! far more than their size (a pure delay would change only the phase),
-//! so a crossover appears only where a locus peaks at almost exactly 1,
-//! a loop no margin check would pass anyway. [`super::BrokenLoop::delayed`]
-//! is the loop in the time domain, to check against.
+//! the undelayed loop moved, not new ones. A pure delay changes the loci's
+//! phase and not their size, and a loop sampled fast beside its dynamics
+//! is close to that, so a crossover could appear only where a locus peaks
+//! at almost exactly 1. The search measures how far the loop is from the
+//! assumption: how much `|lambda|` changes at a crossover's frequency from
+//! one step of delay to the next (the drift), and whether a crossover was
+//! lost on the way round (a turning point, or a locus grazing the unit
+//! circle). Past [`DRIFT_LIMIT`], or with a crossover lost, its answer is
+//! [`Answer::Unsure`] and the caller checks it in the time domain
+//! ([`super::BrokenLoop::delayed`]).
 
 use super::lifted::{Basis, Evaluator, Scratch};
 use super::search::{regula_falsi, Probe};
@@ -45,7 +50,30 @@ pub(crate) struct DelayedLoops<'a> {
     /// `G(h - d)` at the steps' fractions `d = j h / steps`, computed once
     /// for every crossover and frame.
     splits: Vec<Vec<f64>>,
+    /// The largest change of `|lambda|` at a crossover's frequency from
+    /// one step of delay to the next: how far the loop is from a pure
+    /// delay's, which changes the phase alone.
+    drift: f64,
+    /// Whether a crossover was lost on the way round.
+    lost: bool,
 }
+
+/// The answer of the frequency-domain search.
+pub(crate) enum Answer {
+    /// The margin (`None`: no crossover, no delay destabilises).
+    Sure(Option<f64>),
+    /// The loop is far from the assumption the search makes (a crossover
+    /// lost, or the loci's size changing with a fraction of a frame of
+    /// delay): the smallest critical delay found, for the caller to check
+    /// in the time domain.
+    Unsure(Option<f64>),
+}
+
+/// The drift of `|lambda|` per step beyond which the loop is not treated
+/// as near a pure delay. The F-4E laws drift 0.0007 (5.2 ms) to 0.015
+/// (25 ms); random plants sampled slowly beside their fastest modes drift
+/// 0.3 and lose crossovers within a step.
+const DRIFT_LIMIT: f64 = 0.05;
 
 /// A crossover followed in `r`: where it is, its locus, the whole periods
 /// of delay its phase needs, unwrapped, and the slope of `|lambda|` in
@@ -88,6 +116,8 @@ impl<'a> DelayedLoops<'a> {
             h,
             scratch: Scratch::default(),
             splits: Vec::new(),
+            drift: 0.0,
+            lost: false,
         }
     }
 
@@ -152,6 +182,7 @@ impl<'a> DelayedLoops<'a> {
         };
         let clamp = |t: f64| t.clamp(1e-12, PI);
         let (mut t0, (mut f0, z0)) = (theta, probe(theta, guess)?);
+        self.drift = self.drift.max(f0.abs());
         if f0.abs() <= tol {
             return Ok(Some((t0, z0, slope)));
         }
@@ -223,7 +254,7 @@ impl<'a> DelayedLoops<'a> {
 
     /// The smallest delay (s) at which the loop with gain crossovers
     /// `crossovers` (`theta`, locus) is critical; `None` without any.
-    pub(crate) fn margin(&mut self, crossovers: &[(f64, C)]) -> Result<Option<f64>> {
+    pub(crate) fn margin(&mut self, crossovers: &[(f64, C)]) -> Result<Answer> {
         let rho = self.basis.frames();
         let per_frame = steps(rho);
         if self.splits.is_empty() {
@@ -235,6 +266,7 @@ impl<'a> DelayedLoops<'a> {
                 .collect::<Result<_>>()?;
         }
         let n = rho * per_frame;
+        let t = self.period();
         let mut best: Option<f64> = None;
         for &(theta, locus) in crossovers {
             // w(0) in [0, 2 pi / theta): the fewest whole periods whose
@@ -248,30 +280,74 @@ impl<'a> DelayedLoops<'a> {
                 w: (raw - offset) / theta,
                 slope: f64::NAN,
             };
-            let mut prev = start;
-            for k in 1..=n {
-                // At r = T the loop is the undelayed one a period later:
-                // the last step ends just short of it.
-                let (m, j) = if k == n {
-                    (rho - 1, per_frame)
-                } else {
-                    (k / per_frame, k % per_frame)
-                };
-                let r = self.h * (m as f64 + j as f64 / per_frame as f64);
-                let ev = if j == per_frame {
-                    self.split(m, &vec![0.0; self.psi_j.len()])
-                } else {
-                    self.split(m, &self.splits[j].clone())
-                };
-                let next = self.follow_in(&ev, &prev, r, offset, STEP_TOLERANCE)?;
-                let Some(next) = next else {
-                    break;
-                };
-                self.solutions(&prev, &next, offset, &mut best)?;
-                prev = next;
-            }
+            // Forward from no delay. Where the crossover cannot be followed
+            // (it merges with another, or with its mirror image at theta =
+            // pi, as the delay grows), backward from a delay of one period,
+            // where it is the same crossover a period later (`L_T = Z^-1
+            // L_0`), as far as it goes. Between the two it does not exist,
+            // so there is no critical delay of it there.
+            let Some(reached) = self.sweep((0, start), 1..=n, offset, &mut best)? else {
+                continue;
+            };
+            self.lost = true;
+            let end = Point {
+                r: t,
+                theta,
+                locus: locus * C::from_polar(1.0, -theta),
+                w: start.w - 1.0,
+                slope: f64::NAN,
+            };
+            self.sweep((n, end), (reached..n).rev(), offset, &mut best)?;
         }
-        Ok(best)
+        Ok(if self.lost || self.drift > DRIFT_LIMIT {
+            Answer::Unsure(best)
+        } else {
+            Answer::Sure(best)
+        })
+    }
+
+    /// Step `k` of `0..=n` round one period: the delay and the loop
+    /// delayed by it. Step `n` is a whole period, the frame's input all from
+    /// the value a period old.
+    fn step(&self, k: usize) -> (f64, Evaluator) {
+        let rho = self.basis.frames();
+        let per_frame = self.splits.len();
+        let (m, j) = if k == rho * per_frame {
+            (rho - 1, per_frame)
+        } else {
+            (k / per_frame, k % per_frame)
+        };
+        let r = self.h * (m as f64 + j as f64 / per_frame as f64);
+        let ev = match self.splits.get(j) {
+            Some(g) => self.split(m, g),
+            None => self.split(m, &vec![0.0; self.psi_j.len()]),
+        };
+        (r, ev)
+    }
+
+    /// Follows a crossover from `from` (at step `start`) through the steps
+    /// `ks`, collecting the critical delays between them into `best`:
+    /// `None` when it got through, else the last step reached (where the
+    /// crossover was lost).
+    fn sweep(
+        &mut self,
+        (start, from): (usize, Point),
+        ks: impl Iterator<Item = usize>,
+        offset: f64,
+        best: &mut Option<f64>,
+    ) -> Result<Option<usize>> {
+        let mut prev = from;
+        let mut reached = start;
+        for k in ks {
+            let (r, ev) = self.step(k);
+            let Some(next) = self.follow_in(&ev, &prev, r, offset, STEP_TOLERANCE)? else {
+                return Ok(Some(reached));
+            };
+            self.solutions(&prev, &next, offset, best)?;
+            prev = next;
+            reached = k;
+        }
+        Ok(None)
     }
 
     /// Every whole number of periods `q >= 0` that `w` (or `w` one phase

@@ -53,10 +53,15 @@
 //!   input (the held staircase arrives `tau` later) that makes the loop
 //!   unstable, exactly: in the frequency domain, each gain crossover
 //!   followed as the delay's fraction of a program period goes round once,
-//!   whole periods being the phase factor `Z^-q` (the `delay` module says how and
-//!   what it assumes); [`BrokenLoop::delayed`] is the delayed loop in the
-//!   time domain (the fractional delay discretised exactly, the state
-//!   carrying the values in flight), to check it against.
+//!   whole periods being the phase factor `Z^-q` (the `delay` module says
+//!   how and what it assumes). A loop far from that assumption (sampled
+//!   slowly beside its own dynamics, so that a fraction of a frame of delay
+//!   changes the size of its loci) is checked in the time domain instead:
+//!   [`BrokenLoop::delayed`], the fractional delay discretised exactly,
+//!   the state carrying the values in flight, scanned in sixteenths of a
+//!   base period up to the critical delay the frequency domain found, but
+//!   no further than [`DELAY_SCAN_FRAMES`] base periods (beyond them the
+//!   frequency domain's delay stands).
 //!
 //! Crossings are found on a grid of the half circle, bracketed by the
 //! number of loci above the real axis (or outside the unit circle), which
@@ -79,7 +84,7 @@ mod loci;
 mod search;
 mod small;
 
-pub use broken::BrokenLoop;
+pub use broken::{BrokenLoop, DELAY_SCAN_FRAMES};
 
 type C = Complex<f64>;
 
@@ -192,8 +197,10 @@ pub struct Margins {
     pub phase: Option<(f64, f64)>,
     /// The symmetric disk margin.
     pub disk: DiskMargin,
-    /// The delay margin, s (`None`: no locus reaches the unit circle, so no
-    /// delay destabilises the loop).
+    /// The delay margin, s. `None`: no locus reaches the unit circle, so
+    /// no delay destabilises the loop; or, for a loop checked in the time
+    /// domain (see the module documentation), none within
+    /// [`DELAY_SCAN_FRAMES`] base periods.
     pub delay: Option<f64>,
 }
 
