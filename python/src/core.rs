@@ -188,7 +188,9 @@ fn plant_and_law(
 /// `upper_gain` and `lower_gain` (`(dB, rad/s)` or None), `phase`
 /// (`(deg, rad/s)` or None), `disk_alpha`, `disk_frequency`,
 /// `disk_gains` (low, high), `disk_phase` (deg), `delay` (s, or None
-/// when no locus reaches the unit circle), `frames` and `period`; with
+/// when none is found: no locus reaches the unit circle, or, for a loop
+/// checked in the time domain, none within 40 base periods), `frames` and
+/// `period`; with
 /// `omegas`, also `loci`: the characteristic loci at each frequency
 /// (complex, frequencies x values the input takes per period: frames
 /// divided by the input's hold).

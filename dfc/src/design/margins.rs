@@ -112,8 +112,7 @@ pub fn margins_table(breaks: &[(String, Margins)], gm: f64, pm: f64) -> String {
             m.phase.map_or("no crossover".to_string(), |(p, w)| format!(
                 "{p:.2} deg at {w:.2}"
             )),
-            m.delay
-                .map_or("none (no crossover)".to_string(), delay_cell),
+            m.delay.map_or("none found".to_string(), delay_cell),
             verdict(m, gm, pm)
         );
     }
