@@ -113,6 +113,15 @@ fn grid(h: f64, n: usize) -> Vec<f64> {
     w
 }
 
+/// A deterministic pseudo-random number in [-1, 1) (an LCG), so that the
+/// random loops are the same in every run.
+fn uniform(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+}
+
 /// The largest eigenvalue modulus of a loop's transition matrix.
 fn radius(m: &DMatrix<f64>) -> f64 {
     eigenvalues(m, "the loop")
@@ -213,12 +222,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
 fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
     // Deterministic pseudo-random plants, stabilised by a placed law.
     let mut seed = 12345u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rnd = || uniform(&mut seed);
     let mut checked = 0;
     let mut delays = 0;
     for case in 0..12 {
@@ -653,12 +657,7 @@ fn delay_margins_of_slowly_sampled_random_loops_agree_with_a_brute_force_time_do
     // is the first delay, on a grid of h / 32 up to 30 frames, at which
     // the time-domain delayed loop is unstable.
     let mut seed = 99u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rnd = || uniform(&mut seed);
     let mut checked = 0;
     for case in 0..400 {
         let n = 2 + case % 3;
