@@ -211,6 +211,23 @@ fn bad_breaks_laws_and_grids_are_refused_with_a_message() {
         bad(&["design", "margins", "--pm", "200", "--out", out]),
         "error: --pm 200: give a phase margin from 0 to 180 deg\n"
     );
+    // A plant whose output depends directly on an input: its outputs are
+    // not the states a state-feedback law feeds back.
+    let mut feedthrough = fmu_plant::config::PlantConfig {
+        name: "Feedthrough".into(),
+        ..fmu_plant::config::PlantConfig::default()
+    };
+    feedthrough.d[2][0] = 0.5;
+    let (output, input) = (
+        feedthrough.outputs[2].name.clone(),
+        feedthrough.inputs[0].name.clone(),
+    );
+    let path = dir.join("feedthrough.toml");
+    std::fs::write(&path, feedthrough.to_toml()).unwrap();
+    assert_eq!(
+        bad(&["design", "margins", path.to_str().unwrap(), "--out", out]),
+        format!("error: the plant 'Feedthrough' has D != 0 (output '{output}' depends directly on input '{input}'): a state-feedback law needs measurements y = C x\n")
+    );
     assert!(
         !std::path::Path::new(out).exists(),
         "no charts for refused runs"

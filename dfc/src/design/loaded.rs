@@ -59,8 +59,15 @@ pub fn load_law(
     let base = cfg.base_period;
     // Law outputs drive plant inputs of the same name; measurements are
     // plant outputs (y = C x + D u with D = 0 needed for state feedback).
-    if sys.d().iter().any(|v| *v != 0.0) {
-        return Err("the plant has D != 0: the w-plane law analysis needs y = C x".to_string());
+    let d = sys.d();
+    if let Some((i, j)) = (0..d.nrows())
+        .flat_map(|i| (0..d.ncols()).map(move |j| (i, j)))
+        .find(|&(i, j)| d[(i, j)] != 0.0)
+    {
+        return Err(format!(
+            "the plant '{}' has D != 0 (output '{}' depends directly on input '{}'): a state-feedback law needs measurements y = C x",
+            plant.config.name, outputs[i], inputs[j]
+        ));
     }
     let out_to_input: Vec<usize> = cfg
         .outputs
