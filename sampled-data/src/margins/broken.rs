@@ -240,7 +240,8 @@ impl BrokenLoop {
         Ok(s.loci)
     }
 
-    /// The loci at `Z = e^{j w T}` for each `w` (rad/s, `0 <= w <= pi/T`).
+    /// The loci at `Z = e^{j w T}` for each `w` (rad/s, `0 <= w <= pi/T`),
+    /// as [`BrokenLoop::loci`] gives them.
     pub fn response(&self, omegas: &[f64]) -> Result<Vec<Vec<C>>> {
         let t = self.period();
         check_frequencies(omegas, Some(PI / t))?;

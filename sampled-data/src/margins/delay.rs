@@ -130,7 +130,11 @@ impl<'a> DelayedLoops<'a> {
         let rho = self.basis.frames();
         let m = ((r / self.h).floor() as usize).min(rho - 1);
         let d = (r - m as f64 * self.h).clamp(0.0, self.h);
-        let g_new = if d > 0.0 {
+        // A delay a rounding short of the period's end is all of the older
+        // value; none of the frame is from the newer.
+        let g_new = if d >= self.h {
+            vec![0.0; self.psi_j.len()]
+        } else if d > 0.0 {
             self.part_held(d)?
         } else {
             self.psi_j.clone()
