@@ -43,9 +43,8 @@ use crate::{Continuous, DMatrix, Error, Result};
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct BrokenLoop {
-    a: DMatrix<f64>,
+    /// The realisation's `B` and `D` (its `A` and `C` are the basis').
     b: DMatrix<f64>,
-    c: DMatrix<f64>,
     d: DMatrix<f64>,
     plant: Continuous,
     law: MultirateLaw,
@@ -186,9 +185,7 @@ impl BrokenLoop {
         };
         let none = vec![0.0; n];
         let l = BrokenLoop {
-            a: basis.a.clone(),
             b: combine(&basis.b),
-            c: basis.c.clone(),
             d: combine(&basis.d),
             plant: plant.clone(),
             law: law.clone(),
@@ -206,7 +203,7 @@ impl BrokenLoop {
     /// The return ratio's realisation `(A, B, C, D)` over one program
     /// period. For a unirate law `A = A_o`, `B = psi_j`, `C = h_j`, `D = 0`.
     pub fn realization(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>) {
-        (&self.a, &self.b, &self.c, &self.d)
+        (&self.basis.a, &self.b, &self.basis.c, &self.d)
     }
 
     /// The program period `T`, s (the sampling period for a unirate law).
@@ -226,7 +223,7 @@ impl BrokenLoop {
 
     /// `L(Z)`, `rho x rho`.
     pub fn at(&self, z: C) -> Result<DMatrix<C>> {
-        transfer(&self.a, &self.b, &self.c, &self.d, z)
+        transfer(&self.basis.a, &self.b, &self.basis.c, &self.d, z)
     }
 
     /// The characteristic loci at `Z = e^{j theta}`, in no particular
@@ -245,14 +242,7 @@ impl BrokenLoop {
     pub fn response(&self, omegas: &[f64]) -> Result<Vec<Vec<C>>> {
         let t = self.period();
         check_frequencies(omegas, Some(PI / t))?;
-        let mut s = Scratch::default();
-        omegas
-            .iter()
-            .map(|&w| {
-                self.reduced.loci(C::from_polar(1.0, w * t), &mut s)?;
-                Ok(s.loci.clone())
-            })
-            .collect()
+        omegas.iter().map(|&w| self.loci(w * t)).collect()
     }
 
     /// The response of the continuous loop the law stands for, broken at
@@ -285,10 +275,10 @@ impl BrokenLoop {
         let ret = DMatrix::<f64>::identity(rho, rho) + &self.d * k;
         // D is strictly lower triangular (a frame's output depends on
         // earlier frames' inputs only), so I + k D is always invertible.
-        let solved = ret.lu().solve(&self.c).ok_or_else(|| {
+        let solved = ret.lu().solve(&self.basis.c).ok_or_else(|| {
             Error::singular("the broken loop", format!("I + k D is singular at k = {k}"))
         })?;
-        Ok(&self.a - &self.b * solved * k)
+        Ok(&self.basis.a - &self.b * solved * k)
     }
 
     /// The spectral radius of [`BrokenLoop::closed`].
