@@ -64,23 +64,24 @@ def margins_grid():
     return out
 
 
-def main():
-    if "--margins" in sys.argv:
-        margins_grid()
-        best = float("inf")
-        for _ in range(5):
-            start = time.perf_counter()
-            margins_grid()
-            best = min(best, time.perf_counter() - start)
-        print(f"python-control margins, unirate F-4E law, 2 breaks x 100 periods: {best * 1e3:.1f} ms")
-        return
-    grid()
+def best_of_5(run):
+    """The fastest of five runs after a warm-up, in ms."""
+    run()
     best = float("inf")
     for _ in range(5):
         start = time.perf_counter()
-        grid()
+        run()
         best = min(best, time.perf_counter() - start)
-    print(f"python-control root locus, 100 periods x 200 gains: {best * 1e3:.1f} ms")
+    return best * 1e3
+
+
+def main():
+    if "--margins" in sys.argv:
+        ms = best_of_5(margins_grid)
+        print(f"python-control margins, unirate F-4E law, 2 breaks x 100 periods: {ms:.1f} ms")
+        return
+    ms = best_of_5(grid)
+    print(f"python-control root locus, 100 periods x 200 gains: {ms:.1f} ms")
 
 
 if __name__ == "__main__":
