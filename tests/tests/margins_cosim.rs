@@ -96,14 +96,16 @@ fn simulate(
     )
 }
 
-#[test]
-fn the_loop_settles_just_inside_the_gain_margin_and_not_just_outside() {
+/// The core's F-4E multirate law broken at the elevator.
+fn elevator_break() -> BrokenLoop {
     let (a, b) = f4e_matrices();
     let plant = Continuous::with_state_output(a, b).unwrap();
-    let margins = BrokenLoop::multirate(&plant, &f4e_core_law(0), 0)
-        .unwrap()
-        .margins()
-        .unwrap();
+    BrokenLoop::multirate(&plant, &f4e_core_law(0), 0).unwrap()
+}
+
+#[test]
+fn the_loop_settles_just_inside_the_gain_margin_and_not_just_outside() {
+    let margins = elevator_break().margins().unwrap();
     let (upper, _) = margins.upper_gain.expect("an upper gain margin");
     let gm = 10f64.powf(upper / 20.0);
     assert!(gm > 2.0, "GM {gm}");
@@ -199,10 +201,7 @@ fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
 
 #[test]
 fn the_loop_settles_just_inside_the_delay_margin_and_not_just_outside() {
-    let (a, b) = f4e_matrices();
-    let plant = Continuous::with_state_output(a, b).unwrap();
-    let tau = BrokenLoop::multirate(&plant, &f4e_core_law(0), 0)
-        .unwrap()
+    let tau = elevator_break()
         .delay_margin()
         .unwrap()
         .expect("a delay margin");
