@@ -72,20 +72,17 @@ pub const PLANT_STEP: f64 = 0.0005;
 /// Packages every FMU variant the case study runs into `out_dir`:
 /// `Aircraft.fmu`, `Law_<law>.fmu` and `ADC_<law>_<bits>.fmu` /
 /// `DAC_<law>_<bits>.fmu` (bits `ideal`, 8, 10, 12), from the cdylibs in
-/// `binary_dir`.
-pub fn package(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
+/// `binaries` (every platform given).
+pub fn package(
+    binaries: &packaging::Binaries,
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PackageError> {
     let io = |what: String, source: std::io::Error| PackageError::Io { what, source };
     use fmu_controller::config::ControllerConfig;
     use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
     let tmp = out_dir.join("configs");
     std::fs::create_dir_all(&tmp).map_err(|e| io(format!("creating {}", tmp.display()), e))?;
-    let mut out = vec![packaging::package_plant(
-        None,
-        None,
-        &binary_dir.join("libfmu_plant_export.so"),
-        out_dir,
-    )?];
-    let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
+    let mut out = vec![packaging::package_plant(None, None, binaries, out_dir)?];
     for Law {
         name: law,
         base,
@@ -108,7 +105,7 @@ pub fn package(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, Packag
         out.push(packaging::package_controller(
             Some(&path),
             None,
-            &binary_dir.join("libfmu_controller_export.so"),
+            binaries,
             out_dir,
         )?);
         for bits in BITS {
@@ -129,7 +126,7 @@ pub fn package(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, Packag
                     Some(&path),
                     ZohConfig::adc(),
                     None,
-                    &q,
+                    binaries,
                     out_dir,
                 )?);
             }

@@ -5,11 +5,20 @@
 //! An FMU here is a generic binary (the crate's cdylib, whose behaviour is
 //! set by a configuration) plus the description generated from that
 //! configuration by the same code the binary runs at fmi2Instantiate. This
-//! crate writes the archive: `modelDescription.xml`,
-//! `binaries/linux64/<modelIdentifier>.so`, `resources/config.toml` and
+//! crate writes the archive: `modelDescription.xml`, one binary per
+//! platform it is given (`binaries/linux64/<modelIdentifier>.so`,
+//! `binaries/win64/<modelIdentifier>.dll`, ...: [`platform`] is the one
+//! place that knows these names), `resources/config.toml` and
 //! `documentation/index.html`. Everything is validated before a byte is
 //! written, and the archive is written to a temporary file renamed into
 //! place at the end, so a failure never leaves a partial `.fmu` behind.
+//! [`merge`] assembles multi-platform FMUs and SSPs from per-platform
+//! packagings made on other machines (a macOS runner's darwin64 build).
+
+pub mod merge;
+pub mod platform;
+
+pub use platform::{Binaries, Export, Platform};
 
 pub use fmu_zoh_quantiser::config::ZohConfig as QuantiserConfig;
 
@@ -48,29 +57,19 @@ fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> PackageError {
     move |source| PackageError::Io { what, source }
 }
 
-/// The platform folder of the binaries in an FMU.
-pub const PLATFORM: &str = "linux64";
-
-/// Writes an `.fmu` archive at `out` (atomically: temporary file, then
-/// rename).
-pub fn write_fmu(
+/// Writes a zip archive at `out` atomically (a temporary file beside it,
+/// renamed at the end; removed on failure): `fill` adds the entries, each
+/// deflated.
+pub(crate) fn write_archive(
     out: &Path,
-    description: &ModelDescription,
-    binary: &Path,
-    resources: &[(&str, Vec<u8>)],
-    documentation: &str,
+    fill: impl FnOnce(
+        &mut dyn FnMut(&str, &[u8]) -> Result<(), PackageError>,
+    ) -> Result<(), PackageError>,
 ) -> Result<(), PackageError> {
-    let id = description
-        .co_simulation
-        .as_ref()
-        .map(|c| c.model_identifier.clone())
-        .unwrap_or_else(|| description.model_name.clone());
-    let so = std::fs::read(binary)
-        .map_err(io(format!("reading the FMU binary {}", binary.display())))?;
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(io(format!("creating {}", dir.display())))?;
     }
-    let tmp = out.with_extension(format!("fmu.tmp{}", std::process::id()));
+    let tmp = out.with_extension(format!("tmp{}", std::process::id()));
     let result = (|| {
         let file =
             std::fs::File::create(&tmp).map_err(io(format!("creating {}", tmp.display())))?;
@@ -81,17 +80,13 @@ pub fn write_fmu(
             what: out.display().to_string(),
             source,
         };
-        let mut add = |name: &str, bytes: &[u8]| -> Result<(), PackageError> {
-            zip.start_file(name, opts).map_err(zerr)?;
-            zip.write_all(bytes)
-                .map_err(io(format!("writing {name} into {}", out.display())))
-        };
-        add("modelDescription.xml", description.to_xml().as_bytes())?;
-        add(&format!("binaries/{PLATFORM}/{id}.so"), &so)?;
-        for (name, bytes) in resources {
-            add(&format!("resources/{name}"), bytes)?;
-        }
-        add("documentation/index.html", documentation.as_bytes())?;
+        fill(
+            &mut |name: &str, bytes: &[u8]| -> Result<(), PackageError> {
+                zip.start_file(name, opts).map_err(zerr)?;
+                zip.write_all(bytes)
+                    .map_err(io(format!("writing {name} into {}", out.display())))
+            },
+        )?;
         zip.finish().map_err(zerr)?;
         std::fs::rename(&tmp, out).map_err(io(format!("moving the archive to {}", out.display())))
     })();
@@ -99,6 +94,47 @@ pub fn write_fmu(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Writes an `.fmu` archive at `out` (atomically: temporary file, then
+/// rename) with one binary per entry of `binaries` (a platform and the
+/// cdylib built for it).
+pub fn write_fmu(
+    out: &Path,
+    description: &ModelDescription,
+    binaries: &[(Platform, PathBuf)],
+    resources: &[(&str, Vec<u8>)],
+    documentation: &str,
+) -> Result<(), PackageError> {
+    let id = description
+        .co_simulation
+        .as_ref()
+        .map(|c| c.model_identifier.clone())
+        .unwrap_or_else(|| description.model_name.clone());
+    if binaries.is_empty() {
+        return Err(PackageError::Config(format!(
+            "{}: no binary given for {id} (at least one platform is needed)",
+            out.display()
+        )));
+    }
+    let mut built = Vec::new();
+    for (platform, path) in binaries {
+        let bytes = std::fs::read(path).map_err(io(format!(
+            "reading the {platform} binary of {id}, {}",
+            path.display()
+        )))?;
+        built.push((platform.entry(&id), bytes));
+    }
+    write_archive(out, |add| {
+        add("modelDescription.xml", description.to_xml().as_bytes())?;
+        for (entry, bytes) in &built {
+            add(entry, bytes)?;
+        }
+        for (name, bytes) in resources {
+            add(&format!("resources/{name}"), bytes)?;
+        }
+        add("documentation/index.html", documentation.as_bytes())
+    })
 }
 
 fn html_escape(s: &str) -> String {
@@ -274,7 +310,7 @@ pub fn rebuild_as<C: Packable>(
     fmu: &Path,
     file: &str,
     text: &str,
-    binary: &Path,
+    binaries: &[(Platform, PathBuf)],
     out: &Path,
 ) -> Result<bool, PackageError> {
     let Ok(cfg) = C::parse(file, text) else {
@@ -285,7 +321,7 @@ pub fn rebuild_as<C: Packable>(
     write_fmu(
         out,
         &description,
-        binary,
+        binaries,
         &[("config.toml", cfg.to_toml().into_bytes())],
         &docs,
     )
@@ -306,13 +342,13 @@ pub fn rebuild(
     fmu: &Path,
     file: &str,
     text: &str,
-    binary: &Path,
+    binaries: &[(Platform, PathBuf)],
     out: &Path,
 ) -> Result<(), PackageError> {
-    if rebuild_as::<QuantiserConfig>(fmu, file, text, binary, out)?
-        || rebuild_as::<fmu_controller::config::ControllerConfig>(fmu, file, text, binary, out)?
-        || rebuild_as::<fmu_plant::config::PlantConfig>(fmu, file, text, binary, out)?
-        || rebuild_as::<fmu_stimulus::config::StimulusConfig>(fmu, file, text, binary, out)?
+    if rebuild_as::<QuantiserConfig>(fmu, file, text, binaries, out)?
+        || rebuild_as::<fmu_controller::config::ControllerConfig>(fmu, file, text, binaries, out)?
+        || rebuild_as::<fmu_plant::config::PlantConfig>(fmu, file, text, binaries, out)?
+        || rebuild_as::<fmu_stimulus::config::StimulusConfig>(fmu, file, text, binaries, out)?
     {
         return Ok(());
     }
@@ -335,14 +371,14 @@ pub fn rebuild(
 }
 
 /// Packages one FMU: the configuration from `config` (a TOML file) or
-/// `default`, renamed to `name` if given, with the cdylib at `binary`, into
-/// `out_dir/<name>.fmu`. Everything is validated before anything is
-/// written. Returns the archive's path.
+/// `default`, renamed to `name` if given, with the cdylib of each platform
+/// in `binaries`, into `out_dir/<name>.fmu`. Everything is validated before
+/// anything is written. Returns the archive's path.
 pub fn package<C: Packable>(
     config: Option<&Path>,
     default: C,
     name: Option<&str>,
-    binary: &Path,
+    binaries: &[(Platform, PathBuf)],
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
     let (mut cfg, file) = match config {
@@ -361,7 +397,7 @@ pub fn package<C: Packable>(
     write_fmu(
         &out,
         &description,
-        binary,
+        binaries,
         &[("config.toml", cfg.to_toml().into_bytes())],
         &docs,
     )?;
@@ -372,14 +408,14 @@ pub fn package<C: Packable>(
 pub fn package_plant(
     config: Option<&Path>,
     name: Option<&str>,
-    binary: &Path,
+    binaries: &Binaries,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
     package(
         config,
         fmu_plant::config::PlantConfig::default(),
         name,
-        binary,
+        &binaries.of(Export::Plant),
         out_dir,
     )
 }
@@ -390,24 +426,30 @@ pub fn package_quantiser(
     config: Option<&Path>,
     default: fmu_zoh_quantiser::config::ZohConfig,
     name: Option<&str>,
-    binary: &Path,
+    binaries: &Binaries,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    package(config, default, name, binary, out_dir)
+    package(
+        config,
+        default,
+        name,
+        &binaries.of(Export::Quantiser),
+        out_dir,
+    )
 }
 
 /// [`package`] for a MultirateController (default: the F-4E law).
 pub fn package_controller(
     config: Option<&Path>,
     name: Option<&str>,
-    binary: &Path,
+    binaries: &Binaries,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
     package(
         config,
         fmu_controller::config::ControllerConfig::default(),
         name,
-        binary,
+        &binaries.of(Export::Controller),
         out_dir,
     )
 }
@@ -417,42 +459,36 @@ pub fn package_stimulus(
     config: Option<&Path>,
     default: fmu_stimulus::config::StimulusConfig,
     name: Option<&str>,
-    binary: &Path,
+    binaries: &Binaries,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    package(config, default, name, binary, out_dir)
+    package(
+        config,
+        default,
+        name,
+        &binaries.of(Export::Stimulus),
+        out_dir,
+    )
 }
 
 /// Packages every default FMU of the case study (Aircraft, ADC, DAC,
 /// MultirateController, and the pilots PilotStep and PilotDoublet) from the
-/// cdylibs in `binary_dir`, with the systems: `CaseStudy.ssp` (the pilot's
+/// cdylibs of every platform in `binaries`, with the systems: `CaseStudy.ssp` (the pilot's
 /// commands as system inputs) and the closed `CaseStudyStep.ssp` and
 /// `CaseStudyDoublet.ssp` (a `pilot` component drives them, and the system
 /// has no connectors of its own, for masters without system connectors).
-pub fn package_defaults(binary_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
+pub fn package_defaults(binaries: &Binaries, out_dir: &Path) -> Result<Vec<PathBuf>, PackageError> {
     use fmu_zoh_quantiser::config::ZohConfig;
-    let q = binary_dir.join("libfmu_zoh_quantiser_export.so");
     let fmus = vec![
-        package_plant(
-            None,
-            None,
-            &binary_dir.join("libfmu_plant_export.so"),
-            out_dir,
-        )?,
-        package_quantiser(None, ZohConfig::adc(), None, &q, out_dir)?,
-        package_quantiser(None, ZohConfig::dac(), None, &q, out_dir)?,
-        package_controller(
-            None,
-            None,
-            &binary_dir.join("libfmu_controller_export.so"),
-            out_dir,
-        )?,
+        package_plant(None, None, binaries, out_dir)?,
+        package_quantiser(None, ZohConfig::adc(), None, binaries, out_dir)?,
+        package_quantiser(None, ZohConfig::dac(), None, binaries, out_dir)?,
+        package_controller(None, None, binaries, out_dir)?,
     ];
-    let stim = binary_dir.join("libfmu_stimulus_export.so");
     use fmu_stimulus::config::StimulusConfig;
     let pilots = [
-        package_stimulus(None, StimulusConfig::pilot_step(), None, &stim, out_dir)?,
-        package_stimulus(None, StimulusConfig::default(), None, &stim, out_dir)?,
+        package_stimulus(None, StimulusConfig::pilot_step(), None, binaries, out_dir)?,
+        package_stimulus(None, StimulusConfig::default(), None, binaries, out_dir)?,
     ];
     let mut closed = Vec::new();
     for (name, pilot, stop) in [

@@ -51,6 +51,27 @@ pub fn binary_dir() -> PathBuf {
     env_path("DFC_BINARY_DIR", "target/release", "dfc")
 }
 
+/// The folder of the per-platform FMU binaries that `cargo xtask test`
+/// builds (`linux64/libfmu_plant_export.so`, `win64/fmu_plant_export.dll`,
+/// ...): the Linux ones with the glibc 2.17 floor, what every packaged FMU
+/// carries.
+pub fn fmu_bin_root() -> PathBuf {
+    env_path(
+        "DFC_FMU_BINARIES",
+        "target/fmu-bin",
+        "linux64/libfmu_plant_export.so",
+    )
+}
+
+/// The Linux FMU binaries, for tests that package FMUs of their own (they
+/// run here, so one platform is enough).
+pub fn fmu_binaries() -> packaging::Binaries {
+    packaging::Binaries::one(
+        packaging::Platform::Linux64,
+        &fmu_bin_root().join("linux64"),
+    )
+}
+
 /// The Python interpreter of the test environment (numpy, scipy, fmpy).
 pub fn python() -> PathBuf {
     env_path("DFC_PYTHON", ".venv/bin/python", "")
@@ -260,13 +281,7 @@ pub fn started(fmu: &master::import::Fmu, name: &str) -> master::import::Instanc
 pub fn package_law(dir: &Path, cfg: &fmu_controller::config::ControllerConfig) -> PathBuf {
     let path = dir.join(format!("{}.toml", cfg.name));
     std::fs::write(&path, cfg.to_toml()).unwrap();
-    packaging::package_controller(
-        Some(&path),
-        None,
-        &binary_dir().join("libfmu_controller_export.so"),
-        dir,
-    )
-    .unwrap()
+    packaging::package_controller(Some(&path), None, &fmu_binaries(), dir).unwrap()
 }
 
 /// The F-4E's `(Phi, Psi)` at step `h` from scipy's matrix exponential

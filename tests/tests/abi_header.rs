@@ -12,7 +12,7 @@ use std::collections::BTreeSet;
 use std::process::Command;
 
 use fmi2::functions::{ME_SYMBOLS, SYMBOLS};
-use integration_tests::{binary_dir, header, official_headers, scratch};
+use integration_tests::{fmu_bin_root, header, official_headers, scratch};
 
 #[test]
 fn generated_header_agrees_with_the_official_one_under_werror() {
@@ -35,7 +35,11 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
         .arg(&src)
         .arg("-o")
         .arg(dir.join("check"))
-        .arg(binary_dir().join("libfmu_plant_export.so"))
+        .arg(
+            fmu_bin_root()
+                .join("linux64")
+                .join("libfmu_plant_export.so"),
+        )
         .output()
         .unwrap();
     assert!(
@@ -48,7 +52,7 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
 fn exported(binary: &str) -> BTreeSet<String> {
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
-        .arg(binary_dir().join(binary))
+        .arg(fmu_bin_root().join("linux64").join(binary))
         .output()
         .unwrap();
     assert!(out.status.success());

@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use integration_tests::{binary_dir, scratch};
+use integration_tests::{fmu_binaries, scratch};
 use sampled_data::analysis::damping_and_frequency;
 use sampled_data::c2d::{continuous_poles, eigenvalues, zoh};
 use sampled_data::DMatrix;
@@ -13,7 +13,7 @@ use sampled_data::DMatrix;
 fn case_study_runs_write_csvs_and_the_summary_matches_the_core() {
     let dir = scratch("case-study");
     let fmus = dir.join("fmus");
-    let files = dfc::case_study::package(&binary_dir(), &fmus).unwrap();
+    let files = dfc::case_study::package(&fmu_binaries(), &fmus).unwrap();
     assert_eq!(files.len(), 1 + 3 * (1 + 2 * 4));
     let out = dir.join("out");
     // Short runs keep the test quick; the real study uses 1 s and 10 s.

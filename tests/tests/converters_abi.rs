@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use integration_tests::{binary_dir, fmu_dir, run_python, scratch, vr};
+use integration_tests::{fmu_binaries, fmu_dir, run_python, scratch, vr};
 use master::import::{Fmu, Instance};
 
 fn started(fmu: &Fmu) -> Instance {
@@ -22,27 +22,14 @@ fn quantiser(name: &str, text: &str) -> PathBuf {
     let cfg = dir.join("q.toml");
     std::fs::write(&cfg, text).unwrap();
     let dflt = packaging::QuantiserConfig::adc();
-    packaging::package_quantiser(
-        Some(&cfg),
-        dflt,
-        None,
-        &binary_dir().join("libfmu_zoh_quantiser_export.so"),
-        &dir,
-    )
-    .unwrap()
+    packaging::package_quantiser(Some(&cfg), dflt, None, &fmu_binaries(), &dir).unwrap()
 }
 
 fn controller(name: &str, text: &str) -> PathBuf {
     let dir = scratch(&format!("c-{name}"));
     let cfg = dir.join("c.toml");
     std::fs::write(&cfg, text).unwrap();
-    packaging::package_controller(
-        Some(&cfg),
-        None,
-        &binary_dir().join("libfmu_controller_export.so"),
-        &dir,
-    )
-    .unwrap()
+    packaging::package_controller(Some(&cfg), None, &fmu_binaries(), &dir).unwrap()
 }
 
 const RAMP: &str = r#"
@@ -309,16 +296,11 @@ fn rejected(kind: &str, text: &str) -> String {
             Some(&cfg),
             packaging::QuantiserConfig::adc(),
             None,
-            &binary_dir().join("libfmu_zoh_quantiser_export.so"),
+            &fmu_binaries(),
             &out,
         )
     } else {
-        packaging::package_controller(
-            Some(&cfg),
-            None,
-            &binary_dir().join("libfmu_controller_export.so"),
-            &out,
-        )
+        packaging::package_controller(Some(&cfg), None, &fmu_binaries(), &out)
     }
     .unwrap_err()
     .to_string();

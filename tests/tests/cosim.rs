@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
-use integration_tests::{binary_dir, fmu_dir, scratch};
+use integration_tests::{fmu_binaries, fmu_dir, scratch};
 use master::cosim::{Mode, System, SystemError};
 use sampled_data::multirate::simulate_law;
 use sampled_data::DVector;
@@ -18,7 +18,7 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
     static ONCE: std::sync::OnceLock<(PathBuf, PathBuf, PathBuf)> = std::sync::OnceLock::new();
     ONCE.get_or_init(|| {
         let dir = scratch("cosim-ideal");
-        let q = binary_dir().join("libfmu_zoh_quantiser_export.so");
+        let q = fmu_binaries();
         let mut files = Vec::new();
         for (mut cfg, name) in [
             (ZohConfig::adc(), "IdealADC"),
@@ -163,14 +163,9 @@ fn jacobi_mode_delays_each_feedthrough_hop_by_one_communication_step() {
     }
     let path = dir.join("f.toml");
     std::fs::write(&path, cfg.to_toml()).unwrap();
-    let follower = packaging::package_quantiser(
-        Some(&path),
-        ZohConfig::adc(),
-        None,
-        &binary_dir().join("libfmu_zoh_quantiser_export.so"),
-        &dir,
-    )
-    .unwrap();
+    let follower =
+        packaging::package_quantiser(Some(&path), ZohConfig::adc(), None, &fmu_binaries(), &dir)
+            .unwrap();
     for mode in [Mode::GaussSeidel, Mode::Jacobi] {
         let mut s = System::new();
         s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
@@ -382,7 +377,7 @@ fn jacobi_mode_equals_the_cores_delay_augmented_model() {
     // x_a(n + 1) = Phi_a x_a(n) + Psi_a (-H x(n) + v(n + 1)), is the same.
     let h = 0.0005;
     let dir = scratch("jacobi-core");
-    let q = binary_dir().join("libfmu_zoh_quantiser_export.so");
+    let q = fmu_binaries();
     let mut converters = Vec::new();
     for (mut cfg, name) in [
         (ZohConfig::adc(), "FollowADC"),

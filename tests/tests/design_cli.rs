@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use fmu_plant::config::PlantConfig;
-use integration_tests::{binary_dir, dfc, python, scratch};
+use integration_tests::{dfc, fmu_binaries, python, scratch};
 use sampled_data::Complex;
 
 /// The table row whose first cell is `key`, split into cells.
@@ -397,13 +397,7 @@ fn place_writes_a_law_the_controller_fmu_takes_and_its_exact_design_hits_the_tar
     let (got, g) = law_gains(&law);
     assert!((&got - &h).norm() < 1e-12 * h.norm(), "{got} vs {h}");
     assert_eq!(g, sampled_data::DMatrix::identity(2, 2));
-    let fmu = packaging::package_controller(
-        Some(&law),
-        None,
-        &binary_dir().join("libfmu_controller_export.so"),
-        &dir,
-    )
-    .unwrap();
+    let fmu = packaging::package_controller(Some(&law), None, &fmu_binaries(), &dir).unwrap();
     assert!(master::import::Fmu::open(&fmu).is_ok());
 }
 

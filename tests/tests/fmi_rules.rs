@@ -205,7 +205,7 @@ fn every_fmu_we_package_breaks_no_rule() {
     }
     let variants = scratch("fmi-rules-variants");
     fmus.extend(
-        dfc::case_study::package(&integration_tests::binary_dir(), &variants)
+        dfc::case_study::package(&integration_tests::fmu_binaries(), &variants)
             .unwrap()
             .into_iter()
             .filter(|p| p.extension().is_some_and(|x| x == "fmu")),

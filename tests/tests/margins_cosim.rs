@@ -23,7 +23,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use integration_tests::{
-    binary_dir, csv_columns, dfc, f4e_core_law, f4e_matrices, fmu_dir, scratch,
+    csv_columns, dfc, f4e_core_law, f4e_matrices, fmu_binaries, fmu_dir, scratch,
 };
 use sampled_data::margins::BrokenLoop;
 use sampled_data::Continuous;
@@ -153,7 +153,7 @@ fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
         None,
         law,
         None,
-        &binary_dir().join("libfmu_controller_export.so"),
+        &fmu_binaries().of(packaging::Export::Controller),
         &dir,
     )
     .unwrap();
@@ -164,7 +164,7 @@ fn delayed_loop(tau: f64, tag: &str) -> std::path::PathBuf {
         None,
         dac,
         None,
-        &binary_dir().join("libfmu_zoh_quantiser_export.so"),
+        &fmu_binaries().of(packaging::Export::Quantiser),
         &dir,
     )
     .unwrap();

@@ -460,13 +460,8 @@ fn noisy_fmu() -> PathBuf {
         text = text.replace("name = \"Aircraft\"", "name = \"NoisyAircraft\"");
         text.push_str("\n[noise]\nB_N = [[0.0], [1.0], [0.0], [0.0]]\nQc = [[0.5]]\nseed = 7\n");
         std::fs::write(&cfg, text).unwrap();
-        packaging::package_plant(
-            Some(&cfg),
-            None,
-            &integration_tests::binary_dir().join("libfmu_plant_export.so"),
-            &dir,
-        )
-        .unwrap()
+        packaging::package_plant(Some(&cfg), None, &integration_tests::fmu_binaries(), &dir)
+            .unwrap()
     })
     .clone()
 }

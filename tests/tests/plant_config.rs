@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use integration_tests::{binary_dir, scratch};
+use integration_tests::{fmu_binaries, scratch};
 
 const GOOD: &str = r#"
 name = "P"
@@ -24,14 +24,9 @@ fn reject(name: &str, text: &str) -> String {
     let cfg = dir.join("plant.toml");
     std::fs::write(&cfg, text).unwrap();
     let out = dir.join("out");
-    let err = packaging::package_plant(
-        Some(&cfg),
-        None,
-        &binary_dir().join("libfmu_plant_export.so"),
-        &out,
-    )
-    .unwrap_err()
-    .to_string();
+    let err = packaging::package_plant(Some(&cfg), None, &fmu_binaries(), &out)
+        .unwrap_err()
+        .to_string();
     let left: Vec<_> = std::fs::read_dir(&out)
         .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name()).collect())
         .unwrap_or_default();
@@ -49,13 +44,7 @@ fn the_good_config_packages() {
     let dir = scratch("config-good");
     let cfg = dir.join("plant.toml");
     std::fs::write(&cfg, GOOD).unwrap();
-    let fmu = packaging::package_plant(
-        Some(&cfg),
-        Some("Renamed"),
-        &binary_dir().join("libfmu_plant_export.so"),
-        &dir,
-    )
-    .unwrap();
+    let fmu = packaging::package_plant(Some(&cfg), Some("Renamed"), &fmu_binaries(), &dir).unwrap();
     assert!(fmu.ends_with("Renamed.fmu"));
     let opened = master::import::Fmu::open(&fmu).unwrap();
     assert_eq!(

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use fmi2::description::ModelDescription;
-use integration_tests::{binary_dir, doublet, fmu_dir, run_python, scratch};
+use integration_tests::{doublet, fmu_binaries, fmu_dir, run_python, scratch};
 use sampled_data::c2d::phi_psi;
 use sampled_data::DVector;
 
@@ -28,13 +28,7 @@ fn fmpy_validate_accepts_the_default_and_a_non_default_plant() {
     let dir = scratch("validate");
     let cfg = dir.join("small.toml");
     std::fs::write(&cfg, SMALL).unwrap();
-    let small = packaging::package_plant(
-        Some(&cfg),
-        None,
-        &binary_dir().join("libfmu_plant_export.so"),
-        &dir,
-    )
-    .unwrap();
+    let small = packaging::package_plant(Some(&cfg), None, &fmu_binaries(), &dir).unwrap();
     let aircraft = fmu_dir().join("Aircraft.fmu");
     let out = run_python(
         "fmpy_plant.py",

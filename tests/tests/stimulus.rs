@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use fmu_stimulus::config::StimulusConfig;
-use integration_tests::{binary_dir, run_python, scratch};
+use integration_tests::{fmu_binaries, run_python, scratch};
 use master::import::{Fmu, Instance};
 
 const ALL_KINDS: &str = r#"
@@ -72,7 +72,7 @@ fn package(name: &str, text: &str) -> Result<PathBuf, String> {
         Some(&cfg),
         StimulusConfig::default(),
         None,
-        &binary_dir().join("libfmu_stimulus_export.so"),
+        &fmu_binaries(),
         &dir,
     )
     .map_err(|e| e.to_string())

@@ -472,7 +472,7 @@ fn rebuild_factors_package_the_converter_as_the_packager_does() {
         Some(&cfg_path),
         fmu_zoh_quantiser::config::ZohConfig::adc(),
         None,
-        &integration_tests::binary_dir().join("libfmu_zoh_quantiser_export.so"),
+        &integration_tests::fmu_binaries(),
         &dir,
     )
     .unwrap();

@@ -9,6 +9,7 @@
 //! cross-checks against scipy and fmpy find what they need) and the Python
 //! package's pytest suite. Arguments after `--` go to `cargo test`.
 
+mod build;
 mod header;
 
 use std::io::{BufRead, BufReader};
@@ -72,6 +73,16 @@ enum Cmd {
         /// Output folder (default: target/fmu).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The platforms to build binaries for, comma-separated (linux64,
+        /// win64; darwin64 is merged in from a macOS build). Default: every
+        /// platform this machine can build.
+        #[arg(long)]
+        platforms: Option<String>,
+        /// Assemble multi-platform FMUs and SSPs from these folders of
+        /// FMUs packaged on other machines (each with its own platform's
+        /// binaries), into --out; builds nothing.
+        #[arg(long, num_args = 1.., conflicts_with_all = ["plant", "quantiser", "controller", "stimulus", "name", "platforms"])]
+        merge: Vec<PathBuf>,
     },
     /// Run one fuzz target (cargo-fuzz, on the nightly toolchain) for a
     /// time: its committed seeds in fuzz/corpus/TARGET, its growing corpus
@@ -116,7 +127,9 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Cmd::CaseStudy => {
-            let bin = build_fmu_binaries(&root)?;
+            // The study runs here: the Linux binaries are all it needs.
+            let venv_bin = ensure_build_tools(&root)?;
+            let bin = build::fmu_binaries(&root, &venv_bin, &[packaging::Platform::Linux64])?;
             let fmus = root.join("target").join("fmu").join("case-study");
             let n = dfc::case_study::package(&bin, &fmus)?.len();
             eprintln!("xtask: packaged {n} FMUs into {}", fmus.display());
@@ -158,40 +171,47 @@ fn run() -> Result<ExitCode> {
             stimulus,
             name,
             out,
+            platforms,
+            merge,
         } => {
-            let bin = build_fmu_binaries(&root)?;
             let out = out.unwrap_or_else(|| root.join("target").join("fmu"));
+            if !merge.is_empty() {
+                for p in packaging::merge::merge(&merge, &out)? {
+                    println!("{}", p.display());
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            let platforms = choose_platforms(platforms.as_deref())?;
+            let venv_bin = ensure_build_tools(&root)?;
+            let bin = build::fmu_binaries(&root, &venv_bin, &platforms)?;
+            eprintln!(
+                "xtask: binaries for {}",
+                bin.platforms()
+                    .iter()
+                    .map(|p| p.folder())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             let name = name.as_deref();
             let paths = if let Some(p) = plant {
-                vec![packaging::package_plant(
-                    Some(&p),
-                    name,
-                    &bin.join("libfmu_plant_export.so"),
-                    &out,
-                )?]
+                vec![packaging::package_plant(Some(&p), name, &bin, &out)?]
             } else if let Some(p) = quantiser {
                 // A quantiser file is complete; the ADC default is never used.
-                let so = bin.join("libfmu_zoh_quantiser_export.so");
                 vec![packaging::package_quantiser(
                     Some(&p),
                     packaging::QuantiserConfig::adc(),
                     name,
-                    &so,
+                    &bin,
                     &out,
                 )?]
             } else if let Some(p) = controller {
-                vec![packaging::package_controller(
-                    Some(&p),
-                    name,
-                    &bin.join("libfmu_controller_export.so"),
-                    &out,
-                )?]
+                vec![packaging::package_controller(Some(&p), name, &bin, &out)?]
             } else if let Some(p) = stimulus {
                 vec![packaging::package_stimulus(
                     Some(&p),
                     fmu_stimulus::config::StimulusConfig::default(),
                     name,
-                    &bin.join("libfmu_stimulus_export.so"),
+                    &bin,
                     &out,
                 )?]
             } else {
@@ -208,10 +228,15 @@ fn run() -> Result<ExitCode> {
         Cmd::Fuzz { target, seconds } => fuzz(&root, &target, seconds),
         Cmd::Valgrind => valgrind(&root),
         Cmd::Test { cargo_args } => {
+            ensure_system_packages()?;
             let py = ensure_venv(&root)?;
-            let bin = build_fmu_binaries(&root)?;
+            let venv_bin = ensure_build_tools(&root)?;
+            let bin = build_native(&root)?;
+            let platforms = [packaging::Platform::Linux64, packaging::Platform::Win64];
+            let fmu_bin = build::fmu_binaries(&root, &venv_bin, &platforms)?;
+            let win64 = build::dfc_exe(&root)?;
             let fmu_dir = root.join("target").join("fmu");
-            for p in packaging::package_defaults(&bin, &fmu_dir)? {
+            for p in packaging::package_defaults(&fmu_bin, &fmu_dir)? {
                 eprintln!("xtask: packaged {}", p.display());
             }
             let header = write_header(&root)?;
@@ -237,6 +262,9 @@ fn run() -> Result<ExitCode> {
                 .env("DFC_PYTHON", &py)
                 .env("DFC_FMU_DIR", &fmu_dir)
                 .env("DFC_BINARY_DIR", &bin)
+                .env("DFC_FMU_BINARIES", fmu_bin_root(&root))
+                .env("DFC_WIN64_DIR", &win64)
+                .env("DFC_WINE", build::wine())
                 .env("DFC_HEADER", &header)
                 .stdout(Stdio::piped())
                 .spawn()
@@ -254,6 +282,7 @@ fn run() -> Result<ExitCode> {
                 .args(["-P", "-m", "pytest", ".", "-q", "-p", "no:cacheprovider"])
                 .env("DFC_FMU_DIR", &fmu_dir)
                 .env("DFC_BINARY_DIR", &bin)
+                .env("DFC_FMU_BINARIES", fmu_bin_root(&root))
                 .stdout(Stdio::piped())
                 .spawn()
                 .context("could not start pytest")?;
@@ -324,9 +353,11 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
 /// `abi_loops` example of fuzz-harness, which links every FMU) and over
 /// `dfc simulate` of CaseStudy.ssp and Aircraft.fmu.
 fn valgrind(root: &Path) -> Result<ExitCode> {
-    let bin = build_fmu_binaries(root)?;
+    let venv_bin = ensure_build_tools(root)?;
+    let fmu_bin = build::fmu_binaries(root, &venv_bin, &[packaging::Platform::Linux64])?;
+    let bin = build_native(root)?;
     let fmu_dir = root.join("target").join("fmu");
-    packaging::package_defaults(&bin, &fmu_dir)?;
+    packaging::package_defaults(&fmu_bin, &fmu_dir)?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let built = Command::new(&cargo)
         .current_dir(root)
@@ -539,43 +570,133 @@ fn write_header(root: &Path) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Builds the FMU crates' cdylibs in release mode; returns the folder that
-/// holds them.
-fn build_fmu_binaries(root: &Path) -> Result<PathBuf> {
+/// Builds `dfc` in release mode for this machine (the integration tests
+/// drive it as a user would); returns the folder that holds it. The FMU
+/// binaries are built by [`build::fmu_binaries`], for their platforms.
+fn build_native(root: &Path) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let crates = [
-        "fmu-plant-export",
-        "fmu-zoh-quantiser-export",
-        "fmu-controller-export",
-        "fmu-stimulus-export",
-    ];
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(root)
-        .args(["build", "--release", "--quiet"]);
-    for c in crates {
-        cmd.args(["-p", c]);
-    }
-    // The CLI too: the integration tests drive `dfc` as a user would.
-    // (`--lib` keeps the export crates' cdylibs selected: a target filter
-    // such as `--bin` alone would build nothing else.)
-    cmd.args(["-p", "dfc", "--lib", "--bin", "dfc"]);
     run_checked(
-        &mut cmd,
-        &format!(
-            "cargo build --release -p {} -p dfc --lib --bin dfc",
-            crates.join(" -p ")
-        ),
+        Command::new(cargo).current_dir(root).args([
+            "build",
+            "--release",
+            "--quiet",
+            "-p",
+            "dfc",
+            "--bin",
+            "dfc",
+        ]),
+        "cargo build --release -p dfc --bin dfc",
     )?;
     Ok(root.join("target").join("release"))
 }
 
-/// Creates `.venv` if needed and installs `requirements.txt` into it when
-/// the installed set differs from the file (a copy of the file in the venv
-/// records what was installed). Returns the interpreter's path.
+/// The folder of the per-platform FMU binaries (`linux64/`, `win64/`).
+fn fmu_bin_root(root: &Path) -> PathBuf {
+    root.join("target").join("fmu-bin")
+}
+
+/// The platforms of `--platforms`, or every one this machine can build
+/// (printing, for each it cannot, the missing tools and their packages).
+fn choose_platforms(list: Option<&str>) -> Result<Vec<packaging::Platform>> {
+    use packaging::Platform;
+    if let Some(list) = list {
+        let chosen = Platform::parse_list(list)?;
+        for &p in &chosen {
+            let missing = build::missing(p);
+            if !missing.is_empty() {
+                bail!(
+                    "{p} cannot be built here: {}",
+                    build::describe_missing(&missing)
+                );
+            }
+        }
+        return Ok(chosen);
+    }
+    let mut chosen = Vec::new();
+    for p in Platform::ALL {
+        let missing = build::missing(p);
+        if missing.is_empty() {
+            chosen.push(p);
+        } else {
+            eprintln!(
+                "xtask: not building {p}: {}",
+                build::describe_missing(&missing)
+            );
+        }
+    }
+    Ok(chosen)
+}
+
+/// The Debian packages the test suite needs beyond a Rust toolchain and
+/// gcc: the Windows cross build and Wine, which runs what it builds.
+/// Installed when running as root (as CI does); otherwise named.
+fn ensure_system_packages() -> Result<()> {
+    let mut missing = build::missing(packaging::Platform::Win64);
+    missing.extend(build::missing_wine());
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let mut packages: Vec<&str> = missing.iter().map(|(_, p)| *p).collect();
+    packages.dedup();
+    let root_user = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+    if !root_user {
+        bail!(
+            "the tests need Debian packages that are not installed: {}; install them (apt-get install {}) and run again",
+            build::describe_missing(&missing),
+            packages.join(" ")
+        );
+    }
+    eprintln!(
+        "xtask: installing the Debian packages {}",
+        packages.join(" ")
+    );
+    run_checked(
+        Command::new("apt-get").args(["update", "-qq"]),
+        "apt-get update",
+    )?;
+    run_checked(
+        Command::new("apt-get")
+            .args(["install", "-y", "-qq"])
+            .args(&packages)
+            .env("DEBIAN_FRONTEND", "noninteractive"),
+        &format!("apt-get install {}", packages.join(" ")),
+    )?;
+    let still = {
+        let mut m = build::missing(packaging::Platform::Win64);
+        m.extend(build::missing_wine());
+        m
+    };
+    if !still.is_empty() {
+        bail!("after apt-get install: {}", build::describe_missing(&still));
+    }
+    Ok(())
+}
+
+/// The build tools of `requirements-build.txt` in `.venv`; returns the
+/// environment's `bin` folder.
+fn ensure_build_tools(root: &Path) -> Result<PathBuf> {
+    let py = ensure_requirements(root, "requirements-build.txt")?;
+    py.parent()
+        .map(Path::to_path_buf)
+        .context("the environment's interpreter has no folder")
+}
+
+/// The full test environment (`requirements.txt`).
 fn ensure_venv(root: &Path) -> Result<PathBuf> {
+    ensure_requirements(root, "requirements.txt")
+}
+
+/// Creates `.venv` if needed and installs the requirements file `file`
+/// into it when the installed set differs from the file (a copy of the
+/// file in the venv records what was installed). Returns the
+/// interpreter's path.
+fn ensure_requirements(root: &Path, file: &str) -> Result<PathBuf> {
     let venv = root.join(".venv");
     let py = venv.join("bin").join("python");
-    let req = root.join("requirements.txt");
+    let req = root.join(file);
     let wanted =
         std::fs::read_to_string(&req).with_context(|| format!("reading {}", req.display()))?;
     if !py.exists() {
@@ -589,7 +710,7 @@ fn ensure_venv(root: &Path) -> Result<PathBuf> {
             &format!("{base} -m venv"),
         )?;
     }
-    let stamp = venv.join("requirements.installed");
+    let stamp = venv.join(file.replace(".txt", ".installed"));
     let installed = std::fs::read_to_string(&stamp).unwrap_or_default();
     if installed != wanted {
         eprintln!(
@@ -608,7 +729,7 @@ fn ensure_venv(root: &Path) -> Result<PathBuf> {
                     "-r",
                 ])
                 .arg(&req),
-            "pip install -r requirements.txt",
+            &format!("pip install -r {file}"),
         )?;
         std::fs::write(&stamp, &wanted).with_context(|| format!("writing {}", stamp.display()))?;
     }

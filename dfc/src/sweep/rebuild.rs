@@ -88,6 +88,13 @@ fn set_path(v: &mut toml::Value, path: &str, value: &toml::Value) -> Result<usiz
     }
 }
 
+/// Whether a zip archive has an entry called `name`.
+fn has_entry(archive: &Path, name: &str) -> Result<bool, String> {
+    let file = std::fs::File::open(archive).map_err(|e| format!("{}: {e}", archive.display()))?;
+    let zip = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", archive.display()))?;
+    Ok(zip.index_for_name(name).is_some())
+}
+
 /// Reads a named entry of a zip archive, at most `limit` bytes.
 fn entry(archive: &Path, name: &str, limit: u64) -> Result<Vec<u8>, String> {
     let file = std::fs::File::open(archive).map_err(|e| format!("{}: {e}", archive.display()))?;
@@ -136,11 +143,29 @@ fn rebuild_fmu(fmu: &Path, edits: &[&Edit], out: &Path, work: &Path) -> Result<(
         .as_ref()
         .map(|c| c.model_identifier.clone())
         .ok_or_else(|| format!("{}: not a Co-Simulation FMU", fmu.display()))?;
-    let so = entry(
-        fmu,
-        &format!("binaries/{}/{id}.so", packaging::PLATFORM),
-        fmi2::limits::MAX_ENTRY_BYTES,
-    )?;
+    // The rebuilt FMU carries every platform's binary the original does.
+    let mut binaries = Vec::new();
+    for platform in packaging::Platform::ALL {
+        let name = platform.entry(&id);
+        if !has_entry(fmu, &name)? {
+            continue;
+        }
+        let bytes = entry(fmu, &name, fmi2::limits::MAX_ENTRY_BYTES)?;
+        let path = work.join(format!(
+            "{id}.{}.{}",
+            platform.folder(),
+            platform.extension()
+        ));
+        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        binaries.push((platform, path));
+    }
+    if binaries.is_empty() {
+        return Err(format!(
+            "{}: no binary to rebuild with (looked for {})",
+            fmu.display(),
+            packaging::Platform::ALL.map(|p| p.entry(&id)).join(", ")
+        ));
+    }
     let mut config: toml::Value = toml::from_str(&text)
         .map_err(|e| format!("{}: resources/config.toml: {e}", fmu.display()))?;
     for e in edits {
@@ -148,12 +173,10 @@ fn rebuild_fmu(fmu: &Path, edits: &[&Edit], out: &Path, work: &Path) -> Result<(
             .map_err(|m| format!("{}: {}: {m}", e.component, e.key))?;
     }
     let edited = toml::to_string(&config).map_err(|e| e.to_string())?;
-    let binary = work.join(format!("{id}.so"));
-    std::fs::write(&binary, so).map_err(|e| format!("{}: {e}", binary.display()))?;
     let name = edits
         .first()
         .map_or_else(String::new, |e| format!("{} (edited)", e.component));
-    packaging::rebuild(fmu, &name, &edited, &binary, out).map_err(|e| e.to_string())
+    packaging::rebuild(fmu, &name, &edited, &binaries, out).map_err(|e| e.to_string())
 }
 
 /// The variant of `system` (an `.ssp` or one `.fmu`) with `edits`, in

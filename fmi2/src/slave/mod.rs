@@ -544,16 +544,30 @@ unsafe fn c_str<'a>(p: fmi2String) -> Option<&'a str> {
 }
 
 /// Turns a `file:` URI (`file:///a/b`, `file:/a/b`, `file://localhost/a/b`)
-/// into a path, decoding `%XX` escapes.
+/// into a path, decoding `%XX` escapes; on Windows `file:///C:/a/b` is
+/// `C:/a/b` (see [`path_text_from_uri`]).
 pub fn path_from_uri(uri: &str) -> Option<PathBuf> {
+    path_text_from_uri(uri, cfg!(windows)).map(PathBuf::from)
+}
+
+/// The path text of a `file:` URI, with Windows rules or not (one function
+/// for both, so that the Windows forms are tested on any host). Under
+/// Windows rules the slash before a drive letter goes (`/C:/a` is `C:/a`),
+/// and a drive in the host's place (`file://C:/a`, which some tools write)
+/// is taken as the drive.
+pub fn path_text_from_uri(uri: &str, windows: bool) -> Option<String> {
     let rest = uri.strip_prefix("file:")?;
     let rest = if let Some(r) = rest.strip_prefix("//") {
         let slash = r.find('/')?;
         let host = &r[..slash];
-        if !(host.is_empty() || host == "localhost") {
+        let drive = windows && host.len() == 2 && host.ends_with(':');
+        if drive {
+            r
+        } else if host.is_empty() || host == "localhost" {
+            &r[slash..]
+        } else {
             return None;
         }
-        &r[slash..]
     } else {
         rest
     };
@@ -570,7 +584,12 @@ pub fn path_from_uri(uri: &str) -> Option<PathBuf> {
             i += 1;
         }
     }
-    Some(PathBuf::from(String::from_utf8(out).ok()?))
+    let text = String::from_utf8(out).ok()?;
+    let b = text.as_bytes();
+    if windows && b.len() >= 3 && b[0] == b'/' && b[1].is_ascii_alphabetic() && b[2] == b':' {
+        return Some(text[1..].to_string());
+    }
+    Some(text)
 }
 
 /// Runs `f` on the instance behind `c`, catching panics: a panic marks the

@@ -54,12 +54,16 @@ pub enum ImportError {
         file: String,
     },
     /// No binary for this platform.
-    #[error("{file}: no binary for this platform: {expected} is missing from the archive")]
+    #[error("{file}: no binary for this platform ({platform}): {expected} is missing from the archive (it carries {})", carried_text(.carried))]
     NoBinary {
         /// The FMU file.
         file: String,
+        /// The platform folder this master loads binaries from (`linux64`, `win64`, `darwin64`).
+        platform: &'static str,
         /// The path inside the archive that was expected.
         expected: String,
+        /// The platform folders the archive does carry under `binaries/`.
+        carried: Vec<String>,
     },
     /// The binary could not be loaded.
     #[error("{file}: cannot load {binary}: {reason}")]
@@ -386,12 +390,15 @@ impl Fmu {
         let Some(cs) = &description.co_simulation else {
             return Err(ImportError::ModelExchangeOnly { file });
         };
-        let rel = format!("binaries/linux64/{}.so", cs.model_identifier);
+        let (platform, extension) = HOST_PLATFORM;
+        let rel = format!("binaries/{platform}/{}.{extension}", cs.model_identifier);
         let binary = dir.0.join(&rel);
         if !binary.exists() {
             return Err(ImportError::NoBinary {
                 file,
+                platform,
                 expected: rel,
+                carried: platforms_in(&dir.0),
             });
         }
         let api = Arc::new(Api::load(&file, &binary)?);
@@ -522,12 +529,69 @@ impl Fmu {
     }
 }
 
+/// The FMI 2.0 platform folder whose binaries this build of the master
+/// loads, and their file extension: `win64` and `.dll` on Windows,
+/// `darwin64` and `.dylib` on macOS, `linux64` and `.so` elsewhere.
+pub const HOST_PLATFORM: (&str, &str) = if cfg!(windows) {
+    ("win64", "dll")
+} else if cfg!(target_os = "macos") {
+    ("darwin64", "dylib")
+} else {
+    ("linux64", "so")
+};
+
+/// The platform folders under `binaries/` of an unpacked FMU, sorted.
+pub fn platforms_in(dir: &Path) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(dir.join("binaries"))
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .filter(|e| e.path().is_dir())
+                .filter_map(|e| e.file_name().to_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    found.sort();
+    found
+}
+
+fn carried_text(carried: &[String]) -> String {
+    if carried.is_empty() {
+        "no binaries at all".to_string()
+    } else {
+        carried.join(", ")
+    }
+}
+
 /// A `file:` URI for an absolute path (RFC 3986 and 8089).
+///
+/// A Windows path (`C:\Users\a b`) becomes `file:///C:/Users/a%20b`: the
+/// separators turn into `/` and the drive's colon is kept, as Windows FMI
+/// tools write it (a verbatim `\\?\` prefix is dropped first).
 pub fn file_uri(path: &Path) -> String {
-    use std::os::unix::ffi::OsStrExt;
+    uri_of_path_text(&path.to_string_lossy(), cfg!(windows))
+}
+
+/// [`file_uri`] of a path's text, with Windows rules or not (one function
+/// for both, so that the Windows form is tested on any host).
+pub fn uri_of_path_text(text: &str, windows: bool) -> String {
     let mut out = String::from("file://");
-    for &b in path.as_os_str().as_bytes() {
-        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+    let text = if windows {
+        let t = text
+            .strip_prefix(r"\\?\")
+            .unwrap_or(text)
+            .replace('\\', "/");
+        if !t.starts_with('/') {
+            out.push('/');
+        }
+        t
+    } else {
+        text.to_string()
+    };
+    let bytes = text.as_bytes();
+    for (i, &b) in bytes.iter().enumerate() {
+        let drive_colon = windows && b == b':' && i == 1 && bytes[0].is_ascii_alphabetic();
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) || drive_colon {
             out.push(b as char);
         } else {
             out.push_str(&format!("%{b:02X}"));
