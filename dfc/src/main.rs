@@ -741,6 +741,11 @@ fn run() -> Result<ExitCode> {
             if d.model_exchange.is_some() {
                 text.push_str("Model Exchange: also provided\n");
             }
+            text.push_str(&format!(
+                "platforms: {} (this dfc loads {})\n",
+                f.platforms().join(", "),
+                master::import::HOST_PLATFORM.0
+            ));
             if let Some(e) = &d.default_experiment {
                 text.push_str(&format!(
                     "default experiment: start {:?}, stop {:?}, step {:?}\n",

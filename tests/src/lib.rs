@@ -358,3 +358,66 @@ pub fn f4e_matrices() -> (sampled_data::DMatrix<f64>, sampled_data::DMatrix<f64>
     );
     (a, b)
 }
+
+/// The bytes of entry `name` of the archive at `path`.
+pub fn zip_entry(path: &Path, name: &str) -> Vec<u8> {
+    use std::io::Read;
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    let mut entry = zip
+        .by_name(name)
+        .unwrap_or_else(|_| panic!("{} has no entry {name}", path.display()));
+    let mut out = Vec::new();
+    entry.read_to_end(&mut out).unwrap();
+    out
+}
+
+/// The entry names of the archive at `path`, in its order.
+pub fn zip_names(path: &Path) -> Vec<String> {
+    let zip = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    zip.file_names().map(str::to_string).collect()
+}
+
+/// The packaged default FMUs and, for each system, its nested FMUs: every
+/// archive we ship with a binary in it, as (a name for messages, the bytes
+/// of the `.fmu`).
+pub fn shipped_fmus() -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(fmu_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    for f in files {
+        match f.extension().and_then(|e| e.to_str()) {
+            Some("fmu") => out.push((f.display().to_string(), std::fs::read(&f).unwrap())),
+            Some("ssp") => {
+                for n in zip_names(&f).into_iter().filter(|n| n.ends_with(".fmu")) {
+                    out.push((format!("{}:{n}", f.display()), zip_entry(&f, &n)));
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(out.len() >= 6, "too few FMUs in {}", fmu_dir().display());
+    out
+}
+
+/// The folder with the Windows build of `dfc` (`dfc.exe`), which `cargo
+/// xtask test` cross-builds.
+pub fn win64_dir() -> PathBuf {
+    env_path("DFC_WIN64_DIR", "target/win64", "dfc.exe")
+}
+
+/// Debian's wine64 program (not on PATH: the package keeps it in its
+/// library folder).
+pub fn wine() -> PathBuf {
+    std::env::var_os("DFC_WINE")
+        .map_or_else(|| PathBuf::from("/usr/lib/wine/wine64"), PathBuf::from)
+}
+
+/// A path of this machine as a Windows program under Wine sees it (Wine
+/// maps the root folder to drive Z:).
+pub fn wine_path(path: &Path) -> String {
+    format!("Z:{}", path.display()).replace('/', "\\")
+}

@@ -34,37 +34,59 @@ use packaging::{Binaries, Export, Platform};
 
 /// The tools a platform's build needs that are not there, each with the
 /// Debian package that brings it; empty when it can be built here.
-pub fn missing(platform: Platform) -> Vec<(String, &'static str)> {
+pub fn missing(platform: Platform) -> Vec<(String, Option<&'static str>)> {
     let mut out = Vec::new();
+    if Some(platform) == native() && platform != Platform::Linux64 {
+        // A Windows or macOS machine builds its own platform with its own
+        // toolchain (the hosted runners of the committed workflow).
+        return out;
+    }
     match platform {
         // The zig linker comes with the Python environment.
-        Platform::Linux64 => {}
+        Platform::Linux64 if cfg!(target_os = "linux") => {}
+        Platform::Linux64 => out.push(("a Linux machine (the glibc 2.17 build runs there)".into(), None)),
+        Platform::Win64 if !cfg!(target_os = "linux") => {
+            out.push(("a Windows or Linux machine".into(), None));
+        }
         Platform::Win64 => {
             if !on_path("x86_64-w64-mingw32-gcc") {
-                out.push(("x86_64-w64-mingw32-gcc".into(), "gcc-mingw-w64-x86-64"));
+                out.push(("x86_64-w64-mingw32-gcc".into(), Some("gcc-mingw-w64-x86-64")));
             }
             if !Path::new(WIN64_RUSTC).exists() {
-                out.push((WIN64_RUSTC.into(), "rustc-web"));
+                out.push((WIN64_RUSTC.into(), Some("rustc-web")));
             }
             if !Path::new(WIN64_STD_SRC).exists() {
-                out.push((WIN64_STD_SRC.into(), "rust-web-src"));
+                out.push((WIN64_STD_SRC.into(), Some("rust-web-src")));
             }
         }
         Platform::Darwin64 => out.push((
             "a macOS SDK (build on macOS, then cargo xtask fmu --merge)".into(),
-            "none: Debian has no macOS SDK",
+            None,
         )),
     }
     out
 }
 
+/// The platform this machine's own toolchain builds for.
+fn native() -> Option<Platform> {
+    if cfg!(windows) {
+        Some(Platform::Win64)
+    } else if cfg!(target_os = "macos") {
+        Some(Platform::Darwin64)
+    } else if cfg!(target_os = "linux") {
+        Some(Platform::Linux64)
+    } else {
+        None
+    }
+}
+
 /// The tools the Windows checks need beyond the build (Wine runs the
 /// Windows binaries), with their packages.
-pub fn missing_wine() -> Vec<(String, &'static str)> {
+pub fn missing_wine() -> Vec<(String, Option<&'static str>)> {
     if wine().exists() {
         Vec::new()
     } else {
-        vec![(wine().display().to_string(), "wine64")]
+        vec![(wine().display().to_string(), Some("wine64"))]
     }
 }
 
@@ -185,8 +207,12 @@ fn cargo() -> std::ffi::OsString {
 
 /// Builds (or takes from the cache) the four FMU cdylibs for each of
 /// `platforms` into `target/fmu-bin/<platform>/`; `venv_bin` is the Python
-/// environment's `bin` folder (cargo-zigbuild and zig).
-pub fn fmu_binaries(root: &Path, venv_bin: &Path, platforms: &[Platform]) -> Result<Binaries> {
+/// environment's `bin` folder (cargo-zigbuild and zig), needed for linux64.
+pub fn fmu_binaries(
+    root: &Path,
+    venv_bin: Option<&Path>,
+    platforms: &[Platform],
+) -> Result<Binaries> {
     let mut binaries = Binaries::new();
     for &p in platforms {
         let missing = missing(p);
@@ -199,7 +225,7 @@ pub fn fmu_binaries(root: &Path, venv_bin: &Path, platforms: &[Platform]) -> Res
             .map(|e| p.cdylib_file(e.crate_name()))
             .collect();
         let compiler = match p {
-            Platform::Win64 => version_of(Path::new(WIN64_RUSTC)),
+            Platform::Win64 if native() != Some(p) => version_of(Path::new(WIN64_RUSTC)),
             _ => version_of(Path::new("rustc")),
         };
         let key = source_key(root, &FMU_SOURCES, &format!("{p}\n{compiler}"))?;
@@ -253,10 +279,13 @@ pub fn dfc_exe(root: &Path) -> Result<PathBuf> {
 }
 
 /// Says which tools are missing and the packages that bring them.
-pub fn describe_missing(missing: &[(String, &str)]) -> String {
+pub fn describe_missing(missing: &[(String, Option<&str>)]) -> String {
     missing
         .iter()
-        .map(|(tool, package)| format!("{tool} is missing (Debian package {package})"))
+        .map(|(tool, package)| match package {
+            Some(p) => format!("{tool} is missing (Debian package {p})"),
+            None => format!("needs {tool}"),
+        })
         .collect::<Vec<_>>()
         .join("; ")
 }
@@ -358,6 +387,19 @@ fn zigbuild(root: &Path, venv_bin: &Path, target_dir: &Path, crates: &[&str]) ->
     }
     crate::run_checked(&mut cmd, "cargo zigbuild (linux64, glibc 2.17)")?;
     Ok(target_dir.join(Platform::Linux64.rust_target()))
+}
+
+/// A build with this machine's own toolchain for its own platform.
+fn native_build(root: &Path, target_dir: &Path, crates: &[&str]) -> Result<PathBuf> {
+    let mut cmd = Command::new(cargo());
+    cmd.current_dir(root)
+        .args(["build", "--release", "--quiet", "--target-dir"])
+        .arg(target_dir);
+    for c in crates {
+        cmd.args(["-p", c]);
+    }
+    crate::run_checked(&mut cmd, &format!("cargo build --release -p {}", crates.join(" -p ")))?;
+    Ok(target_dir.to_path_buf())
 }
 
 /// The Windows build with rustc-web and mingw-w64.

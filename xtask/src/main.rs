@@ -129,7 +129,7 @@ fn run() -> Result<ExitCode> {
         Cmd::CaseStudy => {
             // The study runs here: the Linux binaries are all it needs.
             let venv_bin = ensure_build_tools(&root)?;
-            let bin = build::fmu_binaries(&root, &venv_bin, &[packaging::Platform::Linux64])?;
+            let bin = build::fmu_binaries(&root, Some(&venv_bin), &[packaging::Platform::Linux64])?;
             let fmus = root.join("target").join("fmu").join("case-study");
             let n = dfc::case_study::package(&bin, &fmus)?.len();
             eprintln!("xtask: packaged {n} FMUs into {}", fmus.display());
@@ -182,8 +182,12 @@ fn run() -> Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             let platforms = choose_platforms(platforms.as_deref())?;
-            let venv_bin = ensure_build_tools(&root)?;
-            let bin = build::fmu_binaries(&root, &venv_bin, &platforms)?;
+            let venv_bin = if platforms.contains(&packaging::Platform::Linux64) {
+                Some(ensure_build_tools(&root)?)
+            } else {
+                None
+            };
+            let bin = build::fmu_binaries(&root, venv_bin.as_deref(), &platforms)?;
             eprintln!(
                 "xtask: binaries for {}",
                 bin.platforms()
@@ -233,7 +237,7 @@ fn run() -> Result<ExitCode> {
             let venv_bin = ensure_build_tools(&root)?;
             let bin = build_native(&root)?;
             let platforms = [packaging::Platform::Linux64, packaging::Platform::Win64];
-            let fmu_bin = build::fmu_binaries(&root, &venv_bin, &platforms)?;
+            let fmu_bin = build::fmu_binaries(&root, Some(&venv_bin), &platforms)?;
             let win64 = build::dfc_exe(&root)?;
             let fmu_dir = root.join("target").join("fmu");
             for p in packaging::package_defaults(&fmu_bin, &fmu_dir)? {
@@ -354,7 +358,7 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
 /// `dfc simulate` of CaseStudy.ssp and Aircraft.fmu.
 fn valgrind(root: &Path) -> Result<ExitCode> {
     let venv_bin = ensure_build_tools(root)?;
-    let fmu_bin = build::fmu_binaries(root, &venv_bin, &[packaging::Platform::Linux64])?;
+    let fmu_bin = build::fmu_binaries(root, Some(&venv_bin), &[packaging::Platform::Linux64])?;
     let bin = build_native(root)?;
     let fmu_dir = root.join("target").join("fmu");
     packaging::package_defaults(&fmu_bin, &fmu_dir)?;
@@ -636,7 +640,7 @@ fn ensure_system_packages() -> Result<()> {
     if missing.is_empty() {
         return Ok(());
     }
-    let mut packages: Vec<&str> = missing.iter().map(|(_, p)| *p).collect();
+    let mut packages: Vec<&str> = missing.iter().filter_map(|(_, p)| *p).collect();
     packages.dedup();
     let root_user = Command::new("id")
         .arg("-u")

@@ -66,11 +66,13 @@ pub enum ImportError {
         carried: Vec<String>,
     },
     /// The binary could not be loaded.
-    #[error("{file}: cannot load {binary}: {reason}")]
+    #[error("{file}: cannot load its {platform} binary {binary}: {reason}")]
     Load {
         /// The FMU file.
         file: String,
-        /// The binary.
+        /// The platform folder of the binary.
+        platform: &'static str,
+        /// The binary's path inside the archive.
         binary: String,
         /// The loader's message.
         reason: String,
@@ -252,6 +254,7 @@ impl Api {
         // code the user asked us to run.
         let lib = unsafe { libloading::Library::new(binary) }.map_err(|e| ImportError::Load {
             file: file.to_string(),
+            platform: HOST_PLATFORM.0,
             binary: binary.display().to_string(),
             reason: e.to_string(),
         })?;
@@ -401,7 +404,21 @@ impl Fmu {
                 carried: platforms_in(&dir.0),
             });
         }
-        let api = Arc::new(Api::load(&file, &binary)?);
+        let api = Arc::new(Api::load(&file, &binary).map_err(|e| match e {
+            // Named as the user knows it: its place in the archive.
+            ImportError::Load {
+                file,
+                platform,
+                reason,
+                ..
+            } => ImportError::Load {
+                file,
+                platform,
+                binary: rel.clone(),
+                reason,
+            },
+            other => other,
+        })?);
         Ok(Fmu {
             file,
             dir: Arc::new(dir),
@@ -447,6 +464,12 @@ impl Fmu {
     /// `/` percent-encoded: spaces, `%`, `#`, non-ASCII).
     pub fn resource_uri(&self) -> String {
         file_uri(&self.resources())
+    }
+
+    /// The platform folders the archive carries binaries in (`linux64`,
+    /// `win64`, `darwin64`, ...), sorted.
+    pub fn platforms(&self) -> Vec<String> {
+        platforms_in(&self.dir.0)
     }
 
     /// The extracted `resources/` folder.

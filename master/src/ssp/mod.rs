@@ -20,7 +20,7 @@ use fmi2::xml::{parse_tree, Element};
 use thiserror::Error;
 
 use crate::cosim::{System, SystemError, Value};
-use crate::import::{unzip, Fmu, ImportError, TempDir};
+use crate::import::{unzip, ImportError, TempDir};
 
 mod schema;
 
@@ -705,13 +705,22 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
     ssd.push_str("    <ssd:Elements>\n");
     let mut files = Vec::new();
     for (name, path) in &sys.components {
-        let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+        // The description is all the SSD needs: no binary is loaded, so a
+        // machine writes systems of FMUs built for other platforms too.
+        let (description, problems) =
+            crate::import::inspect(path).map_err(|e| e.to_string())?;
+        if let Some(p) = problems
+            .iter()
+            .find(|p| p.severity == fmi2::check::Severity::Error)
+        {
+            return Err(format!("{}: {}", path.display(), p.message));
+        }
         let file = path
             .file_name()
             .and_then(|f| f.to_str())
             .ok_or_else(|| format!("{}: not a file name", path.display()))?;
         ssd.push_str(&format!("      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{}\">\n        <ssd:Connectors>\n", esc(name), esc(file)));
-        for v in &fmu.description.model_variables {
+        for v in &description.model_variables {
             let kind = match v.causality {
                 Causality::Input => "input",
                 Causality::Output => "output",
