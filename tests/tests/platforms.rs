@@ -109,12 +109,12 @@ fn linux_binaries_need_glibc_2_17_at_most_and_only_the_c_runtime() {
             .collect();
         assert!(!needed.is_empty(), "{what}: objdump shows no NEEDED entry");
         for n in &needed {
-            assert!(allowed.contains(n), "{what} needs {n}, beyond the C runtime");
+            assert!(
+                allowed.contains(n),
+                "{what} needs {n}, beyond the C runtime"
+            );
         }
-        let versions: Vec<(u32, u32)> = text
-            .split_whitespace()
-            .filter_map(glibc_version)
-            .collect();
+        let versions: Vec<(u32, u32)> = text.split_whitespace().filter_map(glibc_version).collect();
         assert!(!versions.is_empty(), "{what}: no GLIBC_ version references");
         let max = versions.iter().max().unwrap();
         assert!(
@@ -147,7 +147,10 @@ fn windows_binaries_import_only_what_windows_10_ships() {
             .filter_map(|l| l.trim().strip_prefix("DLL Name:"))
             .map(|n| n.trim().to_ascii_lowercase())
             .collect();
-        assert!(imports.contains(&"kernel32.dll".to_string()), "{what}: {imports:?}");
+        assert!(
+            imports.contains(&"kernel32.dll".to_string()),
+            "{what}: {imports:?}"
+        );
         for i in &imports {
             assert!(
                 system.contains(&i.as_str()),
@@ -195,11 +198,22 @@ fn windows_binaries_export_what_the_linux_ones_do() {
     let windows = binaries_of(Platform::Win64);
     for ((what, so), (_, dll)) in linux.iter().zip(&windows) {
         let (l, w) = (so_exports(so), dll_exports(dll));
-        let fmi: BTreeSet<String> = l.iter().filter(|n| n.starts_with("fmi2")).cloned().collect();
-        assert!(fmi.len() == 34 || fmi.len() == 44, "{what}: {} fmi2 functions", fmi.len());
+        let fmi: BTreeSet<String> = l
+            .iter()
+            .filter(|n| n.starts_with("fmi2"))
+            .cloned()
+            .collect();
+        assert!(
+            fmi.len() == 34 || fmi.len() == 44,
+            "{what}: {} fmi2 functions",
+            fmi.len()
+        );
         assert_eq!(
             fmi,
-            w.iter().filter(|n| n.starts_with("fmi2")).cloned().collect(),
+            w.iter()
+                .filter(|n| n.starts_with("fmi2"))
+                .cloned()
+                .collect(),
             "{what}: the DLL exports other FMI functions than the shared object"
         );
     }
@@ -235,7 +249,11 @@ fn fake_darwin(root: &Path) -> PathBuf {
             .join(Platform::Linux64.cdylib_file(e.crate_name()));
         let mut bytes = b"darwin stand-in\n".to_vec();
         bytes.extend(std::fs::read(from).unwrap());
-        std::fs::write(dir.join(Platform::Darwin64.cdylib_file(e.crate_name())), bytes).unwrap();
+        std::fs::write(
+            dir.join(Platform::Darwin64.cdylib_file(e.crate_name())),
+            bytes,
+        )
+        .unwrap();
     }
     dir
 }
@@ -279,8 +297,14 @@ fn merge_assembles_every_platform_into_each_fmu_and_system() {
                 std::fs::write(&m, zip_entry(path, n)).unwrap();
                 std::fs::write(&s, zip_entry(&shipped, n)).unwrap();
                 let (mn, sn) = (zip_names(&m), zip_names(&s));
-                assert!(sn.iter().all(|e| mn.contains(e)), "{name}:{n}: {mn:?} against {sn:?}");
-                assert!(mn.iter().any(|e| e.starts_with("binaries/darwin64/")), "{name}:{n}");
+                assert!(
+                    sn.iter().all(|e| mn.contains(e)),
+                    "{name}:{n}: {mn:?} against {sn:?}"
+                );
+                assert!(
+                    mn.iter().any(|e| e.starts_with("binaries/darwin64/")),
+                    "{name}:{n}"
+                );
                 for e in &sn {
                     assert_eq!(zip_entry(&m, e), zip_entry(&s, e), "{name}:{n}:{e}");
                 }
@@ -297,7 +321,10 @@ fn merge_assembles_every_platform_into_each_fmu_and_system() {
             merged_fmus.push(path.to_str().unwrap().to_string());
             let (ok, info, err) = dfc(&["info", path.to_str().unwrap()]);
             assert!(ok, "{err}");
-            assert!(info.contains("platforms: darwin64, linux64, win64"), "{info}");
+            assert!(
+                info.contains("platforms: darwin64, linux64, win64"),
+                "{info}"
+            );
         }
     }
     // fmpy validate accepts every three-platform FMU.
@@ -348,7 +375,11 @@ fn merge_refuses_what_does_not_fit_and_names_the_files() {
     }
     assert_eq!(
         err(&[a.clone(), lacking.clone()]),
-        format!("{} lacks ADC.fmu, which {} has", lacking.display(), a.display())
+        format!(
+            "{} lacks ADC.fmu, which {} has",
+            lacking.display(),
+            a.display()
+        )
     );
     // A folder with a description built from another model.
     let other = root.join("other");
@@ -371,7 +402,10 @@ fn merge_refuses_what_does_not_fit_and_names_the_files() {
         )),
         "{message}"
     );
-    assert!(message.ends_with(": built from different models)"), "{message}");
+    assert!(
+        message.ends_with(": built from different models)"),
+        "{message}"
+    );
     // The same platform built twice, differently.
     let twice = root.join("twice");
     std::fs::create_dir_all(&twice).unwrap();
@@ -396,10 +430,13 @@ fn merge_refuses_what_does_not_fit_and_names_the_files() {
     let empty = root.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     assert_eq!(
-        err(&[empty.clone()]),
+        err(std::slice::from_ref(&empty)),
         format!("{}: no .fmu or .ssp file to merge", empty.display())
     );
-    assert_eq!(err(&[]), "--merge needs at least one folder of packaged FMUs");
+    assert_eq!(
+        err(&[]),
+        "--merge needs at least one folder of packaged FMUs"
+    );
     assert!(err(&[root.join("missing")]).starts_with(&format!(
         "reading the folder {}: ",
         root.join("missing").display()
@@ -413,14 +450,19 @@ fn platform_names_are_checked() {
         vec![Platform::Linux64, Platform::Win64]
     );
     assert_eq!(
-        Platform::parse_list("linux64,amiga").unwrap_err().to_string(),
+        Platform::parse_list("linux64,amiga")
+            .unwrap_err()
+            .to_string(),
         "unknown platform 'amiga' (platforms: linux64, win64, darwin64)"
     );
     assert_eq!(
         Platform::parse_list("linux64,,win64").unwrap_err().to_string(),
         "--platforms 'linux64,,win64': an empty platform name (platforms: linux64, win64, darwin64)"
     );
-    assert_eq!(Platform::Win64.entry("Aircraft"), "binaries/win64/Aircraft.dll");
+    assert_eq!(
+        Platform::Win64.entry("Aircraft"),
+        "binaries/win64/Aircraft.dll"
+    );
     assert_eq!(
         Platform::Darwin64.cdylib_file("fmu-plant-export"),
         "libfmu_plant_export.dylib"
@@ -447,7 +489,11 @@ fn windows_file_uris_round_trip() {
         ("file://C:/x/y", "C:/x/y"),
         ("file://localhost/C:/x%20y", "C:/x y"),
     ] {
-        assert_eq!(fmi2::slave::path_text_from_uri(uri, true).unwrap(), path, "{uri}");
+        assert_eq!(
+            fmi2::slave::path_text_from_uri(uri, true).unwrap(),
+            path,
+            "{uri}"
+        );
     }
     // Linux rules are untouched.
     assert_eq!(

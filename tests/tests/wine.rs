@@ -87,7 +87,12 @@ fn winbin() -> &'static WinBin {
         let boot = wine_command(&prefix, Path::new("wineboot"))
             .arg("-i")
             .output()
-            .unwrap_or_else(|e| panic!("{} must be installed (Debian package wine64): {e}", wine().display()));
+            .unwrap_or_else(|e| {
+                panic!(
+                    "{} must be installed (Debian package wine64): {e}",
+                    wine().display()
+                )
+            });
         assert!(
             boot.status.success(),
             "wineboot failed: {}",
@@ -135,8 +140,16 @@ fn host_rows(out: &Output, what: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Relative agreement to 1e-12 (an absolute floor of 1e-300 for zeros);
-/// returns how many values were bit for bit equal.
+/// Relative agreement to 1e-12 (an absolute floor of 1e-300 for zeros),
+/// then bit for bit.
+///
+/// Why bits: every number these FMUs and the master compute comes from
+/// IEEE-754 additions, multiplications, divisions and square roots, which
+/// both platforms round alike, and Rust's own float formatting; no C
+/// runtime function (`exp`, `sin`, `log`, whose last bits differ between
+/// glibc and msvcrt) is on their path. A sine stimulus or a noisy plant
+/// would call one, and would agree to 1e-12 only: the first check says by
+/// how much, the second that nothing else crept in.
 fn assert_close(a: &[Vec<f64>], b: &[Vec<f64>], what: &str) -> (usize, usize) {
     assert_eq!(a.len(), b.len(), "{what}: row counts differ");
     let (mut same, mut all) = (0, 0);
@@ -188,7 +201,13 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
     assert_eq!(files.len(), 6, "{files:?}");
     for path in files {
         let fmu = master::import::Fmu::open(&path).unwrap();
-        let id = fmu.description.co_simulation.as_ref().unwrap().model_identifier.clone();
+        let id = fmu
+            .description
+            .co_simulation
+            .as_ref()
+            .unwrap()
+            .model_identifier
+            .clone();
         let root = fmu.resources().parent().unwrap().to_path_buf();
         let (ins, outs) = (
             real_refs(&fmu, Causality::Input),
@@ -207,7 +226,9 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
         };
         let linux = Command::new(w.dir.join("fmu_host"))
             .args(common(
-                root.join(Platform::Linux64.entry(&id)).display().to_string(),
+                root.join(Platform::Linux64.entry(&id))
+                    .display()
+                    .to_string(),
                 fmu.resource_uri(),
             ))
             .output()
@@ -228,7 +249,10 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
             "{what}: the outputs never move"
         );
         let (same, all) = assert_close(&a, &b, &what);
-        eprintln!("{what}: {same} of {all} values bit for bit equal on win64 and linux64");
+        assert_eq!(
+            same, all,
+            "{what}: {same} of {all} values bit for bit equal on win64 and linux64"
+        );
     }
 }
 
@@ -278,7 +302,10 @@ fn dfc_exe_runs_the_case_study_under_wine_as_dfc_does_on_linux() {
     let q = ha.split(',').position(|c| c == "plant.q").unwrap();
     assert!(a.iter().any(|r| r[q].abs() > 0.01), "q never moves");
     let (same, all) = assert_close(&a, &b, "CaseStudyDoublet.ssp");
-    eprintln!("CaseStudyDoublet.ssp: {same} of {all} values bit for bit equal on win64 and linux64");
+    assert_eq!(
+        same, all,
+        "CaseStudyDoublet.ssp: {same} of {all} values bit for bit equal on win64 and linux64"
+    );
 }
 
 /// An FMU without a Windows binary, and one whose Windows binary is not a

@@ -44,13 +44,19 @@ pub fn missing(platform: Platform) -> Vec<(String, Option<&'static str>)> {
     match platform {
         // The zig linker comes with the Python environment.
         Platform::Linux64 if cfg!(target_os = "linux") => {}
-        Platform::Linux64 => out.push(("a Linux machine (the glibc 2.17 build runs there)".into(), None)),
+        Platform::Linux64 => out.push((
+            "a Linux machine (the glibc 2.17 build runs there)".into(),
+            None,
+        )),
         Platform::Win64 if !cfg!(target_os = "linux") => {
             out.push(("a Windows or Linux machine".into(), None));
         }
         Platform::Win64 => {
             if !on_path("x86_64-w64-mingw32-gcc") {
-                out.push(("x86_64-w64-mingw32-gcc".into(), Some("gcc-mingw-w64-x86-64")));
+                out.push((
+                    "x86_64-w64-mingw32-gcc".into(),
+                    Some("gcc-mingw-w64-x86-64"),
+                ));
             }
             if !Path::new(WIN64_RUSTC).exists() {
                 out.push((WIN64_RUSTC.into(), Some("rustc-web")));
@@ -238,9 +244,14 @@ pub fn fmu_binaries(
             |target_dir| {
                 let crates: Vec<&str> = Export::ALL.iter().map(|e| e.crate_name()).collect();
                 match p {
-                    Platform::Linux64 => zigbuild(root, venv_bin, target_dir, &crates),
-                    Platform::Win64 => win64_build(root, target_dir, &crates, &[]),
-                    Platform::Darwin64 => unreachable!("refused above"),
+                    Platform::Linux64 => {
+                        let venv_bin = venv_bin.context(
+                            "the linux64 build needs the Python environment's cargo-zigbuild",
+                        )?;
+                        zigbuild(root, venv_bin, target_dir, &crates)
+                    }
+                    _ if Some(p) == native() => native_build(root, target_dir, &crates),
+                    _ => win64_build(root, target_dir, &crates, &[]),
                 }
                 .map(|out| out.join("release"))
             },
@@ -398,7 +409,10 @@ fn native_build(root: &Path, target_dir: &Path, crates: &[&str]) -> Result<PathB
     for c in crates {
         cmd.args(["-p", c]);
     }
-    crate::run_checked(&mut cmd, &format!("cargo build --release -p {}", crates.join(" -p ")))?;
+    crate::run_checked(
+        &mut cmd,
+        &format!("cargo build --release -p {}", crates.join(" -p ")),
+    )?;
     Ok(target_dir.to_path_buf())
 }
 

@@ -707,8 +707,7 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
     for (name, path) in &sys.components {
         // The description is all the SSD needs: no binary is loaded, so a
         // machine writes systems of FMUs built for other platforms too.
-        let (description, problems) =
-            crate::import::inspect(path).map_err(|e| e.to_string())?;
+        let (description, problems) = crate::import::inspect(path).map_err(|e| e.to_string())?;
         if let Some(p) = problems
             .iter()
             .find(|p| p.severity == fmi2::check::Severity::Error)
