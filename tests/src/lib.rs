@@ -421,3 +421,21 @@ pub fn wine() -> PathBuf {
 pub fn wine_path(path: &Path) -> String {
     format!("Z:{}", path.display()).replace('/', "\\")
 }
+
+/// The functions a Linux shared object defines (`nm -D --defined-only`).
+pub fn defined_functions(so: &Path) -> std::collections::BTreeSet<String> {
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(so)
+        .output()
+        .expect("nm (binutils) must be installed");
+    assert!(out.status.success(), "nm {} failed", so.display());
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f.len() == 3 && f[1] == "T").then(|| f[2].to_string())
+        })
+        .collect()
+}

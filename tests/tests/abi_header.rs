@@ -12,7 +12,7 @@ use std::collections::BTreeSet;
 use std::process::Command;
 
 use fmi2::functions::{ME_SYMBOLS, SYMBOLS};
-use integration_tests::{fmu_bin_root, header, official_headers, scratch};
+use integration_tests::{defined_functions, fmu_bin_root, header, official_headers, scratch};
 
 #[test]
 fn generated_header_agrees_with_the_official_one_under_werror() {
@@ -50,20 +50,7 @@ fn generated_header_agrees_with_the_official_one_under_werror() {
 }
 
 fn exported(binary: &str) -> BTreeSet<String> {
-    let out = Command::new("nm")
-        .args(["-D", "--defined-only"])
-        .arg(fmu_bin_root().join("linux64").join(binary))
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (f.len() == 3 && f[1] == "T").then(|| f[2].to_string())
-        })
-        .collect()
+    defined_functions(&fmu_bin_root().join("linux64").join(binary))
 }
 
 #[test]

@@ -260,8 +260,19 @@ fn every_importer_error_names_the_file_and_the_cause() {
     assert_eq!(
         e.unwrap(),
         format!(
-            "{p}: no binary for this platform: binaries/linux64/Lag.so is missing from the archive"
+            "{p}: no binary for this platform (linux64): binaries/linux64/Lag.so is missing from the archive (it carries no binaries at all)"
         )
+    );
+
+    // A binary that is not one: the platform and its place in the archive
+    // are named, then the loader's reason.
+    let (p, e) = open("broken.fmu", Some(&xml), Some(b"not an ELF file".to_vec()));
+    let e = e.unwrap();
+    assert!(
+        e.starts_with(&format!(
+            "{p}: cannot load its linux64 binary binaries/linux64/Lag.so: "
+        )),
+        "{e}"
     );
 
     let without = std::fs::read(compile_lag(&dir, "NoStep", &["LAG_OMIT_DOSTEP"])).unwrap();

@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use integration_tests::{
-    dfc, fmu_bin_root, fmu_dir, run_python, scratch, shipped_fmus, zip_entry, zip_names,
+    defined_functions, dfc, fmu_bin_root, fmu_dir, run_python, scratch, shipped_fmus, zip_entry,
+    zip_names,
 };
 use packaging::{Binaries, Platform};
 
@@ -175,29 +176,12 @@ fn dll_exports(dll: &Path) -> BTreeSet<String> {
         .collect()
 }
 
-/// The functions a Linux shared object defines.
-fn so_exports(so: &Path) -> BTreeSet<String> {
-    let out = Command::new("nm")
-        .args(["-D", "--defined-only"])
-        .arg(so)
-        .output()
-        .unwrap();
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split_whitespace().collect();
-            (f.len() == 3 && f[1] == "T").then(|| f[2].to_string())
-        })
-        .collect()
-}
-
 #[test]
 fn windows_binaries_export_what_the_linux_ones_do() {
     let linux = binaries_of(Platform::Linux64);
     let windows = binaries_of(Platform::Win64);
     for ((what, so), (_, dll)) in linux.iter().zip(&windows) {
-        let (l, w) = (so_exports(so), dll_exports(dll));
+        let (l, w) = (defined_functions(so), dll_exports(dll));
         let fmi: BTreeSet<String> = l
             .iter()
             .filter(|n| n.starts_with("fmi2"))
