@@ -12,7 +12,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use master::cosim::{CsvSink, Mode, Sink};
+use master::cosim::{CsvSink, Mode, Sink, SystemError};
+
+mod stop;
 
 /// A line to stderr. Unlike `eprintln!`, a stderr that cannot be written
 /// (closed, full) is no panic: there is nobody left to tell.
@@ -574,7 +576,9 @@ fn run() -> Result<ExitCode> {
                     InitialInputs::Start => master::cosim::Initial::StartValues,
                 },
             };
+            let signals = stop::on_signals().context("installing the signal handlers")?;
             let mut prepared = dfc::simulate::prepare(&args)?;
+            prepared.set_stop_request(Some(signals));
             for n in &prepared.notes {
                 say!("note: {n}");
             }
@@ -607,6 +611,15 @@ fn run() -> Result<ExitCode> {
                         }
                     );
                     Ok(ExitCode::SUCCESS)
+                }
+                Err(SystemError::Stopped { time, code, rows }) => {
+                    say!(
+                        "stopped by {} at t = {}: {rows} rows written to {}",
+                        stop::name(code),
+                        master::cosim::time_text(time),
+                        output.display()
+                    );
+                    Ok(ExitCode::from(stop::exit_status(code)))
                 }
                 Err(e) => {
                     say!("error: {e}");
@@ -668,12 +681,23 @@ fn run() -> Result<ExitCode> {
             }
             let study =
                 std::sync::Arc::new(dfc::sweep::Study::read(&study).map_err(anyhow::Error::msg)?);
+            let signals = stop::on_signals().context("installing the signal handlers")?;
             let options = dfc::sweep::SweepOptions {
                 workers,
                 progress: std::io::stderr().is_terminal(),
                 cancel: None,
+                stop: Some(signals.clone()),
             };
-            let report = dfc::sweep::run(study, &options).map_err(anyhow::Error::msg)?;
+            let report = match dfc::sweep::run(study, &options) {
+                Ok(r) => r,
+                Err(e) => {
+                    if let Some(code) = signals.requested() {
+                        say!("stopped by {}: {e}", stop::name(code));
+                        return Ok(ExitCode::from(stop::exit_status(code)));
+                    }
+                    anyhow::bail!(e);
+                }
+            };
             emit(&report.text)?;
             say!(
                 "results in {}, summary in {}",

@@ -182,6 +182,8 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
         },
         notes: Vec::new(),
     };
+    // Before the sets: a non-finite value is refused unless allowed.
+    prepared.system.set_allow_non_finite(args.allow_non_finite);
     for s in &args.sets {
         prepared.apply_set(s)?;
     }
@@ -320,12 +322,28 @@ impl Prepared {
                 .trim()
                 .parse()
                 .map_err(|_| arg(format!("--set {s}: '{}' is not a number", value.trim())))?;
+            self.finite_or_allowed(s, v)?;
             return Ok(Setting::Input(i, v));
         }
         let q = qualify(&self.single, name);
         let kind = variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
         let v = parse_value(value, &kind).map_err(|e| arg(format!("--set {s}: {e}")))?;
+        if let Value::Real(x) = v {
+            self.finite_or_allowed(s, x)?;
+        }
         Ok(Setting::Start(q, v))
+    }
+
+    /// A NaN or infinite value given with `--set` reaches no FMU unless
+    /// the run allows non-finite values: ours refuse them, but an FMU of
+    /// another vendor may take one and compute nonsense with it.
+    fn finite_or_allowed(&self, s: &str, v: f64) -> Result<(), SimulateError> {
+        if v.is_finite() || self.system.allows_non_finite() {
+            return Ok(());
+        }
+        Err(SimulateError::Argument(format!(
+            "--set {s}: {v} is not a finite number (--allow-non-finite passes such values on)"
+        )))
     }
 
     /// The full name (`comp.var`) a user's name stands for.
@@ -370,6 +388,11 @@ impl Prepared {
             .collect();
         self.driver.fill(t, &mut v);
         v
+    }
+
+    /// Runs watch `stop` ([`System::set_stop_request`]).
+    pub fn set_stop_request(&mut self, stop: Option<master::cosim::StopRequest>) {
+        self.system.set_stop_request(stop);
     }
 
     /// Runs to the stop time, rows to `sink` (flushed on failure).

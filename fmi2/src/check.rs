@@ -53,6 +53,75 @@ impl std::fmt::Display for Problem {
     }
 }
 
+/// `<UnitDefinitions>`: one definition per unit name (a master comparing
+/// units on a connection must not find two meanings for one name), and
+/// factors and offsets that are numbers (a factor also non-zero: it
+/// divides when values are converted to the base unit).
+fn unit_definitions(r: &mut Report, d: &ModelDescription) {
+    let mut seen = HashSet::new();
+    for u in &d.unit_definitions {
+        if !seen.insert(u.name.as_str()) {
+            r.error(format!(
+                "<Unit name=\"{}\"> is defined twice in <UnitDefinitions>; a unit name has one definition",
+                u.name
+            ));
+        }
+        if let Some(b) = &u.base_unit {
+            if !(b.factor.is_finite() && b.factor != 0.0) {
+                r.error(format!(
+                    "<Unit name=\"{}\">: <BaseUnit> factor=\"{}\" is not a finite non-zero number",
+                    u.name, b.factor
+                ));
+            }
+            if !b.offset.is_finite() {
+                r.error(format!(
+                    "<Unit name=\"{}\">: <BaseUnit> offset=\"{}\" is not a finite number",
+                    u.name, b.offset
+                ));
+            }
+        }
+        for du in &u.display_units {
+            if !(du.factor.is_finite() && du.factor != 0.0) || !du.offset.is_finite() {
+                r.error(format!(
+                    "<Unit name=\"{}\">: <DisplayUnit name=\"{}\"> factor=\"{}\" offset=\"{}\" are not finite numbers with a non-zero factor",
+                    u.name, du.name, du.factor, du.offset
+                ));
+            }
+        }
+    }
+}
+
+/// No variable shares its value reference with the independent variable
+/// (time): the FMU sets that one from the master's time alone, so an alias
+/// of it would be an output that is time, or an input that sets time.
+fn independent_aliases(r: &mut Report, d: &ModelDescription) {
+    let Some(time) = d
+        .model_variables
+        .iter()
+        .find(|v| v.causality == Causality::Independent)
+    else {
+        return;
+    };
+    let real = |v: &ScalarVariable| matches!(v.kind, VariableKind::Real { .. });
+    if !real(time) {
+        return;
+    }
+    for v in &d.model_variables {
+        if v.causality != Causality::Independent
+            && real(v)
+            && v.value_reference == time.value_reference
+        {
+            r.error(format!(
+                "variable '{}' ({}) shares valueReference {} with the independent variable '{}'; the independent variable has no alias",
+                v.name,
+                v.causality.as_str(),
+                v.value_reference,
+                time.name
+            ));
+        }
+    }
+}
+
 /// The `initial` a variable has when it gives none (FMI 2.0, table of
 /// section 2.2.7), or `None` where no `initial` is allowed.
 fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
@@ -163,6 +232,8 @@ pub fn check(d: &ModelDescription) -> Vec<Problem> {
         .iter()
         .map(|t| (t.name.as_str(), &t.kind))
         .collect();
+    unit_definitions(&mut r, d);
+    independent_aliases(&mut r, d);
     let units: HashMap<&str, Vec<&str>> = d
         .unit_definitions
         .iter()

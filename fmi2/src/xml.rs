@@ -328,6 +328,78 @@ fn close_scope(scopes: &mut Scopes) {
     scopes.bound.truncate(keep);
 }
 
+/// Checks an XML declaration (`<?xml version="1.0" encoding="UTF-8"?>`,
+/// given whole) against XML 1.0's production: `version`, then optionally
+/// `encoding` and `standalone`, in that order, each after white space,
+/// with a quoted value of its own form, and nothing else. (The XML reader
+/// takes whatever follows `<?xml` as the declaration.)
+fn check_declaration(decl: &[u8]) -> Result<(), String> {
+    let inner = decl
+        .strip_prefix(b"<?xml")
+        .and_then(|d| d.strip_suffix(b"?>"))
+        .ok_or("it does not have the form <?xml ... ?>")?;
+    let mut rest = inner;
+    let mut seen: Vec<&str> = Vec::new();
+    const ORDER: [&str; 3] = ["version", "encoding", "standalone"];
+    loop {
+        let trimmed = rest.trim_ascii_start();
+        if trimmed.is_empty() {
+            break;
+        }
+        if trimmed.len() == rest.len() {
+            return Err("white space is needed before each pseudo-attribute".into());
+        }
+        rest = trimmed;
+        let name_len = rest
+            .iter()
+            .position(|b| !b.is_ascii_alphabetic())
+            .unwrap_or(rest.len());
+        let name = std::str::from_utf8(&rest[..name_len]).unwrap_or("");
+        let Some(k) = ORDER.iter().position(|n| *n == name) else {
+            return Err(format!(
+                "'{}' where version, encoding or standalone belongs",
+                String::from_utf8_lossy(&rest[..rest.len().min(12)])
+            ));
+        };
+        if seen.iter().any(|s| ORDER.iter().position(|n| n == s) >= Some(k)) {
+            return Err(format!("{name} is out of order or given twice (version, encoding, standalone)"));
+        }
+        rest = rest[name_len..].trim_ascii_start();
+        rest = rest
+            .strip_prefix(b"=")
+            .ok_or_else(|| format!("{name} has no '='"))?
+            .trim_ascii_start();
+        let quote = *rest.first().ok_or_else(|| format!("{name} has no value"))?;
+        if quote != b'"' && quote != b'\'' {
+            return Err(format!("the value of {name} is not quoted"));
+        }
+        let close = rest[1..]
+            .iter()
+            .position(|&b| b == quote)
+            .ok_or_else(|| format!("the value of {name} is not closed"))?;
+        let value = std::str::from_utf8(&rest[1..1 + close]).unwrap_or("\u{FFFD}");
+        let ok = match name {
+            "version" => value
+                .strip_prefix("1.")
+                .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())),
+            "encoding" => value.bytes().next().is_some_and(|b| b.is_ascii_alphabetic())
+                && value
+                    .bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b)),
+            _ => value == "yes" || value == "no",
+        };
+        if !ok {
+            return Err(format!("{name}=\"{value}\" is not a valid {name}"));
+        }
+        seen.push(name);
+        rest = &rest[close + 2..];
+    }
+    if seen.first() != Some(&"version") {
+        return Err("it has no version".into());
+    }
+    Ok(())
+}
+
 /// Parses the XML text into a tree of elements (text content is ignored:
 /// the FMI 2.0 schema keeps everything in attributes), refusing any text
 /// that is not well-formed (see the module's note) with its line and
@@ -374,6 +446,12 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
                     start_pos,
                     "an XML declaration is only allowed at the very start of the document",
                 ))
+            }
+            Event::Decl(_) => {
+                let end = (reader.buffer_position() as usize).min(bytes.len());
+                if let Err(why) = check_declaration(&bytes[start_pos..end]) {
+                    return Err(lines.err(start_pos, format!("malformed XML declaration: {why}")));
+                }
             }
             Event::DocType(_) => {
                 return Err(lines.err(

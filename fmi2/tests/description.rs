@@ -388,6 +388,47 @@ fn errors_carry_line_and_column() {
     );
 }
 
+/// What the schema allows once, and a variable's one type: a second one
+/// is refused where it stands, never silently ignored.
+#[test]
+fn a_second_singleton_or_type_element_is_refused_where_it_stands() {
+    let swap = |from: &str, to: &str| {
+        assert!(FOREIGN.contains(from), "{from}");
+        ModelDescription::from_xml(&FOREIGN.replacen(from, to, 1))
+            .unwrap_err()
+            .to_string()
+    };
+    assert_eq!(
+        swap(
+            "  <VendorAnnotations>",
+            "  <CoSimulation modelIdentifier=\"again\"/>\n  <VendorAnnotations>"
+        ),
+        "modelDescription.xml, line 9, column 3: a second <CoSimulation> in <fmiModelDescription>; the schema allows one"
+    );
+    assert_eq!(
+        swap("<Real start=\"0\"/>", "<Real start=\"0\"/><Real/>"),
+        "modelDescription.xml, line 16, column 31: <ScalarVariable name=\"in\"> has a second type element <Real> (after <Real>); a variable has exactly one"
+    );
+    assert_eq!(
+        swap("<Real start=\"0\"/>", "<Real start=\"0\"/><Integer/>"),
+        "modelDescription.xml, line 16, column 31: <ScalarVariable name=\"in\"> has a second type element <Integer> (after <Real>); a variable has exactly one"
+    );
+    assert_eq!(
+        swap(
+            "<Outputs>",
+            "<Outputs/><Outputs>"
+        ),
+        "modelDescription.xml, line 21, column 15: a second <Outputs> in <ModelStructure>; the schema allows one"
+    );
+    assert_eq!(
+        swap(
+            "  <VendorAnnotations>",
+            "  <UnitDefinitions><Unit name=\"m\"><BaseUnit m=\"1\"/><BaseUnit s=\"1\"/></Unit></UnitDefinitions>\n  <VendorAnnotations>"
+        ),
+        "modelDescription.xml, line 9, column 54: a second <BaseUnit> in <Unit>; the schema allows one"
+    );
+}
+
 #[test]
 fn a_sampling_annotation_with_a_bad_period_is_refused_where_it_stands() {
     let mut d = full();

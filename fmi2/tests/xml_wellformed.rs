@@ -105,6 +105,44 @@ fn each_fault_is_refused_where_it_is() {
         "1:1: the element name 'a:' is not a valid XML name"
     );
     assert_eq!(refused("  "), "1:1: the document has no root element");
+    // The XML declaration by XML 1.0's production, not whatever follows
+    // `<?xml`.
+    for (decl, why) in [
+        (
+            "<?xml version=\"1.0\" e<ncoding=\"UTF-8\"?>",
+            "'e<ncoding=\"U' where version, encoding or standalone belongs",
+        ),
+        ("<?xml encoding=\"UTF-8\"?>", "it has no version"),
+        ("<?xml?>", "it has no version"),
+        (
+            "<?xml encoding=\"UTF-8\" version=\"1.0\"?>",
+            "version is out of order or given twice (version, encoding, standalone)",
+        ),
+        ("<?xml version=\"2.0\"?>", "version=\"2.0\" is not a valid version"),
+        ("<?xml version=1.0?>", "the value of version is not quoted"),
+        (
+            "<?xml version=\"1.0\"encoding=\"UTF-8\"?>",
+            "white space is needed before each pseudo-attribute",
+        ),
+        (
+            "<?xml version=\"1.0\" standalone=\"maybe\"?>",
+            "standalone=\"maybe\" is not a valid standalone",
+        ),
+        ("<?xml version=\"1.0\" encoding=\"8bit\"?>", "encoding=\"8bit\" is not a valid encoding"),
+    ] {
+        assert_eq!(
+            refused(&format!("{decl}\n<a/>")),
+            format!("1:1: malformed XML declaration: {why}"),
+            "{decl}"
+        );
+    }
+    for decl in [
+        "<?xml version=\"1.0\"?>",
+        "<?xml version='1.0' encoding='utf-8' standalone='no' ?>",
+        "<?xml version = \"1.1\"  encoding = \"ISO-8859-1\"?>",
+    ] {
+        assert!(parse_tree(&format!("{decl}\n<a/>")).is_ok(), "{decl}");
+    }
     assert_eq!(
         refused("<a>\n<b>\n</a>"),
         "3:1: XML error: ill-formed document: expected `</b>`, but `</a>` was found"

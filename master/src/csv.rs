@@ -170,11 +170,15 @@ pub fn split_names(list: &str) -> Result<Vec<String>, String> {
         }
     }
     out.push(cur);
-    Ok(out
-        .into_iter()
-        .map(|n| n.trim().to_string())
-        .filter(|n| !n.is_empty())
-        .collect())
+    let names: Vec<String> = out.into_iter().map(|n| n.trim().to_string()).collect();
+    if let Some(k) = names.iter().position(String::is_empty) {
+        return Err(format!(
+            "'{list}': name {} of {} is empty; names are separated by single commas",
+            k + 1,
+            names.len()
+        ));
+    }
+    Ok(names)
 }
 
 #[cfg(test)]
@@ -223,8 +227,22 @@ mod tests {
     #[test]
     fn name_lists_split_outside_brackets_and_quotes() {
         assert_eq!(
-            split_names("a.x, m.A[1,1],\"pl,ant.q\",,\"say \"\"hi\"\"\"").unwrap(),
+            split_names("a.x, m.A[1,1],\"pl,ant.q\", \"say \"\"hi\"\"\"").unwrap(),
             ["a.x", "m.A[1,1]", "pl,ant.q", "say \"hi\""]
+        );
+        // An empty name is a mistake (a doubled comma, a stray one), never
+        // dropped in silence.
+        assert_eq!(
+            split_names(",,,").unwrap_err(),
+            "',,,': name 1 of 4 is empty; names are separated by single commas"
+        );
+        assert_eq!(
+            split_names("a.x,,b.y").unwrap_err(),
+            "'a.x,,b.y': name 2 of 3 is empty; names are separated by single commas"
+        );
+        assert_eq!(
+            split_names("a.x,").unwrap_err(),
+            "'a.x,': name 2 of 2 is empty; names are separated by single commas"
         );
         assert_eq!(
             split_names("a.x,\"b").unwrap_err(),

@@ -136,12 +136,16 @@ impl InputTable {
         if rows.is_empty() {
             return Err("the input table has no rows".to_string());
         }
+        // One pass with a map: a header of 10^5 columns is checked in
+        // linear time (a pairwise search took seconds).
+        let mut seen: std::collections::HashMap<&str, usize> =
+            std::collections::HashMap::with_capacity(names.len());
         for (k, n) in names.iter().enumerate() {
-            if let Some(j) = names[k + 1..].iter().position(|m| m == n) {
+            if let Some(j) = seen.insert(n.as_str(), k) {
                 return Err(format!(
                     "the column '{n}' appears twice (columns {} and {}); each signal takes one column",
-                    k + 2,
-                    k + j + 3
+                    j + 2,
+                    k + 2
                 ));
             }
         }

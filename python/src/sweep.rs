@@ -58,6 +58,7 @@ fn sweep_local<'py>(
         workers,
         progress,
         cancel: Some(cancel.clone()),
+        stop: None,
     };
     let (result, interrupted) = std::thread::scope(|scope| {
         let job = scope.spawn(|| sweep::run(study, &options));

@@ -85,6 +85,30 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
             vec!["error: <ModelStructure><Outputs>: 'signalOut' depends on variable index 999, but there are 16 variables"],
         ),
         (
+            "unit defined twice",
+            mutated(
+                "  <ModelVariables>",
+                "  <UnitDefinitions><Unit name=\"s\"><BaseUnit s=\"1\"/></Unit><Unit name=\"s\"><BaseUnit s=\"1\" factor=\"60\"/></Unit></UnitDefinitions>\n  <ModelVariables>",
+            ),
+            vec!["error: <Unit name=\"s\"> is defined twice in <UnitDefinitions>; a unit name has one definition"],
+        ),
+        (
+            "base unit factor NaN",
+            mutated(
+                "  <ModelVariables>",
+                "  <UnitDefinitions><Unit name=\"s\"><BaseUnit s=\"1\" factor=\"NaN\"/></Unit></UnitDefinitions>\n  <ModelVariables>",
+            ),
+            vec!["error: <Unit name=\"s\">: <BaseUnit> factor=\"NaN\" is not a finite non-zero number"],
+        ),
+        (
+            "output aliasing time",
+            mutated(
+                "  </ModelVariables>",
+                "    <ScalarVariable name=\"time\" valueReference=\"101\" causality=\"independent\" variability=\"continuous\"><Real/></ScalarVariable>\n  </ModelVariables>",
+            ),
+            vec!["error: variable 'signalOut' (output) shares valueReference 101 with the independent variable 'time'; the independent variable has no alias"],
+        ),
+        (
             "calculated with a start value",
             mutated(
                 "causality=\"output\" variability=\"continuous\">\n      <Real/>",

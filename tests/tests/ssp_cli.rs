@@ -21,6 +21,10 @@ const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
     </ssd:ParameterBindings>
     <ssd:Elements>
       <ssd:Component name="a" source="resources/Lag.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="signalIn" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="signalOut" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
         <ssd:ParameterBindings>
           <ssd:ParameterBinding>
             <ssd:ParameterValues>
@@ -34,7 +38,7 @@ const SSD: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
           </ssd:ParameterBinding>
         </ssd:ParameterBindings>
       </ssd:Component>
-      <ssd:Component name="b" source="resources/Lag.fmu"/>
+      <ssd:Component name="b" source="resources/Lag.fmu"><ssd:Connectors><ssd:Connector name="signalIn" kind="input"><ssc:Real/></ssd:Connector></ssd:Connectors></ssd:Component>
     </ssd:Elements>
     <ssd:Connections>
       <ssd:Connection startConnector="cmd" endElement="a" endConnector="signalIn"/>
@@ -874,7 +878,7 @@ fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
     // Connectors a component declares are checked against its FMU.
     let declare = |connector: &str| {
         swap(
-            "<ssd:Component name=\"b\" source=\"resources/Lag.fmu\"/>",
+            "<ssd:Component name=\"b\" source=\"resources/Lag.fmu\"><ssd:Connectors><ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector></ssd:Connectors></ssd:Component>",
             &format!("<ssd:Component name=\"b\" source=\"resources/Lag.fmu\"><ssd:Connectors>{connector}</ssd:Connectors></ssd:Component>"),
         )
     };
@@ -908,4 +912,40 @@ fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
         let (m, _) = err(name, &text, connector, column);
         assert_eq!(m, want);
     }
+
+    // Two connectors of one name on one component; a connection to a
+    // connector the component does not declare (its FMU has the
+    // variable); a component without a name.
+    let twice = declare(
+        "<ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector><ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector>",
+    );
+    let second = twice.rfind("<ssd:Connector name=\"signalIn\"").unwrap();
+    let line_start = twice[..second].rfind('\n').unwrap() + 1;
+    let (m, _) = err(
+        "twice.ssp",
+        &twice,
+        "<ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector><ssd:Connector",
+        second - line_start + 1,
+    );
+    assert_eq!(
+        m,
+        "connector 'signalIn' of component 'b' is declared twice; a component's connectors have distinct names"
+    );
+    let undeclared = declare("<ssd:Connector name=\"countIn\" kind=\"input\"><ssc:Integer/></ssd:Connector>");
+    let (m, _) = err(
+        "undeclared.ssp",
+        &undeclared,
+        "startElement=\"a\" startConnector=\"signalOut\"",
+        7,
+    );
+    assert_eq!(
+        m,
+        "the connection's end 'b.signalIn': component 'b' declares no connector 'signalIn' (each connector a connection uses is declared in the component's <ssd:Connectors>)"
+    );
+    let unnamed = swap("<ssd:Component name=\"a\"", "<ssd:Component name=\"\"");
+    let (m, _) = err("unnamed.ssp", &unnamed, "<ssd:Component name=\"\"", 7);
+    assert_eq!(
+        m,
+        "a component with an empty name: connections and parameters name components, so each needs a name"
+    );
 }

@@ -203,6 +203,7 @@ fn an_interrupted_study_resumes_and_workers_give_the_same_rows() {
             workers: Some(1),
             progress: false,
             cancel: None,
+            stop: None,
         },
     )
     .unwrap();
@@ -218,6 +219,7 @@ fn an_interrupted_study_resumes_and_workers_give_the_same_rows() {
             workers: Some(2),
             progress: false,
             cancel: None,
+            stop: None,
         },
     )
     .unwrap();

@@ -99,6 +99,8 @@ pub struct Runner {
     metric_columns: Vec<Option<usize>>,
     /// By the values of the rebuild factors (empty without any).
     opened: HashMap<Vec<String>, Opened>,
+    /// Watched by every run of this runner ([`Runner::set_stop_request`]).
+    stop: Option<master::cosim::StopRequest>,
 }
 
 impl Runner {
@@ -128,6 +130,7 @@ impl Runner {
             record,
             metric_columns,
             opened: HashMap::new(),
+            stop: None,
         };
         // Every level of every rebuild factor must build (the others at
         // their first level); then the first case's system is opened and
@@ -166,6 +169,7 @@ impl Runner {
             record: self.record.clone(),
             metric_columns: self.metric_columns.clone(),
             opened: HashMap::new(),
+            stop: self.stop.clone(),
         };
         for key in self.opened.keys() {
             r.open(key)?;
@@ -214,10 +218,20 @@ impl Runner {
     }
 
     /// The opened system for rebuild values `key`.
+    /// The runner's runs stop at their next communication point once
+    /// `stop` is requested; [`Runner::run_or_stop`] then gives no result.
+    pub fn set_stop_request(&mut self, stop: Option<master::cosim::StopRequest>) {
+        for o in self.opened.values_mut() {
+            o.prepared.set_stop_request(stop.clone());
+        }
+        self.stop = stop;
+    }
+
     fn open(&mut self, key: &[String]) -> Result<&mut Opened, String> {
         if !self.opened.contains_key(key) {
             let file = self.variant_file(key)?;
-            let opened = self.open_file(&file)?;
+            let mut opened = self.open_file(&file)?;
+            opened.prepared.set_stop_request(self.stop.clone());
             self.opened.insert(key.to_vec(), opened);
         }
         self.opened
@@ -341,9 +355,32 @@ impl Runner {
     /// runner stays usable (an instance that cannot be reset is replaced
     /// by a new one before the next case).
     pub fn run(&mut self, case: &Case) -> CaseResult {
+        match self.run_inner(case) {
+            Ok(r) => r,
+            // Only with a stop request: the cut case, as a failure.
+            Err(stopped) => CaseResult {
+                case: case.clone(),
+                metrics: vec![f64::NAN; self.study.metrics.len()],
+                status: Status::Failed,
+                error: stopped,
+            },
+        }
+    }
+
+    /// [`Runner::run`], or `None` when a stop request cut the case short:
+    /// a case that did not run to its end has no result to keep.
+    pub fn run_or_stop(&mut self, case: &Case) -> Option<CaseResult> {
+        self.run_inner(case).ok()
+    }
+
+    fn run_inner(&mut self, case: &Case) -> Result<CaseResult, String> {
         let mut sink = MetricSink::new(&self.study.metrics, &self.metric_columns);
         let mut dampings = Vec::new();
-        let outcome = self.try_run(case, &mut sink, &mut dampings);
+        let outcome = match self.try_run(case, &mut sink, &mut dampings) {
+            Err(CaseError::Stopped(e)) => return Err(e),
+            Err(CaseError::Failed(e)) => Err(e),
+            Ok(()) => Ok(()),
+        };
         let (status, error) = match (outcome, sink.diverged()) {
             (_, Some((k, t, x))) => (
                 Status::Diverged,
@@ -359,12 +396,12 @@ impl Runner {
         for (k, v) in dampings {
             metrics[k] = v;
         }
-        CaseResult {
+        Ok(CaseResult {
             case: case.clone(),
             metrics,
             status,
             error,
-        }
+        })
     }
 
     fn try_run(
@@ -372,7 +409,7 @@ impl Runner {
         case: &Case,
         sink: &mut MetricSink,
         dampings: &mut Vec<(usize, f64)>,
-    ) -> Result<(), String> {
+    ) -> Result<(), CaseError> {
         let key = self.rebuild_key(case);
         let study = self.study.clone();
         let opened = self.open(&key)?;
@@ -415,7 +452,24 @@ impl Runner {
             .prepared
             .run(sink)
             .map(|_| ())
-            .map_err(|e| e.to_string())
+            .map_err(|e| match e {
+                master::cosim::SystemError::Stopped { .. } => CaseError::Stopped(e.to_string()),
+                e => CaseError::Failed(e.to_string()),
+            })
+    }
+}
+
+/// Why a case has no ordinary result.
+enum CaseError {
+    /// A stop request cut it short.
+    Stopped(String),
+    /// It failed: its result says why.
+    Failed(String),
+}
+
+impl From<String> for CaseError {
+    fn from(e: String) -> CaseError {
+        CaseError::Failed(e)
     }
 }
 
@@ -482,6 +536,11 @@ pub struct SweepOptions {
     /// Set from elsewhere to stop handing out cases: the cases running
     /// finish and are kept, the rest wait for the study to run again.
     pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
+    /// Once requested, the cases running stop at their next
+    /// communication point and are not kept (they run again next time),
+    /// no other case starts, and [`run`] returns an error saying how many
+    /// cases finished: what a signal does to `dfc sweep`.
+    pub stop: Option<master::cosim::StopRequest>,
 }
 
 /// Runs every case of `study` not yet in its results file, on worker
@@ -501,31 +560,43 @@ pub fn run(study: Arc<Study>, options: &SweepOptions) -> Result<SweepReport, Str
         for _ in 1..workers {
             runners.push(runners[0].duplicate()?);
         }
+        for r in &mut runners {
+            r.set_stop_request(options.stop.clone());
+        }
+        let stop = options.stop.clone();
+        let stopped = || stop.as_ref().and_then(master::cosim::StopRequest::requested).is_some();
         let queue = Arc::new(Mutex::new(todo.clone().into_iter()));
         let (tx, rx) = std::sync::mpsc::channel::<CaseResult>();
         let mut appender = Appender::open(&study)?;
         let bar = options.progress.then(|| progress_bar(todo.len() as u64));
         let mut failed: Option<String> = None;
+        let mut kept = 0usize;
         std::thread::scope(|scope| {
             for mut runner in runners {
                 let (tx, queue, study) = (tx.clone(), queue.clone(), study.clone());
                 let cancel = options.cancel.clone();
+                let stopped = &stopped;
                 scope.spawn(move || loop {
-                    if cancel
-                        .as_ref()
-                        .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+                    if stopped()
+                        || cancel
+                            .as_ref()
+                            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
                     {
                         break;
                     }
                     let next = queue.lock().unwrap_or_else(|p| p.into_inner()).next();
                     let Some(i) = next else { break };
-                    if tx.send(runner.run(&study.case(i))).is_err() {
+                    let Some(result) = runner.run_or_stop(&study.case(i)) else {
+                        break;
+                    };
+                    if tx.send(result).is_err() {
                         break;
                     }
                 });
             }
             drop(tx);
             for result in rx {
+                kept += 1;
                 if let Err(e) = appender.append(&result) {
                     // Stop handing out cases: nothing more can be kept.
                     queue
@@ -545,6 +616,14 @@ pub fn run(study: Arc<Study>, options: &SweepOptions) -> Result<SweepReport, Str
         }
         if let Some(e) = failed {
             return Err(e);
+        }
+        if stopped() {
+            return Err(format!(
+                "{}: stopped: {kept} of the {} cases this run had to do finished and are kept in {}; run the study again to resume",
+                study.file.display(),
+                todo.len(),
+                results::results_path(&study).display()
+            ));
         }
     }
     finish(&study)

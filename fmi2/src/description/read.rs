@@ -57,6 +57,49 @@ fn read_unknowns(parent: Option<&Element>) -> Result<Vec<Unknown>, ReadError> {
         .collect()
 }
 
+/// Whether an element of a `<ScalarVariable>` is its type.
+fn is_type_element(name: &str) -> bool {
+    matches!(name, "Real" | "Integer" | "Boolean" | "String" | "Enumeration")
+}
+
+/// The elements the FMI 2.0 schema allows once (`maxOccurs` 1): a second
+/// one is an error at its place, never silently ignored (which of two
+/// `<CoSimulation>` elements would a master believe?).
+fn at_most_once(root: &Element) -> Result<(), ReadError> {
+    const ROOT: [&str; 9] = [
+        "ModelExchange",
+        "CoSimulation",
+        "UnitDefinitions",
+        "TypeDefinitions",
+        "LogCategories",
+        "DefaultExperiment",
+        "VendorAnnotations",
+        "ModelVariables",
+        "ModelStructure",
+    ];
+    let once = |parent: &Element, names: &[&str]| -> Result<(), ReadError> {
+        for name in names {
+            if let Some(second) = parent.children_named(name).nth(1) {
+                return Err(second.err(format!(
+                    "a second <{name}> in <{}>; the schema allows one",
+                    parent.name
+                )));
+            }
+        }
+        Ok(())
+    };
+    once(root, &ROOT)?;
+    if let Some(s) = root.child("ModelStructure") {
+        once(s, &["Outputs", "Derivatives", "InitialUnknowns"])?;
+    }
+    if let Some(units) = root.child("UnitDefinitions") {
+        for u in units.children_named("Unit") {
+            once(u, &["BaseUnit"])?;
+        }
+    }
+    Ok(())
+}
+
 impl ModelDescription {
     /// Reads modelDescription.xml text. Unknown elements (annotations,
     /// vendor extensions) are skipped; missing required attributes, bad
@@ -76,6 +119,7 @@ impl ModelDescription {
                 "fmiVersion is \"{fmi_version}\"; only FMI 2.0 is supported"
             )));
         }
+        at_most_once(&root)?;
         let model_exchange = root
             .child("ModelExchange")
             .map(|e| -> Result<_, ReadError> {
@@ -252,18 +296,26 @@ impl ModelDescription {
                 let inner = v
                     .children
                     .iter()
-                    .find(|c| {
-                        matches!(
-                            c.name.as_str(),
-                            "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
-                        )
-                    })
+                    .find(|c| is_type_element(&c.name))
                     .ok_or_else(|| {
                         v.err(format!(
                             "<ScalarVariable name=\"{}\"> has no type element",
                             v.attr("name").unwrap_or("?")
                         ))
                     })?;
+                if let Some(second) = v
+                    .children
+                    .iter()
+                    .filter(|c| is_type_element(&c.name))
+                    .nth(1)
+                {
+                    return Err(second.err(format!(
+                        "<ScalarVariable name=\"{}\"> has a second type element <{}> (after <{}>); a variable has exactly one",
+                        v.attr("name").unwrap_or("?"),
+                        second.name,
+                        inner.name
+                    )));
+                }
                 let kind = match inner.name.as_str() {
                     "Real" => VariableKind::Real {
                         declared_type: inner.string("declaredType"),

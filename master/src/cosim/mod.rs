@@ -31,6 +31,7 @@
 //! the per-step plan and the step itself; `grid` the communication step;
 //! `run` a whole experiment; `sink` where its rows go.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use fmi2::description::{Causality, ModelDescription, ScalarVariable, VariableKind};
@@ -95,7 +96,7 @@ pub enum SystemError {
     #[error("communication grid: {0}")]
     Grid(String),
     /// An FMU returned Discard, Error or Fatal.
-    #[error("component '{component}' at t = {time}: {source}")]
+    #[error("component '{component}' at t = {}: {source}", time_text(*.time))]
     Call {
         /// The component.
         component: String,
@@ -107,7 +108,7 @@ pub enum SystemError {
     /// An FMU gave an output that is not a finite number: the run stops
     /// there (the rows so far are kept) unless the system allows it
     /// ([`System::set_allow_non_finite`]).
-    #[error("component '{component}' at t = {time}: the output '{variable}' is {value}; the run stops here (--allow-non-finite records it and goes on)")]
+    #[error("component '{component}' at t = {}: the output '{variable}' is {value}; the run stops here (--allow-non-finite records it and goes on)", time_text(*.time))]
     NonFinite {
         /// The component.
         component: String,
@@ -121,6 +122,17 @@ pub enum SystemError {
     /// The results could not be written.
     #[error("writing results: {0}")]
     Output(String),
+    /// The run was asked to stop ([`StopRequest`], a signal in `dfc`) and
+    /// stopped at `time`, the sink finished and every instance terminated.
+    #[error("stopped at t = {} ({rows} rows written)", time_text(*.time))]
+    Stopped {
+        /// The last communication point reached.
+        time: f64,
+        /// What the requester gave as the reason (a signal number in `dfc`).
+        code: usize,
+        /// Rows written to the sink.
+        rows: u64,
+    },
     /// A call in the wrong phase (stepping before initialisation...).
     #[error("{0}")]
     Usage(String),
@@ -150,7 +162,7 @@ pub enum Value {
 }
 
 /// The FMI type of a variable, as far as the master moves values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VarType {
     /// Real.
     Real,
@@ -200,12 +212,20 @@ struct Component {
     inst: Instance,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct Endpoint {
     comp: usize,
     vr: u32,
     /// Value references are unique per type only.
     ty: VarType,
+}
+
+/// What feeds a component input: a connection (its index in `conns`) or
+/// a system input (its index in `inputs`).
+#[derive(Debug, Clone, Copy)]
+enum Feeder {
+    Connection(usize),
+    Input(usize),
 }
 
 /// A system-level input: one value fed to one or more component inputs.
@@ -257,11 +277,60 @@ pub struct StartMark(usize);
 /// assert_eq!(report.steps, 160);
 /// # Ok(()) }
 /// ```
+/// A time for a message: at most 12 significant digits, then the shortest
+/// text of that value, so that a grid's accumulated rounding
+/// (`0.30000000000000004`) reads as the instant it stands for (`0.3`).
+pub fn time_text(t: f64) -> String {
+    if !t.is_finite() {
+        return t.to_string();
+    }
+    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    // `-0` is zero to a reader.
+    if rounded == 0.0 {
+        return "0".to_string();
+    }
+    rounded.to_string()
+}
+
+/// A request from elsewhere (another thread, a signal handler) that a run
+/// stop at its next communication point: a shared number, zero while
+/// nothing asks, else the requester's reason (`dfc` stores the signal's
+/// number). Cloning shares it.
+#[derive(Debug, Clone, Default)]
+pub struct StopRequest(pub std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl StopRequest {
+    /// A request no one has made yet.
+    pub fn new() -> StopRequest {
+        StopRequest::default()
+    }
+
+    /// Asks every run watching this request to stop; `code` (non-zero) is
+    /// the reason reported back.
+    pub fn request(&self, code: usize) {
+        self.0
+            .store(code.max(1), std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The reason, once asked.
+    pub fn requested(&self) -> Option<usize> {
+        match self.0.load(std::sync::atomic::Ordering::Relaxed) {
+            0 => None,
+            c => Some(c),
+        }
+    }
+}
+
 pub struct System {
     comps: Vec<Component>,
     conns: Vec<(Endpoint, Endpoint)>,
     names: Vec<(String, String)>,
     inputs: Vec<SystemInput>,
+    /// Indexes kept beside `conns` and `inputs`, so that building a system
+    /// of n inputs and connections takes time linear in n: each system
+    /// input by name, and what feeds each fed input.
+    input_by_name: HashMap<String, usize>,
+    fed: HashMap<Endpoint, Feeder>,
     starts: Vec<(Endpoint, Value)>,
     plan: Option<Plan>,
     warnings: Vec<String>,
@@ -270,6 +339,8 @@ pub struct System {
     /// Whether NaN and infinite outputs are passed on and recorded
     /// instead of stopping the run.
     allow_non_finite: bool,
+    /// Watched at every communication point of a run.
+    stop: Option<StopRequest>,
 }
 
 pub use crate::nearest::nearest;
@@ -282,11 +353,14 @@ impl System {
             conns: Vec::new(),
             names: Vec::new(),
             inputs: Vec::new(),
+            input_by_name: HashMap::new(),
+            fed: HashMap::new(),
             starts: Vec::new(),
             plan: None,
             warnings: Vec::new(),
             max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
             allow_non_finite: false,
+            stop: None,
         }
     }
 
@@ -356,10 +430,10 @@ impl System {
                 )
             })?;
         let d = &self.comps[c].fmu.description;
-        let v = d
-            .model_variables
-            .iter()
-            .find(|v| v.name == var)
+        let v = self.comps[c]
+            .fmu
+            .variable_index(var)
+            .map(|k| &d.model_variables[k])
             .ok_or_else(|| {
                 format!(
                     "component '{comp}' has no variable '{var}' (nearest: {})",
@@ -394,13 +468,10 @@ impl System {
     }
 
     fn fed_by(&self, dst: Endpoint) -> Option<String> {
-        if let Some(k) = self.conns.iter().position(|c| c.1 == dst) {
-            return Some(format!("'{}'", self.names[k].0));
-        }
-        self.inputs
-            .iter()
-            .find(|i| i.targets.contains(&dst))
-            .map(|i| format!("the system input '{}'", i.name))
+        self.fed.get(&dst).map(|f| match *f {
+            Feeder::Connection(k) => format!("'{}'", self.names[k].0),
+            Feeder::Input(i) => format!("the system input '{}'", self.inputs[i].name),
+        })
     }
 
     /// Connects an output to an input (`"plant.q" -> "adc.q"`).
@@ -428,6 +499,7 @@ impl System {
                 "the input '{to}' is already connected (from {by})"
             )));
         }
+        self.fed.insert(dst, Feeder::Connection(self.conns.len()));
         self.conns.push((src, dst));
         self.names.push((from.to_string(), to.to_string()));
         self.plan = None;
@@ -438,7 +510,7 @@ impl System {
     /// (`comp.var`); its value is given at every step by the driver of
     /// [`System::run`]. Returns its index among the system inputs.
     pub fn add_input(&mut self, name: &str, targets: &[&str]) -> Result<usize, SystemError> {
-        if self.inputs.iter().any(|i| i.name == name) {
+        if self.input_by_name.contains_key(name) {
             return Err(SystemError::Usage(format!(
                 "system input '{name}' is declared twice"
             )));
@@ -469,17 +541,22 @@ impl System {
             }
             ends.push(dst);
         }
+        let index = self.inputs.len();
+        for &dst in &ends {
+            self.fed.insert(dst, Feeder::Input(index));
+        }
+        self.input_by_name.insert(name.to_string(), index);
         self.inputs.push(SystemInput {
             name: name.to_string(),
             targets: ends,
         });
         self.plan = None;
-        Ok(self.inputs.len() - 1)
+        Ok(index)
     }
 
     /// The index of the system input `name`.
     pub fn input_index(&self, name: &str) -> Option<usize> {
-        self.inputs.iter().position(|i| i.name == name)
+        self.input_by_name.get(name).copied()
     }
 
     /// The value a system input holds when nothing drives it: the start
@@ -751,6 +828,19 @@ impl System {
     /// (`false`, the default: a clearance result must not rest on NaN).
     pub fn set_allow_non_finite(&mut self, allow: bool) {
         self.allow_non_finite = allow;
+    }
+
+    /// Whether [`System::set_allow_non_finite`] allows them.
+    pub fn allows_non_finite(&self) -> bool {
+        self.allow_non_finite
+    }
+
+    /// Runs of this system (and of its duplicates made afterwards) watch
+    /// `stop`: once it is requested, a run stops at its next communication
+    /// point with [`SystemError::Stopped`], the rows so far written and
+    /// every instance terminated.
+    pub fn set_stop_request(&mut self, stop: Option<StopRequest>) {
+        self.stop = stop;
     }
 
     /// The error for a non-finite Real output `vr` of component `c`.

@@ -30,11 +30,14 @@ impl System {
             conns: self.conns.clone(),
             names: self.names.clone(),
             inputs: self.inputs.clone(),
+            input_by_name: self.input_by_name.clone(),
+            fed: self.fed.clone(),
             starts: self.starts.clone(),
             plan: None,
             warnings: Vec::new(),
             max_steps: self.max_steps,
             allow_non_finite: self.allow_non_finite,
+            stop: self.stop.clone(),
         })
     }
 

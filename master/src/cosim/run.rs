@@ -171,6 +171,7 @@ impl System {
         let total = steps as u64;
         let mut rows = 0u64;
         let mut ended: Option<(String, f64)> = None;
+        let mut stopped: Option<(f64, usize)> = None;
         let mut taken = total;
         let result = (|| -> Result<(), SystemError> {
             for k in 0..=total {
@@ -238,6 +239,11 @@ impl System {
                     self.resolve_inputs(t, opts.mode)?;
                 }
                 if k < total {
+                    if let Some(code) = self.stop.as_ref().and_then(StopRequest::requested) {
+                        stopped = Some((t, code));
+                        taken = k;
+                        return Ok(());
+                    }
                     match self.step_components(t, h) {
                         // fmi2Discard with fmi2Terminated: the FMU ends the
                         // run at t, normally (the Reference FMUs' Stair).
@@ -276,6 +282,10 @@ impl System {
         }
         result?;
         finished?;
+        if let Some((time, code)) = stopped {
+            self.terminate(time)?;
+            return Err(SystemError::Stopped { time, code, rows });
+        }
         let end = ended.as_ref().map_or(opts.stop, |e| e.1);
         self.terminate(end)?;
         Ok(RunReport {

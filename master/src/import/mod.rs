@@ -171,30 +171,114 @@ pub struct CallError {
 }
 
 /// A private temporary folder, removed on drop.
+///
+/// A process killed outright (SIGKILL, a power cut) runs no drop, so each
+/// folder `dfc-fmu-<pid>-<n>-<nanos>` has a sibling `<folder>.lock` that
+/// its process holds an exclusive lock on while it lives; the operating
+/// system releases it however the process ends. The first folder a
+/// process makes, it first removes every folder whose lock it can take:
+/// their owners are gone. A lock works across users' and containers'
+/// process-id spaces, where a process id alone could name a stranger.
 #[derive(Debug)]
-pub(crate) struct TempDir(pub(crate) PathBuf);
+pub(crate) struct TempDir(pub(crate) PathBuf, Option<std::fs::File>);
+
+/// The prefix of our folders in the temporary directory.
+const TEMP_PREFIX: &str = "dfc-fmu-";
+
+/// How old a lock file must be before another process takes it as a
+/// leftover: long past the moment between its creation and its locking.
+const LEFTOVER_AGE: std::time::Duration = std::time::Duration::from_secs(10);
 
 impl TempDir {
     pub(crate) fn new() -> std::io::Result<Self> {
         use std::sync::atomic::{AtomicU64, Ordering};
         static COUNTER: AtomicU64 = AtomicU64::new(0);
+        static SWEPT: std::sync::Once = std::sync::Once::new();
+        let tmp = std::env::temp_dir();
+        SWEPT.call_once(|| remove_leftovers(&tmp));
         let nanos = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.as_nanos())
             .unwrap_or(0);
-        let dir = std::env::temp_dir().join(format!(
-            "dfc-fmu-{}-{}-{nanos}",
+        let name = format!(
+            "{TEMP_PREFIX}{}-{}-{nanos}",
             std::process::id(),
             COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::create_dir(&dir)?;
-        Ok(TempDir(dir))
+        );
+        let dir = tmp.join(&name);
+        // The lock first, so that a folder never exists unguarded.
+        let lock_path = tmp.join(format!("{name}.lock"));
+        let lock = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&lock_path)?;
+        if let Err(e) = lock.try_lock() {
+            let _ = std::fs::remove_file(&lock_path);
+            return Err(std::io::Error::other(format!(
+                "locking {}: {e}",
+                lock_path.display()
+            )));
+        }
+        if let Err(e) = std::fs::create_dir(&dir) {
+            drop(lock);
+            let _ = std::fs::remove_file(&lock_path);
+            return Err(e);
+        }
+        Ok(TempDir(dir, Some(lock)))
+    }
+}
+
+/// Removes the folders (and lock files) in `tmp` whose owning process is
+/// gone: those whose lock can be taken. Errors are ignored: a folder that
+/// cannot be removed (another user's) stays.
+pub(crate) fn remove_leftovers(tmp: &Path) {
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return;
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(stem) = name
+            .strip_prefix(TEMP_PREFIX)
+            .and_then(|_| name.strip_suffix(".lock"))
+        else {
+            continue;
+        };
+        let lock_path = e.path();
+        let old_enough = e
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age >= LEFTOVER_AGE);
+        if !old_enough {
+            continue;
+        }
+        let Ok(file) = std::fs::OpenOptions::new().write(true).open(&lock_path) else {
+            continue;
+        };
+        if file.try_lock().is_err() {
+            // Its process lives.
+            continue;
+        }
+        let _ = std::fs::remove_dir_all(tmp.join(stem));
+        drop(file);
+        let _ = std::fs::remove_file(&lock_path);
     }
 }
 
 impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
+        // The lock goes last: until the folder is gone, no other process
+        // may take it for a leftover.
+        if let Some(lock) = self.1.take() {
+            drop(lock);
+            let mut name = self.0.clone().into_os_string();
+            name.push(".lock");
+            let _ = std::fs::remove_file(name);
+        }
     }
 }
 
@@ -337,6 +421,22 @@ pub struct Fmu {
     /// meaningful ([`fmi2::check::Severity::Warning`]).
     pub warnings: Vec<String>,
     api: Arc<Api>,
+    /// Each variable's index in `description.model_variables` by name,
+    /// made once at open: lookups by name stay constant-time however many
+    /// variables (or input columns naming them) there are.
+    by_name: Arc<std::collections::HashMap<String, usize>>,
+    /// How many variables the index was made over.
+    indexed: usize,
+}
+
+/// Each variable's index by name (the first, should a name repeat: the
+/// rule checks refuse that before a run).
+fn name_index(d: &ModelDescription) -> std::collections::HashMap<String, usize> {
+    let mut map = std::collections::HashMap::with_capacity(d.model_variables.len());
+    for (k, v) in d.model_variables.iter().enumerate() {
+        map.entry(v.name.clone()).or_insert(k);
+    }
+    map
 }
 
 /// Unpacks an archive and reads its modelDescription.xml (bounded in
@@ -419,12 +519,16 @@ impl Fmu {
             },
             other => other,
         })?);
+        let by_name = Arc::new(name_index(&description));
+        let indexed = description.model_variables.len();
         Ok(Fmu {
             file,
             dir: Arc::new(dir),
             description,
             warnings,
             api,
+            by_name,
+            indexed,
         })
     }
 
@@ -439,13 +543,27 @@ impl Fmu {
     /// ```
     pub fn variable(&self, name: &str) -> Result<&fmi2::ScalarVariable, ImportError> {
         let vars = &self.description.model_variables;
-        vars.iter()
-            .find(|v| v.name == name)
+        self.variable_index(name)
+            .map(|k| &vars[k])
             .ok_or_else(|| ImportError::UnknownVariable {
                 file: self.file.clone(),
                 name: name.to_string(),
                 nearest: crate::nearest::nearest(name, vars.iter().map(|v| v.name.as_str())),
             })
+    }
+
+    /// The index in `description.model_variables` of the variable called
+    /// `name`. From the index made at open; should the description have
+    /// been changed since, a search of the list that stands now.
+    pub fn variable_index(&self, name: &str) -> Option<usize> {
+        let vars = &self.description.model_variables;
+        match self.by_name.get(name) {
+            Some(&k) if vars.get(k).is_some_and(|v| v.name == name) => Some(k),
+            // Not in the index, which covers every variable while the list
+            // is as long as it was: no such variable.
+            None if self.indexed == vars.len() => None,
+            _ => vars.iter().position(|v| v.name == name),
+        }
     }
 
     /// The value reference of the variable called `name` (what

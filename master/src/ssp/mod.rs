@@ -176,6 +176,37 @@ pub fn read_ssd(
     ssv: &dyn Fn(&str) -> Result<String, String>,
 ) -> Result<SystemFile, SspError> {
     const SSD: &str = "SystemStructure.ssd";
+
+/// A connection joins connectors the SSD declares: one that names a
+/// connector its component does not declare is a mistake in the file
+/// (SSP 1.0 connects connectors, not FMU variables), even where the FMU
+/// has a variable of that name.
+fn check_connections_use_declared_connectors(file: &str, sf: &SystemFile) -> Result<(), SspError> {
+    let declared: std::collections::HashSet<(&str, &str)> = sf
+        .component_connectors
+        .iter()
+        .map(|k| (k.component.as_str(), k.name.as_str()))
+        .collect();
+    for c in &sf.connections {
+        for (element, connector, end) in [
+            (&c.start_element, &c.start_connector, "start"),
+            (&c.end_element, &c.end_connector, "end"),
+        ] {
+            if let Some(e) = element {
+                if !declared.contains(&(e.as_str(), connector.as_str())) {
+                    return Err(place(
+                        file,
+                        SSD,
+                        c.line,
+                        c.column,
+                        format!("the connection's {end} '{e}.{connector}': component '{e}' declares no connector '{connector}' (each connector a connection uses is declared in the component's <ssd:Connectors>)"),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
     let root = parse_document(file, SSD, text, "SystemStructureDescription", "ssd")?;
     match root.attr("version") {
         Some(v) if v == "1.0" || v.starts_with("1.0.") => {}
@@ -248,6 +279,14 @@ pub fn read_ssd(
         match e.local_name() {
             "Component" => {
                 let name = e.required("name").map_err(|x| located(file, SSD, x))?;
+                if name.trim().is_empty() {
+                    return Err(content(
+                        file,
+                        SSD,
+                        e,
+                        "a component with an empty name: connections and parameters name components, so each needs a name".to_string(),
+                    ));
+                }
                 if let Some(t) = e.attr("type") {
                     if t != "application/x-fmu-sharedlibrary" {
                         return Err(content(
@@ -259,13 +298,23 @@ pub fn read_ssd(
                     }
                 }
                 let source = e.required("source").map_err(|x| located(file, SSD, x))?;
+                let mut connector_names = std::collections::HashSet::new();
                 for k in e
                     .children_local("Connectors")
                     .flat_map(|c| c.children_local("Connector"))
                 {
+                    let connector = k.required("name").map_err(|x| located(file, SSD, x))?;
+                    if !connector_names.insert(connector.clone()) {
+                        return Err(content(
+                            file,
+                            SSD,
+                            k,
+                            format!("connector '{connector}' of component '{name}' is declared twice; a component's connectors have distinct names"),
+                        ));
+                    }
                     out.component_connectors.push(ComponentConnector {
                         component: name.clone(),
-                        name: k.required("name").map_err(|x| located(file, SSD, x))?,
+                        name: connector,
                         kind: k.required("kind").map_err(|x| located(file, SSD, x))?,
                         ty: k
                             .children
@@ -572,6 +621,7 @@ pub fn open(path: &Path) -> Result<OpenedSystem, SspError> {
         system.add(name, &p).map_err(sys_err)?;
     }
     check_connectors(&file, &sf, &system)?;
+    check_connections_use_declared_connectors(&file, &sf)?;
     let mut inputs: Vec<(String, Vec<String>)> =
         sf.inputs.iter().map(|i| (i.clone(), Vec::new())).collect();
     for c in &sf.connections {
@@ -725,9 +775,14 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
                 Causality::Output => "output",
                 _ => continue,
             };
-            if matches!(v.kind, VariableKind::Real { .. }) {
-                ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:Real/></ssd:Connector>\n", esc(&v.name)));
-            }
+            let ty = match v.kind {
+                VariableKind::Real { .. } => "Real",
+                VariableKind::Integer { .. } => "Integer",
+                VariableKind::Boolean { .. } => "Boolean",
+                VariableKind::String { .. } => "String",
+                VariableKind::Enumeration { .. } => continue,
+            };
+            ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{ty}/></ssd:Connector>\n", esc(&v.name)));
         }
         ssd.push_str("        </ssd:Connectors>\n");
         let mine: Vec<(&str, &Value)> = sys
