@@ -688,7 +688,10 @@ fn run() -> Result<ExitCode> {
                 cancel: None,
                 stop: Some(signals.clone()),
             };
-            let report = match dfc::sweep::run(study, &options) {
+            let result = dfc::sweep::run(study, &options);
+            // The unpacked FMUs go now, whatever the outcome.
+            dfc::sweep::release_process_pools();
+            let report = match result {
                 Ok(r) => r,
                 Err(e) => {
                     if let Some(code) = signals.requested() {

@@ -81,7 +81,7 @@ fn unit_definitions(r: &mut Report, d: &ModelDescription) {
             }
         }
         for du in &u.display_units {
-            if !(du.factor.is_finite() && du.factor != 0.0) || !du.offset.is_finite() {
+            if !(du.factor.is_finite() && du.factor != 0.0 && du.offset.is_finite()) {
                 r.error(format!(
                     "<Unit name=\"{}\">: <DisplayUnit name=\"{}\"> factor=\"{}\" offset=\"{}\" are not finite numbers with a non-zero factor",
                     u.name, du.name, du.factor, du.offset

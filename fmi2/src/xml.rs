@@ -334,6 +334,7 @@ fn close_scope(scopes: &mut Scopes) {
 /// with a quoted value of its own form, and nothing else. (The XML reader
 /// takes whatever follows `<?xml` as the declaration.)
 fn check_declaration(decl: &[u8]) -> Result<(), String> {
+    let decl = decl.strip_prefix("\u{FEFF}".as_bytes()).unwrap_or(decl);
     let inner = decl
         .strip_prefix(b"<?xml")
         .and_then(|d| d.strip_suffix(b"?>"))
@@ -361,8 +362,13 @@ fn check_declaration(decl: &[u8]) -> Result<(), String> {
                 String::from_utf8_lossy(&rest[..rest.len().min(12)])
             ));
         };
-        if seen.iter().any(|s| ORDER.iter().position(|n| n == s) >= Some(k)) {
-            return Err(format!("{name} is out of order or given twice (version, encoding, standalone)"));
+        if seen
+            .iter()
+            .any(|s| ORDER.iter().position(|n| n == s) >= Some(k))
+        {
+            return Err(format!(
+                "{name} is out of order or given twice (version, encoding, standalone)"
+            ));
         }
         rest = rest[name_len..].trim_ascii_start();
         rest = rest
@@ -382,10 +388,15 @@ fn check_declaration(decl: &[u8]) -> Result<(), String> {
             "version" => value
                 .strip_prefix("1.")
                 .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())),
-            "encoding" => value.bytes().next().is_some_and(|b| b.is_ascii_alphabetic())
-                && value
+            "encoding" => {
+                value
                     .bytes()
-                    .all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b)),
+                    .next()
+                    .is_some_and(|b| b.is_ascii_alphabetic())
+                    && value
+                        .bytes()
+                        .all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b))
+            }
             _ => value == "yes" || value == "no",
         };
         if !ok {
@@ -448,7 +459,12 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
                 ))
             }
             Event::Decl(_) => {
-                let end = (reader.buffer_position() as usize).min(bytes.len());
+                // The declaration ends at its first `?>` (no value of its
+                // pseudo-attributes can hold one).
+                let end = text
+                    .get(start_pos..)
+                    .and_then(|t| t.find("?>"))
+                    .map_or(bytes.len(), |k| start_pos + k + 2);
                 if let Err(why) = check_declaration(&bytes[start_pos..end]) {
                     return Err(lines.err(start_pos, format!("malformed XML declaration: {why}")));
                 }

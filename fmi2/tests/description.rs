@@ -403,29 +403,29 @@ fn a_second_singleton_or_type_element_is_refused_where_it_stands() {
             "  <VendorAnnotations>",
             "  <CoSimulation modelIdentifier=\"again\"/>\n  <VendorAnnotations>"
         ),
-        "modelDescription.xml, line 9, column 3: a second <CoSimulation> in <fmiModelDescription>; the schema allows one"
+        "modelDescription.xml, line 10, column 3: a second <CoSimulation> in <fmiModelDescription>; the schema allows one"
     );
     assert_eq!(
         swap("<Real start=\"0\"/>", "<Real start=\"0\"/><Real/>"),
-        "modelDescription.xml, line 16, column 31: <ScalarVariable name=\"in\"> has a second type element <Real> (after <Real>); a variable has exactly one"
+        "modelDescription.xml, line 16, column 85: <ScalarVariable name=\"in\"> has a second type element <Real> (after <Real>); a variable has exactly one"
     );
     assert_eq!(
         swap("<Real start=\"0\"/>", "<Real start=\"0\"/><Integer/>"),
-        "modelDescription.xml, line 16, column 31: <ScalarVariable name=\"in\"> has a second type element <Integer> (after <Real>); a variable has exactly one"
+        "modelDescription.xml, line 16, column 85: <ScalarVariable name=\"in\"> has a second type element <Integer> (after <Real>); a variable has exactly one"
     );
     assert_eq!(
         swap(
             "<Outputs>",
             "<Outputs/><Outputs>"
         ),
-        "modelDescription.xml, line 21, column 15: a second <Outputs> in <ModelStructure>; the schema allows one"
+        "modelDescription.xml, line 20, column 15: a second <Outputs> in <ModelStructure>; the schema allows one"
     );
     assert_eq!(
         swap(
             "  <VendorAnnotations>",
             "  <UnitDefinitions><Unit name=\"m\"><BaseUnit m=\"1\"/><BaseUnit s=\"1\"/></Unit></UnitDefinitions>\n  <VendorAnnotations>"
         ),
-        "modelDescription.xml, line 9, column 54: a second <BaseUnit> in <Unit>; the schema allows one"
+        "modelDescription.xml, line 10, column 52: a second <BaseUnit> in <Unit>; the schema allows one"
     );
 }
 

@@ -118,7 +118,10 @@ fn each_fault_is_refused_where_it_is() {
             "<?xml encoding=\"UTF-8\" version=\"1.0\"?>",
             "version is out of order or given twice (version, encoding, standalone)",
         ),
-        ("<?xml version=\"2.0\"?>", "version=\"2.0\" is not a valid version"),
+        (
+            "<?xml version=\"2.0\"?>",
+            "version=\"2.0\" is not a valid version",
+        ),
         ("<?xml version=1.0?>", "the value of version is not quoted"),
         (
             "<?xml version=\"1.0\"encoding=\"UTF-8\"?>",
@@ -128,7 +131,10 @@ fn each_fault_is_refused_where_it_is() {
             "<?xml version=\"1.0\" standalone=\"maybe\"?>",
             "standalone=\"maybe\" is not a valid standalone",
         ),
-        ("<?xml version=\"1.0\" encoding=\"8bit\"?>", "encoding=\"8bit\" is not a valid encoding"),
+        (
+            "<?xml version=\"1.0\" encoding=\"8bit\"?>",
+            "encoding=\"8bit\" is not a valid encoding",
+        ),
     ] {
         assert_eq!(
             refused(&format!("{decl}\n<a/>")),

@@ -170,7 +170,7 @@ impl MultirateController {
     /// Commits frame `n` with the current inputs.
     fn commit(&mut self, n: u64) {
         for g in 0..self.groups.len() {
-            if n % self.law.groups[g].multiple == 0 {
+            if n.is_multiple_of(self.law.groups[g].multiple) {
                 let mut out = std::mem::take(&mut self.scratch);
                 let mut measured = std::mem::take(&mut self.groups[g].measured);
                 self.contribution(g, &mut out, &mut measured);

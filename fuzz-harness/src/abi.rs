@@ -264,7 +264,11 @@ impl<M: Model> Run<'_, M> {
                     3 => 1e-14,
                     _ => h,
                 };
-                let t = if b.u8() % 8 == 0 { b.real() } else { self.now };
+                let t = if b.u8().is_multiple_of(8) {
+                    b.real()
+                } else {
+                    self.now
+                };
                 // SAFETY: `c` is our live instance; arguments are values.
                 let st = unsafe { s::do_step::<M>(c, t, step, fmi2False) };
                 if checked("fmi2DoStep", st) == fmi2Status::fmi2OK {
@@ -357,7 +361,7 @@ impl<M: Model> Run<'_, M> {
                     })
                     .collect();
                 let mut ptrs: Vec<*const c_char> = owned.iter().map(|x| x.as_ptr()).collect();
-                if b.u8() % 8 == 0 && !ptrs.is_empty() {
+                if b.u8().is_multiple_of(8) && !ptrs.is_empty() {
                     ptrs[0] = std::ptr::null();
                 }
                 // SAFETY: `ptrs` holds `vrs.len()` entries, each null or a
@@ -377,7 +381,7 @@ impl<M: Model> Run<'_, M> {
                 }
             }
             14 => {
-                let state = if self.states.is_empty() || b.u8() % 8 == 0 {
+                let state = if self.states.is_empty() || b.u8().is_multiple_of(8) {
                     std::ptr::null_mut()
                 } else {
                     self.states[usize::from(b.u8()) % self.states.len()]
@@ -548,7 +552,7 @@ fn drive<M: Model>(setup: &Setup, b: &mut Bytes, ops_only_state: bool) {
     let callbacks = callbacks_for(&sink);
     // The state target steps its instance first: Co-Simulation only. (The
     // fuzzer's first input, the empty one, found that this was missing.)
-    let me = !ops_only_state && setup.model_exchange && b.u8() % 4 == 0;
+    let me = !ops_only_state && setup.model_exchange && b.u8().is_multiple_of(4);
     let kind = if me {
         fmi2Type::fmi2ModelExchange
     } else {

@@ -103,7 +103,7 @@ impl Resets {
     fn apply(&self, g: &mut DMatrix<f64>, k: usize) {
         for (i, p) in self.period_of.iter().enumerate() {
             if let Some(p) = p {
-                if k % p == 0 {
+                if k.is_multiple_of(*p) {
                     g.row_mut(i).fill(0.0);
                     g.column_mut(i).fill(0.0);
                 }

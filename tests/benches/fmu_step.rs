@@ -102,7 +102,7 @@ fn converters(c: &mut Criterion) {
     c.bench_function("controller_frame/in_process", |b| {
         b.iter(|| {
             c1.gemv(-1.0, black_box(&h1), &y, 0.0);
-            if frame % 4 == 0 {
+            if frame.is_multiple_of(4) {
                 c2.gemv(1.0, &g2, &v, 0.0);
                 c2.gemv(-1.0, &h2, &y, 1.0);
             }

@@ -29,8 +29,10 @@ fn problems(text: &str) -> Vec<String> {
 /// The classes of broken rules: (mutation, what we say). The names of the
 /// cases fmpy 0.3.32's validator does not flag (we are stricter there:
 /// an empty name cannot be referenced, FMI 2.0's initial table forbids
-/// `initial` on an input, and a start value outside the variable's own
-/// bounds is one no FMU can accept) are in [`FMPY_SILENT`].
+/// `initial` on an input, a start value outside the variable's own
+/// bounds is one no FMU can accept, and an output aliasing the
+/// independent variable would be time itself, which the FMU takes from
+/// the master alone) are in [`FMPY_SILENT`].
 fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
     vec![
         (
@@ -119,10 +121,11 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
     ]
 }
 
-const FMPY_SILENT: [&str; 3] = [
+const FMPY_SILENT: [&str; 4] = [
     "empty name",
     "input with an initial",
     "start outside [min, max]",
+    "output aliasing time",
 ];
 
 #[test]

@@ -40,7 +40,10 @@ fn wait_for_lines(path: &Path, lines: usize, child: &mut Child) {
             return;
         }
         if let Some(status) = child.try_wait().unwrap() {
-            panic!("dfc ended ({status}) before {} had {lines} lines", path.display());
+            panic!(
+                "dfc ended ({status}) before {} had {lines} lines",
+                path.display()
+            );
         }
         assert!(
             start.elapsed() < Duration::from_secs(120),
@@ -66,7 +69,14 @@ fn long_simulation(tmp: &Path, csv: &Path) -> Child {
     Command::new(binary_dir().join("dfc"))
         .arg("simulate")
         .arg(fmu_dir().join("CaseStudyDoublet.ssp"))
-        .args(["--stop", "100000", "--interval", "1", "--max-steps", "1000000000"])
+        .args([
+            "--stop",
+            "100000",
+            "--interval",
+            "1",
+            "--max-steps",
+            "1000000000",
+        ])
         .arg("--output")
         .arg(csv)
         .env("TMPDIR", tmp)
@@ -90,24 +100,47 @@ fn each_signal_ends_a_simulation_with_its_rows_flushed_and_nothing_left_behind()
         send(&child, signal);
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(128 + number), "SIG{signal}: {stderr}");
+        assert_eq!(
+            out.status.code(),
+            Some(128 + number),
+            "SIG{signal}: {stderr}"
+        );
         let text = std::fs::read_to_string(&csv).unwrap();
         let rows: Vec<&str> = text.lines().collect();
-        assert!(
-            stderr.contains(&format!(
-                "stopped by SIG{signal} at t = {}: {} rows written to {}",
-                rows.last().unwrap().split(',').next().unwrap(),
-                rows.len() - 1,
-                csv.display()
-            )),
-            "SIG{signal}: {stderr}"
+        // The run stops at the communication point it reached, after the
+        // last row (one a second) and before the next.
+        let line = stderr
+            .lines()
+            .find(|l| l.starts_with(&format!("stopped by SIG{signal} at t = ")))
+            .unwrap_or_else(|| panic!("SIG{signal}: {stderr}"));
+        let (t, rest) = line
+            .strip_prefix(&format!("stopped by SIG{signal} at t = "))
+            .unwrap()
+            .split_once(": ")
+            .unwrap();
+        let t: f64 = t.parse().unwrap();
+        let last: f64 = rows
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((last..last + 1.0).contains(&t), "{line}");
+        assert_eq!(
+            rest,
+            format!("{} rows written to {}", rows.len() - 1, csv.display())
         );
         // Every line whole, one a second from 0.
         assert!(text.ends_with('\n'));
         let width = rows[0].split(',').count();
         for (k, r) in rows[1..].iter().enumerate() {
             assert_eq!(r.split(',').count(), width, "row {k}: {r}");
-            assert_eq!(r.split(',').next().unwrap().parse::<f64>().unwrap(), k as f64);
+            assert_eq!(
+                r.split(',').next().unwrap().parse::<f64>().unwrap(),
+                k as f64
+            );
         }
         assert_eq!(leftovers(&tmp), Vec::<String>::new(), "SIG{signal}");
     }
@@ -150,7 +183,10 @@ fn a_killed_runs_folders_are_removed_by_the_next_run_a_live_ones_are_not() {
     assert!(info.status.success());
     let now = leftovers(&tmp);
     assert_eq!(now.len(), 12, "the live run's twelve stay: {now:?}");
-    assert!(now.iter().all(|n| !left.contains(n)), "{now:?} against {left:?}");
+    assert!(
+        now.iter().all(|n| !left.contains(n)),
+        "{now:?} against {left:?}"
+    );
     send(&live, "TERM");
     assert_eq!(live.wait().unwrap().code(), Some(143));
     assert_eq!(leftovers(&tmp), Vec::<String>::new());
@@ -221,7 +257,11 @@ fn a_signalled_sweep_keeps_its_finished_cases_and_a_rerun_resumes() {
     assert_eq!(leftovers(&tmp), Vec::<String>::new());
     // The rerun runs the rest; the kept rows stay as they were.
     let again = sweep(&tmp).wait_with_output().unwrap();
-    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     let all = std::fs::read_to_string(&results).unwrap();
     assert_eq!(all.lines().count(), 11, "{all}");
     assert!(all.starts_with(&kept), "the kept rows are untouched");

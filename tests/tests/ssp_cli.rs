@@ -931,7 +931,8 @@ fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
         m,
         "connector 'signalIn' of component 'b' is declared twice; a component's connectors have distinct names"
     );
-    let undeclared = declare("<ssd:Connector name=\"countIn\" kind=\"input\"><ssc:Integer/></ssd:Connector>");
+    let undeclared =
+        declare("<ssd:Connector name=\"countIn\" kind=\"input\"><ssc:Integer/></ssd:Connector>");
     let (m, _) = err(
         "undeclared.ssp",
         &undeclared,

@@ -339,7 +339,10 @@ fn fuzz(root: &Path, target: &str, seconds: u64) -> Result<ExitCode> {
         .arg("-rss_limit_mb=4096")
         .arg("-print_final_stats=1");
     // A dictionary of the target's black-box classes, where there is one.
-    let dict = root.join("fuzz").join("dicts").join(format!("{target}.dict"));
+    let dict = root
+        .join("fuzz")
+        .join("dicts")
+        .join(format!("{target}.dict"));
     if dict.exists() {
         cmd.arg(format!("-dict={}", dict.display()));
     }

@@ -88,6 +88,18 @@ struct Opened {
 type Templates = HashMap<(PathBuf, String), Prepared>;
 static TEMPLATES: Mutex<Option<Templates>> = Mutex::new(None);
 
+/// Drops this process's opened templates and pooled runners: their
+/// instances are freed and their unpacked FMUs removed. Statics are never
+/// dropped at exit, so a program that is done with sweeps (the `dfc`
+/// command) calls this before it ends; a later sweep opens them anew.
+pub fn release_process_pools() {
+    let templates = TEMPLATES.lock().unwrap_or_else(|p| p.into_inner()).take();
+    let runners = RUNNERS.lock().unwrap_or_else(|p| p.into_inner()).take();
+    // Dropped outside the locks.
+    drop(runners);
+    drop(templates);
+}
+
 /// A runner: the study's system (each variant a rebuild factor asks for,
 /// opened when a case first needs it) running one case after another on
 /// the same instances.
@@ -448,14 +460,10 @@ impl Runner {
                 dampings.push((k, d));
             }
         }
-        opened
-            .prepared
-            .run(sink)
-            .map(|_| ())
-            .map_err(|e| match e {
-                master::cosim::SystemError::Stopped { .. } => CaseError::Stopped(e.to_string()),
-                e => CaseError::Failed(e.to_string()),
-            })
+        opened.prepared.run(sink).map(|_| ()).map_err(|e| match e {
+            master::cosim::SystemError::Stopped { .. } => CaseError::Stopped(e.to_string()),
+            e => CaseError::Failed(e.to_string()),
+        })
     }
 }
 
@@ -564,7 +572,11 @@ pub fn run(study: Arc<Study>, options: &SweepOptions) -> Result<SweepReport, Str
             r.set_stop_request(options.stop.clone());
         }
         let stop = options.stop.clone();
-        let stopped = || stop.as_ref().and_then(master::cosim::StopRequest::requested).is_some();
+        let stopped = || {
+            stop.as_ref()
+                .and_then(master::cosim::StopRequest::requested)
+                .is_some()
+        };
         let queue = Arc::new(Mutex::new(todo.clone().into_iter()));
         let (tx, rx) = std::sync::mpsc::channel::<CaseResult>();
         let mut appender = Appender::open(&study)?;

@@ -59,7 +59,10 @@ fn read_unknowns(parent: Option<&Element>) -> Result<Vec<Unknown>, ReadError> {
 
 /// Whether an element of a `<ScalarVariable>` is its type.
 fn is_type_element(name: &str) -> bool {
-    matches!(name, "Real" | "Integer" | "Boolean" | "String" | "Enumeration")
+    matches!(
+        name,
+        "Real" | "Integer" | "Boolean" | "String" | "Enumeration"
+    )
 }
 
 /// The elements the FMI 2.0 schema allows once (`maxOccurs` 1): a second

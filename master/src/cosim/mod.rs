@@ -239,44 +239,6 @@ struct SystemInput {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StartMark(usize);
 
-/// A system of connected FMUs.
-///
-/// Built in code (or by [`crate::ssp::open`] from a system file): add the
-/// components, connect outputs to inputs, give parameters their values,
-/// then [`System::run`] it, or [`System::initialize`] and
-/// [`System::step`] it by hand.
-///
-/// ```no_run
-/// use master::cosim::{Initial, Mode, Recording, RunOptions, System, Value};
-///
-/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
-/// let mut loop_ = System::new();
-/// for (name, file) in [("plant", "Aircraft"), ("adc", "ADC"), ("controller", "MultirateController"), ("dac", "DAC")] {
-///     loop_.add(name, format!("target/fmu/{file}.fmu").as_ref())?;
-/// }
-/// for x in ["u", "w", "q", "theta"] {
-///     loop_.connect(&format!("plant.{x}"), &format!("adc.{x}"))?;
-///     loop_.connect(&format!("adc.{x}_out"), &format!("controller.{x}"))?;
-/// }
-/// for u in ["eta", "thrust"] {
-///     loop_.connect(&format!("controller.{u}"), &format!("dac.{u}"))?;
-///     loop_.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))?;
-/// }
-/// loop_.set_start("controller.eta_cmd", Value::Real(0.1))?;
-/// let mut rec = Recording::default();
-/// let opts = RunOptions {
-///     start: 0.0,
-///     stop: 2.0,
-///     step: Some(0.0125),
-///     interval: None,
-///     mode: Mode::GaussSeidel,
-///     record: vec!["plant.q".to_string()],
-///     initial: Initial::default(),
-/// };
-/// let report = loop_.run(&opts, &mut |_, _| {}, &mut rec)?;
-/// assert_eq!(report.steps, 160);
-/// # Ok(()) }
-/// ```
 /// A time for a message: at most 12 significant digits, then the shortest
 /// text of that value, so that a grid's accumulated rounding
 /// (`0.30000000000000004`) reads as the instant it stands for (`0.3`).
@@ -321,6 +283,44 @@ impl StopRequest {
     }
 }
 
+/// A system of connected FMUs.
+///
+/// Built in code (or by [`crate::ssp::open`] from a system file): add the
+/// components, connect outputs to inputs, give parameters their values,
+/// then [`System::run`] it, or [`System::initialize`] and
+/// [`System::step`] it by hand.
+///
+/// ```no_run
+/// use master::cosim::{Initial, Mode, Recording, RunOptions, System, Value};
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let mut loop_ = System::new();
+/// for (name, file) in [("plant", "Aircraft"), ("adc", "ADC"), ("controller", "MultirateController"), ("dac", "DAC")] {
+///     loop_.add(name, format!("target/fmu/{file}.fmu").as_ref())?;
+/// }
+/// for x in ["u", "w", "q", "theta"] {
+///     loop_.connect(&format!("plant.{x}"), &format!("adc.{x}"))?;
+///     loop_.connect(&format!("adc.{x}_out"), &format!("controller.{x}"))?;
+/// }
+/// for u in ["eta", "thrust"] {
+///     loop_.connect(&format!("controller.{u}"), &format!("dac.{u}"))?;
+///     loop_.connect(&format!("dac.{u}_out"), &format!("plant.{u}"))?;
+/// }
+/// loop_.set_start("controller.eta_cmd", Value::Real(0.1))?;
+/// let mut rec = Recording::default();
+/// let opts = RunOptions {
+///     start: 0.0,
+///     stop: 2.0,
+///     step: Some(0.0125),
+///     interval: None,
+///     mode: Mode::GaussSeidel,
+///     record: vec!["plant.q".to_string()],
+///     initial: Initial::default(),
+/// };
+/// let report = loop_.run(&opts, &mut |_, _| {}, &mut rec)?;
+/// assert_eq!(report.steps, 160);
+/// # Ok(()) }
+/// ```
 pub struct System {
     comps: Vec<Component>,
     conns: Vec<(Endpoint, Endpoint)>,

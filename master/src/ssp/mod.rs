@@ -176,37 +176,6 @@ pub fn read_ssd(
     ssv: &dyn Fn(&str) -> Result<String, String>,
 ) -> Result<SystemFile, SspError> {
     const SSD: &str = "SystemStructure.ssd";
-
-/// A connection joins connectors the SSD declares: one that names a
-/// connector its component does not declare is a mistake in the file
-/// (SSP 1.0 connects connectors, not FMU variables), even where the FMU
-/// has a variable of that name.
-fn check_connections_use_declared_connectors(file: &str, sf: &SystemFile) -> Result<(), SspError> {
-    let declared: std::collections::HashSet<(&str, &str)> = sf
-        .component_connectors
-        .iter()
-        .map(|k| (k.component.as_str(), k.name.as_str()))
-        .collect();
-    for c in &sf.connections {
-        for (element, connector, end) in [
-            (&c.start_element, &c.start_connector, "start"),
-            (&c.end_element, &c.end_connector, "end"),
-        ] {
-            if let Some(e) = element {
-                if !declared.contains(&(e.as_str(), connector.as_str())) {
-                    return Err(place(
-                        file,
-                        SSD,
-                        c.line,
-                        c.column,
-                        format!("the connection's {end} '{e}.{connector}': component '{e}' declares no connector '{connector}' (each connector a connection uses is declared in the component's <ssd:Connectors>)"),
-                    ));
-                }
-            }
-        }
-    }
-    Ok(())
-}
     let root = parse_document(file, SSD, text, "SystemStructureDescription", "ssd")?;
     match root.attr("version") {
         Some(v) if v == "1.0" || v.starts_with("1.0.") => {}
@@ -489,6 +458,37 @@ pub struct Parameter {
 }
 
 const SSD: &str = "SystemStructure.ssd";
+
+/// A connection joins connectors the SSD declares: one that names a
+/// connector its component does not declare is a mistake in the file
+/// (SSP 1.0 connects connectors, not FMU variables), even where the FMU
+/// has a variable of that name.
+fn check_connections_use_declared_connectors(file: &str, sf: &SystemFile) -> Result<(), SspError> {
+    let declared: std::collections::HashSet<(&str, &str)> = sf
+        .component_connectors
+        .iter()
+        .map(|k| (k.component.as_str(), k.name.as_str()))
+        .collect();
+    for c in &sf.connections {
+        for (element, connector, end) in [
+            (&c.start_element, &c.start_connector, "start"),
+            (&c.end_element, &c.end_connector, "end"),
+        ] {
+            if let Some(e) = element {
+                if !declared.contains(&(e.as_str(), connector.as_str())) {
+                    return Err(place(
+                        file,
+                        SSD,
+                        c.line,
+                        c.column,
+                        format!("the connection's {end} '{e}.{connector}': component '{e}' declares no connector '{connector}' (each connector a connection uses is declared in the component's <ssd:Connectors>)"),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
 
 /// Each connector a component declares must be a variable of its FMU, of
 /// the same kind and type: a connector declared `output` or `Integer` on a

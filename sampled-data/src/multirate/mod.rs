@@ -602,7 +602,7 @@ pub fn is_instant(t: u64, offset: u64, period: u64) -> bool {
     if period == 0 {
         true
     } else {
-        t >= offset && (t - offset) % period == 0
+        t >= offset && (t - offset).is_multiple_of(period)
     }
 }
 
