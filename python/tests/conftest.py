@@ -35,6 +35,19 @@ F4E_H1 = np.array([[0.0, 0.0, -0.12, 0.0], [0.0, 0.0, 0.0, 0.0]])
 F4E_H2 = np.array([[0.0, 0.0, -0.034, -1.27], [0.23, 0.0, 0.0, 0.0]])
 
 
+def delayed_radius(*args):
+    """The independent delayed loop of sampled-data/tests/python/
+    delayed_loop.py (numpy and scipy only), imported from there so the
+    Rust and the Python tests hold the same reference."""
+    import importlib.util
+
+    path = ROOT / "sampled-data" / "tests" / "python" / "delayed_loop.py"
+    spec = importlib.util.spec_from_file_location("delayed_loop", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.radius(*args)
+
+
 @pytest.fixture
 def fmus():
     return FMU_DIR

@@ -3,7 +3,7 @@ numpy on the F-4E and random systems; bad input with its messages."""
 
 import numpy as np
 import pytest
-from conftest import F4E_A, F4E_B, F4E_H1, F4E_H2
+from conftest import F4E_A, F4E_B, F4E_H1, F4E_H2, delayed_radius
 from scipy.linalg import expm
 from scipy.signal import cont2discrete, place_poles
 
@@ -107,13 +107,35 @@ def test_the_f4e_sampling_policy_and_boundaries():
     assert p["base"] == 0.0125
     assert p["state_multiples"] == [4, 1, 1, 4]
     assert p["input_multiples"] == [1, 4]
-    assert p["policy_variances"].max(axis=0) == pytest.approx(p["policy_variances"].max(axis=0))
+    # The open-loop history against Van Loan's formula evaluated with
+    # scipy: P(t) = F22^T F12 from expm([[-A, B Qc B^T], [0, A^T]] t).
+    # Two double-precision evaluations of the same integral agree to about
+    # 1e-12 relative; 1e-9 leaves room for the exponential's conditioning.
+    n = 4
+    q = F4E_B @ (0.1 * np.eye(2)) @ F4E_B.T
+    m = np.block([[-F4E_A, q], [np.zeros((n, n)), F4E_A.T]])
+    for k in [1, 7, 40, len(p["times"]) - 1]:
+        t = p["times"][k]
+        f = expm(m * t)
+        want = np.diag(f[n:, n:].T @ f[:n, n:])
+        assert p["variances"][k] == pytest.approx(want, rel=1e-9, abs=1e-12), t
+    # Under the policy nothing is reset before the first base period ends:
+    # there it is the open-loop history, value for value.
+    first = [k for k, t in enumerate(p["policy_times"]) if t < p["base"] - 1e-12]
+    assert len(first) >= 10
+    np.testing.assert_allclose(p["policy_variances"][first], p["variances"][first], rtol=1e-12, atol=0)
+    # And the policy keeps every state within its accepted level.
     assert np.all(p["policy_variances"].max(axis=0) <= [0.01, 200.0, 7.0, 0.04])
     b = dfc.period_boundaries(F4E_A)
-    # The short-period pair binds first: pi/omega is its Nyquist limit.
+    # The short-period pair binds first: its pole from numpy's eigenvalues,
+    # its Nyquist limit pi/omega and the margin rule's limit, the smaller
+    # of ln(0.45)/sigma and (pi/4)/omega (the study's rule).
     fast = b[0]
-    assert fast["nyquist"] == pytest.approx(np.pi / fast["s"].imag, rel=1e-14)
-    assert fast["limit"] <= fast["nyquist"]
+    s_np = max(np.linalg.eigvals(F4E_A), key=lambda z: z.imag)
+    assert fast["s"] == pytest.approx(s_np, rel=1e-12)
+    assert fast["nyquist"] == pytest.approx(np.pi / s_np.imag, rel=1e-12)
+    assert fast["limit"] == pytest.approx(
+        min(np.log(0.45) / s_np.real, (np.pi / 4) / s_np.imag), rel=1e-12)
 
 
 def test_root_locus_place_and_decouple():
@@ -160,13 +182,18 @@ def test_bad_input_raises_numerics_errors_with_the_cores_messages():
 
 def _radius(a, b, base, groups, hold, k, j):
     """Spectral radius of the program-period loop with input j's path
-    scaled by k, built frame by frame here with numpy (the margins'
-    independent check): each group holds -H x from its update frames,
+    scaled by k, built frame by frame here with numpy and scipy (the
+    margins' independent check): each group holds -H x from its update frames,
     each input's converter takes the sum at its own frames."""
     b = np.array(b, dtype=float)
     b[:, j] *= k
-    phi, psi, _, _ = dfc.c2d(a, b, base)
     n, m = b.shape
+    # Phi and Psi from scipy's matrix exponential, not from our c2d.
+    big = np.zeros((n + m, n + m))
+    big[:n, :n] = np.asarray(a, dtype=float) * base
+    big[:n, n:] = b * base
+    e = expm(big)
+    phi, psi = e[:n, :n], e[:n, n:]
     hold = hold or [1] * m
     frames = int(np.lcm.reduce([g[0] for g in groups] + list(hold)))
     x = np.eye(n)
@@ -182,6 +209,19 @@ def _radius(a, b, base, groups, hold, k, j):
                 dac[i] = u[i]
         x = phi @ x + psi @ dac
     return np.abs(np.linalg.eigvals(x)).max()
+
+
+def _assert_delay_margin(groups, j, tau):
+    """The delay margin `tau` of input j against the loop with that delay
+    built frame by frame with numpy and scipy alone
+    (sampled-data/tests/python/delayed_loop.py): unstable 1e-5 above,
+    stable 1e-5 below and at four points further below. 1e-5 of the delay
+    moves the radius by 3e-8 (thrust) to 3e-6 (elevator), far above the
+    eigenvalue solver's 1e-13."""
+    r = lambda t: delayed_radius(F4E_A, F4E_B, 0.0125, groups, [1, 4], j, t)
+    assert r(tau * (1 - 1e-5)) < 1 < r(tau * (1 + 1e-5)), tau
+    for k in range(1, 5):
+        assert r(tau * k / 5) < 1, (tau, k)
 
 
 def test_margins_agree_with_python_control_and_the_closed_loop():
@@ -217,12 +257,14 @@ def test_margins_agree_with_python_control_and_the_closed_loop():
     k = 10 ** (mm["upper_gain"][0] / 20)
     assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 - 1e-9), 0) < 1
     assert _radius(F4E_A, F4E_B, h, multirate, [1, 4], k * (1 + 1e-9), 0) > 1
-    assert 0.05 < mm["delay"] < 0.2 and mm["lower_gain"] is None
+    assert mm["lower_gain"] is None
+    _assert_delay_margin(multirate, 0, mm["delay"])
     # The thrust, held the whole period, is one value per period: one locus
     # per frequency; its delay margin is seconds (the phugoid crossover).
     mt = dfc.margins(F4E_A, F4E_B, h, multirate, 1, hold=[1, 4], omegas=[0.1, 1.0, 10.0])
     assert mt["frames"] == 4 and mt["loci"].shape == (3, 1)
-    assert mt["delay"] == pytest.approx(8.3713, rel=1e-4)
+    assert 1.0 < mt["delay"] < 60.0
+    _assert_delay_margin(multirate, 1, mt["delay"])
     # A law that does not feed back to the input: no loop to break.
     with pytest.raises(dfc.NumericsError) as e:
         dfc.margins(F4E_A, F4E_B, h, [(1, F4E_H1, np.zeros((2, 2)))], 1)

@@ -60,7 +60,8 @@ def test_the_plant_equals_fmpy_and_the_exact_discrete_response(fmus, h):
 
 
 def test_a_dataframe_and_a_dict_are_the_same_input_and_to_pandas_holds_the_run(fmus):
-    pd = pytest.importorskip("pandas")
+    import pandas as pd  # pinned in requirements.txt: missing is a failure
+
     fmu = str(fmus / "Aircraft.fmu")
     a = dfc.simulate(fmu, stop=3.0, step=0.0125, inputs=DOUBLET)
     b = dfc.simulate(fmu, stop=3.0, step=0.0125, inputs=pd.DataFrame(DOUBLET))
@@ -177,18 +178,25 @@ def test_the_gil_is_released_while_a_run_steps(fmus):
     t.start()
     try:
         t0 = time.perf_counter()
-        dfc.simulate(fmus / "CaseStudyStep.ssp", stop=60.0, record=["plant.q"])
+        dfc.simulate(fmus / "CaseStudyStep.ssp", stop=600.0, record=["plant.q"])
         t1 = time.perf_counter()
     finally:
         stop.set()
         t.join()
     inside = [x for x in ticks if t0 < x < t1]
     # Holding the GIL for the run would leave the other thread no tick
-    # inside it.
+    # inside it (at most the one it began before the call). The margin:
+    # 1.2 million steps of the five FMUs take 0.3 s or more on this
+    # machine, so a thread ticking every millisecond (sleep's floor) gets
+    # well over a hundred ticks in, twenty times the five asked for.
     assert len(inside) >= 5, (len(inside), t1 - t0)
 
 
 def test_ctrl_c_stops_a_long_run_with_the_rows_so_far(fmus):
+    # The margin: the signal comes 0.3 s in, and the run (8 * 10^7 steps
+    # of the five FMUs) takes about 25 s, eighty times longer; if
+    # the signal came before the run's loop began, it would still be seen
+    # at the loop's first look, 0.1 s in.
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.warns(RuntimeWarning, match="interrupted at t = "):

@@ -75,14 +75,15 @@ def test_the_local_sweep_equals_the_command_lines(tmp_path):
     assert np.isnan(a["q_peak"][a["status"] == "diverged"]).all()
     assert "9 cases in the study, 9 in the results: 6 ran, 3 diverged, 0 failed." in r.summary
     assert all(os.path.exists(p) for p in r.plots) and r.plots
-    pd = pytest.importorskip("pandas")
+    import pandas as pd  # pinned in requirements.txt: missing is a failure
+
     frame = r.to_pandas()
     assert isinstance(frame, pd.DataFrame) and len(frame) == 9
 
 
 def test_parquet_results_hold_the_csv_rows(tmp_path):
-    pytest.importorskip("pyarrow")
     import pandas as pd
+    import pyarrow  # noqa: F401 - pinned in requirements.txt: missing is a failure
 
     p = write(tmp_path, "pq.toml", study_text("pq", [0.1, 0.2], [1.0]))
     r = dfc.sweep(p, parquet=True)
@@ -108,7 +109,8 @@ def test_study_errors_raise_with_the_command_lines_message(tmp_path):
 
 @pytest.fixture(scope="module")
 def cluster():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # pinned in requirements.txt: missing is a failure
+
     c = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                  dashboard_address=None, silence_logs=40)
     client = distributed.Client(c)

@@ -564,6 +564,57 @@ fn f4e_law_at(h: f64, delay: usize, hold: usize) -> sampled_data::multirate::Mul
         .unwrap()
 }
 
+/// The spectral radius of the F-4E loop (the law of [`f4e_law_at`] with
+/// no computational delay) with `input` delayed by each of `taus`, from
+/// the numpy peer.
+fn numpy_delayed_radii(h: f64, input: usize, taus: &[f64]) -> Vec<f64> {
+    let law = f4e_law_at(h, 0, 4);
+    let groups: Vec<String> = law
+        .groups()
+        .iter()
+        .map(|g| {
+            format!(
+                "[{},{},{}]",
+                g.multiple,
+                matrix_json(&g.gain),
+                matrix_json(&g.mixing)
+            )
+        })
+        .collect();
+    let t: Vec<String> = taus.iter().map(|t| format!("{t:?}")).collect();
+    let plant = f4e();
+    let json = format!(
+        "{{\"a\":{},\"b\":{},\"h\":{h:?},\"groups\":[{}],\"hold\":[1,4],\"input\":{input},\"taus\":[{}]}}",
+        matrix_json(plant.a()),
+        matrix_json(plant.b()),
+        groups.join(","),
+        t.join(",")
+    );
+    let path = std::env::temp_dir().join(format!(
+        "dfc-delayed-{}-{input}-{h}.json",
+        std::process::id()
+    ));
+    std::fs::write(&path, json).unwrap();
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/delayed_loop.py");
+    let out = Command::new(common::python())
+        .arg(script)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect()
+}
+
 /// The frequency-domain delay margin against the loop delayed in the time
 /// domain: stable just below it, not just above, and stable at delays
 /// well below it (the margin is the *first* delay that destabilises).
@@ -588,18 +639,40 @@ fn delay_margins_of_held_delayed_and_slow_loops_are_where_the_time_domain_loop_l
     // with a frame of computational delay (its state carries the pending
     // inputs); and the thrust loop, whose margin is seconds: its crossover
     // is the phugoid's 0.22 rad/s with 107 deg of phase to spare.
-    for (h, delay, input, want) in [
-        (0.0125, 0, 0, Some(0.084346)),
-        (0.0125, 1, 0, None),
-        (0.025, 0, 1, Some(8.3471)),
+    // Where the law has no computational delay, the margin is also
+    // checked against the delayed loop built with numpy and scipy alone
+    // (tests/python/delayed_loop.py), which knows nothing of our lifting.
+    for (h, delay, input, independent) in [
+        (0.0125, 0, 0, true),
+        (0.0125, 1, 0, false),
+        (0.025, 0, 1, true),
     ] {
+        let what = format!("h {h} delay {delay} input {input}");
         let l = BrokenLoop::multirate(&f4e(), &f4e_law_at(h, delay, 4), input).unwrap();
         let tau = l.delay_margin().unwrap().unwrap();
-        eprintln!("h {h} delay {delay} input {input}: delay margin {tau}");
-        if let Some(w) = want {
-            assert!((tau - w).abs() < 1e-4 * w, "{tau} vs {w}");
+        eprintln!("{what}: delay margin {tau}");
+        assert_delay_margin(&l, tau, &what);
+        if independent {
+            // 1e-5 of the delay moves the radius by 3e-8 (the thrust) to
+            // 3e-6 (the elevator): far above the eigenvalue solver's error.
+            let taus = [
+                tau * (1.0 - 1e-5),
+                tau * (1.0 + 1e-5),
+                tau * 0.2,
+                tau * 0.4,
+                tau * 0.6,
+                tau * 0.8,
+            ];
+            let r = numpy_delayed_radii(h, input, &taus);
+            assert!(
+                r[0] < 1.0 && r[1] > 1.0,
+                "{what}: numpy radii {r:?} around {tau}"
+            );
+            assert!(
+                r[2..].iter().all(|&x| x < 1.0),
+                "{what}: numpy radii below {tau}: {r:?}"
+            );
         }
-        assert_delay_margin(&l, tau, &format!("h {h} delay {delay} input {input}"));
     }
 }
 

@@ -87,6 +87,15 @@ fn first_difference(a: &[Vec<u64>], b: &[Vec<u64>]) -> Option<usize> {
     (0..a.len().max(b.len())).find(|&k| a.get(k) != b.get(k))
 }
 
+/// Two runs equal bit for bit prove something only if the outputs move:
+/// a run whose outputs never change would equal any other.
+fn assert_moves(rows: &[Vec<u64>], what: &str) {
+    assert!(
+        rows.windows(2).any(|w| w[0] != w[1]),
+        "{what}: the outputs never change, so equal runs would prove nothing"
+    );
+}
+
 const SAMPLED: [&str; 4] = ["ADC", "DAC", "MultirateController", "PilotDoublet"];
 
 /// Exact points: start + k h computed once per point.
@@ -115,10 +124,17 @@ fn accumulated(start: f64, h: f64, n: usize, jitter: u32, seed: u64) -> Vec<f64>
 #[test]
 fn drifting_sequences_give_bit_identical_outputs() {
     let subjects: Vec<Subject> = SAMPLED.iter().map(|n| Subject::open(n)).collect();
-    let mut runner = TestRunner::new(Config {
-        cases: 24,
-        ..Config::default()
-    });
+    // A fixed seed: the same 64 cases on every run and machine, so a
+    // failure is reproduced by running the test again.
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 64,
+            ..Config::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
     // Step sizes that hold every sample instant of the F-4E converters and
     // law (whole divisors of 12.5 ms), starts from 0 to a day in, and a few
     // ulps of extra error per step on top of the accumulation's own.
@@ -132,9 +148,12 @@ fn drifting_sequences_give_bit_identical_outputs() {
                 any::<u64>(),
             ),
             |(h, start, jitter, seed)| {
-                let n = (0.6 / h) as usize;
+                // 1.2 s: past the pilot doublet's switch at 1 s (before it
+                // the pilot's output is constant and would prove nothing).
+                let n = (1.2 / h) as usize;
                 for s in &subjects {
                     let want = s.run(&exact(start, h, n));
+                    assert_moves(&want, &s.fmu.description.model_name);
                     let got = s.run(&accumulated(start, h, n, jitter, seed));
                     prop_assert!(
                         want == got,
@@ -165,6 +184,7 @@ fn a_million_accumulated_steps_then_the_closing_sliver() {
         let s = Subject::open(name);
         let got = s.run(&pts);
         let mut want = s.run(&exact(0.0, h, n));
+        assert_moves(&want, name);
         // The sliver covers no tick: the outputs after it are those before.
         want.push(want[n].clone());
         assert!(
@@ -181,12 +201,25 @@ fn a_million_accumulated_steps_then_the_closing_sliver() {
     let acc = accumulated(0.0, h, n, 0, 0);
     assert!((acc[n] - 12_500.0).abs() > 1e-7, "the accumulation drifts");
     let (got, want) = (s.run(&acc), s.run(&exact(0.0, h, n)));
+    assert_moves(&want, "ADC");
     assert!(got == want, "ADC over 10^6 accumulated steps");
-    // The plant takes the sliver too.
+    // The plant takes the sliver too, and ends where the exact grid does:
+    // its steps are the master's differences, a few ulps from 12.5 ms,
+    // and the 3.4e-14 s sliver moves its state by about 1e-14 of its size.
     let plant = Subject::open("Aircraft");
     let mut p = accumulated(0.0, 0.0125, 800, 0, 0);
     p.push(10.0);
-    plant.run(&p);
+    let got = plant.run(&p);
+    let want = plant.run(&exact(0.0, 0.0125, 800));
+    assert_moves(&want, "Aircraft");
+    let (last, end) = (&got[got.len() - 1], &want[want.len() - 1]);
+    for (a, b) in last.iter().zip(end) {
+        let (a, b) = (f64::from_bits(*a), f64::from_bits(*b));
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1e-6),
+            "the plant after the sliver: {a} against {b} on the exact grid"
+        );
+    }
 }
 
 #[test]
@@ -198,6 +231,7 @@ fn nanosecond_grids_give_bit_identical_outputs() {
         let s = Subject::open(name);
         let pts: Vec<f64> = (0..=400).map(|k| (k * dns) as f64 * 1e-9).collect();
         let (got, want) = (s.run(&pts), s.run(&exact(0.0, 0.0025, 400)));
+        assert_moves(&want, name);
         assert!(
             got == want,
             "{name}: first difference at {:?}",

@@ -162,10 +162,9 @@ fn parameter_bindings_apply_with_system_bindings_winning() {
 fn system_file_errors_say_where() {
     let dir = scratch("ssp-errors");
 
-    let nested = SSD.replace(
-        "      <ssd:Component name=\"b\" source=\"resources/Lag.fmu\"/>",
-        "      <ssd:System name=\"inner\"/>",
-    );
+    let b_line = "      <ssd:Component name=\"b\" source=\"resources/Lag.fmu\"><ssd:Connectors><ssd:Connector name=\"signalIn\" kind=\"input\"><ssc:Real/></ssd:Connector></ssd:Connectors></ssd:Component>";
+    assert!(SSD.contains(b_line));
+    let nested = SSD.replace(b_line, "      <ssd:System name=\"inner\"/>");
     let p = lags_ssp(&dir, "nested.ssp", &nested);
     let e = master::ssp::open(&p).err().unwrap().to_string();
     assert_eq!(
@@ -185,7 +184,7 @@ fn system_file_errors_say_where() {
     assert_eq!(
         master::ssp::open(&p).err().unwrap().to_string(),
         format!(
-            "{}: SystemStructure.ssd, line {}, column 7: connection a.signalOut -> b.sigIn: component 'b' has no variable 'sigIn' (nearest: 'signalIn', 'countIn', 'failAt')",
+            "{}: SystemStructure.ssd, line {}, column 7: the connection's end 'b.sigIn': component 'b' declares no connector 'sigIn' (nearest: 'signalIn'; each connector a connection uses is declared in the component's <ssd:Connectors>)",
             p.display(),
             line_of(&typo, "sigIn")
         )
@@ -941,7 +940,7 @@ fn an_ssd_mistake_is_an_error_never_a_silently_different_system() {
     );
     assert_eq!(
         m,
-        "the connection's end 'b.signalIn': component 'b' declares no connector 'signalIn' (each connector a connection uses is declared in the component's <ssd:Connectors>)"
+        "the connection's end 'b.signalIn': component 'b' declares no connector 'signalIn' (nearest: 'countIn'; each connector a connection uses is declared in the component's <ssd:Connectors>)"
     );
     let unnamed = swap("<ssd:Component name=\"a\"", "<ssd:Component name=\"\"");
     let (m, _) = err("unnamed.ssp", &unnamed, "<ssd:Component name=\"\"", 7);

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use dfc::sweep::{self, Study, SweepOptions};
-use integration_tests::{csv_columns, dfc, fmu_dir, lag_fmu, scratch};
+use integration_tests::{csv_columns, dfc, fmu_dir, lag_fmu, run_python, scratch};
 
 fn write_study(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
@@ -293,6 +293,28 @@ fn samplers_cover_their_strata_and_seeds_come_from_the_study_seed() {
     for (a, b) in cases.iter().zip(&mc_cases) {
         assert_eq!(a.seed, b.seed);
     }
+    // The Monte Carlo values themselves, against the generators written
+    // again in Python from their published definitions and the mapping the
+    // sweep documents (tests/python/sweep_draws.py): bit for bit.
+    let draws = run_python("sweep_draws.py", &["99", "99", "50", "0.5", "1.5"]);
+    let draws: Vec<(u64, f64)> = draws
+        .lines()
+        .map(|l| {
+            let (s, v) = l.split_once(' ').unwrap();
+            (s.parse().unwrap(), v.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(draws.len(), 50);
+    for (c, (seed, value)) in mc_cases.iter().zip(&draws) {
+        assert_eq!(c.seed, *seed, "case {}", c.index);
+        assert_eq!(
+            c.values[0].parse::<f64>().unwrap().to_bits(),
+            value.to_bits(),
+            "case {}: {} against {value}",
+            c.index,
+            c.values[0]
+        );
+    }
     let distinct: std::collections::BTreeSet<u64> = cases.iter().map(|c| c.seed).collect();
     assert_eq!(distinct.len(), 50);
     // The same study read twice makes the same cases.
@@ -513,9 +535,6 @@ fn read_entry(archive: &Path, name: &str) -> Vec<u8> {
 
 #[test]
 fn the_damping_metric_is_the_ideal_laws_exact_closed_loop_damping() {
-    use sampled_data::analysis::damping_and_frequency;
-    use sampled_data::c2d::{continuous_poles, eigenvalues};
-    use sampled_data::multirate::ClosedLoopProgram;
     let dir = scratch("sweep-damping");
     let text = format!(
         "system = \"{}\"\nstop = 0.1\n\n[design]\nkind = \"grid\"\n\n[[factors]]\nscale = \"plant.A[3,3]\"\nvalues = [1.0, 1.3]\n\n[[metrics]]\nname = \"zeta\"\nkind = \"damping\"\nplant = \"plant\"\nlaw = \"controller\"\n",
@@ -524,21 +543,45 @@ fn the_damping_metric_is_the_ideal_laws_exact_closed_loop_damping() {
     let p = write_study(&dir, "zeta.toml", &text);
     let report = sweep::run(Arc::new(Study::read(&p).unwrap()), &SweepOptions::default()).unwrap();
     let got = rows(&report.results);
-    // The same loop in the core, from the matrices and gains written out
-    // in the tests (independently of the FMUs' defaults).
+    // The same loop built with numpy and scipy alone
+    // (tests/python/closed_loop_damping.py), from the matrices and gains
+    // written out in the tests (independently of the FMUs' defaults). Two
+    // eigenvalue solvers on a 4 x 4 program-period map agree to about
+    // 1e-13; the damping is well conditioned here (distinct poles), so
+    // 1e-9 is a wide margin.
+    let json_matrix = |m: &sampled_data::DMatrix<f64>| {
+        let rows: Vec<String> = (0..m.nrows())
+            .map(|i| {
+                let r: Vec<String> = (0..m.ncols()).map(|j| format!("{:?}", m[(i, j)])).collect();
+                format!("[{}]", r.join(","))
+            })
+            .collect();
+        format!("[{}]", rows.join(","))
+    };
+    let law = integration_tests::f4e_core_law(0);
+    let groups: Vec<String> = law
+        .groups()
+        .iter()
+        .map(|g| format!("[{},{}]", g.multiple, json_matrix(&g.gain)))
+        .collect();
     for (case, scale) in [(0usize, 1.0), (1, 1.3)] {
         let (mut a, b) = integration_tests::f4e_matrices();
         a[(2, 2)] *= scale;
-        let plant = sampled_data::Continuous::with_state_output(a, b).unwrap();
-        let cl = ClosedLoopProgram::new(&plant, &integration_tests::f4e_core_law(0)).unwrap();
-        let z = eigenvalues(&cl.phi_cl, "Phi_cl").unwrap();
-        let s = continuous_poles(&z, cl.period).unwrap();
-        let want = s
-            .iter()
-            .map(|&p| damping_and_frequency(p).0)
-            .fold(f64::INFINITY, f64::min);
+        let json = format!(
+            "{{\"a\":{},\"b\":{},\"h\":0.0125,\"groups\":[{}],\"hold\":[1,4]}}",
+            json_matrix(&a),
+            json_matrix(&b),
+            groups.join(",")
+        );
+        let path = dir.join(format!("loop-{case}.json"));
+        std::fs::write(&path, json).unwrap();
+        let want: f64 = run_python("closed_loop_damping.py", &[path.to_str().unwrap()])
+            .trim()
+            .parse()
+            .unwrap();
         let ours: f64 = got[&case]["zeta"].parse().unwrap();
         assert!((ours - want).abs() < 1e-9, "case {case}: {ours} vs {want}");
+        assert!(ours > 0.0 && ours < 1.0, "case {case}: {ours}");
     }
     assert_ne!(got[&0]["zeta"], got[&1]["zeta"]);
     // Asked of a system without our plant, it is refused up front.

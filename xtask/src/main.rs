@@ -283,20 +283,50 @@ fn run() -> Result<ExitCode> {
             // extension, instead of the installed wheel.
             let mut pytest = Command::new(&py)
                 .current_dir(root.join("python").join("tests"))
-                .args(["-P", "-m", "pytest", ".", "-q", "-p", "no:cacheprovider"])
+                // -rsxX: a line for each skip, xfail and xpass, which the
+                // totals hold against the expected list.
+                .args([
+                    "-P",
+                    "-m",
+                    "pytest",
+                    ".",
+                    "-q",
+                    "-rsxX",
+                    "-p",
+                    "no:cacheprovider",
+                ])
                 .env("DFC_FMU_DIR", &fmu_dir)
                 .env("DFC_BINARY_DIR", &bin)
                 .env("DFC_FMU_BINARIES", fmu_bin_root(&root))
                 .stdout(Stdio::piped())
                 .spawn()
                 .context("could not start pytest")?;
-            let py_status = pass_through(&mut pytest, "pytest", |line| totals.add_pytest(line))?;
-            println!("tests: {} passed, {} failed", totals.passed, totals.failed);
-            Ok(if status.success() && py_status.success() {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
-            })
+            let py_status = pass_through(&mut pytest, "pytest", |line| {
+                totals.add_pytest(line);
+                totals.add_pytest_short(line);
+            })?;
+            let unexpected = totals.unexpected();
+            if !unexpected.is_empty() {
+                println!(
+                    "xtask: {} test(s) skipped, ignored or marked xfail that the suite does not expect (EXPECTED_NOT_RUN in xtask/src/main.rs):",
+                    unexpected.len()
+                );
+                for u in &unexpected {
+                    println!("  {u}");
+                }
+            }
+            println!(
+                "tests: {} passed, {} failed",
+                totals.passed,
+                totals.failed + unexpected.len() as u64
+            );
+            Ok(
+                if status.success() && py_status.success() && unexpected.is_empty() {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::FAILURE
+                },
+            )
         }
     }
 }
@@ -457,12 +487,60 @@ fn valgrind(root: &Path) -> Result<ExitCode> {
     })
 }
 
+/// Tests the suite expects not to run (a skip, an ignore or an xfail that
+/// is known and justified), by the text its runner prints. Empty: every
+/// test runs, and a skipped one fails the suite with its name (a missing
+/// pinned package must never pass as a skip).
+const EXPECTED_NOT_RUN: &[&str] = &[];
+
 /// Passed and failed counts summed over `cargo test`'s per-binary lines
-/// (`test result: ok. 8 passed; 0 failed; ...`).
+/// (`test result: ok. 8 passed; 0 failed; ...`) and pytest's closing
+/// line, and what did not run: cargo's ignored counts and pytest's
+/// skipped, xfailed and xpassed tests (named by its `-rsxX` lines).
 #[derive(Default)]
 struct Totals {
     passed: u64,
     failed: u64,
+    /// Tests that did not run (or ran under xfail), as their runner names them.
+    not_run: Vec<String>,
+    /// pytest's counts of skipped, xfailed and xpassed tests, to hold the
+    /// named lines against.
+    py_not_run: u64,
+}
+
+impl Totals {
+    /// What did not run and is not in [`EXPECTED_NOT_RUN`]: each named
+    /// line, and a line for counts no name accounts for.
+    fn unexpected(&self) -> Vec<String> {
+        let mut out: Vec<String> = self
+            .not_run
+            .iter()
+            .filter(|n| !EXPECTED_NOT_RUN.iter().any(|e| n.contains(e)))
+            .cloned()
+            .collect();
+        let named = self
+            .not_run
+            .iter()
+            .filter(|n| !n.starts_with("cargo test:"))
+            .count() as u64;
+        if self.py_not_run > named {
+            out.push(format!(
+                "pytest: {} skipped or xfailed test(s) without a name in the output",
+                self.py_not_run - named
+            ));
+        }
+        out
+    }
+
+    /// pytest's `-rsxX` summary lines (`SKIPPED [1] test_x.py:12: reason`,
+    /// `XFAIL test_x.py::test_y - reason`, `XPASS ...`).
+    fn add_pytest_short(&mut self, line: &str) {
+        for tag in ["SKIPPED ", "XFAIL ", "XPASS "] {
+            if line.starts_with(tag) {
+                self.not_run.push(format!("pytest: {line}"));
+            }
+        }
+    }
 }
 
 impl Totals {
@@ -481,6 +559,9 @@ impl Totals {
             match kind {
                 "passed" => self.passed += count,
                 "failed" => self.failed += count,
+                "ignored" if count > 0 => self
+                    .not_run
+                    .push(format!("cargo test: {count} ignored in: {rest}")),
                 _ => {}
             }
         }
@@ -504,6 +585,7 @@ impl Totals {
             match kind {
                 "passed" => self.passed += count,
                 "failed" | "error" | "errors" => self.failed += count,
+                "skipped" | "xfailed" | "xpassed" => self.py_not_run += count,
                 _ => {}
             }
         }
@@ -779,5 +861,34 @@ mod tests {
         t.add_pytest("=== 4 passed, 1 warning in 0.5s ===");
         t.add_pytest("tests/test_core.py .......   [100%]");
         assert_eq!((t.passed, t.failed), (37, 3));
+        assert!(t.unexpected().is_empty());
+    }
+
+    #[test]
+    fn skips_xfails_and_ignores_fail_unless_expected() {
+        let mut t = Totals::default();
+        t.add("test result: ok. 8 passed; 0 failed; 1 ignored; 0 measured; 0 filtered out; finished in 0.00s");
+        t.add_pytest("2 passed, 1 skipped, 1 xfailed in 0.4s");
+        for line in [
+            "SKIPPED [1] test_sweep.py:84: could not import 'pyarrow': No module named 'pyarrow'",
+            "XFAIL test_core.py::test_x - known",
+        ] {
+            t.add_pytest(line);
+            t.add_pytest_short(line);
+        }
+        let u = t.unexpected();
+        assert_eq!(u.len(), 3, "{u:?}");
+        assert!(u[0].starts_with("cargo test: 1 ignored in: ok. 8 passed"));
+        assert_eq!(
+            u[1],
+            "pytest: SKIPPED [1] test_sweep.py:84: could not import 'pyarrow': No module named 'pyarrow'"
+        );
+        // A count with no named line is unexpected too.
+        let mut c = Totals::default();
+        c.add_pytest("3 passed, 2 skipped in 0.1s");
+        assert_eq!(
+            c.unexpected(),
+            ["pytest: 2 skipped or xfailed test(s) without a name in the output"]
+        );
     }
 }

@@ -7,7 +7,6 @@
 use dfc_rust_user_example::{f4e, fmu_dir};
 use master::cosim::{Initial, Mode, Recording, RunOptions};
 use master::import::Fmu;
-use sampled_data::c2d::zoh;
 use sampled_data::multirate::{simulate_law, FeedbackGroup, MultirateLaw};
 use sampled_data::{DMatrix, DVector};
 
@@ -38,42 +37,140 @@ fn the_aircraft_steps_as_its_sampled_model_predicts() -> Result<(), Failure> {
     aircraft.enter_initialization_mode()?;
     aircraft.exit_initialization_mode()?;
 
-    let model = zoh(&f4e()?, H)?;
-    let mut x = DVector::zeros(4);
+    // The reference discretisation is computed here, by a series of its
+    // own, not by the function the plant FMU uses.
+    let (phi, psi) = series_zoh(&f4e_matrices()?, H);
+    let mut x = [0.0; 4];
     let mut saved = None;
-    let mut at_save = Vec::new();
+    let mut after_save = Vec::new();
     for k in 0..160 {
         // An elevator doublet and a thrust step, held over each step.
         let u = [
             if (k / 40) % 2 == 0 { 0.01 } else { -0.01 },
             if k >= 80 { 50.0 } else { 0.0 },
         ];
+        if k == 100 {
+            saved = Some(aircraft.save_state()?);
+        }
         aircraft.set_real(&inputs, &u)?;
         aircraft.do_step(k as f64 * H, H)?;
-        x = model.phi() * &x + model.psi() * DVector::from_row_slice(&u);
+        let mut next = [0.0; 4];
+        for i in 0..4 {
+            next[i] = (0..4).map(|j| phi[i][j] * x[j]).sum::<f64>()
+                + (0..2).map(|j| psi[i][j] * u[j]).sum::<f64>();
+        }
+        x = next;
         let mut y = [0.0; 4];
         aircraft.get_real(&outputs, &mut y)?;
+        // Two double-precision discretisations of a 4-state plant agree to
+        // about 1e-13 relative; over 160 steps of a stable plant the
+        // difference stays far below 1e-9 of the state's size.
+        let scale = x.iter().fold(1e-3_f64, |m, v| m.max(v.abs()));
         for i in 0..4 {
-            let tol = 1e-9 * x.amax().max(1e-3);
             assert!(
-                (y[i] - x[i]).abs() <= tol,
+                (y[i] - x[i]).abs() <= 1e-9 * scale,
                 "step {k}, output {i}: {} vs {}",
                 y[i],
                 x[i]
             );
         }
-        if k == 99 {
-            saved = Some(aircraft.save_state()?);
-            at_save = y.to_vec();
+        if k >= 100 {
+            after_save.push((u, y));
         }
     }
-    // Back to the saved state: the same outputs, and the same next step.
+    // Back to the saved state: the next 60 steps again, bit for bit.
     aircraft.restore_state(&saved.ok_or("no state saved")?)?;
-    let mut y = [0.0; 4];
-    aircraft.get_real(&outputs, &mut y)?;
-    assert_eq!(y.to_vec(), at_save);
+    for (n, (u, want)) in after_save.iter().enumerate() {
+        let k = 100 + n;
+        aircraft.set_real(&inputs, u)?;
+        aircraft.do_step(k as f64 * H, H)?;
+        let mut y = [0.0; 4];
+        aircraft.get_real(&outputs, &mut y)?;
+        assert_eq!(&y, want, "step {k} after the restore");
+    }
     aircraft.terminate()?;
     Ok(())
+}
+
+/// The F-4E's A and B, written out (the same numbers as `f4e()`).
+type Matrices = ([[f64; 4]; 4], [[f64; 2]; 4]);
+
+#[allow(clippy::needless_range_loop)] // rows and columns indexed together
+fn f4e_matrices() -> Result<Matrices, Failure> {
+    let a = f4e()?;
+    let mut am = [[0.0; 4]; 4];
+    let mut bm = [[0.0; 2]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            am[i][j] = a.a()[(i, j)];
+        }
+        for j in 0..2 {
+            bm[i][j] = a.b()[(i, j)];
+        }
+    }
+    Ok((am, bm))
+}
+
+/// Phi = exp(A h) and Psi = (integral_0^h exp(A s) ds) B from the Taylor
+/// series of the augmented exponential `[[A h, B h], [0, 0]]`, scaled by
+/// 2^-8 and squared back: written here so the test does not check the
+/// core against itself.
+#[allow(clippy::needless_range_loop)] // rows and columns indexed together
+fn series_zoh((a, b): &Matrices, h: f64) -> Matrices {
+    const N: usize = 6;
+    const SQUARINGS: i32 = 8;
+    let scale = h / 2f64.powi(SQUARINGS);
+    let mut m = [[0.0; N]; N];
+    for i in 0..4 {
+        for j in 0..4 {
+            m[i][j] = a[i][j] * scale;
+        }
+        for j in 0..2 {
+            m[i][4 + j] = b[i][j] * scale;
+        }
+    }
+    let mul = |x: &[[f64; N]; N], y: &[[f64; N]; N]| {
+        let mut z = [[0.0; N]; N];
+        for i in 0..N {
+            for k in 0..N {
+                for j in 0..N {
+                    z[i][j] += x[i][k] * y[k][j];
+                }
+            }
+        }
+        z
+    };
+    // exp(M) = sum M^k / k!, 20 terms: every entry of M is below 0.02
+    // after the scaling, so the terms left out are far below an ulp.
+    let mut e = [[0.0; N]; N];
+    let mut term = [[0.0; N]; N];
+    for i in 0..N {
+        e[i][i] = 1.0;
+        term[i][i] = 1.0;
+    }
+    for k in 1..20 {
+        term = mul(&term, &m);
+        for row in term.iter_mut() {
+            for v in row.iter_mut() {
+                *v /= k as f64;
+            }
+        }
+        for i in 0..N {
+            for j in 0..N {
+                e[i][j] += term[i][j];
+            }
+        }
+    }
+    for _ in 0..SQUARINGS {
+        e = mul(&e, &e);
+    }
+    let mut phi = [[0.0; 4]; 4];
+    let mut psi = [[0.0; 2]; 4];
+    for i in 0..4 {
+        phi[i][..4].copy_from_slice(&e[i][..4]);
+        psi[i][..2].copy_from_slice(&e[i][4..6]);
+    }
+    (phi, psi)
 }
 
 #[test]

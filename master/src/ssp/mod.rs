@@ -464,10 +464,16 @@ const SSD: &str = "SystemStructure.ssd";
 /// (SSP 1.0 connects connectors, not FMU variables), even where the FMU
 /// has a variable of that name.
 fn check_connections_use_declared_connectors(file: &str, sf: &SystemFile) -> Result<(), SspError> {
-    let declared: std::collections::HashSet<(&str, &str)> = sf
-        .component_connectors
+    let mut declared: std::collections::HashMap<&str, Vec<&str>> = std::collections::HashMap::new();
+    for k in &sf.component_connectors {
+        declared
+            .entry(k.component.as_str())
+            .or_default()
+            .push(k.name.as_str());
+    }
+    let sets: std::collections::HashMap<&str, std::collections::HashSet<&str>> = declared
         .iter()
-        .map(|k| (k.component.as_str(), k.name.as_str()))
+        .map(|(c, names)| (*c, names.iter().copied().collect()))
         .collect();
     for c in &sf.connections {
         for (element, connector, end) in [
@@ -475,13 +481,25 @@ fn check_connections_use_declared_connectors(file: &str, sf: &SystemFile) -> Res
             (&c.end_element, &c.end_connector, "end"),
         ] {
             if let Some(e) = element {
-                if !declared.contains(&(e.as_str(), connector.as_str())) {
+                let known = sets
+                    .get(e.as_str())
+                    .is_some_and(|set| set.contains(connector.as_str()));
+                if !known {
+                    let names = declared.get(e.as_str()).cloned().unwrap_or_default();
+                    let hint = if names.is_empty() {
+                        "it declares none".to_string()
+                    } else {
+                        format!(
+                            "nearest: {}",
+                            crate::nearest::nearest(connector, names.into_iter())
+                        )
+                    };
                     return Err(place(
                         file,
                         SSD,
                         c.line,
                         c.column,
-                        format!("the connection's {end} '{e}.{connector}': component '{e}' declares no connector '{connector}' (each connector a connection uses is declared in the component's <ssd:Connectors>)"),
+                        format!("the connection's {end} '{e}.{connector}': component '{e}' declares no connector '{connector}' ({hint}; each connector a connection uses is declared in the component's <ssd:Connectors>)"),
                     ));
                 }
             }
