@@ -59,15 +59,24 @@ fn matrix_json(m: &DMatrix<f64>) -> String {
     format!("[{}]", rows.join(","))
 }
 
-fn peer(l: &BrokenLoop, omegas: &[f64], tag: &str) -> Peer {
-    let (a, b, c, _) = l.realization();
+/// python-control's view of the loop of `plant` under `u = v - gain x`
+/// sampled every `h`, broken at `input`: the peer builds the loop itself
+/// from these numbers (its own c2d, its own closing of the other loops),
+/// so construction is checked, not only evaluation.
+fn peer(
+    plant: &Continuous,
+    h: f64,
+    gain: &DMatrix<f64>,
+    input: usize,
+    omegas: &[f64],
+    tag: &str,
+) -> Peer {
     let w: Vec<String> = omegas.iter().map(|w| format!("{w:?}")).collect();
     let json = format!(
-        "{{\"a\":{},\"b\":{},\"c\":{},\"h\":{:?},\"omegas\":[{}]}}",
-        matrix_json(a),
-        matrix_json(b),
-        matrix_json(c),
-        l.period(),
+        "{{\"a\":{},\"b\":{},\"gain\":{},\"h\":{h:?},\"input\":{input},\"omegas\":[{}]}}",
+        matrix_json(plant.a()),
+        matrix_json(plant.b()),
+        matrix_json(gain),
         w.join(",")
     );
     let path = std::env::temp_dir().join(format!("dfc-margins-{}-{tag}.json", std::process::id()));
@@ -101,6 +110,18 @@ fn peer(l: &BrokenLoop, omegas: &[f64], tag: &str) -> Peer {
             .map(|v| Complex::new(v[0], v[1]))
             .collect(),
     }
+}
+
+/// Our disk margin is the minimum over every frequency (a grid's best
+/// point refined by Brent's method), python-control's the minimum over
+/// its grid of 2000 log-spaced points: ours is no larger (to rounding),
+/// and theirs at most 1e-3 above, as a smooth minimum sampled every 0.6 %
+/// of frequency is.
+fn assert_disk(ours: f64, theirs: f64, what: &str) {
+    assert!(
+        ours <= theirs * (1.0 + 1e-9) && theirs <= ours * (1.0 + 1e-3),
+        "{what}: disk margin {ours} here, {theirs} from python-control"
+    );
 }
 
 fn grid(h: f64, n: usize) -> Vec<f64> {
@@ -173,22 +194,21 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
     let lm1 = l.at(Complex::new(-1.0, 0.0)).unwrap()[(0, 0)];
     assert!(lm1.re < 0.0 && lm1.im.abs() < 1e-15 * lm1.re.abs());
     assert!((db - 20.0 * (-1.0 / lm1.re).log10()).abs() < 1e-12);
-    // The grid holds the frequency of our disk-margin peak, so that
-    // python-control's grid minimum is the same point.
-    let mut omegas = grid(h, 400);
-    omegas.push(m.disk.frequency);
-    omegas.sort_by(f64::total_cmp);
-    let theirs = peer(&l, &omegas, "elevator");
+    // A fine grid of its own (not seeded with our peak's frequency).
+    let omegas = grid(h, 2000);
+    let theirs = peer(&f4e(), h, &f4e_law(), 0, &omegas, "elevator");
     assert!(
         theirs.gm.is_infinite(),
         "python-control 0.10.2 reports gm = {}",
         theirs.gm
     );
     // Where it is right it agrees: the response on the grid and the
-    // phase margin.
+    // phase margin. Two double-precision discretisations agree to about
+    // 1e-13, and the loop's resolvent amplifies that by its condition
+    // number (below 1e3 on this grid): 1e-9 is a wide margin.
     let ours = siso(&l, &omegas);
     for (a, b) in ours.iter().zip(&theirs.response) {
-        assert!((a - b).norm() <= 1e-6 * b.norm().max(1e-12), "{a} vs {b}");
+        assert!((a - b).norm() <= 1e-9 * b.norm().max(1e-12), "{a} vs {b}");
     }
     let (pm, wgc) = m.phase.unwrap();
     assert!(
@@ -201,12 +221,7 @@ fn the_f4e_elevator_loop_loses_stability_at_nyquist_where_python_control_sees_no
         "wgc {wgc} vs {}",
         theirs.wgc
     );
-    assert!(
-        (m.disk.alpha - theirs.dm).abs() <= 1e-6 * theirs.dm,
-        "disk {} vs {}",
-        m.disk.alpha,
-        theirs.dm
-    );
+    assert_disk(m.disk.alpha, theirs.dm, "elevator");
     // A delay margin exists and is where the loop with that extra delay
     // loses stability.
     let tau = m.delay.unwrap();
@@ -245,43 +260,55 @@ fn random_stable_loops_agree_with_python_control_and_their_eigenvalues() {
         if let Some((db, _)) = m.lower_gain {
             assert_crossing(&l, db);
         }
-        let mut omegas = grid(h, 300);
-        omegas.push(m.disk.frequency);
-        omegas.sort_by(f64::total_cmp);
-        let theirs = peer(&l, &omegas, &format!("r{case}"));
+        let omegas = grid(h, 2000);
+        let theirs = peer(&plant, h, &gain, 0, &omegas, &format!("r{case}"));
         let ours = siso(&l, &omegas);
+        // As for the F-4E: 1e-9 is far above two discretisations' 1e-13.
         for (x, y) in ours.iter().zip(&theirs.response) {
             assert!(
-                (x - y).norm() <= 1e-6 * y.norm().max(1e-12),
+                (x - y).norm() <= 1e-9 * y.norm().max(1e-12),
                 "case {case}: {x} vs {y}"
             );
         }
-        if let (Some((pm, _)), true) = (m.phase, theirs.pm.is_finite()) {
-            // python-control reports the crossover it finds first; ours is
-            // the smallest |PM|: equal when there is one crossover.
-            assert!(
+        // Both sides or neither: a phase margin one finds and the other
+        // does not is a disagreement. python-control reports the crossover
+        // it finds first, ours the smallest |PM|: ours is no larger, and
+        // equal when there is one crossover.
+        match (m.phase, theirs.pm.is_finite()) {
+            (Some((pm, _)), true) => assert!(
                 pm.abs() <= theirs.pm.abs() + 1e-6 * theirs.pm.abs().max(1.0),
                 "case {case}: {pm} vs {}",
                 theirs.pm
-            );
+            ),
+            (None, false) => {}
+            (ours, _) => panic!(
+                "case {case}: phase margin {ours:?} here, {} from python-control",
+                theirs.pm
+            ),
         }
-        if theirs.gm.is_finite() && theirs.gm > 1.0 {
-            let (db, _) = m.upper_gain.expect("python-control found one");
-            let k = 10f64.powf(db / 20.0);
-            assert!(
-                k <= theirs.gm * (1.0 + 1e-6),
-                "case {case}: {k} vs {}",
+        // An upper gain margin python-control finds, we find, no larger;
+        // one we find that it does not is allowed only at z = -1, where
+        // python-control 0.10 does not look (the F-4E case above).
+        match (m.upper_gain, theirs.gm.is_finite() && theirs.gm > 1.0) {
+            (Some((db, _)), true) => {
+                let k = 10f64.powf(db / 20.0);
+                assert!(
+                    k <= theirs.gm * (1.0 + 1e-6),
+                    "case {case}: {k} vs {}",
+                    theirs.gm
+                );
+            }
+            (Some((_, w)), false) => assert!(
+                (w - PI / h).abs() < 1e-9 * PI / h,
+                "case {case}: an upper gain margin at {w} rad/s that python-control does not find"
+            ),
+            (None, true) => panic!(
+                "case {case}: python-control finds a gain margin of {}, we none",
                 theirs.gm
-            );
+            ),
+            (None, false) => {}
         }
-        // With our peak's frequency in its grid, python-control's disk
-        // margin is ours.
-        assert!(
-            (m.disk.alpha - theirs.dm).abs() <= 1e-6 * theirs.dm,
-            "case {case}: {} vs {}",
-            m.disk.alpha,
-            theirs.dm
-        );
+        assert_disk(m.disk.alpha, theirs.dm, &format!("case {case}"));
         let _ = (theirs.wpc, theirs.wgc);
         // The delay margin, from the frequency domain, against the loop
         // delayed in the time domain (up to 100 frames of delay, where the
