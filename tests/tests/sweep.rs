@@ -160,7 +160,12 @@ fn each_case_equals_a_simulate_run_of_its_settings() {
             .filter(|(_, v)| (*v - fin).abs() > 0.05 * fin.abs())
             .map(|(t, _)| *t)
             .fold(0.0, |_, t| t);
-        let over = (th.iter().cloned().fold(f64::MIN, f64::max) - fin) / fin.abs();
+        // The overshoot beyond the final value in the direction theta
+        // moves (down, for this pilot's positive elevator step), as a
+        // fraction of the move from its first value.
+        let first = th[0];
+        assert!(fin < first, "case {case}: theta moves down");
+        let over = (fin - th.iter().cloned().fold(f64::MAX, f64::min)) / (first - fin);
         let n = |k: &str| r[k].parse::<f64>().unwrap();
         // Peak, final and settling time are samples: equal exactly. Sums
         // are summed in the same order: equal to rounding.
@@ -174,14 +179,31 @@ fn each_case_equals_a_simulate_run_of_its_settings() {
         );
         assert!(
             (n("theta_over") - over).abs() <= 1e-12 * over.abs().max(1.0),
-            "case {case}"
+            "case {case}: {} against {over}",
+            n("theta_over")
         );
         assert_eq!(n("saturated"), sat.last().unwrap() - sat[0], "case {case}");
     }
     // The summary names the worst case of each metric, and the plots exist:
     // a metric against the first factor and a heat map over both.
     let summary = std::fs::read_to_string(dir.join("out").join("summary.md")).unwrap();
-    assert!(summary.contains("| q_peak | 4 |"), "{summary}");
+    // Each metric's row holds its range over the results file: min, mean,
+    // max (six significant digits) and the case of the max.
+    for metric in [
+        "q_peak",
+        "q_rms",
+        "theta_p2p",
+        "theta_final",
+        "theta_settle",
+    ] {
+        let values: Vec<f64> = (0..4).map(|c| got[&c][metric].parse().unwrap()).collect();
+        let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
+        let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let mean = values.iter().sum::<f64>() / 4.0;
+        let at = values.iter().position(|&v| v == max).unwrap();
+        let row = format!("| {metric} | 4 | {min:.6e} | {mean:.6e} | {max:.6e} | {at} |");
+        assert!(summary.contains(&row), "{row}\n{summary}");
+    }
     for plot in [
         "q_peak-vs-pilot_eta_cmd_amplitude.svg",
         "q_peak-over-pilot_eta_cmd_amplitude-and-scale_plant_A_3_3__.svg",

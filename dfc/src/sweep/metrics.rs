@@ -91,7 +91,7 @@ impl MetricSink {
                     MetricKind::PeakToPeak => a.max - a.min,
                     MetricKind::Final => a.last,
                     MetricKind::Saturations => a.last - a.first,
-                    MetricKind::Overshoot => (a.max - a.last) / a.last.abs(),
+                    MetricKind::Overshoot => overshoot(a.first, a.last, a.min, a.max),
                     MetricKind::SettlingTime(band) => {
                         let tol = band * a.last.abs();
                         a.history
@@ -103,6 +103,22 @@ impl MetricSink {
                 }
             })
             .collect()
+    }
+}
+
+/// How far a response goes past its final value, as a fraction of its
+/// change from the first value: `(max - final) / (final - first)` when it
+/// rises, `(final - min) / (first - final)` when it falls (a step that
+/// moves a variable down overshoots below). NaN when nothing changes:
+/// there is no step to overshoot.
+fn overshoot(first: f64, last: f64, min: f64, max: f64) -> f64 {
+    let change = last - first;
+    if change > 0.0 {
+        (max - last) / change
+    } else if change < 0.0 {
+        (last - min) / -change
+    } else {
+        f64::NAN
     }
 }
 
@@ -142,5 +158,25 @@ impl Sink for MetricSink {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::overshoot;
+
+    #[test]
+    fn overshoot_is_measured_past_the_final_value_in_the_direction_of_the_move() {
+        // 0 -> 1 peaking at 1.25: 25 % (binary fractions: exact).
+        assert_eq!(overshoot(0.0, 1.0, 0.0, 1.25), 0.25);
+        // 0 -> -2 dipping to -2.5 (a nose-down step): 25 %, although the
+        // largest value (the start, 0) is far above the final one.
+        assert_eq!(overshoot(0.0, -2.0, -2.5, 0.0), 0.25);
+        // Monotone: none.
+        assert_eq!(overshoot(1.0, -1.0, -1.0, 1.0), 0.0);
+        // From a non-zero start: the move is what counts, not the level.
+        assert_eq!(overshoot(10.0, 12.0, 10.0, 12.5), 0.25);
+        // No move, no step to overshoot.
+        assert!(overshoot(3.0, 3.0, 2.0, 4.0).is_nan());
     }
 }

@@ -141,7 +141,8 @@ pub enum MetricKind {
     /// The last time the value is outside `band x |final|` of the final
     /// value (the run's start time if it never is).
     SettlingTime(f64),
-    /// `(max - final) / |final|`, for a step response.
+    /// How far past its final value a step response goes, as a fraction
+    /// of its change from the first value (in the direction it moves).
     Overshoot,
     /// The increase of a counter (a converter's `saturations`).
     Saturations,
