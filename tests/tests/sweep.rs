@@ -211,6 +211,29 @@ fn each_case_equals_a_simulate_run_of_its_settings() {
         let svg = std::fs::read_to_string(dir.join("out").join(plot)).unwrap();
         assert!(svg.starts_with("<svg"), "{plot}");
     }
+    // The scatter plot draws each case where its numbers put it: one
+    // point per case, in case order; x by the amplitude, y an affine image
+    // of q_peak (SVG's y grows downwards), to the pixel it is rounded to.
+    let svg = std::fs::read_to_string(dir.join("out").join("q_peak-vs-pilot_eta_cmd_amplitude.svg"))
+        .unwrap();
+    let attr = |tag: &str, name: &str| -> f64 {
+        let at = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        tag[at..at + tag[at..].find('"').unwrap()].parse().unwrap()
+    };
+    let points: Vec<(f64, f64)> = svg
+        .split("<circle")
+        .skip(1)
+        .map(|t| (attr(t, "cx"), attr(t, "cy")))
+        .collect();
+    assert_eq!(points.len(), 4, "{points:?}");
+    let q: Vec<f64> = (0..4).map(|c| got[&c]["q_peak"].parse().unwrap()).collect();
+    assert!(points[0].0 == points[1].0 && points[2].0 == points[3].0 && points[0].0 < points[2].0);
+    let slope = (points[2].1 - points[0].1) / (q[2] - q[0]);
+    assert!(slope < 0.0, "larger values are drawn higher");
+    for c in [1, 3] {
+        let y = points[0].1 + slope * (q[c] - q[0]);
+        assert!((points[c].1 - y).abs() <= 1.5, "case {c}: y {} against {y}", points[c].1);
+    }
 }
 
 #[test]
