@@ -181,6 +181,15 @@ pub fn split_names(list: &str) -> Result<Vec<String>, String> {
     Ok(names)
 }
 
+/// Appends the shortest text that reads back to exactly `v` (Schubfach,
+/// by the zmij crate: several times faster than `{:?}`): `0.1`, `1.0`,
+/// `1e-7`, `1.5e+300`; `NaN`, `inf` and `-inf` as Rust and numpy read
+/// them. The text differs from `{:?}` in the form of large and small
+/// exponents only (`1e+16`, `0.00001`); every reader of CSV takes both.
+pub fn push_number(out: &mut String, buffer: &mut zmij::Buffer, v: f64) {
+    out.push_str(buffer.format(v));
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -222,6 +231,59 @@ mod tests {
         assert_eq!(back[1], ["0", "1.5", "", "x,y", "\"", "z"]);
         // The second record starts on line 3: the header spans two.
         assert_eq!(records(&text).unwrap()[1].line, 3);
+    }
+
+    #[test]
+    fn numbers_read_back_bit_for_bit() {
+        let mut b = zmij::Buffer::new();
+        let mut text = String::new();
+        // Every class: zero and its sign, subnormals, the extremes, round
+        // decimals, integers, and a million pseudo-random bit patterns.
+        let mut values = vec![
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            0.1,
+            0.3,
+            1.0,
+            -2.5,
+            1e-7,
+            1e16,
+            123_456_789.0,
+            0.000_012_5,
+        ];
+        let mut s: u64 = 0x2545_f491_4f6c_dd1d;
+        for _ in 0..1_000_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            values.push(f64::from_bits(s));
+        }
+        for v in values {
+            text.clear();
+            push_number(&mut text, &mut b, v);
+            let back: f64 = text.parse().unwrap();
+            if v.is_nan() {
+                assert_eq!(text, "NaN");
+                assert!(back.is_nan());
+            } else {
+                assert_eq!(back.to_bits(), v.to_bits(), "{v:?} written as {text}");
+            }
+        }
+        for (v, t) in [
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+            (0.5, "0.5"),
+            (2.0, "2.0"),
+        ] {
+            text.clear();
+            push_number(&mut text, &mut b, v);
+            assert_eq!(text, t);
+        }
     }
 
     #[test]

@@ -180,6 +180,25 @@ fn output_reads_allocate_nothing() {
 }
 
 #[test]
+fn writing_result_rows_allocates_nothing_after_the_first() {
+    use master::cosim::{CsvSink, Sink};
+    let dir = integration_tests::scratch("no-alloc-csv");
+    let columns: Vec<String> = (0..23).map(|k| format!("c.v{k}")).collect();
+    let mut sink = CsvSink::create(&dir.join("rows.csv")).unwrap();
+    sink.header(&columns, &[]).unwrap();
+    let mut row: Vec<f64> = (0..24).map(|k| (k as f64 * 0.37).sin() * 1e3).collect();
+    let n = count(|k| {
+        row[0] = k as f64 * 0.0005;
+        row[5] = -1e-9 * k as f64;
+        sink.row(&row, &[]).unwrap();
+    });
+    sink.finish().unwrap();
+    assert_eq!(n, 0);
+    let text = std::fs::read_to_string(dir.join("rows.csv")).unwrap();
+    assert_eq!(text.lines().count(), 2001);
+}
+
+#[test]
 fn the_masters_communication_step_allocates_nothing() {
     // The FMUs are cdylibs with their own allocator; this counts the
     // master's side of every call: the plan, the batches, status checks.

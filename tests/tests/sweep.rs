@@ -214,8 +214,11 @@ fn each_case_equals_a_simulate_run_of_its_settings() {
     // The scatter plot draws each case where its numbers put it: one
     // point per case, in case order; x by the amplitude, y an affine image
     // of q_peak (SVG's y grows downwards), to the pixel it is rounded to.
-    let svg = std::fs::read_to_string(dir.join("out").join("q_peak-vs-pilot_eta_cmd_amplitude.svg"))
-        .unwrap();
+    let svg = std::fs::read_to_string(
+        dir.join("out")
+            .join("q_peak-vs-pilot_eta_cmd_amplitude.svg"),
+    )
+    .unwrap();
     let attr = |tag: &str, name: &str| -> f64 {
         let at = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
         tag[at..at + tag[at..].find('"').unwrap()].parse().unwrap()
@@ -232,7 +235,11 @@ fn each_case_equals_a_simulate_run_of_its_settings() {
     assert!(slope < 0.0, "larger values are drawn higher");
     for c in [1, 3] {
         let y = points[0].1 + slope * (q[c] - q[0]);
-        assert!((points[c].1 - y).abs() <= 1.5, "case {c}: y {} against {y}", points[c].1);
+        assert!(
+            (points[c].1 - y).abs() <= 1.5,
+            "case {c}: y {} against {y}",
+            points[c].1
+        );
     }
 }
 

@@ -79,15 +79,32 @@ pub(super) fn csv_header(columns: &[String]) -> String {
 /// One CSV line; `{:?}` prints the shortest text that reads back to the
 /// same f64. Column `text_columns[j]` holds `texts[j]`.
 pub(super) fn csv_row(r: &[f64], text_columns: &[usize], texts: &[String]) -> String {
-    let mut cells: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
-    for (&k, t) in text_columns.iter().zip(texts) {
-        if let Some(c) = cells.get_mut(k + 1) {
-            *c = crate::csv::field(t).into_owned();
+    let mut s = String::new();
+    write_csv_row(&mut s, r, text_columns, texts);
+    s
+}
+
+/// Appends one CSV line to `out`: each number as the shortest text that
+/// reads back to the same f64 ([`crate::csv::push_number`]), a String
+/// column's text quoted as RFC 4180 asks. Nothing is allocated once `out`
+/// has grown to a row's length: the sink keeps one buffer for the whole
+/// run.
+pub(super) fn write_csv_row(out: &mut String, r: &[f64], text_columns: &[usize], texts: &[String]) {
+    let mut numbers = zmij::Buffer::new();
+    let mut next_text = text_columns.iter().zip(texts).peekable();
+    for (k, v) in r.iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        match next_text.peek() {
+            Some(&(&c, t)) if c + 1 == k => {
+                out.push_str(&crate::csv::field(t));
+                next_text.next();
+            }
+            _ => crate::csv::push_number(out, &mut numbers, *v),
         }
     }
-    let mut s = cells.join(",");
-    s.push('\n');
-    s
+    out.push('\n');
 }
 
 impl Sink for Recording {
@@ -113,6 +130,8 @@ pub struct CsvSink {
     path: std::path::PathBuf,
     out: Option<std::io::BufWriter<std::fs::File>>,
     text_columns: Vec<usize>,
+    /// The line being written, reused row after row.
+    line: String,
 }
 
 impl CsvSink {
@@ -122,6 +141,7 @@ impl CsvSink {
             path: path.to_path_buf(),
             out: None,
             text_columns: Vec::new(),
+            line: String::new(),
         })
     }
 
@@ -144,13 +164,20 @@ impl Sink for CsvSink {
         let f = std::fs::File::create(&self.path)
             .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", self.path.display())))?;
         self.text_columns = text_columns.to_vec();
-        let out = self.out.insert(std::io::BufWriter::new(f));
+        // A large buffer: one write call per 64 KiB of rows.
+        let out = self
+            .out
+            .insert(std::io::BufWriter::with_capacity(1 << 16, f));
         out.write_all(csv_header(columns).as_bytes())
     }
     fn row(&mut self, row: &[f64], texts: &[String]) -> std::io::Result<()> {
         use std::io::Write;
-        let line = csv_row(row, &self.text_columns, texts);
-        self.out()?.write_all(line.as_bytes())
+        let mut line = std::mem::take(&mut self.line);
+        line.clear();
+        write_csv_row(&mut line, row, &self.text_columns, texts);
+        let written = self.out().and_then(|o| o.write_all(line.as_bytes()));
+        self.line = line;
+        written
     }
     fn finish(&mut self) -> std::io::Result<()> {
         use std::io::Write;
