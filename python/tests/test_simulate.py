@@ -186,15 +186,15 @@ def test_the_gil_is_released_while_a_run_steps(fmus):
     inside = [x for x in ticks if t0 < x < t1]
     # Holding the GIL for the run would leave the other thread no tick
     # inside it (at most the one it began before the call). The margin:
-    # 1.2 million steps of the five FMUs take 0.3 s or more on this
+    # 1.2 million steps of the five FMUs take 0.7 s or more on this
     # machine, so a thread ticking every millisecond (sleep's floor) gets
-    # well over a hundred ticks in, twenty times the five asked for.
+    # hundreds of ticks in, over a hundred times the five asked for.
     assert len(inside) >= 5, (len(inside), t1 - t0)
 
 
 def test_ctrl_c_stops_a_long_run_with_the_rows_so_far(fmus):
     # The margin: the signal comes 0.3 s in, and the run (8 * 10^7 steps
-    # of the five FMUs) takes about 25 s, eighty times longer; if
+    # of the five FMUs) takes a minute or more here, two hundred times longer; if
     # the signal came before the run's loop began, it would still be seen
     # at the loop's first look, 0.1 s in.
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
