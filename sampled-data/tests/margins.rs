@@ -59,6 +59,28 @@ fn matrix_json(m: &DMatrix<f64>) -> String {
     format!("[{}]", rows.join(","))
 }
 
+/// Runs the peer `tests/python/<script>` on `json` (written to a file
+/// named by `tag`) and returns what it prints, failing with its stderr.
+fn run_peer(script: &str, json: &str, tag: &str) -> String {
+    let path = std::env::temp_dir().join(format!("dfc-peer-{}-{tag}.json", std::process::id()));
+    std::fs::write(&path, json).unwrap();
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/python")
+        .join(script);
+    let out = Command::new(common::python())
+        .arg(script)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
 /// python-control's view of the loop of `plant` under `u = v - gain x`
 /// sampled every `h`, broken at `input`: the peer builds the loop itself
 /// from these numbers (its own c2d, its own closing of the other loops),
@@ -79,22 +101,7 @@ fn peer(
         matrix_json(gain),
         w.join(",")
     );
-    let path = std::env::temp_dir().join(format!("dfc-margins-{}-{tag}.json", std::process::id()));
-    std::fs::write(&path, json).unwrap();
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/margins_peer.py");
-    let out = Command::new(common::python())
-        .arg(script)
-        .arg(&path)
-        .output()
-        .unwrap();
-    let _ = std::fs::remove_file(&path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = run_peer("margins_peer.py", &json, tag);
     let lines: Vec<Vec<f64>> = text
         .lines()
         .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
@@ -617,26 +624,7 @@ fn numpy_delayed_radii(h: f64, input: usize, taus: &[f64]) -> Vec<f64> {
         groups.join(","),
         t.join(",")
     );
-    let path = std::env::temp_dir().join(format!(
-        "dfc-delayed-{}-{input}-{h}.json",
-        std::process::id()
-    ));
-    std::fs::write(&path, json).unwrap();
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/delayed_loop.py");
-    let out = Command::new(common::python())
-        .arg(script)
-        .arg(&path)
-        .output()
-        .unwrap();
-    let _ = std::fs::remove_file(&path);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
+    run_peer("delayed_loop.py", &json, &format!("delayed-{input}-{h}"))
         .lines()
         .map(|l| l.parse().unwrap())
         .collect()
