@@ -81,7 +81,9 @@
 //! [`import`] unzips the archive into a private temporary folder (removed
 //! when the last [`import::Fmu`] handle and its instances are dropped),
 //! reads modelDescription.xml with the fmi2 crate's reader, loads
-//! `binaries/linux64/<modelIdentifier>.so`, resolves all the functions and
+//! the binary of the platform it was built for
+//! (`binaries/linux64/<modelIdentifier>.so`, `win64/...dll` on Windows,
+//! [`import::HOST_PLATFORM`]), resolves all the functions and
 //! checks the description against the FMI 2.0 rules a run relies on.
 //! [`cosim`] owns the instances of a system and the one communication grid
 //! (times are counted in steps, never accumulated, so a million steps end

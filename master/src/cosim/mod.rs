@@ -45,11 +45,13 @@ mod plan;
 mod reuse;
 mod run;
 mod sink;
+mod stop;
 
 pub use grid::fmpy_step;
 use plan::Plan;
 pub use run::{Initial, RunOptions, RunReport};
 pub use sink::{CsvSink, NullSink, Recording, Sink};
+pub use stop::{time_text, StopRequest};
 
 /// Why a system could not be built or run.
 #[derive(Debug, Error)]
@@ -238,50 +240,6 @@ struct SystemInput {
 /// A point in a system's list of start values ([`System::start_mark`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StartMark(usize);
-
-/// A time for a message: at most 12 significant digits, then the shortest
-/// text of that value, so that a grid's accumulated rounding
-/// (`0.30000000000000004`) reads as the instant it stands for (`0.3`).
-pub fn time_text(t: f64) -> String {
-    if !t.is_finite() {
-        return t.to_string();
-    }
-    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
-    // `-0` is zero to a reader.
-    if rounded == 0.0 {
-        return "0".to_string();
-    }
-    rounded.to_string()
-}
-
-/// A request from elsewhere (another thread, a signal handler) that a run
-/// stop at its next communication point: a shared number, zero while
-/// nothing asks, else the requester's reason (`dfc` stores the signal's
-/// number). Cloning shares it.
-#[derive(Debug, Clone, Default)]
-pub struct StopRequest(pub std::sync::Arc<std::sync::atomic::AtomicUsize>);
-
-impl StopRequest {
-    /// A request no one has made yet.
-    pub fn new() -> StopRequest {
-        StopRequest::default()
-    }
-
-    /// Asks every run watching this request to stop; `code` (non-zero) is
-    /// the reason reported back.
-    pub fn request(&self, code: usize) {
-        self.0
-            .store(code.max(1), std::sync::atomic::Ordering::Relaxed);
-    }
-
-    /// The reason, once asked.
-    pub fn requested(&self) -> Option<usize> {
-        match self.0.load(std::sync::atomic::Ordering::Relaxed) {
-            0 => None,
-            c => Some(c),
-        }
-    }
-}
 
 /// A system of connected FMUs.
 ///
