@@ -28,6 +28,11 @@ macro_rules! say {
 #[derive(Parser)]
 #[command(name = "dfc", version, about = "Digital flight control co-simulation")]
 struct Cli {
+    /// Unpack every archive into a private temporary folder instead of
+    /// using the unpack cache (DFC_FMU_CACHE relocates the cache, `off`
+    /// turns it off; DFC_FMU_CACHE_MAX bounds it, 1G by default).
+    #[arg(long, global = true)]
+    no_cache: bool,
     #[command(subcommand)]
     command: Cmd,
 }
@@ -538,7 +543,14 @@ fn names(lists: &[String]) -> Result<Vec<String>> {
 }
 
 fn run() -> Result<ExitCode> {
-    match Cli::parse().command {
+    let cli = Cli::parse();
+    if cli.no_cache {
+        master::import::cache::set_enabled(false);
+        // Said to the processes a sweep starts, too. Set before any other
+        // thread exists.
+        std::env::set_var(master::import::cache::CACHE_VAR, "off");
+    }
+    match cli.command {
         Cmd::Simulate {
             file,
             stop,

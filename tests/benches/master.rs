@@ -9,6 +9,12 @@
 //!   that keeps nothing), whose peer is the Python loop over fmpy's
 //!   FMU2Slave in the same order, `tests/python/bench_fmpy_loop.py`.
 //!
+//! - 10^5 steps of one one-state FMU (the C fixture, its exact step
+//!   with an exponential) through `System::run`, two rows recorded,
+//!   against the bare C loop of fmi2GetReal and fmi2DoStep on the same
+//!   binary (`fixtures/host/bare_loop.c`, compiled here): the difference
+//!   is what the master adds per FMU and step on a whole run.
+//!
 //! Needs `cargo xtask fmu` (the FMUs) and DFC_PYTHON (fmpy's headers for
 //! the fixture); BENCHMARKS.md has the command.
 
@@ -127,5 +133,121 @@ fn case_study(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, overhead, case_study);
+/// The bare C loop: its shared object, compiled from the fixture.
+fn bare_loop_library(dir: &std::path::Path) -> PathBuf {
+    let so = dir.join("bare_loop.so");
+    let out = std::process::Command::new("gcc")
+        .args([
+            "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared", "-I",
+        ])
+        .arg(integration_tests::official_headers())
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/host/bare_loop.c"))
+        .arg("-o")
+        .arg(&so)
+        .arg("-ldl")
+        .output()
+        .unwrap_or_else(|e| panic!("gcc: {e}"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    so
+}
+
+type BareLoop = unsafe extern "C" fn(
+    *const std::ffi::c_char,
+    *const std::ffi::c_char,
+    *const std::ffi::c_char,
+    f64,
+    std::ffi::c_long,
+    std::ffi::c_uint,
+    *mut f64,
+) -> std::ffi::c_int;
+
+const ONE_FMU_STEPS: u32 = 100_000;
+
+fn one_fmu(c: &mut Criterion) {
+    let dir = integration_tests::scratch("bench-one-fmu");
+    let so = integration_tests::compile_lag(&dir, "Lag", &[]);
+    let fmu = dir.join("Lag.fmu");
+    let description = integration_tests::lag_description();
+    integration_tests::lag_archive(
+        &fmu,
+        &description,
+        Some(std::fs::read(&so).unwrap_or_default()),
+    );
+    let h = 1e-5;
+    let stop = h * f64::from(ONE_FMU_STEPS);
+    let mut group = c.benchmark_group("one_fmu_100k_steps");
+    group.sample_size(20);
+    group.bench_function("dfc_system_run", |b| {
+        let opts = RunOptions {
+            start: 0.0,
+            stop,
+            step: Some(h),
+            interval: Some(stop),
+            mode: Mode::GaussSeidel,
+            record: vec!["lag.signalOut".to_string()],
+            initial: master::cosim::Initial::Propagated,
+        };
+        b.iter_batched(
+            || {
+                let mut s = System::new();
+                s.add("lag", &fmu).unwrap_or_else(|e| panic!("{e}"));
+                s
+            },
+            |mut s| {
+                let mut sink = NullSink::default();
+                s.run(&opts, &mut |_, _| {}, &mut sink)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                assert_eq!(sink.rows, 2);
+                s
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    let lib_path = bare_loop_library(&dir);
+    // SAFETY: our own fixture, compiled just now; `bare_loop` has the
+    // signature of `BareLoop`.
+    let lib = unsafe { libloading::Library::new(&lib_path) }.unwrap_or_else(|e| panic!("{e}"));
+    // SAFETY: as above.
+    let bare: libloading::Symbol<BareLoop> =
+        unsafe { lib.get(b"bare_loop") }.unwrap_or_else(|e| panic!("{e}"));
+    let guid = description
+        .split("guid=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .unwrap_or_default()
+        .to_string();
+    let cstr = |s: &str| std::ffi::CString::new(s).unwrap_or_default();
+    let (binary, uri, guid) = (
+        cstr(&so.to_string_lossy()),
+        cstr("file:///tmp"),
+        cstr(&guid),
+    );
+    group.bench_function("bare_c_loop", |b| {
+        b.iter(|| {
+            let mut last = 0.0;
+            // SAFETY: NUL-terminated strings and a valid pointer for the
+            // output, all living across the call.
+            let r = unsafe {
+                bare(
+                    binary.as_ptr(),
+                    uri.as_ptr(),
+                    guid.as_ptr(),
+                    h,
+                    std::ffi::c_long::from(ONE_FMU_STEPS),
+                    101,
+                    &mut last,
+                )
+            };
+            assert_eq!(r, 0, "bare_loop failed at call {r}");
+            black_box(last)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, overhead, case_study, one_fmu);
 criterion_main!(benches);

@@ -200,27 +200,32 @@ fn resource_locations_are_uris_and_outlive_the_fmu_handle() {
         "file:///tmp/a%20b/%231/%25/%C3%BC"
     );
     // Through a folder whose name needs every escape, our FMU still finds
-    // its resources/config.toml from the URI.
+    // its resources/config.toml from the URI: unpacked privately there,
+    // and from an unpack cache there.
     let odd = std::env::temp_dir().join(format!("dfc it #1 % ü {}", std::process::id()));
     std::fs::create_dir_all(&odd).unwrap();
     let out = odd.join("run.csv");
-    let run = std::process::Command::new(integration_tests::binary_dir().join("dfc"))
-        .env("TMPDIR", &odd)
-        .args([
-            "simulate",
-            fmu_dir().join("ADC.fmu").to_str().unwrap(),
-            "--stop",
-            "0.1",
-            "--output",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    for cache in ["off".into(), odd.join("cache")] {
+        let run = std::process::Command::new(integration_tests::binary_dir().join("dfc"))
+            .env("TMPDIR", &odd)
+            .env("DFC_FMU_CACHE", &cache)
+            .args([
+                "simulate",
+                fmu_dir().join("ADC.fmu").to_str().unwrap(),
+                "--stop",
+                "0.1",
+                "--output",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    assert!(odd.join("cache").read_dir().unwrap().count() >= 2);
     let _ = std::fs::remove_dir_all(&odd);
     // The extracted files stay until the last instance is freed, even when
     // the FMU handle goes first.

@@ -7,7 +7,8 @@
 //!
 //! Each test waits for an event (the results file has rows) before it
 //! signals, never for a time; each run gets a TMPDIR of its own, so the
-//! folders counted are that run's alone.
+//! folders counted are that run's alone, and the unpack cache is off, so
+//! that every archive is unpacked into such a folder.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -80,6 +81,7 @@ fn long_simulation(tmp: &Path, csv: &Path) -> Child {
         .arg("--output")
         .arg(csv)
         .env("TMPDIR", tmp)
+        .env("DFC_FMU_CACHE", "off")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -178,6 +180,7 @@ fn a_killed_runs_folders_are_removed_by_the_next_run_a_live_ones_are_not() {
         .arg("info")
         .arg(fmu_dir().join("Aircraft.fmu"))
         .env("TMPDIR", &tmp)
+        .env("DFC_FMU_CACHE", "off")
         .output()
         .unwrap();
     assert!(info.status.success());
@@ -231,6 +234,7 @@ fn a_signalled_sweep_keeps_its_finished_cases_and_a_rerun_resumes() {
             .arg("sweep")
             .arg(&study)
             .env("TMPDIR", tmp)
+            .env("DFC_FMU_CACHE", "off")
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()

@@ -1,11 +1,34 @@
-//! Unpacking an archive (`.fmu`, `.ssp`) into a private folder, within
-//! the limits of [`fmi2::limits`]: entry count, and bytes counted while
-//! they inflate (a header may lie); every error names the entry. And
-//! reading a text file of bounded length.
+//! Unpacking an archive (`.fmu`, `.ssp`), from the unpack cache or into a
+//! private folder, within the limits of [`fmi2::limits`]: entry count,
+//! and bytes counted while they inflate (a header may lie); every error
+//! names the entry. And reading a text file of bounded length.
 
 use std::path::Path;
 
+use super::cache::{self, Unpacked};
 use super::{ImportError, TempDir};
+
+/// The files of an archive, from the unpack cache ([`super::cache`]) when
+/// it is on and can serve them, else extracted into a private folder as
+/// [`unzip_private`] does. Either way the archive is held to the same
+/// rules: one that a private extraction refuses is refused, with the same
+/// error.
+pub(crate) fn unzip(path: &Path) -> Result<Unpacked, ImportError> {
+    unzip_in(path, cache::folder().as_deref())
+}
+
+/// [`unzip`] with the cache in `root` (`None`: no cache).
+pub(crate) fn unzip_in(path: &Path, root: Option<&Path>) -> Result<Unpacked, ImportError> {
+    if let Some(root) = root {
+        if let Some(entries) = central_directory(path) {
+            let extract = |dir: &Path| unzip_into(path, dir, Limits::standard());
+            if let Some(lease) = cache::fetch(root, &entries, extract) {
+                return Ok(Unpacked::Cached(lease));
+            }
+        }
+    }
+    unzip_private(path).map(Unpacked::Private)
+}
 
 /// Extracts an archive into a fresh private folder. An entry whose name
 /// would land outside it (absolute, `..`) is refused, as are more than
@@ -13,15 +36,8 @@ use super::{ImportError, TempDir};
 /// past [`fmi2::limits::MAX_ENTRY_BYTES`] (or all together past
 /// [`fmi2::limits::MAX_ARCHIVE_BYTES`]): the bytes are counted while they
 /// inflate, whatever the entry's header claims. Errors name the entry.
-pub(crate) fn unzip(path: &Path) -> Result<TempDir, ImportError> {
-    unzip_with(
-        path,
-        Limits {
-            entries: fmi2::limits::MAX_ARCHIVE_ENTRIES,
-            entry_bytes: fmi2::limits::MAX_ENTRY_BYTES,
-            archive_bytes: fmi2::limits::MAX_ARCHIVE_BYTES,
-        },
-    )
+pub(crate) fn unzip_private(path: &Path) -> Result<TempDir, ImportError> {
+    unzip_with(path, Limits::standard())
 }
 
 /// The bounds [`unzip`] applies (smaller ones in tests).
@@ -31,7 +47,28 @@ struct Limits {
     archive_bytes: u64,
 }
 
+impl Limits {
+    /// The limits of [`fmi2::limits`].
+    fn standard() -> Limits {
+        Limits {
+            entries: fmi2::limits::MAX_ARCHIVE_ENTRIES,
+            entry_bytes: fmi2::limits::MAX_ENTRY_BYTES,
+            archive_bytes: fmi2::limits::MAX_ARCHIVE_BYTES,
+        }
+    }
+}
+
 fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
+    let dir = TempDir::new().map_err(|e| ImportError::Io {
+        what: "creating a temporary folder".to_string(),
+        source: e,
+    })?;
+    unzip_into(path, dir.path(), limits)?;
+    Ok(dir)
+}
+
+/// Extracts an archive into the empty folder `dir`.
+fn unzip_into(path: &Path, dir: &Path, limits: Limits) -> Result<(), ImportError> {
     use fmi2::limits::bytes;
     let Limits {
         entries: max_entries,
@@ -59,20 +96,16 @@ fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
     // The zip reader keys entries by name, so of two entries with one name
     // it keeps one without a word; the central directory says whether
     // there were two.
-    if let Some(names) = central_names(path) {
+    if let Some(entries) = central_directory(path) {
         let mut seen = std::collections::HashSet::new();
-        if let Some(twice) = names.iter().find(|n| !seen.insert(n.as_str())) {
+        if let Some(twice) = entries.iter().find(|e| !seen.insert(e.name.as_str())) {
             return Err(ImportError::Entry {
                 file,
-                entry: twice.clone(),
+                entry: twice.name.clone(),
                 reason: "the archive holds this name twice".to_string(),
             });
         }
     }
-    let dir = TempDir::new().map_err(|e| ImportError::Io {
-        what: "creating a temporary folder".to_string(),
-        source: e,
-    })?;
     let mut total = 0u64;
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| ImportError::NotZip {
@@ -90,7 +123,7 @@ fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
                 "the name leads outside the archive's folder (absolute or with '..')".to_string(),
             ));
         };
-        let out = dir.0.join(rel);
+        let out = dir.join(rel);
         if entry.is_dir() {
             std::fs::create_dir_all(&out).map_err(|e| bad(e.to_string()))?;
             continue;
@@ -122,14 +155,28 @@ fn unzip_with(path: &Path, limits: Limits) -> Result<TempDir, ImportError> {
         }
         total += n;
     }
-    Ok(dir)
+    Ok(())
 }
 
-/// The entry names of an archive's central directory, in order, read
-/// directly (the end-of-central-directory record, then each file header).
-/// `None` for anything this plain reading does not cover (ZIP64, a damaged
+/// One entry of an archive's central directory: what the archive says
+/// its content is, without inflating it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CentralEntry {
+    /// The name, as the archive writes it.
+    pub(crate) name: String,
+    /// The CRC-32 of the inflated bytes.
+    pub(crate) crc32: u32,
+    /// The inflated size in bytes.
+    pub(crate) size: u64,
+    /// The compression method (0 stored, 8 deflated).
+    pub(crate) method: u16,
+}
+
+/// The entries of an archive's central directory, in order, read directly
+/// (the end-of-central-directory record, then each file header). `None`
+/// for anything this plain reading does not cover (ZIP64, a damaged
 /// record): the zip reader then has the last word.
-fn central_names(path: &Path) -> Option<Vec<String>> {
+pub(crate) fn central_directory(path: &Path) -> Option<Vec<CentralEntry>> {
     use std::io::{Read, Seek, SeekFrom};
     let mut f = std::fs::File::open(path).ok()?;
     let len = f.metadata().ok()?.len();
@@ -155,19 +202,31 @@ fn central_names(path: &Path) -> Option<Vec<String>> {
     f.seek(SeekFrom::Start(u64::from(offset))).ok()?;
     let mut dir = vec![0; size as usize];
     f.read_exact(&mut dir).ok()?;
-    let mut names = Vec::with_capacity(usize::from(count));
+    let mut entries = Vec::with_capacity(usize::from(count));
     let mut i = 0;
     for _ in 0..count {
         if dir.get(i..i + 4)? != [0x50, 0x4b, 0x01, 0x02] {
             return None;
         }
+        let method = u16_at(&dir, i + 10)?;
+        let crc32 = u32_at(&dir, i + 16)?;
+        let size = u32_at(&dir, i + 24)?;
         let n = usize::from(u16_at(&dir, i + 28)?);
         let extra = usize::from(u16_at(&dir, i + 30)?);
         let comment = usize::from(u16_at(&dir, i + 32)?);
-        names.push(String::from_utf8_lossy(dir.get(i + 46..i + 46 + n)?).into_owned());
+        if size == u32::MAX {
+            // A ZIP64 size, in the extra field: not read here.
+            return None;
+        }
+        entries.push(CentralEntry {
+            name: String::from_utf8_lossy(dir.get(i + 46..i + 46 + n)?).into_owned(),
+            crc32,
+            size: u64::from(size),
+            method,
+        });
         i += 46 + n + extra + comment;
     }
-    Some(names)
+    Some(entries)
 }
 
 /// Reads a text file of at most `limit` bytes; `Ok(None)` when it is

@@ -12,7 +12,7 @@ use super::*;
 /// One instance with a safe, typed API; freed on drop, before its FMU's
 /// extracted files are deleted and its binary unloaded.
 pub struct Instance {
-    pub(super) _files: Arc<TempDir>,
+    pub(super) _files: Arc<super::cache::Unpacked>,
     pub(super) api: Arc<Api>,
     pub(super) c: fmi2Component,
     pub(super) _callbacks: Box<fmi2CallbackFunctions>,

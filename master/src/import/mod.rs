@@ -12,15 +12,19 @@ use fmi2::types::*;
 use thiserror::Error;
 
 mod archive;
+pub mod cache;
 mod instance;
 mod log;
 mod me;
+mod tempdir;
 
 pub(crate) use archive::{read_limited, unzip};
+use cache::Unpacked;
 pub use instance::Instance;
 pub use log::{callbacks_for, LogRecord, LogSink, LOG_LINES_KEPT};
 use log::{calloc_entry, free_entry, logger_entry};
 pub use me::{EventInfo, MeApi};
+pub(crate) use tempdir::TempDir;
 
 /// Why an FMU could not be opened or instantiated.
 #[derive(Debug, Error)]
@@ -170,118 +174,6 @@ pub struct CallError {
     pub log: Vec<LogRecord>,
 }
 
-/// A private temporary folder, removed on drop.
-///
-/// A process killed outright (SIGKILL, a power cut) runs no drop, so each
-/// folder `dfc-fmu-<pid>-<n>-<nanos>` has a sibling `<folder>.lock` that
-/// its process holds an exclusive lock on while it lives; the operating
-/// system releases it however the process ends. The first folder a
-/// process makes, it first removes every folder whose lock it can take:
-/// their owners are gone. A lock works across users' and containers'
-/// process-id spaces, where a process id alone could name a stranger.
-#[derive(Debug)]
-pub(crate) struct TempDir(pub(crate) PathBuf, Option<std::fs::File>);
-
-/// The prefix of our folders in the temporary directory.
-const TEMP_PREFIX: &str = "dfc-fmu-";
-
-/// How old a lock file must be before another process takes it as a
-/// leftover: long past the moment between its creation and its locking.
-const LEFTOVER_AGE: std::time::Duration = std::time::Duration::from_secs(10);
-
-impl TempDir {
-    pub(crate) fn new() -> std::io::Result<Self> {
-        use std::sync::atomic::{AtomicU64, Ordering};
-        static COUNTER: AtomicU64 = AtomicU64::new(0);
-        static SWEPT: std::sync::Once = std::sync::Once::new();
-        let tmp = std::env::temp_dir();
-        SWEPT.call_once(|| remove_leftovers(&tmp));
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_nanos())
-            .unwrap_or(0);
-        let name = format!(
-            "{TEMP_PREFIX}{}-{}-{nanos}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        );
-        let dir = tmp.join(&name);
-        // The lock first, so that a folder never exists unguarded.
-        let lock_path = tmp.join(format!("{name}.lock"));
-        let lock = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&lock_path)?;
-        if let Err(e) = lock.try_lock() {
-            let _ = std::fs::remove_file(&lock_path);
-            return Err(std::io::Error::other(format!(
-                "locking {}: {e}",
-                lock_path.display()
-            )));
-        }
-        if let Err(e) = std::fs::create_dir(&dir) {
-            drop(lock);
-            let _ = std::fs::remove_file(&lock_path);
-            return Err(e);
-        }
-        Ok(TempDir(dir, Some(lock)))
-    }
-}
-
-/// Removes the folders (and lock files) in `tmp` whose owning process is
-/// gone: those whose lock can be taken. Errors are ignored: a folder that
-/// cannot be removed (another user's) stays.
-pub(crate) fn remove_leftovers(tmp: &Path) {
-    let Ok(entries) = std::fs::read_dir(tmp) else {
-        return;
-    };
-    for e in entries.filter_map(|e| e.ok()) {
-        let name = e.file_name();
-        let Some(name) = name.to_str() else { continue };
-        let Some(stem) = name
-            .strip_prefix(TEMP_PREFIX)
-            .and_then(|_| name.strip_suffix(".lock"))
-        else {
-            continue;
-        };
-        let lock_path = e.path();
-        let old_enough = e
-            .metadata()
-            .ok()
-            .filter(|m| m.is_file())
-            .and_then(|m| m.modified().ok())
-            .and_then(|t| t.elapsed().ok())
-            .is_some_and(|age| age >= LEFTOVER_AGE);
-        if !old_enough {
-            continue;
-        }
-        let Ok(file) = std::fs::OpenOptions::new().write(true).open(&lock_path) else {
-            continue;
-        };
-        if file.try_lock().is_err() {
-            // Its process lives.
-            continue;
-        }
-        let _ = std::fs::remove_dir_all(tmp.join(stem));
-        drop(file);
-        let _ = std::fs::remove_file(&lock_path);
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-        // The lock goes last: until the folder is gone, no other process
-        // may take it for a leftover.
-        if let Some(lock) = self.1.take() {
-            drop(lock);
-            let mut name = self.0.clone().into_os_string();
-            name.push(".lock");
-            let _ = std::fs::remove_file(name);
-        }
-    }
-}
-
 // Raw access to the C interface, for the ABI tests that call the
 // functions directly; hidden from the documentation and outside the
 // supported API (no semver promise).
@@ -414,7 +306,7 @@ pub struct Fmu {
     file: String,
     /// Shared with every instance: the files stay until the last instance
     /// is freed (an FMU may read its resources until fmi2FreeInstance).
-    dir: Arc<TempDir>,
+    dir: Arc<Unpacked>,
     /// The parsed modelDescription.xml.
     pub description: ModelDescription,
     /// The FMI 2.0 rules the description breaks that leave a run
@@ -441,11 +333,11 @@ fn name_index(d: &ModelDescription) -> std::collections::HashMap<String, usize> 
 
 /// Unpacks an archive and reads its modelDescription.xml (bounded in
 /// length), without judging it.
-fn unpack(path: &Path) -> Result<(TempDir, ModelDescription), ImportError> {
+fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription), ImportError> {
     let file = path.display().to_string();
     let dir = unzip(path)?;
     let limit = fmi2::limits::MAX_XML_BYTES;
-    let xml = read_limited(&dir.0.join("modelDescription.xml"), limit)
+    let xml = read_limited(&dir.path().join("modelDescription.xml"), limit)
         .map_err(|_| ImportError::NoDescription { file: file.clone() })?
         .ok_or_else(|| ImportError::Entry {
             file: file.clone(),
@@ -476,7 +368,21 @@ impl Fmu {
     /// breaks are kept in [`Fmu::warnings`].
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
-        let (dir, description) = unpack(path)?;
+        let (mut dir, description) = unpack(path)?;
+        // One cache entry opened twice in a process is one loaded binary:
+        // what the standard asks every FMU to support, but not one that
+        // says it can be instantiated only once per process. That one gets
+        // a copy of its own, as a private unpack always gives.
+        let once = |f: Option<bool>| f.unwrap_or(false);
+        if once(
+            description
+                .co_simulation
+                .as_ref()
+                .map(|c| c.can_be_instantiated_only_once_per_process),
+        ) && dir.shared_in_process()
+        {
+            dir = Unpacked::Private(archive::unzip_private(path)?);
+        }
         let problems = fmi2::check::check(&description);
         let errors: Vec<&Problem> = problems
             .iter()
@@ -495,13 +401,13 @@ impl Fmu {
         };
         let (platform, extension) = HOST_PLATFORM;
         let rel = format!("binaries/{platform}/{}.{extension}", cs.model_identifier);
-        let binary = dir.0.join(&rel);
+        let binary = dir.path().join(&rel);
         if !binary.exists() {
             return Err(ImportError::NoBinary {
                 file,
                 platform,
                 expected: rel,
-                carried: platforms_in(&dir.0),
+                carried: platforms_in(dir.path()),
             });
         }
         let api = Arc::new(Api::load(&file, &binary).map_err(|e| match e {
@@ -587,12 +493,12 @@ impl Fmu {
     /// The platform folders the archive carries binaries in (`linux64`,
     /// `win64`, `darwin64`, ...), sorted.
     pub fn platforms(&self) -> Vec<String> {
-        platforms_in(&self.dir.0)
+        platforms_in(self.dir.path())
     }
 
     /// The extracted `resources/` folder.
     pub fn resources(&self) -> PathBuf {
-        self.dir.0.join("resources")
+        self.dir.path().join("resources")
     }
 
     // Raw access to the C interface, for the ABI tests that call the
@@ -627,7 +533,7 @@ impl Fmu {
         kind: fmi2Type,
         logging: bool,
     ) -> Result<Instance, ImportError> {
-        let sink = Box::new(LogSink::renaming(&self.dir.0, &self.file));
+        let sink = Box::new(LogSink::renaming(self.dir.path(), &self.file));
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_entry()),
             allocateMemory: Some(calloc_entry),

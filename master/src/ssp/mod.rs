@@ -20,7 +20,8 @@ use fmi2::xml::{parse_tree, Element};
 use thiserror::Error;
 
 use crate::cosim::{System, SystemError, Value};
-use crate::import::{unzip, ImportError, TempDir};
+use crate::import::cache::Unpacked;
+use crate::import::{unzip, ImportError};
 
 mod schema;
 
@@ -556,7 +557,7 @@ pub struct OpenedSystem {
     /// Parameter values that matched no variable (SSP ignores them; the
     /// CLI shows them).
     pub ignored: Vec<String>,
-    _dir: Option<TempDir>,
+    _dir: Option<Unpacked>,
 }
 
 /// A path inside the system file's folder, refusing one that leads out.
@@ -579,7 +580,7 @@ pub fn read_file(path: &Path) -> Result<SystemFile, SspError> {
 
 /// [`read_file`], with the folder the file's parts are in (and the
 /// temporary folder holding them, for an archive).
-fn read_parts(path: &Path) -> Result<(SystemFile, PathBuf, Option<TempDir>), SspError> {
+fn read_parts(path: &Path) -> Result<(SystemFile, PathBuf, Option<Unpacked>), SspError> {
     let file = path.display().to_string();
     let (base, dir) = if path.extension().is_some_and(|e| e == "ssd") {
         (
@@ -596,7 +597,7 @@ fn read_parts(path: &Path) -> Result<(SystemFile, PathBuf, Option<TempDir>), Ssp
             // The entry's own message names the system file and the entry.
             e => SspError::Io(e.to_string()),
         })?;
-        (dir.0.clone(), Some(dir))
+        (dir.path().to_path_buf(), Some(dir))
     };
     let ssd_path = if dir.is_some() {
         base.join("SystemStructure.ssd")

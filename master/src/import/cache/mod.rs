@@ -1,0 +1,532 @@
+//! The unpack cache: an archive (`.fmu`, `.ssp`) is inflated once, and
+//! every later run that opens the same content uses those files.
+//!
+//! # Design
+//!
+//! - **Content-addressed.** An entry's key is the archive's central
+//!   directory: each entry's name, CRC-32, inflated size and method, in
+//!   order. Nothing is inflated to compute it, and a changed archive (any
+//!   entry's bytes, a file added or renamed) has a new key; a copy of an
+//!   archive elsewhere has the same one. The folder's name is a 64-bit
+//!   hash of the key, and the full key is stored in the entry and
+//!   compared on every use, so a hash collision is a miss, never a wrong
+//!   entry.
+//! - **Never partial.** An entry is extracted into a staging folder beside
+//!   it (a [`TempDir`], guarded by its process's lock like every private
+//!   unpack), its manifest written last, and only then renamed into place:
+//!   a rename of a folder is atomic, so an entry is either complete or
+//!   absent. A killed unpack leaves a staging folder that the next process
+//!   removes once its lock can be taken. Two processes unpacking the same
+//!   archive at once both extract; the first rename wins and the second
+//!   uses the winner's entry.
+//! - **Checked on every use.** The manifest lists every file of the entry
+//!   with its size, modification time and (on Unix) inode. A use compares
+//!   the tree as it stands with it: a file edited, truncated, replaced,
+//!   removed or added makes the entry corrupt, and it is then removed (when
+//!   no other process uses it) and extracted again, or the run falls back
+//!   to a private unpack. On Unix the files and folders are also made
+//!   read-only, so that an FMU writing into its resources fails instead of
+//!   changing the entry. What the check cannot see is a byte changed with
+//!   its file's time put back: the cache trusts its own folder that far,
+//!   as build caches do.
+//! - **Safe to share.** Each process using an entry holds a shared lock on
+//!   `<entry>.lock`; removing an entry (corrupt, or evicted) takes the
+//!   exclusive lock without waiting, so an entry in use is never removed.
+//! - **Bounded.** After its first new entry, a process evicts the entries
+//!   used longest ago (a use touches the lock file's time) until the cache
+//!   is within [`max_bytes`] (1 GiB unless `DFC_FMU_CACHE_MAX` says so).
+//!   Once per process: the bound can be passed by one process's entries.
+//! - **Private.** The cache folder must belong to the user running and
+//!   not be writable by group or others (Unix); otherwise, as when it
+//!   cannot be created or written (read-only, disk full), the run uses a
+//!   private unpack in the temporary directory, as with the cache off.
+//!
+//! `DFC_FMU_CACHE` relocates it (`off` or an empty value turns it off);
+//! [`set_enabled`] (`dfc --no-cache`) turns it off for the process.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+
+use super::archive::CentralEntry;
+use super::{ImportError, TempDir};
+
+/// The files of an unpacked archive: a private folder of this process, or
+/// an entry of the unpack cache held for as long as this lives.
+#[derive(Debug)]
+pub(crate) enum Unpacked {
+    /// A private folder, removed on drop.
+    Private(TempDir),
+    /// A cache entry, shared with other runs.
+    Cached(Lease),
+}
+
+impl Unpacked {
+    /// The folder the archive's files are in.
+    pub(crate) fn path(&self) -> &Path {
+        match self {
+            Unpacked::Private(t) => t.path(),
+            Unpacked::Cached(l) => &l.dir,
+        }
+    }
+
+    /// Whether another opening in this process holds the same cache entry
+    /// (and so would load the same binary).
+    pub(crate) fn shared_in_process(&self) -> bool {
+        match self {
+            Unpacked::Private(_) => false,
+            Unpacked::Cached(l) => live_count(&l.dir) > 1,
+        }
+    }
+}
+
+/// The use of one cache entry: the shared lock that keeps it from being
+/// removed.
+#[derive(Debug)]
+pub(crate) struct Lease {
+    dir: PathBuf,
+    _lock: File,
+}
+
+impl Lease {
+    fn new(dir: PathBuf, lock: File) -> Lease {
+        *live().entry(dir.clone()).or_insert(0) += 1;
+        Lease { dir, _lock: lock }
+    }
+}
+
+impl Drop for Lease {
+    fn drop(&mut self) {
+        let mut live = live();
+        if let Some(n) = live.get_mut(&self.dir) {
+            *n -= 1;
+            if *n == 0 {
+                live.remove(&self.dir);
+            }
+        }
+    }
+}
+
+/// How many leases of this process hold each entry.
+fn live() -> std::sync::MutexGuard<'static, HashMap<PathBuf, usize>> {
+    static LIVE: std::sync::LazyLock<Mutex<HashMap<PathBuf, usize>>> =
+        std::sync::LazyLock::new(|| Mutex::new(HashMap::new()));
+    LIVE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn live_count(dir: &Path) -> usize {
+    live().get(dir).copied().unwrap_or(0)
+}
+
+static ENABLED: AtomicBool = AtomicBool::new(true);
+
+/// Turns the cache on or off for this process (on unless said).
+pub fn set_enabled(on: bool) {
+    ENABLED.store(on, Ordering::Relaxed);
+}
+
+/// The environment variable that relocates the cache, or turns it off
+/// (`off`, or empty).
+pub const CACHE_VAR: &str = "DFC_FMU_CACHE";
+
+/// The environment variable that bounds the cache's size: bytes, or with a
+/// `K`, `M` or `G` suffix (binary multiples).
+pub const MAX_VAR: &str = "DFC_FMU_CACHE_MAX";
+
+/// The cache's folder: `DFC_FMU_CACHE`, else `dfc/fmu` in the user's cache
+/// directory (`$XDG_CACHE_HOME` or `~/.cache` on Linux, `~/Library/Caches`
+/// on macOS, `%LOCALAPPDATA%` on Windows). `None` when the cache is off or
+/// there is no such directory.
+pub fn folder() -> Option<PathBuf> {
+    if !ENABLED.load(Ordering::Relaxed) {
+        return None;
+    }
+    if let Some(v) = std::env::var_os(CACHE_VAR) {
+        return (!v.is_empty() && v != "off").then(|| PathBuf::from(v));
+    }
+    let base = if cfg!(windows) {
+        std::env::var_os("LOCALAPPDATA").map(PathBuf::from)
+    } else if cfg!(target_os = "macos") {
+        std::env::var_os("HOME").map(|h| PathBuf::from(h).join("Library/Caches"))
+    } else {
+        std::env::var_os("XDG_CACHE_HOME")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+    }?;
+    Some(base.join("dfc").join("fmu"))
+}
+
+/// The size the cache is kept within: `DFC_FMU_CACHE_MAX`, else 1 GiB.
+pub fn max_bytes() -> u64 {
+    std::env::var(MAX_VAR)
+        .ok()
+        .and_then(|v| parse_size(&v))
+        .unwrap_or(1 << 30)
+}
+
+/// `123`, `64K`, `512M`, `2G` (binary multiples) as bytes.
+fn parse_size(text: &str) -> Option<u64> {
+    let t = text.trim();
+    let (digits, shift) = match t.as_bytes().last()? {
+        b'k' | b'K' => (&t[..t.len() - 1], 10),
+        b'm' | b'M' => (&t[..t.len() - 1], 20),
+        b'g' | b'G' => (&t[..t.len() - 1], 30),
+        _ => (t, 0),
+    };
+    digits.parse::<u64>().ok()?.checked_mul(1 << shift)
+}
+
+/// The name of the manifest in an entry's folder.
+const MANIFEST: &str = ".dfc-unpack";
+
+/// The first line of every key: a change of layout changes every key.
+const KEY_VERSION: &str = "dfc unpack cache 1";
+
+/// The key of an archive: its central directory, one line an entry.
+fn key_text(entries: &[CentralEntry]) -> String {
+    let mut key = format!("{KEY_VERSION}\n");
+    for e in entries {
+        key.push_str(&format!(
+            "{:08x} {} {} {:?}\n",
+            e.crc32, e.size, e.method, e.name
+        ));
+    }
+    key
+}
+
+/// FNV-1a, 64 bits: the entry folder's name (the key itself decides).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The entry for an archive with these central-directory entries, from
+/// the cache in `root`; on a miss, `extract` fills a staging folder that
+/// then becomes the entry. `None` when the cache cannot serve (its folder
+/// unusable, extraction failed, the entry in use and corrupt): the caller
+/// then unpacks privately, which also reports an archive's own faults.
+pub(crate) fn fetch(
+    root: &Path,
+    entries: &[CentralEntry],
+    extract: impl Fn(&Path) -> Result<(), ImportError>,
+) -> Option<Lease> {
+    usable_root(root)?;
+    let key = key_text(entries);
+    let name = format!("{:016x}", fnv1a(key.as_bytes()));
+    let dir = root.join(&name);
+    let lock_path = root.join(format!("{name}.lock"));
+    // A second round only after a corrupt entry was removed.
+    for _ in 0..2 {
+        let lock = lock_shared(&lock_path)?;
+        if std::fs::symlink_metadata(&dir).is_ok() {
+            if verify(&dir, &key) {
+                // The time of last use, for eviction; failing that is
+                // harmless.
+                let _ = lock.set_modified(std::time::SystemTime::now());
+                return Some(Lease::new(dir, lock));
+            }
+            drop(lock);
+            if !remove_entry(&dir, &lock_path) {
+                return None;
+            }
+            continue;
+        }
+        sweep_once(root);
+        let staging = TempDir::new_in(root).ok()?;
+        extract(staging.path()).ok()?;
+        let manifest = format!("{key}{}", tree_text(staging.path())?);
+        std::fs::write(staging.path().join(MANIFEST), manifest).ok()?;
+        match std::fs::rename(staging.path(), &dir) {
+            Ok(()) => {
+                drop(staging);
+                make_read_only(&dir);
+                evict_once(root, &name);
+                return Some(Lease::new(dir, lock));
+            }
+            Err(_) => {
+                // Another process renamed its copy first: use that one.
+                drop(staging);
+                return verify(&dir, &key).then(|| Lease::new(dir, lock));
+            }
+        }
+    }
+    None
+}
+
+/// Whether `root` exists (made if need be) as a folder only this user
+/// can write to.
+fn usable_root(root: &Path) -> Option<()> {
+    if std::fs::symlink_metadata(root).is_err() {
+        let mut b = std::fs::DirBuilder::new();
+        b.recursive(true);
+        #[cfg(unix)]
+        std::os::unix::fs::DirBuilderExt::mode(&mut b, 0o700);
+        b.create(root).ok()?;
+    }
+    let meta = std::fs::metadata(root).ok()?;
+    if !meta.is_dir() {
+        return None;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        // SAFETY: geteuid takes no arguments, cannot fail and touches no
+        // memory of ours.
+        let me = unsafe { libc::geteuid() };
+        if meta.uid() != me || meta.mode() & 0o022 != 0 {
+            return None;
+        }
+    }
+    Some(())
+}
+
+/// Opens (creating) a lock file and takes a shared lock on it, making sure
+/// the lock is on the file that stands at the path: one removed while this
+/// process waited is opened again.
+fn lock_shared(path: &Path) -> Option<File> {
+    for _ in 0..8 {
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .ok()?;
+        f.lock_shared().ok()?;
+        if same_file(&f, path) {
+            return Some(f);
+        }
+    }
+    None
+}
+
+#[cfg(unix)]
+fn same_file(f: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (f.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.ino() == b.ino() && a.dev() == b.dev(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &File, path: &Path) -> bool {
+    // Lock files are never removed where an open file cannot be.
+    path.exists()
+}
+
+/// Every regular file under `dir` but the manifest, one line each (path,
+/// size, modification time, inode), sorted; `None` for a link, an
+/// unreadable folder, anything but files and folders.
+fn tree_text(dir: &Path) -> Option<String> {
+    fn walk(base: &Path, rel: &Path, lines: &mut Vec<String>) -> Option<()> {
+        for e in std::fs::read_dir(base.join(rel)).ok()? {
+            let e = e.ok()?;
+            let r = rel.join(e.file_name());
+            let m = std::fs::symlink_metadata(e.path()).ok()?;
+            if m.is_dir() {
+                walk(base, &r, lines)?;
+            } else if m.is_file() {
+                if r.as_os_str() == MANIFEST {
+                    continue;
+                }
+                let time = m
+                    .modified()
+                    .ok()?
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .ok()?
+                    .as_nanos();
+                #[cfg(unix)]
+                let ino = std::os::unix::fs::MetadataExt::ino(&m);
+                #[cfg(not(unix))]
+                let ino = 0;
+                lines.push(format!("{} {time} {ino} {:?}", m.len(), r));
+            } else {
+                return None;
+            }
+        }
+        Some(())
+    }
+    let mut lines = Vec::new();
+    walk(dir, Path::new(""), &mut lines)?;
+    lines.sort();
+    let mut text = String::from("files\n");
+    for l in lines {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    Some(text)
+}
+
+/// Whether the entry in `dir` is complete and unchanged: its manifest
+/// holds this key and describes the tree as it stands.
+fn verify(dir: &Path, key: &str) -> bool {
+    let Ok(Some(manifest)) = super::read_limited(&dir.join(MANIFEST), 1 << 20) else {
+        return false;
+    };
+    let Some(files) = manifest.strip_prefix(key) else {
+        return false;
+    };
+    tree_text(dir).is_some_and(|t| t == files)
+}
+
+/// Makes an entry read-only (Unix): an FMU that writes into its resources
+/// then fails rather than changing what later runs get.
+fn make_read_only(dir: &Path) {
+    set_writable(dir, false);
+}
+
+/// Adds or takes away the write permission of every file and folder under
+/// `dir` (Unix; elsewhere nothing).
+fn set_writable(dir: &Path, writable: bool) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let set = |p: &Path, m: &std::fs::Metadata| {
+            let mode = m.permissions().mode();
+            let mode = if writable {
+                mode | 0o200
+            } else {
+                mode & !0o222
+            };
+            let _ = std::fs::set_permissions(p, std::fs::Permissions::from_mode(mode));
+        };
+        fn each(dir: &Path, f: &dyn Fn(&Path, &std::fs::Metadata), folders_first: bool) {
+            let Ok(m) = std::fs::symlink_metadata(dir) else {
+                return;
+            };
+            if folders_first {
+                f(dir, &m);
+            }
+            if m.is_dir() {
+                if let Ok(rd) = std::fs::read_dir(dir) {
+                    for e in rd.filter_map(|e| e.ok()) {
+                        let p = e.path();
+                        match std::fs::symlink_metadata(&p) {
+                            Ok(em) if em.is_dir() => each(&p, f, folders_first),
+                            Ok(em) => f(&p, &em),
+                            Err(_) => {}
+                        }
+                    }
+                }
+            }
+            if !folders_first {
+                f(dir, &m);
+            }
+        }
+        // Opening up goes from the top (a folder must be writable before
+        // its content can be changed); closing goes from the leaves.
+        each(dir, &set, writable);
+    }
+    #[cfg(not(unix))]
+    let _ = (dir, writable);
+}
+
+/// Removes an entry that no process uses (its lock taken without waiting),
+/// and its lock file. Whether it is gone.
+fn remove_entry(dir: &Path, lock_path: &Path) -> bool {
+    let Ok(f) = std::fs::OpenOptions::new().write(true).open(lock_path) else {
+        return false;
+    };
+    if f.try_lock().is_err() {
+        return false;
+    }
+    set_writable(dir, true);
+    let _ = std::fs::remove_dir_all(dir);
+    let gone = std::fs::symlink_metadata(dir).is_err();
+    // Removed while locked: a process that opened it meanwhile sees, once
+    // it has the lock, that the path no longer names its file, and opens
+    // the new one (see `lock_shared`).
+    #[cfg(unix)]
+    if gone {
+        let _ = std::fs::remove_file(lock_path);
+    }
+    drop(f);
+    gone
+}
+
+/// Whether a name is an entry's (16 hexadecimal digits).
+fn is_entry_name(name: &str) -> bool {
+    name.len() == 16 && name.bytes().all(|b| b.is_ascii_hexdigit())
+}
+
+/// Removes the staging folders of dead processes, once per process and
+/// cache folder.
+fn sweep_once(root: &Path) {
+    static SWEPT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    let mut swept = SWEPT.lock().unwrap_or_else(|p| p.into_inner());
+    if !swept.iter().any(|p| p == root) {
+        swept.push(root.to_path_buf());
+        super::tempdir::remove_leftovers(root);
+    }
+}
+
+/// Keeps the cache within [`max_bytes`], once per process and cache
+/// folder: removes the entries used longest ago (never `keep`, never one
+/// in use) until the rest fit.
+fn evict_once(root: &Path, keep: &str) {
+    static DONE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    {
+        let mut done = DONE.lock().unwrap_or_else(|p| p.into_inner());
+        if done.iter().any(|p| p == root) {
+            return;
+        }
+        done.push(root.to_path_buf());
+    }
+    evict(root, max_bytes(), keep);
+}
+
+/// The bytes of the files under `dir`.
+fn tree_bytes(dir: &Path) -> u64 {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    rd.filter_map(|e| e.ok())
+        .map(|e| match std::fs::symlink_metadata(e.path()) {
+            Ok(m) if m.is_dir() => tree_bytes(&e.path()),
+            Ok(m) => m.len(),
+            Err(_) => 0,
+        })
+        .sum()
+}
+
+/// Removes entries used longest ago until the cache holds at most `max`
+/// bytes; `keep` and entries in use stay.
+pub(crate) fn evict(root: &Path, max: u64, keep: &str) {
+    let Ok(rd) = std::fs::read_dir(root) else {
+        return;
+    };
+    let mut entries: Vec<(std::time::SystemTime, u64, String)> = rd
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_str()?.to_string();
+            if !is_entry_name(&name) || !e.path().is_dir() {
+                return None;
+            }
+            let used = std::fs::metadata(root.join(format!("{name}.lock")))
+                .and_then(|m| m.modified())
+                .unwrap_or(std::time::UNIX_EPOCH);
+            Some((used, tree_bytes(&e.path()), name))
+        })
+        .collect();
+    let mut total: u64 = entries.iter().map(|e| e.1).sum();
+    entries.sort();
+    for (_, bytes, name) in entries {
+        if total <= max {
+            break;
+        }
+        if name == keep {
+            continue;
+        }
+        if remove_entry(&root.join(&name), &root.join(format!("{name}.lock"))) {
+            total -= bytes;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
