@@ -14,9 +14,26 @@ pub(super) struct Batch {
     pub(super) vals: Vec<f64>,
 }
 
+/// One thing resolving the inputs does: set a component's early or late
+/// inputs from the slots, or read its connected outputs into them; Real
+/// values apart from the others, so that each action is one batch of
+/// calls with nothing to decide.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Action {
+    SetReal { comp: usize, late: bool },
+    SetDiscrete { comp: usize, late: bool },
+    FetchReal(usize),
+    FetchDiscrete(usize),
+}
+
 /// What a step does, resolved once.
 pub(super) struct Plan {
     pub(super) order: Vec<usize>,
+    /// What resolving the inputs does in Gauss-Seidel and in Jacobi mode,
+    /// in order: only the sets and reads that move a value (a component
+    /// with nothing connected costs nothing per step).
+    pub(super) gauss_seidel: Vec<Action>,
+    pub(super) jacobi: Vec<Action>,
     /// The connected outputs' values (grouped per component), then the
     /// system inputs' values.
     pub(super) slots: Vec<f64>,
@@ -51,8 +68,6 @@ pub(super) struct Discrete {
     pub(super) ints: Vec<i32>,
     pub(super) bools: Vec<bool>,
     pub(super) strs: Vec<String>,
-    /// Whether the component has any: one test per step on the hot path.
-    pub(super) any: bool,
 }
 
 /// The index of a discrete type in [`Discrete`]'s arrays.
@@ -130,7 +145,6 @@ impl System {
             d.ints = vec![0; most];
             d.bools = vec![false; most];
             d.strs = vec![String::new(); most];
-            d.any = most > 0;
         }
         for (i, input) in self.inputs.iter().enumerate() {
             for t in &input.targets {
@@ -141,7 +155,54 @@ impl System {
         for b in early.iter_mut().chain(late.iter_mut()) {
             b.vals = vec![0.0; b.vrs.len()];
         }
+        // What moves a value, per component, in the order `apply` and
+        // `fetch` take them (the discrete values first).
+        let sets = |c: usize, late_set: bool, out: &mut Vec<Action>| {
+            let (b, d) = if late_set {
+                (&late[c], &discrete[c].late)
+            } else {
+                (&early[c], &discrete[c].early)
+            };
+            if d.iter().any(|b| !b.vrs.is_empty()) {
+                out.push(Action::SetDiscrete {
+                    comp: c,
+                    late: late_set,
+                });
+            }
+            if !b.vrs.is_empty() {
+                out.push(Action::SetReal {
+                    comp: c,
+                    late: late_set,
+                });
+            }
+        };
+        let reads = |c: usize, out: &mut Vec<Action>| {
+            if discrete[c].outputs.iter().any(|o| !o.0.is_empty()) {
+                out.push(Action::FetchDiscrete(c));
+            }
+            if !outputs[c].0.is_empty() {
+                out.push(Action::FetchReal(c));
+            }
+        };
+        let mut gauss_seidel = Vec::new();
+        for &c in &order {
+            sets(c, false, &mut gauss_seidel);
+            reads(c, &mut gauss_seidel);
+        }
+        for c in 0..n {
+            sets(c, true, &mut gauss_seidel);
+        }
+        let mut jacobi = Vec::new();
+        for c in 0..n {
+            reads(c, &mut jacobi);
+        }
+        for c in 0..n {
+            sets(c, false, &mut jacobi);
+            sets(c, true, &mut jacobi);
+        }
         Ok(Plan {
+            gauss_seidel,
+            jacobi,
             order,
             slots: vec![0.0; input_slot + self.inputs.len()],
             outputs,
@@ -153,10 +214,8 @@ impl System {
         })
     }
 
-    pub(super) fn apply(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
-        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
-            self.apply_discrete(c, late, t)?;
-        }
+    /// Sets component `c`'s connected Real inputs.
+    fn apply_real(&mut self, c: usize, late: bool, t: f64) -> Result<(), SystemError> {
         let Some(p) = self.plan.as_mut() else {
             return Ok(());
         };
@@ -243,10 +302,8 @@ impl System {
         self.call(c, t, r)
     }
 
-    pub(super) fn fetch(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
-        if self.plan.as_ref().is_some_and(|p| p.discrete[c].any) {
-            self.fetch_discrete(c, t)?;
-        }
+    /// Reads component `c`'s connected Real outputs into the slots.
+    fn fetch_real(&mut self, c: usize, t: f64) -> Result<(), SystemError> {
         let Some(p) = self.plan.as_mut() else {
             return Ok(());
         };
@@ -278,26 +335,21 @@ impl System {
                 "the system must be initialised before it is stepped".to_string(),
             ));
         };
-        let n = p.order.len();
-        match mode {
-            Mode::GaussSeidel => {
-                for i in 0..n {
-                    let c = self.plan.as_ref().map_or(i, |p| p.order[i]);
-                    self.apply(c, false, t)?;
-                    self.fetch(c, t)?;
-                }
-                for c in 0..n {
-                    self.apply(c, true, t)?;
-                }
-            }
-            Mode::Jacobi => {
-                for c in 0..n {
-                    self.fetch(c, t)?;
-                }
-                for c in 0..n {
-                    self.apply(c, false, t)?;
-                    self.apply(c, true, t)?;
-                }
+        let n = match mode {
+            Mode::GaussSeidel => p.gauss_seidel.len(),
+            Mode::Jacobi => p.jacobi.len(),
+        };
+        for k in 0..n {
+            let action = match (self.plan.as_ref(), mode) {
+                (Some(p), Mode::GaussSeidel) => p.gauss_seidel[k],
+                (Some(p), Mode::Jacobi) => p.jacobi[k],
+                (None, _) => break,
+            };
+            match action {
+                Action::SetReal { comp, late } => self.apply_real(comp, late, t)?,
+                Action::SetDiscrete { comp, late } => self.apply_discrete(comp, late, t)?,
+                Action::FetchReal(comp) => self.fetch_real(comp, t)?,
+                Action::FetchDiscrete(comp) => self.fetch_discrete(comp, t)?,
             }
         }
         Ok(())

@@ -69,7 +69,8 @@ impl System {
 
     /// Runs from `opts.start` to `opts.stop`: inputs from `drive` (called at
     /// every communication point with the time and the system inputs'
-    /// values to fill), rows to `sink` at the output interval (and at the
+    /// values to fill; a system without inputs never calls it), rows to
+    /// `sink` at the output interval (and at the
     /// stop time). On failure the sink is finished (a file is flushed)
     /// before the error returns, so every row up to the failure is kept.
     pub fn run(
@@ -173,12 +174,16 @@ impl System {
         let mut ended: Option<(String, f64)> = None;
         let mut stopped: Option<(f64, usize)> = None;
         let mut taken = total;
+        // Steps until the next row: a count down, not a division per step.
+        let mut until_row = 0u64;
         let result = (|| -> Result<(), SystemError> {
             for k in 0..=total {
                 let t = opts.start + k as f64 * h;
-                drive(t, &mut values);
-                for (i, v) in values.iter().enumerate() {
-                    self.set_input(i, *v);
+                if !values.is_empty() {
+                    drive(t, &mut values);
+                    for (i, v) in values.iter().enumerate() {
+                        self.set_input(i, *v);
+                    }
                 }
                 // Gauss-Seidel records the resolved instant. A Jacobi master's
                 // outputs at t are those it reads before setting any input
@@ -191,7 +196,13 @@ impl System {
                 if resolve && !jacobi {
                     self.resolve_inputs(t, opts.mode)?;
                 }
-                if k % every == 0 || k == total {
+                let row_due = until_row == 0 || k == total;
+                until_row = if until_row == 0 {
+                    every - 1
+                } else {
+                    until_row - 1
+                };
+                if row_due {
                     row[0] = t;
                     if let Some(p) = &self.plan {
                         for &(slot, j) in &from_slots {
@@ -262,8 +273,10 @@ impl System {
                         sink.progress(k as f64 / total as f64);
                     }
                 }
-                for w in self.take_warnings() {
-                    sink.warning(&w);
+                if !self.warnings.is_empty() {
+                    for w in self.take_warnings() {
+                        sink.warning(&w);
+                    }
                 }
             }
             Ok(())

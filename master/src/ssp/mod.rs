@@ -868,10 +868,15 @@ pub fn write_ssp(out: &Path, sys: &SspSystem) -> Result<(), String> {
         zip.start_file("SystemStructure.ssd", opts)
             .map_err(|e| e.to_string())?;
         zip.write_all(ssd.as_bytes()).map_err(|e| e.to_string())?;
+        // An FMU is a zip archive already: deflating it again gains next
+        // to nothing and costs every first run an inflation of it.
+        let stored = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
         for (file, path) in &files {
             let bytes =
                 std::fs::read(path).map_err(|e| format!("reading {}: {e}", path.display()))?;
-            zip.start_file(format!("resources/{file}"), opts)
+            let o = if file.ends_with(".fmu") { stored } else { opts };
+            zip.start_file(format!("resources/{file}"), o)
                 .map_err(|e| e.to_string())?;
             zip.write_all(&bytes).map_err(|e| e.to_string())?;
         }

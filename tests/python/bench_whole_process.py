@@ -1,0 +1,186 @@
+"""Whole-process times of `dfc simulate` beside its peers, in one session.
+
+    bench_whole_process.py DFC FMU_DIR [--runs N] [--write BENCHMARKS.md]
+
+DFC is the release `dfc` binary, FMU_DIR the packaged FMUs (`cargo xtask
+fmu`). Every command is timed by hyperfine (Debian package `hyperfine`)
+as a whole process, start-up included, on the same files in the same
+session: `dfc simulate` on the closed 10 s doublet (warm unpack cache, cold
+cache, every step written, one step), fmpy's `simulate_ssp` on the same
+file, and on a one-state C FMU (the test fixture `tests/fixtures/lag`,
+compiled here with gcc against fmpy's FMI headers) 10^6 steps of 1e-5 s by
+`dfc simulate`, by fmpy's `simulate_fmu` and by the bare C loop of
+fmi2GetReal and fmi2DoStep (`tests/fixtures/host/bare_loop.c`). Prints a
+Markdown table with ratios; with --write, puts it into BENCHMARKS.md
+between the markers of its section.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+
+import fmpy
+
+HERE = pathlib.Path(__file__).resolve().parent
+FIXTURES = HERE.parent / "fixtures"
+BEGIN = "<!-- whole-process: begin (tests/python/bench_whole_process.py writes this part) -->"
+END = "<!-- whole-process: end -->"
+LAG_STEPS = 1_000_000
+LAG_STEP = 1e-5
+
+
+def headers():
+    return pathlib.Path(fmpy.__file__).parent / "c-code"
+
+
+def gcc(out, sources, defines=(), shared=False):
+    cmd = ["gcc", "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(headers())]
+    if shared:
+        cmd += ["-fPIC", "-shared"]
+    cmd += [f"-D{d}" for d in defines] + [str(s) for s in sources] + ["-o", str(out), "-ldl", "-lm"]
+    subprocess.run(cmd, check=True)
+
+
+def lag_fmu(work):
+    """The C fixture as Lag.fmu, and its binary and GUID."""
+    so = work / "Lag.so"
+    gcc(so, [FIXTURES / "lag" / "lag.c"], shared=True)
+    description = (FIXTURES / "lag" / "modelDescription.xml").read_text()
+    guid = description.split('guid="', 1)[1].split('"', 1)[0]
+    fmu = work / "Lag.fmu"
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("modelDescription.xml", description)
+        z.write(so, "binaries/linux64/Lag.so")
+    return fmu, so, guid
+
+
+def hyperfine(name, command, runs, env=None, prepare=None):
+    """The hyperfine result of one command (seconds): mean, median, min."""
+    out = pathlib.Path(tempfile.mkstemp(suffix=".json")[1])
+    cmd = ["hyperfine", "-N", "--warmup", "2", "--runs", str(runs), "--export-json", str(out)]
+    if prepare:
+        cmd += ["--prepare", prepare]
+    cmd.append(" ".join(command))
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+    r = json.loads(out.read_text())["results"][0]
+    out.unlink()
+    print(f"{name}: median {r['median'] * 1e3:.1f} ms", file=sys.stderr)
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("dfc")
+    ap.add_argument("fmu_dir")
+    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--write")
+    a = ap.parse_args()
+    if shutil.which("hyperfine") is None:
+        sys.exit("hyperfine is missing: apt-get install hyperfine")
+    dfc = str(pathlib.Path(a.dfc).resolve())
+    ssp = str(pathlib.Path(a.fmu_dir, "CaseStudyDoublet.ssp").resolve())
+    work = pathlib.Path(tempfile.mkdtemp(prefix="dfc-bench-process-"))
+    cache = work / "cache"
+    env = dict(os.environ, DFC_FMU_CACHE=str(cache))
+    py = sys.executable
+    csv = str(work / "out.csv")
+    fmu, so, guid = lag_fmu(work)
+    bare = work / "bare_loop"
+    gcc(bare, [FIXTURES / "host" / "bare_loop.c"], defines=["BARE_LOOP_MAIN"])
+    doublet = [dfc, "simulate", ssp, "--stop", "10", "--step", "0.0005"]
+    lag_stop = repr(LAG_STEPS * LAG_STEP)
+    r = {}
+    r["warm"] = hyperfine("warm", doublet + ["--interval", "1", "--output", csv], a.runs, env)
+    r["cold"] = hyperfine(
+        "cold", doublet + ["--interval", "1", "--output", csv], a.runs, env, prepare=f"rm -rf {cache}"
+    )
+    r["every"] = hyperfine("every step", doublet + ["--output", csv], a.runs, env)
+    r["one"] = hyperfine(
+        "one step",
+        [dfc, "simulate", ssp, "--stop", "0.0005", "--step", "0.0005", "--output", csv],
+        a.runs,
+        env,
+    )
+    fmpy_ssp = (
+        "from fmpy.ssp.simulation import simulate_ssp;"
+        f"simulate_ssp({ssp!r}, stop_time=10.0, step_size=0.0005)"
+    )
+    r["fmpy_ssp"] = hyperfine("fmpy simulate_ssp", [py, "-c", f'"{fmpy_ssp}"'], max(3, a.runs // 3), env)
+    lag = [dfc, "simulate", str(fmu), "--stop", lag_stop, "--step", repr(LAG_STEP), "--interval", lag_stop]
+    r["lag"] = hyperfine("dfc lag", lag + ["--output", csv], a.runs, env)
+    r["lag1"] = hyperfine(
+        "dfc lag one step",
+        [dfc, "simulate", str(fmu), "--stop", repr(LAG_STEP), "--step", repr(LAG_STEP), "--output", csv],
+        a.runs,
+        env,
+    )
+    r["bare"] = hyperfine("bare loop", [str(bare), str(so), guid, repr(LAG_STEP), str(LAG_STEPS), "101"], a.runs)
+    r["bare1"] = hyperfine("bare loop one step", [str(bare), str(so), guid, repr(LAG_STEP), "1", "101"], a.runs)
+    fmpy_fmu = (
+        "from fmpy import simulate_fmu;"
+        f"simulate_fmu({str(fmu)!r}, stop_time={lag_stop}, step_size={LAG_STEP!r}, output_interval={lag_stop})"
+    )
+    r["fmpy_fmu"] = hyperfine("fmpy simulate_fmu", [py, "-c", f'"{fmpy_fmu}"'], 3, env)
+    shutil.rmtree(work, ignore_errors=True)
+
+    ms = lambda k: r[k]["median"] * 1e3
+    per_step = lambda big, small: (r[big]["median"] - r[small]["median"]) / LAG_STEPS * 1e9
+    dfc_step, bare_step = per_step("lag", "lag1"), per_step("bare", "bare1")
+    rows = [
+        ("CaseStudyDoublet.ssp, 10 s at 0.5 ms, a row a second, warm cache", ms("warm"), "warm", 15),
+        ("the same, cold cache (every archive inflated)", ms("cold"), "warm", 30),
+        ("the same, every step written (20 001 rows x 24 columns)", ms("every"), "warm", 45),
+        ("the same system, one step (start-up alone), warm cache", ms("one"), "warm", 5),
+        ("fmpy `simulate_ssp`, same file, 10 s at 0.5 ms", ms("fmpy_ssp"), "warm", None),
+        (f"Lag.fmu (C), 10^6 steps of 1e-5 s, two rows: `dfc simulate`", ms("lag"), "lag", None),
+        ("the same FMU, one step: `dfc simulate`", ms("lag1"), "lag", None),
+        ("bare C loop (fmi2GetReal, fmi2DoStep), 10^6 steps, same binary", ms("bare"), "lag", None),
+        ("bare C loop, one step", ms("bare1"), "lag", None),
+        ("fmpy `simulate_fmu`, 10^6 steps", ms("fmpy_fmu"), "lag", None),
+    ]
+    today = datetime.date.today().isoformat()
+    lines = [
+        BEGIN,
+        "",
+        f"Measured {today}, `hyperfine -N` medians of {a.runs} runs (fmpy: fewer), "
+        "one session, this 2-core machine:",
+        "",
+        "| run | median | ratio | target |",
+        "|---|---:|---:|---:|",
+    ]
+    for name, t, ref, target in rows:
+        ratio = t / ms(ref)
+        lines.append(
+            f"| {name} | {t:.1f} ms | {ratio:.2f} | {'' if target is None else f'<= {target} ms'} |"
+        )
+    lines += [
+        "",
+        f"Per step on the one-state FMU (10^6 steps less one step, over 10^6): `dfc simulate` "
+        f"{dfc_step:.1f} ns, the bare C loop {bare_step:.1f} ns: the master adds "
+        f"**{dfc_step - bare_step:.1f} ns** per FMU and step (target: <= 10 ns).",
+        "",
+        END,
+    ]
+    table = "\n".join(lines)
+    print(table)
+    if a.write:
+        path = pathlib.Path(a.write)
+        text = path.read_text()
+        if BEGIN in text and END in text:
+            head, rest = text.split(BEGIN, 1)
+            tail = rest.split(END, 1)[1]
+            text = head + table + tail
+        else:
+            text = text.rstrip("\n") + "\n\n" + table + "\n"
+        path.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
