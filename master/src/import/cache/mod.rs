@@ -12,7 +12,7 @@
 //!   compared on every use, so a hash collision is a miss, never a wrong
 //!   entry.
 //! - **Never partial.** An entry is extracted into a staging folder beside
-//!   it (a [`TempDir`], guarded by its process's lock like every private
+//!   it (a `TempDir`, guarded by its process's lock like every private
 //!   unpack), its manifest written last, and only then renamed into place:
 //!   a rename of a folder is atomic, so an entry is either complete or
 //!   absent. A killed unpack leaves a staging folder that the next process
@@ -528,5 +528,6 @@ pub(crate) fn evict(root: &Path, max: u64, keep: &str) {
     }
 }
 
-#[cfg(test)]
+// The tests use Unix permissions, owners and procfs.
+#[cfg(all(test, unix))]
 mod tests;
