@@ -1,6 +1,6 @@
 """Whole-process times of `dfc simulate` beside its peers, in one session.
 
-    bench_whole_process.py DFC FMU_DIR [--runs N] [--write BENCHMARKS.md]
+    bench_whole_process.py DFC FMU_DIR [--runs N] [--before OLD_DFC] [--write BENCHMARKS.md]
 
 DFC is the release `dfc` binary, FMU_DIR the packaged FMUs (`cargo xtask
 fmu`). Every command is timed by hyperfine (Debian package `hyperfine`)
@@ -11,8 +11,9 @@ file, and on a one-state C FMU (the test fixture `tests/fixtures/lag`,
 compiled here with gcc against fmpy's FMI headers) 10^6 steps of 1e-5 s by
 `dfc simulate`, by fmpy's `simulate_fmu` and by the bare C loop of
 fmi2GetReal and fmi2DoStep (`tests/fixtures/host/bare_loop.c`). Prints a
-Markdown table with ratios; with --write, puts it into BENCHMARKS.md
-between the markers of its section.
+Markdown table with ratios; with --before, an older `dfc` binary runs
+the same commands beside it (a column of its own); with --write, puts the
+table into BENCHMARKS.md between the markers of its section.
 """
 
 import argparse
@@ -80,6 +81,7 @@ def main():
     ap.add_argument("dfc")
     ap.add_argument("fmu_dir")
     ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--before")
     ap.add_argument("--write")
     a = ap.parse_args()
     if shutil.which("hyperfine") is None:
@@ -94,77 +96,90 @@ def main():
     fmu, so, guid = lag_fmu(work)
     bare = work / "bare_loop"
     gcc(bare, [FIXTURES / "host" / "bare_loop.c"], defines=["BARE_LOOP_MAIN"])
-    doublet = [dfc, "simulate", ssp, "--stop", "10", "--step", "0.0005"]
     lag_stop = repr(LAG_STEPS * LAG_STEP)
+    binaries = {"": dfc}
+    if a.before:
+        binaries["before_"] = str(pathlib.Path(a.before).resolve())
     r = {}
-    r["warm"] = hyperfine("warm", doublet + ["--interval", "1", "--output", csv], a.runs, env)
-    r["cold"] = hyperfine(
-        "cold", doublet + ["--interval", "1", "--output", csv], a.runs, env, prepare=f"rm -rf {cache}"
-    )
-    r["every"] = hyperfine("every step", doublet + ["--output", csv], a.runs, env)
-    r["one"] = hyperfine(
-        "one step",
-        [dfc, "simulate", ssp, "--stop", "0.0005", "--step", "0.0005", "--output", csv],
-        a.runs,
-        env,
-    )
+    for tag, exe in binaries.items():
+        doublet = [exe, "simulate", ssp, "--stop", "10", "--step", "0.0005"]
+        r[tag + "warm"] = hyperfine(tag + "warm", doublet + ["--interval", "1", "--output", csv], a.runs, env)
+        r[tag + "cold"] = hyperfine(
+            tag + "cold",
+            doublet + ["--interval", "1", "--output", csv],
+            a.runs,
+            env,
+            prepare=f"rm -rf {cache}",
+        )
+        r[tag + "every"] = hyperfine(tag + "every step", doublet + ["--output", csv], a.runs, env)
+        r[tag + "one"] = hyperfine(
+            tag + "one step",
+            [exe, "simulate", ssp, "--stop", "0.0005", "--step", "0.0005", "--output", csv],
+            a.runs,
+            env,
+        )
+        lag = [exe, "simulate", str(fmu), "--stop", lag_stop, "--step", repr(LAG_STEP), "--interval", lag_stop]
+        r[tag + "lag"] = hyperfine(tag + "dfc lag", lag + ["--output", csv], a.runs, env)
+        r[tag + "lag1"] = hyperfine(
+            tag + "dfc lag one step",
+            [exe, "simulate", str(fmu), "--stop", repr(LAG_STEP), "--step", repr(LAG_STEP), "--output", csv],
+            a.runs,
+            env,
+        )
     fmpy_ssp = (
         "from fmpy.ssp.simulation import simulate_ssp;"
         f"simulate_ssp({ssp!r}, stop_time=10.0, step_size=0.0005)"
     )
     r["fmpy_ssp"] = hyperfine("fmpy simulate_ssp", [py, "-c", f'"{fmpy_ssp}"'], max(3, a.runs // 3), env)
-    lag = [dfc, "simulate", str(fmu), "--stop", lag_stop, "--step", repr(LAG_STEP), "--interval", lag_stop]
-    r["lag"] = hyperfine("dfc lag", lag + ["--output", csv], a.runs, env)
-    r["lag1"] = hyperfine(
-        "dfc lag one step",
-        [dfc, "simulate", str(fmu), "--stop", repr(LAG_STEP), "--step", repr(LAG_STEP), "--output", csv],
-        a.runs,
-        env,
-    )
     r["bare"] = hyperfine("bare loop", [str(bare), str(so), guid, repr(LAG_STEP), str(LAG_STEPS), "101"], a.runs)
     r["bare1"] = hyperfine("bare loop one step", [str(bare), str(so), guid, repr(LAG_STEP), "1", "101"], a.runs)
+    # fmpy's Co-Simulation step is its output interval: every step a row.
     fmpy_fmu = (
         "from fmpy import simulate_fmu;"
-        f"simulate_fmu({str(fmu)!r}, stop_time={lag_stop}, step_size={LAG_STEP!r}, output_interval={lag_stop})"
+        f"simulate_fmu({str(fmu)!r}, stop_time={lag_stop}, output_interval={LAG_STEP!r})"
     )
     r["fmpy_fmu"] = hyperfine("fmpy simulate_fmu", [py, "-c", f'"{fmpy_fmu}"'], 3, env)
     shutil.rmtree(work, ignore_errors=True)
 
     ms = lambda k: r[k]["median"] * 1e3
     per_step = lambda big, small: (r[big]["median"] - r[small]["median"]) / LAG_STEPS * 1e9
-    dfc_step, bare_step = per_step("lag", "lag1"), per_step("bare", "bare1")
+    before = "before_" if a.before else None
     rows = [
-        ("CaseStudyDoublet.ssp, 10 s at 0.5 ms, a row a second, warm cache", ms("warm"), "warm", 15),
-        ("the same, cold cache (every archive inflated)", ms("cold"), "warm", 30),
-        ("the same, every step written (20 001 rows x 24 columns)", ms("every"), "warm", 45),
-        ("the same system, one step (start-up alone), warm cache", ms("one"), "warm", 5),
-        ("fmpy `simulate_ssp`, same file, 10 s at 0.5 ms", ms("fmpy_ssp"), "warm", None),
-        (f"Lag.fmu (C), 10^6 steps of 1e-5 s, two rows: `dfc simulate`", ms("lag"), "lag", None),
-        ("the same FMU, one step: `dfc simulate`", ms("lag1"), "lag", None),
-        ("bare C loop (fmi2GetReal, fmi2DoStep), 10^6 steps, same binary", ms("bare"), "lag", None),
-        ("bare C loop, one step", ms("bare1"), "lag", None),
-        ("fmpy `simulate_fmu`, 10^6 steps", ms("fmpy_fmu"), "lag", None),
+        ("CaseStudyDoublet.ssp, 10 s at 0.5 ms, a row a second, warm cache", "warm", "warm", 15),
+        ("the same, cold cache (every archive inflated)", "cold", "warm", 30),
+        ("the same, every step written (20 001 rows x 24 columns)", "every", "warm", 45),
+        ("the same system, one step (start-up alone), warm cache", "one", "warm", 5),
+        ("fmpy `simulate_ssp`, same file, 10 s at 0.5 ms (a row every step)", "fmpy_ssp", "warm", None),
+        ("Lag.fmu (C, one state), 10^6 steps of 1e-5 s, two rows: `dfc simulate`", "lag", "lag", None),
+        ("the same FMU, one step: `dfc simulate`", "lag1", "lag", None),
+        ("bare C loop (fmi2GetReal, fmi2DoStep), 10^6 steps, same binary", "bare", "lag", None),
+        ("bare C loop, one step", "bare1", "lag", None),
+        ("fmpy `simulate_fmu`, 10^6 steps (its step is its output interval: a row every step)", "fmpy_fmu", "lag", None),
     ]
     today = datetime.date.today().isoformat()
     lines = [
         BEGIN,
         "",
         f"Measured {today}, `hyperfine -N` medians of {a.runs} runs (fmpy: fewer), "
-        "one session, this 2-core machine:",
+        "one session, this 2-core machine; ratio: to the first row of its group"
+        + ("; before: the `dfc` binary given with --before, on the same files." if before else "."),
         "",
-        "| run | median | ratio | target |",
-        "|---|---:|---:|---:|",
+        "| run | median | ratio | target |" + (" before |" if before else ""),
+        "|---|---:|---:|---:|" + ("---:|" if before else ""),
     ]
-    for name, t, ref, target in rows:
-        ratio = t / ms(ref)
-        lines.append(
-            f"| {name} | {t:.1f} ms | {ratio:.2f} | {'' if target is None else f'<= {target} ms'} |"
-        )
+    for name, key, ref, target in rows:
+        t = ms(key)
+        cell = f"| {name} | {t:.1f} ms | {t / ms(ref):.2f} | {'' if target is None else f'<= {target} ms'} |"
+        if before:
+            cell += f" {ms(before + key):.1f} ms |" if (before + key) in r else " |"
+        lines.append(cell)
+    dfc_step, bare_step = per_step("lag", "lag1"), per_step("bare", "bare1")
     lines += [
         "",
         f"Per step on the one-state FMU (10^6 steps less one step, over 10^6): `dfc simulate` "
         f"{dfc_step:.1f} ns, the bare C loop {bare_step:.1f} ns: the master adds "
-        f"**{dfc_step - bare_step:.1f} ns** per FMU and step (target: <= 10 ns).",
+        f"**{dfc_step - bare_step:.1f} ns** per FMU and step (target: <= 10 ns)"
+        + (f"; before: {per_step(before + 'lag', before + 'lag1') - bare_step:.1f} ns." if before else "."),
         "",
         END,
     ]

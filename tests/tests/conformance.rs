@@ -228,18 +228,41 @@ fn resource_locations_are_uris_and_outlive_the_fmu_handle() {
     assert!(odd.join("cache").read_dir().unwrap().count() >= 2);
     let _ = std::fs::remove_dir_all(&odd);
     // The extracted files stay until the last instance is freed, even when
-    // the FMU handle goes first.
+    // the FMU handle goes first: a private unpack is then removed; an
+    // unpack-cache entry stays, its lease (a shared lock that keeps it
+    // from being removed) released.
     let fmu = open("Aircraft");
     let uri = fmu.resource_uri();
     let dir = fmi2::slave::path_from_uri(&uri).unwrap();
+    let entry = dir.parent().unwrap().to_path_buf();
+    let cached = master::import::cache::folder().is_some_and(|root| entry.starts_with(root));
+    let lockable = || {
+        std::fs::File::options()
+            .write(true)
+            .open(entry.with_extension("lock"))
+            .unwrap()
+            .try_lock()
+            .is_ok()
+    };
     let inst = fmu.instantiate("x", false).unwrap();
     drop(fmu);
     assert!(dir.join("config.toml").exists(), "freed too early");
+    if cached {
+        assert!(
+            !lockable(),
+            "the entry must be held while an instance lives"
+        );
+    }
     drop(inst);
-    assert!(
-        !dir.exists(),
-        "the extraction is removed with the last instance"
-    );
+    if cached {
+        assert!(dir.join("config.toml").exists());
+        assert!(lockable(), "the lease is released with the last instance");
+    } else {
+        assert!(
+            !dir.exists(),
+            "the extraction is removed with the last instance"
+        );
+    }
 }
 
 #[test]
