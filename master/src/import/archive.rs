@@ -123,6 +123,9 @@ fn unzip_into(path: &Path, dir: &Path, limits: Limits) -> Result<(), ImportError
                 "the name leads outside the archive's folder (absolute or with '..')".to_string(),
             ));
         };
+        if foreign_binary(&name) {
+            continue;
+        }
         let out = dir.join(rel);
         if entry.is_dir() {
             std::fs::create_dir_all(&out).map_err(|e| bad(e.to_string()))?;
@@ -136,10 +139,14 @@ fn unzip_into(path: &Path, dir: &Path, limits: Limits) -> Result<(), ImportError
         if out.exists() {
             return Err(bad("the archive holds this name twice".to_string()));
         }
-        let mut w = std::fs::File::create(&out).map_err(|e| bad(e.to_string()))?;
+        // Inflated through a large buffer: a binary of a megabyte is then a
+        // few writes, not a hundred.
+        let f = std::fs::File::create(&out).map_err(|e| bad(e.to_string()))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 18, f);
         let room = max_entry.min(max_archive - total);
         let n = std::io::copy(&mut std::io::Read::take(&mut entry, room + 1), &mut w)
             .map_err(|e| bad(e.to_string()))?;
+        std::io::Write::flush(&mut w).map_err(|e| bad(e.to_string()))?;
         if n > room {
             return Err(bad(if room == max_entry {
                 format!(
@@ -156,6 +163,79 @@ fn unzip_into(path: &Path, dir: &Path, limits: Limits) -> Result<(), ImportError
         total += n;
     }
     Ok(())
+}
+
+/// The platform folders under `binaries/` that FMI 2.0 and 3.0 name for
+/// an operating system other than this one's. Their files are never
+/// loaded here, so they are not extracted: an FMU for three platforms
+/// inflates one platform's binary. A folder not in this list (an unknown
+/// platform, this system's for any architecture) is extracted.
+const FOREIGN_PLATFORMS: &[&str] = if cfg!(windows) {
+    &[
+        "linux32",
+        "linux64",
+        "darwin32",
+        "darwin64",
+        "x86-linux",
+        "x86_64-linux",
+        "aarch64-linux",
+        "x86_64-darwin",
+        "aarch64-darwin",
+    ]
+} else if cfg!(target_os = "macos") {
+    &[
+        "linux32",
+        "linux64",
+        "win32",
+        "win64",
+        "x86-linux",
+        "x86_64-linux",
+        "aarch64-linux",
+        "x86-windows",
+        "x86_64-windows",
+        "aarch64-windows",
+    ]
+} else {
+    &[
+        "win32",
+        "win64",
+        "darwin32",
+        "darwin64",
+        "x86-windows",
+        "x86_64-windows",
+        "aarch64-windows",
+        "x86_64-darwin",
+        "aarch64-darwin",
+    ]
+};
+
+/// Whether an entry is a file of another operating system's binaries.
+fn foreign_binary(name: &str) -> bool {
+    name.strip_prefix("binaries/")
+        .and_then(|rest| rest.split_once('/'))
+        .is_some_and(|(platform, _)| FOREIGN_PLATFORMS.contains(&platform))
+}
+
+/// The platform folders an archive carries under `binaries/`, sorted,
+/// from its entry names (whether or not they were extracted).
+pub(crate) fn platforms_of(path: &Path) -> Vec<String> {
+    let names: Vec<String> = match central_directory(path) {
+        Some(entries) => entries.into_iter().map(|e| e.name).collect(),
+        None => std::fs::File::open(path)
+            .ok()
+            .and_then(|f| zip::ZipArchive::new(f).ok())
+            .map(|z| z.file_names().map(str::to_string).collect())
+            .unwrap_or_default(),
+    };
+    let mut found: Vec<String> = names
+        .iter()
+        .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
+        .map(|(p, _)| p.to_string())
+        .filter(|p| !p.is_empty())
+        .collect();
+    found.sort();
+    found.dedup();
+    found
 }
 
 /// One entry of an archive's central directory: what the archive says
@@ -300,6 +380,34 @@ mod tests {
                 "{}: not an FMU (not a zip archive: 2 entries is more than the limit of 1)",
                 two.display()
             )
+        );
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn only_this_systems_binaries_are_extracted_and_every_platform_is_listed() {
+        let fmu = zip_of(
+            "three.fmu",
+            &[
+                ("modelDescription.xml", b"<x/>".to_vec()),
+                ("binaries/linux64/m.so", vec![1; 100]),
+                ("binaries/win64/m.dll", vec![2; 100]),
+                ("binaries/darwin64/m.dylib", vec![3; 100]),
+                ("binaries/x86_64-windows/m.dll", vec![4; 100]),
+                ("binaries/aarch64-linux/m.so", vec![5; 100]),
+                ("binaries/someos/m.bin", vec![6; 100]),
+            ],
+        );
+        let dir = unzip_private(&fmu).unwrap();
+        let mut got: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        got.sort();
+        assert_eq!(got, ["aarch64-linux", "linux64", "someos"]);
+        assert_eq!(
+            platforms_of(&fmu),
+            ["aarch64-linux", "darwin64", "linux64", "someos", "win64", "x86_64-windows"]
         );
     }
 

@@ -319,6 +319,9 @@ pub struct Fmu {
     by_name: Arc<std::collections::HashMap<String, usize>>,
     /// How many variables the index was made over.
     indexed: usize,
+    /// The platform folders the archive carries (only this system's are
+    /// extracted).
+    platforms: Arc<Vec<String>>,
 }
 
 /// Each variable's index by name (the first, should a name repeat: the
@@ -407,7 +410,7 @@ impl Fmu {
                 file,
                 platform,
                 expected: rel,
-                carried: platforms_in(dir.path()),
+                carried: archive::platforms_of(path),
             });
         }
         let api = Arc::new(Api::load(&file, &binary).map_err(|e| match e {
@@ -435,6 +438,7 @@ impl Fmu {
             api,
             by_name,
             indexed,
+            platforms: Arc::new(archive::platforms_of(path)),
         })
     }
 
@@ -493,7 +497,7 @@ impl Fmu {
     /// The platform folders the archive carries binaries in (`linux64`,
     /// `win64`, `darwin64`, ...), sorted.
     pub fn platforms(&self) -> Vec<String> {
-        platforms_in(self.dir.path())
+        self.platforms.as_ref().clone()
     }
 
     /// The extracted `resources/` folder.
@@ -587,7 +591,9 @@ pub const HOST_PLATFORM: (&str, &str) = if cfg!(windows) {
     ("linux64", "so")
 };
 
-/// The platform folders under `binaries/` of an unpacked FMU, sorted.
+/// The platform folders under `binaries/` of an unpacked FMU, sorted (an
+/// archive unpacked here holds only this system's: [`Fmu::platforms`]
+/// lists what the archive carries).
 pub fn platforms_in(dir: &Path) -> Vec<String> {
     let mut found: Vec<String> = std::fs::read_dir(dir.join("binaries"))
         .map(|entries| {
