@@ -176,9 +176,17 @@ impl System {
         let mut taken = total;
         // Steps until the next row: a count down, not a division per step.
         let mut until_row = 0u64;
+        // A system whose inputs are all unconnected has nothing to resolve.
+        let resolves = self.plan.as_ref().is_some_and(|p| match opts.mode {
+            Mode::GaussSeidel => !p.gauss_seidel.is_empty(),
+            Mode::Jacobi => !p.jacobi.is_empty(),
+        });
         let result = (|| -> Result<(), SystemError> {
             for k in 0..=total {
-                let t = opts.start + k as f64 * h;
+                // `k` stays far below 2^53 in any run that ends (that many
+                // steps would take years): as a signed integer it converts
+                // in one instruction, to the same value as unsigned.
+                let t = opts.start + (k as i64) as f64 * h;
                 if !values.is_empty() {
                     drive(t, &mut values);
                     for (i, v) in values.iter().enumerate() {
@@ -192,7 +200,7 @@ impl System {
                 // values no Jacobi master sees.
                 let jacobi = opts.mode == Mode::Jacobi;
                 // With start values, the first step runs on them.
-                let resolve = k > 0 || opts.initial == Initial::Propagated;
+                let resolve = resolves && (k > 0 || opts.initial == Initial::Propagated);
                 if resolve && !jacobi {
                     self.resolve_inputs(t, opts.mode)?;
                 }

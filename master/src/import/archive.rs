@@ -407,7 +407,14 @@ mod tests {
         assert_eq!(got, ["aarch64-linux", "linux64", "someos"]);
         assert_eq!(
             platforms_of(&fmu),
-            ["aarch64-linux", "darwin64", "linux64", "someos", "win64", "x86_64-windows"]
+            [
+                "aarch64-linux",
+                "darwin64",
+                "linux64",
+                "someos",
+                "win64",
+                "x86_64-windows"
+            ]
         );
     }
 
