@@ -241,3 +241,20 @@ fn a_full_disk_while_unpacking_is_a_clear_error_that_leaves_nothing_half_made() 
     ok(&simulate(&cache, &fmu, &DOUBLET, &dir.join("r.csv")));
     assert_eq!(folders(&cache).0.len(), 1);
 }
+
+#[test]
+fn a_relative_cache_folder_is_taken_from_the_working_folder() {
+    // The ADC reads resources/config.toml through the resource URI, which
+    // must then be absolute.
+    let dir = scratch("cache-relative");
+    let run = Command::new(binary_dir().join("dfc"))
+        .current_dir(&dir)
+        .env("DFC_FMU_CACHE", "rel/cache")
+        .arg("simulate")
+        .arg(fmu_dir().join("ADC.fmu"))
+        .args(["--stop", "0.1", "--output", "r.csv"])
+        .output()
+        .unwrap();
+    ok(&run);
+    assert_eq!(folders(&dir.join("rel/cache")).0.len(), 1);
+}

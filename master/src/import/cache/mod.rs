@@ -144,7 +144,11 @@ pub fn folder() -> Option<PathBuf> {
         return None;
     }
     if let Some(v) = std::env::var_os(CACHE_VAR) {
-        return (!v.is_empty() && v != "off").then(|| PathBuf::from(v));
+        if v.is_empty() || v == "off" {
+            return None;
+        }
+        // Absolute: the FMUs get their resources as a `file:` URI.
+        return std::path::absolute(PathBuf::from(v)).ok();
     }
     let base = if cfg!(windows) {
         std::env::var_os("LOCALAPPDATA").map(PathBuf::from)
@@ -181,6 +185,10 @@ fn parse_size(text: &str) -> Option<u64> {
 
 /// The name of the manifest in an entry's folder.
 const MANIFEST: &str = ".dfc-unpack";
+
+/// The longest manifest read: two lines of at most a few hundred bytes for
+/// each of the most entries an archive may have.
+const MAX_MANIFEST: u64 = fmi2::limits::MAX_ARCHIVE_ENTRIES as u64 * 1024;
 
 /// The first line of every key: a change of layout changes every key.
 const KEY_VERSION: &str = "dfc unpack cache 1";
@@ -365,7 +373,8 @@ fn tree_text(dir: &Path) -> Option<String> {
 /// Whether the entry in `dir` is complete and unchanged: its manifest
 /// holds this key and describes the tree as it stands.
 fn verify(dir: &Path, key: &str) -> bool {
-    let Ok(Some(manifest)) = super::read_limited(&dir.join(MANIFEST), 1 << 20) else {
+    // Bounded by the largest archive the limits allow (a line a file).
+    let Ok(Some(manifest)) = super::read_limited(&dir.join(MANIFEST), MAX_MANIFEST) else {
         return false;
     };
     let Some(files) = manifest.strip_prefix(key) else {

@@ -360,3 +360,17 @@ fn an_archive_refused_privately_is_refused_the_same_way_with_the_cache() {
         0
     );
 }
+
+#[test]
+fn a_key_line_of_the_longest_fields_fits_the_manifest_bound() {
+    // The manifest's bound allows a kilobyte an entry for the key's line
+    // and the tree's: a name of 400 bytes with the widest numbers fits.
+    let e = CentralEntry {
+        name: "n".repeat(400),
+        crc32: u32::MAX,
+        size: u64::MAX,
+        method: u16::MAX,
+    };
+    let line = key_text(&[e]).len() - KEY_VERSION.len() - 1;
+    assert!(2 * line < 1024, "{line}");
+}
