@@ -251,7 +251,7 @@ pub(crate) fn fetch(
         match std::fs::rename(staging.path(), &dir) {
             Ok(()) => {
                 drop(staging);
-                make_read_only(&dir);
+                set_writable(&dir, false);
                 evict_once(root, &name);
                 return Some(Lease::new(dir, lock));
             }
@@ -383,19 +383,37 @@ fn verify(dir: &Path, key: &str) -> bool {
     tree_text(dir).is_some_and(|t| t == files)
 }
 
-/// Makes an entry read-only (Unix): an FMU that writes into its resources
-/// then fails rather than changing what later runs get.
-fn make_read_only(dir: &Path) {
-    set_writable(dir, false);
+/// Calls `f` with every file and folder under `dir`, `dir` included
+/// (links not followed): a folder before its content, or after it with
+/// `leaves_first`. Best effort: what cannot be read is passed over (the
+/// manifest's strict walk is `tree_text`).
+fn each(dir: &Path, leaves_first: bool, f: &mut dyn FnMut(&Path, &std::fs::Metadata)) {
+    let Ok(m) = std::fs::symlink_metadata(dir) else {
+        return;
+    };
+    if !leaves_first {
+        f(dir, &m);
+    }
+    if m.is_dir() {
+        if let Ok(rd) = std::fs::read_dir(dir) {
+            for e in rd.filter_map(|e| e.ok()) {
+                each(&e.path(), leaves_first, f);
+            }
+        }
+    }
+    if leaves_first {
+        f(dir, &m);
+    }
 }
 
 /// Adds or takes away the write permission of every file and folder under
-/// `dir` (Unix; elsewhere nothing).
+/// `dir` (Unix; elsewhere nothing). Taken away, an FMU that writes into
+/// its resources fails rather than changing what later runs get.
 fn set_writable(dir: &Path, writable: bool) {
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        let set = |p: &Path, m: &std::fs::Metadata| {
+        let mut set = |p: &Path, m: &std::fs::Metadata| {
             let mode = m.permissions().mode();
             let mode = if writable {
                 mode | 0o200
@@ -404,32 +422,9 @@ fn set_writable(dir: &Path, writable: bool) {
             };
             let _ = std::fs::set_permissions(p, std::fs::Permissions::from_mode(mode));
         };
-        fn each(dir: &Path, f: &dyn Fn(&Path, &std::fs::Metadata), folders_first: bool) {
-            let Ok(m) = std::fs::symlink_metadata(dir) else {
-                return;
-            };
-            if folders_first {
-                f(dir, &m);
-            }
-            if m.is_dir() {
-                if let Ok(rd) = std::fs::read_dir(dir) {
-                    for e in rd.filter_map(|e| e.ok()) {
-                        let p = e.path();
-                        match std::fs::symlink_metadata(&p) {
-                            Ok(em) if em.is_dir() => each(&p, f, folders_first),
-                            Ok(em) => f(&p, &em),
-                            Err(_) => {}
-                        }
-                    }
-                }
-            }
-            if !folders_first {
-                f(dir, &m);
-            }
-        }
         // Opening up goes from the top (a folder must be writable before
         // its content can be changed); closing goes from the leaves.
-        each(dir, &set, writable);
+        each(dir, !writable, &mut set);
     }
     #[cfg(not(unix))]
     let _ = (dir, writable);
@@ -463,13 +458,22 @@ fn is_entry_name(name: &str) -> bool {
     name.len() == 16 && name.bytes().all(|b| b.is_ascii_hexdigit())
 }
 
+/// Whether this process asks `seen` about `root` for the first time (it
+/// is then remembered): what is done once per process and cache folder.
+fn first_time(seen: &Mutex<Vec<PathBuf>>, root: &Path) -> bool {
+    let mut seen = seen.lock().unwrap_or_else(|p| p.into_inner());
+    let first = !seen.iter().any(|p| p == root);
+    if first {
+        seen.push(root.to_path_buf());
+    }
+    first
+}
+
 /// Removes the staging folders of dead processes, once per process and
 /// cache folder.
 fn sweep_once(root: &Path) {
     static SWEPT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-    let mut swept = SWEPT.lock().unwrap_or_else(|p| p.into_inner());
-    if !swept.iter().any(|p| p == root) {
-        swept.push(root.to_path_buf());
+    if first_time(&SWEPT, root) {
         super::tempdir::remove_leftovers(root);
     }
 }
@@ -478,29 +482,21 @@ fn sweep_once(root: &Path) {
 /// folder: removes the entries used longest ago (never `keep`, never one
 /// in use) until the rest fit.
 fn evict_once(root: &Path, keep: &str) {
-    static DONE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-    {
-        let mut done = DONE.lock().unwrap_or_else(|p| p.into_inner());
-        if done.iter().any(|p| p == root) {
-            return;
-        }
-        done.push(root.to_path_buf());
+    static EVICTED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    if first_time(&EVICTED, root) {
+        evict(root, max_bytes(), keep);
     }
-    evict(root, max_bytes(), keep);
 }
 
 /// The bytes of the files under `dir`.
 fn tree_bytes(dir: &Path) -> u64 {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return 0;
-    };
-    rd.filter_map(|e| e.ok())
-        .map(|e| match std::fs::symlink_metadata(e.path()) {
-            Ok(m) if m.is_dir() => tree_bytes(&e.path()),
-            Ok(m) => m.len(),
-            Err(_) => 0,
-        })
-        .sum()
+    let mut bytes = 0;
+    each(dir, false, &mut |_, m| {
+        if m.is_file() {
+            bytes += m.len();
+        }
+    });
+    bytes
 }
 
 /// Removes entries used longest ago until the cache holds at most `max`
