@@ -19,12 +19,20 @@ pub(crate) fn unzip(path: &Path) -> Result<Unpacked, ImportError> {
 
 /// [`unzip`] with the cache in `root` (`None`: no cache).
 pub(crate) fn unzip_in(path: &Path, root: Option<&Path>) -> Result<Unpacked, ImportError> {
-    if let Some(root) = root {
-        if let Some(entries) = central_directory(path) {
-            let extract = |dir: &Path| unzip_into(path, dir, Limits::standard());
-            if let Some(lease) = cache::fetch(root, &entries, extract) {
-                return Ok(Unpacked::Cached(lease));
-            }
+    unzip_listed(path, root, central_directory(path).as_deref())
+}
+
+/// [`unzip_in`] for an archive whose central directory was read already
+/// (`None`: it could not be read plainly, and the cache is not used).
+pub(crate) fn unzip_listed(
+    path: &Path,
+    root: Option<&Path>,
+    entries: Option<&[CentralEntry]>,
+) -> Result<Unpacked, ImportError> {
+    if let (Some(root), Some(entries)) = (root, entries) {
+        let extract = |dir: &Path| unzip_into(path, dir, Limits::standard());
+        if let Some(lease) = cache::fetch(root, entries, extract) {
+            return Ok(Unpacked::Cached(lease));
         }
     }
     unzip_private(path).map(Unpacked::Private)
@@ -217,10 +225,11 @@ fn foreign_binary(name: &str) -> bool {
 }
 
 /// The platform folders an archive carries under `binaries/`, sorted,
-/// from its entry names (whether or not they were extracted).
-pub(crate) fn platforms_of(path: &Path) -> Vec<String> {
-    let names: Vec<String> = match central_directory(path) {
-        Some(entries) => entries.into_iter().map(|e| e.name).collect(),
+/// from its entry names (whether or not they were extracted): those of
+/// its central directory as read already, else the zip reader's.
+pub(crate) fn platforms_of(path: &Path, entries: Option<&[CentralEntry]>) -> Vec<String> {
+    let names: Vec<String> = match entries {
+        Some(entries) => entries.iter().map(|e| e.name.clone()).collect(),
         None => std::fs::File::open(path)
             .ok()
             .and_then(|f| zip::ZipArchive::new(f).ok())
@@ -406,7 +415,7 @@ mod tests {
         got.sort();
         assert_eq!(got, ["aarch64-linux", "linux64", "someos"]);
         assert_eq!(
-            platforms_of(&fmu),
+            platforms_of(&fmu, central_directory(&fmu).as_deref()),
             [
                 "aarch64-linux",
                 "darwin64",

@@ -335,10 +335,13 @@ fn name_index(d: &ModelDescription) -> std::collections::HashMap<String, usize> 
 }
 
 /// Unpacks an archive and reads its modelDescription.xml (bounded in
-/// length), without judging it.
-fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription), ImportError> {
+/// length), without judging it; with the platform folders it carries
+/// (from the same reading of its central directory).
+fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription, Vec<String>), ImportError> {
     let file = path.display().to_string();
-    let dir = unzip(path)?;
+    let listing = archive::central_directory(path);
+    let dir = archive::unzip_listed(path, cache::folder().as_deref(), listing.as_deref())?;
+    let platforms = archive::platforms_of(path, listing.as_deref());
     let limit = fmi2::limits::MAX_XML_BYTES;
     let xml = read_limited(&dir.path().join("modelDescription.xml"), limit)
         .map_err(|_| ImportError::NoDescription { file: file.clone() })?
@@ -354,13 +357,13 @@ fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription), ImportError> {
         file: file.clone(),
         source,
     })?;
-    Ok((dir, description))
+    Ok((dir, description, platforms))
 }
 
 /// The description of an FMU as it stands, with every FMI 2.0 rule it
 /// breaks ([`fmi2::check`]); nothing is loaded. For `dfc info --check`.
 pub fn inspect(path: &Path) -> Result<(ModelDescription, Vec<Problem>), ImportError> {
-    let (_dir, d) = unpack(path)?;
+    let (_dir, d, _) = unpack(path)?;
     let problems = fmi2::check::check(&d);
     Ok((d, problems))
 }
@@ -371,7 +374,7 @@ impl Fmu {
     /// breaks are kept in [`Fmu::warnings`].
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
-        let (mut dir, description) = unpack(path)?;
+        let (mut dir, description, platforms) = unpack(path)?;
         // One cache entry opened twice in a process is one loaded binary:
         // what the standard asks every FMU to support, but not one that
         // says it can be instantiated only once per process. That one gets
@@ -410,7 +413,7 @@ impl Fmu {
                 file,
                 platform,
                 expected: rel,
-                carried: archive::platforms_of(path),
+                carried: platforms,
             });
         }
         let api = Arc::new(Api::load(&file, &binary).map_err(|e| match e {
@@ -438,7 +441,7 @@ impl Fmu {
             api,
             by_name,
             indexed,
-            platforms: Arc::new(archive::platforms_of(path)),
+            platforms: Arc::new(platforms),
         })
     }
 
