@@ -80,6 +80,16 @@ pub(super) fn discrete_index(ty: VarType) -> Option<usize> {
     }
 }
 
+impl Plan {
+    /// What resolving the inputs does in `mode`, in order.
+    pub(super) fn actions(&self, mode: Mode) -> &[Action] {
+        match mode {
+            Mode::GaussSeidel => &self.gauss_seidel,
+            Mode::Jacobi => &self.jacobi,
+        }
+    }
+}
+
 impl System {
     pub(super) fn plan(&self) -> Result<Plan, SystemError> {
         let order = self.order()?;
@@ -335,15 +345,10 @@ impl System {
                 "the system must be initialised before it is stepped".to_string(),
             ));
         };
-        let n = match mode {
-            Mode::GaussSeidel => p.gauss_seidel.len(),
-            Mode::Jacobi => p.jacobi.len(),
-        };
-        for k in 0..n {
-            let action = match (self.plan.as_ref(), mode) {
-                (Some(p), Mode::GaussSeidel) => p.gauss_seidel[k],
-                (Some(p), Mode::Jacobi) => p.jacobi[k],
-                (None, _) => break,
+        // By index: each action needs the system mutably.
+        for k in 0..p.actions(mode).len() {
+            let Some(&action) = self.plan.as_ref().and_then(|p| p.actions(mode).get(k)) else {
+                break;
             };
             match action {
                 Action::SetReal { comp, late } => self.apply_real(comp, late, t)?,

@@ -177,10 +177,10 @@ impl System {
         // Steps until the next row: a count down, not a division per step.
         let mut until_row = 0u64;
         // A system whose inputs are all unconnected has nothing to resolve.
-        let resolves = self.plan.as_ref().is_some_and(|p| match opts.mode {
-            Mode::GaussSeidel => !p.gauss_seidel.is_empty(),
-            Mode::Jacobi => !p.jacobi.is_empty(),
-        });
+        let resolves = self
+            .plan
+            .as_ref()
+            .is_some_and(|p| !p.actions(opts.mode).is_empty());
         let result = (|| -> Result<(), SystemError> {
             for k in 0..=total {
                 // `k` stays far below 2^53 in any run that ends (that many
