@@ -546,9 +546,6 @@ fn run() -> Result<ExitCode> {
     let cli = Cli::parse();
     if cli.no_cache {
         master::import::cache::set_enabled(false);
-        // Said to the processes a sweep starts, too. Set before any other
-        // thread exists.
-        std::env::set_var(master::import::cache::CACHE_VAR, "off");
     }
     match cli.command {
         Cmd::Simulate {
