@@ -11,17 +11,22 @@ use std::process::{Command, Output};
 
 use integration_tests::{binary_dir, fmu_dir, scratch};
 
-/// `dfc simulate` with this cache (`"off"` for none) into `out`.
-fn simulate(cache: &Path, file: &Path, extra: &[&str], out: &Path) -> Output {
-    Command::new(binary_dir().join("dfc"))
-        .env("DFC_FMU_CACHE", cache)
+/// The command `dfc simulate` with this cache (`"off"` for none) into
+/// `out`.
+fn simulate_command(cache: &Path, file: &Path, extra: &[&str], out: &Path) -> Command {
+    let mut c = Command::new(binary_dir().join("dfc"));
+    c.env("DFC_FMU_CACHE", cache)
         .arg("simulate")
         .arg(file)
         .args(extra)
         .arg("--output")
-        .arg(out)
-        .output()
-        .unwrap()
+        .arg(out);
+    c
+}
+
+/// [`simulate_command`], run to its end.
+fn simulate(cache: &Path, file: &Path, extra: &[&str], out: &Path) -> Output {
+    simulate_command(cache, file, extra, out).output().unwrap()
 }
 
 fn ok(run: &Output) {
@@ -65,13 +70,7 @@ fn cached_runs_equal_private_ones_and_two_at_once_make_one_entry_each() {
     assert!(!cache.exists());
     // Two processes on an empty cache at once.
     let spawn = |out: &Path| {
-        Command::new(binary_dir().join("dfc"))
-            .env("DFC_FMU_CACHE", &cache)
-            .arg("simulate")
-            .arg(&ssp)
-            .args(DOUBLET)
-            .arg("--output")
-            .arg(out)
+        simulate_command(&cache, &ssp, &DOUBLET, out)
             .stdout(std::process::Stdio::null())
             .spawn()
             .unwrap()

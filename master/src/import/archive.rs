@@ -329,15 +329,14 @@ pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<St
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn zip_of(name: &str, entries: &[(&str, Vec<u8>)]) -> std::path::PathBuf {
+    /// Writes an archive of these entries, deflated, at `path` (the unpack
+    /// cache's tests use it too).
+    pub(in crate::import) fn zip_at(path: &Path, entries: &[(&str, &[u8])]) {
         use std::io::Write;
-        let dir = std::env::temp_dir().join(format!("dfc-archive-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
-        let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
         let opts = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         for (n, bytes) in entries {
@@ -345,6 +344,15 @@ mod tests {
             zip.write_all(bytes).unwrap();
         }
         zip.finish().unwrap();
+    }
+
+    fn zip_of(name: &str, entries: &[(&str, Vec<u8>)]) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("dfc-archive-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        let borrowed: Vec<(&str, &[u8])> =
+            entries.iter().map(|(n, b)| (*n, b.as_slice())).collect();
+        zip_at(&path, &borrowed);
         path
     }
 

@@ -37,8 +37,8 @@ fn the_key_names_every_entry_and_a_change_changes_it() {
     assert_eq!(c.lines().count(), 2);
 }
 
+use crate::import::archive::tests::zip_at;
 use crate::import::archive::unzip_in;
-use std::io::Write;
 
 /// A fresh cache folder (and a folder for archives) of the test's own.
 fn scratch(test: &str) -> (PathBuf, PathBuf) {
@@ -51,18 +51,6 @@ fn scratch(test: &str) -> (PathBuf, PathBuf) {
     let zips = base.join("zips");
     std::fs::create_dir_all(&zips).unwrap();
     (root, zips)
-}
-
-/// An archive of these entries, deflated.
-fn zip_at(path: &Path, entries: &[(&str, &[u8])]) {
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
-    for (n, bytes) in entries {
-        zip.start_file(*n, opts).unwrap();
-        zip.write_all(bytes).unwrap();
-    }
-    zip.finish().unwrap();
 }
 
 /// The archive most tests use: a description, a binary and a resource.
