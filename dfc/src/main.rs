@@ -21,7 +21,12 @@ mod stop;
 macro_rules! say {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($t)*);
+        // Formatted first, then written whole: stderr is unbuffered, and
+        // a message written piece by piece is a system call a piece (and
+        // can interleave with another writer's).
+        let mut line = format!($($t)*);
+        line.push('\n');
+        let _ = std::io::stderr().write_all(line.as_bytes());
     }};
 }
 
@@ -521,6 +526,9 @@ fn emit(text: &str) -> Result<()> {
 }
 
 fn main() -> ExitCode {
+    // The process ends after its command: FMU binaries are left for the
+    // operating system to unmap rather than unloaded one by one.
+    master::import::keep_binaries_loaded();
     match run() {
         Ok(code) => code,
         Err(e) => {

@@ -164,16 +164,14 @@ pub fn read<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T,
     // Read at most one byte past the limit: a huge file is refused without
     // being read whole.
     let limit = crate::limits::MAX_CONFIG_BYTES as u64;
-    let mut text = String::new();
-    std::io::Read::read_to_string(
-        &mut std::io::Read::take(
-            std::fs::File::open(path)
-                .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?,
-            limit + 1,
-        ),
-        &mut text,
-    )
-    .map_err(|e| ConfigError::new(&file, "(file)", format!("cannot be read: {e}")))?;
+    let cannot =
+        |e: std::io::Error| ConfigError::new(&file, "(file)", format!("cannot be read: {e}"));
+    let f = std::fs::File::open(path).map_err(cannot)?;
+    // Room for the whole file, so that it is read in one call.
+    let size = f.metadata().map_or(0, |m| m.len()).min(limit + 1);
+    let mut text = String::with_capacity(size as usize + 1);
+    std::io::Read::read_to_string(&mut std::io::Read::take(f, limit + 1), &mut text)
+        .map_err(cannot)?;
     parse(&file, &text)
 }
 

@@ -19,6 +19,7 @@
 //! the stack), and line and column are tracked incrementally, so that a
 //! document is read in time linear in its length.
 
+use std::borrow::Cow;
 use std::str::FromStr;
 
 use quick_xml::events::{BytesStart, Event};
@@ -30,25 +31,29 @@ use crate::description::ReadError;
 /// fewer than ten levels; vendor annotations get the rest.
 pub const MAX_DEPTH: usize = 256;
 
-/// An element of the parsed document.
+/// An element of the parsed document. Names and attribute values borrow
+/// from the document's text wherever they appear in it as they are (a
+/// value with a character reference is the one kind that must be owned):
+/// a description of a few hundred variables is read with a few hundred
+/// allocations, not thousands.
 #[derive(Debug)]
-pub struct Element {
+pub struct Element<'a> {
     /// Qualified name as written (`ssd:System`).
-    pub name: String,
+    pub name: Cow<'a, str>,
     /// The namespace name (URI) its prefix, or the default namespace in
     /// scope, binds; `None` for an element in no namespace.
-    pub namespace: Option<String>,
+    pub namespace: Option<Cow<'a, str>>,
     /// Attributes, unescaped, in document order.
-    pub attrs: Vec<(String, String)>,
+    pub attrs: Vec<(Cow<'a, str>, Cow<'a, str>)>,
     /// Child elements.
-    pub children: Vec<Element>,
+    pub children: Vec<Element<'a>>,
     /// 1-based line of the start tag.
     pub line: usize,
     /// 1-based column of the start tag.
     pub column: usize,
 }
 
-impl Element {
+impl<'a> Element<'a> {
     /// An error located at this element.
     pub fn err(&self, message: impl Into<String>) -> ReadError {
         ReadError {
@@ -62,7 +67,7 @@ impl Element {
         self.attrs
             .iter()
             .find(|(k, _)| k == name)
-            .map(|(_, v)| v.as_str())
+            .map(|(_, v)| &**v)
     }
     /// The attribute `name`, owned.
     pub fn string(&self, name: &str) -> Option<String> {
@@ -117,7 +122,7 @@ impl Element {
             .transpose()
     }
     /// The first child named `name`.
-    pub fn child(&self, name: &str) -> Option<&Element> {
+    pub fn child(&self, name: &str) -> Option<&Element<'a>> {
         self.children.iter().find(|c| c.name == name)
     }
     /// The local name (without a namespace prefix).
@@ -126,12 +131,18 @@ impl Element {
     }
 
     /// The children whose local name is `name`, whatever their prefix.
-    pub fn children_local<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+    pub fn children_local<'s>(
+        &'s self,
+        name: &'s str,
+    ) -> impl Iterator<Item = &'s Element<'a>> + 's {
         self.children.iter().filter(move |c| c.local_name() == name)
     }
 
     /// The children named `name`.
-    pub fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Element> + 'a {
+    pub fn children_named<'s>(
+        &'s self,
+        name: &'s str,
+    ) -> impl Iterator<Item = &'s Element<'a>> + 's {
         self.children.iter().filter(move |c| c.name == name)
     }
 }
@@ -166,11 +177,12 @@ impl<'a> Lines<'a> {
                 line_start: 0,
             };
         }
-        for (i, &b) in self.text[self.pos..pos].iter().enumerate() {
-            if b == b'\n' {
-                self.line += 1;
-                self.line_start = self.pos + i + 1;
-            }
+        // Counted a chunk at a time (the count vectorises); the last line
+        // end found is where the current line starts.
+        let chunk = &self.text[self.pos..pos];
+        if let Some(last) = chunk.iter().rposition(|&b| b == b'\n') {
+            self.line += chunk.iter().filter(|&&b| b == b'\n').count();
+            self.line_start = self.pos + last + 1;
         }
         self.pos = pos;
         (self.line, pos - self.line_start + 1)
@@ -207,24 +219,47 @@ fn name_char(c: char) -> bool {
 /// most one colon, neither first nor last. (Called for every name of the
 /// document: the message is built by the caller, only on failure.)
 fn valid_name(name: &str) -> bool {
+    let bytes = name.as_bytes();
+    let colons = bytes.iter().filter(|&&b| b == b':').count();
+    if colons > 1 || bytes.first() == Some(&b':') || bytes.last() == Some(&b':') {
+        return false;
+    }
+    // Nearly every name is ASCII: bytes, without decoding characters.
+    if name.is_ascii() {
+        return bytes
+            .first()
+            .is_some_and(|&b| b.is_ascii_alphabetic() || b == b'_')
+            && bytes
+                .iter()
+                .all(|&b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b':' | b'-' | b'.'));
+    }
     let mut chars = name.chars();
-    chars.next().is_some_and(name_start)
-        && chars.all(name_char)
-        && name.bytes().filter(|&b| b == b':').count() <= 1
-        && !name.starts_with(':')
-        && !name.ends_with(':')
+    chars.next().is_some_and(name_start) && chars.all(name_char)
+}
+
+/// The first character XML forbids, with its byte offset. ASCII is
+/// checked a byte at a time; only a document with other characters is
+/// decoded.
+fn forbidden_char(text: &str) -> Option<(usize, char)> {
+    let bytes = text.as_bytes();
+    let ascii_ok = |b: u8| b >= 0x20 || matches!(b, b'\t' | b'\n' | b'\r');
+    let first = bytes.iter().position(|&b| !(b < 0x80 && ascii_ok(b)))?;
+    text[first..]
+        .char_indices()
+        .find(|&(_, c)| !allowed_char(c))
+        .map(|(i, c)| (first + i, c))
 }
 
 /// Namespace declarations in scope (prefix, namespace name; the default
 /// namespace under the prefix ""), innermost last, and per open element
 /// how many it added.
 #[derive(Default)]
-struct Scopes {
-    bound: Vec<(String, String)>,
+struct Scopes<'a> {
+    bound: Vec<(Cow<'a, str>, Cow<'a, str>)>,
     added: Vec<usize>,
 }
 
-impl Scopes {
+impl<'a> Scopes<'a> {
     fn is_bound(&self, prefix: &str) -> bool {
         prefix == "xml" || prefix == "xmlns" || self.bound.iter().any(|(p, _)| p == prefix)
     }
@@ -232,7 +267,7 @@ impl Scopes {
     /// The namespace name of `prefix` ("" for the default namespace);
     /// `None` when unbound, or when the default namespace is undeclared or
     /// undeclared again (`xmlns=""`).
-    fn resolve(&self, prefix: &str) -> Option<String> {
+    fn resolve(&self, prefix: &str) -> Option<Cow<'a, str>> {
         self.bound
             .iter()
             .rev()
@@ -243,35 +278,70 @@ impl Scopes {
 }
 
 fn prefix_of(name: &str) -> Option<&str> {
-    name.split_once(':').map(|(p, _)| p)
+    // A byte search: names are short, and a char searcher's set-up
+    // costs more than the search.
+    name.bytes().position(|b| b == b':').map(|i| &name[..i])
 }
 
-fn element(
+/// `bytes` as the slice of `text` it is, when it lies inside it on
+/// character boundaries (quick-xml hands out slices of the document it
+/// reads from a `&str`). The test is on addresses, so no `unsafe` is
+/// needed: the slice is re-taken from `text` with its bounds checked.
+fn within<'a>(text: &'a str, bytes: &[u8]) -> Option<&'a str> {
+    (bytes.as_ptr() as usize)
+        .checked_sub(text.as_ptr() as usize)
+        .and_then(|start| text.get(start..start.checked_add(bytes.len())?))
+        .filter(|s| s.as_ptr() == bytes.as_ptr())
+}
+
+/// The text of `bytes` (a name or value of the document), borrowed from
+/// `text` wherever it can be, else owned; `None` if it is not UTF-8 (a
+/// piece of `text` is UTF-8 already, so only another is validated).
+fn text_of<'a>(text: &'a str, bytes: &[u8]) -> Option<Cow<'a, str>> {
+    match within(text, bytes) {
+        Some(s) => Some(Cow::Borrowed(s)),
+        None => std::str::from_utf8(bytes)
+            .ok()
+            .map(|s| Cow::Owned(s.to_string())),
+    }
+}
+
+/// What one start tag's reading reuses from the last: the attribute
+/// list is built here and copied out at its exact length.
+#[derive(Default)]
+struct Scratch<'a> {
+    attrs: Vec<(Cow<'a, str>, Cow<'a, str>)>,
+}
+
+fn element<'a>(
+    text: &'a str,
     lines: &mut Lines,
-    scopes: &mut Scopes,
+    scopes: &mut Scopes<'a>,
+    scratch: &mut Scratch<'a>,
     reader: &Reader<&[u8]>,
     start: &BytesStart,
     pos: usize,
-) -> Result<Element, ReadError> {
+) -> Result<Element<'a>, ReadError> {
     let (line, column) = lines.at(pos);
     let here = |message: String| ReadError {
         line,
         column,
         message,
     };
-    let name = std::str::from_utf8(start.name().as_ref())
-        .map_err(|_| here("an element name is not UTF-8".to_string()))?
-        .to_string();
+    let name = text_of(text, start.name().as_ref())
+        .ok_or_else(|| here("an element name is not UTF-8".to_string()))?;
     if !valid_name(&name) {
         return Err(here(format!(
             "the element name '{name}' is not a valid XML name"
         )));
     }
-    let mut attrs = Vec::new();
+    let attrs = &mut scratch.attrs;
+    attrs.clear();
     let mut added = 0;
     for a in start.attributes() {
         let a = a.map_err(|e| here(format!("bad attribute in <{name}>: {e}")))?;
-        let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
+        let key = text_of(text, a.key.as_ref())
+            .unwrap_or_else(|| Cow::Owned(String::from_utf8_lossy(a.key.as_ref()).into_owned()));
         if !valid_name(&key) {
             return Err(here(format!(
                 "the attribute name in <{name}> '{key}' is not a valid XML name"
@@ -282,26 +352,35 @@ fn element(
                 "the value of {key} in <{name}> holds a '<' (write &lt;)"
             )));
         }
-        let value = a
+        let value = match a
             .decode_and_unescape_value(reader.decoder())
             .map_err(|e| here(format!("bad value of {key} in <{name}>: {e}")))?
-            .into_owned();
+        {
+            Cow::Borrowed(v) => {
+                text_of(text, v.as_bytes()).unwrap_or_else(|| Cow::Owned(v.to_string()))
+            }
+            Cow::Owned(v) => Cow::Owned(v),
+        };
         if let Some(p) = key.strip_prefix("xmlns:") {
             if value.is_empty() {
                 return Err(here(format!(
                     "<{name}> binds the prefix '{p}' to an empty namespace name"
                 )));
             }
-            scopes.bound.push((p.to_string(), value.clone()));
+            let prefix = match &key {
+                Cow::Borrowed(k) => Cow::Borrowed(&k["xmlns:".len()..]),
+                Cow::Owned(_) => Cow::Owned(p.to_string()),
+            };
+            scopes.bound.push((prefix, value.clone()));
             added += 1;
         } else if key == "xmlns" {
-            scopes.bound.push((String::new(), value.clone()));
+            scopes.bound.push((Cow::Borrowed(""), value.clone()));
             added += 1;
         }
         attrs.push((key, value));
     }
     scopes.added.push(added);
-    for n in std::iter::once(name.as_str()).chain(attrs.iter().map(|(k, _)| k.as_str())) {
+    for n in std::iter::once(&*name).chain(attrs.iter().map(|(k, _)| &**k)) {
         if let Some(p) = prefix_of(n) {
             if !scopes.is_bound(p) {
                 return Err(here(format!(
@@ -312,9 +391,9 @@ fn element(
     }
     let namespace = scopes.resolve(prefix_of(&name).unwrap_or(""));
     Ok(Element {
+        attrs: attrs.drain(..).collect(),
         name,
         namespace,
-        attrs,
         children: Vec::new(),
         line,
         column,
@@ -322,7 +401,7 @@ fn element(
 }
 
 /// Leaves an element's namespace scope.
-fn close_scope(scopes: &mut Scopes) {
+fn close_scope(scopes: &mut Scopes<'_>) {
     let n = scopes.added.pop().unwrap_or(0);
     let keep = scopes.bound.len().saturating_sub(n);
     scopes.bound.truncate(keep);
@@ -415,9 +494,9 @@ fn check_declaration(decl: &[u8]) -> Result<(), String> {
 /// the FMI 2.0 schema keeps everything in attributes), refusing any text
 /// that is not well-formed (see the module's note) with its line and
 /// column.
-pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
+pub fn parse_tree(text: &str) -> Result<Element<'_>, ReadError> {
     let mut lines = Lines::new(text);
-    if let Some((i, c)) = text.char_indices().find(|&(_, c)| !allowed_char(c)) {
+    if let Some((i, c)) = forbidden_char(text) {
         return Err(lines.err(
             i,
             format!("the character U+{:04X} is not allowed in XML", u32::from(c)),
@@ -427,6 +506,7 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
     reader.config_mut().check_comments = true;
     let mut stack: Vec<Element> = Vec::new();
     let mut scopes = Scopes::default();
+    let mut scratch = Scratch::default();
     let mut root = None;
     let mut first = true;
     loop {
@@ -514,10 +594,26 @@ pub fn parse_tree(text: &str) -> Result<Element, ReadError> {
                         format!("elements nest deeper than {MAX_DEPTH} levels"),
                     ));
                 }
-                stack.push(element(&mut lines, &mut scopes, &reader, &s, start_pos)?);
+                stack.push(element(
+                    text,
+                    &mut lines,
+                    &mut scopes,
+                    &mut scratch,
+                    &reader,
+                    &s,
+                    start_pos,
+                )?);
             }
             Event::Empty(s) => {
-                let e = element(&mut lines, &mut scopes, &reader, &s, start_pos)?;
+                let e = element(
+                    text,
+                    &mut lines,
+                    &mut scopes,
+                    &mut scratch,
+                    &reader,
+                    &s,
+                    start_pos,
+                )?;
                 close_scope(&mut scopes);
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(e),

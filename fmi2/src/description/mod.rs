@@ -593,9 +593,7 @@ pub fn matrix_parameters(
 /// Any change to the description (a variable, a start value, a flag)
 /// changes it.
 pub fn guid_of(description: &ModelDescription) -> String {
-    let mut d = description.clone();
-    d.guid = String::new();
-    let text = d.to_xml();
+    let text = description.to_xml_with_guid("");
     // Two independent 64-bit FNV-1a streams (different offset bases).
     let mut a: u64 = 0xcbf2_9ce4_8422_2325;
     let mut b: u64 = 0x6c62_272e_07bb_0142;

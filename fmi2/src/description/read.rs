@@ -205,7 +205,7 @@ impl ModelDescription {
                     .children
                     .first()
                     .ok_or_else(|| t.err("<SimpleType> has no type element"))?;
-                let kind = match inner.name.as_str() {
+                let kind = match &*inner.name {
                     "Real" => TypeKind::Real(read_real_attrs(inner)?),
                     "Integer" => TypeKind::Integer {
                         quantity: inner.string("quantity"),
@@ -319,7 +319,7 @@ impl ModelDescription {
                         inner.name
                     )));
                 }
-                let kind = match inner.name.as_str() {
+                let kind = match &*inner.name {
                     "Real" => VariableKind::Real {
                         declared_type: inner.string("declaredType"),
                         attributes: read_real_attrs(inner)?,

@@ -5,9 +5,18 @@ use std::fmt::Write as _;
 
 use super::*;
 
-/// Escapes text for an attribute value.
-fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
+/// Whether a byte must be escaped in an attribute value.
+fn special(b: u8) -> bool {
+    matches!(b, b'&' | b'<' | b'>' | b'"' | b'\n' | b'\t' | b'\r')
+}
+
+/// Appends `s` escaped for an attribute value. Most values need no
+/// escaping and are copied whole.
+fn escape_into(out: &mut String, s: &str) {
+    if !s.bytes().any(special) {
+        out.push_str(s);
+        return;
+    }
     for c in s.chars() {
         match c {
             '&' => out.push_str("&amp;"),
@@ -20,32 +29,41 @@ fn escape(s: &str) -> String {
             c => out.push(c),
         }
     }
-    out
 }
 
-/// Formats a double so it parses back to the same bits.
-fn real(v: f64) -> String {
+/// Appends a double so that it parses back to the same bits.
+fn real_into(out: &mut String, v: f64) {
     if v.is_finite() {
-        format!("{v:?}")
+        let _ = write!(out, "{v:?}");
     } else if v.is_nan() {
-        "NaN".to_string()
+        out.push_str("NaN");
     } else if v > 0.0 {
-        "INF".to_string()
+        out.push_str("INF");
     } else {
-        "-INF".to_string()
+        out.push_str("-INF");
     }
 }
 
-/// Builds one element's attribute list.
+/// Builds one element's attribute list, writing each value in place
+/// (the GUID is a hash of this text, computed at every instantiation, so
+/// the writer allocates once per element, not once per attribute).
 struct Attrs(String);
 
 impl Attrs {
     fn new() -> Self {
-        Attrs(String::new())
+        Attrs(String::with_capacity(128))
     }
-    fn s(mut self, name: &str, v: &str) -> Self {
-        let _ = write!(self.0, " {name}=\"{}\"", escape(v));
+    /// Writes ` name="` + what `value` appends + `"`.
+    fn with(mut self, name: &str, value: impl FnOnce(&mut String)) -> Self {
+        self.0.push(' ');
+        self.0.push_str(name);
+        self.0.push_str("=\"");
+        value(&mut self.0);
+        self.0.push('"');
         self
+    }
+    fn s(self, name: &str, v: &str) -> Self {
+        self.with(name, |out| escape_into(out, v))
     }
     fn opt(self, name: &str, v: &Option<String>) -> Self {
         match v {
@@ -55,13 +73,20 @@ impl Attrs {
     }
     fn f(self, name: &str, v: Option<f64>) -> Self {
         match v {
-            Some(v) => self.s(name, &real(v)),
+            Some(v) => self.with(name, |out| real_into(out, v)),
             None => self,
         }
     }
     fn i<T: std::fmt::Display>(self, name: &str, v: Option<T>) -> Self {
         match v {
-            Some(v) => self.s(name, &v.to_string()),
+            Some(v) => self.with(name, |out| {
+                let at = out.len();
+                let _ = write!(out, "{v}");
+                if out.as_bytes()[at..].iter().any(|&b| special(b)) {
+                    let raw = out.split_off(at);
+                    escape_into(out, &raw);
+                }
+            }),
             None => self,
         }
     }
@@ -86,8 +111,14 @@ fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
         .b("unbounded", r.unbounded, false)
 }
 
-fn indices(v: &[u32]) -> String {
-    v.iter().map(u32::to_string).collect::<Vec<_>>().join(" ")
+/// Appends value references or indices separated by spaces.
+fn indices_into(out: &mut String, v: &[u32]) {
+    for (k, i) in v.iter().enumerate() {
+        if k > 0 {
+            out.push(' ');
+        }
+        let _ = write!(out, "{i}");
+    }
 }
 
 fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
@@ -96,9 +127,9 @@ fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
     }
     let _ = writeln!(out, "    <{tag}>");
     for u in list {
-        let mut a = Attrs::new().s("index", &u.index.to_string());
+        let mut a = Attrs::new().i("index", Some(u.index));
         if let Some(d) = &u.dependencies {
-            a = a.s("dependencies", &indices(d));
+            a = a.with("dependencies", |out| indices_into(out, d));
         }
         if let Some(k) = &u.dependencies_kind {
             a = a.s(
@@ -116,11 +147,19 @@ impl ModelDescription {
     /// Deterministic: the same value always gives the same bytes, which the
     /// GUID, a hash of this text, relies on.
     pub fn to_xml(&self) -> String {
-        let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        self.to_xml_with_guid(&self.guid)
+    }
+
+    /// [`ModelDescription::to_xml`] with `guid` in place of the
+    /// description's own (the GUID is the hash of the text written with
+    /// an empty one).
+    pub(super) fn to_xml_with_guid(&self, guid: &str) -> String {
+        let mut out = String::with_capacity(4096 + 320 * self.model_variables.len());
+        out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         let top = Attrs::new()
             .s("fmiVersion", &self.fmi_version)
             .s("modelName", &self.model_name)
-            .s("guid", &self.guid)
+            .s("guid", guid)
             .opt("description", &self.description)
             .opt("author", &self.author)
             .opt("version", &self.version)
@@ -251,7 +290,7 @@ impl ModelDescription {
                         for (name, value, description) in items {
                             let a = Attrs::new()
                                 .s("name", name)
-                                .s("value", &value.to_string())
+                                .i("value", Some(value))
                                 .opt("description", description);
                             let _ = writeln!(out, "        <Item{}/>", a.0);
                         }
@@ -305,7 +344,7 @@ impl ModelDescription {
         for (i, v) in self.model_variables.iter().enumerate() {
             let a = Attrs::new()
                 .s("name", &v.name)
-                .s("valueReference", &v.value_reference.to_string())
+                .i("valueReference", Some(v.value_reference))
                 .opt("description", &v.description)
                 .s("causality", v.causality.as_str())
                 .s("variability", v.variability.as_str())
@@ -328,7 +367,7 @@ impl ModelDescription {
                         .f("start", *start)
                         .i("derivative", *derivative)
                         .b("reinit", *reinit, false);
-                    format!("<Real{}/>", a.0)
+                    ("Real", a)
                 }
                 VariableKind::Integer {
                     declared_type,
@@ -343,7 +382,7 @@ impl ModelDescription {
                         .i("min", *min)
                         .i("max", *max)
                         .i("start", *start);
-                    format!("<Integer{}/>", a.0)
+                    ("Integer", a)
                 }
                 VariableKind::Boolean {
                     declared_type,
@@ -352,7 +391,7 @@ impl ModelDescription {
                     let a = Attrs::new()
                         .opt("declaredType", declared_type)
                         .i("start", *start);
-                    format!("<Boolean{}/>", a.0)
+                    ("Boolean", a)
                 }
                 VariableKind::String {
                     declared_type,
@@ -361,7 +400,7 @@ impl ModelDescription {
                     let a = Attrs::new()
                         .opt("declaredType", declared_type)
                         .opt("start", start);
-                    format!("<String{}/>", a.0)
+                    ("String", a)
                 }
                 VariableKind::Enumeration {
                     declared_type,
@@ -376,10 +415,11 @@ impl ModelDescription {
                         .i("min", *min)
                         .i("max", *max)
                         .i("start", *start);
-                    format!("<Enumeration{}/>", a.0)
+                    ("Enumeration", a)
                 }
             };
-            let _ = writeln!(out, "      {inner}");
+            let (tag, a) = inner;
+            let _ = writeln!(out, "      <{tag}{}/>", a.0);
             out.push_str("    </ScalarVariable>\n");
         }
         out.push_str("  </ModelVariables>\n");

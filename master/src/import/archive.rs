@@ -269,14 +269,27 @@ pub(crate) fn central_directory(path: &Path) -> Option<Vec<CentralEntry>> {
     use std::io::{Read, Seek, SeekFrom};
     let mut f = std::fs::File::open(path).ok()?;
     let len = f.metadata().ok()?.len();
-    // The record is 22 bytes plus a comment of up to 65535.
-    let tail_len = len.min(22 + 65_535);
-    f.seek(SeekFrom::Start(len - tail_len)).ok()?;
-    let mut tail = vec![0; tail_len as usize];
-    f.read_exact(&mut tail).ok()?;
-    let at = (0..tail.len().checked_sub(21)?)
-        .rev()
-        .find(|&i| tail[i..i + 4] == [0x50, 0x4b, 0x05, 0x06])?;
+    // The record is 22 bytes plus a comment of up to 65535. Archives
+    // rarely carry a comment: the last 4 KiB are read first, and the
+    // whole possible tail only if the record is not in them.
+    let mut found = None;
+    for want in [4096, 22 + 65_535] {
+        let tail_len = len.min(want);
+        f.seek(SeekFrom::Start(len - tail_len)).ok()?;
+        let mut tail = vec![0; tail_len as usize];
+        f.read_exact(&mut tail).ok()?;
+        if let Some(at) = (0..tail.len().checked_sub(21)?)
+            .rev()
+            .find(|&i| tail[i..i + 4] == [0x50, 0x4b, 0x05, 0x06])
+        {
+            found = Some((tail, at));
+            break;
+        }
+        if tail_len == len {
+            break;
+        }
+    }
+    let (tail, at) = found?;
     let u16_at = |b: &[u8], i: usize| Some(u16::from_le_bytes(b.get(i..i + 2)?.try_into().ok()?));
     let u32_at = |b: &[u8], i: usize| Some(u32::from_le_bytes(b.get(i..i + 4)?.try_into().ok()?));
     let count = u16_at(&tail, at + 10)?;
@@ -322,7 +335,10 @@ pub(crate) fn central_directory(path: &Path) -> Option<Vec<CentralEntry>> {
 /// longer (refused without reading it whole).
 pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<String>> {
     let f = std::fs::File::open(path)?;
-    let mut text = String::new();
+    // Room for the whole file (as its size says, within the limit), so
+    // that it is read in one call rather than in doubling pieces.
+    let size = f.metadata().map_or(0, |m| m.len()).min(limit + 1);
+    let mut text = String::with_capacity(size as usize + 1);
     std::io::Read::read_to_string(&mut std::io::Read::take(f, limit + 1), &mut text)?;
     Ok((text.len() as u64 <= limit).then_some(text))
 }

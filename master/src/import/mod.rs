@@ -3,6 +3,7 @@
 
 use std::ffi::{c_void, CString};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use fmi2::check::{Problem, Severity};
@@ -183,7 +184,8 @@ pub struct CallError {
 /// asynchronous steps, statuses) are `None` when the binary lacks them.
 #[allow(missing_docs)]
 pub struct Api {
-    _lib: libloading::Library,
+    /// `None` only once dropped (see [`keep_binaries_loaded`]).
+    lib: Option<libloading::Library>,
     pub get_types_platform: fmi2GetTypesPlatformTYPE,
     pub get_version: fmi2GetVersionTYPE,
     pub set_debug_logging: fmi2SetDebugLoggingTYPE,
@@ -220,6 +222,30 @@ pub struct Api {
     pub get_string_status: Option<fmi2GetStringStatusTYPE>,
     /// The ten Model Exchange functions, when the binary exports them all.
     pub me: Option<MeApi>,
+}
+
+/// Whether a binary is unloaded when the last user of its [`Api`] goes.
+static UNLOAD: AtomicBool = AtomicBool::new(true);
+
+/// For a process about to exit (the `dfc` command does this): FMU
+/// binaries are no longer unloaded one by one when their last instance
+/// goes, but left for the operating system to unmap at exit, which costs
+/// less than a `dlclose` per binary. Instances are still freed through
+/// fmi2FreeInstance, so an FMU still finishes its work. Unix only: on
+/// Windows a loaded DLL cannot be deleted, and a private unpack's folder
+/// must go.
+pub fn keep_binaries_loaded() {
+    if cfg!(unix) {
+        UNLOAD.store(false, Ordering::Relaxed);
+    }
+}
+
+impl Drop for Api {
+    fn drop(&mut self) {
+        if !UNLOAD.load(Ordering::Relaxed) {
+            std::mem::forget(self.lib.take());
+        }
+    }
 }
 
 impl Api {
@@ -292,7 +318,7 @@ impl Api {
             get_boolean_status: opt!("fmi2GetBooleanStatus"),
             get_string_status: opt!("fmi2GetStringStatus"),
             me: MeApi::load(&lib),
-            _lib: lib,
+            lib: Some(lib),
         })
     }
 }

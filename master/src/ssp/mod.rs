@@ -149,13 +149,13 @@ fn located(file: &str, part: &str, e: fmi2::description::ReadError) -> SspError 
 
 /// Parses one SSP document (`part` of `file`): well-formed XML, shaped as
 /// the SSP schemas say, with the root element `prefix:root`.
-fn parse_document(
+fn parse_document<'t>(
     file: &str,
     part: &str,
-    text: &str,
+    text: &'t str,
     root: &str,
     prefix: &str,
-) -> Result<Element, SspError> {
+) -> Result<Element<'t>, SspError> {
     let doc = parse_tree(text).map_err(|e| located(file, part, e))?;
     schema::check(&doc).map_err(|(e, m)| content(file, part, e, m))?;
     if doc.local_name() != root {
@@ -368,9 +368,10 @@ fn bindings(
             ));
         }
         let prefix = b.attr("prefix").unwrap_or("");
-        let (set, part, holder);
+        // The .ssv's text outlives the tree that borrows from it.
+        let (set, part, text, holder);
         if let Some(source) = b.attr("source") {
-            let text = ssv(source).map_err(|m| content(file, SSD, b, m))?;
+            text = ssv(source).map_err(|m| content(file, SSD, b, m))?;
             holder = parse_document(file, source, &text, "ParameterSet", "ssv")?;
             set = &holder;
             part = source.to_string();

@@ -263,7 +263,7 @@ fn key(e: &Element) -> Option<String> {
 /// Checks `root` and everything under it (the document's root must be
 /// `ssd:SystemStructureDescription` or `ssv:ParameterSet`). The error is
 /// the element at fault with its message.
-pub(super) fn check(root: &Element) -> Result<(), (&Element, String)> {
+pub(super) fn check<'e, 't>(root: &'e Element<'t>) -> Result<(), (&'e Element<'t>, String)> {
     // Depth-first without recursion (depth is bounded by the XML reader,
     // but a loop keeps the stack flat anyway).
     let mut todo = vec![root];
@@ -289,7 +289,7 @@ pub(super) fn check(root: &Element) -> Result<(), (&Element, String)> {
             if a.contains(':') || a == "xmlns" {
                 continue;
             }
-            if !attrs.contains(&a.as_str()) && !TOP.contains(&a.as_str()) {
+            if !attrs.contains(&&**a) && !TOP.contains(&&**a) {
                 let mut known: Vec<&str> = attrs.to_vec();
                 known.extend(TOP);
                 return Err((

@@ -33,7 +33,8 @@
 //!   `<entry>.lock`; removing an entry (corrupt, or evicted) takes the
 //!   exclusive lock without waiting, so an entry in use is never removed.
 //! - **Bounded.** After its first new entry, a process evicts the entries
-//!   used longest ago (a use touches the lock file's time) until the cache
+//!   used longest ago (a use touches the lock file's time, at most once a
+//!   minute) until the cache
 //!   is within [`max_bytes`] (1 GiB unless `DFC_FMU_CACHE_MAX` says so).
 //!   Once per process: the bound can be passed by one process's entries.
 //! - **Private.** The cache folder must belong to the user running and
@@ -186,6 +187,10 @@ fn parse_size(text: &str) -> Option<u64> {
 /// The name of the manifest in an entry's folder.
 const MANIFEST: &str = ".dfc-unpack";
 
+/// How stale an entry's time of last use may be before a use writes it
+/// again.
+const TOUCH_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// The longest manifest read: two lines of at most a few hundred bytes for
 /// each of the most entries an archive may have.
 const MAX_MANIFEST: u64 = fmi2::limits::MAX_ARCHIVE_ENTRIES as u64 * 1024;
@@ -232,9 +237,20 @@ pub(crate) fn fetch(
         let lock = lock_shared(&lock_path)?;
         if std::fs::symlink_metadata(&dir).is_ok() {
             if verify(&dir, &key) {
-                // The time of last use, for eviction; failing that is
+                // The time of last use, for eviction: written at most
+                // once a minute (a write of a file's time is a journal
+                // update; eviction needs no finer order). Failing that is
                 // harmless.
-                let _ = lock.set_modified(std::time::SystemTime::now());
+                let now = std::time::SystemTime::now();
+                let stale = lock
+                    .metadata()
+                    .and_then(|m| m.modified())
+                    .map_or(true, |t| {
+                        now.duration_since(t).map_or(true, |d| d >= TOUCH_EVERY)
+                    });
+                if stale {
+                    let _ = lock.set_modified(now);
+                }
                 return Some(Lease::new(dir, lock));
             }
             drop(lock);
@@ -335,13 +351,16 @@ fn tree_text(dir: &Path) -> Option<String> {
         for e in std::fs::read_dir(base.join(rel)).ok()? {
             let e = e.ok()?;
             let r = rel.join(e.file_name());
-            let m = std::fs::symlink_metadata(e.path()).ok()?;
-            if m.is_dir() {
+            // The type comes with the listing (no stat for a folder);
+            // a file is stat'ed for its size, time and inode.
+            let kind = e.file_type().ok()?;
+            if kind.is_dir() {
                 walk(base, &r, lines)?;
-            } else if m.is_file() {
+            } else if kind.is_file() {
                 if r.as_os_str() == MANIFEST {
                     continue;
                 }
+                let m = std::fs::symlink_metadata(e.path()).ok()?;
                 let time = m
                     .modified()
                     .ok()?

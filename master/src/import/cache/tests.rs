@@ -122,6 +122,39 @@ fn a_second_use_is_served_from_the_first_unpack() {
 }
 
 #[test]
+fn a_use_writes_the_time_of_last_use_only_when_it_is_a_minute_old() {
+    let (root, zips) = scratch("touch");
+    let a = fmu(&zips, "a.fmu", b"binary");
+    let first = unzip_in(&a, Some(&root)).unwrap();
+    let name = cached(&first)
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    drop(first);
+    let lock = root.join(format!("{name}.lock"));
+    let set = |ago: u64| {
+        let when = std::time::SystemTime::now() - std::time::Duration::from_secs(ago);
+        let f = std::fs::File::options().write(true).open(&lock).unwrap();
+        f.set_modified(when).unwrap();
+        when
+    };
+    let time = || std::fs::metadata(&lock).unwrap().modified().unwrap();
+    // Ten seconds ago is recent enough: left as it is.
+    let recent = set(10);
+    drop(unzip_in(&a, Some(&root)).unwrap());
+    assert_eq!(time(), recent);
+    // Two hours ago is not: the use is the new time.
+    let old = set(7200);
+    drop(unzip_in(&a, Some(&root)).unwrap());
+    let now = time();
+    assert!(
+        now > old + std::time::Duration::from_secs(7000),
+        "{now:?} {old:?}"
+    );
+}
+
+#[test]
 fn a_changed_archive_gets_an_entry_of_its_own() {
     let (root, zips) = scratch("changed");
     let a = fmu(&zips, "m.fmu", b"binary one");
