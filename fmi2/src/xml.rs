@@ -220,21 +220,33 @@ fn name_char(c: char) -> bool {
 /// document: the message is built by the caller, only on failure.)
 fn valid_name(name: &str) -> bool {
     let bytes = name.as_bytes();
-    let colons = bytes.iter().filter(|&&b| b == b':').count();
-    if colons > 1 || bytes.first() == Some(&b':') || bytes.last() == Some(&b':') {
+    let Some(&first) = bytes.first() else {
         return false;
+    };
+    // Nearly every name is ASCII: one pass over its bytes, without
+    // decoding characters; any other byte sends the name to the general
+    // test.
+    let mut colons = 0;
+    for &b in bytes {
+        match b {
+            b'a'..=b'z' | b'A'..=b'Z' | b'0'..=b'9' | b'_' | b'-' | b'.' => {}
+            b':' => colons += 1,
+            0x80.. => return valid_unicode_name(name),
+            _ => return false,
+        }
     }
-    // Nearly every name is ASCII: bytes, without decoding characters.
-    if name.is_ascii() {
-        return bytes
-            .first()
-            .is_some_and(|&b| b.is_ascii_alphabetic() || b == b'_')
-            && bytes
-                .iter()
-                .all(|&b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b':' | b'-' | b'.'));
-    }
+    (first.is_ascii_alphabetic() || first == b'_') && colons <= 1 && bytes[bytes.len() - 1] != b':'
+}
+
+/// [`valid_name`] for a name with characters beyond ASCII.
+#[cold]
+fn valid_unicode_name(name: &str) -> bool {
     let mut chars = name.chars();
-    chars.next().is_some_and(name_start) && chars.all(name_char)
+    chars.next().is_some_and(name_start)
+        && chars.all(name_char)
+        && name.bytes().filter(|&b| b == b':').count() <= 1
+        && !name.starts_with(':')
+        && !name.ends_with(':')
 }
 
 /// The first character XML forbids, with its byte offset. ASCII is
@@ -250,30 +262,43 @@ fn forbidden_char(text: &str) -> Option<(usize, char)> {
         .map(|(i, c)| (first + i, c))
 }
 
-/// Namespace declarations in scope (prefix, namespace name; the default
-/// namespace under the prefix ""), innermost last, and per open element
-/// how many it added.
+/// Namespace declarations in scope: in declaration order (prefix; the
+/// default namespace under the prefix ""), per open element how many it
+/// added, and per prefix its namespace names, innermost last, so that a
+/// lookup costs the same however many declarations are in scope (a list
+/// searched per name was quadratic in a document of many declarations).
 #[derive(Default)]
 struct Scopes<'a> {
-    bound: Vec<(Cow<'a, str>, Cow<'a, str>)>,
+    order: Vec<Cow<'a, str>>,
     added: Vec<usize>,
+    by_prefix: std::collections::HashMap<Cow<'a, str>, Vec<Cow<'a, str>>>,
 }
 
 impl<'a> Scopes<'a> {
+    fn bind(&mut self, prefix: Cow<'a, str>, uri: Cow<'a, str>) {
+        self.by_prefix.entry(prefix.clone()).or_default().push(uri);
+        self.order.push(prefix);
+    }
+
+    /// The namespace name bound to `prefix` now, "" included.
+    fn innermost(&self, prefix: &str) -> Option<&Cow<'a, str>> {
+        if self.order.is_empty() {
+            return None;
+        }
+        self.by_prefix.get(prefix).and_then(|uris| uris.last())
+    }
+
     fn is_bound(&self, prefix: &str) -> bool {
-        prefix == "xml" || prefix == "xmlns" || self.bound.iter().any(|(p, _)| p == prefix)
+        prefix == "xml" || prefix == "xmlns" || self.innermost(prefix).is_some()
     }
 
     /// The namespace name of `prefix` ("" for the default namespace);
     /// `None` when unbound, or when the default namespace is undeclared or
     /// undeclared again (`xmlns=""`).
     fn resolve(&self, prefix: &str) -> Option<Cow<'a, str>> {
-        self.bound
-            .iter()
-            .rev()
-            .find(|(p, _)| p == prefix)
-            .map(|(_, uri)| uri.clone())
+        self.innermost(prefix)
             .filter(|uri| !uri.is_empty())
+            .cloned()
     }
 }
 
@@ -304,6 +329,19 @@ fn text_of<'a>(text: &'a str, bytes: &[u8]) -> Option<Cow<'a, str>> {
             .ok()
             .map(|s| Cow::Owned(s.to_string())),
     }
+}
+
+/// The first attribute name given twice, if any: pairwise for the few
+/// attributes an element usually has, through a hash set beyond that, so
+/// that an element with very many stays linear.
+fn repeated_key<'k>(attrs: &'k [(Cow<'_, str>, Cow<'_, str>)]) -> Option<&'k str> {
+    if attrs.len() <= 16 {
+        return (1..attrs.len())
+            .find(|&i| attrs[..i].iter().any(|(k, _)| *k == attrs[i].0))
+            .map(|i| &*attrs[i].0);
+    }
+    let mut seen = std::collections::HashSet::with_capacity(attrs.len());
+    attrs.iter().map(|(k, _)| &**k).find(|k| !seen.insert(*k))
 }
 
 /// What one start tag's reading reuses from the last: the attribute
@@ -338,7 +376,10 @@ fn element<'a>(
     let attrs = &mut scratch.attrs;
     attrs.clear();
     let mut added = 0;
-    for a in start.attributes() {
+    // quick-xml's own duplicate check compares each attribute with every
+    // one before it (quadratic in one element's attributes: 60 000 of them
+    // took seconds); the check below is linear.
+    for a in start.attributes().with_checks(false) {
         let a = a.map_err(|e| here(format!("bad attribute in <{name}>: {e}")))?;
         let key = text_of(text, a.key.as_ref())
             .unwrap_or_else(|| Cow::Owned(String::from_utf8_lossy(a.key.as_ref()).into_owned()));
@@ -371,13 +412,18 @@ fn element<'a>(
                 Cow::Borrowed(k) => Cow::Borrowed(&k["xmlns:".len()..]),
                 Cow::Owned(_) => Cow::Owned(p.to_string()),
             };
-            scopes.bound.push((prefix, value.clone()));
+            scopes.bind(prefix, value.clone());
             added += 1;
         } else if key == "xmlns" {
-            scopes.bound.push((Cow::Borrowed(""), value.clone()));
+            scopes.bind(Cow::Borrowed(""), value.clone());
             added += 1;
         }
         attrs.push((key, value));
+    }
+    if let Some(twice) = repeated_key(attrs) {
+        return Err(here(format!(
+            "<{name}> gives the attribute '{twice}' twice (an attribute appears once per element)"
+        )));
     }
     scopes.added.push(added);
     for n in std::iter::once(&*name).chain(attrs.iter().map(|(k, _)| &**k)) {
@@ -402,9 +448,13 @@ fn element<'a>(
 
 /// Leaves an element's namespace scope.
 fn close_scope(scopes: &mut Scopes<'_>) {
-    let n = scopes.added.pop().unwrap_or(0);
-    let keep = scopes.bound.len().saturating_sub(n);
-    scopes.bound.truncate(keep);
+    for _ in 0..scopes.added.pop().unwrap_or(0) {
+        if let Some(prefix) = scopes.order.pop() {
+            if let Some(uris) = scopes.by_prefix.get_mut(&*prefix) {
+                uris.pop();
+            }
+        }
+    }
 }
 
 /// Checks an XML declaration (`<?xml version="1.0" encoding="UTF-8"?>`,

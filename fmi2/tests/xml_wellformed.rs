@@ -51,6 +51,34 @@ fn each_fault_is_refused_where_it_is() {
         "2:3: bad attribute in <b>: position 10: attribute key must be directly followed by `=` or space"
     );
     assert_eq!(
+        refused("<a>\n  <b x=\"1\" y=\"2\" x=\"3\"/>\n</a>"),
+        "2:3: <b> gives the attribute 'x' twice (an attribute appears once per element)"
+    );
+    // Past the few attributes compared pairwise: the same answer, found
+    // in linear time (quick-xml's own check was quadratic).
+    let many: String = (0..10_000).map(|i| format!(" a{i}=\"{i}\"")).collect();
+    assert_eq!(
+        refused(&format!("<a{many} a9999=\"again\"/>")),
+        "1:1: <a> gives the attribute 'a9999' twice (an attribute appears once per element)"
+    );
+    assert!(parse_tree(&format!("<a{many}/>")).is_ok_and(|a| a.attrs.len() == 10_000));
+    // Very many declarations in scope: each name still finds the
+    // innermost one, and an inner one ends with its element.
+    let decls: String = (0..10_000)
+        .map(|i| format!(" xmlns:p{i}=\"urn:{i}\""))
+        .collect();
+    let text =
+        format!("<a{decls}><p0:b xmlns:p0=\"urn:inner\"><p0:c/></p0:b><p0:d/><p9999:e/></a>");
+    let root = parse_tree(&text).unwrap();
+    let ns = |e: &fmi2::xml::Element| e.namespace.as_deref().map(str::to_string);
+    assert_eq!(ns(&root.children[0]).as_deref(), Some("urn:inner"));
+    assert_eq!(
+        ns(&root.children[0].children[0]).as_deref(),
+        Some("urn:inner")
+    );
+    assert_eq!(ns(&root.children[1]).as_deref(), Some("urn:0"));
+    assert_eq!(ns(&root.children[2]).as_deref(), Some("urn:9999"));
+    assert_eq!(
         refused("<a x=\"1 < 2\"/>"),
         "1:1: the value of x in <a> holds a '<' (write &lt;)"
     );
