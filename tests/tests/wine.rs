@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 
 use fmi2::description::{Causality, VariableKind};
 use integration_tests::{
-    dfc, fmu_binaries, fmu_dir, official_headers, scratch, win64_dir, wine, wine_path,
+    fmu_binaries, fmu_dir, official_headers, scratch, win64_dir, wine, wine_path,
 };
 use packaging::Platform;
 
@@ -208,7 +208,14 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
             .unwrap()
             .model_identifier
             .clone();
-        let root = fmu.resources().parent().unwrap().to_path_buf();
+        // Every platform's binary, as the archive holds them: the
+        // importer extracts only this system's (a Linux unpack has no DLL).
+        let root = scratch(&format!("wine-twin-{id}"));
+        zip::ZipArchive::new(std::fs::File::open(&path).unwrap())
+            .unwrap()
+            .extract(&root)
+            .unwrap();
+        let resources = root.join("resources");
         let (ins, outs) = (
             real_refs(&fmu, Causality::Input),
             real_refs(&fmu, Causality::Output),
@@ -229,7 +236,7 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
                 root.join(Platform::Linux64.entry(&id))
                     .display()
                     .to_string(),
-                fmu.resource_uri(),
+                master::import::uri_of_path_text(&resources.display().to_string(), false),
             ))
             .output()
             .unwrap();
@@ -237,7 +244,7 @@ fn each_win64_fmu_steps_as_its_linux64_twin() {
             "fmu_host.exe",
             &common(
                 wine_path(&root.join(Platform::Win64.entry(&id))),
-                master::import::uri_of_path_text(&wine_path(&fmu.resources()), true),
+                master::import::uri_of_path_text(&wine_path(&resources), true),
             ),
         );
         let what = path.display().to_string();
@@ -267,34 +274,55 @@ fn csv_numbers(text: &str) -> (String, Vec<Vec<f64>>) {
 }
 
 /// dfc.exe runs the closed 10 s doublet with the win64 binaries, every
-/// row equal to the Linux run's to 1e-12 relative.
+/// row equal to the Linux run's to 1e-12 relative. The two share one
+/// unpack cache folder, the Linux run first, as one user's two systems
+/// might: an entry holds its system's binaries only, so each system has
+/// entries of its own (a Linux entry served to Windows would have no DLL).
 #[test]
 fn dfc_exe_runs_the_case_study_under_wine_as_dfc_does_on_linux() {
     let dir = scratch("wine-case-study");
+    let cache = dir.join("cache");
     let ssp = fmu_dir().join("CaseStudyDoublet.ssp");
     let (lin, win) = (dir.join("linux.csv"), dir.join("windows.csv"));
-    let (ok, _, err) = dfc(&[
-        "simulate",
-        ssp.to_str().unwrap(),
-        "--output",
-        lin.to_str().unwrap(),
-    ]);
-    assert!(ok, "{err}");
-    let out = run_windows(
-        "dfc.exe",
-        &[
-            "simulate".into(),
+    let linux = Command::new(integration_tests::binary_dir().join("dfc"))
+        .args([
+            "simulate",
+            ssp.to_str().unwrap(),
+            "--output",
+            lin.to_str().unwrap(),
+        ])
+        .env(master::import::cache::CACHE_VAR, &cache)
+        .output()
+        .unwrap();
+    assert!(
+        linux.status.success(),
+        "{}",
+        String::from_utf8_lossy(&linux.stderr)
+    );
+    let w = winbin();
+    let out = wine_command(&w.prefix, &w.dir.join("dfc.exe"))
+        .args([
+            "simulate".to_string(),
             wine_path(&ssp),
             "--output".into(),
             wine_path(&win),
-        ],
-    );
+        ])
+        .env(master::import::cache::CACHE_VAR, wine_path(&cache))
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "dfc.exe failed under Wine ({}):\n{}",
         out.status,
         String::from_utf8_lossy(&out.stderr)
     );
+    // Six archives (the SSP and its five FMUs), each unpacked once per
+    // system: twelve entries, each with its lock file.
+    let entries = std::fs::read_dir(&cache)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().is_dir())
+        .count();
+    assert_eq!(entries, 12, "entries in the shared cache");
     let (ha, a) = csv_numbers(&std::fs::read_to_string(&lin).unwrap());
     let (hb, b) = csv_numbers(&std::fs::read_to_string(&win).unwrap());
     assert_eq!(ha, hb);

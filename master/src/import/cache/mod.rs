@@ -196,11 +196,14 @@ const TOUCH_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
 const MAX_MANIFEST: u64 = fmi2::limits::MAX_ARCHIVE_ENTRIES as u64 * 1024;
 
 /// The first line of every key: a change of layout changes every key.
-const KEY_VERSION: &str = "dfc unpack cache 1";
+const KEY_VERSION: &str = "dfc unpack cache 2";
 
-/// The key of an archive: its central directory, one line an entry.
-fn key_text(entries: &[CentralEntry]) -> String {
-    let mut key = format!("{KEY_VERSION}\n");
+/// The key of an archive unpacked for `platform`: the platform (an entry
+/// holds only that platform's binaries, so a cache folder shared by two
+/// systems gives each its own), then its central directory, one line an
+/// entry.
+fn key_text(platform: &str, entries: &[CentralEntry]) -> String {
+    let mut key = format!("{KEY_VERSION}\nplatform {platform:?}\n");
     for e in entries {
         key.push_str(&format!(
             "{:08x} {} {} {:?}\n",
@@ -228,7 +231,7 @@ pub(crate) fn fetch(
     extract: impl Fn(&Path) -> Result<(), ImportError>,
 ) -> Option<Lease> {
     usable_root(root)?;
-    let key = key_text(entries);
+    let key = key_text(super::HOST_PLATFORM.0, entries);
     let name = format!("{:016x}", fnv1a(key.as_bytes()));
     let dir = root.join(&name);
     let lock_path = root.join(format!("{name}.lock"));

@@ -24,17 +24,30 @@ fn the_key_names_every_entry_and_a_change_changes_it() {
         size: 10,
         method: 8,
     };
-    let a = key_text(&[e("modelDescription.xml", 1), e("binaries/x.so", 2)]);
+    let a = key_text(
+        "linux64",
+        &[e("modelDescription.xml", 1), e("binaries/x.so", 2)],
+    );
     assert_eq!(
         a,
-        "dfc unpack cache 1\n00000001 10 8 \"modelDescription.xml\"\n\
+        "dfc unpack cache 2\nplatform \"linux64\"\n00000001 10 8 \"modelDescription.xml\"\n\
          00000002 10 8 \"binaries/x.so\"\n"
     );
-    let b = key_text(&[e("modelDescription.xml", 1), e("binaries/x.so", 3)]);
+    let b = key_text(
+        "linux64",
+        &[e("modelDescription.xml", 1), e("binaries/x.so", 3)],
+    );
     assert_ne!(fnv1a(a.as_bytes()), fnv1a(b.as_bytes()));
+    // The same archive unpacked for another system is another entry: an
+    // entry holds one platform's binaries (a Linux entry has no DLL).
+    let w = key_text(
+        "win64",
+        &[e("modelDescription.xml", 1), e("binaries/x.so", 2)],
+    );
+    assert_ne!(fnv1a(a.as_bytes()), fnv1a(w.as_bytes()));
     // A name cannot forge a line of its own.
-    let c = key_text(&[e("a\"\n00000002 10 8 \"b", 1)]);
-    assert_eq!(c.lines().count(), 2);
+    let c = key_text("linux64", &[e("a\"\n00000002 10 8 \"b", 1)]);
+    assert_eq!(c.lines().count(), 3);
 }
 
 use crate::import::archive::tests::zip_at;
@@ -200,7 +213,10 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
         assert!(
             verify(
                 &dir,
-                &key_text(&crate::import::archive::central_directory(&a).unwrap())
+                &key_text(
+                    crate::import::HOST_PLATFORM.0,
+                    &crate::import::archive::central_directory(&a).unwrap()
+                )
             ),
             "{what}"
         );
@@ -392,6 +408,7 @@ fn a_key_line_of_the_longest_fields_fits_the_manifest_bound() {
         size: u64::MAX,
         method: u16::MAX,
     };
-    let line = key_text(&[e]).len() - KEY_VERSION.len() - 1;
+    let head = key_text("linux64", &[]).len();
+    let line = key_text("linux64", &[e]).len() - head;
     assert!(2 * line < 1024, "{line}");
 }
