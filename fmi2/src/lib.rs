@@ -59,6 +59,7 @@ pub mod slave;
 pub mod types;
 pub mod units;
 pub mod xml;
+pub mod xml_write;
 
 pub use description::{ModelDescription, ScalarVariable};
 pub use slave::{InstantiateContext, Model};

@@ -202,7 +202,8 @@ pub struct BaseUnit {
     pub offset: f64,
 }
 
-const BASE_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+/// The SI base units of `<BaseUnit>`, in the order of `BaseUnit::exponents`.
+pub const BASE_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 
 /// A display unit of a unit: `display = factor * value + offset`.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,438 @@
+//! The FMI 3.0 modelDescription.xml, written from the description data.
+//!
+//! What changes from FMI 2.0's text, and what this writer does about it:
+//! - `fmiVersion="3.0"`; the GUID is the `instantiationToken`;
+//! - a variable is an element named by its type (`<Float64>`, `<Int32>`,
+//!   `<Boolean>`, `<String>` with a `<Start>` child, `<Enumeration>`), with
+//!   its reference in FMI 3.0's single space ([`crate::refs`]);
+//! - FMI 3.0 requires exactly one independent variable: a description
+//!   without one gets `time` (continuous Float64, reference
+//!   [`crate::refs::TIME`]), first among the variables;
+//! - the model structure names variables by value reference (`<Output>`,
+//!   `<ContinuousStateDerivative>`, `<InitialUnknown>`, dependencies), as
+//!   does a derivative's `derivative` attribute; FMI 2.0 used indices;
+//! - type definitions are `<Float64Type>`, `<Int32Type>` and so on;
+//! - the interface elements lose what FMI 3.0 dropped
+//!   (`canNotUseMemoryManagementFunctions`, `canInterpolateInputs`,
+//!   `canRunAsynchronuously`) and spell the rest its way
+//!   (`canGetAndSetFMUState`, `providesDirectionalDerivatives`,
+//!   `needsCompletedIntegratorStep`, the inverse of FMI 2.0's
+//!   `completedIntegratorStepNotNeeded`);
+//! - our sample schedules go into `<Annotations><Annotation type="dfc">`,
+//!   the element FMI 3.0 has in place of `<VendorAnnotations>`, last in
+//!   the document as its schema orders.
+//!
+//! Aliases (two FMI 2.0 variables of one type and reference) and event
+//! indicators (counted in FMI 2.0, listed in FMI 3.0) cannot be written
+//! from this data: each is an error naming what is at fault.
+
+use std::fmt::Write as _;
+
+use fmi2::description::{
+    Causality, ModelDescription, RealAttributes, TypeKind, Unknown, VariableKind, BASE_NAMES,
+    ANNOTATION_NAMESPACE, ANNOTATION_TOOL,
+};
+use fmi2::xml_write::Attrs;
+use thiserror::Error;
+
+use crate::refs;
+
+/// Why a description cannot be written as FMI 3.0.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum WriteError {
+    /// A value reference beyond what the mapping carries.
+    #[error("variable '{name}': value reference {vr} is above {max}, the largest with an FMI 3.0 twin")]
+    ReferenceTooLarge {
+        /// The variable.
+        name: String,
+        /// Its FMI 2.0 reference.
+        vr: u32,
+        /// [`refs::MAX_FMI2`].
+        max: u32,
+    },
+    /// Two variables share a type and reference (an FMI 2.0 alias).
+    #[error("variables '{first}' and '{second}' share value reference {vr} (an FMI 2.0 alias): FMI 3.0 writes aliases as <Alias> elements, which this writer does not")]
+    Alias {
+        /// The first variable.
+        first: String,
+        /// The second.
+        second: String,
+        /// Their reference.
+        vr: u32,
+    },
+    /// A model structure entry or a derivative names no variable.
+    #[error("{what}: index {index} names no variable (there are {count})")]
+    BadIndex {
+        /// Where the index is.
+        what: String,
+        /// The 1-based index.
+        index: u32,
+        /// How many variables there are.
+        count: usize,
+    },
+    /// The name FMI 3.0's independent variable needs is taken.
+    #[error("the description has no independent variable and its variable 'time' is not one: FMI 3.0 needs exactly one, and its name is taken")]
+    TimeTaken,
+    /// Event indicators that FMI 2.0 counts but does not list.
+    #[error("the description declares {0} event indicators, which FMI 3.0 lists as <EventIndicator> variables and FMI 2.0 does not name")]
+    EventIndicators(u32),
+}
+
+/// The FMI 3.0 reference of the variable at 1-based `index`.
+fn reference_at(d: &ModelDescription, index: u32, what: impl Fn() -> String) -> Result<u32, WriteError> {
+    let v = index
+        .checked_sub(1)
+        .and_then(|i| d.model_variables.get(i as usize))
+        .ok_or_else(|| WriteError::BadIndex {
+            what: what(),
+            index,
+            count: d.model_variables.len(),
+        })?;
+    reference_of(v)
+}
+
+fn reference_of(v: &fmi2::ScalarVariable) -> Result<u32, WriteError> {
+    refs::to_fmi3(v.kind.base_type(), v.value_reference).ok_or_else(|| {
+        WriteError::ReferenceTooLarge {
+            name: v.name.clone(),
+            vr: v.value_reference,
+            max: refs::MAX_FMI2,
+        }
+    })
+}
+
+fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
+    a.opt("quantity", &r.quantity)
+        .opt("unit", &r.unit)
+        .opt("displayUnit", &r.display_unit)
+        .b("relativeQuantity", r.relative_quantity, false)
+        .f("min", r.min)
+        .f("max", r.max)
+        .f("nominal", r.nominal)
+        .b("unbounded", r.unbounded, false)
+}
+
+/// The element list of one model structure section.
+fn write_unknowns(
+    out: &mut String,
+    d: &ModelDescription,
+    tag: &str,
+    list: &[Unknown],
+) -> Result<(), WriteError> {
+    for u in list {
+        let vr = reference_at(d, u.index, || format!("<{tag}>"))?;
+        let mut a = Attrs::new().i("valueReference", Some(vr));
+        if let Some(deps) = &u.dependencies {
+            let mut text = String::new();
+            for (k, &i) in deps.iter().enumerate() {
+                if k > 0 {
+                    text.push(' ');
+                }
+                let dep = reference_at(d, i, || format!("the dependencies of <{tag}> {vr}"))?;
+                let _ = write!(text, "{dep}");
+            }
+            a = a.s("dependencies", &text);
+        }
+        if let Some(kinds) = &u.dependencies_kind {
+            let text: Vec<&str> = kinds.iter().map(|k| k.as_str()).collect();
+            a = a.s("dependenciesKind", &text.join(" "));
+        }
+        let _ = writeln!(out, "    <{tag}{}/>", a.0);
+    }
+    Ok(())
+}
+
+/// The description as FMI 3.0 modelDescription.xml text (UTF-8, indented,
+/// deterministic).
+pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
+    if let Some(n) = d.number_of_event_indicators.filter(|&n| n > 0) {
+        return Err(WriteError::EventIndicators(n));
+    }
+    let mut seen = std::collections::HashMap::with_capacity(d.model_variables.len());
+    for v in &d.model_variables {
+        let vr = reference_of(v)?;
+        if let Some(first) = seen.insert(vr, &v.name) {
+            return Err(WriteError::Alias {
+                first: first.clone(),
+                second: v.name.clone(),
+                vr: v.value_reference,
+            });
+        }
+    }
+    let has_independent = d
+        .model_variables
+        .iter()
+        .any(|v| v.causality == Causality::Independent);
+    if !has_independent && d.model_variables.iter().any(|v| v.name == "time") {
+        return Err(WriteError::TimeTaken);
+    }
+
+    let mut out = String::with_capacity(4096 + 320 * d.model_variables.len());
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let top = Attrs::new()
+        .s("fmiVersion", "3.0")
+        .s("modelName", &d.model_name)
+        .s("instantiationToken", &d.guid)
+        .opt("description", &d.description)
+        .opt("author", &d.author)
+        .opt("version", &d.version)
+        .opt("copyright", &d.copyright)
+        .opt("license", &d.license)
+        .opt("generationTool", &d.generation_tool)
+        .opt("generationDateAndTime", &d.generation_date_and_time)
+        .opt("variableNamingConvention", &d.variable_naming_convention);
+    let _ = writeln!(out, "<fmiModelDescription{}>", top.0);
+    if let Some(me) = &d.model_exchange {
+        let a = Attrs::new()
+            .s("modelIdentifier", &me.model_identifier)
+            .b("needsExecutionTool", me.needs_execution_tool, false)
+            .b(
+                "canBeInstantiatedOnlyOncePerProcess",
+                me.can_be_instantiated_only_once_per_process,
+                false,
+            )
+            .b("canGetAndSetFMUState", me.can_get_and_set_fmu_state, false)
+            .b("canSerializeFMUState", me.can_serialize_fmu_state, false)
+            .b(
+                "providesDirectionalDerivatives",
+                me.provides_directional_derivative,
+                false,
+            )
+            .b(
+                "needsCompletedIntegratorStep",
+                !me.completed_integrator_step_not_needed,
+                false,
+            );
+        let _ = writeln!(out, "  <ModelExchange{}/>", a.0);
+    }
+    if let Some(cs) = &d.co_simulation {
+        let a = Attrs::new()
+            .s("modelIdentifier", &cs.model_identifier)
+            .b("needsExecutionTool", cs.needs_execution_tool, false)
+            .b(
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process,
+                false,
+            )
+            .b("canGetAndSetFMUState", cs.can_get_and_set_fmu_state, false)
+            .b("canSerializeFMUState", cs.can_serialize_fmu_state, false)
+            .b(
+                "providesDirectionalDerivatives",
+                cs.provides_directional_derivative,
+                false,
+            )
+            .b(
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size,
+                false,
+            )
+            .i(
+                "maxOutputDerivativeOrder",
+                (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
+            );
+        let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
+    }
+    if !d.unit_definitions.is_empty() {
+        out.push_str("  <UnitDefinitions>\n");
+        for u in &d.unit_definitions {
+            let _ = writeln!(out, "    <Unit{}>", Attrs::new().s("name", &u.name).0);
+            if let Some(b) = &u.base_unit {
+                let mut a = Attrs::new();
+                for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
+                    a = a.i(name, (e != 0).then_some(e));
+                }
+                a = a
+                    .f("factor", (b.factor != 1.0).then_some(b.factor))
+                    .f("offset", (b.offset != 0.0).then_some(b.offset));
+                let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
+            }
+            for du in &u.display_units {
+                let a = Attrs::new()
+                    .s("name", &du.name)
+                    .f("factor", (du.factor != 1.0).then_some(du.factor))
+                    .f("offset", (du.offset != 0.0).then_some(du.offset));
+                let _ = writeln!(out, "      <DisplayUnit{}/>", a.0);
+            }
+            out.push_str("    </Unit>\n");
+        }
+        out.push_str("  </UnitDefinitions>\n");
+    }
+    if !d.type_definitions.is_empty() {
+        out.push_str("  <TypeDefinitions>\n");
+        for t in &d.type_definitions {
+            let a = Attrs::new()
+                .s("name", &t.name)
+                .opt("description", &t.description);
+            match &t.kind {
+                TypeKind::Real(r) => {
+                    let _ = writeln!(out, "    <Float64Type{}/>", real_attrs(a, r).0);
+                }
+                TypeKind::Integer { quantity, min, max } => {
+                    let a = a.opt("quantity", quantity).i("min", *min).i("max", *max);
+                    let _ = writeln!(out, "    <Int32Type{}/>", a.0);
+                }
+                TypeKind::Boolean => {
+                    let _ = writeln!(out, "    <BooleanType{}/>", a.0);
+                }
+                TypeKind::String => {
+                    let _ = writeln!(out, "    <StringType{}/>", a.0);
+                }
+                TypeKind::Enumeration { quantity, items } => {
+                    let _ = writeln!(
+                        out,
+                        "    <EnumerationType{}>",
+                        a.opt("quantity", quantity).0
+                    );
+                    for (name, value, description) in items {
+                        let item = Attrs::new()
+                            .s("name", name)
+                            .i("value", Some(value))
+                            .opt("description", description);
+                        let _ = writeln!(out, "      <Item{}/>", item.0);
+                    }
+                    out.push_str("    </EnumerationType>\n");
+                }
+            }
+        }
+        out.push_str("  </TypeDefinitions>\n");
+    }
+    if !d.log_categories.is_empty() {
+        out.push_str("  <LogCategories>\n");
+        for c in &d.log_categories {
+            let a = Attrs::new()
+                .s("name", &c.name)
+                .opt("description", &c.description);
+            let _ = writeln!(out, "    <Category{}/>", a.0);
+        }
+        out.push_str("  </LogCategories>\n");
+    }
+    if let Some(e) = &d.default_experiment {
+        let a = Attrs::new()
+            .f("startTime", e.start_time)
+            .f("stopTime", e.stop_time)
+            .f("tolerance", e.tolerance)
+            .f("stepSize", e.step_size);
+        let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
+    }
+    out.push_str("  <ModelVariables>\n");
+    if !has_independent {
+        let a = Attrs::new()
+            .s("name", "time")
+            .i("valueReference", Some(refs::TIME))
+            .s("description", "Simulation time")
+            .s("causality", "independent")
+            .s("variability", "continuous");
+        let _ = writeln!(out, "    <Float64{}/>", a.0);
+    }
+    for v in &d.model_variables {
+        let vr = reference_of(v)?;
+        let common = Attrs::new()
+            .s("name", &v.name)
+            .i("valueReference", Some(vr))
+            .opt("description", &v.description)
+            .s("causality", v.causality.as_str())
+            .s("variability", v.variability.as_str())
+            .i("initial", v.initial.map(|i| i.as_str()))
+            .i(
+                "canHandleMultipleSetPerTimeInstant",
+                v.can_handle_multiple_set_per_time_instant,
+            );
+        match &v.kind {
+            VariableKind::Real {
+                declared_type,
+                attributes,
+                start,
+                derivative,
+                reinit,
+            } => {
+                let derivative = derivative
+                    .map(|i| reference_at(d, i, || format!("the derivative attribute of '{}'", v.name)))
+                    .transpose()?;
+                let a = real_attrs(common.opt("declaredType", declared_type), attributes)
+                    .f("start", *start)
+                    .i("derivative", derivative)
+                    .b("reinit", *reinit, false);
+                let _ = writeln!(out, "    <Float64{}/>", a.0);
+            }
+            VariableKind::Integer {
+                declared_type,
+                quantity,
+                min,
+                max,
+                start,
+            } => {
+                let a = common
+                    .opt("declaredType", declared_type)
+                    .opt("quantity", quantity)
+                    .i("min", *min)
+                    .i("max", *max)
+                    .i("start", *start);
+                let _ = writeln!(out, "    <Int32{}/>", a.0);
+            }
+            VariableKind::Boolean {
+                declared_type,
+                start,
+            } => {
+                let a = common
+                    .opt("declaredType", declared_type)
+                    .i("start", *start);
+                let _ = writeln!(out, "    <Boolean{}/>", a.0);
+            }
+            VariableKind::String {
+                declared_type,
+                start,
+            } => {
+                let a = common.opt("declaredType", declared_type);
+                match start {
+                    Some(s) => {
+                        let _ = writeln!(out, "    <String{}>", a.0);
+                        let _ = writeln!(out, "      <Start{}/>", Attrs::new().s("value", s).0);
+                        out.push_str("    </String>\n");
+                    }
+                    None => {
+                        let _ = writeln!(out, "    <String{}/>", a.0);
+                    }
+                }
+            }
+            VariableKind::Enumeration {
+                declared_type,
+                quantity,
+                min,
+                max,
+                start,
+            } => {
+                let a = common
+                    .s("declaredType", declared_type)
+                    .opt("quantity", quantity)
+                    .i("min", *min)
+                    .i("max", *max)
+                    .i("start", *start);
+                let _ = writeln!(out, "    <Enumeration{}/>", a.0);
+            }
+        }
+    }
+    out.push_str("  </ModelVariables>\n");
+    out.push_str("  <ModelStructure>\n");
+    let s = &d.model_structure;
+    write_unknowns(&mut out, d, "Output", &s.outputs)?;
+    write_unknowns(&mut out, d, "ContinuousStateDerivative", &s.derivatives)?;
+    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns)?;
+    out.push_str("  </ModelStructure>\n");
+    if !d.sampling.is_empty() {
+        out.push_str("  <Annotations>\n");
+        let _ = writeln!(out, "    <Annotation type=\"{ANNOTATION_TOOL}\">");
+        let _ = writeln!(
+            out,
+            "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
+        );
+        for sm in &d.sampling {
+            let a = Attrs::new()
+                .f("period", Some(sm.period))
+                .f("offset", Some(sm.offset));
+            let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
+        }
+        out.push_str("      </dfc:Schedules>\n    </Annotation>\n  </Annotations>\n");
+    }
+    out.push_str("</fmiModelDescription>\n");
+    Ok(out)
+}

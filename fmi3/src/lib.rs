@@ -1,0 +1,53 @@
+//! # fmi3: FMI 3.0 beside FMI 2.0, from the same description data
+//!
+//! The FMUs of the suite declare what they are once: units, variables with
+//! causality, variability and start values, which outputs depend on what,
+//! the sample schedules. That data (`fmi2::description::ModelDescription`)
+//! holds nothing particular to one standard's text; this crate writes it as
+//! an FMI 3.0 `modelDescription.xml`, as `fmi2` writes it as an FMI 2.0 one.
+//!
+//! ```
+//! let d = fmi2::ModelDescription::from_xml(r#"<?xml version="1.0" encoding="UTF-8"?>
+//! <fmiModelDescription fmiVersion="2.0" modelName="Gain" guid="{0}">
+//!   <CoSimulation modelIdentifier="Gain"/>
+//!   <ModelVariables>
+//!     <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous">
+//!       <Real start="0"/>
+//!     </ScalarVariable>
+//!     <ScalarVariable name="y" valueReference="1" causality="output" variability="continuous">
+//!       <Real/>
+//!     </ScalarVariable>
+//!     <ScalarVariable name="n" valueReference="0" causality="parameter" variability="fixed">
+//!       <Integer start="3"/>
+//!     </ScalarVariable>
+//!   </ModelVariables>
+//!   <ModelStructure><Outputs><Unknown index="2" dependencies="1"/></Outputs></ModelStructure>
+//! </fmiModelDescription>"#)?;
+//! let xml = fmi3::description::to_xml(&d)?;
+//! assert!(xml.contains(r#"<Float64 name="y" valueReference="1" causality="output" variability="continuous"/>"#));
+//! // The Integer's reference 0 becomes one of its own in FMI 3.0's single space.
+//! assert!(xml.contains(r#"<Int32 name="n" valueReference="268435456""#));
+//! assert!(xml.contains(r#"<Output valueReference="1" dependencies="0"/>"#));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! ## Design note
+//!
+//! - [`refs`]: how the two standards' value references correspond. FMI 2.0
+//!   numbers each base type on its own (our FMUs number Reals and Integers
+//!   from 0 alike); FMI 3.0 has one space. An FMI 3.0 reference is the FMI
+//!   2.0 one with the type in its top bits ([`refs::to_fmi3`]), so an FMI
+//!   3.0 layer finds the FMI 2.0 variable behind a reference without a
+//!   table ([`refs::from_fmi3`]), and a Real keeps its number in both.
+//! - [`description`]: the FMI 3.0 writer. Deterministic, as the FMI 2.0 one
+//!   is; what FMI 3.0 asks and FMI 2.0 leaves implicit (the independent
+//!   variable, value references for dependencies) is added here, and what
+//!   cannot be said in FMI 3.0 from this data is an error naming it, never
+//!   dropped silently.
+//!
+//! No `unsafe` here: the C interface of FMI 3.0 comes with its export layer.
+
+#![forbid(unsafe_code)]
+
+pub mod description;
+pub mod refs;

@@ -1,0 +1,161 @@
+//! Every FMU we ship, described as FMI 3.0 from the same description data
+//! as its FMI 2.0 twin: fmpy's FMI 3.0 reader, with every check it has
+//! (the FMI 3.0 schema, names, model structure, one independent variable,
+//! unique value references), finds no problem and reads back exactly the
+//! variables, references, start values, units and dependencies of the FMI
+//! 2.0 description, under `fmi3::refs`' mapping of references.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::io::Read;
+
+use fmi2::description::{BaseType, ModelDescription, VariableKind};
+use integration_tests::{run_python, scratch, shipped_fmus};
+
+/// What fmpy read from one file: its problems, token, interfaces,
+/// variables and model structure, as the helper prints them.
+#[derive(Default, Debug)]
+struct Read3 {
+    problems: Vec<String>,
+    token: String,
+    interfaces: String,
+    variables: Vec<Vec<String>>,
+    structure: Vec<(String, String, String)>,
+}
+
+fn fmpy_reads(paths: &[std::path::PathBuf]) -> Vec<Read3> {
+    let args: Vec<&str> = paths.iter().map(|p| p.to_str().unwrap()).collect();
+    let out = run_python("fmi3_descriptions.py", &args);
+    let mut files: Vec<Read3> = Vec::new();
+    for line in out.lines() {
+        let f: Vec<&str> = line.split('\t').collect();
+        if f[0] == "file" {
+            files.push(Read3::default());
+            continue;
+        }
+        let r = files.last_mut().expect("a file line first");
+        match f[0] {
+            "problem" => r.problems.push(f[1].to_string()),
+            "token" => r.token = f[1].to_string(),
+            "interfaces" => r.interfaces = f[1..].join(" "),
+            "variable" => r.variables.push(f[1..].iter().map(|s| s.to_string()).collect()),
+            tag => r
+                .structure
+                .push((tag.to_string(), f[1].to_string(), f[2].to_string())),
+        }
+    }
+    files
+}
+
+fn description_of(fmu: &[u8]) -> ModelDescription {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(fmu)).unwrap();
+    let mut text = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut text)
+        .unwrap();
+    ModelDescription::from_xml(&text).unwrap()
+}
+
+fn type_name(kind: &VariableKind) -> &'static str {
+    match kind {
+        VariableKind::Real { .. } => "Float64",
+        VariableKind::Integer { .. } => "Int32",
+        VariableKind::Boolean { .. } => "Boolean",
+        VariableKind::String { .. } => "String",
+        VariableKind::Enumeration { .. } => "Enumeration",
+    }
+}
+
+#[test]
+fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
+    let dir = scratch("fmi3-descriptions");
+    let mut descriptions = Vec::new();
+    let mut paths = Vec::new();
+    for (i, (what, bytes)) in shipped_fmus().into_iter().enumerate() {
+        let d = description_of(&bytes);
+        let xml = fmi3::description::to_xml(&d).unwrap_or_else(|e| panic!("{what}: {e}"));
+        // Deterministic, as the FMI 2.0 writer is.
+        assert_eq!(fmi3::description::to_xml(&d).unwrap(), xml, "{what}");
+        let path = dir.join(format!("{i}.xml"));
+        std::fs::write(&path, xml).unwrap();
+        descriptions.push((what, d));
+        paths.push(path);
+    }
+    let read = fmpy_reads(&paths);
+    assert_eq!(read.len(), descriptions.len());
+    for ((what, d), r) in descriptions.iter().zip(&read) {
+        assert_eq!(r.problems, Vec::<String>::new(), "{what}: fmpy's problems");
+        assert_eq!(r.token, d.guid, "{what}");
+        let interfaces = format!(
+            "{} {}",
+            u8::from(d.co_simulation.is_some()),
+            u8::from(d.model_exchange.is_some())
+        );
+        assert_eq!(r.interfaces, interfaces, "{what}");
+        // The independent variable FMI 3.0 needs comes first; then ours.
+        assert_eq!(
+            r.variables[0],
+            ["time", "Float64", &fmi3::refs::TIME.to_string(), "independent", "continuous", "-", "-", "-"],
+            "{what}"
+        );
+        assert_eq!(r.variables.len(), d.model_variables.len() + 1, "{what}");
+        let vr3 = |index: u32| {
+            let v = &d.model_variables[index as usize - 1];
+            fmi3::refs::to_fmi3(v.kind.base_type(), v.value_reference).unwrap()
+        };
+        for (v, got) in d.model_variables.iter().zip(&r.variables[1..]) {
+            let base = v.kind.base_type();
+            let vr = fmi3::refs::to_fmi3(base, v.value_reference).unwrap();
+            assert_eq!(fmi3::refs::from_fmi3(vr), Some((base, v.value_reference)));
+            assert_eq!(got[0], v.name, "{what}");
+            assert_eq!(got[1], type_name(&v.kind), "{what}: {}", v.name);
+            assert_eq!(got[2], vr.to_string(), "{what}: {}", v.name);
+            assert_eq!(got[3], v.causality.as_str(), "{what}: {}", v.name);
+            assert_eq!(got[4], v.variability.as_str(), "{what}: {}", v.name);
+            match &v.kind {
+                VariableKind::Real {
+                    start,
+                    attributes,
+                    derivative,
+                    ..
+                } => {
+                    // fmpy keeps the start as its text: read back bit for bit.
+                    let back = (got[5] != "-").then(|| got[5].parse::<f64>().unwrap());
+                    assert_eq!(back.map(f64::to_bits), start.map(f64::to_bits), "{what}: {}", v.name);
+                    assert_eq!(got[6], attributes.unit.clone().unwrap_or("-".into()), "{what}");
+                    let d3 = derivative.map_or("-".to_string(), |i| vr3(i).to_string());
+                    assert_eq!(got[7], d3, "{what}: {}", v.name);
+                }
+                VariableKind::Integer { start, .. } => {
+                    assert_eq!(got[5], start.map_or("-".into(), |s| s.to_string()), "{what}");
+                }
+                VariableKind::Boolean { start, .. } => {
+                    let want = start.map_or("-".to_string(), |s| if s { "True" } else { "False" }.into());
+                    assert_eq!(got[5], want, "{what}: {}", v.name);
+                }
+                _ => {}
+            }
+            assert_eq!(base == BaseType::Real, got[1] == "Float64");
+        }
+        // The model structure, by value reference.
+        let mut want = Vec::new();
+        let s = &d.model_structure;
+        for (tag, list) in [
+            ("output", &s.outputs),
+            ("derivative", &s.derivatives),
+            ("initial", &s.initial_unknowns),
+        ] {
+            for u in list {
+                let deps = u.dependencies.as_ref().map_or("-".to_string(), |ds| {
+                    ds.iter().map(|&i| vr3(i).to_string()).collect::<Vec<_>>().join(" ")
+                });
+                want.push((tag.to_string(), vr3(u.index).to_string(), deps));
+            }
+        }
+        assert_eq!(r.structure, want, "{what}");
+    }
+    // The plant is the one with Model Exchange and state derivatives.
+    assert!(read.iter().any(|r| r.interfaces == "1 1"
+        && r.structure.iter().any(|(t, _, _)| t == "derivative")));
+}
