@@ -121,4 +121,3 @@ pub fn indices_into(out: &mut String, v: &[u32]) {
         let _ = write!(out, "{i}");
     }
 }
-

@@ -4,7 +4,9 @@
 //! - `fmiVersion="3.0"`; the GUID is the `instantiationToken`;
 //! - a variable is an element named by its type (`<Float64>`, `<Int32>`,
 //!   `<Boolean>`, `<String>` with a `<Start>` child, `<Enumeration>`), with
-//!   its reference in FMI 3.0's single space ([`crate::refs`]);
+//!   its reference in FMI 3.0's single space: the FMI 2.0 one mapped
+//!   ([`crate::refs`]), or its own when the data was read from FMI 3.0
+//!   (`fmi_version` 3.x);
 //! - FMI 3.0 requires exactly one independent variable: a description
 //!   without one gets `time` (continuous Float64, reference
 //!   [`crate::refs::TIME`]), first among the variables;
@@ -29,19 +31,23 @@
 use std::fmt::Write as _;
 
 use fmi2::description::{
-    Causality, ModelDescription, RealAttributes, TypeKind, Unknown, VariableKind, BASE_NAMES,
-    ANNOTATION_NAMESPACE, ANNOTATION_TOOL,
+    Causality, ModelDescription, RealAttributes, TypeKind, Unknown, VariableKind,
+    ANNOTATION_NAMESPACE, ANNOTATION_TOOL, BASE_NAMES,
 };
 use fmi2::xml_write::Attrs;
 use thiserror::Error;
 
 use crate::refs;
 
+pub use crate::read::from_xml;
+
 /// Why a description cannot be written as FMI 3.0.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum WriteError {
     /// A value reference beyond what the mapping carries.
-    #[error("variable '{name}': value reference {vr} is above {max}, the largest with an FMI 3.0 twin")]
+    #[error(
+        "variable '{name}': value reference {vr} is above {max}, the largest with an FMI 3.0 twin"
+    )]
     ReferenceTooLarge {
         /// The variable.
         name: String,
@@ -79,7 +85,11 @@ pub enum WriteError {
 }
 
 /// The FMI 3.0 reference of the variable at 1-based `index`.
-fn reference_at(d: &ModelDescription, index: u32, what: impl Fn() -> String) -> Result<u32, WriteError> {
+fn reference_at(
+    d: &ModelDescription,
+    index: u32,
+    what: impl Fn() -> String,
+) -> Result<u32, WriteError> {
     let v = index
         .checked_sub(1)
         .and_then(|i| d.model_variables.get(i as usize))
@@ -88,10 +98,15 @@ fn reference_at(d: &ModelDescription, index: u32, what: impl Fn() -> String) -> 
             index,
             count: d.model_variables.len(),
         })?;
-    reference_of(v)
+    reference_of(d, v)
 }
 
-fn reference_of(v: &fmi2::ScalarVariable) -> Result<u32, WriteError> {
+/// The FMI 3.0 reference of a variable of `d`: its own when the data was
+/// read from FMI 3.0 (`fmi_version` 3.x), else the FMI 2.0 one mapped.
+fn reference_of(d: &ModelDescription, v: &fmi2::ScalarVariable) -> Result<u32, WriteError> {
+    if d.fmi_version.starts_with("3.") {
+        return Ok(v.value_reference);
+    }
     refs::to_fmi3(v.kind.base_type(), v.value_reference).ok_or_else(|| {
         WriteError::ReferenceTooLarge {
             name: v.name.clone(),
@@ -150,7 +165,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     }
     let mut seen = std::collections::HashMap::with_capacity(d.model_variables.len());
     for v in &d.model_variables {
-        let vr = reference_of(v)?;
+        let vr = reference_of(d, v)?;
         if let Some(first) = seen.insert(vr, &v.name) {
             return Err(WriteError::Alias {
                 first: first.clone(),
@@ -325,7 +340,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         let _ = writeln!(out, "    <Float64{}/>", a.0);
     }
     for v in &d.model_variables {
-        let vr = reference_of(v)?;
+        let vr = reference_of(d, v)?;
         let common = Attrs::new()
             .s("name", &v.name)
             .i("valueReference", Some(vr))
@@ -346,7 +361,9 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
                 reinit,
             } => {
                 let derivative = derivative
-                    .map(|i| reference_at(d, i, || format!("the derivative attribute of '{}'", v.name)))
+                    .map(|i| {
+                        reference_at(d, i, || format!("the derivative attribute of '{}'", v.name))
+                    })
                     .transpose()?;
                 let a = real_attrs(common.opt("declaredType", declared_type), attributes)
                     .f("start", *start)
@@ -373,9 +390,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
                 declared_type,
                 start,
             } => {
-                let a = common
-                    .opt("declaredType", declared_type)
-                    .i("start", *start);
+                let a = common.opt("declaredType", declared_type).i("start", *start);
                 let _ = writeln!(out, "    <Boolean{}/>", a.0);
             }
             VariableKind::String {

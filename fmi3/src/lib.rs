@@ -45,9 +45,15 @@
 //!   cannot be said in FMI 3.0 from this data is an error naming it, never
 //!   dropped silently.
 //!
+//! - `description::from_xml`: the FMI 3.0 reader into the same data, on
+//!   the bounded element tree the FMI 2.0 reader uses; what the data
+//!   cannot hold yet (other numeric types, arrays, clocks) is refused at
+//!   its element.
+//!
 //! No `unsafe` here: the C interface of FMI 3.0 comes with its export layer.
 
 #![forbid(unsafe_code)]
 
 pub mod description;
+mod read;
 pub mod refs;

@@ -34,6 +34,7 @@ pub type Target = fn(&[u8]);
 /// use, with its function.
 pub const TARGETS: &[(&str, Target)] = &[
     ("model_description", model_description),
+    ("fmi3_model_description", fmi3_model_description),
     ("ssd", ssd),
     ("ssp_archive", ssp_archive),
     ("plant_config", plant_config),
@@ -58,6 +59,29 @@ pub fn model_description(data: &[u8]) {
     if let Ok(text) = std::str::from_utf8(data) {
         if let Ok(d) = fmi2::description::ModelDescription::from_xml(text) {
             let _ = fmi2::check::check(&d);
+        }
+    }
+}
+
+/// FMI 3.0 modelDescription.xml text: read, and what reads written again
+/// and read back to the same data (the writer may refuse what FMI 3.0
+/// cannot say from the data, an alias say; it must never write what reads
+/// differently).
+pub fn fmi3_model_description(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(d) = fmi3::description::from_xml(text) else {
+        return;
+    };
+    let _ = fmi2::check::check(&d);
+    if let Ok(again) = fmi3::description::to_xml(&d) {
+        match fmi3::description::from_xml(&again) {
+            Ok(back) => assert!(
+                back == d,
+                "written again, the description reads differently"
+            ),
+            Err(e) => panic!("written again, the description does not read: {e}"),
         }
     }
 }

@@ -38,7 +38,9 @@ fn fmpy_reads(paths: &[std::path::PathBuf]) -> Vec<Read3> {
             "problem" => r.problems.push(f[1].to_string()),
             "token" => r.token = f[1].to_string(),
             "interfaces" => r.interfaces = f[1..].join(" "),
-            "variable" => r.variables.push(f[1..].iter().map(|s| s.to_string()).collect()),
+            "variable" => r
+                .variables
+                .push(f[1..].iter().map(|s| s.to_string()).collect()),
             tag => r
                 .structure
                 .push((tag.to_string(), f[1].to_string(), f[2].to_string())),
@@ -96,7 +98,16 @@ fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
         // The independent variable FMI 3.0 needs comes first; then ours.
         assert_eq!(
             r.variables[0],
-            ["time", "Float64", &fmi3::refs::TIME.to_string(), "independent", "continuous", "-", "-", "-"],
+            [
+                "time",
+                "Float64",
+                &fmi3::refs::TIME.to_string(),
+                "independent",
+                "continuous",
+                "-",
+                "-",
+                "-"
+            ],
             "{what}"
         );
         assert_eq!(r.variables.len(), d.model_variables.len() + 1, "{what}");
@@ -122,16 +133,30 @@ fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
                 } => {
                     // fmpy keeps the start as its text: read back bit for bit.
                     let back = (got[5] != "-").then(|| got[5].parse::<f64>().unwrap());
-                    assert_eq!(back.map(f64::to_bits), start.map(f64::to_bits), "{what}: {}", v.name);
-                    assert_eq!(got[6], attributes.unit.clone().unwrap_or("-".into()), "{what}");
+                    assert_eq!(
+                        back.map(f64::to_bits),
+                        start.map(f64::to_bits),
+                        "{what}: {}",
+                        v.name
+                    );
+                    assert_eq!(
+                        got[6],
+                        attributes.unit.clone().unwrap_or("-".into()),
+                        "{what}"
+                    );
                     let d3 = derivative.map_or("-".to_string(), |i| vr3(i).to_string());
                     assert_eq!(got[7], d3, "{what}: {}", v.name);
                 }
                 VariableKind::Integer { start, .. } => {
-                    assert_eq!(got[5], start.map_or("-".into(), |s| s.to_string()), "{what}");
+                    assert_eq!(
+                        got[5],
+                        start.map_or("-".into(), |s| s.to_string()),
+                        "{what}"
+                    );
                 }
                 VariableKind::Boolean { start, .. } => {
-                    let want = start.map_or("-".to_string(), |s| if s { "True" } else { "False" }.into());
+                    let want =
+                        start.map_or("-".to_string(), |s| if s { "True" } else { "False" }.into());
                     assert_eq!(got[5], want, "{what}: {}", v.name);
                 }
                 _ => {}
@@ -148,7 +173,10 @@ fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
         ] {
             for u in list {
                 let deps = u.dependencies.as_ref().map_or("-".to_string(), |ds| {
-                    ds.iter().map(|&i| vr3(i).to_string()).collect::<Vec<_>>().join(" ")
+                    ds.iter()
+                        .map(|&i| vr3(i).to_string())
+                        .collect::<Vec<_>>()
+                        .join(" ")
                 });
                 want.push((tag.to_string(), vr3(u.index).to_string(), deps));
             }
@@ -156,6 +184,80 @@ fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
         assert_eq!(r.structure, want, "{what}");
     }
     // The plant is the one with Model Exchange and state derivatives.
-    assert!(read.iter().any(|r| r.interfaces == "1 1"
-        && r.structure.iter().any(|(t, _, _)| t == "derivative")));
+    assert!(read
+        .iter()
+        .any(|r| r.interfaces == "1 1" && r.structure.iter().any(|(t, _, _)| t == "derivative")));
+}
+
+/// What the FMI 3.0 reader gives back for a description written as FMI
+/// 3.0: the same data, with FMI 3.0's references, the independent
+/// variable first (every index one later), and the interface flags FMI
+/// 3.0 has no word for at their defaults.
+fn as_read_back(d: &ModelDescription) -> ModelDescription {
+    use fmi2::description::{Causality, RealAttributes, ScalarVariable, Variability};
+    let mut e = d.clone();
+    e.fmi_version = "3.0".into();
+    e.number_of_event_indicators = None;
+    if let Some(me) = &mut e.model_exchange {
+        me.can_not_use_memory_management_functions = false;
+    }
+    if let Some(cs) = &mut e.co_simulation {
+        cs.can_not_use_memory_management_functions = false;
+        cs.can_interpolate_inputs = false;
+        cs.can_run_asynchronuously = false;
+    }
+    for v in &mut e.model_variables {
+        v.value_reference = fmi3::refs::to_fmi3(v.kind.base_type(), v.value_reference).unwrap();
+        if let VariableKind::Real {
+            derivative: Some(i),
+            ..
+        } = &mut v.kind
+        {
+            *i += 1;
+        }
+    }
+    e.model_variables.insert(
+        0,
+        ScalarVariable {
+            name: "time".into(),
+            value_reference: fmi3::refs::TIME,
+            description: Some("Simulation time".into()),
+            causality: Causality::Independent,
+            variability: Variability::Continuous,
+            initial: None,
+            can_handle_multiple_set_per_time_instant: None,
+            kind: VariableKind::Real {
+                declared_type: None,
+                attributes: RealAttributes::default(),
+                start: None,
+                derivative: None,
+                reinit: false,
+            },
+        },
+    );
+    let s = &mut e.model_structure;
+    for u in s
+        .outputs
+        .iter_mut()
+        .chain(&mut s.derivatives)
+        .chain(&mut s.initial_unknowns)
+    {
+        u.index += 1;
+        if let Some(deps) = &mut u.dependencies {
+            deps.iter_mut().for_each(|i| *i += 1);
+        }
+    }
+    e
+}
+
+#[test]
+fn every_shipped_fmu_written_as_fmi3_reads_back_to_the_same_data() {
+    for (what, bytes) in shipped_fmus() {
+        let d = description_of(&bytes);
+        let xml = fmi3::description::to_xml(&d).unwrap();
+        let back = fmi3::description::from_xml(&xml).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_eq!(back, as_read_back(&d), "{what}");
+        // And once more: the reader's data writes the same text.
+        assert_eq!(fmi3::description::to_xml(&back).unwrap(), xml, "{what}");
+    }
 }

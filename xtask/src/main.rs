@@ -87,7 +87,8 @@ enum Cmd {
     /// Run one fuzz target (cargo-fuzz, on the nightly toolchain) for a
     /// time: its committed seeds in fuzz/corpus/TARGET, its growing corpus
     /// in target/fuzz-corpus/TARGET, crashes in fuzz/artifacts/TARGET.
-    /// Targets: model_description, ssd, ssp_archive, plant_config,
+    /// Targets: model_description, fmi3_model_description, ssd,
+    /// ssp_archive, plant_config,
     /// converter_config, controller_config, stimulus_config, input_table,
     /// fmu_state, fmu_abi.
     Fuzz {
@@ -332,8 +333,9 @@ fn run() -> Result<ExitCode> {
 }
 
 /// The fuzz targets (fuzz/fuzz_targets/*.rs, fuzz-harness's TARGETS).
-const FUZZ_TARGETS: [&str; 10] = [
+const FUZZ_TARGETS: [&str; 11] = [
     "model_description",
+    "fmi3_model_description",
     "ssd",
     "ssp_archive",
     "plant_config",

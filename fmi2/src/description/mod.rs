@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-mod read;
+pub mod read;
 mod write;
 
 /// Why a description could not be read.

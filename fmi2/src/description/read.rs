@@ -1,11 +1,16 @@
 //! The reader of modelDescription.xml, over the well-formed element tree
 //! of [`crate::xml`]: required attributes, values and enumeration strings
-//! checked, errors with the line and column of their element.
+//! checked, errors with the line and column of their element. The parts
+//! both standards write alike (units, log categories, the default
+//! experiment, a real's attributes, our schedules) are public functions,
+//! which the FMI 3.0 reader in `fmi3` uses too.
 
 use super::*;
 use crate::xml::{parse_tree, Element};
 
-fn read_real_attrs(e: &Element) -> Result<RealAttributes, ReadError> {
+/// A real type's or variable's unit, bounds and nominal value (the same
+/// attributes in both standards).
+pub fn read_real_attrs(e: &Element) -> Result<RealAttributes, ReadError> {
     Ok(RealAttributes {
         quantity: e.string("quantity"),
         unit: e.string("unit"),
@@ -55,6 +60,112 @@ fn read_unknowns(parent: Option<&Element>) -> Result<Vec<Unknown>, ReadError> {
             })
         })
         .collect()
+}
+
+// What both standards' descriptions write alike, for this reader and the
+// FMI 3.0 one (`fmi3::description::from_xml`).
+
+/// `<UnitDefinitions>`, empty when absent.
+pub fn units(root: &Element) -> Result<Vec<Unit>, ReadError> {
+    let mut unit_definitions = Vec::new();
+    if let Some(units) = root.child("UnitDefinitions") {
+        for u in units.children_named("Unit") {
+            let base_unit = u
+                .child("BaseUnit")
+                .map(|b| -> Result<_, ReadError> {
+                    let mut exponents = [0; 8];
+                    for (e, name) in exponents.iter_mut().zip(BASE_NAMES) {
+                        *e = b.parse(name)?.unwrap_or(0);
+                    }
+                    Ok(BaseUnit {
+                        exponents,
+                        factor: b.real("factor")?.unwrap_or(1.0),
+                        offset: b.real("offset")?.unwrap_or(0.0),
+                    })
+                })
+                .transpose()?;
+            let display_units = u
+                .children_named("DisplayUnit")
+                .map(|d| {
+                    // FMI 3.0's inverse display units (display = factor /
+                    // value + offset) have no place in this data.
+                    if d.boolean("inverse", false)? {
+                        return Err(d.err(format!(
+                            "<DisplayUnit name=\"{}\"> is inverse, which is not supported",
+                            d.attr("name").unwrap_or("?")
+                        )));
+                    }
+                    Ok(DisplayUnit {
+                        name: d.required("name")?,
+                        factor: d.real("factor")?.unwrap_or(1.0),
+                        offset: d.real("offset")?.unwrap_or(0.0),
+                    })
+                })
+                .collect::<Result<_, ReadError>>()?;
+            unit_definitions.push(Unit {
+                name: u.required("name")?,
+                base_unit,
+                display_units,
+            });
+        }
+    }
+    Ok(unit_definitions)
+}
+
+/// `<LogCategories>`, empty when absent.
+pub fn log_categories(root: &Element) -> Result<Vec<LogCategory>, ReadError> {
+    Ok(root
+        .child("LogCategories")
+        .map(|c| {
+            c.children_named("Category")
+                .map(|e| {
+                    Ok(LogCategory {
+                        name: e.required("name")?,
+                        description: e.string("description"),
+                    })
+                })
+                .collect::<Result<Vec<_>, ReadError>>()
+        })
+        .transpose()?
+        .unwrap_or_default())
+}
+
+/// `<DefaultExperiment>`.
+pub fn default_experiment(root: &Element) -> Result<Option<DefaultExperiment>, ReadError> {
+    root.child("DefaultExperiment")
+        .map(|d| -> Result<_, ReadError> {
+            Ok(DefaultExperiment {
+                start_time: d.real("startTime")?,
+                stop_time: d.real("stopTime")?,
+                tolerance: d.real("tolerance")?,
+                step_size: d.real("stepSize")?,
+            })
+        })
+        .transpose()
+}
+
+/// The sample schedules inside our annotation element (FMI 2.0's `<Tool
+/// name="dfc">`, FMI 3.0's `<Annotation type="dfc">`).
+pub fn schedules(annotation: &Element) -> Result<Vec<Sampling>, ReadError> {
+    let mut sampling = Vec::new();
+    for e in annotation
+        .children_local("Schedules")
+        .flat_map(|w| w.children_local("Sampling"))
+    {
+        let period = e.real("period")?.unwrap_or(f64::NAN);
+        let offset = e.real("offset")?.unwrap_or(0.0);
+        if !(period > 0.0 && period.is_finite() && offset >= 0.0 && offset.is_finite()) {
+            return Err(ReadError {
+                line: e.line,
+                column: e.column,
+                message: format!(
+                    "Sampling needs period > 0 and offset >= 0 (period {period}, offset {offset})"
+                ),
+            });
+        }
+        sampling.push(Sampling { period, offset });
+    }
+    Ok(sampling)
 }
 
 /// Whether an element of a `<ScalarVariable>` is its type.
@@ -164,40 +275,7 @@ impl ModelDescription {
                 })
             })
             .transpose()?;
-        let mut unit_definitions = Vec::new();
-        if let Some(units) = root.child("UnitDefinitions") {
-            for u in units.children_named("Unit") {
-                let base_unit = u
-                    .child("BaseUnit")
-                    .map(|b| -> Result<_, ReadError> {
-                        let mut exponents = [0; 8];
-                        for (e, name) in exponents.iter_mut().zip(BASE_NAMES) {
-                            *e = b.parse(name)?.unwrap_or(0);
-                        }
-                        Ok(BaseUnit {
-                            exponents,
-                            factor: b.real("factor")?.unwrap_or(1.0),
-                            offset: b.real("offset")?.unwrap_or(0.0),
-                        })
-                    })
-                    .transpose()?;
-                let display_units = u
-                    .children_named("DisplayUnit")
-                    .map(|d| {
-                        Ok(DisplayUnit {
-                            name: d.required("name")?,
-                            factor: d.real("factor")?.unwrap_or(1.0),
-                            offset: d.real("offset")?.unwrap_or(0.0),
-                        })
-                    })
-                    .collect::<Result<_, ReadError>>()?;
-                unit_definitions.push(Unit {
-                    name: u.required("name")?,
-                    base_unit,
-                    display_units,
-                });
-            }
-        }
+        let unit_definitions = units(&root)?;
         let mut type_definitions = Vec::new();
         if let Some(types) = root.child("TypeDefinitions") {
             for t in types.children_named("SimpleType") {
@@ -237,52 +315,13 @@ impl ModelDescription {
                 });
             }
         }
-        let log_categories = root
-            .child("LogCategories")
-            .map(|c| {
-                c.children_named("Category")
-                    .map(|e| {
-                        Ok(LogCategory {
-                            name: e.required("name")?,
-                            description: e.string("description"),
-                        })
-                    })
-                    .collect::<Result<Vec<_>, ReadError>>()
-            })
-            .transpose()?
-            .unwrap_or_default();
-        let default_experiment = root
-            .child("DefaultExperiment")
-            .map(|d| -> Result<_, ReadError> {
-                Ok(DefaultExperiment {
-                    start_time: d.real("startTime")?,
-                    stop_time: d.real("stopTime")?,
-                    tolerance: d.real("tolerance")?,
-                    step_size: d.real("stepSize")?,
-                })
-            })
-            .transpose()?;
+        let log_categories = log_categories(&root)?;
+        let default_experiment = default_experiment(&root)?;
         let mut sampling = Vec::new();
         if let Some(va) = root.child("VendorAnnotations") {
             for tool in va.children_named("Tool") {
-                if tool.attr("name") != Some(ANNOTATION_TOOL) {
-                    continue;
-                }
-                for e in tool
-                    .children_local("Schedules")
-                    .flat_map(|w| w.children_local("Sampling"))
-                {
-                    let period = e.real("period")?.unwrap_or(f64::NAN);
-                    let offset = e.real("offset")?.unwrap_or(0.0);
-                    if !(period > 0.0 && period.is_finite() && offset >= 0.0 && offset.is_finite())
-                    {
-                        return Err(ReadError {
-                            line: e.line,
-                            column: e.column,
-                            message: format!("Sampling needs period > 0 and offset >= 0 (period {period}, offset {offset})"),
-                        });
-                    }
-                    sampling.push(Sampling { period, offset });
+                if tool.attr("name") == Some(ANNOTATION_TOOL) {
+                    sampling.extend(schedules(tool)?);
                 }
             }
         }

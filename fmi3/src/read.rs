@@ -1,0 +1,417 @@
+//! The FMI 3.0 modelDescription.xml read into the description data, over
+//! the same well-formed, bounded element tree as the FMI 2.0 reader
+//! (`fmi2::xml`: linear time, depth and size limits, line and column in
+//! every error).
+//!
+//! What the data holds is read; what it cannot hold yet is refused at the
+//! element, with the reason, never dropped: the FMI 3.0 types beyond
+//! Float64, Int32, Boolean, String and Enumeration, arrays (`<Dimension>`),
+//! clocks and clocked variables (issue 24), structural parameters. Value
+//! references are kept as the file gives them (unique across types in FMI
+//! 3.0, so unique per type as the data asks); the model structure and
+//! `derivative`, which FMI 3.0 writes by value reference, become the
+//! data's 1-based indices. An `<Alias>` becomes a variable of its own with
+//! its original's reference, which is what an alias is in FMI 2.0.
+//! `<ScheduledExecution>` and the Co-Simulation attributes of event mode
+//! and intermediate updates are not kept: a master offered nothing else
+//! than Scheduled Execution finds neither `co_simulation` nor
+//! `model_exchange` and refuses the FMU, as it does any FMU without them.
+
+use std::collections::HashMap;
+
+use fmi2::description::read::{
+    default_experiment, log_categories, read_real_attrs, schedules, units,
+};
+use fmi2::description::{
+    CoSimulation, DependencyKind, ModelDescription, ModelExchange, ModelStructure, ReadError,
+    ScalarVariable, SimpleType, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
+};
+use fmi2::xml::{parse_tree, Element};
+
+/// The FMI 3.0 variable elements this reader refuses, each with why.
+const UNSUPPORTED_TYPES: [&str; 10] = [
+    "Float32", "Int8", "UInt8", "Int16", "UInt16", "UInt32", "Int64", "UInt64", "Binary", "Clock",
+];
+
+fn unsupported(e: &Element, what: &str) -> ReadError {
+    e.err(format!(
+        "<{} name=\"{}\">: {what} is not supported yet",
+        e.name,
+        e.attr("name").unwrap_or("?")
+    ))
+}
+
+/// The elements the FMI 3.0 schema allows once, refused when repeated.
+fn at_most_once(root: &Element) -> Result<(), ReadError> {
+    const ROOT: [&str; 10] = [
+        "ModelExchange",
+        "CoSimulation",
+        "ScheduledExecution",
+        "UnitDefinitions",
+        "TypeDefinitions",
+        "LogCategories",
+        "DefaultExperiment",
+        "ModelVariables",
+        "ModelStructure",
+        "Annotations",
+    ];
+    for name in ROOT {
+        if let Some(second) = root.children_named(name).nth(1) {
+            return Err(second.err(format!(
+                "a second <{name}> in <fmiModelDescription>; the schema allows one"
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn type_definition(t: &Element) -> Result<Option<SimpleType>, ReadError> {
+    let kind = match &*t.name {
+        "Float64Type" => TypeKind::Real(read_real_attrs(t)?),
+        "Int32Type" => TypeKind::Integer {
+            quantity: t.string("quantity"),
+            min: t.parse("min")?,
+            max: t.parse("max")?,
+        },
+        "BooleanType" => TypeKind::Boolean,
+        "StringType" => TypeKind::String,
+        "EnumerationType" => TypeKind::Enumeration {
+            quantity: t.string("quantity"),
+            items: t
+                .children_named("Item")
+                .map(|i| {
+                    Ok((
+                        i.required("name")?,
+                        i.parse("value")?
+                            .ok_or_else(|| i.err("<Item> lacks the required attribute 'value'"))?,
+                        i.string("description"),
+                    ))
+                })
+                .collect::<Result<_, ReadError>>()?,
+        },
+        other if other.ends_with("Type") => {
+            return Err(t.err(format!(
+                "<{other} name=\"{}\">: the type {} is not supported yet",
+                t.attr("name").unwrap_or("?"),
+                other.trim_end_matches("Type")
+            )))
+        }
+        _ => return Ok(None),
+    };
+    Ok(Some(SimpleType {
+        name: t.required("name")?,
+        description: t.string("description"),
+        kind,
+    }))
+}
+
+/// One variable element as the data's variable, with its `derivative`
+/// still a value reference (resolved once every variable is known).
+fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadError> {
+    let name = &*v.name;
+    if UNSUPPORTED_TYPES.contains(&name) {
+        return Err(unsupported(v, &format!("the FMI 3.0 type {name}")));
+    }
+    if !matches!(
+        name,
+        "Float64" | "Int32" | "Boolean" | "String" | "Enumeration"
+    ) {
+        return Ok(None);
+    }
+    if v.child("Dimension").is_some() {
+        return Err(unsupported(v, "an array variable (<Dimension>)"));
+    }
+    if v.attr("clocks").is_some() || v.attr("previous").is_some() {
+        return Err(unsupported(v, "a clocked variable (clocks, previous)"));
+    }
+    if v.attr("causality") == Some("structuralParameter") {
+        return Err(unsupported(v, "a structural parameter"));
+    }
+    let mut derivative = None;
+    let kind = match name {
+        "Float64" => {
+            derivative = v.parse::<u32>("derivative")?;
+            VariableKind::Real {
+                declared_type: v.string("declaredType"),
+                attributes: read_real_attrs(v)?,
+                start: v.real("start")?,
+                derivative: None,
+                reinit: v.boolean("reinit", false)?,
+            }
+        }
+        "Int32" => VariableKind::Integer {
+            declared_type: v.string("declaredType"),
+            quantity: v.string("quantity"),
+            min: v.parse("min")?,
+            max: v.parse("max")?,
+            start: v.parse("start")?,
+        },
+        "Boolean" => VariableKind::Boolean {
+            declared_type: v.string("declaredType"),
+            start: v
+                .attr("start")
+                .map(|_| v.boolean("start", false))
+                .transpose()?,
+        },
+        "String" => {
+            let starts: Vec<&Element> = v.children_named("Start").collect();
+            if starts.len() > 1 {
+                return Err(unsupported(v, "more than one <Start> (an array's)"));
+            }
+            VariableKind::String {
+                declared_type: v.string("declaredType"),
+                start: starts.first().map(|s| s.required("value")).transpose()?,
+            }
+        }
+        _ => VariableKind::Enumeration {
+            declared_type: v.required("declaredType")?,
+            quantity: v.string("quantity"),
+            min: v.parse("min")?,
+            max: v.parse("max")?,
+            start: v.parse("start")?,
+        },
+    };
+    Ok(Some((
+        ScalarVariable {
+            name: v.required("name")?,
+            value_reference: v.parse("valueReference")?.ok_or_else(|| {
+                v.err(format!(
+                    "<{name}> lacks the required attribute 'valueReference'"
+                ))
+            })?,
+            description: v.string("description"),
+            causality: v
+                .enumerated("causality")?
+                .unwrap_or(fmi2::description::Causality::Local),
+            variability: v.enumerated("variability")?.unwrap_or(match name {
+                "Float64" => fmi2::description::Variability::Continuous,
+                _ => fmi2::description::Variability::Discrete,
+            }),
+            initial: v.enumerated("initial")?,
+            can_handle_multiple_set_per_time_instant: v
+                .attr("canHandleMultipleSetPerTimeInstant")
+                .map(|_| v.boolean("canHandleMultipleSetPerTimeInstant", false))
+                .transpose()?,
+            kind,
+        },
+        derivative,
+    )))
+}
+
+/// The 1-based index of the variable with FMI 3.0 reference `vr`.
+fn index_of(
+    at: &Element,
+    by_vr: &HashMap<u32, u32>,
+    vr: u32,
+    what: &str,
+) -> Result<u32, ReadError> {
+    by_vr.get(&vr).copied().ok_or_else(|| {
+        at.err(format!(
+            "{what} names value reference {vr}, which no variable has"
+        ))
+    })
+}
+
+fn unknowns(
+    structure: &Element,
+    tag: &str,
+    by_vr: &HashMap<u32, u32>,
+) -> Result<Vec<Unknown>, ReadError> {
+    structure
+        .children_named(tag)
+        .map(|u| {
+            let vr = u.parse::<u32>("valueReference")?.ok_or_else(|| {
+                u.err(format!(
+                    "<{tag}> lacks the required attribute 'valueReference'"
+                ))
+            })?;
+            let index = index_of(u, by_vr, vr, &format!("<{tag}>"))?;
+            let dependencies = u
+                .attr("dependencies")
+                .map(|text| {
+                    text.split_whitespace()
+                        .map(|t| {
+                            let d = t.parse::<u32>().map_err(|_| {
+                                u.err(format!("'{t}' in dependencies is not a value reference"))
+                            })?;
+                            index_of(u, by_vr, d, &format!("the dependencies of <{tag}> {vr}"))
+                        })
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .transpose()?;
+            let dependencies_kind = u
+                .attr("dependenciesKind")
+                .map(|v| {
+                    v.split_whitespace()
+                        .map(|t| t.parse::<DependencyKind>().map_err(|e| u.err(e)))
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .transpose()?;
+            Ok(Unknown {
+                index,
+                dependencies,
+                dependencies_kind,
+            })
+        })
+        .collect()
+}
+
+/// Reads FMI 3.0 modelDescription.xml text into the description data
+/// (`fmi_version` "3.0", or what the file says within 3.x; the
+/// `instantiationToken` in `guid`).
+pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
+    let root = parse_tree(text)?;
+    if root.name != "fmiModelDescription" {
+        return Err(root.err(format!(
+            "the root element is <{}>, not <fmiModelDescription>",
+            root.name
+        )));
+    }
+    let fmi_version = root.required("fmiVersion")?;
+    if !fmi_version.trim().starts_with("3.") {
+        return Err(root.err(format!(
+            "fmiVersion is \"{fmi_version}\", not an FMI 3.x version"
+        )));
+    }
+    at_most_once(&root)?;
+    let model_exchange = root
+        .child("ModelExchange")
+        .map(|e| -> Result<_, ReadError> {
+            Ok(ModelExchange {
+                model_identifier: e.required("modelIdentifier")?,
+                needs_execution_tool: e.boolean("needsExecutionTool", false)?,
+                completed_integrator_step_not_needed: !e
+                    .boolean("needsCompletedIntegratorStep", false)?,
+                can_be_instantiated_only_once_per_process: e
+                    .boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
+                can_not_use_memory_management_functions: false,
+                can_get_and_set_fmu_state: e.boolean("canGetAndSetFMUState", false)?,
+                can_serialize_fmu_state: e.boolean("canSerializeFMUState", false)?,
+                provides_directional_derivative: e
+                    .boolean("providesDirectionalDerivatives", false)?,
+            })
+        })
+        .transpose()?;
+    let co_simulation = root
+        .child("CoSimulation")
+        .map(|e| -> Result<_, ReadError> {
+            Ok(CoSimulation {
+                model_identifier: e.required("modelIdentifier")?,
+                needs_execution_tool: e.boolean("needsExecutionTool", false)?,
+                can_handle_variable_communication_step_size: e
+                    .boolean("canHandleVariableCommunicationStepSize", false)?,
+                max_output_derivative_order: e.parse("maxOutputDerivativeOrder")?.unwrap_or(0),
+                can_be_instantiated_only_once_per_process: e
+                    .boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
+                can_get_and_set_fmu_state: e.boolean("canGetAndSetFMUState", false)?,
+                can_serialize_fmu_state: e.boolean("canSerializeFMUState", false)?,
+                provides_directional_derivative: e
+                    .boolean("providesDirectionalDerivatives", false)?,
+                ..CoSimulation::default()
+            })
+        })
+        .transpose()?;
+    let mut type_definitions = Vec::new();
+    if let Some(types) = root.child("TypeDefinitions") {
+        for t in &types.children {
+            type_definitions.extend(type_definition(t)?);
+        }
+    }
+    let mut sampling = Vec::new();
+    if let Some(annotations) = root.child("Annotations") {
+        for a in annotations.children_named("Annotation") {
+            if a.attr("type") == Some(ANNOTATION_TOOL) {
+                sampling.extend(schedules(a)?);
+            }
+        }
+    }
+    let vars = root.child("ModelVariables").ok_or_else(|| {
+        root.err("<fmiModelDescription> lacks the required element <ModelVariables>")
+    })?;
+    let limit = fmi2::limits::MAX_VARIABLES;
+    if vars.children.len() > limit {
+        return Err(vars.err(format!(
+            "{} variables is more than the limit of {limit}",
+            vars.children.len()
+        )));
+    }
+    let mut model_variables = Vec::with_capacity(vars.children.len());
+    let mut derivatives = Vec::new();
+    // 1-based index of each value reference's variable (its first: an
+    // alias shares it).
+    let mut by_vr: HashMap<u32, u32> = HashMap::with_capacity(vars.children.len());
+    let mut names: HashMap<u32, String> = HashMap::new();
+    for e in &vars.children {
+        let Some((v, derivative)) = variable(e)? else {
+            continue;
+        };
+        if let Some(first) = names.get(&v.value_reference) {
+            return Err(e.err(format!(
+                "value reference {} is used by both '{first}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
+                v.value_reference, v.name
+            )));
+        }
+        names.insert(v.value_reference, v.name.clone());
+        by_vr.insert(v.value_reference, model_variables.len() as u32 + 1);
+        let aliases: Vec<ScalarVariable> = e
+            .children_named("Alias")
+            .map(|a| -> Result<_, ReadError> {
+                let mut alias = v.clone();
+                alias.name = a.required("name")?;
+                alias.description = a.string("description");
+                if let VariableKind::Real { attributes, .. } = &mut alias.kind {
+                    if let Some(d) = a.string("displayUnit") {
+                        attributes.display_unit = Some(d);
+                    }
+                }
+                Ok(alias)
+            })
+            .collect::<Result<_, _>>()?;
+        if let Some(d) = derivative {
+            derivatives.push((model_variables.len(), d, e));
+        }
+        model_variables.push(v);
+        model_variables.extend(aliases);
+    }
+    for (i, vr, e) in derivatives {
+        let index = index_of(e, &by_vr, vr, "the derivative attribute")?;
+        if let VariableKind::Real { derivative, .. } = &mut model_variables[i].kind {
+            *derivative = Some(index);
+        }
+    }
+    let structure = root.child("ModelStructure").ok_or_else(|| {
+        root.err("<fmiModelDescription> lacks the required element <ModelStructure>")
+    })?;
+    if let Some(c) = structure.child("ClockedState") {
+        return Err(c.err("<ClockedState>: clocked states are not supported yet"));
+    }
+    let model_structure = ModelStructure {
+        outputs: unknowns(structure, "Output", &by_vr)?,
+        derivatives: unknowns(structure, "ContinuousStateDerivative", &by_vr)?,
+        initial_unknowns: unknowns(structure, "InitialUnknown", &by_vr)?,
+    };
+    let event_indicators = structure.children_named("EventIndicator").count() as u32;
+    Ok(ModelDescription {
+        fmi_version: fmi_version.trim().to_string(),
+        model_name: root.required("modelName")?,
+        guid: root.required("instantiationToken")?,
+        description: root.string("description"),
+        author: root.string("author"),
+        version: root.string("version"),
+        copyright: root.string("copyright"),
+        license: root.string("license"),
+        generation_tool: root.string("generationTool"),
+        generation_date_and_time: root.string("generationDateAndTime"),
+        variable_naming_convention: root.string("variableNamingConvention"),
+        number_of_event_indicators: (event_indicators > 0).then_some(event_indicators),
+        model_exchange,
+        co_simulation,
+        unit_definitions: units(&root)?,
+        type_definitions,
+        log_categories: log_categories(&root)?,
+        default_experiment: default_experiment(&root)?,
+        sampling,
+        model_variables,
+        model_structure,
+    })
+}
