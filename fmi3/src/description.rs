@@ -30,11 +30,12 @@
 
 use std::fmt::Write as _;
 
-use fmi2::description::{
-    Causality, ModelDescription, RealAttributes, TypeKind, Unknown, VariableKind,
-    ANNOTATION_NAMESPACE, ANNOTATION_TOOL, BASE_NAMES,
+use fmi2::description::write::{
+    real_attrs, write_default_experiment, write_log_categories, write_schedules, write_units, Attrs,
 };
-use fmi2::xml_write::Attrs;
+use fmi2::description::{
+    Causality, ModelDescription, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
+};
 use thiserror::Error;
 
 use crate::refs;
@@ -114,17 +115,6 @@ fn reference_of(d: &ModelDescription, v: &fmi2::ScalarVariable) -> Result<u32, W
             max: refs::MAX_FMI2,
         }
     })
-}
-
-fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
-    a.opt("quantity", &r.quantity)
-        .opt("unit", &r.unit)
-        .opt("displayUnit", &r.display_unit)
-        .b("relativeQuantity", r.relative_quantity, false)
-        .f("min", r.min)
-        .f("max", r.max)
-        .f("nominal", r.nominal)
-        .b("unbounded", r.unbounded, false)
 }
 
 /// The element list of one model structure section.
@@ -247,31 +237,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             );
         let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
     }
-    if !d.unit_definitions.is_empty() {
-        out.push_str("  <UnitDefinitions>\n");
-        for u in &d.unit_definitions {
-            let _ = writeln!(out, "    <Unit{}>", Attrs::new().s("name", &u.name).0);
-            if let Some(b) = &u.base_unit {
-                let mut a = Attrs::new();
-                for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
-                    a = a.i(name, (e != 0).then_some(e));
-                }
-                a = a
-                    .f("factor", (b.factor != 1.0).then_some(b.factor))
-                    .f("offset", (b.offset != 0.0).then_some(b.offset));
-                let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
-            }
-            for du in &u.display_units {
-                let a = Attrs::new()
-                    .s("name", &du.name)
-                    .f("factor", (du.factor != 1.0).then_some(du.factor))
-                    .f("offset", (du.offset != 0.0).then_some(du.offset));
-                let _ = writeln!(out, "      <DisplayUnit{}/>", a.0);
-            }
-            out.push_str("    </Unit>\n");
-        }
-        out.push_str("  </UnitDefinitions>\n");
-    }
+    write_units(&mut out, &d.unit_definitions);
     if !d.type_definitions.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
         for t in &d.type_definitions {
@@ -311,24 +277,8 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         }
         out.push_str("  </TypeDefinitions>\n");
     }
-    if !d.log_categories.is_empty() {
-        out.push_str("  <LogCategories>\n");
-        for c in &d.log_categories {
-            let a = Attrs::new()
-                .s("name", &c.name)
-                .opt("description", &c.description);
-            let _ = writeln!(out, "    <Category{}/>", a.0);
-        }
-        out.push_str("  </LogCategories>\n");
-    }
-    if let Some(e) = &d.default_experiment {
-        let a = Attrs::new()
-            .f("startTime", e.start_time)
-            .f("stopTime", e.stop_time)
-            .f("tolerance", e.tolerance)
-            .f("stepSize", e.step_size);
-        let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
-    }
+    write_log_categories(&mut out, &d.log_categories);
+    write_default_experiment(&mut out, d.default_experiment.as_ref());
     out.push_str("  <ModelVariables>\n");
     if !has_independent {
         let a = Attrs::new()
@@ -436,17 +386,8 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     if !d.sampling.is_empty() {
         out.push_str("  <Annotations>\n");
         let _ = writeln!(out, "    <Annotation type=\"{ANNOTATION_TOOL}\">");
-        let _ = writeln!(
-            out,
-            "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
-        );
-        for sm in &d.sampling {
-            let a = Attrs::new()
-                .f("period", Some(sm.period))
-                .f("offset", Some(sm.offset));
-            let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
-        }
-        out.push_str("      </dfc:Schedules>\n    </Annotation>\n  </Annotations>\n");
+        write_schedules(&mut out, &d.sampling);
+        out.push_str("    </Annotation>\n  </Annotations>\n");
     }
     out.push_str("</fmiModelDescription>\n");
     Ok(out)

@@ -14,7 +14,7 @@ use std::str::FromStr;
 use thiserror::Error;
 
 pub mod read;
-mod write;
+pub mod write;
 
 /// Why a description could not be read.
 #[derive(Debug, Clone, PartialEq, Error)]

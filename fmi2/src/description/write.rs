@@ -1,13 +1,18 @@
 //! The deterministic writer of modelDescription.xml: the same description
-//! always gives the same text (the GUID is a hash of it).
+//! always gives the same text (the GUID is a hash of it). The parts both
+//! standards write alike are public functions, which the FMI 3.0 writer in
+//! `fmi3` uses too.
 
 use std::fmt::Write as _;
 
 use super::*;
 
-use crate::xml_write::{indices_into, Attrs};
+use crate::xml_write::indices_into;
+pub use crate::xml_write::Attrs;
 
-fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
+/// A real type's or variable's unit, bounds and nominal value (the same
+/// attributes in both standards).
+pub fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
     a.opt("quantity", &r.quantity)
         .opt("unit", &r.unit)
         .opt("displayUnit", &r.display_unit)
@@ -16,6 +21,83 @@ fn real_attrs(a: Attrs, r: &RealAttributes) -> Attrs {
         .f("max", r.max)
         .f("nominal", r.nominal)
         .b("unbounded", r.unbounded, false)
+}
+
+// What both standards' descriptions write alike, for this writer and the
+// FMI 3.0 one (`fmi3::description::to_xml`): the same bytes from both.
+
+/// `<UnitDefinitions>`, nothing when there are no units.
+pub fn write_units(out: &mut String, units: &[Unit]) {
+    if units.is_empty() {
+        return;
+    }
+    out.push_str("  <UnitDefinitions>\n");
+    for u in units {
+        let _ = writeln!(out, "    <Unit{}>", Attrs::new().s("name", &u.name).0);
+        if let Some(b) = &u.base_unit {
+            let mut a = Attrs::new();
+            for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
+                a = a.i(name, (e != 0).then_some(e));
+            }
+            a = a
+                .f("factor", (b.factor != 1.0).then_some(b.factor))
+                .f("offset", (b.offset != 0.0).then_some(b.offset));
+            let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
+        }
+        for d in &u.display_units {
+            let a = Attrs::new()
+                .s("name", &d.name)
+                .f("factor", (d.factor != 1.0).then_some(d.factor))
+                .f("offset", (d.offset != 0.0).then_some(d.offset));
+            let _ = writeln!(out, "      <DisplayUnit{}/>", a.0);
+        }
+        out.push_str("    </Unit>\n");
+    }
+    out.push_str("  </UnitDefinitions>\n");
+}
+
+/// `<LogCategories>`, nothing when there are none.
+pub fn write_log_categories(out: &mut String, categories: &[LogCategory]) {
+    if categories.is_empty() {
+        return;
+    }
+    out.push_str("  <LogCategories>\n");
+    for c in categories {
+        let a = Attrs::new()
+            .s("name", &c.name)
+            .opt("description", &c.description);
+        let _ = writeln!(out, "    <Category{}/>", a.0);
+    }
+    out.push_str("  </LogCategories>\n");
+}
+
+/// `<DefaultExperiment>`, when there is one.
+pub fn write_default_experiment(out: &mut String, d: Option<&DefaultExperiment>) {
+    if let Some(d) = d {
+        let a = Attrs::new()
+            .f("startTime", d.start_time)
+            .f("stopTime", d.stop_time)
+            .f("tolerance", d.tolerance)
+            .f("stepSize", d.step_size);
+        let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
+    }
+}
+
+/// Our schedules, the one element inside the standard's annotation
+/// element (FMI 2.0's `<Tool name="dfc">`, FMI 3.0's `<Annotation
+/// type="dfc">`), at the depth both put it.
+pub fn write_schedules(out: &mut String, sampling: &[Sampling]) {
+    let _ = writeln!(
+        out,
+        "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
+    );
+    for sm in sampling {
+        let a = Attrs::new()
+            .f("period", Some(sm.period))
+            .f("offset", Some(sm.offset));
+        let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
+    }
+    out.push_str("      </dfc:Schedules>\n");
 }
 
 fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
@@ -129,31 +211,7 @@ impl ModelDescription {
                 );
             let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
         }
-        if !self.unit_definitions.is_empty() {
-            out.push_str("  <UnitDefinitions>\n");
-            for u in &self.unit_definitions {
-                let _ = writeln!(out, "    <Unit{}>", Attrs::new().s("name", &u.name).0);
-                if let Some(b) = &u.base_unit {
-                    let mut a = Attrs::new();
-                    for (name, e) in BASE_NAMES.iter().zip(b.exponents) {
-                        a = a.i(name, (e != 0).then_some(e));
-                    }
-                    a = a
-                        .f("factor", (b.factor != 1.0).then_some(b.factor))
-                        .f("offset", (b.offset != 0.0).then_some(b.offset));
-                    let _ = writeln!(out, "      <BaseUnit{}/>", a.0);
-                }
-                for d in &u.display_units {
-                    let a = Attrs::new()
-                        .s("name", &d.name)
-                        .f("factor", (d.factor != 1.0).then_some(d.factor))
-                        .f("offset", (d.offset != 0.0).then_some(d.offset));
-                    let _ = writeln!(out, "      <DisplayUnit{}/>", a.0);
-                }
-                out.push_str("    </Unit>\n");
-            }
-            out.push_str("  </UnitDefinitions>\n");
-        }
+        write_units(&mut out, &self.unit_definitions);
         if !self.type_definitions.is_empty() {
             out.push_str("  <TypeDefinitions>\n");
             for t in &self.type_definitions {
@@ -198,44 +256,15 @@ impl ModelDescription {
             }
             out.push_str("  </TypeDefinitions>\n");
         }
-        if !self.log_categories.is_empty() {
-            out.push_str("  <LogCategories>\n");
-            for c in &self.log_categories {
-                let _ = writeln!(
-                    out,
-                    "    <Category{}/>",
-                    Attrs::new()
-                        .s("name", &c.name)
-                        .opt("description", &c.description)
-                        .0
-                );
-            }
-            out.push_str("  </LogCategories>\n");
-        }
-        if let Some(d) = &self.default_experiment {
-            let a = Attrs::new()
-                .f("startTime", d.start_time)
-                .f("stopTime", d.stop_time)
-                .f("tolerance", d.tolerance)
-                .f("stepSize", d.step_size);
-            let _ = writeln!(out, "  <DefaultExperiment{}/>", a.0);
-        }
+        write_log_categories(&mut out, &self.log_categories);
+        write_default_experiment(&mut out, self.default_experiment.as_ref());
         if !self.sampling.is_empty() {
             out.push_str("  <VendorAnnotations>\n");
             // The schema allows one element inside <Tool>: a wrapper in
             // our namespace holds the schedules.
             let _ = writeln!(out, "    <Tool name=\"{ANNOTATION_TOOL}\">");
-            let _ = writeln!(
-                out,
-                "      <dfc:Schedules xmlns:dfc=\"{ANNOTATION_NAMESPACE}\">"
-            );
-            for sm in &self.sampling {
-                let a = Attrs::new()
-                    .f("period", Some(sm.period))
-                    .f("offset", Some(sm.offset));
-                let _ = writeln!(out, "        <dfc:Sampling{}/>", a.0);
-            }
-            out.push_str("      </dfc:Schedules>\n    </Tool>\n  </VendorAnnotations>\n");
+            write_schedules(&mut out, &self.sampling);
+            out.push_str("    </Tool>\n  </VendorAnnotations>\n");
         }
         out.push_str("  <ModelVariables>\n");
         for (i, v) in self.model_variables.iter().enumerate() {
