@@ -20,11 +20,11 @@
 use std::collections::HashMap;
 
 use fmi2::description::read::{
-    default_experiment, log_categories, read_real_attrs, schedules, units,
+    default_experiment, log_categories, schedules, type_kind, units, variable_kind,
 };
 use fmi2::description::{
     CoSimulation, DependencyKind, ModelDescription, ModelExchange, ModelStructure, ReadError,
-    ScalarVariable, SimpleType, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
+    ScalarVariable, SimpleType, Unknown, VariableKind, ANNOTATION_TOOL,
 };
 use fmi2::xml::{parse_tree, Element};
 
@@ -65,38 +65,31 @@ fn at_most_once(root: &Element) -> Result<(), ReadError> {
     Ok(())
 }
 
+/// The FMI 2.0 name of an FMI 3.0 type, as the shared readers take it.
+fn fmi2_name(fmi3: &str) -> Option<&'static str> {
+    Some(match fmi3 {
+        "Float64" => "Real",
+        "Int32" => "Integer",
+        "Boolean" => "Boolean",
+        "String" => "String",
+        "Enumeration" => "Enumeration",
+        _ => return None,
+    })
+}
+
 fn type_definition(t: &Element) -> Result<Option<SimpleType>, ReadError> {
-    let kind = match &*t.name {
-        "Float64Type" => TypeKind::Real(read_real_attrs(t)?),
-        "Int32Type" => TypeKind::Integer {
-            quantity: t.string("quantity"),
-            min: t.parse("min")?,
-            max: t.parse("max")?,
-        },
-        "BooleanType" => TypeKind::Boolean,
-        "StringType" => TypeKind::String,
-        "EnumerationType" => TypeKind::Enumeration {
-            quantity: t.string("quantity"),
-            items: t
-                .children_named("Item")
-                .map(|i| {
-                    Ok((
-                        i.required("name")?,
-                        i.parse("value")?
-                            .ok_or_else(|| i.err("<Item> lacks the required attribute 'value'"))?,
-                        i.string("description"),
-                    ))
-                })
-                .collect::<Result<_, ReadError>>()?,
-        },
-        other if other.ends_with("Type") => {
-            return Err(t.err(format!(
-                "<{other} name=\"{}\">: the type {} is not supported yet",
-                t.attr("name").unwrap_or("?"),
-                other.trim_end_matches("Type")
-            )))
-        }
-        _ => return Ok(None),
+    let Some(base) = t.name.strip_suffix("Type") else {
+        return Ok(None);
+    };
+    let Some(kind) = fmi2_name(base) else {
+        return Err(t.err(format!(
+            "<{} name=\"{}\">: the type {base} is not supported yet",
+            t.name,
+            t.attr("name").unwrap_or("?")
+        )));
+    };
+    let Some(kind) = type_kind(t, kind)? else {
+        return Ok(None);
     };
     Ok(Some(SimpleType {
         name: t.required("name")?,
@@ -127,50 +120,25 @@ fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadEr
     if v.attr("causality") == Some("structuralParameter") {
         return Err(unsupported(v, "a structural parameter"));
     }
+    let Some(fmi2_kind) = fmi2_name(name) else {
+        return Ok(None);
+    };
+    let mut kind = variable_kind(v, fmi2_kind)?;
+    // Two things FMI 3.0 writes its own way: a derivative names its state
+    // by value reference (resolved once every variable is known), and a
+    // String's start is a <Start> child.
     let mut derivative = None;
-    let kind = match name {
-        "Float64" => {
-            derivative = v.parse::<u32>("derivative")?;
-            VariableKind::Real {
-                declared_type: v.string("declaredType"),
-                attributes: read_real_attrs(v)?,
-                start: v.real("start")?,
-                derivative: None,
-                reinit: v.boolean("reinit", false)?,
-            }
-        }
-        "Int32" => VariableKind::Integer {
-            declared_type: v.string("declaredType"),
-            quantity: v.string("quantity"),
-            min: v.parse("min")?,
-            max: v.parse("max")?,
-            start: v.parse("start")?,
-        },
-        "Boolean" => VariableKind::Boolean {
-            declared_type: v.string("declaredType"),
-            start: v
-                .attr("start")
-                .map(|_| v.boolean("start", false))
-                .transpose()?,
-        },
-        "String" => {
+    match &mut kind {
+        VariableKind::Real { derivative: d, .. } => derivative = d.take(),
+        VariableKind::String { start, .. } => {
             let starts: Vec<&Element> = v.children_named("Start").collect();
             if starts.len() > 1 {
                 return Err(unsupported(v, "more than one <Start> (an array's)"));
             }
-            VariableKind::String {
-                declared_type: v.string("declaredType"),
-                start: starts.first().map(|s| s.required("value")).transpose()?,
-            }
+            *start = starts.first().map(|s| s.required("value")).transpose()?;
         }
-        _ => VariableKind::Enumeration {
-            declared_type: v.required("declaredType")?,
-            quantity: v.string("quantity"),
-            min: v.parse("min")?,
-            max: v.parse("max")?,
-            start: v.parse("start")?,
-        },
-    };
+        _ => {}
+    }
     Ok(Some((
         ScalarVariable {
             name: v.required("name")?,

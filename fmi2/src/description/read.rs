@@ -168,6 +168,80 @@ pub fn schedules(annotation: &Element) -> Result<Vec<Sampling>, ReadError> {
     Ok(sampling)
 }
 
+/// A type definition's kind from its element `e`, by the FMI 2.0 name of
+/// its type (`Real`, `Integer`, `Boolean`, `String`, `Enumeration`; the
+/// FMI 3.0 reader maps its own names onto these); `None` for any other.
+pub fn type_kind(e: &Element, kind: &str) -> Result<Option<TypeKind>, ReadError> {
+    Ok(Some(match kind {
+        "Real" => TypeKind::Real(read_real_attrs(e)?),
+        "Integer" => TypeKind::Integer {
+            quantity: e.string("quantity"),
+            min: e.parse("min")?,
+            max: e.parse("max")?,
+        },
+        "Boolean" => TypeKind::Boolean,
+        "String" => TypeKind::String,
+        "Enumeration" => TypeKind::Enumeration {
+            quantity: e.string("quantity"),
+            items: e
+                .children_named("Item")
+                .map(|i| {
+                    Ok((
+                        i.required("name")?,
+                        i.parse("value")?
+                            .ok_or_else(|| i.err("<Item> lacks 'value'"))?,
+                        i.string("description"),
+                    ))
+                })
+                .collect::<Result<_, ReadError>>()?,
+        },
+        _ => return Ok(None),
+    }))
+}
+
+/// A variable's type-specific part from the element `e` holding its
+/// attributes, by the FMI 2.0 name of its type (anything else is an
+/// Enumeration). `derivative` is read as it is written (an index in FMI
+/// 2.0; the FMI 3.0 reader resolves its value reference itself), and a
+/// String's start is its `start` attribute (FMI 3.0 has a `<Start>` child,
+/// which its reader puts in).
+pub fn variable_kind(e: &Element, kind: &str) -> Result<VariableKind, ReadError> {
+    Ok(match kind {
+        "Real" => VariableKind::Real {
+            declared_type: e.string("declaredType"),
+            attributes: read_real_attrs(e)?,
+            start: e.real("start")?,
+            derivative: e.parse("derivative")?,
+            reinit: e.boolean("reinit", false)?,
+        },
+        "Integer" => VariableKind::Integer {
+            declared_type: e.string("declaredType"),
+            quantity: e.string("quantity"),
+            min: e.parse("min")?,
+            max: e.parse("max")?,
+            start: e.parse("start")?,
+        },
+        "Boolean" => VariableKind::Boolean {
+            declared_type: e.string("declaredType"),
+            start: e
+                .attr("start")
+                .map(|_| e.boolean("start", false))
+                .transpose()?,
+        },
+        "String" => VariableKind::String {
+            declared_type: e.string("declaredType"),
+            start: e.string("start"),
+        },
+        _ => VariableKind::Enumeration {
+            declared_type: e.required("declaredType")?,
+            quantity: e.string("quantity"),
+            min: e.parse("min")?,
+            max: e.parse("max")?,
+            start: e.parse("start")?,
+        },
+    })
+}
+
 /// Whether an element of a `<ScalarVariable>` is its type.
 fn is_type_element(name: &str) -> bool {
     matches!(
@@ -283,31 +357,8 @@ impl ModelDescription {
                     .children
                     .first()
                     .ok_or_else(|| t.err("<SimpleType> has no type element"))?;
-                let kind = match &*inner.name {
-                    "Real" => TypeKind::Real(read_real_attrs(inner)?),
-                    "Integer" => TypeKind::Integer {
-                        quantity: inner.string("quantity"),
-                        min: inner.parse("min")?,
-                        max: inner.parse("max")?,
-                    },
-                    "Boolean" => TypeKind::Boolean,
-                    "String" => TypeKind::String,
-                    "Enumeration" => TypeKind::Enumeration {
-                        quantity: inner.string("quantity"),
-                        items: inner
-                            .children_named("Item")
-                            .map(|i| {
-                                Ok((
-                                    i.required("name")?,
-                                    i.parse("value")?
-                                        .ok_or_else(|| i.err("<Item> lacks 'value'"))?,
-                                    i.string("description"),
-                                ))
-                            })
-                            .collect::<Result<_, ReadError>>()?,
-                    },
-                    other => return Err(inner.err(format!("unknown type element <{other}>"))),
-                };
+                let kind = type_kind(inner, &inner.name)?
+                    .ok_or_else(|| inner.err(format!("unknown type element <{}>", inner.name)))?;
                 type_definitions.push(SimpleType {
                     name: t.required("name")?,
                     description: t.string("description"),
@@ -358,40 +409,7 @@ impl ModelDescription {
                         inner.name
                     )));
                 }
-                let kind = match &*inner.name {
-                    "Real" => VariableKind::Real {
-                        declared_type: inner.string("declaredType"),
-                        attributes: read_real_attrs(inner)?,
-                        start: inner.real("start")?,
-                        derivative: inner.parse("derivative")?,
-                        reinit: inner.boolean("reinit", false)?,
-                    },
-                    "Integer" => VariableKind::Integer {
-                        declared_type: inner.string("declaredType"),
-                        quantity: inner.string("quantity"),
-                        min: inner.parse("min")?,
-                        max: inner.parse("max")?,
-                        start: inner.parse("start")?,
-                    },
-                    "Boolean" => VariableKind::Boolean {
-                        declared_type: inner.string("declaredType"),
-                        start: inner
-                            .attr("start")
-                            .map(|_| inner.boolean("start", false))
-                            .transpose()?,
-                    },
-                    "String" => VariableKind::String {
-                        declared_type: inner.string("declaredType"),
-                        start: inner.string("start"),
-                    },
-                    _ => VariableKind::Enumeration {
-                        declared_type: inner.required("declaredType")?,
-                        quantity: inner.string("quantity"),
-                        min: inner.parse("min")?,
-                        max: inner.parse("max")?,
-                        start: inner.parse("start")?,
-                    },
-                };
+                let kind = variable_kind(inner, &inner.name)?;
                 model_variables.push(ScalarVariable {
                     name: v.required("name")?,
                     value_reference: v.parse("valueReference")?.ok_or_else(|| {
