@@ -117,6 +117,32 @@ fn reference_of(d: &ModelDescription, v: &fmi2::ScalarVariable) -> Result<u32, W
     })
 }
 
+/// The attributes FMI 3.0's interface elements share, in its spelling.
+fn interface_attrs(
+    model_identifier: &str,
+    needs_execution_tool: bool,
+    only_once_per_process: bool,
+    get_and_set_state: bool,
+    serialize_state: bool,
+    directional_derivatives: bool,
+) -> Attrs {
+    Attrs::new()
+        .s("modelIdentifier", model_identifier)
+        .b("needsExecutionTool", needs_execution_tool, false)
+        .b(
+            "canBeInstantiatedOnlyOncePerProcess",
+            only_once_per_process,
+            false,
+        )
+        .b("canGetAndSetFMUState", get_and_set_state, false)
+        .b("canSerializeFMUState", serialize_state, false)
+        .b(
+            "providesDirectionalDerivatives",
+            directional_derivatives,
+            false,
+        )
+}
+
 /// The element list of one model structure section.
 fn write_unknowns(
     out: &mut String,
@@ -188,53 +214,39 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         .opt("variableNamingConvention", &d.variable_naming_convention);
     let _ = writeln!(out, "<fmiModelDescription{}>", top.0);
     if let Some(me) = &d.model_exchange {
-        let a = Attrs::new()
-            .s("modelIdentifier", &me.model_identifier)
-            .b("needsExecutionTool", me.needs_execution_tool, false)
-            .b(
-                "canBeInstantiatedOnlyOncePerProcess",
-                me.can_be_instantiated_only_once_per_process,
-                false,
-            )
-            .b("canGetAndSetFMUState", me.can_get_and_set_fmu_state, false)
-            .b("canSerializeFMUState", me.can_serialize_fmu_state, false)
-            .b(
-                "providesDirectionalDerivatives",
-                me.provides_directional_derivative,
-                false,
-            )
-            .b(
-                "needsCompletedIntegratorStep",
-                !me.completed_integrator_step_not_needed,
-                false,
-            );
+        let a = interface_attrs(
+            &me.model_identifier,
+            me.needs_execution_tool,
+            me.can_be_instantiated_only_once_per_process,
+            me.can_get_and_set_fmu_state,
+            me.can_serialize_fmu_state,
+            me.provides_directional_derivative,
+        )
+        .b(
+            "needsCompletedIntegratorStep",
+            !me.completed_integrator_step_not_needed,
+            false,
+        );
         let _ = writeln!(out, "  <ModelExchange{}/>", a.0);
     }
     if let Some(cs) = &d.co_simulation {
-        let a = Attrs::new()
-            .s("modelIdentifier", &cs.model_identifier)
-            .b("needsExecutionTool", cs.needs_execution_tool, false)
-            .b(
-                "canBeInstantiatedOnlyOncePerProcess",
-                cs.can_be_instantiated_only_once_per_process,
-                false,
-            )
-            .b("canGetAndSetFMUState", cs.can_get_and_set_fmu_state, false)
-            .b("canSerializeFMUState", cs.can_serialize_fmu_state, false)
-            .b(
-                "providesDirectionalDerivatives",
-                cs.provides_directional_derivative,
-                false,
-            )
-            .b(
-                "canHandleVariableCommunicationStepSize",
-                cs.can_handle_variable_communication_step_size,
-                false,
-            )
-            .i(
-                "maxOutputDerivativeOrder",
-                (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
-            );
+        let a = interface_attrs(
+            &cs.model_identifier,
+            cs.needs_execution_tool,
+            cs.can_be_instantiated_only_once_per_process,
+            cs.can_get_and_set_fmu_state,
+            cs.can_serialize_fmu_state,
+            cs.provides_directional_derivative,
+        )
+        .b(
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+            false,
+        )
+        .i(
+            "maxOutputDerivativeOrder",
+            (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
+        );
         let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
     }
     write_units(&mut out, &d.unit_definitions);
