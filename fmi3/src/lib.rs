@@ -50,10 +50,18 @@
 //!   cannot hold yet (other numeric types, arrays, clocks) is refused at
 //!   its element.
 //!
-//! No `unsafe` here: the C interface of FMI 3.0 comes with its export layer.
+//! - [`types`] and [`functions`]: the C types and function-pointer types
+//!   of FMI 3.0 under their official names, and the function names by
+//!   interface type, for the export and import layers; C's `bool` is a
+//!   byte, so a stray value is never undefined behaviour.
+//!
+//! No `unsafe` code here: declaring the C types needs none; the layers
+//! that call through them carry their own.
 
 #![forbid(unsafe_code)]
 
 pub mod description;
+pub mod functions;
 mod read;
 pub mod refs;
+pub mod types;
