@@ -10,7 +10,7 @@
 use std::io::Read;
 
 use fmi2::description::{BaseType, ModelDescription, VariableKind};
-use integration_tests::{run_python, scratch, shipped_fmus};
+use integration_tests::{dfc, fmu_dir, run_python, scratch, shipped_fmus, write_zip};
 
 /// What fmpy read from one file: its problems, token, interfaces,
 /// variables and model structure, as the helper prints them.
@@ -260,4 +260,42 @@ fn every_shipped_fmu_written_as_fmi3_reads_back_to_the_same_data() {
         // And once more: the reader's data writes the same text.
         assert_eq!(fmi3::description::to_xml(&back).unwrap(), xml, "{what}");
     }
+}
+
+#[test]
+fn dfc_reads_and_checks_an_fmi3_fmu_and_refuses_to_run_it_by_name() {
+    let dir = scratch("fmi3-dfc");
+    let d = description_of(&std::fs::read(fmu_dir().join("Aircraft.fmu")).unwrap());
+    let fmu = dir.join("Aircraft3.fmu");
+    write_zip(
+        &fmu,
+        &[(
+            "modelDescription.xml",
+            fmi3::description::to_xml(&d).unwrap().into_bytes(),
+        )],
+    );
+    let path = fmu.to_str().unwrap();
+    let (ok, out, err) = dfc(&["info", "--check", path]);
+    assert!(ok, "{err}");
+    assert_eq!(out, format!("{path}: 0 errors, 0 warnings\n"));
+    let (ok, _, err) = dfc(&["simulate", path, "--stop", "0.1"]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        format!("error: component 'Aircraft3': {path}: an FMI 3.0 FMU (Aircraft); this master reads FMI 3.0 descriptions (dfc info --check) but runs FMI 2.0 FMUs only so far\n")
+    );
+    // What the data cannot hold yet is refused at its element.
+    let xml = fmi3::description::to_xml(&d).unwrap().replace(
+        "<ModelVariables>\n",
+        "<ModelVariables>\n    <Float32 name=\"f\" valueReference=\"99\"/>\n",
+    );
+    let line = xml.lines().position(|l| l.contains("<Float32")).unwrap() + 1;
+    let bad = dir.join("Float32.fmu");
+    write_zip(&bad, &[("modelDescription.xml", xml.into_bytes())]);
+    let (ok, _, err) = dfc(&["info", "--check", bad.to_str().unwrap()]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        format!("error: {}: modelDescription.xml, line {line}, column 5: <Float32 name=\"f\">: the FMI 3.0 type Float32 is not supported yet\n", bad.display())
+    );
 }

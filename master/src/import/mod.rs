@@ -52,6 +52,15 @@ pub enum ImportError {
         /// Where and what.
         source: ReadError,
     },
+    /// An FMI 3.0 FMU: its description is read (and `inspect` checks it),
+    /// but this master does not run FMI 3.0 binaries yet.
+    #[error("{file}: an FMI 3.0 FMU ({model}); this master reads FMI 3.0 descriptions (dfc info --check) but runs FMI 2.0 FMUs only so far")]
+    Fmi3NotYet {
+        /// The FMU file.
+        file: String,
+        /// Its model name.
+        model: String,
+    },
     /// The FMU does not support Co-Simulation.
     #[error("{file}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")]
     ModelExchangeOnly {
@@ -379,15 +388,42 @@ fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription, Vec<String>), Impo
                 fmi2::limits::bytes(limit)
             ),
         })?;
-    let description = ModelDescription::from_xml(&xml).map_err(|source| ImportError::Xml {
+    let description = read_description(&xml).map_err(|source| ImportError::Xml {
         file: file.clone(),
         source,
     })?;
     Ok((dir, description, platforms))
 }
 
-/// The description of an FMU as it stands, with every FMI 2.0 rule it
-/// breaks ([`fmi2::check`]); nothing is loaded. For `dfc info --check`.
+/// The `fmiVersion` of the root start tag, looked up without parsing the
+/// document: it only chooses the reader, which then checks everything.
+fn version_of(text: &str) -> Option<&str> {
+    let root = text.find("<fmiModelDescription")?;
+    let tag = &text[root..];
+    let tag = &tag[..tag.find('>')?];
+    let at = tag.find("fmiVersion")? + "fmiVersion".len();
+    let rest = tag[at..].trim_start().strip_prefix('=')?.trim_start();
+    let quote = rest.chars().next().filter(|q| *q == '"' || *q == '\'')?;
+    let value = &rest[1..];
+    Some(&value[..value.find(quote)?])
+}
+
+/// A modelDescription.xml by the reader of its standard: FMI 3.x by
+/// `fmi3`'s, anything else by `fmi2`'s (which refuses a version it does
+/// not know, with its place).
+pub fn read_description(text: &str) -> Result<ModelDescription, ReadError> {
+    if version_of(text).is_some_and(|v| v.trim().starts_with("3.")) {
+        fmi3::description::from_xml(text)
+    } else {
+        ModelDescription::from_xml(text)
+    }
+}
+
+/// The description of an FMU as it stands, with every rule it breaks
+/// ([`fmi2::check`], whose rules on names, causality, variability, start
+/// values, units and the model structure FMI 3.0 shares); nothing is
+/// loaded. FMI 3.0 descriptions are read by `fmi3`'s reader. For `dfc
+/// info --check`.
 pub fn inspect(path: &Path) -> Result<(ModelDescription, Vec<Problem>), ImportError> {
     let (_dir, d, _) = unpack(path)?;
     let problems = fmi2::check::check(&d);
@@ -401,6 +437,12 @@ impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
         let (mut dir, description, platforms) = unpack(path)?;
+        if description.fmi_version.starts_with("3.") {
+            return Err(ImportError::Fmi3NotYet {
+                file,
+                model: description.model_name,
+            });
+        }
         // One cache entry opened twice in a process is one loaded binary:
         // what the standard asks every FMU to support, but not one that
         // says it can be instantiated only once per process. That one gets
@@ -684,3 +726,31 @@ pub fn uri_of_path_text(text: &str, windows: bool) -> String {
 
 /// How long an asynchronous step (fmi2Pending) is waited for.
 pub const ASYNC_STEP_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(60);
+
+#[cfg(test)]
+mod version_tests {
+    use super::version_of;
+
+    #[test]
+    fn the_version_is_the_root_tags_whatever_the_quotes_and_spaces() {
+        let doc =
+            |root: &str| format!("<?xml version=\"1.0\"?>\n<!-- x -->\n{root}<ModelVariables/>");
+        assert_eq!(
+            version_of(&doc("<fmiModelDescription fmiVersion=\"3.0\" x=\"y\">")),
+            Some("3.0")
+        );
+        assert_eq!(
+            version_of(&doc("<fmiModelDescription a='1' fmiVersion = '2.0'>")),
+            Some("2.0")
+        );
+        assert_eq!(
+            version_of(&doc("<fmiModelDescription modelName=\"m\">")),
+            None
+        );
+        assert_eq!(
+            version_of(&doc("<fmiModelDescription fmiVersion=\"3.0>")),
+            None
+        );
+        assert_eq!(version_of("no root"), None);
+    }
+}
