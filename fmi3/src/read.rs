@@ -3,8 +3,11 @@
 //! (`fmi2::xml`: linear time, depth and size limits, line and column in
 //! every error).
 //!
-//! What the data holds is read; what it cannot hold yet is refused at the
-//! element, with the reason, never dropped: the FMI 3.0 types beyond
+//! What the data holds is read; a variable or model structure element
+//! FMI 3.0 does not have is refused (a misspelling must not drop a
+//! variable), as is a description without exactly one independent
+//! variable; what the data cannot hold yet is refused at the element, with
+//! the reason, never dropped: the FMI 3.0 types beyond
 //! Float64, Int32, Boolean, String and Enumeration, arrays (`<Dimension>`),
 //! clocks and clocked variables (issue 24), structural parameters. Value
 //! references are kept as the file gives them (unique across types in FMI
@@ -100,16 +103,10 @@ fn type_definition(t: &Element) -> Result<Option<SimpleType>, ReadError> {
 
 /// One variable element as the data's variable, with its `derivative`
 /// still a value reference (resolved once every variable is known).
-fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadError> {
+fn variable(v: &Element) -> Result<(ScalarVariable, Option<u32>), ReadError> {
     let name = &*v.name;
     if UNSUPPORTED_TYPES.contains(&name) {
         return Err(unsupported(v, &format!("the FMI 3.0 type {name}")));
-    }
-    if !matches!(
-        name,
-        "Float64" | "Int32" | "Boolean" | "String" | "Enumeration"
-    ) {
-        return Ok(None);
     }
     if v.child("Dimension").is_some() {
         return Err(unsupported(v, "an array variable (<Dimension>)"));
@@ -121,7 +118,11 @@ fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadEr
         return Err(unsupported(v, "a structural parameter"));
     }
     let Some(fmi2_kind) = fmi2_name(name) else {
-        return Ok(None);
+        // Every element FMI 3.0 allows here is a variable: a misspelt one
+        // would otherwise drop a variable silently.
+        return Err(v.err(format!(
+            "<{name}> is not an FMI 3.0 variable element (Float32, Float64, Int8 .. UInt64, Boolean, String, Binary, Clock, Enumeration)"
+        )));
     };
     let mut kind = variable_kind(v, fmi2_kind)?;
     // Two things FMI 3.0 writes its own way: a derivative names its state
@@ -139,7 +140,7 @@ fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadEr
         }
         _ => {}
     }
-    Ok(Some((
+    Ok((
         ScalarVariable {
             name: v.required("name")?,
             value_reference: v.parse("valueReference")?.ok_or_else(|| {
@@ -163,7 +164,7 @@ fn variable(v: &Element) -> Result<Option<(ScalarVariable, Option<u32>)>, ReadEr
             kind,
         },
         derivative,
-    )))
+    ))
 }
 
 /// The 1-based index of the variable with FMI 3.0 reference `vr`.
@@ -310,9 +311,7 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     let mut by_vr: HashMap<u32, u32> = HashMap::with_capacity(vars.children.len());
     let mut names: HashMap<u32, String> = HashMap::new();
     for e in &vars.children {
-        let Some((v, derivative)) = variable(e)? else {
-            continue;
-        };
+        let (v, derivative) = variable(e)?;
         if let Some(first) = names.get(&v.value_reference) {
             return Err(e.err(format!(
                 "value reference {} is used by both '{first}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
@@ -341,6 +340,15 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         model_variables.push(v);
         model_variables.extend(aliases);
     }
+    let independent = model_variables
+        .iter()
+        .filter(|v| v.causality == fmi2::description::Causality::Independent)
+        .count();
+    if independent != 1 {
+        return Err(vars.err(format!(
+            "FMI 3.0 needs exactly one variable of causality independent; this description has {independent}"
+        )));
+    }
     for (i, vr, e) in derivatives {
         let index = index_of(e, &by_vr, vr, "the derivative attribute")?;
         if let VariableKind::Real { derivative, .. } = &mut model_variables[i].kind {
@@ -352,6 +360,24 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     })?;
     if let Some(c) = structure.child("ClockedState") {
         return Err(c.err("<ClockedState>: clocked states are not supported yet"));
+    }
+    const STRUCTURE: [&str; 5] = [
+        "Output",
+        "ContinuousStateDerivative",
+        "ClockedState",
+        "InitialUnknown",
+        "EventIndicator",
+    ];
+    if let Some(other) = structure
+        .children
+        .iter()
+        .find(|c| !STRUCTURE.contains(&&*c.name))
+    {
+        return Err(other.err(format!(
+            "<{}> is not an element of FMI 3.0's <ModelStructure> ({})",
+            other.name,
+            STRUCTURE.join(", ")
+        )));
     }
     let model_structure = ModelStructure {
         outputs: unknowns(structure, "Output", &by_vr)?,

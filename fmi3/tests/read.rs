@@ -161,3 +161,36 @@ fn references_are_one_space_and_the_structure_must_name_real_ones() {
         "fmiVersion is \"2.0\", not an FMI 3.x version"
     );
 }
+
+#[test]
+fn an_element_fmi3_lacks_and_a_missing_independent_variable_are_refused() {
+    // A misspelt variable element must not drop the variable.
+    assert_eq!(
+        refused(
+            &format!(
+                r#"{TIME}
+<Float62 name="x" valueReference="1"/>"#
+            ),
+            ""
+        ),
+        "6:1: <Float62> is not an FMI 3.0 variable element (Float32, Float64, Int8 .. UInt64, Boolean, String, Binary, Clock, Enumeration)"
+    );
+    assert_eq!(
+        refused(r#"<Float64 name="x" valueReference="1"/>"#, ""),
+        "4:1: FMI 3.0 needs exactly one variable of causality independent; this description has 0"
+    );
+    assert_eq!(
+        refused(
+            &format!(
+                r#"{TIME}
+<Float64 name="t2" valueReference="1" causality="independent"/>"#
+            ),
+            ""
+        ),
+        "4:1: FMI 3.0 needs exactly one variable of causality independent; this description has 2"
+    );
+    assert_eq!(
+        refused(TIME, r#"<Outputs/>"#),
+        "7:17: <Outputs> is not an element of FMI 3.0's <ModelStructure> (Output, ContinuousStateDerivative, ClockedState, InitialUnknown, EventIndicator)"
+    );
+}
