@@ -201,7 +201,15 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     let mut out = String::with_capacity(4096 + 320 * d.model_variables.len());
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let top = Attrs::new()
-        .s("fmiVersion", "3.0")
+        .s(
+            "fmiVersion",
+            // Data read from an FMI 3.x description keeps its version.
+            if d.fmi_version.starts_with("3.") {
+                &d.fmi_version
+            } else {
+                "3.0"
+            },
+        )
         .s("modelName", &d.model_name)
         .s("instantiationToken", &d.guid)
         .opt("description", &d.description)

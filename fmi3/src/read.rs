@@ -225,6 +225,28 @@ fn unknowns(
         .collect()
 }
 
+/// Whether `v` is an FMI 3 version as the schema writes them: `3.` and a
+/// minor number, optionally `.` and a patch number, optionally `-` and
+/// anything (numbers without leading zeros).
+fn is_fmi3_version(v: &str) -> bool {
+    let number = |t: &str| {
+        !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) && (t == "0" || !t.starts_with('0'))
+    };
+    let Some(rest) = v.strip_prefix("3.") else {
+        return false;
+    };
+    let (numbers, suffix) = rest
+        .split_once('-')
+        .map_or((rest, None), |(n, s)| (n, Some(s)));
+    if suffix.is_some_and(str::is_empty) {
+        return false;
+    }
+    let mut parts = numbers.split('.');
+    let minor = parts.next().is_some_and(number);
+    let patch = parts.next().is_none_or(number);
+    minor && patch && parts.next().is_none()
+}
+
 /// Reads FMI 3.0 modelDescription.xml text into the description data
 /// (`fmi_version` "3.0", or what the file says within 3.x; the
 /// `instantiationToken` in `guid`).
@@ -237,7 +259,7 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         )));
     }
     let fmi_version = root.required("fmiVersion")?;
-    if !fmi_version.trim().starts_with("3.") {
+    if !is_fmi3_version(fmi_version.trim()) {
         return Err(root.err(format!(
             "fmiVersion is \"{fmi_version}\", not an FMI 3.x version"
         )));

@@ -155,11 +155,21 @@ fn references_are_one_space_and_the_structure_must_name_real_ones() {
             "a second <CoSimulation> in <fmiModelDescription>; the schema allows one"
         )
     );
-    let v2 = doc(TIME, "").replace("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"");
-    assert_eq!(
-        from_xml(&v2).unwrap_err().message,
-        "fmiVersion is \"2.0\", not an FMI 3.x version"
-    );
+    for bad in ["2.0", "3.I0", "3.", "3.01", "3.0.", "3.0-", "3.0.1.2"] {
+        let v = doc(TIME, "").replace("fmiVersion=\"3.0\"", &format!("fmiVersion=\"{bad}\""));
+        assert_eq!(
+            from_xml(&v).unwrap_err().message,
+            format!("fmiVersion is \"{bad}\", not an FMI 3.x version")
+        );
+    }
+    // Versions the schema allows are kept, and written back as read.
+    for good in ["3.0", "3.1", "3.0.2", "3.10-beta.1"] {
+        let v = doc(TIME, "").replace("fmiVersion=\"3.0\"", &format!("fmiVersion=\"{good}\""));
+        let d = from_xml(&v).unwrap();
+        assert_eq!(d.fmi_version, good);
+        let again = fmi3::description::to_xml(&d).unwrap();
+        assert!(again.contains(&format!("fmiVersion=\"{good}\"")), "{again}");
+    }
 }
 
 #[test]
