@@ -3,9 +3,11 @@
 //!
 //! # Design
 //!
-//! - **Content-addressed.** An entry's key is the archive's central
-//!   directory: each entry's name, CRC-32, inflated size and method, in
-//!   order. Nothing is inflated to compute it, and a changed archive (any
+//! - **Content-addressed.** An entry's key is the platform it is
+//!   unpacked for (only that system's binaries are extracted, so another
+//!   system sharing the folder gets entries of its own) and the archive's
+//!   central directory: each entry's name, CRC-32, inflated size and
+//!   method, in order. Nothing is inflated to compute it, and a changed archive (any
 //!   entry's bytes, a file added or renamed) has a new key; a copy of an
 //!   archive elsewhere has the same one. The folder's name is a 64-bit
 //!   hash of the key, and the full key is stored in the entry and
