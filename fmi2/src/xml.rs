@@ -436,8 +436,12 @@ fn element<'a>(
         }
     }
     let namespace = scopes.resolve(prefix_of(&name).unwrap_or(""));
+    // Copied out at its exact length, the scratch keeping its capacity
+    // for the next tag (taking the vector would give both up).
+    #[allow(clippy::drain_collect)]
+    let attrs = attrs.drain(..).collect();
     Ok(Element {
-        attrs: attrs.drain(..).collect(),
+        attrs,
         name,
         namespace,
         children: Vec::new(),

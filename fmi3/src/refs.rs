@@ -51,6 +51,7 @@ pub fn from_fmi3(vr: u32) -> Option<(BaseType, u32)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::expect_used)]
 mod tests {
     use super::*;
 
