@@ -430,6 +430,14 @@ pub fn inspect(path: &Path) -> Result<(ModelDescription, Vec<Problem>), ImportEr
     Ok((d, problems))
 }
 
+/// The description of an FMU and the platforms it carries binaries for,
+/// as `dfc info` shows them; nothing is judged or loaded, so this serves
+/// an FMU [`Fmu::open`] refuses to run (an FMI 3.0 one, today).
+pub fn describe(path: &Path) -> Result<(ModelDescription, Vec<String>), ImportError> {
+    let (_dir, d, platforms) = unpack(path)?;
+    Ok((d, platforms))
+}
+
 impl Fmu {
     /// Opens an `.fmu` archive. A description that breaks an FMI 2.0 rule
     /// a run relies on is refused with the first such rule; the others it
