@@ -230,8 +230,30 @@ fn resource_locations_are_uris_and_outlive_the_fmu_handle() {
     // The extracted files stay until the last instance is freed, even when
     // the FMU handle goes first: a private unpack is then removed; an
     // unpack-cache entry stays, its lease (a shared lock that keeps it
-    // from being removed) released.
-    let fmu = open("Aircraft");
+    // from being removed) released. The archive is one of this test's own
+    // (an extra entry makes its key differ): the other tests of this
+    // process, running at the same time, hold leases on the shipped
+    // Aircraft's entry, and its lock would then be held for them.
+    let src = fmu_dir().join("Aircraft.fmu");
+    let own = integration_tests::scratch("lease").join("Aircraft.fmu");
+    let mut entries: Vec<(String, Vec<u8>)> = integration_tests::zip_names(&src)
+        .into_iter()
+        .filter(|n| !n.ends_with('/'))
+        .map(|n| {
+            let bytes = integration_tests::zip_entry(&src, &n);
+            (n, bytes)
+        })
+        .collect();
+    entries.push((
+        "documentation/lease-test.txt".to_string(),
+        b"an archive of one test's own".to_vec(),
+    ));
+    let listed: Vec<(&str, Vec<u8>)> = entries
+        .iter()
+        .map(|(n, b)| (n.as_str(), b.clone()))
+        .collect();
+    integration_tests::write_zip(&own, &listed);
+    let fmu = Fmu::open(&own).unwrap();
     let uri = fmu.resource_uri();
     let dir = fmi2::slave::path_from_uri(&uri).unwrap();
     let entry = dir.parent().unwrap().to_path_buf();
