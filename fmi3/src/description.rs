@@ -31,7 +31,8 @@
 use std::fmt::Write as _;
 
 use fmi2::description::write::{
-    real_attrs, write_default_experiment, write_log_categories, write_schedules, write_units, Attrs,
+    variable_attrs, write_default_experiment, write_log_categories, write_schedules, write_type,
+    write_units, Attrs,
 };
 use fmi2::description::{
     Causality, ModelDescription, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
@@ -264,36 +265,14 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             let a = Attrs::new()
                 .s("name", &t.name)
                 .opt("description", &t.description);
-            match &t.kind {
-                TypeKind::Real(r) => {
-                    let _ = writeln!(out, "    <Float64Type{}/>", real_attrs(a, r).0);
-                }
-                TypeKind::Integer { quantity, min, max } => {
-                    let a = a.opt("quantity", quantity).i("min", *min).i("max", *max);
-                    let _ = writeln!(out, "    <Int32Type{}/>", a.0);
-                }
-                TypeKind::Boolean => {
-                    let _ = writeln!(out, "    <BooleanType{}/>", a.0);
-                }
-                TypeKind::String => {
-                    let _ = writeln!(out, "    <StringType{}/>", a.0);
-                }
-                TypeKind::Enumeration { quantity, items } => {
-                    let _ = writeln!(
-                        out,
-                        "    <EnumerationType{}>",
-                        a.opt("quantity", quantity).0
-                    );
-                    for (name, value, description) in items {
-                        let item = Attrs::new()
-                            .s("name", name)
-                            .i("value", Some(value))
-                            .opt("description", description);
-                        let _ = writeln!(out, "      <Item{}/>", item.0);
-                    }
-                    out.push_str("    </EnumerationType>\n");
-                }
-            }
+            let tag = match &t.kind {
+                TypeKind::Real(_) => "Float64Type",
+                TypeKind::Integer { .. } => "Int32Type",
+                TypeKind::Boolean => "BooleanType",
+                TypeKind::String => "StringType",
+                TypeKind::Enumeration { .. } => "EnumerationType",
+            };
+            write_type(&mut out, "    ", tag, a, &t.kind);
         }
         out.push_str("  </TypeDefinitions>\n");
     }
@@ -322,77 +301,32 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
                 "canHandleMultipleSetPerTimeInstant",
                 v.can_handle_multiple_set_per_time_instant,
             );
-        match &v.kind {
+        let derivative = match &v.kind {
             VariableKind::Real {
-                declared_type,
-                attributes,
-                start,
-                derivative,
-                reinit,
-            } => {
-                let derivative = derivative
-                    .map(|i| {
-                        reference_at(d, i, || format!("the derivative attribute of '{}'", v.name))
-                    })
-                    .transpose()?;
-                let a = real_attrs(common.opt("declaredType", declared_type), attributes)
-                    .f("start", *start)
-                    .i("derivative", derivative)
-                    .b("reinit", *reinit, false);
-                let _ = writeln!(out, "    <Float64{}/>", a.0);
+                derivative: Some(i),
+                ..
+            } => Some(reference_at(d, *i, || {
+                format!("the derivative attribute of '{}'", v.name)
+            })?),
+            _ => None,
+        };
+        let tag = match &v.kind {
+            VariableKind::Real { .. } => "Float64",
+            VariableKind::Integer { .. } => "Int32",
+            VariableKind::Boolean { .. } => "Boolean",
+            VariableKind::String { .. } => "String",
+            VariableKind::Enumeration { .. } => "Enumeration",
+        };
+        let a = variable_attrs(common, &v.kind, derivative, false);
+        match &v.kind {
+            // FMI 3.0 writes a String's start as a <Start> child.
+            VariableKind::String { start: Some(s), .. } => {
+                let _ = writeln!(out, "    <String{}>", a.0);
+                let _ = writeln!(out, "      <Start{}/>", Attrs::new().s("value", s).0);
+                out.push_str("    </String>\n");
             }
-            VariableKind::Integer {
-                declared_type,
-                quantity,
-                min,
-                max,
-                start,
-            } => {
-                let a = common
-                    .opt("declaredType", declared_type)
-                    .opt("quantity", quantity)
-                    .i("min", *min)
-                    .i("max", *max)
-                    .i("start", *start);
-                let _ = writeln!(out, "    <Int32{}/>", a.0);
-            }
-            VariableKind::Boolean {
-                declared_type,
-                start,
-            } => {
-                let a = common.opt("declaredType", declared_type).i("start", *start);
-                let _ = writeln!(out, "    <Boolean{}/>", a.0);
-            }
-            VariableKind::String {
-                declared_type,
-                start,
-            } => {
-                let a = common.opt("declaredType", declared_type);
-                match start {
-                    Some(s) => {
-                        let _ = writeln!(out, "    <String{}>", a.0);
-                        let _ = writeln!(out, "      <Start{}/>", Attrs::new().s("value", s).0);
-                        out.push_str("    </String>\n");
-                    }
-                    None => {
-                        let _ = writeln!(out, "    <String{}/>", a.0);
-                    }
-                }
-            }
-            VariableKind::Enumeration {
-                declared_type,
-                quantity,
-                min,
-                max,
-                start,
-            } => {
-                let a = common
-                    .s("declaredType", declared_type)
-                    .opt("quantity", quantity)
-                    .i("min", *min)
-                    .i("max", *max)
-                    .i("start", *start);
-                let _ = writeln!(out, "    <Enumeration{}/>", a.0);
+            _ => {
+                let _ = writeln!(out, "    <{tag}{}/>", a.0);
             }
         }
     }

@@ -100,6 +100,100 @@ pub fn write_schedules(out: &mut String, sampling: &[Sampling]) {
     out.push_str("      </dfc:Schedules>\n");
 }
 
+/// One type definition's element, `<tag .../>` (with its items for an
+/// enumeration), at `indent`: `a` holds what comes before the type's own
+/// attributes (FMI 3.0 puts the name there; FMI 2.0 has it on the
+/// `<SimpleType>` around).
+pub fn write_type(out: &mut String, indent: &str, tag: &str, a: Attrs, kind: &TypeKind) {
+    match kind {
+        TypeKind::Real(r) => {
+            let _ = writeln!(out, "{indent}<{tag}{}/>", real_attrs(a, r).0);
+        }
+        TypeKind::Integer { quantity, min, max } => {
+            let a = a.opt("quantity", quantity).i("min", *min).i("max", *max);
+            let _ = writeln!(out, "{indent}<{tag}{}/>", a.0);
+        }
+        TypeKind::Boolean | TypeKind::String => {
+            let _ = writeln!(out, "{indent}<{tag}{}/>", a.0);
+        }
+        TypeKind::Enumeration { quantity, items } => {
+            let _ = writeln!(out, "{indent}<{tag}{}>", a.opt("quantity", quantity).0);
+            for (name, value, description) in items {
+                let item = Attrs::new()
+                    .s("name", name)
+                    .i("value", Some(value))
+                    .opt("description", description);
+                let _ = writeln!(out, "{indent}  <Item{}/>", item.0);
+            }
+            let _ = writeln!(out, "{indent}</{tag}>");
+        }
+    }
+}
+
+/// A variable's type-specific attributes appended to `a`, in both
+/// standards' order: `derivative` as the caller's standard names the
+/// state (an index in FMI 2.0, a value reference in FMI 3.0), and a
+/// String's start as an attribute only when `string_start` (FMI 3.0
+/// writes a `<Start>` child instead).
+pub fn variable_attrs(
+    a: Attrs,
+    kind: &VariableKind,
+    derivative: Option<u32>,
+    string_start: bool,
+) -> Attrs {
+    match kind {
+        VariableKind::Real {
+            declared_type,
+            attributes,
+            start,
+            reinit,
+            ..
+        } => real_attrs(a.opt("declaredType", declared_type), attributes)
+            .f("start", *start)
+            .i("derivative", derivative)
+            .b("reinit", *reinit, false),
+        VariableKind::Integer {
+            declared_type,
+            quantity,
+            min,
+            max,
+            start,
+        } => a
+            .opt("declaredType", declared_type)
+            .opt("quantity", quantity)
+            .i("min", *min)
+            .i("max", *max)
+            .i("start", *start),
+        VariableKind::Boolean {
+            declared_type,
+            start,
+        } => a.opt("declaredType", declared_type).i("start", *start),
+        VariableKind::String {
+            declared_type,
+            start,
+        } => {
+            let a = a.opt("declaredType", declared_type);
+            if string_start {
+                a.opt("start", start)
+            } else {
+                a
+            }
+        }
+        VariableKind::Enumeration {
+            declared_type,
+            quantity,
+            min,
+            max,
+            start,
+        } => a
+            .s("declaredType", declared_type)
+            .opt("quantity", quantity)
+            .i("min", *min)
+            .i("max", *max)
+            .i("start", *start),
+    }
+}
+
 fn write_unknowns(out: &mut String, tag: &str, list: &[Unknown]) {
     if list.is_empty() {
         return;
@@ -223,35 +317,14 @@ impl ModelDescription {
                         .opt("description", &t.description)
                         .0
                 );
-                match &t.kind {
-                    TypeKind::Real(r) => {
-                        let _ = writeln!(out, "      <Real{}/>", real_attrs(Attrs::new(), r).0);
-                    }
-                    TypeKind::Integer { quantity, min, max } => {
-                        let a = Attrs::new()
-                            .opt("quantity", quantity)
-                            .i("min", *min)
-                            .i("max", *max);
-                        let _ = writeln!(out, "      <Integer{}/>", a.0);
-                    }
-                    TypeKind::Boolean => out.push_str("      <Boolean/>\n"),
-                    TypeKind::String => out.push_str("      <String/>\n"),
-                    TypeKind::Enumeration { quantity, items } => {
-                        let _ = writeln!(
-                            out,
-                            "      <Enumeration{}>",
-                            Attrs::new().opt("quantity", quantity).0
-                        );
-                        for (name, value, description) in items {
-                            let a = Attrs::new()
-                                .s("name", name)
-                                .i("value", Some(value))
-                                .opt("description", description);
-                            let _ = writeln!(out, "        <Item{}/>", a.0);
-                        }
-                        out.push_str("      </Enumeration>\n");
-                    }
-                }
+                let tag = match &t.kind {
+                    TypeKind::Real(_) => "Real",
+                    TypeKind::Integer { .. } => "Integer",
+                    TypeKind::Boolean => "Boolean",
+                    TypeKind::String => "String",
+                    TypeKind::Enumeration { .. } => "Enumeration",
+                };
+                write_type(&mut out, "      ", tag, Attrs::new(), &t.kind);
                 out.push_str("    </SimpleType>\n");
             }
             out.push_str("  </TypeDefinitions>\n");
@@ -281,70 +354,18 @@ impl ModelDescription {
                 );
             let _ = writeln!(out, "    <!-- index {} -->", i + 1);
             let _ = writeln!(out, "    <ScalarVariable{}>", a.0);
-            let inner = match &v.kind {
-                VariableKind::Real {
-                    declared_type,
-                    attributes,
-                    start,
-                    derivative,
-                    reinit,
-                } => {
-                    let a = real_attrs(Attrs::new().opt("declaredType", declared_type), attributes)
-                        .f("start", *start)
-                        .i("derivative", *derivative)
-                        .b("reinit", *reinit, false);
-                    ("Real", a)
-                }
-                VariableKind::Integer {
-                    declared_type,
-                    quantity,
-                    min,
-                    max,
-                    start,
-                } => {
-                    let a = Attrs::new()
-                        .opt("declaredType", declared_type)
-                        .opt("quantity", quantity)
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                    ("Integer", a)
-                }
-                VariableKind::Boolean {
-                    declared_type,
-                    start,
-                } => {
-                    let a = Attrs::new()
-                        .opt("declaredType", declared_type)
-                        .i("start", *start);
-                    ("Boolean", a)
-                }
-                VariableKind::String {
-                    declared_type,
-                    start,
-                } => {
-                    let a = Attrs::new()
-                        .opt("declaredType", declared_type)
-                        .opt("start", start);
-                    ("String", a)
-                }
-                VariableKind::Enumeration {
-                    declared_type,
-                    quantity,
-                    min,
-                    max,
-                    start,
-                } => {
-                    let a = Attrs::new()
-                        .s("declaredType", declared_type)
-                        .opt("quantity", quantity)
-                        .i("min", *min)
-                        .i("max", *max)
-                        .i("start", *start);
-                    ("Enumeration", a)
-                }
+            let derivative = match &v.kind {
+                VariableKind::Real { derivative, .. } => *derivative,
+                _ => None,
             };
-            let (tag, a) = inner;
+            let a = variable_attrs(Attrs::new(), &v.kind, derivative, true);
+            let tag = match &v.kind {
+                VariableKind::Real { .. } => "Real",
+                VariableKind::Integer { .. } => "Integer",
+                VariableKind::Boolean { .. } => "Boolean",
+                VariableKind::String { .. } => "String",
+                VariableKind::Enumeration { .. } => "Enumeration",
+            };
             let _ = writeln!(out, "      <{tag}{}/>", a.0);
             out.push_str("    </ScalarVariable>\n");
         }
