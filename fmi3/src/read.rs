@@ -326,21 +326,21 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             vars.children.len()
         )));
     }
-    let mut model_variables = Vec::with_capacity(vars.children.len());
+    let mut model_variables: Vec<ScalarVariable> = Vec::with_capacity(vars.children.len());
     let mut derivatives = Vec::new();
     // 1-based index of each value reference's variable (its first: an
     // alias shares it).
     let mut by_vr: HashMap<u32, u32> = HashMap::with_capacity(vars.children.len());
-    let mut names: HashMap<u32, String> = HashMap::new();
     for e in &vars.children {
         let (v, derivative) = variable(e)?;
-        if let Some(first) = names.get(&v.value_reference) {
+        if let Some(&first) = by_vr.get(&v.value_reference) {
             return Err(e.err(format!(
-                "value reference {} is used by both '{first}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
-                v.value_reference, v.name
+                "value reference {} is used by both '{}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
+                v.value_reference,
+                model_variables[first as usize - 1].name,
+                v.name
             )));
         }
-        names.insert(v.value_reference, v.name.clone());
         by_vr.insert(v.value_reference, model_variables.len() as u32 + 1);
         let aliases: Vec<ScalarVariable> = e
             .children_named("Alias")

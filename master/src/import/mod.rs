@@ -425,7 +425,7 @@ pub fn read_description(text: &str) -> Result<ModelDescription, ReadError> {
 /// loaded. FMI 3.0 descriptions are read by `fmi3`'s reader. For `dfc
 /// info --check`.
 pub fn inspect(path: &Path) -> Result<(ModelDescription, Vec<Problem>), ImportError> {
-    let (_dir, d, _) = unpack(path)?;
+    let (d, _) = describe(path)?;
     let problems = fmi2::check::check(&d);
     Ok((d, problems))
 }
