@@ -52,14 +52,11 @@
 pub mod check;
 pub mod config;
 pub mod description;
-pub mod export;
 pub mod functions;
 pub mod limits;
-pub mod slave;
 pub mod types;
 pub mod units;
 pub mod xml;
 pub mod xml_write;
 
 pub use description::{ModelDescription, ScalarVariable};
-pub use slave::{InstantiateContext, Model};

@@ -4,7 +4,7 @@
 //! without the C interface:
 //!
 //! ```
-//! use fmi2::Model;
+//! use fmi_export::Model;
 //! use fmu_controller::config::ControllerConfig;
 //! use fmu_controller::MultirateController;
 //!

@@ -219,9 +219,9 @@ impl MultirateController {
     }
 }
 
-impl fmi2::Model for MultirateController {
-    fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
-        let path = fmi2::slave::config_path(ctx)?;
+impl fmi_export::Model for MultirateController {
+    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+        let path = fmi_export::config_path(ctx)?;
         let cfg = ControllerConfig::from_file(&path).map_err(|e| e.to_string())?;
         let law = cfg
             .validate(&path.display().to_string())

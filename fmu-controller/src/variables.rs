@@ -159,7 +159,7 @@ pub fn description(
             })
         })
         .collect();
-    fmi2::slave::Parts {
+    fmi_export::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
         units,

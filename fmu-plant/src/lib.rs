@@ -4,7 +4,7 @@
 //! interface, which is how a Rust test exercises it directly.
 //!
 //! ```
-//! use fmi2::Model;
+//! use fmi_export::Model;
 //! use fmu_plant::config::PlantConfig;
 //! use fmu_plant::Aircraft;
 //!

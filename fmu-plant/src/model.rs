@@ -223,9 +223,9 @@ impl Aircraft {
     }
 }
 
-impl fmi2::Model for Aircraft {
-    fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
-        let path = fmi2::slave::config_path(ctx)?;
+impl fmi_export::Model for Aircraft {
+    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+        let path = fmi_export::config_path(ctx)?;
         let cfg = crate::config::PlantConfig::from_file(&path).map_err(|e| e.to_string())?;
         let plant = cfg
             .validate(&path.display().to_string())

@@ -320,7 +320,7 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
     let states: Vec<u32> = (0..sys.states())
         .map(|i| index_of(Slot::State(i)))
         .collect();
-    fmi2::slave::Parts {
+    fmi_export::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
         units: plant.units.clone(),
@@ -330,7 +330,7 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
         step: Some(cfg.step),
         // A continuous model: any grid holds it exactly.
         sampling: Vec::new(),
-        model_exchange: Some(fmi2::slave::MeParts {
+        model_exchange: Some(fmi_export::MeParts {
             derivatives,
             initial_unknowns: states,
         }),

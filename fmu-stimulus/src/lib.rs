@@ -3,7 +3,7 @@
 //! The model runs in-process too:
 //!
 //! ```
-//! use fmi2::Model;
+//! use fmi_export::Model;
 //! use fmu_stimulus::config::StimulusConfig;
 //! use fmu_stimulus::Stimulus;
 //!

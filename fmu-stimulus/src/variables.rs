@@ -113,7 +113,7 @@ pub fn description(cfg: &StimulusConfig, table: &[(ScalarVariable, Slot)]) -> Mo
             dependencies_kind: None,
         })
         .collect();
-    fmi2::slave::Parts {
+    fmi_export::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
         units,

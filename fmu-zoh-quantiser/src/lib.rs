@@ -4,7 +4,7 @@
 //! converter without the C interface:
 //!
 //! ```
-//! use fmi2::Model;
+//! use fmi_export::Model;
 //! use fmu_zoh_quantiser::config::ZohConfig;
 //! use fmu_zoh_quantiser::ZohQuantiser;
 //!

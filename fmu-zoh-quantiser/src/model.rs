@@ -139,9 +139,9 @@ impl ZohQuantiser {
     }
 }
 
-impl fmi2::Model for ZohQuantiser {
-    fn instantiate(ctx: &fmi2::InstantiateContext) -> Result<(Self, ModelDescription), String> {
-        let path = fmi2::slave::config_path(ctx)?;
+impl fmi_export::Model for ZohQuantiser {
+    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+        let path = fmi_export::config_path(ctx)?;
         let cfg = ZohConfig::from_file(&path).map_err(|e| e.to_string())?;
         let channels = cfg
             .validate(&path.display().to_string())

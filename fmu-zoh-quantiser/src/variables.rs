@@ -152,7 +152,7 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         .map(|v| v / ((v / cfg.tick).round() / gcd_ticks as f64).round())
         .next()
         .unwrap_or(gcd_ticks as f64 * cfg.tick);
-    fmi2::slave::Parts {
+    fmi_export::Parts {
         name: cfg.name.clone(),
         description: cfg.description.clone(),
         units,

@@ -23,7 +23,8 @@
 use std::ffi::{c_char, CStr, CString};
 use std::sync::OnceLock;
 
-use fmi2::slave::{self as s, InstantiateContext, Model};
+use fmi_export::fmi2::{self as s};
+use fmi_export::{InstantiateContext, Model};
 use fmi2::types::*;
 use master::import::{callbacks_for, LogSink};
 

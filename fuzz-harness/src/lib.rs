@@ -103,10 +103,10 @@ pub fn ssp_archive(data: &[u8]) {
 
 /// Writes `text` as the FMU's `resources/config.toml` and instantiates
 /// model `M` from it, as fmi2Instantiate does.
-fn instantiate_from<M: fmi2::slave::Model>(text: &str) -> Result<(), String> {
+fn instantiate_from<M: fmi_export::Model>(text: &str) -> Result<(), String> {
     let dir = scratch();
     std::fs::write(dir.join("resources/config.toml"), text).map_err(|e| e.to_string())?;
-    let ctx = fmi2::slave::InstantiateContext {
+    let ctx = fmi_export::InstantiateContext {
         instance_name: "fuzz",
         resource_dir: Some(dir.join("resources")),
     };
@@ -115,7 +115,7 @@ fn instantiate_from<M: fmi2::slave::Model>(text: &str) -> Result<(), String> {
 
 /// A config target: the text parsed by the FMU crate's reader, and if it
 /// validates, model `M` instantiated from it, which must then succeed.
-fn config<M: fmi2::slave::Model, C>(
+fn config<M: fmi_export::Model, C>(
     data: &[u8],
     what: &str,
     parse: fn(&str, &str) -> Result<C, fmi2::config::ConfigError>,

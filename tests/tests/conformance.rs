@@ -255,7 +255,7 @@ fn resource_locations_are_uris_and_outlive_the_fmu_handle() {
     integration_tests::write_zip(&own, &listed);
     let fmu = Fmu::open(&own).unwrap();
     let uri = fmu.resource_uri();
-    let dir = fmi2::slave::path_from_uri(&uri).unwrap();
+    let dir = fmi_export::fmi2::path_from_uri(&uri).unwrap();
     let entry = dir.parent().unwrap().to_path_buf();
     let cached = master::import::cache::folder().is_some_and(|root| entry.starts_with(root));
     let lockable = || {

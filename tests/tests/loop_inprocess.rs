@@ -6,7 +6,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use fmi2::Model;
+use fmi_export::Model;
 use fmi2::ModelDescription;
 use fmu_controller::config::ControllerConfig;
 use fmu_controller::MultirateController;

@@ -7,7 +7,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
-use fmi2::Model;
+use fmi_export::Model;
 use fmu_controller::config::ControllerConfig;
 use fmu_controller::MultirateController;
 use fmu_plant::config::PlantConfig;

@@ -460,7 +460,7 @@ fn windows_file_uris_round_trip() {
     let uri = master::import::uri_of_path_text(r"C:\Users\a b\AppData\Temp\fmu#1\resources", true);
     assert_eq!(uri, "file:///C:/Users/a%20b/AppData/Temp/fmu%231/resources");
     assert_eq!(
-        fmi2::slave::path_text_from_uri(&uri, true).unwrap(),
+        fmi_export::fmi2::path_text_from_uri(&uri, true).unwrap(),
         "C:/Users/a b/AppData/Temp/fmu#1/resources"
     );
     assert_eq!(
@@ -474,17 +474,17 @@ fn windows_file_uris_round_trip() {
         ("file://localhost/C:/x%20y", "C:/x y"),
     ] {
         assert_eq!(
-            fmi2::slave::path_text_from_uri(uri, true).unwrap(),
+            fmi_export::fmi2::path_text_from_uri(uri, true).unwrap(),
             path,
             "{uri}"
         );
     }
     // Linux rules are untouched.
     assert_eq!(
-        fmi2::slave::path_text_from_uri("file:///tmp/a%20b", false).unwrap(),
+        fmi_export::fmi2::path_text_from_uri("file:///tmp/a%20b", false).unwrap(),
         "/tmp/a b"
     );
-    assert_eq!(fmi2::slave::path_text_from_uri("file://C:/x", false), None);
+    assert_eq!(fmi_export::fmi2::path_text_from_uri("file://C:/x", false), None);
     assert_eq!(
         master::import::uri_of_path_text("/tmp/C:x", false),
         "file:///tmp/C%3Ax"

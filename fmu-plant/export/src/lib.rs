@@ -1,4 +1,4 @@
-//! The FMU binary of `fmu-plant`: the FMI 2.0 Co-Simulation and Model
+//! The FMU binary of `fmu-plant`: FMI 2.0 and FMI 3.0: the Co-Simulation and Model
 //! Exchange API for `fmu_plant::model::Aircraft`, and nothing else.
 
-fmi2::export_fmu!(fmu_plant::model::Aircraft, model_exchange);
+fmi_export::export_fmu!(fmu_plant::model::Aircraft, model_exchange);

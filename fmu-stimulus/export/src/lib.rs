@@ -1,4 +1,4 @@
-//! The FMU binary of `fmu-stimulus`: the FMI 2.0 Co-Simulation API for
+//! The FMU binary of `fmu-stimulus`: FMI 2.0 and FMI 3.0: the Co-Simulation API for
 //! `fmu_stimulus::Stimulus`, and nothing else.
 
-fmi2::export_fmu!(fmu_stimulus::Stimulus);
+fmi_export::export_fmu!(fmu_stimulus::Stimulus);

@@ -1,4 +1,4 @@
-//! The FMU binary of `fmu-zoh-quantiser`: the FMI 2.0 Co-Simulation API for
+//! The FMU binary of `fmu-zoh-quantiser`: FMI 2.0 and FMI 3.0: the Co-Simulation API for
 //! `fmu_zoh_quantiser::model::ZohQuantiser`, and nothing else.
 
-fmi2::export_fmu!(fmu_zoh_quantiser::model::ZohQuantiser);
+fmi_export::export_fmu!(fmu_zoh_quantiser::model::ZohQuantiser);

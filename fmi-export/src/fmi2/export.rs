@@ -2,28 +2,30 @@
 //! functions of FMI 2.0 (common and Co-Simulation) for a [`Model`] type,
 //! and with `model_exchange` the ten Model Exchange functions too (44).
 //!
-//! Each exported function is a single call into [`crate::slave`], where the
-//! checks, the panic barrier and the state machine live; the macro itself
-//! holds no logic, so every FMU behaves the same at the ABI.
+//! Each exported function is a single call into [`crate::fmi2`], which
+//! calls the version-neutral instance where the checks, the panic barrier
+//! and the state machine live; the macro itself holds no logic, so every
+//! FMU behaves the same at the ABI.
 //!
-//! [`Model`]: crate::slave::Model
+//! [`Model`]: crate::Model
 
 /// Exports the FMI 2.0 Co-Simulation API for a model type:
-/// `fmi2::export_fmu!(my_crate::MyModel);`, and Model Exchange beside it
-/// with `fmi2::export_fmu!(my_crate::MyModel, model_exchange);`.
+/// `fmi_export::export_fmi2!(my_crate::MyModel);`, and Model Exchange
+/// beside it with `fmi_export::export_fmi2!(my_crate::MyModel,
+/// model_exchange);`. [`crate::export_fmu!`] exports FMI 2.0 and FMI 3.0.
 #[macro_export]
-macro_rules! export_fmu {
+macro_rules! export_fmi2 {
     ($model:ty, model_exchange) => {
-        $crate::export_fmu!($model);
+        $crate::export_fmi2!($model);
         mod __fmi2_me_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
-            use $crate::slave as s;
-            use $crate::types::*;
+            use $crate::fmi2 as s;
+            use $crate::fmi2::types::*;
             type M = $model;
 
             // SAFETY (all functions below): as for the Co-Simulation
-            // exports; `crate::slave` checks every pointer before use.
+            // exports; `crate::fmi2` checks every pointer before use.
             // --- model exchange exports begin ---
 
             #[no_mangle]
@@ -103,7 +105,7 @@ macro_rules! export_fmu {
             }
             // --- model exchange exports end ---
             const _: () = {
-                use $crate::functions::*;
+                use $crate::fmi2::functions::*;
                 let _: fmi2ComponentOnlyTYPE = fmi2EnterEventMode;
                 let _: fmi2NewDiscreteStatesTYPE = fmi2NewDiscreteStates;
                 let _: fmi2ComponentOnlyTYPE = fmi2EnterContinuousTimeMode;
@@ -121,13 +123,13 @@ macro_rules! export_fmu {
         mod __fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
-            use $crate::slave as s;
-            use $crate::types::*;
+            use $crate::fmi2 as s;
+            use $crate::fmi2::types::*;
             type M = $model;
 
             // SAFETY (all functions below): the FMI 2.0 standard is the
             // contract; each pointer argument is null or valid as it
-            // requires, and `crate::slave` checks nulls before any use.
+            // requires, and `crate::fmi2` checks nulls before any use.
             // (The packaging tool reads the functions between the two
             // marker lines to generate the C header; keep them there.)
             // --- exports begin ---
@@ -483,7 +485,7 @@ macro_rules! export_fmu {
             // --- exports end ---
             // Every export has exactly its official type.
             const _: () = {
-                use $crate::functions::*;
+                use $crate::fmi2::functions::*;
                 let _: fmi2GetTypesPlatformTYPE = fmi2GetTypesPlatform;
                 let _: fmi2GetVersionTYPE = fmi2GetVersion;
                 let _: fmi2SetDebugLoggingTYPE = fmi2SetDebugLogging;

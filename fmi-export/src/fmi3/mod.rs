@@ -1,0 +1,395 @@
+//! The FMI 3.0 export layer: the C functions of FMI 3.0 as thin calls into
+//! the version-neutral instance, for the same [`Model`] the FMI 2.0 layer
+//! serves.
+//!
+//! What FMI 3.0 does differently, and where it is answered:
+//! - instantiation: one function per interface type, a native resource
+//!   path instead of a `file:` URI, a log callback with an environment
+//!   (and no instance name, no varargs), and for Co-Simulation the event
+//!   mode, early return and intermediate update arguments: here;
+//! - the experiment's times come with fmi3EnterInitializationMode (FMI
+//!   2.0's fmi2SetupExperiment is gone): here;
+//! - one value reference space, with the independent variable `time`,
+//!   and getters and setters with `nValues` for thirteen types: `values`;
+//! - fmi3DoStep's out-arguments (event handling, terminate, early return,
+//!   last successful time) in place of the status functions: `cosim`;
+//! - Model Exchange's counts of states and event indicators: `me`.
+//!
+//! Our FMUs declare no event mode in Co-Simulation, no clocks, no
+//! structural parameters, no directional derivatives, no output
+//! derivatives and no intermediate updates; each function of those
+//! capabilities refuses with the capability it lacks, as the standard
+//! requires of an FMU that does not declare it.
+
+use std::ffi::{c_char, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+use ::fmi3::types::*;
+
+use crate::instance::{self, with_instance, Instance, Logger, Standard, Status};
+use crate::model::{InstantiateContext, Model};
+use crate::parts::{LOG_CALLS, LOG_ERROR};
+
+/// FMI 3.0's C types, for the export macro.
+pub use ::fmi3::types;
+/// FMI 3.0's function types, which the export macro checks its exports
+/// against.
+pub use ::fmi3::functions;
+
+mod cosim;
+mod export;
+mod me;
+mod state;
+mod values;
+
+pub use cosim::*;
+pub use me::*;
+pub use state::*;
+pub use values::*;
+
+/// `fmi3GetVersion`'s answer.
+pub const VERSION: &std::ffi::CStr = c"3.0";
+
+/// The FMI 3.0 code of a status.
+#[inline]
+pub(crate) fn code(s: Status) -> fmi3Status {
+    fmi3Status(s.code())
+}
+
+/// Runs `f` on the FMI 3.0 instance behind `c` (see
+/// [`instance::with_instance`]) and returns its FMI 3.0 code.
+///
+/// # Safety
+/// `c` is null or an instance made by this module's instantiation for this
+/// `M`.
+#[inline]
+pub(crate) unsafe fn with<M: Model>(
+    c: fmi3Instance,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    code(unsafe { with_instance::<M>(c, function, f) })
+}
+
+/// Sends one message through the importer's log callback, if it gave one.
+pub(crate) fn emit(
+    env: fmi3InstanceEnvironment,
+    callback: fmi3LogMessageCallback,
+    status: Status,
+    category: &str,
+    message: &str,
+) {
+    let Some(log) = callback else {
+        return;
+    };
+    let clean = |s: &str| CString::new(s.replace('\0', " ")).unwrap_or_default();
+    let (category, message) = (clean(category), clean(message));
+    // SAFETY: the callback was supplied by the importer for exactly this
+    // use, with `env` as its first argument; both strings are valid and
+    // NUL-terminated for the duration of the call.
+    unsafe { log(env, code(status), category.as_ptr(), message.as_ptr()) };
+}
+
+/// The interface an instantiation function creates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// fmi3InstantiateModelExchange.
+    ModelExchange,
+    /// fmi3InstantiateCoSimulation.
+    CoSimulation,
+}
+
+/// The arguments of Co-Simulation instantiation that Model Exchange does
+/// not have, in the standard's order.
+#[derive(Debug, Clone, Copy)]
+pub struct CoSimulationArgs {
+    /// `eventModeUsed`.
+    pub event_mode_used: fmi3Boolean,
+    /// `earlyReturnAllowed`.
+    pub early_return_allowed: fmi3Boolean,
+}
+
+/// The resource folder from FMI 3.0's `resourcePath`: a native absolute
+/// path (with a trailing separator). A `file:` URI, which some importers
+/// pass out of FMI 2.0 habit, is read as one.
+fn resource_dir(path: &str) -> Option<PathBuf> {
+    if path.starts_with("file:") {
+        crate::fmi2::path_from_uri(path)
+    } else if path.is_empty() {
+        None
+    } else {
+        Some(PathBuf::from(path))
+    }
+}
+
+/// `fmi3InstantiateModelExchange` and `fmi3InstantiateCoSimulation`.
+///
+/// # Safety
+/// Pointer arguments are null or valid for the call, as FMI 3.0 requires.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: Model>(
+    interface: Interface,
+    instance_name: fmi3String,
+    token: fmi3String,
+    resource_path: fmi3String,
+    logging_on: fmi3Boolean,
+    cs: Option<CoSimulationArgs>,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let function = match interface {
+        Interface::ModelExchange => "fmi3InstantiateModelExchange",
+        Interface::CoSimulation => "fmi3InstantiateCoSimulation",
+    };
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let fail = |msg: String| emit(env, log, Status::Error, LOG_ERROR, &msg);
+        // SAFETY: each is null or a NUL-terminated string (FMI 3.0).
+        let (name, token, path) = unsafe {
+            (
+                crate::fmi2::c_str(instance_name),
+                crate::fmi2::c_str(token),
+                crate::fmi2::c_str(resource_path),
+            )
+        };
+        let Some(name) = name else {
+            fail(format!("{function}: instanceName is NULL"));
+            return std::ptr::null_mut();
+        };
+        let Some(token) = token else {
+            fail(format!("{function}: instantiationToken is NULL"));
+            return std::ptr::null_mut();
+        };
+        if let Some(cs) = cs {
+            // FMI 3.0 (4.2.1): eventModeUsed may only be true when the FMU
+            // declares hasEventMode, which ours do not.
+            if cs.event_mode_used != fmi3False {
+                fail(format!(
+                    "{function}: eventModeUsed is true, but this FMU declares no event mode (hasEventMode is false): it has no events to handle in Co-Simulation"
+                ));
+                return std::ptr::null_mut();
+            }
+            // Early return is allowed or not: our steps never return early,
+            // so either answer is met.
+            let _ = cs.early_return_allowed;
+        }
+        let ctx = InstantiateContext {
+            instance_name: name,
+            resource_dir: path.and_then(resource_dir),
+        };
+        let me = interface == Interface::ModelExchange;
+        let Some((model, description)) = instance::create::<M>(function, &ctx, token, me, &fail)
+        else {
+            return std::ptr::null_mut();
+        };
+        let logger = Logger::Fmi3 { env, callback: log };
+        let inst = Instance::new(
+            model,
+            &description,
+            logger,
+            logging_on != fmi3False,
+            me,
+            Standard::Fmi3,
+        );
+        inst.log(
+            Status::Ok,
+            LOG_CALLS,
+            &format!("{function}: instantiation token {token}"),
+        );
+        Box::into_raw(Box::new(inst)) as fmi3Instance
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// `fmi3InstantiateScheduledExecution`: our FMUs declare no Scheduled
+/// Execution, so it logs why and returns NULL.
+pub fn instantiate_scheduled_execution(
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    emit(
+        env,
+        log,
+        Status::Error,
+        LOG_ERROR,
+        "fmi3InstantiateScheduledExecution: this FMU declares no ScheduledExecution interface",
+    );
+    std::ptr::null_mut()
+}
+
+/// `fmi3FreeInstance`: a null instance is ignored.
+///
+/// # Safety
+/// `c` is null or an instance made by [`instantiate`], given up here.
+pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
+    // SAFETY: forwarded contract.
+    unsafe { instance::free::<M>(c, "fmi3FreeInstance") }
+}
+
+/// `fmi3SetDebugLogging`.
+///
+/// # Safety
+/// `categories` points to `n` strings when `n > 0`; `c` as for [`with`].
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi3Instance,
+    on: fmi3Boolean,
+    n: usize,
+    categories: *const *const c_char,
+) -> fmi3Status {
+    const F: &str = "fmi3SetDebugLogging";
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            match crate::fmi2::category_names(inst, F, n, categories) {
+                Ok(names) => inst.set_debug_logging(F, on != fmi3False, &names),
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// `fmi3EnterInitializationMode`: the experiment's times, then
+/// initialisation mode. A refused time leaves the instance instantiated.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn enter_initialization_mode<M: Model>(
+    c: fmi3Instance,
+    _tolerance_defined: fmi3Boolean,
+    _tolerance: fmi3Float64,
+    start_time: fmi3Float64,
+    stop_time_defined: fmi3Boolean,
+    stop_time: fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3EnterInitializationMode";
+    let stop = (stop_time_defined != fmi3False).then_some(stop_time);
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| match inst.setup(F, start_time, stop) {
+            Status::Ok => inst.enter_initialization(F),
+            refused => refused,
+        })
+    }
+}
+
+/// `fmi3ExitInitializationMode`.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3ExitInitializationMode";
+    // SAFETY: forwarded contract.
+    unsafe { with::<M>(c, F, |inst| inst.exit_initialization(F)) }
+}
+
+/// `fmi3EnterEventMode`: Model Exchange only, as our Co-Simulation
+/// declares no event mode.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn enter_event_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3EnterEventMode";
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if !inst.model_exchange {
+                return inst.error(&format!("{F}: this Co-Simulation instance has no event mode (the FMU declares hasEventMode false)"));
+            }
+            inst.enter_event_mode(F)
+        })
+    }
+}
+
+/// `fmi3Terminate`.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3Terminate";
+    // SAFETY: forwarded contract.
+    unsafe { with::<M>(c, F, |inst| inst.terminate(F)) }
+}
+
+/// `fmi3Reset`.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe { with::<M>(c, "fmi3Reset", |inst| inst.reset()) }
+}
+
+/// `fmi3UpdateDiscreteStates`: our models have no discrete states and no
+/// time events, so the event iteration ends at once.
+///
+/// # Safety
+/// The six out-pointers are valid for one write each; `c` as for
+/// [`with`].
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn update_discrete_states<M: Model>(
+    c: fmi3Instance,
+    discrete_states_need_update: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    nominals_changed: *mut fmi3Boolean,
+    values_changed: *mut fmi3Boolean,
+    next_event_time_defined: *mut fmi3Boolean,
+    next_event_time: *mut fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3UpdateDiscreteStates";
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if let Err(s) = inst.require_me(F, &crate::me::EVENT) {
+                return s;
+            }
+            let flags = [
+                discrete_states_need_update,
+                terminate_simulation,
+                nominals_changed,
+                values_changed,
+                next_event_time_defined,
+            ];
+            if flags.iter().any(|p| p.is_null()) || next_event_time.is_null() {
+                return inst.error(&format!("{F}: an out-argument is NULL"));
+            }
+            for p in flags {
+                // SAFETY: non-null and valid for one write by contract.
+                p.write(fmi3False);
+            }
+            // SAFETY: as above.
+            next_event_time.write(0.0);
+            Status::Ok
+        })
+    }
+}
+
+/// `fmi3EvaluateDiscreteStates`: nothing to evaluate, in the phases where
+/// values may be read.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn evaluate_discrete_states<M: Model>(c: fmi3Instance) -> fmi3Status {
+    const F: &str = "fmi3EvaluateDiscreteStates";
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| match inst.require(F, &crate::values::GET_PHASES) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        })
+    }
+}
+
+/// A function of a capability the FMU does not declare: it logs which and
+/// returns fmi3Error.
+///
+/// # Safety
+/// `c` as for [`with`].
+pub unsafe fn unsupported<M: Model>(c: fmi3Instance, function: &str, why: &str) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, function, |inst| {
+            inst.error(&format!("{function} is not supported: {why}"))
+        })
+    }
+}

@@ -1,0 +1,447 @@
+//! FMI 3.0 value access: getters and setters for the thirteen value
+//! types, Binary and Clock.
+//!
+//! FMI 3.0 has one value reference space; `fmi3::refs` maps it onto the
+//! table's reference per base type (Float64 are Reals, Int32 Integers,
+//! Int64 Enumerations), and [`fmi3::refs::TIME`] is the independent
+//! variable, readable as a Float64 and never settable. Our variables are
+//! all scalars, so `nValues` must equal `nValueReferences`. A type our
+//! models do not use (Float32, the other integer widths, Binary, Clock)
+//! has no references: any reference is refused by name.
+
+use std::ffi::{c_char, CString};
+
+use ::fmi3::refs;
+use ::fmi3::types::*;
+use fmi2::description::BaseType;
+
+use super::with;
+use crate::instance::{Instance, Status};
+use crate::model::Model;
+use crate::values::{not_nan, Access, Target};
+
+/// The access of a type whose references map to `base` (and with
+/// `time`, the independent variable).
+#[inline]
+fn typed(
+    type_name: &'static str,
+    base: BaseType,
+    time: bool,
+    enumeration: Option<bool>,
+) -> Access<impl Fn(u32) -> Target> {
+    Access {
+        type_name,
+        find: move |r| {
+            if time && r == refs::TIME {
+                return Target::Time;
+            }
+            match refs::from_fmi3(r) {
+                Some((b, v)) if b == base => Target::Var(base, v),
+                _ => Target::None,
+            }
+        },
+        enumeration,
+    }
+}
+
+/// The access of a type no variable of ours has.
+#[inline]
+fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Target> {
+    Access {
+        type_name,
+        find: |_| Target::None,
+        enumeration: None,
+    }
+}
+
+/// The FMI 2.0 reference of a variable target.
+#[inline]
+fn vr(t: Target) -> u32 {
+    match t {
+        Target::Var(_, r) => r,
+        _ => 0,
+    }
+}
+
+/// Refuses an `nValues` that is not one value per (scalar) reference.
+fn check_count<M: Model>(inst: &Instance<M>, function: &str, nvr: usize, nv: usize) -> Result<(), Status> {
+    if nv == nvr {
+        Ok(())
+    } else {
+        Err(inst.error(&format!(
+            "{function}: nValues is {nv}, but the {nvr} value references name scalars, which take {nvr} values"
+        )))
+    }
+}
+
+/// The shared body of the getters.
+///
+/// # Safety
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` as for
+/// [`with`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+unsafe fn get<M: Model, T, F: Fn(u32) -> Target>(
+    c: fmi3Instance,
+    function: &'static str,
+    access: Access<F>,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut T,
+    nv: usize,
+    read: impl FnMut(&mut Instance<M>, Target) -> T,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, function, |inst| {
+            if let Err(s) = check_count(inst, function, nvr, nv) {
+                return s;
+            }
+            inst.get(function, access, vrs, nvr, out, read)
+        })
+    }
+}
+
+/// The shared body of the setters.
+///
+/// # Safety
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` as for
+/// [`with`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target>(
+    c: fmi3Instance,
+    function: &'static str,
+    access: Access<F>,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const T,
+    nv: usize,
+    check: impl Fn(T) -> Result<(), String>,
+    write: impl FnMut(&mut M, u32, T),
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, function, |inst| {
+            if let Err(s) = check_count(inst, function, nvr, nv) {
+                return s;
+            }
+            inst.set(function, access, vrs, nvr, values, check, write)
+        })
+    }
+}
+
+/// `fmi3GetFloat64`: Reals, and `time`.
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_float64<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut fmi3Float64,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Float64", BaseType::Real, true, None);
+    // SAFETY: forwarded contract.
+    unsafe {
+        get::<M, _, _>(c, "fmi3GetFloat64", access, vrs, nvr, out, nv, |i, t| match t {
+            Target::Time => i.time,
+            t => i.model.get_real(vr(t)),
+        })
+    }
+}
+
+/// `fmi3SetFloat64`.
+///
+/// # Safety
+/// See [`set`].
+pub unsafe fn set_float64<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Float64,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Float64", BaseType::Real, true, None);
+    // SAFETY: forwarded contract.
+    unsafe {
+        set::<M, _, _>(c, "fmi3SetFloat64", access, vrs, nvr, values, nv, not_nan, |m, r, x| {
+            m.set_real(r, x)
+        })
+    }
+}
+
+/// `fmi3GetInt32`: Integers.
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_int32<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut fmi3Int32,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Int32", BaseType::Integer, false, Some(false));
+    // SAFETY: forwarded contract.
+    unsafe {
+        get::<M, _, _>(c, "fmi3GetInt32", access, vrs, nvr, out, nv, |i, t| {
+            i.model.get_integer(vr(t))
+        })
+    }
+}
+
+/// `fmi3SetInt32`.
+///
+/// # Safety
+/// See [`set`].
+pub unsafe fn set_int32<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Int32,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Int32", BaseType::Integer, false, Some(false));
+    // SAFETY: forwarded contract.
+    unsafe {
+        set::<M, _, _>(
+            c,
+            "fmi3SetInt32",
+            access,
+            vrs,
+            nvr,
+            values,
+            nv,
+            |_| Ok(()),
+            |m, r, x| m.set_integer(r, x),
+        )
+    }
+}
+
+/// `fmi3GetInt64`: Enumerations (FMI 3.0 reads them as Int64).
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_int64<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut fmi3Int64,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Int64", BaseType::Integer, false, Some(true));
+    // SAFETY: forwarded contract.
+    unsafe {
+        get::<M, _, _>(c, "fmi3GetInt64", access, vrs, nvr, out, nv, |i, t| {
+            i64::from(i.model.get_integer(vr(t)))
+        })
+    }
+}
+
+/// `fmi3SetInt64`: an Enumeration's item, which the model holds as a
+/// 32-bit integer (FMI 2.0's Enumeration), so a value outside that range
+/// is refused.
+///
+/// # Safety
+/// See [`set`].
+pub unsafe fn set_int64<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Int64,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Int64", BaseType::Integer, false, Some(true));
+    // SAFETY: forwarded contract.
+    unsafe {
+        set::<M, _, _>(
+            c,
+            "fmi3SetInt64",
+            access,
+            vrs,
+            nvr,
+            values,
+            nv,
+            |x| {
+                i32::try_from(x)
+                    .map(|_| ())
+                    .map_err(|_| format!("would be set to {x}, outside the 32-bit range of the enumeration's items"))
+            },
+            |m, r, x| m.set_integer(r, x as i32),
+        )
+    }
+}
+
+/// `fmi3GetBoolean`.
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut fmi3Boolean,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Boolean", BaseType::Boolean, false, None);
+    // SAFETY: forwarded contract.
+    unsafe {
+        get::<M, _, _>(c, "fmi3GetBoolean", access, vrs, nvr, out, nv, |i, t| {
+            if i.model.get_boolean(vr(t)) {
+                fmi3True
+            } else {
+                fmi3False
+            }
+        })
+    }
+}
+
+/// `fmi3SetBoolean`: any non-zero byte is true, as C's `bool` reads it.
+///
+/// # Safety
+/// See [`set`].
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Boolean,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("Boolean", BaseType::Boolean, false, None);
+    // SAFETY: forwarded contract.
+    unsafe {
+        set::<M, _, _>(
+            c,
+            "fmi3SetBoolean",
+            access,
+            vrs,
+            nvr,
+            values,
+            nv,
+            |_| Ok(()),
+            |m, r, x| m.set_boolean(r, x != fmi3False),
+        )
+    }
+}
+
+/// `fmi3GetString`: the strings stay valid until the next call on this
+/// instance.
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_string<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut fmi3String,
+    nv: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3GetString";
+    let access = typed("String", BaseType::String, false, None);
+    // SAFETY: forwarded contract.
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.strings.clear();
+            if let Err(s) = check_count(inst, F, nvr, nv) {
+                return s;
+            }
+            inst.get(F, access, vrs, nvr, out, |i, t| {
+                let s = CString::new(i.model.get_string(vr(t)).replace('\0', " "))
+                    .unwrap_or_default();
+                i.strings.push(s);
+                i.strings
+                    .last()
+                    .map(|s| s.as_ptr())
+                    .unwrap_or(std::ptr::null())
+            })
+        })
+    }
+}
+
+/// `fmi3SetString`.
+///
+/// # Safety
+/// See [`set`]; every string is null or NUL-terminated.
+pub unsafe fn set_string<M: Model>(
+    c: fmi3Instance,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3String,
+    nv: usize,
+) -> fmi3Status {
+    let access = typed("String", BaseType::String, false, None);
+    // SAFETY: forwarded contract; strings are checked non-null before use.
+    unsafe {
+        set::<M, _, _>(
+            c,
+            "fmi3SetString",
+            access,
+            vrs,
+            nvr,
+            values,
+            nv,
+            |s: *const c_char| {
+                if s.is_null() {
+                    Err("would be set from a NULL string".to_string())
+                } else {
+                    Ok(())
+                }
+            },
+            |m, r, s| m.set_string(r, crate::fmi2::c_str(s).unwrap_or("")),
+        )
+    }
+}
+
+/// A getter of a type our models have no variable of (Float32, Int8,
+/// UInt8, Int16, UInt16, UInt32, UInt64): every reference is unknown.
+///
+/// # Safety
+/// See [`get`].
+pub unsafe fn get_none<M: Model, T>(
+    c: fmi3Instance,
+    function: &'static str,
+    type_name: &'static str,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    out: *mut T,
+    nv: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract; `read` is never reached, since no
+    // reference resolves.
+    unsafe {
+        get::<M, T, _>(c, function, none(type_name), vrs, nvr, out, nv, |_, _| {
+            unreachable!("no {type_name} variable resolves")
+        })
+    }
+}
+
+/// A setter of a type our models have no variable of.
+///
+/// # Safety
+/// See [`set`].
+pub unsafe fn set_none<M: Model, T: Copy>(
+    c: fmi3Instance,
+    function: &'static str,
+    type_name: &'static str,
+    vrs: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const T,
+    nv: usize,
+) -> fmi3Status {
+    // SAFETY: forwarded contract.
+    unsafe {
+        set::<M, T, _>(
+            c,
+            function,
+            none(type_name),
+            vrs,
+            nvr,
+            values,
+            nv,
+            |_| Ok(()),
+            |_, _, _| {},
+        )
+    }
+}

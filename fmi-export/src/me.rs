@@ -1,0 +1,185 @@
+//! Model Exchange as both standards share it: the calls an integrator
+//! makes, over the same instance, variable table and logging as
+//! Co-Simulation.
+//!
+//! The state machine adds two phases: leaving initialisation puts a Model
+//! Exchange instance in event mode, and entering continuous-time mode and
+//! event mode moves between the two. Our models have no events and no
+//! event indicators, so the event iteration ends at once. Every length and
+//! value is checked before anything is applied: `nx` must be the number of
+//! states, states must be finite, and time may not go back before the
+//! last event or completed integrator step (an integrator may revisit
+//! times inside its current step, never before it).
+
+use crate::instance::{Instance, Phase, Status};
+use crate::model::Model;
+
+pub(crate) const CT: [Phase; 1] = [Phase::ContinuousTimeMode];
+pub(crate) const EVENT: [Phase; 1] = [Phase::EventMode];
+pub(crate) const EVENT_OR_CT: [Phase; 2] = [Phase::EventMode, Phase::ContinuousTimeMode];
+/// Where states, derivatives and nominals may be read.
+pub(crate) const READ: [Phase; 5] = [
+    Phase::InitializationMode,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];
+
+impl<M: Model> Instance<M> {
+    /// The Model Exchange preamble: an ME instance in one of `allowed`.
+    pub(crate) fn require_me(&self, function: &str, allowed: &[Phase]) -> Result<(), Status> {
+        if !self.model_exchange {
+            return Err(self.error(&format!(
+                "{function} is a Model Exchange function, but the instance was created for Co-Simulation"
+            )));
+        }
+        self.require(function, allowed)
+    }
+
+    /// Checks `nx` (or `ni`) against the number of states (or event
+    /// indicators).
+    pub(crate) fn check_nx(
+        &self,
+        function: &str,
+        what: &str,
+        n: usize,
+        want: usize,
+    ) -> Result<(), Status> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(self.error(&format!(
+                "{function}: {what} is {n}, but the model has {want} {}",
+                if what == "ni" {
+                    "event indicators"
+                } else {
+                    "continuous states"
+                }
+            )))
+        }
+    }
+
+    /// Enters event mode.
+    pub(crate) fn enter_event_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.require_me(function, &EVENT_OR_CT) {
+            return s;
+        }
+        self.phase = Phase::EventMode;
+        self.accepted_time = self.time;
+        Status::Ok
+    }
+
+    /// Enters continuous-time mode.
+    pub(crate) fn enter_continuous_time_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.require_me(function, &EVENT) {
+            return s;
+        }
+        self.phase = Phase::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// An integrator step ended at the current time: the time is accepted.
+    pub(crate) fn completed_integrator_step(&mut self, function: &str) -> Status {
+        if let Err(s) = self.require_me(function, &CT) {
+            return s;
+        }
+        self.accepted_time = self.time;
+        Status::Ok
+    }
+
+    /// Sets the time.
+    pub(crate) fn set_time(&mut self, function: &str, t: f64) -> Status {
+        if let Err(s) = self.require_me(function, &EVENT_OR_CT) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.error(&format!("{function}: time {t} is not finite"));
+        }
+        if t < self.accepted_time {
+            return self.error(&format!(
+                "{function}: time {t} goes back before {}, the last event or completed integrator step",
+                self.accepted_time
+            ));
+        }
+        self.time = t;
+        self.model.set_time(t);
+        Status::Ok
+    }
+
+    /// Sets the continuous states.
+    ///
+    /// # Safety
+    /// `x` has `nx` readable entries, or is null.
+    pub(crate) unsafe fn set_continuous_states(
+        &mut self,
+        function: &str,
+        x: *const f64,
+        nx: usize,
+    ) -> Status {
+        if let Err(s) = self.require_me(function, &CT) {
+            return s;
+        }
+        if let Err(s) = self.check_nx(function, "nx", nx, self.model.continuous_states()) {
+            return s;
+        }
+        if nx == 0 {
+            return Status::Ok;
+        }
+        if x.is_null() {
+            return self.error(&format!("{function}: x is NULL with nx = {nx}"));
+        }
+        // SAFETY: `nx` readable entries by contract.
+        let xs = unsafe { std::slice::from_raw_parts(x, nx) };
+        if let Some(i) = xs.iter().position(|v| !v.is_finite()) {
+            return self.error(&format!(
+                "{function}: the continuous state at index {i} would be set to {}, which is not finite; nothing was set",
+                xs[i]
+            ));
+        }
+        self.model.set_continuous_states(xs);
+        Status::Ok
+    }
+
+    /// The shared body of the calls that write `n` reals (states,
+    /// derivatives, nominals, event indicators): `what` names the count.
+    ///
+    /// # Safety
+    /// `out` has `n` writable entries, or is null.
+    pub(crate) unsafe fn get_reals(
+        &self,
+        function: &str,
+        what: &str,
+        out: *mut f64,
+        n: usize,
+        count: impl Fn(&M) -> usize,
+        fill: impl Fn(&M, &mut [f64]),
+    ) -> Status {
+        if let Err(s) = self.require_me(function, &READ) {
+            return s;
+        }
+        if let Err(s) = self.check_nx(function, what, n, count(&self.model)) {
+            return s;
+        }
+        if n == 0 {
+            return Status::Ok;
+        }
+        if out.is_null() {
+            return self.error(&format!("{function}: the array is NULL with {what} = {n}"));
+        }
+        // SAFETY: `n` writable entries by contract.
+        fill(&self.model, unsafe { std::slice::from_raw_parts_mut(out, n) });
+        Status::Ok
+    }
+}
+
+/// Where the counts of states and event indicators may be read: FMI 3.0
+/// allows it in every phase but the fatal one.
+pub(crate) const READ_COUNT: [Phase; 6] = [
+    Phase::Instantiated,
+    Phase::InitializationMode,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];

@@ -1,0 +1,119 @@
+//! The variable table: what the framework knows of each variable, found
+//! by base type and value reference, and the rule of when each may be set.
+//!
+//! The table is built from the FMI 2.0 view of the description (a
+//! reference per base type); the FMI 3.0 layer maps its single reference
+//! space onto it with `fmi3::refs`, so both standards consult the same
+//! entries.
+
+use std::collections::HashMap;
+
+use fmi2::description::{BaseType, Causality, Initial, ModelDescription, Variability, VariableKind};
+
+use crate::instance::Phase;
+
+/// What the framework knows of one variable.
+#[derive(Debug, Clone)]
+pub(crate) struct VarInfo {
+    pub(crate) name: String,
+    pub(crate) causality: Causality,
+    pub(crate) variability: Variability,
+    pub(crate) initial: Option<Initial>,
+    /// An Enumeration: FMI 2.0 reads it as an Integer, FMI 3.0 as Int64.
+    pub(crate) enumeration: bool,
+}
+
+impl VarInfo {
+    /// Whether the variable may be set in `phase` (FMI 2.0, section 4.2.4;
+    /// FMI 3.0, section 2.2.7: the same rules for the phases we have).
+    #[inline]
+    pub(crate) fn settable(&self, phase: Phase) -> bool {
+        let exact_or_approx = matches!(self.initial, Some(Initial::Exact) | Some(Initial::Approx));
+        let not_constant = self.variability != Variability::Constant;
+        match phase {
+            Phase::Instantiated => {
+                not_constant && (exact_or_approx || self.causality == Causality::Input)
+            }
+            Phase::InitializationMode => {
+                not_constant
+                    && (self.initial == Some(Initial::Exact) || self.causality == Causality::Input)
+            }
+            Phase::StepComplete | Phase::EventMode => {
+                self.causality == Causality::Input
+                    || (self.causality == Causality::Parameter
+                        && self.variability == Variability::Tunable)
+            }
+            // Between events only continuous inputs change.
+            Phase::ContinuousTimeMode => {
+                self.causality == Causality::Input && self.variability == Variability::Continuous
+            }
+            _ => false,
+        }
+    }
+}
+
+/// The variables by base type and value reference. Every get and set
+/// looks each value reference up, so the common case (references numbered
+/// densely from 0, as the generated descriptions do) is a vector index;
+/// references beyond [`VarTable::DENSE`] go to a map.
+#[derive(Default)]
+pub(crate) struct VarTable {
+    dense: [Vec<Option<VarInfo>>; 4],
+    sparse: HashMap<(BaseType, u32), VarInfo>,
+}
+
+impl VarTable {
+    const DENSE: u32 = 1 << 16;
+
+    /// The table of a description's variables.
+    pub(crate) fn of(description: &ModelDescription) -> Self {
+        let mut vars = VarTable::default();
+        for v in &description.model_variables {
+            vars.insert(
+                v.kind.base_type(),
+                v.value_reference,
+                VarInfo {
+                    name: v.name.clone(),
+                    causality: v.causality,
+                    variability: v.variability,
+                    initial: v.initial,
+                    enumeration: matches!(v.kind, VariableKind::Enumeration { .. }),
+                },
+            );
+        }
+        vars
+    }
+
+    #[inline]
+    fn slot(base: BaseType) -> usize {
+        match base {
+            BaseType::Real => 0,
+            BaseType::Integer => 1,
+            BaseType::Boolean => 2,
+            BaseType::String => 3,
+        }
+    }
+
+    fn insert(&mut self, base: BaseType, vr: u32, info: VarInfo) {
+        if vr < Self::DENSE {
+            let v = &mut self.dense[Self::slot(base)];
+            if v.len() <= vr as usize {
+                v.resize(vr as usize + 1, None);
+            }
+            v[vr as usize] = Some(info);
+        } else {
+            self.sparse.insert((base, vr), info);
+        }
+    }
+
+    #[inline]
+    pub(crate) fn get(&self, base: BaseType, vr: u32) -> Option<&VarInfo> {
+        if vr < Self::DENSE {
+            self.dense[Self::slot(base)]
+                .get(vr as usize)
+                .and_then(Option::as_ref)
+        } else {
+            self.sparse.get(&(base, vr))
+        }
+    }
+}
