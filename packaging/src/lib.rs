@@ -7,9 +7,13 @@
 //! configuration by the same code the binary runs at fmi2Instantiate. This
 //! crate writes the archive: `modelDescription.xml`, one binary per
 //! platform it is given (`binaries/linux64/<modelIdentifier>.so`,
-//! `binaries/win64/<modelIdentifier>.dll`, ...: [`platform`] is the one
+//! `binaries/win64/<modelIdentifier>.dll`, ...; FMI 3.0 names the folders
+//! by platform tuple, `binaries/x86_64-linux/`: [`platform`] is the one
 //! place that knows these names), `resources/config.toml` and
-//! `documentation/index.html`. Everything is validated before a byte is
+//! `documentation/index.html`. The same binary goes into the FMI 2.0 and
+//! the FMI 3.0 archive of a configuration (it exports both standards);
+//! the two differ in the description's text (`to_xml`,
+//! `fmi3::description::to_xml`) and the binaries' folders. Everything is validated before a byte is
 //! written, and the archive is written to a temporary file renamed into
 //! place at the end, so a failure never leaves a partial `.fmu` behind.
 //! [`merge`] assembles multi-platform FMUs and SSPs from per-platform
@@ -18,7 +22,7 @@
 pub mod merge;
 pub mod platform;
 
-pub use platform::{Binaries, Export, Platform};
+pub use platform::{Binaries, Export, Platform, Standard};
 
 pub use fmu_zoh_quantiser::config::ZohConfig as QuantiserConfig;
 
@@ -96,10 +100,23 @@ pub(crate) fn write_archive(
     result
 }
 
-/// Writes an `.fmu` archive at `out` (atomically: temporary file, then
-/// rename) with one binary per entry of `binaries` (a platform and the
-/// cdylib built for it).
+/// Writes an FMI 2.0 `.fmu` archive at `out` (atomically: temporary file,
+/// then rename) with one binary per entry of `binaries` (a platform and
+/// the cdylib built for it).
 pub fn write_fmu(
+    out: &Path,
+    description: &ModelDescription,
+    binaries: &[(Platform, PathBuf)],
+    resources: &[(&str, Vec<u8>)],
+    documentation: &str,
+) -> Result<(), PackageError> {
+    write_fmu_as(Standard::Fmi2, out, description, binaries, resources, documentation)
+}
+
+/// [`write_fmu`] for the standard `std`: the description written as its
+/// text, the binaries in its folders.
+pub fn write_fmu_as(
+    std: Standard,
     out: &Path,
     description: &ModelDescription,
     binaries: &[(Platform, PathBuf)],
@@ -123,10 +140,16 @@ pub fn write_fmu(
             "reading the {platform} binary of {id}, {}",
             path.display()
         )))?;
-        built.push((platform.entry(&id), bytes));
+        built.push((platform.entry_in(std, &id), bytes));
     }
+    let xml = match std {
+        Standard::Fmi2 => description.to_xml(),
+        Standard::Fmi3 => fmi3::description::to_xml(description).map_err(|e| {
+            PackageError::Config(format!("{}: the FMI 3.0 description of {id}: {e}", out.display()))
+        })?,
+    };
     write_archive(out, |add| {
-        add("modelDescription.xml", description.to_xml().as_bytes())?;
+        add("modelDescription.xml", xml.as_bytes())?;
         for (entry, bytes) in &built {
             add(entry, bytes)?;
         }
@@ -147,6 +170,22 @@ fn html_escape(s: &str) -> String {
 /// The documentation page of an FMU: what it is, its equations and
 /// semantics (given as HTML), and a table of every variable.
 pub fn documentation(description: &ModelDescription, semantics_html: &str) -> String {
+    documentation_as(Standard::Fmi2, description, semantics_html)
+}
+
+/// [`documentation`] of the archive of `std`: the page names the standard,
+/// the interfaces and the token the binary checks, and the value
+/// references the standard's description gives.
+pub fn documentation_as(std: Standard, description: &ModelDescription, semantics_html: &str) -> String {
+    let interfaces = if description.model_exchange.is_some() {
+        "Co-Simulation and Model Exchange"
+    } else {
+        "Co-Simulation"
+    };
+    let token = match std {
+        Standard::Fmi2 => "GUID",
+        Standard::Fmi3 => "instantiation token",
+    };
     let mut rows = String::new();
     for (i, v) in description.model_variables.iter().enumerate() {
         let (unit, start) = match &v.kind {
@@ -170,7 +209,12 @@ pub fn documentation(description: &ModelDescription, semantics_html: &str) -> St
             "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             i + 1,
             html_escape(&v.name),
-            v.value_reference,
+            match std {
+                Standard::Fmi2 => Some(v.value_reference),
+                Standard::Fmi3 => fmi3::refs::to_fmi3(v.kind.base_type(), v.value_reference),
+            }
+            .map(|r| r.to_string())
+            .unwrap_or_default(),
             v.causality.as_str(),
             v.variability.as_str(),
             html_escape(&unit),
@@ -185,10 +229,11 @@ pub fn documentation(description: &ModelDescription, semantics_html: &str) -> St
         }
     }
     format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}td,th{{padding:2px 8px;text-align:left}}tr.d td{{color:#555;font-size:90%}}</style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>.</p>\n{semantics}\n<h2>Variables</h2>\n<table>\n<tr><th>#</th><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>unit</th><th>start</th></tr>\n{rows}</table>\n</body></html>\n",
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\n<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}td,th{{padding:2px 8px;text-align:left}}tr.d td{{color:#555;font-size:90%}}</style></head><body>\n<h1>{name}</h1>\n<p>{desc}</p>\n<p>FMI {version} {interfaces}, {token} <code>{guid}</code>.</p>\n{semantics}\n<h2>Variables</h2>\n<table>\n<tr><th>#</th><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>unit</th><th>start</th></tr>\n{rows}</table>\n</body></html>\n",
         name = html_escape(&description.model_name),
         desc = html_escape(description.description.as_deref().unwrap_or("")),
         guid = html_escape(&description.guid),
+        version = std.version(),
         semantics = semantics_html,
     )
 }
@@ -381,6 +426,18 @@ pub fn package<C: Packable>(
     binaries: &[(Platform, PathBuf)],
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
+    package_as(Standard::Fmi2, config, default, name, binaries, out_dir)
+}
+
+/// [`package`] as an archive of `std`.
+pub fn package_as<C: Packable>(
+    std: Standard,
+    config: Option<&Path>,
+    default: C,
+    name: Option<&str>,
+    binaries: &[(Platform, PathBuf)],
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
     let (mut cfg, file) = match config {
         Some(p) => (
             C::read(p).map_err(PackageError::Config)?,
@@ -393,8 +450,9 @@ pub fn package<C: Packable>(
     }
     let description = cfg.describe(&file).map_err(PackageError::Config)?;
     let out = out_dir.join(format!("{}.fmu", cfg.name_mut()));
-    let docs = documentation(&description, C::SEMANTICS);
-    write_fmu(
+    let docs = documentation_as(std, &description, C::SEMANTICS);
+    write_fmu_as(
+        std,
         &out,
         &description,
         binaries,
@@ -542,6 +600,27 @@ pub fn package_defaults(binaries: &Binaries, out_dir: &Path) -> Result<Vec<PathB
     all.push(ssp);
     all.extend(closed);
     Ok(all)
+}
+
+/// The six default FMUs of [`package_defaults`] as FMI 3.0 archives, into
+/// `out_dir` (the systems stay FMI 2.0 until the master imports FMI 3.0).
+pub fn package_defaults_fmi3(
+    binaries: &Binaries,
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PackageError> {
+    use fmu_stimulus::config::StimulusConfig;
+    use fmu_zoh_quantiser::config::ZohConfig;
+    let v3 = Standard::Fmi3;
+    let q = binaries.of(Export::Quantiser);
+    let s = binaries.of(Export::Stimulus);
+    Ok(vec![
+        package_as(v3, None, fmu_plant::config::PlantConfig::default(), None, &binaries.of(Export::Plant), out_dir)?,
+        package_as(v3, None, ZohConfig::adc(), None, &q, out_dir)?,
+        package_as(v3, None, ZohConfig::dac(), None, &q, out_dir)?,
+        package_as(v3, None, fmu_controller::config::ControllerConfig::default(), None, &binaries.of(Export::Controller), out_dir)?,
+        package_as(v3, None, StimulusConfig::pilot_step(), None, &s, out_dir)?,
+        package_as(v3, None, StimulusConfig::default(), None, &s, out_dir)?,
+    ])
 }
 
 /// The F-4E loop's connections: plant -> adc -> controller -> dac -> plant.

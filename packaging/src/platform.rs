@@ -66,9 +66,28 @@ impl Platform {
         }
     }
 
-    /// The path of the binary of model `id` inside an archive.
+    /// The FMI 3.0 platform tuple, its folder under `binaries/` (FMI 3.0,
+    /// 2.5.1.1: architecture and operating system).
+    pub fn tuple(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "x86_64-linux",
+            Platform::Win64 => "x86_64-windows",
+            Platform::Darwin64 => "x86_64-darwin",
+        }
+    }
+
+    /// The path of the binary of model `id` inside an FMI 2.0 archive.
     pub fn entry(self, id: &str) -> String {
-        format!("binaries/{}/{id}.{}", self.folder(), self.extension())
+        self.entry_in(Standard::Fmi2, id)
+    }
+
+    /// The path of the binary of model `id` inside an archive of `std`.
+    pub fn entry_in(self, std: Standard, id: &str) -> String {
+        let folder = match std {
+            Standard::Fmi2 => self.folder(),
+            Standard::Fmi3 => self.tuple(),
+        };
+        format!("binaries/{folder}/{id}.{}", self.extension())
     }
 
     /// The platform whose folder is `name`; an error lists the known ones.
@@ -101,6 +120,38 @@ impl Platform {
         }
         out.sort();
         Ok(out)
+    }
+}
+
+/// The FMI standard an archive follows. Our binaries export both, so one
+/// build serves the archives of either.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Standard {
+    /// FMI 2.0.
+    Fmi2,
+    /// FMI 3.0.
+    Fmi3,
+}
+
+impl Standard {
+    /// `--fmi`'s choice: `2`, `3` or `both` (FMI 2.0 first).
+    pub fn parse_choice(choice: &str) -> Result<Vec<Standard>, PackageError> {
+        match choice {
+            "2" => Ok(vec![Standard::Fmi2]),
+            "3" => Ok(vec![Standard::Fmi3]),
+            "both" => Ok(vec![Standard::Fmi2, Standard::Fmi3]),
+            other => Err(PackageError::Config(format!(
+                "--fmi '{other}': choose 2, 3 or both"
+            ))),
+        }
+    }
+
+    /// The standard's version as its descriptions write it.
+    pub fn version(self) -> &'static str {
+        match self {
+            Standard::Fmi2 => "2.0",
+            Standard::Fmi3 => "3.0",
+        }
     }
 }
 

@@ -129,8 +129,10 @@ pub fn cache_dir(root: &Path) -> PathBuf {
 const KEEP: usize = 3;
 
 /// The crates whose sources make the FMU binaries.
-const FMU_SOURCES: [&str; 10] = [
+const FMU_SOURCES: [&str; 12] = [
     "fmi2",
+    "fmi3",
+    "fmi-export",
     "sampled-data",
     "fmu-plant",
     "fmu-zoh-quantiser",
@@ -442,3 +444,55 @@ fn win64_build(root: &Path, target_dir: &Path, crates: &[&str], extra: &[&str]) 
     )?;
     Ok(target_dir.join(target))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The path dependencies of the crate in `dir` (relative to the
+    /// workspace root), and theirs, read from the manifests.
+    fn closure(root: &Path, dir: &str, out: &mut std::collections::BTreeSet<String>) {
+        let manifest = std::fs::read_to_string(root.join(dir).join("Cargo.toml"))
+            .unwrap_or_else(|e| panic!("{dir}/Cargo.toml: {e}"));
+        for line in manifest.lines() {
+            let Some(rest) = line.split("{ path = \"").nth(1) else {
+                continue;
+            };
+            let rel = rest.split('"').next().unwrap_or_default();
+            let joined = Path::new(dir).join(rel);
+            // Normalise `a/b/../c` without touching the file system.
+            let mut parts: Vec<String> = Vec::new();
+            for c in joined.components() {
+                match c {
+                    std::path::Component::ParentDir => {
+                        parts.pop();
+                    }
+                    std::path::Component::Normal(n) => parts.push(n.to_string_lossy().into_owned()),
+                    _ => {}
+                }
+            }
+            let dep = parts.join("/");
+            if out.insert(dep.clone()) {
+                closure(root, &dep, out);
+            }
+        }
+    }
+
+    #[test]
+    fn the_build_keys_hash_every_crate_the_binaries_are_built_from() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let hashed: Vec<&str> = FMU_SOURCES.iter().chain(&DFC_SOURCES).copied().collect();
+        let mut deps = std::collections::BTreeSet::new();
+        for export in ["fmu-plant/export", "fmu-zoh-quantiser/export", "fmu-controller/export", "fmu-stimulus/export", "dfc"] {
+            closure(&root, export, &mut deps);
+        }
+        for dep in &deps {
+            assert!(
+                hashed.iter().any(|h| dep == h || dep.starts_with(&format!("{h}/"))),
+                "{dep} builds an FMU binary or dfc.exe but is not in the build cache's key"
+            );
+        }
+        assert!(deps.contains("fmi-export") && deps.contains("fmi3"), "{deps:?}");
+    }
+}
+

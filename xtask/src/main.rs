@@ -83,6 +83,12 @@ enum Cmd {
         /// binaries), into --out; builds nothing.
         #[arg(long, num_args = 1.., conflicts_with_all = ["plant", "quantiser", "controller", "stimulus", "name", "platforms"])]
         merge: Vec<PathBuf>,
+        /// The standards to package: 2, 3 or both. FMI 2.0 archives go
+        /// into --out, FMI 3.0 ones into its `fmi3/` folder (the same
+        /// binaries: each exports both standards). The systems are FMI
+        /// 2.0.
+        #[arg(long, default_value = "both")]
+        fmi: String,
     },
     /// Run one fuzz target (cargo-fuzz, on the nightly toolchain) for a
     /// time: its committed seeds in fuzz/corpus/TARGET, its growing corpus
@@ -174,6 +180,7 @@ fn run() -> Result<ExitCode> {
             out,
             platforms,
             merge,
+            fmi,
         } => {
             let out = out.unwrap_or_else(|| root.join("target").join("fmu"));
             if !merge.is_empty() {
@@ -198,33 +205,38 @@ fn run() -> Result<ExitCode> {
                     .join(", ")
             );
             let name = name.as_deref();
-            let paths = if let Some(p) = plant {
-                vec![packaging::package_plant(Some(&p), name, &bin, &out)?]
-            } else if let Some(p) = quantiser {
-                // A quantiser file is complete; the ADC default is never used.
-                vec![packaging::package_quantiser(
-                    Some(&p),
-                    packaging::QuantiserConfig::adc(),
-                    name,
-                    &bin,
-                    &out,
-                )?]
-            } else if let Some(p) = controller {
-                vec![packaging::package_controller(Some(&p), name, &bin, &out)?]
-            } else if let Some(p) = stimulus {
-                vec![packaging::package_stimulus(
-                    Some(&p),
-                    fmu_stimulus::config::StimulusConfig::default(),
-                    name,
-                    &bin,
-                    &out,
-                )?]
-            } else {
-                if name.is_some() {
-                    anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser, --controller or --stimulus");
+            let standards = packaging::Standard::parse_choice(&fmi)?;
+            let mut paths = Vec::new();
+            for std in standards {
+                use packaging::{Export, Standard};
+                let dir = match std {
+                    Standard::Fmi2 => out.clone(),
+                    Standard::Fmi3 => out.join("fmi3"),
+                };
+                let one = |export: Export| bin.of(export);
+                if let Some(p) = &plant {
+                    let d = fmu_plant::config::PlantConfig::default();
+                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Plant), &dir)?);
+                } else if let Some(p) = &quantiser {
+                    // A quantiser file is complete; the ADC default is never used.
+                    let d = packaging::QuantiserConfig::adc();
+                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Quantiser), &dir)?);
+                } else if let Some(p) = &controller {
+                    let d = fmu_controller::config::ControllerConfig::default();
+                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Controller), &dir)?);
+                } else if let Some(p) = &stimulus {
+                    let d = fmu_stimulus::config::StimulusConfig::default();
+                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Stimulus), &dir)?);
+                } else {
+                    if name.is_some() {
+                        anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser, --controller or --stimulus");
+                    }
+                    paths.extend(match std {
+                        Standard::Fmi2 => packaging::package_defaults(&bin, &dir)?,
+                        Standard::Fmi3 => packaging::package_defaults_fmi3(&bin, &dir)?,
+                    });
                 }
-                packaging::package_defaults(&bin, &out)?
-            };
+            }
             for p in paths {
                 println!("{}", p.display());
             }
@@ -242,6 +254,9 @@ fn run() -> Result<ExitCode> {
             let win64 = build::dfc_exe(&root)?;
             let fmu_dir = root.join("target").join("fmu");
             for p in packaging::package_defaults(&fmu_bin, &fmu_dir)? {
+                eprintln!("xtask: packaged {}", p.display());
+            }
+            for p in packaging::package_defaults_fmi3(&fmu_bin, &fmu_dir.join("fmi3"))? {
                 eprintln!("xtask: packaged {}", p.display());
             }
             let header = write_header(&root)?;

@@ -1,6 +1,13 @@
-//! The FMI 3.0 export macro: one call emits the 64 functions every FMI
-//! 3.0 FMU has and the three of Co-Simulation for a [`Model`] type, and
-//! with `model_exchange` the ten of Model Exchange (77).
+//! The FMI 3.0 export macro: one call emits all 75 functions of
+//! `fmi3Functions.h` for a [`Model`] type.
+//!
+//! Every binary has every function, whatever interfaces its description
+//! declares: importers load them all (fmpy's FMI 3.0 classes resolve each
+//! name when they load the library, and fail on the first missing one).
+//! A function of an interface the FMU does not declare refuses by name:
+//! fmi3InstantiateModelExchange fails for a Co-Simulation-only model, so
+//! no instance ever reaches the Model Exchange functions, and those refuse
+//! a Co-Simulation instance.
 //!
 //! Each exported function is a single call into [`crate::fmi3`]; the
 //! macro holds no logic. A constant at the end assigns every export to its
@@ -15,73 +22,10 @@
 /// model_exchange);`. [`crate::export_fmu!`] exports FMI 2.0 and FMI 3.0.
 #[macro_export]
 macro_rules! export_fmi3 {
+    // Model Exchange is in every binary (see the module's note); the arm
+    // stays so that an FMU crate says what it declares.
     ($model:ty, model_exchange) => {
         $crate::export_fmi3!($model);
-        mod __fmi3_me_exports {
-            #![allow(non_snake_case, unused_variables, clippy::missing_safety_doc)]
-            use super::*;
-            use $crate::fmi3 as s;
-            use $crate::fmi3::types::*;
-            type M = $model;
-
-            // SAFETY (all functions below): as for the other exports;
-            // `crate::fmi3` checks every pointer before use.
-            // --- model exchange exports begin ---
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-                unsafe { s::enter_continuous_time_mode::<M>(instance) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(instance: fmi3Instance, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status {
-                unsafe { s::completed_integrator_step::<M>(instance, noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-                unsafe { s::set_time::<M>(instance, time) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status {
-                unsafe { s::set_continuous_states::<M>(instance, continuousStates, nContinuousStates) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { s::get_continuous_state_derivatives::<M>(instance, values, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { s::get_event_indicators::<M>(instance, values, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { s::get_continuous_states::<M>(instance, values, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { s::get_nominals_of_continuous_states::<M>(instance, values, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status {
-                unsafe { s::get_number::<M>(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, |_| 0) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status {
-                unsafe { s::get_number::<M>(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, <M as $crate::Model>::continuous_states) }
-            }
-            // --- model exchange exports end ---
-            const _: () = {
-                use $crate::fmi3::functions::*;
-                let _: fmi3EnterContinuousTimeModeTYPE = fmi3EnterContinuousTimeMode;
-                let _: fmi3CompletedIntegratorStepTYPE = fmi3CompletedIntegratorStep;
-                let _: fmi3SetTimeTYPE = fmi3SetTime;
-                let _: fmi3SetContinuousStatesTYPE = fmi3SetContinuousStates;
-                let _: fmi3GetContinuousStateDerivativesTYPE = fmi3GetContinuousStateDerivatives;
-                let _: fmi3GetEventIndicatorsTYPE = fmi3GetEventIndicators;
-                let _: fmi3GetContinuousStatesTYPE = fmi3GetContinuousStates;
-                let _: fmi3GetNominalsOfContinuousStatesTYPE = fmi3GetNominalsOfContinuousStates;
-                let _: fmi3GetNumberOfEventIndicatorsTYPE = fmi3GetNumberOfEventIndicators;
-                let _: fmi3GetNumberOfContinuousStatesTYPE = fmi3GetNumberOfContinuousStates;
-            };
-        }
     };
     ($model:ty) => {
         mod __fmi3_exports {
@@ -351,6 +295,51 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3DoStep(instance: fmi3Instance, currentCommunicationPoint: fmi3Float64, communicationStepSize: fmi3Float64, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, eventHandlingNeeded: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, earlyReturn: *mut fmi3Boolean, lastSuccessfulTime: *mut fmi3Float64) -> fmi3Status {
                 unsafe { s::do_step::<M>(instance, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime) }
             }
+            // Model Exchange and Scheduled Execution.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
+                unsafe { s::enter_continuous_time_mode::<M>(instance) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(instance: fmi3Instance, noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status {
+                unsafe { s::completed_integrator_step::<M>(instance, noSetFMUStatePriorToCurrentPoint, enterEventMode, terminateSimulation) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+                unsafe { s::set_time::<M>(instance, time) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status {
+                unsafe { s::set_continuous_states::<M>(instance, continuousStates, nContinuousStates) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
+                unsafe { s::get_continuous_state_derivatives::<M>(instance, values, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
+                unsafe { s::get_event_indicators::<M>(instance, values, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
+                unsafe { s::get_continuous_states::<M>(instance, values, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, values: *mut fmi3Float64, n: usize) -> fmi3Status {
+                unsafe { s::get_nominals_of_continuous_states::<M>(instance, values, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status {
+                unsafe { s::get_number::<M>(instance, "fmi3GetNumberOfEventIndicators", nEventIndicators, |_| 0) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status {
+                unsafe { s::get_number::<M>(instance, "fmi3GetNumberOfContinuousStates", nContinuousStates, <M as $crate::Model>::continuous_states) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3ActivateModelPartition(instance: fmi3Instance, clockReference: fmi3ValueReference, activationTime: fmi3Float64) -> fmi3Status {
+                unsafe { s::unsupported::<M>(instance, "fmi3ActivateModelPartition", "the FMU declares no ScheduledExecution interface") }
+            }
             // --- exports end ---
             const _: () = {
                 use $crate::fmi3::functions::*;
@@ -418,6 +407,17 @@ macro_rules! export_fmi3 {
                 let _: fmi3EnterStepModeTYPE = fmi3EnterStepMode;
                 let _: fmi3GetOutputDerivativesTYPE = fmi3GetOutputDerivatives;
                 let _: fmi3DoStepTYPE = fmi3DoStep;
+                let _: fmi3EnterContinuousTimeModeTYPE = fmi3EnterContinuousTimeMode;
+                let _: fmi3CompletedIntegratorStepTYPE = fmi3CompletedIntegratorStep;
+                let _: fmi3SetTimeTYPE = fmi3SetTime;
+                let _: fmi3SetContinuousStatesTYPE = fmi3SetContinuousStates;
+                let _: fmi3GetContinuousStateDerivativesTYPE = fmi3GetContinuousStateDerivatives;
+                let _: fmi3GetEventIndicatorsTYPE = fmi3GetEventIndicators;
+                let _: fmi3GetContinuousStatesTYPE = fmi3GetContinuousStates;
+                let _: fmi3GetNominalsOfContinuousStatesTYPE = fmi3GetNominalsOfContinuousStates;
+                let _: fmi3GetNumberOfEventIndicatorsTYPE = fmi3GetNumberOfEventIndicators;
+                let _: fmi3GetNumberOfContinuousStatesTYPE = fmi3GetNumberOfContinuousStates;
+                    let _: fmi3ActivateModelPartitionTYPE = fmi3ActivateModelPartition;
             };
         }
     };
