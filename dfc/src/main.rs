@@ -763,15 +763,8 @@ fn run() -> Result<ExitCode> {
             })
         }
         Cmd::Info { fmu, check: false } => {
-            // An FMU this dfc cannot run yet (FMI 3.0) is still described.
-            let (d, platforms, runs) = match master::import::Fmu::open(&fmu) {
-                Ok(f) => (f.description.clone(), f.platforms(), true),
-                Err(master::import::ImportError::Fmi3NotYet { .. }) => {
-                    let (d, platforms) = master::import::describe(&fmu)?;
-                    (d, platforms, false)
-                }
-                Err(e) => return Err(e.into()),
-            };
+            let f = master::import::Fmu::open(&fmu)?;
+            let (d, platforms) = (f.description.clone(), f.platforms());
             let d = &d;
             let mut text = String::new();
             text.push_str(&format!(
@@ -782,9 +775,6 @@ fn run() -> Result<ExitCode> {
                 d.fmi_version,
                 d.generation_tool.as_deref().unwrap_or("?")
             ));
-            if !runs {
-                text.push_str("not run by this dfc yet: it describes and checks (dfc info --check) FMI 3.0 FMUs, and runs FMI 2.0 ones\n");
-            }
             if let Some(cs) = &d.co_simulation {
                 text.push_str(&format!(
                     "Co-Simulation: {} (variable step {}, FMU state {})\n",
@@ -803,7 +793,11 @@ fn run() -> Result<ExitCode> {
                 } else {
                     platforms.join(", ")
                 },
-                master::import::HOST_PLATFORM.0
+                if f.api().is_fmi3() {
+                    master::import::HOST_TUPLE
+                } else {
+                    master::import::HOST_PLATFORM.0
+                }
             ));
             if let Some(e) = &d.default_experiment {
                 text.push_str(&format!(

@@ -548,43 +548,42 @@ pub fn package_defaults(binaries: &Binaries, out_dir: &Path) -> Result<Vec<PathB
         package_stimulus(None, StimulusConfig::pilot_step(), None, binaries, out_dir)?,
         package_stimulus(None, StimulusConfig::default(), None, binaries, out_dir)?,
     ];
-    let mut closed = Vec::new();
-    for (name, pilot, stop) in [
-        ("CaseStudyStep", &pilots[0], 1.0),
-        ("CaseStudyDoublet", &pilots[1], 10.0),
-    ] {
-        let ssp = out_dir.join(format!("{name}.ssp"));
-        let mut connections = case_study_connections();
-        for c in ["eta_cmd", "thrust_cmd"] {
-            connections.push((format!("pilot.{c}"), format!("controller.{c}")));
-        }
-        let system = master::ssp::SspSystem {
-            name,
-            components: vec![
-                ("pilot", pilot),
-                ("plant", &fmus[0]),
-                ("adc", &fmus[1]),
-                ("controller", &fmus[3]),
-                ("dac", &fmus[2]),
-            ],
-            connections,
-            inputs: Vec::new(),
-            parameters: Vec::new(),
-            stop_time: stop,
-        };
-        master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
-        closed.push(ssp);
-    }
+    let systems = package_systems(&fmus, &pilots, out_dir)?;
+    let mut all = fmus;
+    all.extend(pilots);
+    all.extend(systems);
+    Ok(all)
+}
+
+/// The case study's three systems over packaged FMUs (`fmus`: Aircraft,
+/// ADC, DAC, MultirateController; `pilots`: PilotStep, PilotDoublet), into
+/// `out_dir`: `CaseStudy.ssp` (the pilot's commands as system inputs),
+/// and the closed `CaseStudyStep.ssp` and `CaseStudyDoublet.ssp`.
+/// The FMUs may follow either standard, and may mix them.
+pub fn package_systems(
+    fmus: &[PathBuf],
+    pilots: &[PathBuf],
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PackageError> {
+    let (Some(plant), Some(adc), Some(dac), Some(controller)) =
+        (fmus.first(), fmus.get(1), fmus.get(2), fmus.get(3))
+    else {
+        return Err(PackageError::Config(format!(
+            "the case study's systems need four FMUs (Aircraft, ADC, DAC, MultirateController), {} given",
+            fmus.len()
+        )));
+    };
+    let mut out = Vec::new();
     // The whole loop as an SSP, for other masters: the pilot's elevator
     // and thrust commands are the system's inputs.
     let ssp = out_dir.join("CaseStudy.ssp");
     let system = master::ssp::SspSystem {
         name: "CaseStudy",
         components: vec![
-            ("plant", &fmus[0]),
-            ("adc", &fmus[1]),
-            ("controller", &fmus[3]),
-            ("dac", &fmus[2]),
+            ("plant", plant),
+            ("adc", adc),
+            ("controller", controller),
+            ("dac", dac),
         ],
         connections: case_study_connections(),
         inputs: vec![
@@ -595,15 +594,43 @@ pub fn package_defaults(binaries: &Binaries, out_dir: &Path) -> Result<Vec<PathB
         stop_time: 10.0,
     };
     master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
-    let mut all = fmus;
-    all.extend(pilots);
-    all.push(ssp);
-    all.extend(closed);
-    Ok(all)
+    out.push(ssp);
+    for (name, pilot, stop) in [
+        ("CaseStudyStep", pilots.first(), 1.0),
+        ("CaseStudyDoublet", pilots.get(1), 10.0),
+    ] {
+        let Some(pilot) = pilot else {
+            return Err(PackageError::Config(format!(
+                "{name} needs its pilot FMU, which was not given"
+            )));
+        };
+        let ssp = out_dir.join(format!("{name}.ssp"));
+        let mut connections = case_study_connections();
+        for c in ["eta_cmd", "thrust_cmd"] {
+            connections.push((format!("pilot.{c}"), format!("controller.{c}")));
+        }
+        let system = master::ssp::SspSystem {
+            name,
+            components: vec![
+                ("pilot", pilot),
+                ("plant", plant),
+                ("adc", adc),
+                ("controller", controller),
+                ("dac", dac),
+            ],
+            connections,
+            inputs: Vec::new(),
+            parameters: Vec::new(),
+            stop_time: stop,
+        };
+        master::ssp::write_ssp(&ssp, &system).map_err(PackageError::Config)?;
+        out.push(ssp);
+    }
+    Ok(out)
 }
 
-/// The six default FMUs of [`package_defaults`] as FMI 3.0 archives, into
-/// `out_dir` (the systems stay FMI 2.0 until the master imports FMI 3.0).
+/// The six default FMUs of [`package_defaults`] as FMI 3.0 archives, with
+/// the three systems over them, into `out_dir`.
 pub fn package_defaults_fmi3(
     binaries: &Binaries,
     out_dir: &Path,
@@ -613,14 +640,20 @@ pub fn package_defaults_fmi3(
     let v3 = Standard::Fmi3;
     let q = binaries.of(Export::Quantiser);
     let s = binaries.of(Export::Stimulus);
-    Ok(vec![
+    let mut fmus = vec![
         package_as(v3, None, fmu_plant::config::PlantConfig::default(), None, &binaries.of(Export::Plant), out_dir)?,
         package_as(v3, None, ZohConfig::adc(), None, &q, out_dir)?,
         package_as(v3, None, ZohConfig::dac(), None, &q, out_dir)?,
         package_as(v3, None, fmu_controller::config::ControllerConfig::default(), None, &binaries.of(Export::Controller), out_dir)?,
+    ];
+    let pilots = [
         package_as(v3, None, StimulusConfig::pilot_step(), None, &s, out_dir)?,
         package_as(v3, None, StimulusConfig::default(), None, &s, out_dir)?,
-    ])
+    ];
+    let systems = package_systems(&fmus, &pilots, out_dir)?;
+    fmus.extend(pilots);
+    fmus.extend(systems);
+    Ok(fmus)
 }
 
 /// The F-4E loop's connections: plant -> adc -> controller -> dac -> plant.

@@ -47,6 +47,13 @@ impl Instance {
                 if status == fmi2Status::fmi2Fatal {
                     self.fatal.set(true);
                 }
+                // An FMI 3.0 FMU is called through adapters: name the
+                // function it knows.
+                let function = if self.api.v3.is_some() {
+                    super::v3::name(function)
+                } else {
+                    function
+                };
                 Err(CallError {
                     function,
                     status,

@@ -56,6 +56,12 @@ impl LogSink {
             .unwrap_or_default()
     }
 
+    /// Records a line (FMI 3.0's log callback, and what the importer
+    /// itself reports).
+    pub(super) fn record(&self, r: LogRecord) {
+        self.push(r)
+    }
+
     fn push(&self, mut r: LogRecord) {
         if let Some((dir, file)) = &self.rename {
             if r.message.contains(dir.as_str()) {

@@ -18,6 +18,7 @@ mod instance;
 mod log;
 mod me;
 mod tempdir;
+mod v3;
 
 pub(crate) use archive::{read_limited, unzip};
 use cache::Unpacked;
@@ -51,15 +52,6 @@ pub enum ImportError {
         file: String,
         /// Where and what.
         source: ReadError,
-    },
-    /// An FMI 3.0 FMU: its description is read (and `inspect` checks it),
-    /// but this master does not run FMI 3.0 binaries yet.
-    #[error("{file}: an FMI 3.0 FMU ({model}); this master reads FMI 3.0 descriptions (dfc info --check) but runs FMI 2.0 FMUs only so far")]
-    Fmi3NotYet {
-        /// The FMU file.
-        file: String,
-        /// Its model name.
-        model: String,
     },
     /// The FMU does not support Co-Simulation.
     #[error("{file}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")]
@@ -99,11 +91,14 @@ pub enum ImportError {
         /// The missing function.
         symbol: String,
     },
-    /// fmi2Instantiate returned NULL (a GUID mismatch, a bad resource...).
-    #[error("{file}: fmi2Instantiate failed{}", log_suffix(.log))]
+    /// Instantiation returned NULL (a GUID mismatch, a bad resource...).
+    #[error("{file}: {function} failed{}", log_suffix(.log))]
     Instantiate {
         /// The FMU file.
         file: String,
+        /// The function that failed (`fmi2Instantiate`,
+        /// `fmi3InstantiateCoSimulation`, ...).
+        function: &'static str,
         /// What the FMU logged.
         log: Vec<LogRecord>,
     },
@@ -231,6 +226,9 @@ pub struct Api {
     pub get_string_status: Option<fmi2GetStringStatusTYPE>,
     /// The ten Model Exchange functions, when the binary exports them all.
     pub me: Option<MeApi>,
+    /// An FMI 3.0 binary's own functions: the fields above are then the
+    /// adapters of [`v3`], which call these.
+    pub(crate) v3: Option<v3::Fns>,
 }
 
 /// Whether a binary is unloaded when the last user of its [`Api`] goes.
@@ -261,14 +259,7 @@ impl Api {
     /// Loads a binary and resolves every function; `file` names the FMU in
     /// errors.
     pub fn load(file: &str, binary: &Path) -> Result<Api, ImportError> {
-        // SAFETY: loading a library runs its initialisers; an FMU binary is
-        // code the user asked us to run.
-        let lib = unsafe { libloading::Library::new(binary) }.map_err(|e| ImportError::Load {
-            file: file.to_string(),
-            platform: HOST_PLATFORM.0,
-            binary: binary.display().to_string(),
-            reason: e.to_string(),
-        })?;
+        let lib = open_library(file, binary, HOST_PLATFORM.0)?;
         macro_rules! sym {
             ($name:literal) => {{
                 // SAFETY: the symbol is looked up by its official name and
@@ -328,8 +319,38 @@ impl Api {
             get_string_status: opt!("fmi2GetStringStatus"),
             me: MeApi::load(&lib),
             lib: Some(lib),
+            v3: None,
         })
     }
+
+    /// Loads an FMI 3.0 binary behind the adapters of [`v3`];
+    /// `model_exchange`: its description declares Model Exchange.
+    pub fn load_fmi3(file: &str, binary: &Path, model_exchange: bool) -> Result<Api, ImportError> {
+        let lib = open_library(file, binary, HOST_TUPLE)?;
+        v3::load(lib, file, model_exchange)
+    }
+
+    /// Whether the binary is an FMI 3.0 one.
+    pub fn is_fmi3(&self) -> bool {
+        self.v3.is_some()
+    }
+}
+
+/// Loads a binary; `file` names the FMU and `platform` its folder in
+/// errors.
+fn open_library(
+    file: &str,
+    binary: &Path,
+    platform: &'static str,
+) -> Result<libloading::Library, ImportError> {
+    // SAFETY: loading a library runs its initialisers; an FMU binary is
+    // code the user asked us to run.
+    unsafe { libloading::Library::new(binary) }.map_err(|e| ImportError::Load {
+        file: file.to_string(),
+        platform,
+        binary: binary.display().to_string(),
+        reason: e.to_string(),
+    })
 }
 
 /// An opened FMU: its extracted files, description and loaded binary. A
@@ -445,12 +466,7 @@ impl Fmu {
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
         let file = path.display().to_string();
         let (mut dir, description, platforms) = unpack(path)?;
-        if description.fmi_version.starts_with("3.") {
-            return Err(ImportError::Fmi3NotYet {
-                file,
-                model: description.model_name,
-            });
-        }
+        let fmi3 = description.fmi_version.starts_with("3.");
         // One cache entry opened twice in a process is one loaded binary:
         // what the standard asks every FMU to support, but not one that
         // says it can be instantiated only once per process. That one gets
@@ -481,7 +497,11 @@ impl Fmu {
         let Some(cs) = &description.co_simulation else {
             return Err(ImportError::ModelExchangeOnly { file });
         };
-        let (platform, extension) = HOST_PLATFORM;
+        let (platform, extension) = if fmi3 {
+            (HOST_TUPLE, HOST_PLATFORM.1)
+        } else {
+            HOST_PLATFORM
+        };
         let rel = format!("binaries/{platform}/{}.{extension}", cs.model_identifier);
         let binary = dir.path().join(&rel);
         if !binary.exists() {
@@ -492,7 +512,12 @@ impl Fmu {
                 carried: platforms,
             });
         }
-        let api = Arc::new(Api::load(&file, &binary).map_err(|e| match e {
+        let loaded = if fmi3 {
+            Api::load_fmi3(&file, &binary, description.model_exchange.is_some())
+        } else {
+            Api::load(&file, &binary)
+        };
+        let api = Arc::new(loaded.map_err(|e| match e {
             // Named as the user knows it: its place in the archive.
             ImportError::Load {
                 file,
@@ -626,6 +651,20 @@ impl Fmu {
         });
         let cname = CString::new(name).unwrap_or_default();
         let cguid = CString::new(guid).unwrap_or_default();
+        let me = kind == fmi2Type::fmi2ModelExchange;
+        if let Some(f) = &self.api.v3 {
+            let path = v3::resource_path(&self.resources());
+            // SAFETY: the sink is boxed and moves into the instance, so it
+            // outlives the FMU's instance.
+            let c = unsafe {
+                v3::instantiate(f, &cname, &cguid, &path, me, logging, &*sink as *const LogSink)
+            };
+            return self.wrap(c, callbacks, sink, if me {
+                "fmi3InstantiateModelExchange"
+            } else {
+                "fmi3InstantiateCoSimulation"
+            });
+        }
         let curi = CString::new(self.resource_uri()).unwrap_or_default();
         // SAFETY: every string is NUL-terminated and lives across the call;
         // the callback structure and the sink are boxed, so their addresses
@@ -641,9 +680,22 @@ impl Fmu {
                 if logging { fmi2True } else { fmi2False },
             )
         };
+        self.wrap(c, callbacks, sink, "fmi2Instantiate")
+    }
+
+    /// The instance behind a component `function` returned, or its error
+    /// with the FMU's log lines when it returned NULL.
+    fn wrap(
+        &self,
+        c: fmi2Component,
+        callbacks: Box<fmi2CallbackFunctions>,
+        sink: Box<LogSink>,
+        function: &'static str,
+    ) -> Result<Instance, ImportError> {
         if c.is_null() {
             return Err(ImportError::Instantiate {
                 file: self.file.clone(),
+                function,
                 log: sink.take(),
             });
         }
@@ -668,6 +720,23 @@ pub const HOST_PLATFORM: (&str, &str) = if cfg!(windows) {
     ("darwin64", "dylib")
 } else {
     ("linux64", "so")
+};
+
+/// The FMI 3.0 platform tuple whose binaries this build of the master
+/// loads (FMI 3.0, 2.5.1.1): `x86_64-windows`, `aarch64-darwin` or
+/// `x86_64-darwin`, `aarch64-linux` or `x86_64-linux`.
+pub const HOST_TUPLE: &str = if cfg!(windows) {
+    "x86_64-windows"
+} else if cfg!(target_os = "macos") {
+    if cfg!(target_arch = "aarch64") {
+        "aarch64-darwin"
+    } else {
+        "x86_64-darwin"
+    }
+} else if cfg!(target_arch = "aarch64") {
+    "aarch64-linux"
+} else {
+    "x86_64-linux"
 };
 
 /// The platform folders under `binaries/` of an unpacked FMU, sorted (an
