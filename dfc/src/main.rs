@@ -763,8 +763,12 @@ fn run() -> Result<ExitCode> {
             })
         }
         Cmd::Info { fmu, check: false } => {
-            let f = master::import::Fmu::open(&fmu)?;
-            let (d, platforms) = (f.description.clone(), f.platforms());
+            // An FMU without a binary for this platform is still described.
+            let (d, platforms) = match master::import::Fmu::open(&fmu) {
+                Ok(f) => (f.description.clone(), f.platforms()),
+                Err(master::import::ImportError::NoBinary { .. }) => master::import::describe(&fmu)?,
+                Err(e) => return Err(e.into()),
+            };
             let d = &d;
             let mut text = String::new();
             text.push_str(&format!(
@@ -793,7 +797,7 @@ fn run() -> Result<ExitCode> {
                 } else {
                     platforms.join(", ")
                 },
-                if f.api().is_fmi3() {
+                if d.fmi_version.starts_with("3.") {
                     master::import::HOST_TUPLE
                 } else {
                     master::import::HOST_PLATFORM.0

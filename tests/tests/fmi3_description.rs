@@ -263,7 +263,7 @@ fn every_shipped_fmu_written_as_fmi3_reads_back_to_the_same_data() {
 }
 
 #[test]
-fn dfc_reads_and_checks_an_fmi3_fmu_and_refuses_to_run_it_by_name() {
+fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_cannot_run() {
     let dir = scratch("fmi3-dfc");
     let d = description_of(&std::fs::read(fmu_dir().join("Aircraft.fmu")).unwrap());
     let fmu = dir.join("Aircraft3.fmu");
@@ -278,7 +278,7 @@ fn dfc_reads_and_checks_an_fmi3_fmu_and_refuses_to_run_it_by_name() {
     let (ok, out, err) = dfc(&["info", "--check", path]);
     assert!(ok, "{err}");
     assert_eq!(out, format!("{path}: 0 errors, 0 warnings\n"));
-    // Described by dfc info, which says it does not run it.
+    // Described by dfc info, binaries or not.
     let (ok, out, err) = dfc(&["info", path]);
     assert!(ok, "{err}");
     let lines: Vec<&str> = out.lines().collect();
@@ -291,11 +291,12 @@ fn dfc_reads_and_checks_an_fmi3_fmu_and_refuses_to_run_it_by_name() {
     );
     assert_eq!(
         lines[3],
-        "not run by this dfc yet: it describes and checks (dfc info --check) FMI 3.0 FMUs, and runs FMI 2.0 ones"
+        "Co-Simulation: Aircraft (variable step true, FMU state true)"
     );
-    // The test's archive carries the description alone.
+    // The test's archive carries the description alone; FMI 3.0 names the
+    // platform by its tuple.
     assert!(
-        lines.contains(&"platforms: none (this dfc loads linux64)"),
+        lines.contains(&"platforms: none (this dfc loads x86_64-linux)"),
         "{out}"
     );
     assert!(
@@ -308,7 +309,7 @@ fn dfc_reads_and_checks_an_fmi3_fmu_and_refuses_to_run_it_by_name() {
     assert!(!ok);
     assert_eq!(
         err,
-        format!("error: component 'Aircraft3': {path}: an FMI 3.0 FMU (Aircraft); this master reads FMI 3.0 descriptions (dfc info --check) but runs FMI 2.0 FMUs only so far\n")
+        format!("error: component 'Aircraft3': {path}: no binary for this platform (x86_64-linux): binaries/x86_64-linux/Aircraft.so is missing from the archive (it carries no binaries at all)\n")
     );
     // What the data cannot hold yet is refused at its element.
     let xml = fmi3::description::to_xml(&d).unwrap().replace(

@@ -431,3 +431,107 @@ fn a_state_serialized_through_fmi2_restores_through_fmi3() {
         free3(c3);
     }
 }
+
+/// `dfc simulate` of a system file, its CSV's bytes.
+fn simulated(ssp: &Path, out: &Path) -> Vec<u8> {
+    let (ok, _, err) = integration_tests::dfc(&[
+        "simulate",
+        ssp.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{}: {err}", ssp.display());
+    std::fs::read(out).unwrap()
+}
+
+#[test]
+fn the_fmi3_systems_and_a_mixed_one_equal_the_fmi2_systems_bit_for_bit_in_our_master() {
+    let dir = scratch("fmi3-systems");
+    for system in ["CaseStudyStep", "CaseStudyDoublet"] {
+        let v2 = simulated(&fmu_dir().join(format!("{system}.ssp")), &dir.join("v2.csv"));
+        let v3 = simulated(&fmi3_dir().join(format!("{system}.ssp")), &dir.join("v3.csv"));
+        assert!(v2.len() > 10_000, "{system}: {} bytes", v2.len());
+        assert!(v2 == v3, "{system}: the FMI 3.0 system's results differ");
+    }
+    // SSP 1.0 lets a system mix the standards: FMI 2.0 plant and DAC,
+    // FMI 3.0 converter and controller, one pilot of each.
+    let two = |n: &str| fmu_dir().join(format!("{n}.fmu"));
+    let three = |n: &str| fmi3_dir().join(format!("{n}.fmu"));
+    let mixed = packaging::package_systems(
+        &[two("Aircraft"), three("ADC"), two("DAC"), three("MultirateController")],
+        &[three("PilotStep"), two("PilotDoublet")],
+        &dir,
+    )
+    .unwrap();
+    let names: Vec<String> = mixed
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["CaseStudy.ssp", "CaseStudyStep.ssp", "CaseStudyDoublet.ssp"]);
+    for system in ["CaseStudyStep", "CaseStudyDoublet"] {
+        let v2 = simulated(&fmu_dir().join(format!("{system}.ssp")), &dir.join("v2.csv"));
+        let mix = simulated(&dir.join(format!("{system}.ssp")), &dir.join("mix.csv"));
+        assert!(v2 == mix, "{system}: the mixed system's results differ");
+    }
+}
+
+#[test]
+fn our_importer_runs_the_fmi3_aircraft_as_model_exchange_with_its_twins_derivatives() {
+    let v2 = master::import::Fmu::open(&fmu_dir().join("Aircraft.fmu")).unwrap();
+    let v3 = master::import::Fmu::open(&fmi3_dir().join("Aircraft.fmu")).unwrap();
+    assert!(v3.api().is_fmi3() && !v2.api().is_fmi3());
+    let x = [3.0, -1.5, 0.02, 0.01];
+    let mut derivatives = Vec::new();
+    for fmu in [&v2, &v3] {
+        let mut me = fmu.instantiate_model_exchange("me", false).unwrap();
+        me.setup_experiment(0.0, None).unwrap();
+        me.enter_initialization_mode().unwrap();
+        me.exit_initialization_mode().unwrap();
+        let info = me.new_discrete_states().unwrap();
+        assert!(!info.new_discrete_states_needed && info.next_event_time.is_none());
+        me.enter_continuous_time_mode().unwrap();
+        me.set_time(0.25).unwrap();
+        me.set_continuous_states(&x).unwrap();
+        me.set_real(&[fmu.value_reference("eta").unwrap()], &[0.1]).unwrap();
+        let mut dx = [0.0; 4];
+        me.get_derivatives(&mut dx).unwrap();
+        assert_eq!(me.completed_integrator_step().unwrap(), (false, false));
+        // Time may not go back before the completed step, in either.
+        let e = me.set_time(0.1).unwrap_err();
+        assert!(e.to_string().contains("goes back before 0.25"), "{e}");
+        derivatives.push(dx.map(f64::to_bits));
+    }
+    assert_eq!(derivatives[0], derivatives[1]);
+    assert!(derivatives[0].iter().any(|&b| b != 0));
+}
+
+#[test]
+fn our_importer_names_the_fmi3_function_that_refused() {
+    let v3 = master::import::Fmu::open(&fmi3_dir().join("Aircraft.fmu")).unwrap();
+    let e = v3.instantiate_with("bad", "{not-the-token}", false).err().unwrap();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: fmi3InstantiateCoSimulation failed: fmi3InstantiateCoSimulation: instantiation token mismatch: the FMU's description has {} but the importer passed {{not-the-token}}",
+            fmi3_dir().join("Aircraft.fmu").display(),
+            v3.description.guid
+        )
+    );
+    let mut inst = integration_tests::started(&v3, "ok");
+    let q = v3.value_reference("q").unwrap();
+    let e = inst.set_real(&[q], &[1.0]).unwrap_err();
+    assert_eq!(e.function, "fmi3SetFloat64");
+    assert!(
+        e.to_string().contains("fmi3SetFloat64: cannot set 'q' in state 'step mode': its causality is output"),
+        "{e}"
+    );
+    // A step past the stop time: fmi2SetupExperiment's stop reached the FMU
+    // through fmi3EnterInitializationMode.
+    let mut stopped = v3.instantiate("stopped", false).unwrap();
+    stopped.setup_experiment(0.0, Some(1.0)).unwrap();
+    stopped.enter_initialization_mode().unwrap();
+    stopped.exit_initialization_mode().unwrap();
+    let e = stopped.do_step(0.0, 2.0).unwrap_err();
+    assert_eq!(e.function, "fmi3DoStep");
+    assert!(e.to_string().contains("past the stop time 1 given to fmi3EnterInitializationMode"), "{e}");
+}
