@@ -1,11 +1,11 @@
-//! # fmi2: FMI 2.0 Co-Simulation for Rust FMUs and masters
+//! # fmi2: FMI 2.0 for Rust FMUs and masters
 //!
-//! What both sides of the FMI 2.0 C interface need: the C types, the
+//! What both sides of the FMI 2.0 C interface need: the C types and the
 //! modelDescription.xml data model with its reader, writer and rule
-//! checks, and the export layer that turns a safe Rust [`Model`] into a
-//! Co-Simulation (and Model Exchange) FMU binary. A master uses the
-//! description and the checks (the `master` crate does); an FMU crate
-//! implements [`Model`] and calls [`export_fmu!`] once.
+//! checks. The data model is also the one the `fmi3` crate writes and
+//! reads as FMI 3.0. A master uses the description and the checks (the
+//! `master` crate does); an FMU crate implements `fmi_export::Model` and
+//! calls `fmi_export::export_fmu!` once (the `fmi-export` crate).
 //!
 //! ```
 //! use fmi2::ModelDescription;
@@ -40,14 +40,10 @@
 //! - [`check`]: the FMI 2.0 rules a description can break while being
 //!   well-formed, as errors and warnings naming the variable;
 //! - [`limits`]: the sizes every reader and FMU accepts, checked before
-//!   anything of that size is allocated;
-//! - [`slave`] with the [`export_fmu!`] macro: the layers between the C ABI
-//!   and a safe [`slave::Model`] (export macro -> pointer checks and panic
-//!   barrier -> state machine and variable table -> model).
+//!   anything of that size is allocated.
 //!
-//! This crate and the master are the only ones allowed `unsafe`; every
-//! block carries a `// SAFETY:` comment. FMU crates implement
-//! [`slave::Model`] without any and call [`export_fmu!`] once.
+//! This crate has no `unsafe`: its C types are declarations, and the code
+//! that calls through them is `fmi-export`'s and the master's.
 
 pub mod check;
 pub mod config;

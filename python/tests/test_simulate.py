@@ -206,3 +206,19 @@ def test_ctrl_c_stops_a_long_run_with_the_rows_so_far(fmus):
     assert 0 < len(r) < 4e4 / 0.0005
     assert r.time[-1] > 0 and np.all(np.diff(r.time) > 0)
     assert r.steps is None
+
+
+@pytest.mark.parametrize("name", ["Aircraft.fmu", "CaseStudyDoublet.ssp"])
+def test_an_fmi3_fmu_and_system_give_the_fmi2_numbers_bit_for_bit(fmus, name):
+    """The FMI 3.0 archives of target/fmu/fmi3 through the same call: the
+    same columns and every value the same double as the FMI 2.0 twin's."""
+    kwargs = dict(stop=2.0)
+    if name.endswith(".fmu"):
+        kwargs.update(inputs=DOUBLET, record=["u", "w", "q", "theta"])
+    two = dfc.simulate(str(fmus / name), **kwargs)
+    three = dfc.simulate(str(fmus / "fmi3" / name), **kwargs)
+    assert two.columns == three.columns
+    assert len(two) == len(three) > 100
+    for c in two.columns:
+        assert np.asarray(two[c]).tobytes() == np.asarray(three[c]).tobytes(), c
+    assert any(np.abs(np.asarray(two[c])).max() > 0.01 for c in two.columns)

@@ -169,5 +169,37 @@ fn benches(c: &mut Criterion) {
     black_box((x, x4));
 }
 
-criterion_group!(fmus, benches, converters);
+/// The same FMU's step as FMI 2.0 and as FMI 3.0 (the archives of
+/// `target/fmu` and `target/fmu/fmi3`: one binary, both standards),
+/// through our importer, side by side: what a step costs a master in
+/// either standard.
+fn standards(c: &mut Criterion) {
+    for (name, h, inputs) in [
+        ("Aircraft", 0.0005, &["eta"][..]),
+        ("ADC", 0.0125, &["u", "w", "q", "theta"][..]),
+        ("MultirateController", 0.0125, &["u", "w", "q", "theta", "eta_cmd"][..]),
+    ] {
+        for (standard, dir) in [("fmi2", ""), ("fmi3", "fmi3/")] {
+            let fmu = Fmu::open(&fmu_path(&format!("{dir}{name}.fmu")))
+                .unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu` first)"));
+            let vrs = fmu
+                .value_references(inputs)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let mut inst = integration_tests::started(&fmu, "bench");
+            let values: Vec<f64> = (0..vrs.len()).map(|k| 0.01 * (k + 1) as f64).collect();
+            inst.set_real(&vrs, &values)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let mut t = 0.0;
+            c.bench_function(&format!("standard_do_step/{name}_{standard}"), |b| {
+                b.iter(|| {
+                    inst.do_step(black_box(t), h)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    t += h;
+                })
+            });
+        }
+    }
+}
+
+criterion_group!(fmus, benches, converters, standards);
 criterion_main!(fmus);
