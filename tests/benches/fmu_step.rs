@@ -201,5 +201,90 @@ fn standards(c: &mut Criterion) {
     }
 }
 
-criterion_group!(fmus, benches, converters, standards);
+/// The FMU's own cost of a step in each standard, without an importer:
+/// fmi2DoStep and fmi3DoStep called raw on one binary (the Aircraft's,
+/// loaded once, instantiated once per standard).
+fn raw_standards(c: &mut Criterion) {
+    use fmi2::types::*;
+    use fmi3::types::*;
+    let h = 0.0005;
+    let v2 = Fmu::open(&fmu_path("Aircraft.fmu")).unwrap_or_else(|e| panic!("{e}"));
+    let inst2 = integration_tests::started(&v2, "raw2");
+    let do_step2 = v2.api().do_step;
+    let c2 = inst2.raw();
+    let mut t = 0.0;
+    c.bench_function("raw_do_step/Aircraft_fmi2", |b| {
+        b.iter(|| {
+            // SAFETY: a live, initialised instance of this binary.
+            let s = unsafe { do_step2(c2, black_box(t), h, fmi2False) };
+            assert!(s == fmi2Status::fmi2OK);
+            t += h;
+        })
+    });
+    let v3 = Fmu::open(&fmu_path("fmi3/Aircraft.fmu")).unwrap_or_else(|e| panic!("{e}"));
+    let resources = v3.resources();
+    let binary = resources
+        .join("../binaries")
+        .join(master::import::HOST_TUPLE)
+        .join("Aircraft.so");
+    // SAFETY: our own FMU binary, already loaded by the importer.
+    let lib = unsafe { libloading::Library::new(&binary) }.unwrap_or_else(|e| panic!("{e}"));
+    // SAFETY: each symbol taken at the standard's type.
+    let (instantiate, enter, exit, do_step3, free) = unsafe {
+        (
+            *lib.get::<fmi3::functions::fmi3InstantiateCoSimulationTYPE>(b"fmi3InstantiateCoSimulation")
+                .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3EnterInitializationModeTYPE>(b"fmi3EnterInitializationMode")
+                .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3ExitInitializationModeTYPE>(b"fmi3ExitInitializationMode")
+                .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3DoStepTYPE>(b"fmi3DoStep")
+                .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3FreeInstanceTYPE>(b"fmi3FreeInstance")
+                .unwrap_or_else(|e| panic!("{e}")),
+        )
+    };
+    let token = std::ffi::CString::new(v3.description.guid.clone()).unwrap_or_default();
+    let path = std::ffi::CString::new(format!("{}/", resources.display())).unwrap_or_default();
+    // SAFETY: valid strings; no log callback (FMI 3.0 allows none).
+    let c3 = unsafe {
+        instantiate(
+            c"raw3".as_ptr(),
+            token.as_ptr(),
+            path.as_ptr(),
+            fmi3False,
+            fmi3False,
+            fmi3False,
+            fmi3False,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c3.is_null());
+    // SAFETY: a live instance.
+    unsafe {
+        assert!(enter(c3, fmi3False, 0.0, 0.0, fmi3False, 0.0) == fmi3Status::fmi3OK);
+        assert!(exit(c3) == fmi3Status::fmi3OK);
+    }
+    let mut t = 0.0;
+    let (mut e, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+    c.bench_function("raw_do_step/Aircraft_fmi3", |b| {
+        b.iter(|| {
+            // SAFETY: a live, initialised instance; valid out-arguments.
+            let s = unsafe {
+                do_step3(c3, black_box(t), h, fmi3False, &mut e, &mut term, &mut early, &mut last)
+            };
+            assert!(s == fmi3Status::fmi3OK);
+            t += h;
+        })
+    });
+    // SAFETY: freed once; the importer's own instances are its business.
+    unsafe { free(c3) };
+    drop(inst2);
+}
+
+criterion_group!(fmus, benches, converters, standards, raw_standards);
 criterion_main!(fmus);

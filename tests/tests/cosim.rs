@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
 use integration_tests::{fmu_binaries, fmu_dir, scratch};
+use packaging::{Export, Standard};
 use master::cosim::{Mode, System, SystemError};
 use sampled_data::multirate::simulate_law;
 use sampled_data::DVector;
@@ -16,9 +17,15 @@ use sampled_data::DVector;
 /// Ideal converters and an unlimited law, packaged once.
 fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
     static ONCE: std::sync::OnceLock<(PathBuf, PathBuf, PathBuf)> = std::sync::OnceLock::new();
-    ONCE.get_or_init(|| {
-        let dir = scratch("cosim-ideal");
-        let q = fmu_binaries();
+    ONCE.get_or_init(|| ideal_fmus_as(Standard::Fmi2, "cosim-ideal"))
+        .clone()
+}
+
+/// [`ideal_fmus`] as archives of `std`, into a scratch folder `dir`.
+fn ideal_fmus_as(std: Standard, dir: &str) -> (PathBuf, PathBuf, PathBuf) {
+    {
+        let dir = scratch(dir);
+        let q = fmu_binaries().of(Export::Quantiser);
         let mut files = Vec::new();
         for (mut cfg, name) in [
             (ZohConfig::adc(), "IdealADC"),
@@ -31,7 +38,7 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
             let path = dir.join(format!("{name}.toml"));
             std::fs::write(&path, cfg.to_toml()).unwrap();
             files.push(
-                packaging::package_quantiser(Some(&path), ZohConfig::adc(), None, &q, &dir)
+                packaging::package_as(std, Some(&path), ZohConfig::adc(), None, &q, &dir)
                     .unwrap(),
             );
         }
@@ -43,15 +50,28 @@ fn ideal_fmus() -> (PathBuf, PathBuf, PathBuf) {
             o.min = None;
             o.max = None;
         }
-        let c = integration_tests::package_law(&dir, &law);
+        let path = dir.join("UnlimitedLaw.toml");
+        std::fs::write(&path, law.to_toml()).unwrap();
+        let c = packaging::package_as(
+            std,
+            Some(&path),
+            law,
+            None,
+            &fmu_binaries().of(Export::Controller),
+            &dir,
+        )
+        .unwrap();
         (files[0].clone(), files[1].clone(), c)
-    })
-    .clone()
+    }
 }
 
 fn case_study(adc: &Path, dac: &Path, ctrl: &Path) -> System {
+    case_study_with(&fmu_dir().join("Aircraft.fmu"), adc, dac, ctrl)
+}
+
+fn case_study_with(plant: &Path, adc: &Path, dac: &Path, ctrl: &Path) -> System {
     let mut s = System::new();
-    s.add("plant", &fmu_dir().join("Aircraft.fmu")).unwrap();
+    s.add("plant", plant).unwrap();
     s.add("adc", adc).unwrap();
     s.add("controller", ctrl).unwrap();
     s.add("dac", dac).unwrap();
@@ -73,7 +93,25 @@ fn case_study(adc: &Path, dac: &Path, ctrl: &Path) -> System {
 #[test]
 fn gauss_seidel_loop_equals_the_core_closed_loop_model() {
     let (adc, dac, ctrl) = ideal_fmus();
-    let mut s = case_study(&adc, &dac, &ctrl);
+    gauss_seidel_against_the_core(case_study(&adc, &dac, &ctrl));
+}
+
+/// The same theory test on the FMI 3.0 archives of the same FMUs.
+#[test]
+fn the_fmi3_gauss_seidel_loop_equals_the_core_closed_loop_model() {
+    let (adc, dac, ctrl) = ideal_fmus_as(Standard::Fmi3, "cosim-ideal-fmi3");
+    let plant = fmu_dir().join("fmi3").join("Aircraft.fmu");
+    for f in [&plant, &adc, &dac, &ctrl] {
+        assert!(
+            master::import::Fmu::open(f).unwrap().api().is_fmi3(),
+            "{}",
+            f.display()
+        );
+    }
+    gauss_seidel_against_the_core(case_study_with(&plant, &adc, &dac, &ctrl));
+}
+
+fn gauss_seidel_against_the_core(mut s: System) {
     let order = s.initialize(0.0).unwrap();
     let names: Vec<&str> = order.iter().map(|&i| s.components()[i]).collect();
     assert_eq!(
