@@ -766,7 +766,9 @@ fn run() -> Result<ExitCode> {
             // An FMU without a binary for this platform is still described.
             let (d, platforms) = match master::import::Fmu::open(&fmu) {
                 Ok(f) => (f.description.clone(), f.platforms()),
-                Err(master::import::ImportError::NoBinary { .. }) => master::import::describe(&fmu)?,
+                Err(master::import::ImportError::NoBinary { .. }) => {
+                    master::import::describe(&fmu)?
+                }
                 Err(e) => return Err(e.into()),
             };
             let d = &d;

@@ -420,7 +420,11 @@ impl<M: Model> Instance<M> {
             return self.past_stop(function, t, h);
         }
         if self.debug_logging {
-            self.log(Status::Ok, LOG_CALLS, &format!("{function}: t = {t}, h = {h}"));
+            self.log(
+                Status::Ok,
+                LOG_CALLS,
+                &format!("{function}: t = {t}, h = {h}"),
+            );
         }
         match self.model.do_step(t, h) {
             Ok(()) => {

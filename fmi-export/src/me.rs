@@ -168,7 +168,9 @@ impl<M: Model> Instance<M> {
             return self.error(&format!("{function}: the array is NULL with {what} = {n}"));
         }
         // SAFETY: `n` writable entries by contract.
-        fill(&self.model, unsafe { std::slice::from_raw_parts_mut(out, n) });
+        fill(&self.model, unsafe {
+            std::slice::from_raw_parts_mut(out, n)
+        });
         Status::Ok
     }
 }

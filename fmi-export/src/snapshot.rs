@@ -115,7 +115,9 @@ impl<M: Model> Instance<M> {
             return Err(self.error(&format!("{function}: {} is NULL", state_arg(self.std))));
         }
         // SAFETY: our snapshot by contract.
-        Ok(serialize_snapshot(unsafe { &*(state as *const Snapshot<M>) }))
+        Ok(serialize_snapshot(unsafe {
+            &*(state as *const Snapshot<M>)
+        }))
     }
 
     /// Writes a new snapshot read from `data` into `*state`.

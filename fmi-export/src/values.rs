@@ -65,7 +65,11 @@ impl<M: Model> Instance<M> {
         } else {
             Err(self.error(&format!(
                 "{function}: unknown value reference {vr} for a{} {} variable",
-                if access.type_name.starts_with(['A', 'E', 'I', 'U']) { "n" } else { "" },
+                if access.type_name.starts_with(['A', 'E', 'I', 'O']) {
+                    "n"
+                } else {
+                    ""
+                },
                 access.type_name
             )))
         }

@@ -8,7 +8,9 @@
 
 use std::collections::HashMap;
 
-use fmi2::description::{BaseType, Causality, Initial, ModelDescription, Variability, VariableKind};
+use fmi2::description::{
+    BaseType, Causality, Initial, ModelDescription, Variability, VariableKind,
+};
 
 use crate::instance::Phase;
 

@@ -220,7 +220,9 @@ impl MultirateController {
 }
 
 impl fmi_export::Model for MultirateController {
-    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+    fn instantiate(
+        ctx: &fmi_export::InstantiateContext,
+    ) -> Result<(Self, ModelDescription), String> {
         let path = fmi_export::config_path(ctx)?;
         let cfg = ControllerConfig::from_file(&path).map_err(|e| e.to_string())?;
         let law = cfg

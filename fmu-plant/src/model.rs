@@ -224,7 +224,9 @@ impl Aircraft {
 }
 
 impl fmi_export::Model for Aircraft {
-    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+    fn instantiate(
+        ctx: &fmi_export::InstantiateContext,
+    ) -> Result<(Self, ModelDescription), String> {
         let path = fmi_export::config_path(ctx)?;
         let cfg = crate::config::PlantConfig::from_file(&path).map_err(|e| e.to_string())?;
         let plant = cfg

@@ -155,7 +155,9 @@ fn table_value(points: &[(u64, f64)], linear: bool, k: u64) -> f64 {
 }
 
 impl fmi_export::Model for Stimulus {
-    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+    fn instantiate(
+        ctx: &fmi_export::InstantiateContext,
+    ) -> Result<(Self, ModelDescription), String> {
         let path = fmi_export::config_path(ctx)?;
         let cfg = StimulusConfig::from_file(&path).map_err(|e| e.to_string())?;
         let file = path.display().to_string();

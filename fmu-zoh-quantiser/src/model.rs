@@ -140,7 +140,9 @@ impl ZohQuantiser {
 }
 
 impl fmi_export::Model for ZohQuantiser {
-    fn instantiate(ctx: &fmi_export::InstantiateContext) -> Result<(Self, ModelDescription), String> {
+    fn instantiate(
+        ctx: &fmi_export::InstantiateContext,
+    ) -> Result<(Self, ModelDescription), String> {
         let path = fmi_export::config_path(ctx)?;
         let cfg = ZohConfig::from_file(&path).map_err(|e| e.to_string())?;
         let channels = cfg

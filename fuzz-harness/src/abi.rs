@@ -23,9 +23,9 @@
 use std::ffi::{c_char, CStr, CString};
 use std::sync::OnceLock;
 
+use fmi2::types::*;
 use fmi_export::fmi2::{self as s};
 use fmi_export::{InstantiateContext, Model};
-use fmi2::types::*;
 use master::import::{callbacks_for, LogSink};
 
 /// The bytes of the input, read front to back; past the end every read

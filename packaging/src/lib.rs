@@ -110,7 +110,14 @@ pub fn write_fmu(
     resources: &[(&str, Vec<u8>)],
     documentation: &str,
 ) -> Result<(), PackageError> {
-    write_fmu_as(Standard::Fmi2, out, description, binaries, resources, documentation)
+    write_fmu_as(
+        Standard::Fmi2,
+        out,
+        description,
+        binaries,
+        resources,
+        documentation,
+    )
 }
 
 /// [`write_fmu`] for the standard `std`: the description written as its
@@ -145,7 +152,10 @@ pub fn write_fmu_as(
     let xml = match std {
         Standard::Fmi2 => description.to_xml(),
         Standard::Fmi3 => fmi3::description::to_xml(description).map_err(|e| {
-            PackageError::Config(format!("{}: the FMI 3.0 description of {id}: {e}", out.display()))
+            PackageError::Config(format!(
+                "{}: the FMI 3.0 description of {id}: {e}",
+                out.display()
+            ))
         })?,
     };
     write_archive(out, |add| {
@@ -176,7 +186,11 @@ pub fn documentation(description: &ModelDescription, semantics_html: &str) -> St
 /// [`documentation`] of the archive of `std`: the page names the standard,
 /// the interfaces and the token the binary checks, and the value
 /// references the standard's description gives.
-pub fn documentation_as(std: Standard, description: &ModelDescription, semantics_html: &str) -> String {
+pub fn documentation_as(
+    std: Standard,
+    description: &ModelDescription,
+    semantics_html: &str,
+) -> String {
     let interfaces = if description.model_exchange.is_some() {
         "Co-Simulation and Model Exchange"
     } else {
@@ -641,10 +655,24 @@ pub fn package_defaults_fmi3(
     let q = binaries.of(Export::Quantiser);
     let s = binaries.of(Export::Stimulus);
     let mut fmus = vec![
-        package_as(v3, None, fmu_plant::config::PlantConfig::default(), None, &binaries.of(Export::Plant), out_dir)?,
+        package_as(
+            v3,
+            None,
+            fmu_plant::config::PlantConfig::default(),
+            None,
+            &binaries.of(Export::Plant),
+            out_dir,
+        )?,
         package_as(v3, None, ZohConfig::adc(), None, &q, out_dir)?,
         package_as(v3, None, ZohConfig::dac(), None, &q, out_dir)?,
-        package_as(v3, None, fmu_controller::config::ControllerConfig::default(), None, &binaries.of(Export::Controller), out_dir)?,
+        package_as(
+            v3,
+            None,
+            fmu_controller::config::ControllerConfig::default(),
+            None,
+            &binaries.of(Export::Controller),
+            out_dir,
+        )?,
     ];
     let pilots = [
         package_as(v3, None, StimulusConfig::pilot_step(), None, &s, out_dir)?,

@@ -177,7 +177,11 @@ fn standards(c: &mut Criterion) {
     for (name, h, inputs) in [
         ("Aircraft", 0.0005, &["eta"][..]),
         ("ADC", 0.0125, &["u", "w", "q", "theta"][..]),
-        ("MultirateController", 0.0125, &["u", "w", "q", "theta", "eta_cmd"][..]),
+        (
+            "MultirateController",
+            0.0125,
+            &["u", "w", "q", "theta", "eta_cmd"][..],
+        ),
     ] {
         for (standard, dir) in [("fmi2", ""), ("fmi3", "fmi3/")] {
             let fmu = Fmu::open(&fmu_path(&format!("{dir}{name}.fmu")))
@@ -232,12 +236,18 @@ fn raw_standards(c: &mut Criterion) {
     // SAFETY: each symbol taken at the standard's type.
     let (instantiate, enter, exit, do_step3, free) = unsafe {
         (
-            *lib.get::<fmi3::functions::fmi3InstantiateCoSimulationTYPE>(b"fmi3InstantiateCoSimulation")
-                .unwrap_or_else(|e| panic!("{e}")),
-            *lib.get::<fmi3::functions::fmi3EnterInitializationModeTYPE>(b"fmi3EnterInitializationMode")
-                .unwrap_or_else(|e| panic!("{e}")),
-            *lib.get::<fmi3::functions::fmi3ExitInitializationModeTYPE>(b"fmi3ExitInitializationMode")
-                .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3InstantiateCoSimulationTYPE>(
+                b"fmi3InstantiateCoSimulation",
+            )
+            .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3EnterInitializationModeTYPE>(
+                b"fmi3EnterInitializationMode",
+            )
+            .unwrap_or_else(|e| panic!("{e}")),
+            *lib.get::<fmi3::functions::fmi3ExitInitializationModeTYPE>(
+                b"fmi3ExitInitializationMode",
+            )
+            .unwrap_or_else(|e| panic!("{e}")),
             *lib.get::<fmi3::functions::fmi3DoStepTYPE>(b"fmi3DoStep")
                 .unwrap_or_else(|e| panic!("{e}")),
             *lib.get::<fmi3::functions::fmi3FreeInstanceTYPE>(b"fmi3FreeInstance")
@@ -275,7 +285,16 @@ fn raw_standards(c: &mut Criterion) {
         b.iter(|| {
             // SAFETY: a live, initialised instance; valid out-arguments.
             let s = unsafe {
-                do_step3(c3, black_box(t), h, fmi3False, &mut e, &mut term, &mut early, &mut last)
+                do_step3(
+                    c3,
+                    black_box(t),
+                    h,
+                    fmi3False,
+                    &mut e,
+                    &mut term,
+                    &mut early,
+                    &mut last,
+                )
             };
             assert!(s == fmi3Status::fmi3OK);
             t += h;

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
 use integration_tests::{fmu_binaries, fmu_dir, scratch};
-use packaging::{Export, Standard};
 use master::cosim::{Mode, System, SystemError};
+use packaging::{Export, Standard};
 use sampled_data::multirate::simulate_law;
 use sampled_data::DVector;
 
@@ -38,8 +38,7 @@ fn ideal_fmus_as(std: Standard, dir: &str) -> (PathBuf, PathBuf, PathBuf) {
             let path = dir.join(format!("{name}.toml"));
             std::fs::write(&path, cfg.to_toml()).unwrap();
             files.push(
-                packaging::package_as(std, Some(&path), ZohConfig::adc(), None, &q, &dir)
-                    .unwrap(),
+                packaging::package_as(std, Some(&path), ZohConfig::adc(), None, &q, &dir).unwrap(),
             );
         }
         let mut law = fmu_controller::config::ControllerConfig {

@@ -122,7 +122,11 @@ fn an_fmi3_archive_carries_its_twins_binary_under_platform_tuples_and_the_same_d
         // The FMI 3.0 description is the twin's data: the same token,
         // variables (with FMI 3.0 references), units and structure.
         assert_eq!(d3.guid, d2.guid, "{name}");
-        assert_eq!(d3.model_variables.len(), d2.model_variables.len() + 1, "{name}: time is added");
+        assert_eq!(
+            d3.model_variables.len(),
+            d2.model_variables.len() + 1,
+            "{name}: time is added"
+        );
         assert_eq!(d3.unit_definitions, d2.unit_definitions, "{name}");
         for v in &d2.model_variables {
             let r3 = fmi3::refs::to_fmi3(v.kind.base_type(), v.value_reference).unwrap();
@@ -132,11 +136,19 @@ fn an_fmi3_archive_carries_its_twins_binary_under_platform_tuples_and_the_same_d
                 .find(|w| w.name == v.name)
                 .unwrap_or_else(|| panic!("{name}: {} is missing", v.name));
             assert_eq!(w.value_reference, r3, "{name}: {}", v.name);
-            assert_eq!((w.causality, w.variability, w.initial), (v.causality, v.variability, v.initial), "{name}: {}", v.name);
+            assert_eq!(
+                (w.causality, w.variability, w.initial),
+                (v.causality, v.variability, v.initial),
+                "{name}: {}",
+                v.name
+            );
         }
         let docs = String::from_utf8(zip_entry(&v3, "documentation/index.html")).unwrap();
         assert!(docs.contains("FMI 3.0 Co-Simulation"), "{name}");
-        assert!(docs.contains(&format!("instantiation token <code>{}</code>", d2.guid)), "{name}");
+        assert!(
+            docs.contains(&format!("instantiation token <code>{}</code>", d2.guid)),
+            "{name}"
+        );
     }
 }
 
@@ -277,44 +289,109 @@ fn the_fmi3_functions_of_the_aircraft_answer_as_the_standard_says() {
     unsafe {
         // A stop time before the start is refused and leaves the
         // instance instantiated: a corrected call then succeeds.
-        assert_eq!(enter(c, fmi3False, 0.0, 1.0, fmi3True, 0.5), fmi3Status::fmi3Error);
+        assert_eq!(
+            enter(c, fmi3False, 0.0, 1.0, fmi3True, 0.5),
+            fmi3Status::fmi3Error
+        );
         assert_eq!(last(env), "fmi3EnterInitializationMode: stopTime 0.5 is not a finite time at or after startTime 1");
-        assert_eq!(enter(c, fmi3False, 0.0, 0.0, fmi3True, 10.0), fmi3Status::fmi3OK);
+        assert_eq!(
+            enter(c, fmi3False, 0.0, 0.0, fmi3True, 10.0),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(exit(c), fmi3Status::fmi3OK);
         // Our Co-Simulation is in step mode after initialisation.
         assert_eq!(step_mode(c), fmi3Status::fmi3Error);
-        assert!(last(env).starts_with("fmi3EnterStepMode: this instance has no event mode to leave"));
+        assert!(
+            last(env).starts_with("fmi3EnterStepMode: this instance has no event mode to leave")
+        );
 
         let mut v = [f64::NAN; 2];
-        assert_eq!(get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 2), fmi3Status::fmi3OK);
+        assert_eq!(
+            get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 2),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(v, [0.0, 0.0]);
         // nValues counts values: one per scalar reference.
-        assert_eq!(get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 3), fmi3Status::fmi3Error);
+        assert_eq!(
+            get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 3),
+            fmi3Status::fmi3Error
+        );
         assert_eq!(last(env), "fmi3GetFloat64: nValues is 3, but the 2 value references name scalars, which take 2 values");
-        assert_eq!(set(c, [q].as_ptr(), 1, [1.0].as_ptr(), 1), fmi3Status::fmi3Error);
+        assert_eq!(
+            set(c, [q].as_ptr(), 1, [1.0].as_ptr(), 1),
+            fmi3Status::fmi3Error
+        );
         assert_eq!(last(env), "fmi3SetFloat64: cannot set 'q' in state 'step mode': its causality is output, which the master cannot set");
-        assert_eq!(set(c, [time].as_ptr(), 1, [1.0].as_ptr(), 1), fmi3Status::fmi3Error);
+        assert_eq!(
+            set(c, [time].as_ptr(), 1, [1.0].as_ptr(), 1),
+            fmi3Status::fmi3Error
+        );
         assert_eq!(last(env), "fmi3SetFloat64: cannot set 'time': it is the independent variable, which only the master's steps advance");
         let mut f = [0f32; 1];
-        assert_eq!(get32(c, [eta].as_ptr(), 1, f.as_mut_ptr(), 1), fmi3Status::fmi3Error);
-        assert_eq!(last(env), format!("fmi3GetFloat32: unknown value reference {eta} for a Float32 variable"));
+        assert_eq!(
+            get32(c, [eta].as_ptr(), 1, f.as_mut_ptr(), 1),
+            fmi3Status::fmi3Error
+        );
+        assert_eq!(
+            last(env),
+            format!("fmi3GetFloat32: unknown value reference {eta} for a Float32 variable")
+        );
 
-        assert_eq!(set(c, [eta].as_ptr(), 1, [0.1].as_ptr(), 1), fmi3Status::fmi3OK);
+        assert_eq!(
+            set(c, [eta].as_ptr(), 1, [0.1].as_ptr(), 1),
+            fmi3Status::fmi3OK
+        );
         let (mut event, mut term, mut early, mut last_t) = (9u8, 9u8, 9u8, -1.0);
-        let s = step(c, 0.0, 0.5, fmi3True, &mut event, &mut term, &mut early, &mut last_t);
+        let s = step(
+            c,
+            0.0,
+            0.5,
+            fmi3True,
+            &mut event,
+            &mut term,
+            &mut early,
+            &mut last_t,
+        );
         assert_eq!(s, fmi3Status::fmi3OK);
-        assert_eq!((event, term, early, last_t), (fmi3False, fmi3False, fmi3False, 0.5));
-        assert_eq!(get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 2), fmi3Status::fmi3OK);
+        assert_eq!(
+            (event, term, early, last_t),
+            (fmi3False, fmi3False, fmi3False, 0.5)
+        );
+        assert_eq!(
+            get(c, [time, q].as_ptr(), 2, v.as_mut_ptr(), 2),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(v[0], 0.5);
         assert!(v[1] != 0.0, "the elevator moved q");
         // A step from the wrong time writes nothing.
         let (mut event, mut last_t) = (9u8, -1.0);
-        let s = step(c, 0.25, 0.5, fmi3True, &mut event, &mut term, &mut early, &mut last_t);
+        let s = step(
+            c,
+            0.25,
+            0.5,
+            fmi3True,
+            &mut event,
+            &mut term,
+            &mut early,
+            &mut last_t,
+        );
         assert_eq!(s, fmi3Status::fmi3Error);
         assert_eq!((event, last_t), (9, -1.0));
-        assert_eq!(last(env), "fmi3DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.5");
+        assert_eq!(
+            last(env),
+            "fmi3DoStep: currentCommunicationPoint 0.25 does not match the FMU's time 0.5"
+        );
         // Past the stop time, the message names where it was given.
-        let s = step(c, 0.5, 20.0, fmi3True, &mut event, &mut term, &mut early, &mut last_t);
+        let s = step(
+            c,
+            0.5,
+            20.0,
+            fmi3True,
+            &mut event,
+            &mut term,
+            &mut early,
+            &mut last_t,
+        );
         assert_eq!(s, fmi3Status::fmi3Error);
         assert_eq!(last(env), "fmi3DoStep: the step from 0.5 by 20 ends at 20.5, past the stop time 10 given to fmi3EnterInitializationMode");
         free(c);
@@ -354,7 +431,10 @@ fn the_fmi3_aircraft_as_model_exchange_counts_and_checks_its_states() {
         assert_eq!(n_states(c, &mut nx), fmi3Status::fmi3OK);
         assert_eq!(n_events(c, &mut ni), fmi3Status::fmi3OK);
         assert_eq!((nx, ni), (4, 0));
-        assert_eq!(enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0), fmi3Status::fmi3OK);
+        assert_eq!(
+            enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(exit(c), fmi3Status::fmi3OK);
         let mut flags = [9u8; 5];
         let mut next = -1.0;
@@ -364,14 +444,20 @@ fn the_fmi3_aircraft_as_model_exchange_counts_and_checks_its_states() {
         assert_eq!(ct(c), fmi3Status::fmi3OK);
         let mut dx = [f64::NAN; 4];
         assert_eq!(der(c, dx.as_mut_ptr(), 3), fmi3Status::fmi3Error);
-        assert_eq!(last(env), "fmi3GetContinuousStateDerivatives: nx is 3, but the model has 4 continuous states");
+        assert_eq!(
+            last(env),
+            "fmi3GetContinuousStateDerivatives: nx is 3, but the model has 4 continuous states"
+        );
         assert_eq!(der(c, dx.as_mut_ptr(), 4), fmi3Status::fmi3OK);
         assert!(dx.iter().all(|v| v.is_finite()));
         let x = [0.0, f64::INFINITY, 0.0, 0.0];
         assert_eq!(set_x(c, x.as_ptr(), 4), fmi3Status::fmi3Error);
         assert_eq!(last(env), "fmi3SetContinuousStates: the continuous state at index 1 would be set to inf, which is not finite; nothing was set");
         let (mut e1, mut t1, mut r1, mut l1) = (0u8, 0u8, 0u8, 0.0);
-        assert_eq!(step(c, 0.0, 0.1, fmi3True, &mut e1, &mut t1, &mut r1, &mut l1), fmi3Status::fmi3Error);
+        assert_eq!(
+            step(c, 0.0, 0.1, fmi3True, &mut e1, &mut t1, &mut r1, &mut l1),
+            fmi3Status::fmi3Error
+        );
         assert_eq!(last(env), "fmi3DoStep is a Co-Simulation function, but the instance was created for Model Exchange");
         free(c);
     }
@@ -411,20 +497,42 @@ fn a_state_serialized_through_fmi2_restores_through_fmi3() {
     // SAFETY (every call below): a live instance of this binary and arrays
     // of the lengths passed.
     unsafe {
-        assert_eq!(enter3(c3, fmi3False, 0.0, 0.0, fmi3False, 0.0), fmi3Status::fmi3OK);
+        assert_eq!(
+            enter3(c3, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(exit3(c3), fmi3Status::fmi3OK);
         let mut s3: fmi3FMUState = std::ptr::null_mut();
-        assert_eq!(deser3(c3, bytes.as_ptr(), bytes.len(), &mut s3), fmi3Status::fmi3OK, "{}", last(env));
+        assert_eq!(
+            deser3(c3, bytes.as_ptr(), bytes.len(), &mut s3),
+            fmi3Status::fmi3OK,
+            "{}",
+            last(env)
+        );
         assert_eq!(set_state3(c3, s3), fmi3Status::fmi3OK);
         let (mut a, mut b, mut e, mut l) = (0u8, 0u8, 0u8, 0.0);
-        assert_eq!(step3(c3, 1.0, 0.1, fmi3True, &mut a, &mut b, &mut e, &mut l), fmi3Status::fmi3OK, "{}", last(env));
+        assert_eq!(
+            step3(c3, 1.0, 0.1, fmi3True, &mut a, &mut b, &mut e, &mut l),
+            fmi3Status::fmi3OK,
+            "{}",
+            last(env)
+        );
         let mut got = [0.0; 2];
-        assert_eq!(get3(c3, [q, theta].as_ptr(), 2, got.as_mut_ptr(), 2), fmi3Status::fmi3OK);
+        assert_eq!(
+            get3(c3, [q, theta].as_ptr(), 2, got.as_mut_ptr(), 2),
+            fmi3Status::fmi3OK
+        );
         assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
         // A truncated state is refused by name.
         let mut s4: fmi3FMUState = std::ptr::null_mut();
-        assert_eq!(deser3(c3, bytes.as_ptr(), 30, &mut s4), fmi3Status::fmi3Error);
-        assert_eq!(last(env), "fmi3DeserializeFMUState: the serialized state is truncated");
+        assert_eq!(
+            deser3(c3, bytes.as_ptr(), 30, &mut s4),
+            fmi3Status::fmi3Error
+        );
+        assert_eq!(
+            last(env),
+            "fmi3DeserializeFMUState: the serialized state is truncated"
+        );
         assert!(s4.is_null());
         assert_eq!(free_state3(c3, &mut s3), fmi3Status::fmi3OK);
         assert!(s3.is_null());
@@ -448,8 +556,14 @@ fn simulated(ssp: &Path, out: &Path) -> Vec<u8> {
 fn the_fmi3_systems_and_a_mixed_one_equal_the_fmi2_systems_bit_for_bit_in_our_master() {
     let dir = scratch("fmi3-systems");
     for system in ["CaseStudyStep", "CaseStudyDoublet"] {
-        let v2 = simulated(&fmu_dir().join(format!("{system}.ssp")), &dir.join("v2.csv"));
-        let v3 = simulated(&fmi3_dir().join(format!("{system}.ssp")), &dir.join("v3.csv"));
+        let v2 = simulated(
+            &fmu_dir().join(format!("{system}.ssp")),
+            &dir.join("v2.csv"),
+        );
+        let v3 = simulated(
+            &fmi3_dir().join(format!("{system}.ssp")),
+            &dir.join("v3.csv"),
+        );
         assert!(v2.len() > 10_000, "{system}: {} bytes", v2.len());
         assert!(v2 == v3, "{system}: the FMI 3.0 system's results differ");
     }
@@ -458,7 +572,12 @@ fn the_fmi3_systems_and_a_mixed_one_equal_the_fmi2_systems_bit_for_bit_in_our_ma
     let two = |n: &str| fmu_dir().join(format!("{n}.fmu"));
     let three = |n: &str| fmi3_dir().join(format!("{n}.fmu"));
     let mixed = packaging::package_systems(
-        &[two("Aircraft"), three("ADC"), two("DAC"), three("MultirateController")],
+        &[
+            two("Aircraft"),
+            three("ADC"),
+            two("DAC"),
+            three("MultirateController"),
+        ],
         &[three("PilotStep"), two("PilotDoublet")],
         &dir,
     )
@@ -467,9 +586,15 @@ fn the_fmi3_systems_and_a_mixed_one_equal_the_fmi2_systems_bit_for_bit_in_our_ma
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names, ["CaseStudy.ssp", "CaseStudyStep.ssp", "CaseStudyDoublet.ssp"]);
+    assert_eq!(
+        names,
+        ["CaseStudy.ssp", "CaseStudyStep.ssp", "CaseStudyDoublet.ssp"]
+    );
     for system in ["CaseStudyStep", "CaseStudyDoublet"] {
-        let v2 = simulated(&fmu_dir().join(format!("{system}.ssp")), &dir.join("v2.csv"));
+        let v2 = simulated(
+            &fmu_dir().join(format!("{system}.ssp")),
+            &dir.join("v2.csv"),
+        );
         let mix = simulated(&dir.join(format!("{system}.ssp")), &dir.join("mix.csv"));
         assert!(v2 == mix, "{system}: the mixed system's results differ");
     }
@@ -492,7 +617,8 @@ fn our_importer_runs_the_fmi3_aircraft_as_model_exchange_with_its_twins_derivati
         me.enter_continuous_time_mode().unwrap();
         me.set_time(0.25).unwrap();
         me.set_continuous_states(&x).unwrap();
-        me.set_real(&[fmu.value_reference("eta").unwrap()], &[0.1]).unwrap();
+        me.set_real(&[fmu.value_reference("eta").unwrap()], &[0.1])
+            .unwrap();
         let mut dx = [0.0; 4];
         me.get_derivatives(&mut dx).unwrap();
         assert_eq!(me.completed_integrator_step().unwrap(), (false, false));
@@ -508,7 +634,10 @@ fn our_importer_runs_the_fmi3_aircraft_as_model_exchange_with_its_twins_derivati
 #[test]
 fn our_importer_names_the_fmi3_function_that_refused() {
     let v3 = master::import::Fmu::open(&fmi3_dir().join("Aircraft.fmu")).unwrap();
-    let e = v3.instantiate_with("bad", "{not-the-token}", false).err().unwrap();
+    let e = v3
+        .instantiate_with("bad", "{not-the-token}", false)
+        .err()
+        .unwrap();
     assert_eq!(
         e.to_string(),
         format!(
@@ -522,7 +651,9 @@ fn our_importer_names_the_fmi3_function_that_refused() {
     let e = inst.set_real(&[q], &[1.0]).unwrap_err();
     assert_eq!(e.function, "fmi3SetFloat64");
     assert!(
-        e.to_string().contains("fmi3SetFloat64: cannot set 'q' in state 'step mode': its causality is output"),
+        e.to_string().contains(
+            "fmi3SetFloat64: cannot set 'q' in state 'step mode': its causality is output"
+        ),
         "{e}"
     );
     // A step past the stop time: fmi2SetupExperiment's stop reached the FMU
@@ -533,5 +664,9 @@ fn our_importer_names_the_fmi3_function_that_refused() {
     stopped.exit_initialization_mode().unwrap();
     let e = stopped.do_step(0.0, 2.0).unwrap_err();
     assert_eq!(e.function, "fmi3DoStep");
-    assert!(e.to_string().contains("past the stop time 1 given to fmi3EnterInitializationMode"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("past the stop time 1 given to fmi3EnterInitializationMode"),
+        "{e}"
+    );
 }

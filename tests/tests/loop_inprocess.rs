@@ -6,8 +6,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use fmi_export::Model;
 use fmi2::ModelDescription;
+use fmi_export::Model;
 use fmu_controller::config::ControllerConfig;
 use fmu_controller::MultirateController;
 use fmu_plant::config::PlantConfig;

@@ -484,7 +484,10 @@ fn windows_file_uris_round_trip() {
         fmi_export::fmi2::path_text_from_uri("file:///tmp/a%20b", false).unwrap(),
         "/tmp/a b"
     );
-    assert_eq!(fmi_export::fmi2::path_text_from_uri("file://C:/x", false), None);
+    assert_eq!(
+        fmi_export::fmi2::path_text_from_uri("file://C:/x", false),
+        None
+    );
     assert_eq!(
         master::import::uri_of_path_text("/tmp/C:x", false),
         "file:///tmp/C%3Ax"

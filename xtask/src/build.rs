@@ -483,16 +483,26 @@ mod tests {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         let hashed: Vec<&str> = FMU_SOURCES.iter().chain(&DFC_SOURCES).copied().collect();
         let mut deps = std::collections::BTreeSet::new();
-        for export in ["fmu-plant/export", "fmu-zoh-quantiser/export", "fmu-controller/export", "fmu-stimulus/export", "dfc"] {
+        for export in [
+            "fmu-plant/export",
+            "fmu-zoh-quantiser/export",
+            "fmu-controller/export",
+            "fmu-stimulus/export",
+            "dfc",
+        ] {
             closure(&root, export, &mut deps);
         }
         for dep in &deps {
             assert!(
-                hashed.iter().any(|h| dep == h || dep.starts_with(&format!("{h}/"))),
+                hashed
+                    .iter()
+                    .any(|h| dep == h || dep.starts_with(&format!("{h}/"))),
                 "{dep} builds an FMU binary or dfc.exe but is not in the build cache's key"
             );
         }
-        assert!(deps.contains("fmi-export") && deps.contains("fmi3"), "{deps:?}");
+        assert!(
+            deps.contains("fmi-export") && deps.contains("fmi3"),
+            "{deps:?}"
+        );
     }
 }
-

@@ -216,17 +216,45 @@ fn run() -> Result<ExitCode> {
                 let one = |export: Export| bin.of(export);
                 if let Some(p) = &plant {
                     let d = fmu_plant::config::PlantConfig::default();
-                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Plant), &dir)?);
+                    paths.push(packaging::package_as(
+                        std,
+                        Some(p),
+                        d,
+                        name,
+                        &one(Export::Plant),
+                        &dir,
+                    )?);
                 } else if let Some(p) = &quantiser {
                     // A quantiser file is complete; the ADC default is never used.
                     let d = packaging::QuantiserConfig::adc();
-                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Quantiser), &dir)?);
+                    paths.push(packaging::package_as(
+                        std,
+                        Some(p),
+                        d,
+                        name,
+                        &one(Export::Quantiser),
+                        &dir,
+                    )?);
                 } else if let Some(p) = &controller {
                     let d = fmu_controller::config::ControllerConfig::default();
-                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Controller), &dir)?);
+                    paths.push(packaging::package_as(
+                        std,
+                        Some(p),
+                        d,
+                        name,
+                        &one(Export::Controller),
+                        &dir,
+                    )?);
                 } else if let Some(p) = &stimulus {
                     let d = fmu_stimulus::config::StimulusConfig::default();
-                    paths.push(packaging::package_as(std, Some(p), d, name, &one(Export::Stimulus), &dir)?);
+                    paths.push(packaging::package_as(
+                        std,
+                        Some(p),
+                        d,
+                        name,
+                        &one(Export::Stimulus),
+                        &dir,
+                    )?);
                 } else {
                     if name.is_some() {
                         anyhow::bail!("--name renames a packaged configuration: give it with --plant, --quantiser, --controller or --stimulus");

@@ -24,11 +24,11 @@ use crate::instance::{self, with_instance, Instance, Logger, Standard, Status};
 use crate::model::{InstantiateContext, Model};
 use crate::parts::{LOG_CALLS, LOG_ERROR};
 
-/// FMI 2.0's C types, for the export macro.
-pub use ::fmi2::types;
 /// FMI 2.0's function types, which the export macro checks its exports
 /// against.
 pub use ::fmi2::functions;
+/// FMI 2.0's C types, for the export macro.
+pub use ::fmi2::types;
 
 mod cosim;
 mod export;
@@ -209,7 +209,10 @@ pub unsafe fn instantiate<M: Model>(
             other => {
                 fail(
                     name,
-                    format!("{F}: fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)", other.0),
+                    format!(
+                        "{F}: fmuType {} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)",
+                        other.0
+                    ),
                 );
                 return std::ptr::null_mut();
             }

@@ -66,9 +66,14 @@ pub unsafe fn get_integer<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get(F, access("Integer", BaseType::Integer), vrs, n, out, |i, t| {
-                i.model.get_integer(vr(t))
-            })
+            inst.get(
+                F,
+                access("Integer", BaseType::Integer),
+                vrs,
+                n,
+                out,
+                |i, t| i.model.get_integer(vr(t)),
+            )
         })
     }
 }
@@ -87,13 +92,20 @@ pub unsafe fn get_boolean<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get(F, access("Boolean", BaseType::Boolean), vrs, n, out, |i, t| {
-                if i.model.get_boolean(vr(t)) {
-                    fmi2True
-                } else {
-                    fmi2False
-                }
-            })
+            inst.get(
+                F,
+                access("Boolean", BaseType::Boolean),
+                vrs,
+                n,
+                out,
+                |i, t| {
+                    if i.model.get_boolean(vr(t)) {
+                        fmi2True
+                    } else {
+                        fmi2False
+                    }
+                },
+            )
         })
     }
 }
@@ -114,15 +126,22 @@ pub unsafe fn get_string<M: Model>(
     unsafe {
         with::<M>(c, F, |inst| {
             inst.strings.clear();
-            inst.get(F, access("String", BaseType::String), vrs, n, out, |i, t| {
-                let s = CString::new(i.model.get_string(vr(t)).replace('\0', " "))
-                    .unwrap_or_default();
-                i.strings.push(s);
-                i.strings
-                    .last()
-                    .map(|s| s.as_ptr())
-                    .unwrap_or(std::ptr::null())
-            })
+            inst.get(
+                F,
+                access("String", BaseType::String),
+                vrs,
+                n,
+                out,
+                |i, t| {
+                    let s = CString::new(i.model.get_string(vr(t)).replace('\0', " "))
+                        .unwrap_or_default();
+                    i.strings.push(s);
+                    i.strings
+                        .last()
+                        .map(|s| s.as_ptr())
+                        .unwrap_or(std::ptr::null())
+                },
+            )
         })
     }
 }
@@ -141,9 +160,15 @@ pub unsafe fn set_real<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.set(F, access("Real", BaseType::Real), vrs, n, v, not_nan, |m, r, x| {
-                m.set_real(r, x)
-            })
+            inst.set(
+                F,
+                access("Real", BaseType::Real),
+                vrs,
+                n,
+                v,
+                not_nan,
+                |m, r, x| m.set_real(r, x),
+            )
         })
     }
 }

@@ -106,7 +106,14 @@ pub unsafe fn get_continuous_states<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "nx", x, nx, M::continuous_states, M::get_continuous_states)
+            inst.get_reals(
+                F,
+                "nx",
+                x,
+                nx,
+                M::continuous_states,
+                M::get_continuous_states,
+            )
         })
     }
 }
@@ -140,7 +147,11 @@ pub unsafe fn get_event_indicators<M: Model>(
 ) -> fmi3Status {
     const F: &str = "fmi3GetEventIndicators";
     // SAFETY: forwarded contract.
-    unsafe { with::<M>(c, F, |inst| inst.get_reals(F, "ni", z, ni, |_| 0, |_, _| {})) }
+    unsafe {
+        with::<M>(c, F, |inst| {
+            inst.get_reals(F, "ni", z, ni, |_| 0, |_, _| {})
+        })
+    }
 }
 
 /// `fmi3GetNumberOfContinuousStates` and

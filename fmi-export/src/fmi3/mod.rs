@@ -31,11 +31,11 @@ use crate::instance::{self, with_instance, Instance, Logger, Standard, Status};
 use crate::model::{InstantiateContext, Model};
 use crate::parts::{LOG_CALLS, LOG_ERROR};
 
-/// FMI 3.0's C types, for the export macro.
-pub use ::fmi3::types;
 /// FMI 3.0's function types, which the export macro checks its exports
 /// against.
 pub use ::fmi3::functions;
+/// FMI 3.0's C types, for the export macro.
+pub use ::fmi3::types;
 
 mod cosim;
 mod export;
@@ -373,9 +373,11 @@ pub unsafe fn evaluate_discrete_states<M: Model>(c: fmi3Instance) -> fmi3Status 
     const F: &str = "fmi3EvaluateDiscreteStates";
     // SAFETY: forwarded contract.
     unsafe {
-        with::<M>(c, F, |inst| match inst.require(F, &crate::values::GET_PHASES) {
-            Ok(()) => Status::Ok,
-            Err(s) => s,
+        with::<M>(c, F, |inst| {
+            match inst.require(F, &crate::values::GET_PHASES) {
+                Ok(()) => Status::Ok,
+                Err(s) => s,
+            }
         })
     }
 }

@@ -64,7 +64,12 @@ fn vr(t: Target) -> u32 {
 }
 
 /// Refuses an `nValues` that is not one value per (scalar) reference.
-fn check_count<M: Model>(inst: &Instance<M>, function: &str, nvr: usize, nv: usize) -> Result<(), Status> {
+fn check_count<M: Model>(
+    inst: &Instance<M>,
+    function: &str,
+    nvr: usize,
+    nv: usize,
+) -> Result<(), Status> {
     if nv == nvr {
         Ok(())
     } else {
@@ -145,10 +150,19 @@ pub unsafe fn get_float64<M: Model>(
     let access = typed("Float64", BaseType::Real, true, None);
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, _, _>(c, "fmi3GetFloat64", access, vrs, nvr, out, nv, |i, t| match t {
-            Target::Time => i.time,
-            t => i.model.get_real(vr(t)),
-        })
+        get::<M, _, _>(
+            c,
+            "fmi3GetFloat64",
+            access,
+            vrs,
+            nvr,
+            out,
+            nv,
+            |i, t| match t {
+                Target::Time => i.time,
+                t => i.model.get_real(vr(t)),
+            },
+        )
     }
 }
 
@@ -166,9 +180,17 @@ pub unsafe fn set_float64<M: Model>(
     let access = typed("Float64", BaseType::Real, true, None);
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, _, _>(c, "fmi3SetFloat64", access, vrs, nvr, values, nv, not_nan, |m, r, x| {
-            m.set_real(r, x)
-        })
+        set::<M, _, _>(
+            c,
+            "fmi3SetFloat64",
+            access,
+            vrs,
+            nvr,
+            values,
+            nv,
+            not_nan,
+            |m, r, x| m.set_real(r, x),
+        )
     }
 }
 
@@ -265,9 +287,11 @@ pub unsafe fn set_int64<M: Model>(
             values,
             nv,
             |x| {
-                i32::try_from(x)
-                    .map(|_| ())
-                    .map_err(|_| format!("would be set to {x}, outside the 32-bit range of the enumeration's items"))
+                i32::try_from(x).map(|_| ()).map_err(|_| {
+                    format!(
+                        "would be set to {x}, outside the 32-bit range of the enumeration's items"
+                    )
+                })
             },
             |m, r, x| m.set_integer(r, x as i32),
         )
@@ -348,8 +372,8 @@ pub unsafe fn get_string<M: Model>(
                 return s;
             }
             inst.get(F, access, vrs, nvr, out, |i, t| {
-                let s = CString::new(i.model.get_string(vr(t)).replace('\0', " "))
-                    .unwrap_or_default();
+                let s =
+                    CString::new(i.model.get_string(vr(t)).replace('\0', " ")).unwrap_or_default();
                 i.strings.push(s);
                 i.strings
                     .last()

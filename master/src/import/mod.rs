@@ -657,13 +657,26 @@ impl Fmu {
             // SAFETY: the sink is boxed and moves into the instance, so it
             // outlives the FMU's instance.
             let c = unsafe {
-                v3::instantiate(f, &cname, &cguid, &path, me, logging, &*sink as *const LogSink)
+                v3::instantiate(
+                    f,
+                    &cname,
+                    &cguid,
+                    &path,
+                    me,
+                    logging,
+                    &*sink as *const LogSink,
+                )
             };
-            return self.wrap(c, callbacks, sink, if me {
-                "fmi3InstantiateModelExchange"
-            } else {
-                "fmi3InstantiateCoSimulation"
-            });
+            return self.wrap(
+                c,
+                callbacks,
+                sink,
+                if me {
+                    "fmi3InstantiateModelExchange"
+                } else {
+                    "fmi3InstantiateCoSimulation"
+                },
+            );
         }
         let curi = CString::new(self.resource_uri()).unwrap_or_default();
         // SAFETY: every string is NUL-terminated and lives across the call;
