@@ -11,6 +11,7 @@ use fmi2::description::{BaseType, Causality, Variability};
 
 use crate::instance::{Instance, Phase, Status};
 use crate::model::Model;
+use crate::vars::VarInfo;
 
 /// Where value access is allowed.
 pub(crate) const GET_PHASES: [Phase; 6] = [
@@ -34,45 +35,53 @@ pub(crate) enum Target {
 }
 
 /// The type a getter or setter serves: its name in messages, how its
-/// references map, and whether it takes Enumerations (FMI 3.0 reads them
-/// through fmi3GetInt64, FMI 2.0 through fmi2GetInteger beside Integers).
-pub(crate) struct Access<F: Fn(u32) -> Target> {
+/// references map (`find`, checking; `known`, the same map for a
+/// reference `find` accepted, without the checks: the second pass over
+/// the references costs what FMI 2.0's does), and whether it takes
+/// Enumerations (FMI 3.0 reads them through fmi3GetInt64, FMI 2.0
+/// through fmi2GetInteger beside Integers).
+pub(crate) struct Access<F: Fn(u32) -> Target, G: Fn(u32) -> Target> {
     pub(crate) type_name: &'static str,
     pub(crate) find: F,
+    pub(crate) known: G,
     pub(crate) enumeration: Option<bool>,
 }
 
 impl<M: Model> Instance<M> {
-    /// The variable `vr` names for `access`, or the error naming it.
+    /// The variable `vr` names for `access` (with its table entry; none
+    /// for `time`), or the error naming it.
     #[inline]
-    fn resolve<F: Fn(u32) -> Target>(
+    fn resolve<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &self,
         function: &str,
-        access: &Access<F>,
+        access: &Access<F, G>,
         vr: u32,
-    ) -> Result<Target, Status> {
+    ) -> Result<(Target, Option<&VarInfo>), Status> {
         let target = (access.find)(vr);
-        let known = match target {
+        let found = match target {
             Target::Var(base, r) => self
                 .vars
                 .get(base, r)
-                .is_some_and(|i| access.enumeration.is_none_or(|e| e == i.enumeration)),
-            Target::Time => true,
-            Target::None => false,
+                .filter(|i| access.enumeration.is_none_or(|e| e == i.enumeration))
+                .map(|i| (target, Some(i))),
+            Target::Time => Some((target, None)),
+            Target::None => None,
         };
-        if known {
-            Ok(target)
-        } else {
-            Err(self.error(&format!(
-                "{function}: unknown value reference {vr} for a{} {} variable",
-                if access.type_name.starts_with(['A', 'E', 'I', 'O']) {
-                    "n"
-                } else {
-                    ""
-                },
-                access.type_name
-            )))
-        }
+        found.ok_or_else(|| self.unknown(function, access.type_name, vr))
+    }
+
+    /// The error of a reference that names no variable of the type, out
+    /// of the hot path.
+    #[cold]
+    fn unknown(&self, function: &str, type_name: &str, vr: u32) -> Status {
+        self.error(&format!(
+            "{function}: unknown value reference {vr} for a{} {type_name} variable",
+            if type_name.starts_with(['A', 'E', 'I', 'O']) {
+                "n"
+            } else {
+                ""
+            },
+        ))
     }
 
     /// The shared body of the getters.
@@ -80,10 +89,10 @@ impl<M: Model> Instance<M> {
     /// # Safety
     /// `vr` and `out` have `n` entries when `n > 0` (or are null).
     #[inline]
-    pub(crate) unsafe fn get<T, F: Fn(u32) -> Target>(
+    pub(crate) unsafe fn get<T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &mut self,
         function: &str,
-        access: Access<F>,
+        access: Access<F, G>,
         vr: *const u32,
         n: usize,
         out: *mut T,
@@ -106,7 +115,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for (i, &r) in vrs.iter().enumerate() {
-            let v = read(self, (access.find)(r));
+            let v = read(self, (access.known)(r));
             // SAFETY: `i < n` and `out` has `n` writable entries.
             unsafe { out.add(i).write(v) };
         }
@@ -120,10 +129,10 @@ impl<M: Model> Instance<M> {
     /// `vr` and `values` have `n` entries when `n > 0` (or are null).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) unsafe fn set<T: Copy, F: Fn(u32) -> Target>(
+    pub(crate) unsafe fn set<T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &mut self,
         function: &str,
-        access: Access<F>,
+        access: Access<F, G>,
         vr: *const u32,
         n: usize,
         values: *const T,
@@ -150,17 +159,14 @@ impl<M: Model> Instance<M> {
             )
         };
         for (&r, &v) in vrs.iter().zip(vals) {
-            let (base, r2) = match self.resolve(function, &access, r) {
-                Ok(Target::Var(base, r2)) => (base, r2),
-                Ok(_) => {
+            let info = match self.resolve(function, &access, r) {
+                Ok((_, Some(info))) => info,
+                Ok((_, None)) => {
                     return self.error(&format!(
                         "{function}: cannot set 'time': it is the independent variable, which only the master's steps advance"
                     ))
                 }
                 Err(s) => return s,
-            };
-            let Some(info) = self.vars.get(base, r2) else {
-                return self.error(&format!("{function}: unknown value reference {r}"));
             };
             if !info.settable(self.phase) {
                 let why = match (info.causality, info.variability) {
@@ -191,7 +197,7 @@ impl<M: Model> Instance<M> {
             }
         }
         for (&r, &v) in vrs.iter().zip(vals) {
-            if let Target::Var(_, r2) = (access.find)(r) {
+            if let Target::Var(_, r2) = (access.known)(r) {
                 write(&mut self.model, r2, v);
             }
         }

@@ -21,7 +21,8 @@ pub const MAX_FMI2: u32 = (1 << SHIFT) - 1;
 /// description has none of its own.
 pub const TIME: u32 = 4 << SHIFT;
 
-fn tag(base: BaseType) -> u32 {
+/// The type tag of `base` (the top bits of its FMI 3.0 references).
+pub fn tag(base: BaseType) -> u32 {
     match base {
         BaseType::Real => 0,
         BaseType::Integer => 1,

@@ -14,10 +14,14 @@ use crate::values::{not_nan, Access, Target};
 /// The access of FMI 2.0's getter and setter of `base`: its references
 /// are the table's own, Enumerations read beside Integers.
 #[inline]
-fn access(type_name: &'static str, base: BaseType) -> Access<impl Fn(u32) -> Target> {
+fn access(
+    type_name: &'static str,
+    base: BaseType,
+) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
     Access {
         type_name,
         find: move |r| Target::Var(base, r),
+        known: move |r| Target::Var(base, r),
         enumeration: None,
     }
 }

@@ -28,16 +28,28 @@ fn typed(
     base: BaseType,
     time: bool,
     enumeration: Option<bool>,
-) -> Access<impl Fn(u32) -> Target> {
+) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
+    // The common case first: a reference of this type is one shift and
+    // one comparison away from its FMI 2.0 reference (`refs::from_fmi3`
+    // spelled out for one type).
+    let tag = refs::tag(base);
     Access {
         type_name,
         find: move |r| {
-            if time && r == refs::TIME {
-                return Target::Time;
+            if r >> refs::SHIFT == tag {
+                Target::Var(base, r & refs::MAX_FMI2)
+            } else if time && r == refs::TIME {
+                Target::Time
+            } else {
+                Target::None
             }
-            match refs::from_fmi3(r) {
-                Some((b, v)) if b == base => Target::Var(base, v),
-                _ => Target::None,
+        },
+        // Accepted references are of this type or `time`.
+        known: move |r| {
+            if time && r == refs::TIME {
+                Target::Time
+            } else {
+                Target::Var(base, r & refs::MAX_FMI2)
             }
         },
         enumeration,
@@ -46,10 +58,11 @@ fn typed(
 
 /// The access of a type no variable of ours has.
 #[inline]
-fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Target> {
+fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
     Access {
         type_name,
         find: |_| Target::None,
+        known: |_| Target::None,
         enumeration: None,
     }
 }
@@ -86,10 +99,10 @@ fn check_count<M: Model>(
 /// [`with`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
-unsafe fn get<M: Model, T, F: Fn(u32) -> Target>(
+unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
     c: fmi3Instance,
     function: &'static str,
-    access: Access<F>,
+    access: Access<F, G>,
     vrs: *const fmi3ValueReference,
     nvr: usize,
     out: *mut T,
@@ -114,10 +127,10 @@ unsafe fn get<M: Model, T, F: Fn(u32) -> Target>(
 /// [`with`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
-unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target>(
+unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
     c: fmi3Instance,
     function: &'static str,
-    access: Access<F>,
+    access: Access<F, G>,
     vrs: *const fmi3ValueReference,
     nvr: usize,
     values: *const T,
@@ -150,7 +163,7 @@ pub unsafe fn get_float64<M: Model>(
     let access = typed("Float64", BaseType::Real, true, None);
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, _, _>(
+        get::<M, _, _, _>(
             c,
             "fmi3GetFloat64",
             access,
@@ -180,7 +193,7 @@ pub unsafe fn set_float64<M: Model>(
     let access = typed("Float64", BaseType::Real, true, None);
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, _, _>(
+        set::<M, _, _, _>(
             c,
             "fmi3SetFloat64",
             access,
@@ -208,7 +221,7 @@ pub unsafe fn get_int32<M: Model>(
     let access = typed("Int32", BaseType::Integer, false, Some(false));
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, _, _>(c, "fmi3GetInt32", access, vrs, nvr, out, nv, |i, t| {
+        get::<M, _, _, _>(c, "fmi3GetInt32", access, vrs, nvr, out, nv, |i, t| {
             i.model.get_integer(vr(t))
         })
     }
@@ -228,7 +241,7 @@ pub unsafe fn set_int32<M: Model>(
     let access = typed("Int32", BaseType::Integer, false, Some(false));
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, _, _>(
+        set::<M, _, _, _>(
             c,
             "fmi3SetInt32",
             access,
@@ -256,7 +269,7 @@ pub unsafe fn get_int64<M: Model>(
     let access = typed("Int64", BaseType::Integer, false, Some(true));
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, _, _>(c, "fmi3GetInt64", access, vrs, nvr, out, nv, |i, t| {
+        get::<M, _, _, _>(c, "fmi3GetInt64", access, vrs, nvr, out, nv, |i, t| {
             i64::from(i.model.get_integer(vr(t)))
         })
     }
@@ -278,7 +291,7 @@ pub unsafe fn set_int64<M: Model>(
     let access = typed("Int64", BaseType::Integer, false, Some(true));
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, _, _>(
+        set::<M, _, _, _>(
             c,
             "fmi3SetInt64",
             access,
@@ -312,7 +325,7 @@ pub unsafe fn get_boolean<M: Model>(
     let access = typed("Boolean", BaseType::Boolean, false, None);
     // SAFETY: forwarded contract.
     unsafe {
-        get::<M, _, _>(c, "fmi3GetBoolean", access, vrs, nvr, out, nv, |i, t| {
+        get::<M, _, _, _>(c, "fmi3GetBoolean", access, vrs, nvr, out, nv, |i, t| {
             if i.model.get_boolean(vr(t)) {
                 fmi3True
             } else {
@@ -336,7 +349,7 @@ pub unsafe fn set_boolean<M: Model>(
     let access = typed("Boolean", BaseType::Boolean, false, None);
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, _, _>(
+        set::<M, _, _, _>(
             c,
             "fmi3SetBoolean",
             access,
@@ -398,7 +411,7 @@ pub unsafe fn set_string<M: Model>(
     let access = typed("String", BaseType::String, false, None);
     // SAFETY: forwarded contract; strings are checked non-null before use.
     unsafe {
-        set::<M, _, _>(
+        set::<M, _, _, _>(
             c,
             "fmi3SetString",
             access,
@@ -435,7 +448,7 @@ pub unsafe fn get_none<M: Model, T>(
     // SAFETY: forwarded contract; `read` is never reached, since no
     // reference resolves.
     unsafe {
-        get::<M, T, _>(c, function, none(type_name), vrs, nvr, out, nv, |_, _| {
+        get::<M, T, _, _>(c, function, none(type_name), vrs, nvr, out, nv, |_, _| {
             unreachable!("no {type_name} variable resolves")
         })
     }
@@ -456,7 +469,7 @@ pub unsafe fn set_none<M: Model, T: Copy>(
 ) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
-        set::<M, T, _>(
+        set::<M, T, _, _>(
             c,
             function,
             none(type_name),
