@@ -400,3 +400,45 @@ fn a_missing_or_broken_win64_binary_is_named() {
         "{err}"
     );
 }
+
+/// dfc.exe runs the FMI 3.0 doublet system with the FMUs' x86_64-windows
+/// binaries (the same DLLs their FMI 2.0 twins carry in win64), every
+/// value bit for bit the Linux dfc's on the FMI 2.0 system.
+#[test]
+fn dfc_exe_runs_the_fmi3_case_study_under_wine_as_dfc_runs_the_fmi2_one_on_linux() {
+    let dir = scratch("wine-fmi3");
+    let (lin, win) = (dir.join("linux.csv"), dir.join("windows.csv"));
+    let linux = Command::new(integration_tests::binary_dir().join("dfc"))
+        .args([
+            "simulate",
+            fmu_dir().join("CaseStudyDoublet.ssp").to_str().unwrap(),
+            "--output",
+            lin.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(linux.status.success(), "{}", String::from_utf8_lossy(&linux.stderr));
+    let w = winbin();
+    let ssp3 = fmu_dir().join("fmi3").join("CaseStudyDoublet.ssp");
+    let out = wine_command(&w.prefix, &w.dir.join("dfc.exe"))
+        .args([
+            "simulate".to_string(),
+            wine_path(&ssp3),
+            "--output".into(),
+            wine_path(&win),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "dfc.exe failed under Wine on the FMI 3.0 system ({}):\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (ha, a) = csv_numbers(&std::fs::read_to_string(&lin).unwrap());
+    let (hb, b) = csv_numbers(&std::fs::read_to_string(&win).unwrap());
+    assert_eq!(ha, hb);
+    assert_eq!(a.len(), 20_001);
+    let (same, all) = assert_close(&a, &b, "fmi3/CaseStudyDoublet.ssp");
+    assert_eq!(same, all, "{same} of {all} values bit for bit equal");
+}
