@@ -79,10 +79,31 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// An integrator step ended at the current time: the time is accepted.
-    pub(crate) fn completed_integrator_step(&mut self, function: &str) -> Status {
+    /// An integrator step ended at the current time: the time is
+    /// accepted, and the two answers (enter event mode, terminate) are
+    /// `no`, the standard's false: our models have no events.
+    ///
+    /// # Safety
+    /// Each out-pointer is null or valid for one write.
+    pub(crate) unsafe fn completed_integrator_step<B: Copy>(
+        &mut self,
+        function: &str,
+        enter_event_mode: *mut B,
+        terminate_simulation: *mut B,
+        no: B,
+    ) -> Status {
         if let Err(s) = self.require_me(function, &CT) {
             return s;
+        }
+        if enter_event_mode.is_null() || terminate_simulation.is_null() {
+            return self.error(&format!(
+                "{function}: enterEventMode or terminateSimulation is NULL"
+            ));
+        }
+        // SAFETY: non-null and valid for one write each by contract.
+        unsafe {
+            enter_event_mode.write(no);
+            terminate_simulation.write(no);
         }
         self.accepted_time = self.time;
         Status::Ok

@@ -205,11 +205,31 @@ impl<M: Model> Instance<M> {
     }
 }
 
+impl<M: Model> Instance<M> {
+    /// Keeps a string a getter returns alive until the next call (both
+    /// standards' rule) and gives its C pointer; a NUL inside it, which C
+    /// cannot carry, becomes a space.
+    pub(crate) fn keep_string(&mut self, s: String) -> *const std::ffi::c_char {
+        let c = std::ffi::CString::new(s.replace('\0', " ")).unwrap_or_default();
+        self.strings.push(c);
+        self.strings.last().map_or(std::ptr::null(), |s| s.as_ptr())
+    }
+}
+
 /// NaN is no value and is refused; an infinity is a legal real and is
 /// passed on (the model's arithmetic then carries it, as IEEE does).
 pub(crate) fn not_nan(v: f64) -> Result<(), String> {
     if v.is_nan() {
         Err("would be set to NaN, which is not a number".to_string())
+    } else {
+        Ok(())
+    }
+}
+
+/// A string to set must be given: a null pointer is refused.
+pub(crate) fn string_given(s: *const std::ffi::c_char) -> Result<(), String> {
+    if s.is_null() {
+        Err("would be set from a NULL string".to_string())
     } else {
         Ok(())
     }

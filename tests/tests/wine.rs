@@ -273,6 +273,45 @@ fn csv_numbers(text: &str) -> (String, Vec<Vec<f64>>) {
     (header, rows)
 }
 
+/// Runs `linux` with dfc and `windows` with dfc.exe under Wine, into the
+/// two CSVs, both with the unpack cache `cache` when given; panics with
+/// the failing program's stderr.
+fn simulate_both(linux: &Path, windows: &Path, csv: (&Path, &Path), cache: Option<&Path>) {
+    let mut lin = Command::new(integration_tests::binary_dir().join("dfc"));
+    lin.args([
+        "simulate",
+        linux.to_str().unwrap(),
+        "--output",
+        csv.0.to_str().unwrap(),
+    ]);
+    let w = winbin();
+    let mut win = wine_command(&w.prefix, &w.dir.join("dfc.exe"));
+    win.args([
+        "simulate".to_string(),
+        wine_path(windows),
+        "--output".into(),
+        wine_path(csv.1),
+    ]);
+    if let Some(c) = cache {
+        lin.env(master::import::cache::CACHE_VAR, c);
+        win.env(master::import::cache::CACHE_VAR, wine_path(c));
+    }
+    let out = lin.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = win.output().unwrap();
+    assert!(
+        out.status.success(),
+        "dfc.exe failed under Wine on {} ({}):\n{}",
+        windows.display(),
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// dfc.exe runs the closed 10 s doublet with the win64 binaries, every
 /// row equal to the Linux run's to 1e-12 relative. The two share one
 /// unpack cache folder, the Linux run first, as one user's two systems
@@ -284,38 +323,7 @@ fn dfc_exe_runs_the_case_study_under_wine_as_dfc_does_on_linux() {
     let cache = dir.join("cache");
     let ssp = fmu_dir().join("CaseStudyDoublet.ssp");
     let (lin, win) = (dir.join("linux.csv"), dir.join("windows.csv"));
-    let linux = Command::new(integration_tests::binary_dir().join("dfc"))
-        .args([
-            "simulate",
-            ssp.to_str().unwrap(),
-            "--output",
-            lin.to_str().unwrap(),
-        ])
-        .env(master::import::cache::CACHE_VAR, &cache)
-        .output()
-        .unwrap();
-    assert!(
-        linux.status.success(),
-        "{}",
-        String::from_utf8_lossy(&linux.stderr)
-    );
-    let w = winbin();
-    let out = wine_command(&w.prefix, &w.dir.join("dfc.exe"))
-        .args([
-            "simulate".to_string(),
-            wine_path(&ssp),
-            "--output".into(),
-            wine_path(&win),
-        ])
-        .env(master::import::cache::CACHE_VAR, wine_path(&cache))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "dfc.exe failed under Wine ({}):\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
+    simulate_both(&ssp, &ssp, (&lin, &win), Some(&cache));
     // Six archives (the SSP and its five FMUs), each unpacked once per
     // system: twelve entries, each with its lock file.
     let entries = std::fs::read_dir(&cache)
@@ -408,32 +416,11 @@ fn a_missing_or_broken_win64_binary_is_named() {
 fn dfc_exe_runs_the_fmi3_case_study_under_wine_as_dfc_runs_the_fmi2_one_on_linux() {
     let dir = scratch("wine-fmi3");
     let (lin, win) = (dir.join("linux.csv"), dir.join("windows.csv"));
-    let linux = Command::new(integration_tests::binary_dir().join("dfc"))
-        .args([
-            "simulate",
-            fmu_dir().join("CaseStudyDoublet.ssp").to_str().unwrap(),
-            "--output",
-            lin.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(linux.status.success(), "{}", String::from_utf8_lossy(&linux.stderr));
-    let w = winbin();
-    let ssp3 = fmu_dir().join("fmi3").join("CaseStudyDoublet.ssp");
-    let out = wine_command(&w.prefix, &w.dir.join("dfc.exe"))
-        .args([
-            "simulate".to_string(),
-            wine_path(&ssp3),
-            "--output".into(),
-            wine_path(&win),
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "dfc.exe failed under Wine on the FMI 3.0 system ({}):\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
+    simulate_both(
+        &fmu_dir().join("CaseStudyDoublet.ssp"),
+        &fmu_dir().join("fmi3").join("CaseStudyDoublet.ssp"),
+        (&lin, &win),
+        None,
     );
     let (ha, a) = csv_numbers(&std::fs::read_to_string(&lin).unwrap());
     let (hb, b) = csv_numbers(&std::fs::read_to_string(&win).unwrap());

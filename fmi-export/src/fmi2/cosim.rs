@@ -11,7 +11,7 @@ use crate::parts::LOG_WARNING;
 /// `fmi2DoStep`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 #[inline]
 pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
@@ -27,7 +27,7 @@ pub unsafe fn do_step<M: Model>(
 /// fmi2Error.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {
@@ -41,7 +41,7 @@ pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &str, why: &str)
 /// time) and the boolean one (terminated: never) are available.
 ///
 /// # Safety
-/// `out` is valid for one write; `c` as for [`with`].
+/// `out` is valid for one write; `c` is null or a live instance of this layer's.
 pub unsafe fn get_status<M: Model, T>(
     c: fmi2Component,
     function: &str,

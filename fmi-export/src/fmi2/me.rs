@@ -5,13 +5,13 @@ use fmi2::types::*;
 
 use super::with;
 use crate::instance::Status;
-use crate::me::{CT, EVENT};
+use crate::me::EVENT;
 use crate::model::Model;
 
 /// `fmi2EnterEventMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2EnterEventMode";
     // SAFETY: forwarded contract.
@@ -21,7 +21,7 @@ pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `fmi2NewDiscreteStates`: no discrete states, no time events.
 ///
 /// # Safety
-/// `info` is valid for one write; `c` as for [`with`].
+/// `info` is valid for one write; `c` is null or a live instance of this layer's.
 pub unsafe fn new_discrete_states<M: Model>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
@@ -46,7 +46,7 @@ pub unsafe fn new_discrete_states<M: Model>(
 /// `fmi2EnterContinuousTimeMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2EnterContinuousTimeMode";
     // SAFETY: forwarded contract.
@@ -56,7 +56,7 @@ pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `fmi2CompletedIntegratorStep`: never asks for an event or to stop.
 ///
 /// # Safety
-/// The two out-pointers are valid for one write; `c` as for [`with`].
+/// The two out-pointers are valid for one write; `c` is null or a live instance of this layer's.
 pub unsafe fn completed_integrator_step<M: Model>(
     c: fmi2Component,
     _no_prior: fmi2Boolean,
@@ -67,21 +67,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if let Err(s) = inst.require_me(F, &CT) {
-                return s;
-            }
-            if enter_event_mode.is_null() || terminate_simulation.is_null() {
-                return inst.error(&format!(
-                    "{F}: enterEventMode or terminateSimulation is NULL"
-                ));
-            }
-            let s = inst.completed_integrator_step(F);
-            if s == Status::Ok {
-                // SAFETY: non-null and valid for one write each by contract.
-                enter_event_mode.write(fmi2False);
-                terminate_simulation.write(fmi2False);
-            }
-            s
+            inst.completed_integrator_step(F, enter_event_mode, terminate_simulation, fmi2False)
         })
     }
 }
@@ -89,7 +75,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
 /// `fmi2SetTime`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
     const F: &str = "fmi2SetTime";
     // SAFETY: forwarded contract.
@@ -99,7 +85,7 @@ pub unsafe fn set_time<M: Model>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
 /// `fmi2SetContinuousStates`.
 ///
 /// # Safety
-/// `x` has `nx` entries; `c` as for [`with`].
+/// `x` has `nx` entries; `c` is null or a live instance of this layer's.
 pub unsafe fn set_continuous_states<M: Model>(
     c: fmi2Component,
     x: *const fmi2Real,
@@ -113,7 +99,7 @@ pub unsafe fn set_continuous_states<M: Model>(
 /// `fmi2GetDerivatives`.
 ///
 /// # Safety
-/// `dx` has `nx` writable entries; `c` as for [`with`].
+/// `dx` has `nx` writable entries; `c` is null or a live instance of this layer's.
 pub unsafe fn get_derivatives<M: Model>(
     c: fmi2Component,
     dx: *mut fmi2Real,

@@ -9,7 +9,7 @@
 //!    `fmi2Instantiate` with its `file:` URI and callback structure, its
 //!    variadic logger, `fmi2SetupExperiment`, the status functions and
 //!    the `fmi2Status` code;
-//! 3. [`crate::instance`] checks pointers, catches panics (a panic
+//! 3. the neutral instance (`instance.rs`) checks pointers, catches panics (a panic
 //!    becomes `fmi2Fatal` and a log line, never an unwind across the ABI)
 //!    and runs the state machine and variable table both standards share;
 //! 4. the [`Model`] holds the equations and never sees a raw pointer.
@@ -54,7 +54,7 @@ pub(crate) fn code(s: Status) -> fmi2Status {
 }
 
 /// Runs `f` on the FMI 2.0 instance behind `c` (see
-/// [`instance::with_instance`]) and returns its FMI 2.0 code.
+/// `instance::with_instance`) and returns its FMI 2.0 code.
 ///
 /// # Safety
 /// `c` is null or a component made by [`instantiate`] for this `M`.
@@ -286,7 +286,7 @@ pub(crate) unsafe fn category_names<'a, M: Model>(
 /// `fmi2SetDebugLogging`.
 ///
 /// # Safety
-/// `categories` points to `n` strings when `n > 0`; `c` as for [`with`].
+/// `categories` points to `n` strings when `n > 0`; `c` is null or a live instance of this layer's.
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     on: fmi2Boolean,
@@ -306,7 +306,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// `fmi2SetupExperiment`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
@@ -324,7 +324,7 @@ pub unsafe fn setup_experiment<M: Model>(
 /// `fmi2EnterInitializationMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2EnterInitializationMode";
     // SAFETY: forwarded contract.
@@ -334,7 +334,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 /// `fmi2ExitInitializationMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2ExitInitializationMode";
     // SAFETY: forwarded contract.
@@ -344,7 +344,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// `fmi2Terminate`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2Terminate";
     // SAFETY: forwarded contract.
@@ -354,7 +354,7 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `fmi2Reset`: back to the freshly instantiated state.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe { with::<M>(c, "fmi2Reset", |inst| inst.reset()) }

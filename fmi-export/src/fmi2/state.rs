@@ -11,7 +11,7 @@ use crate::snapshot::free_state;
 ///
 /// # Safety
 /// `state` is null or valid for reading and writing one pointer, which is
-/// null or a snapshot from this FMU; `c` as for [`with`].
+/// null or a snapshot from this FMU; `c` is null or a live instance of this layer's.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2GetFMUstate";
     // SAFETY: forwarded contract.
@@ -21,7 +21,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// `fmi2SetFMUstate`.
 ///
 /// # Safety
-/// `state` is null or a snapshot from this FMU type; `c` as for [`with`].
+/// `state` is null or a snapshot from this FMU type; `c` is null or a live instance of this layer's.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     const F: &str = "fmi2SetFMUstate";
     // SAFETY: forwarded contract.
@@ -32,7 +32,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 ///
 /// # Safety
 /// `state` is null or valid for reading and writing one pointer, which is
-/// null or our snapshot; `c` as for [`with`].
+/// null or our snapshot; `c` is null or a live instance of this layer's.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: forwarded contract.
     unsafe {

@@ -2,14 +2,12 @@
 //! its base type (FMI 2.0 gives every base type its own references) and
 //! converting `fmi2Boolean` and `fmi2String` at the boundary.
 
-use std::ffi::CString;
-
 use fmi2::description::BaseType;
 use fmi2::types::*;
 
 use super::{c_str, with};
 use crate::model::Model;
-use crate::values::{not_nan, Access, Target};
+use crate::values::{not_nan, string_given, Access, Target};
 
 /// The access of FMI 2.0's getter and setter of `base`: its references
 /// are the table's own, Enumerations read beside Integers.
@@ -38,7 +36,7 @@ fn vr(t: Target) -> u32 {
 /// `fmi2GetReal`.
 ///
 /// # Safety
-/// `vr` and `out` have `n` entries when `n > 0`; `c` as for [`with`].
+/// `vr` and `out` have `n` entries when `n > 0`; `c` is null or a live instance of this layer's.
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vrs: *const fmi2ValueReference,
@@ -137,13 +135,8 @@ pub unsafe fn get_string<M: Model>(
                 n,
                 out,
                 |i, t| {
-                    let s = CString::new(i.model.get_string(vr(t)).replace('\0', " "))
-                        .unwrap_or_default();
-                    i.strings.push(s);
-                    i.strings
-                        .last()
-                        .map(|s| s.as_ptr())
-                        .unwrap_or(std::ptr::null())
+                    let s = i.model.get_string(vr(t));
+                    i.keep_string(s)
                 },
             )
         })
@@ -153,7 +146,7 @@ pub unsafe fn get_string<M: Model>(
 /// `fmi2SetReal`.
 ///
 /// # Safety
-/// `vr` and `values` have `n` entries when `n > 0`; `c` as for [`with`].
+/// `vr` and `values` have `n` entries when `n > 0`; `c` is null or a live instance of this layer's.
 pub unsafe fn set_real<M: Model>(
     c: fmi2Component,
     vrs: *const fmi2ValueReference,
@@ -251,13 +244,7 @@ pub unsafe fn set_string<M: Model>(
                 vrs,
                 n,
                 v,
-                |s| {
-                    if s.is_null() {
-                        Err("would be set from a NULL string".to_string())
-                    } else {
-                        Ok(())
-                    }
-                },
+                string_given,
                 |m, r, s| m.set_string(r, c_str(s).unwrap_or("")),
             )
         })

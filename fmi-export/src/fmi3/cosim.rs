@@ -13,8 +13,8 @@ use crate::model::Model;
 /// or failed step writes nothing.
 ///
 /// # Safety
-/// The four out-pointers are valid for one write each; `c` as for
-/// [`with`].
+/// The four out-pointers are valid for one write each; `c` is null or a live instance
+/// of this layer's.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub unsafe fn do_step<M: Model>(
@@ -57,7 +57,7 @@ pub unsafe fn do_step<M: Model>(
 /// and our Co-Simulation has none.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_step_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3EnterStepMode";
     // SAFETY: forwarded contract.

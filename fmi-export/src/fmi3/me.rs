@@ -5,13 +5,12 @@ use ::fmi3::types::*;
 
 use super::with;
 use crate::instance::Status;
-use crate::me::CT;
 use crate::model::Model;
 
 /// `fmi3EnterContinuousTimeMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3EnterContinuousTimeMode";
     // SAFETY: forwarded contract.
@@ -21,7 +20,7 @@ pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi3Instance) -> fmi3Statu
 /// `fmi3CompletedIntegratorStep`: never asks for an event or to stop.
 ///
 /// # Safety
-/// The two out-pointers are valid for one write; `c` as for [`with`].
+/// The two out-pointers are valid for one write; `c` is null or a live instance of this layer's.
 pub unsafe fn completed_integrator_step<M: Model>(
     c: fmi3Instance,
     _no_prior: fmi3Boolean,
@@ -32,21 +31,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if let Err(s) = inst.require_me(F, &CT) {
-                return s;
-            }
-            if enter_event_mode.is_null() || terminate_simulation.is_null() {
-                return inst.error(&format!(
-                    "{F}: enterEventMode or terminateSimulation is NULL"
-                ));
-            }
-            let s = inst.completed_integrator_step(F);
-            if s == Status::Ok {
-                // SAFETY: non-null and valid for one write each by contract.
-                enter_event_mode.write(fmi3False);
-                terminate_simulation.write(fmi3False);
-            }
-            s
+            inst.completed_integrator_step(F, enter_event_mode, terminate_simulation, fmi3False)
         })
     }
 }
@@ -54,7 +39,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
 /// `fmi3SetTime`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn set_time<M: Model>(c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
     const F: &str = "fmi3SetTime";
     // SAFETY: forwarded contract.
@@ -64,7 +49,7 @@ pub unsafe fn set_time<M: Model>(c: fmi3Instance, t: fmi3Float64) -> fmi3Status 
 /// `fmi3SetContinuousStates`.
 ///
 /// # Safety
-/// `x` has `nx` entries; `c` as for [`with`].
+/// `x` has `nx` entries; `c` is null or a live instance of this layer's.
 pub unsafe fn set_continuous_states<M: Model>(
     c: fmi3Instance,
     x: *const fmi3Float64,
@@ -78,7 +63,7 @@ pub unsafe fn set_continuous_states<M: Model>(
 /// `fmi3GetContinuousStateDerivatives`.
 ///
 /// # Safety
-/// `dx` has `nx` writable entries; `c` as for [`with`].
+/// `dx` has `nx` writable entries; `c` is null or a live instance of this layer's.
 pub unsafe fn get_continuous_state_derivatives<M: Model>(
     c: fmi3Instance,
     dx: *mut fmi3Float64,
@@ -158,7 +143,7 @@ pub unsafe fn get_event_indicators<M: Model>(
 /// `fmi3GetNumberOfEventIndicators`: the count `count` gives.
 ///
 /// # Safety
-/// `n` is valid for one write; `c` as for [`with`].
+/// `n` is valid for one write; `c` is null or a live instance of this layer's.
 pub unsafe fn get_number<M: Model>(
     c: fmi3Instance,
     function: &'static str,

@@ -58,7 +58,7 @@ pub(crate) fn code(s: Status) -> fmi3Status {
 }
 
 /// Runs `f` on the FMI 3.0 instance behind `c` (see
-/// [`instance::with_instance`]) and returns its FMI 3.0 code.
+/// `instance::with_instance`) and returns its FMI 3.0 code.
 ///
 /// # Safety
 /// `c` is null or an instance made by this module's instantiation for this
@@ -230,7 +230,7 @@ pub unsafe fn free_instance<M: Model>(c: fmi3Instance) {
 /// `fmi3SetDebugLogging`.
 ///
 /// # Safety
-/// `categories` points to `n` strings when `n > 0`; `c` as for [`with`].
+/// `categories` points to `n` strings when `n > 0`; `c` is null or a live instance of this layer's.
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi3Instance,
     on: fmi3Boolean,
@@ -253,7 +253,7 @@ pub unsafe fn set_debug_logging<M: Model>(
 /// initialisation mode. A refused time leaves the instance instantiated.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_initialization_mode<M: Model>(
     c: fmi3Instance,
     _tolerance_defined: fmi3Boolean,
@@ -276,7 +276,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(
 /// `fmi3ExitInitializationMode`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3ExitInitializationMode";
     // SAFETY: forwarded contract.
@@ -287,7 +287,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status 
 /// declares no event mode.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn enter_event_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3EnterEventMode";
     // SAFETY: forwarded contract.
@@ -304,7 +304,7 @@ pub unsafe fn enter_event_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
 /// `fmi3Terminate`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3Terminate";
     // SAFETY: forwarded contract.
@@ -314,7 +314,7 @@ pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
 /// `fmi3Reset`.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe { with::<M>(c, "fmi3Reset", |inst| inst.reset()) }
@@ -324,8 +324,8 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
 /// time events, so the event iteration ends at once.
 ///
 /// # Safety
-/// The six out-pointers are valid for one write each; `c` as for
-/// [`with`].
+/// The six out-pointers are valid for one write each; `c` is null or a live instance
+/// of this layer's.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn update_discrete_states<M: Model>(
     c: fmi3Instance,
@@ -368,7 +368,7 @@ pub unsafe fn update_discrete_states<M: Model>(
 /// values may be read.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn evaluate_discrete_states<M: Model>(c: fmi3Instance) -> fmi3Status {
     const F: &str = "fmi3EvaluateDiscreteStates";
     // SAFETY: forwarded contract.
@@ -386,7 +386,7 @@ pub unsafe fn evaluate_discrete_states<M: Model>(c: fmi3Instance) -> fmi3Status 
 /// returns fmi3Error.
 ///
 /// # Safety
-/// `c` as for [`with`].
+/// `c` is null or a live instance of this layer's.
 pub unsafe fn unsupported<M: Model>(c: fmi3Instance, function: &str, why: &str) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {

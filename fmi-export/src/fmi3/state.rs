@@ -12,7 +12,7 @@ use crate::snapshot::{copy_out, free_state};
 ///
 /// # Safety
 /// `state` is null or valid for reading and writing one pointer, which is
-/// null or a snapshot from this FMU; `c` as for [`with`].
+/// null or a snapshot from this FMU; `c` is null or a live instance of this layer's.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     const F: &str = "fmi3GetFMUState";
     // SAFETY: forwarded contract.
@@ -22,7 +22,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState)
 /// `fmi3SetFMUState`.
 ///
 /// # Safety
-/// `state` is null or a snapshot from this FMU type; `c` as for [`with`].
+/// `state` is null or a snapshot from this FMU type; `c` is null or a live instance of this layer's.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
     const F: &str = "fmi3SetFMUState";
     // SAFETY: forwarded contract.
@@ -33,7 +33,7 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> f
 ///
 /// # Safety
 /// `state` is null or valid for reading and writing one pointer, which is
-/// null or our snapshot; `c` as for [`with`].
+/// null or our snapshot; `c` is null or a live instance of this layer's.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {

@@ -9,8 +9,6 @@
 //! models do not use (Float32, the other integer widths, Binary, Clock)
 //! has no references: any reference is refused by name.
 
-use std::ffi::{c_char, CString};
-
 use ::fmi3::refs;
 use ::fmi3::types::*;
 use fmi2::description::BaseType;
@@ -18,7 +16,7 @@ use fmi2::description::BaseType;
 use super::with;
 use crate::instance::{Instance, Status};
 use crate::model::Model;
-use crate::values::{not_nan, Access, Target};
+use crate::values::{not_nan, string_given, Access, Target};
 
 /// The access of a type whose references map to `base` (and with
 /// `time`, the independent variable).
@@ -95,8 +93,8 @@ fn check_count<M: Model>(
 /// The shared body of the getters.
 ///
 /// # Safety
-/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` as for
-/// [`with`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null or a live instance
+/// of this layer's.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
@@ -123,8 +121,8 @@ unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
 /// The shared body of the setters.
 ///
 /// # Safety
-/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` as for
-/// [`with`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is null or a live instance
+/// of this layer's.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
@@ -152,7 +150,8 @@ unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
 /// `fmi3GetFloat64`: Reals, and `time`.
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_float64<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -182,7 +181,8 @@ pub unsafe fn get_float64<M: Model>(
 /// `fmi3SetFloat64`.
 ///
 /// # Safety
-/// See [`set`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is
+/// null or a live instance of this layer's.
 pub unsafe fn set_float64<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -210,7 +210,8 @@ pub unsafe fn set_float64<M: Model>(
 /// `fmi3GetInt32`: Integers.
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_int32<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -230,7 +231,8 @@ pub unsafe fn get_int32<M: Model>(
 /// `fmi3SetInt32`.
 ///
 /// # Safety
-/// See [`set`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is
+/// null or a live instance of this layer's.
 pub unsafe fn set_int32<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -258,7 +260,8 @@ pub unsafe fn set_int32<M: Model>(
 /// `fmi3GetInt64`: Enumerations (FMI 3.0 reads them as Int64).
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_int64<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -280,7 +283,8 @@ pub unsafe fn get_int64<M: Model>(
 /// is refused.
 ///
 /// # Safety
-/// See [`set`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is
+/// null or a live instance of this layer's.
 pub unsafe fn set_int64<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -314,7 +318,8 @@ pub unsafe fn set_int64<M: Model>(
 /// `fmi3GetBoolean`.
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_boolean<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -338,7 +343,8 @@ pub unsafe fn get_boolean<M: Model>(
 /// `fmi3SetBoolean`: any non-zero byte is true, as C's `bool` reads it.
 ///
 /// # Safety
-/// See [`set`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is
+/// null or a live instance of this layer's.
 pub unsafe fn set_boolean<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -367,7 +373,8 @@ pub unsafe fn set_boolean<M: Model>(
 /// instance.
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_string<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -385,13 +392,8 @@ pub unsafe fn get_string<M: Model>(
                 return s;
             }
             inst.get(F, access, vrs, nvr, out, |i, t| {
-                let s =
-                    CString::new(i.model.get_string(vr(t)).replace('\0', " ")).unwrap_or_default();
-                i.strings.push(s);
-                i.strings
-                    .last()
-                    .map(|s| s.as_ptr())
-                    .unwrap_or(std::ptr::null())
+                let s = i.model.get_string(vr(t));
+                i.keep_string(s)
             })
         })
     }
@@ -400,7 +402,8 @@ pub unsafe fn get_string<M: Model>(
 /// `fmi3SetString`.
 ///
 /// # Safety
-/// See [`set`]; every string is null or NUL-terminated.
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero, each string
+/// null or NUL-terminated; `c` is null or a live instance of this layer's.
 pub unsafe fn set_string<M: Model>(
     c: fmi3Instance,
     vrs: *const fmi3ValueReference,
@@ -419,13 +422,7 @@ pub unsafe fn set_string<M: Model>(
             nvr,
             values,
             nv,
-            |s: *const c_char| {
-                if s.is_null() {
-                    Err("would be set from a NULL string".to_string())
-                } else {
-                    Ok(())
-                }
-            },
+            string_given,
             |m, r, s| m.set_string(r, crate::fmi2::c_str(s).unwrap_or("")),
         )
     }
@@ -435,7 +432,8 @@ pub unsafe fn set_string<M: Model>(
 /// UInt8, Int16, UInt16, UInt32, UInt64): every reference is unknown.
 ///
 /// # Safety
-/// See [`get`].
+/// `vrs` has `nvr` entries and `out` `nv` when non-zero; `c` is null
+/// or a live instance of this layer's.
 pub unsafe fn get_none<M: Model, T>(
     c: fmi3Instance,
     function: &'static str,
@@ -457,7 +455,8 @@ pub unsafe fn get_none<M: Model, T>(
 /// A setter of a type our models have no variable of.
 ///
 /// # Safety
-/// See [`set`].
+/// `vrs` has `nvr` entries and `values` `nv` when non-zero; `c` is
+/// null or a live instance of this layer's.
 pub unsafe fn set_none<M: Model, T: Copy>(
     c: fmi3Instance,
     function: &'static str,

@@ -7,6 +7,24 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use fmi2::check::{Problem, Severity};
+
+/// A required function of a loaded binary, taken at the type the binding
+/// it initialises asks for, or `ImportError::MissingSymbol` naming it;
+/// for both standards' function tables (`Api::load`, `v3`).
+macro_rules! required_symbol {
+    ($lib:expr, $file:expr, $name:literal) => {{
+        // SAFETY: the symbol is looked up by its official name and taken
+        // at its official type (the standard's FunctionTypes.h), which the
+        // field it initialises declares.
+        let s = unsafe { $lib.get(concat!($name, "\0").as_bytes()) }.map_err(|_| {
+            ImportError::MissingSymbol {
+                file: $file.to_string(),
+                symbol: $name.to_string(),
+            }
+        })?;
+        *s
+    }};
+}
 use fmi2::description::{ModelDescription, ReadError};
 use fmi2::functions::*;
 use fmi2::types::*;
@@ -261,17 +279,9 @@ impl Api {
     pub fn load(file: &str, binary: &Path) -> Result<Api, ImportError> {
         let lib = open_library(file, binary, HOST_PLATFORM.0)?;
         macro_rules! sym {
-            ($name:literal) => {{
-                // SAFETY: the symbol is looked up by its official name and
-                // taken at its official type (fmi2FunctionTypes.h).
-                let s = unsafe { lib.get(concat!($name, "\0").as_bytes()) }.map_err(|_| {
-                    ImportError::MissingSymbol {
-                        file: file.to_string(),
-                        symbol: $name.to_string(),
-                    }
-                })?;
-                *s
-            }};
+            ($name:literal) => {
+                required_symbol!(lib, file, $name)
+            };
         }
         macro_rules! opt {
             ($name:literal) => {{

@@ -135,17 +135,9 @@ impl Fns {
     /// to export them all).
     fn load(lib: &libloading::Library, file: &str) -> Result<Fns, ImportError> {
         macro_rules! sym {
-            ($name:literal) => {{
-                // SAFETY: the symbol is looked up by its official name and
-                // taken at its official type (fmi3FunctionTypes.h).
-                let s = unsafe { lib.get(concat!($name, "\0").as_bytes()) }.map_err(|_| {
-                    ImportError::MissingSymbol {
-                        file: file.to_string(),
-                        symbol: $name.to_string(),
-                    }
-                })?;
-                *s
-            }};
+            ($name:literal) => {
+                required_symbol!(lib, file, $name)
+            };
         }
         Ok(Fns {
             instantiate_cs: sym!("fmi3InstantiateCoSimulation"),
