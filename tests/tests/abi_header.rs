@@ -54,7 +54,19 @@ fn exported(binary: &str) -> BTreeSet<String> {
 }
 
 #[test]
-fn each_binary_exports_exactly_its_34_or_44_functions() {
+fn each_binary_exports_exactly_its_fmi2_functions_and_all_of_fmi3() {
+    // FMI 3.0: all 75 functions in every binary (importers load them all).
+    use fmi3::functions as f3;
+    let v3: BTreeSet<String> = f3::COMMON_SYMBOLS
+        .iter()
+        .chain(&f3::ME_SYMBOLS)
+        .chain(&f3::CS_SYMBOLS)
+        .chain(&f3::SE_SYMBOLS)
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(v3.len(), 75);
+    // FMI 2.0: the 34 common and Co-Simulation ones, and the ten of Model
+    // Exchange for the plant only.
     let cs: BTreeSet<String> = SYMBOLS.iter().map(|s| s.to_string()).collect();
     assert_eq!(cs.len(), 34);
     let me: BTreeSet<String> = cs
@@ -63,7 +75,9 @@ fn each_binary_exports_exactly_its_34_or_44_functions() {
         .chain(ME_SYMBOLS.iter().map(|s| s.to_string()))
         .collect();
     assert_eq!(me.len(), 44);
-    assert_eq!(exported("libfmu_plant_export.so"), me);
-    assert_eq!(exported("libfmu_zoh_quantiser_export.so"), cs);
-    assert_eq!(exported("libfmu_controller_export.so"), cs);
+    let with_v3 = |s: &BTreeSet<String>| -> BTreeSet<String> { s.union(&v3).cloned().collect() };
+    assert_eq!(exported("libfmu_plant_export.so"), with_v3(&me));
+    assert_eq!(exported("libfmu_zoh_quantiser_export.so"), with_v3(&cs));
+    assert_eq!(exported("libfmu_controller_export.so"), with_v3(&cs));
+    assert_eq!(exported("libfmu_stimulus_export.so"), with_v3(&cs));
 }

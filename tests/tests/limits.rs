@@ -292,7 +292,23 @@ fn a_description_with_a_hundred_thousand_extra_variables_is_read_and_checked() {
     let (ok, out, err) = dfc(&["info", "--check", p.to_str().unwrap()]);
     assert!(ok, "{err}");
     assert_eq!(out, format!("{}: 0 errors, 0 warnings\n", p.display()));
-    let (ok, out, _) = dfc(&["info", p.to_str().unwrap()]);
-    assert!(!ok, "no binary in this archive");
-    assert!(out.is_empty());
+    // Described, though the archive has no binary to run.
+    let (ok, out, err) = dfc(&["info", p.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("platforms: none (this dfc loads linux64)"),
+        "{}",
+        &out[..400.min(out.len())]
+    );
+    assert!(
+        out.lines()
+            .any(|l| l.trim_start().starts_with("109999  p99999 ")),
+        "the last variable is listed"
+    );
+    let (ok, _, err) = dfc(&["simulate", p.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains("no binary for this platform (linux64)"),
+        "{err}"
+    );
 }
