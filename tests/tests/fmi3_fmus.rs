@@ -145,6 +145,8 @@ fn an_fmi3_archive_carries_its_twins_binary_under_platform_tuples_and_the_same_d
         }
         let docs = String::from_utf8(zip_entry(&v3, "documentation/index.html")).unwrap();
         assert!(docs.contains("FMI 3.0 Co-Simulation"), "{name}");
+        // The semantics name no one standard's functions alone.
+        assert!(!docs.contains("fmi2ExitInitializationMode"), "{name}");
         assert!(
             docs.contains(&format!("instantiation token <code>{}</code>", d2.guid)),
             "{name}"
