@@ -520,6 +520,7 @@ pub(crate) unsafe fn free<M: Model>(c: *mut c_void, function: &str) {
 /// when asked for, and the GUID (instantiation token). `fail` logs a
 /// refusal through the master's logger, named after `function`.
 pub(crate) fn create<M: Model>(
+    std: Standard,
     function: &str,
     ctx: &crate::model::InstantiateContext,
     token: &str,
@@ -542,20 +543,18 @@ pub(crate) fn create<M: Model>(
                 Err("the description declares no ModelExchange".to_string())
             }
         }) {
-            let what = if function.starts_with("fmi2") {
-                "fmuType fmi2ModelExchange"
-            } else {
-                "Model Exchange"
+            let what = match std {
+                Standard::Fmi2 => "fmuType fmi2ModelExchange",
+                Standard::Fmi3 => "Model Exchange",
             };
             fail(format!("{function}: {what} is not supported: {e}"));
             return None;
         }
     }
     if description.guid != token {
-        let (what, passed) = if function.starts_with("fmi2") {
-            ("GUID", "the master passed")
-        } else {
-            ("instantiation token", "the importer passed")
+        let (what, passed) = match std {
+            Standard::Fmi2 => ("GUID", "the master passed"),
+            Standard::Fmi3 => ("instantiation token", "the importer passed"),
         };
         fail(format!(
             "{function}: {what} mismatch: the FMU's description has {} but {passed} {token}",
@@ -564,4 +563,47 @@ pub(crate) fn create<M: Model>(
         return None;
     }
     Some((model, description))
+}
+
+/// Reads a C string argument, `None` if the pointer is null.
+///
+/// # Safety
+/// `p` is null or points to a NUL-terminated string valid for the call.
+pub(crate) unsafe fn c_str<'a>(p: *const std::ffi::c_char) -> Option<&'a str> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and NUL-terminated by the caller's contract.
+        Some(
+            unsafe { std::ffi::CStr::from_ptr(p) }
+                .to_str()
+                .unwrap_or("<invalid UTF-8>"),
+        )
+    }
+}
+
+/// Reads `n` category names, or the error naming the null one.
+///
+/// # Safety
+/// `categories` points to `n` strings when `n > 0`.
+pub(crate) unsafe fn category_names<'a, M: Model>(
+    inst: &Instance<M>,
+    function: &str,
+    n: usize,
+    categories: *const *const std::ffi::c_char,
+) -> Result<Vec<&'a str>, Status> {
+    if n > 0 && categories.is_null() {
+        return Err(inst.error(&format!(
+            "{function}: categories is NULL but nCategories > 0"
+        )));
+    }
+    let mut names = Vec::with_capacity(n);
+    for i in 0..n {
+        // SAFETY: `categories` has `n` entries by the contract.
+        match unsafe { c_str(*categories.add(i)) } {
+            Some(s) => names.push(s),
+            None => return Err(inst.error(&format!("{function}: category {i} is NULL"))),
+        }
+    }
+    Ok(names)
 }

@@ -169,12 +169,7 @@ impl<M: Model> Instance<M> {
     /// Whether a deserialised state's phase is one this instance's
     /// interface can take a state in.
     fn restorable(&self, phase: Phase) -> bool {
-        STATE_PHASES.contains(&phase)
-            && match phase {
-                Phase::StepComplete => !self.model_exchange,
-                Phase::EventMode | Phase::ContinuousTimeMode => self.model_exchange,
-                _ => true,
-            }
+        STATE_PHASES.contains(&phase) && self.in_interface(phase)
     }
 }
 

@@ -20,7 +20,9 @@ use std::path::PathBuf;
 
 use ::fmi2::types::*;
 
-use crate::instance::{self, with_instance, Instance, Logger, Standard, Status};
+use crate::instance::{
+    self, c_str, category_names, with_instance, Instance, Logger, Standard, Status,
+};
 use crate::model::{InstantiateContext, Model};
 use crate::parts::{LOG_CALLS, LOG_ERROR};
 
@@ -94,23 +96,6 @@ pub(crate) fn emit(
             c"%s".as_ptr(),
             message.as_ptr(),
         );
-    }
-}
-
-/// Reads a C string argument, `None` if the pointer is null.
-///
-/// # Safety
-/// `p` is null or points to a NUL-terminated string valid for the call.
-pub(crate) unsafe fn c_str<'a>(p: *const std::ffi::c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        // SAFETY: non-null and NUL-terminated by the caller's contract.
-        Some(
-            unsafe { CStr::from_ptr(p) }
-                .to_str()
-                .unwrap_or("<invalid UTF-8>"),
-        )
     }
 }
 
@@ -226,7 +211,9 @@ pub unsafe fn instantiate<M: Model>(
             resource_dir: location.and_then(path_from_uri),
         };
         let Some((model, description)) =
-            instance::create::<M>(F, &ctx, guid, model_exchange, &|m| fail(name, m))
+            instance::create::<M>(Standard::Fmi2, F, &ctx, guid, model_exchange, &|m| {
+                fail(name, m)
+            })
         else {
             return std::ptr::null_mut();
         };
@@ -255,32 +242,6 @@ pub unsafe fn instantiate<M: Model>(
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     // SAFETY: forwarded contract.
     unsafe { instance::free::<M>(c, "fmi2FreeInstance") }
-}
-
-/// Reads `n` category names, or the error naming the null one.
-///
-/// # Safety
-/// `categories` points to `n` strings when `n > 0`.
-pub(crate) unsafe fn category_names<'a, M: Model>(
-    inst: &Instance<M>,
-    function: &str,
-    n: usize,
-    categories: *const *const std::ffi::c_char,
-) -> Result<Vec<&'a str>, Status> {
-    if n > 0 && categories.is_null() {
-        return Err(inst.error(&format!(
-            "{function}: categories is NULL but nCategories > 0"
-        )));
-    }
-    let mut names = Vec::with_capacity(n);
-    for i in 0..n {
-        // SAFETY: `categories` has `n` entries by the contract.
-        match unsafe { c_str(*categories.add(i)) } {
-            Some(s) => names.push(s),
-            None => return Err(inst.error(&format!("{function}: category {i} is NULL"))),
-        }
-    }
-    Ok(names)
 }
 
 /// `fmi2SetDebugLogging`.

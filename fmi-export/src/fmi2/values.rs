@@ -5,7 +5,8 @@
 use fmi2::description::BaseType;
 use fmi2::types::*;
 
-use super::{c_str, with};
+use super::with;
+use crate::instance::c_str;
 use crate::model::Model;
 use crate::values::{not_nan, string_given, Access, Target};
 

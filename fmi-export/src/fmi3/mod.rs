@@ -148,9 +148,9 @@ pub unsafe fn instantiate<M: Model>(
         // SAFETY: each is null or a NUL-terminated string (FMI 3.0).
         let (name, token, path) = unsafe {
             (
-                crate::fmi2::c_str(instance_name),
-                crate::fmi2::c_str(token),
-                crate::fmi2::c_str(resource_path),
+                crate::instance::c_str(instance_name),
+                crate::instance::c_str(token),
+                crate::instance::c_str(resource_path),
             )
         };
         let Some(name) = name else {
@@ -179,7 +179,8 @@ pub unsafe fn instantiate<M: Model>(
             resource_dir: path.and_then(resource_dir),
         };
         let me = interface == Interface::ModelExchange;
-        let Some((model, description)) = instance::create::<M>(function, &ctx, token, me, &fail)
+        let Some((model, description)) =
+            instance::create::<M>(Standard::Fmi3, function, &ctx, token, me, &fail)
         else {
             return std::ptr::null_mut();
         };
@@ -241,7 +242,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            match crate::fmi2::category_names(inst, F, n, categories) {
+            match crate::instance::category_names(inst, F, n, categories) {
                 Ok(names) => inst.set_debug_logging(F, on != fmi3False, &names),
                 Err(s) => s,
             }

@@ -423,7 +423,7 @@ pub unsafe fn set_string<M: Model>(
             values,
             nv,
             string_given,
-            |m, r, s| m.set_string(r, crate::fmi2::c_str(s).unwrap_or("")),
+            |m, r, s| m.set_string(r, crate::instance::c_str(s).unwrap_or("")),
         )
     }
 }
