@@ -286,6 +286,7 @@ fn full() -> ModelDescription {
                 },
             ],
         },
+        access: Default::default(),
     }
 }
 

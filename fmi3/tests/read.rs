@@ -75,44 +75,198 @@ fn variables_structure_and_aliases_read_into_the_data() {
 }
 
 #[test]
-fn what_the_data_cannot_hold_yet_is_refused_at_its_element() {
-    assert_eq!(
-        refused(
-            &format!(r#"{TIME}<Float32 name="f" valueReference="1"/>"#),
-            ""
+fn every_type_reads_into_the_class_that_holds_it_and_arrays_into_elements() {
+    use fmi2::description::access::{Class, ValueType};
+    let d = from_xml(&doc(
+        &format!(
+            r#"{TIME}
+<Float32 name="f" valueReference="1" causality="parameter" variability="tunable" start="0.1" unit="m"/>
+<Int8 name="i8" valueReference="2" causality="parameter" variability="fixed" start="-128"/>
+<UInt8 name="u8" valueReference="3" causality="parameter" variability="fixed" start="255"/>
+<Int16 name="i16" valueReference="4" causality="parameter" variability="fixed" start="-32768"/>
+<UInt16 name="u16" valueReference="5" causality="parameter" variability="fixed" start="65535"/>
+<UInt32 name="u32" valueReference="6" causality="parameter" variability="fixed" start="4294967295" max="4294967295"/>
+<Int64 name="i64" valueReference="7" causality="parameter" variability="fixed" start="-9223372036854775808"/>
+<UInt64 name="u64" valueReference="8" causality="parameter" variability="fixed" start="+18446744073709551615"/>
+<Binary name="b" valueReference="9" causality="parameter" variability="fixed"><Start value="0A1bfF"/></Binary>
+<Float64 name="A" valueReference="20" causality="parameter" variability="fixed" start="1 2 3 4 5 6"><Dimension start="2"/><Dimension start="3"/><Alias name="M"/></Float64>
+<Boolean name="flags" valueReference="21" causality="input" start="true 0"><Dimension start="2"/></Boolean>
+<Float64 name="y" valueReference="22" causality="output"><Dimension start="2"/></Float64>"#
         ),
-        "5:91: <Float32 name=\"f\">: the FMI 3.0 type Float32 is not supported yet"
+        r#"<Output valueReference="22" dependencies="21 1" dependenciesKind="dependent fixed"/>"#,
+    ))
+    .unwrap();
+    let names: Vec<&str> = d.model_variables.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "time", "f", "i8", "u8", "i16", "u16", "u32", "i64", "u64", "b", "A[1,1]", "A[1,2]",
+            "A[1,3]", "A[2,1]", "A[2,2]", "A[2,3]", "M[1,1]", "M[1,2]", "M[1,3]", "M[2,1]",
+            "M[2,2]", "M[2,3]", "flags[1]", "flags[2]", "y[1]", "y[2]"
+        ]
     );
+    let var = |n: &str| d.model_variables.iter().find(|v| v.name == n).unwrap();
+    let real = |n: &str| match &var(n).kind {
+        VariableKind::Real { start, .. } => *start,
+        k => panic!("{n}: {k:?}"),
+    };
+    let integer = |n: &str| match &var(n).kind {
+        VariableKind::Integer { start, .. } => *start,
+        k => panic!("{n}: {k:?}"),
+    };
+    let text = |n: &str| match &var(n).kind {
+        VariableKind::String { start, .. } => start.clone(),
+        k => panic!("{n}: {k:?}"),
+    };
+    // A Float32 start is the f32 nearest the text, not the f64.
+    assert_eq!(real("f"), Some(f64::from(0.1f32)));
+    assert_ne!(real("f"), Some(0.1));
+    assert_eq!(
+        [integer("i8"), integer("u8"), integer("i16"), integer("u16")],
+        [Some(-128), Some(255), Some(-32768), Some(65535)]
+    );
+    assert_eq!(real("u32"), Some(4294967295.0));
+    assert_eq!(text("i64").as_deref(), Some("-9223372036854775808"));
+    assert_eq!(text("u64").as_deref(), Some("18446744073709551615"));
+    assert_eq!(text("b").as_deref(), Some("0a1bff"));
+    assert_eq!(real("A[2,1]"), Some(4.0));
+    assert_eq!(real("M[2,3]"), Some(6.0));
+    assert!(matches!(
+        var("flags[2]").kind,
+        VariableKind::Boolean { start: Some(false), .. }
+    ));
+    // Scalars of a direct type keep their reference and need no entry;
+    // elements get references above the FMU's largest (22), an alias's
+    // elements its original's.
+    assert_eq!(var("time").value_reference, 0);
+    assert!(d.access.get(0).is_none());
+    let f = d.access.get(1).unwrap();
+    assert_eq!((f.ty, f.vr, f.index, f.len), (ValueType::Float32, 1, 0, 1));
+    let refs: Vec<u32> = names[10..]
+        .iter()
+        .map(|n| var(n).value_reference)
+        .collect();
+    assert_eq!(
+        refs,
+        [23, 24, 25, 26, 27, 28, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32]
+    );
+    let a = d.access.get(26).unwrap();
+    assert_eq!((a.ty, a.vr, a.index, a.len), (ValueType::Float64, 20, 3, 6));
+    assert_eq!(a.variable, "A");
+    assert!(d.access.has(Class::Real) && d.access.has(Class::String));
+    assert_eq!(d.access.len(), 9 + 6 + 2 + 2);
+    // An array output is one unknown per element, each depending on every
+    // element its variable depends on, with the kinds repeated.
+    let outs = &d.model_structure.outputs;
+    assert_eq!(outs.len(), 2);
+    assert_eq!(outs[1].index, 26);
+    assert_eq!(outs[1].dependencies, Some(vec![23, 24, 2]));
+    assert_eq!(
+        outs[1].dependencies_kind,
+        Some(vec![
+            fmi2::description::DependencyKind::Dependent,
+            fmi2::description::DependencyKind::Dependent,
+            fmi2::description::DependencyKind::Fixed
+        ])
+    );
+}
+
+#[test]
+fn an_array_state_has_its_derivative_element_by_element() {
+    let d = from_xml(&doc(
+        &format!(
+            r#"{TIME}
+<Float64 name="x" valueReference="1" start="1 2"><Dimension start="2"/></Float64>
+<Float64 name="der(x)" valueReference="2" derivative="1"><Dimension start="2"/></Float64>"#
+        ),
+        r#"<ContinuousStateDerivative valueReference="2"/>"#,
+    ))
+    .unwrap();
+    let derivatives: Vec<Option<u32>> = d.model_variables[3..]
+        .iter()
+        .map(|v| match v.kind {
+            VariableKind::Real { derivative, .. } => derivative,
+            _ => None,
+        })
+        .collect();
+    assert_eq!(derivatives, [Some(2), Some(3)]);
+    assert_eq!(d.model_structure.derivatives.len(), 2);
     assert_eq!(
         refused(
             &format!(
                 r#"{TIME}
-<Float64 name="A" valueReference="1" causality="parameter" variability="fixed" start="1 2"><Dimension start="2"/></Float64>"#
+<Float64 name="x" valueReference="1" start="1 2"><Dimension start="2"/></Float64>
+<Float64 name="der(x)" valueReference="2" derivative="1"/>"#
             ),
             ""
         ),
-        "6:1: <Float64 name=\"A\">: an array variable (<Dimension>) is not supported yet"
+        "7:1: <Float64 name=\"der(x)\">: 1 elements, but its state (value reference 1) has 2"
     );
-    assert_eq!(
-        refused(
-            &format!(
-                r#"{TIME}
-<Float64 name="s" valueReference="1" clocks="5"/>"#
-            ),
-            ""
+}
+
+#[test]
+fn what_is_not_supported_or_not_a_value_of_the_type_is_refused_at_its_element() {
+    let cases = [
+        (
+            r#"<Clock name="c" valueReference="1"/>"#,
+            "6:1: <Clock name=\"c\">: the FMI 3.0 type Clock is not supported yet",
         ),
-        "6:1: <Float64 name=\"s\">: a clocked variable (clocks, previous) is not supported yet"
-    );
-    assert_eq!(
-        refused(
-            &format!(
-                r#"{TIME}
-<Int32 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>"#
-            ),
-            ""
+        (
+            r#"<Float64 name="s" valueReference="1" clocks="5"/>"#,
+            "6:1: <Float64 name=\"s\">: a clocked variable (clocks, previous) is not supported yet",
         ),
-        "6:1: <Int32 name=\"n\">: a structural parameter is not supported yet"
-    );
+        (
+            r#"<UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>"#,
+            "6:1: <UInt64 name=\"n\">: a structural parameter is not supported yet",
+        ),
+        (
+            r#"<Float64 name="A" valueReference="1" start="0"><Dimension valueReference="2"/></Float64>"#,
+            "6:1: <Float64 name=\"A\">: a dimension given by a structural parameter (<Dimension valueReference>) is not supported yet",
+        ),
+        (
+            r#"<Int8 name="k" valueReference="1" start="300"/>"#,
+            "6:1: <Int8 name=\"k\">: start value '300' is not a value of Int8 (-128 to 127)",
+        ),
+        (
+            r#"<UInt32 name="k" valueReference="1" start="1.5"/>"#,
+            "6:1: <UInt32 name=\"k\">: start value '1.5' is not a value of UInt32 (0 to 4294967295)",
+        ),
+        (
+            r#"<UInt16 name="k" valueReference="1" max="70000"/>"#,
+            "6:1: <UInt16 name=\"k\">: max '70000' is not a value of UInt16 (0 to 65535)",
+        ),
+        (
+            r#"<Int64 name="k" valueReference="1" start="9223372036854775808"/>"#,
+            "6:1: <Int64 name=\"k\">: start value '9223372036854775808' is not a value of Int64 (-9223372036854775808 to 9223372036854775807)",
+        ),
+        (
+            r#"<Binary name="b" valueReference="1"><Start value="abc"/></Binary>"#,
+            "6:1: <Binary name=\"b\">: start value 'abc' is not a value of Binary",
+        ),
+        (
+            r#"<Float64 name="A" valueReference="1" start="1 2 3"><Dimension start="2"/></Float64>"#,
+            "6:1: <Float64 name=\"A\">: 3 start values for 2 elements",
+        ),
+        (
+            r#"<Float64 name="A" valueReference="1"><Dimension start="1000"/><Dimension start="1001"/></Float64>"#,
+            "6:1: <Float64 name=\"A\">: the array has more elements than the limit of 1000000 variables",
+        ),
+        (
+            r#"<Float64 name="A" valueReference="1"><Dimension/></Float64>"#,
+            "6:38: <Dimension> has neither 'start' nor 'valueReference'",
+        ),
+        (
+            r#"<Float64 name="A" valueReference="4294967295"><Dimension start="2"/></Float64>"#,
+            "6:1: the array elements need more value references than remain above the FMU's largest (every element gets one of its own)",
+        ),
+    ];
+    for (variable, message) in cases {
+        assert_eq!(
+            refused(&format!("{TIME}\n{variable}"), ""),
+            message,
+            "{variable}"
+        );
+    }
 }
 
 #[test]

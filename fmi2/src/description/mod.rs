@@ -13,6 +13,7 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
+pub mod access;
 pub mod read;
 pub mod write;
 
@@ -510,6 +511,10 @@ pub struct ModelDescription {
     pub model_variables: Vec<ScalarVariable>,
     /// Outputs, derivatives, initial unknowns.
     pub model_structure: ModelStructure,
+    /// How the scalars reach an FMI 3.0 FMU's variables of types and
+    /// shapes FMI 2.0 lacks (empty for FMI 2.0, and for an FMI 3.0
+    /// description of Float64, Int32, Boolean and String scalars only).
+    pub access: access::Access,
 }
 
 /// A sampled signal of a discrete-time FMU: an input (continuous

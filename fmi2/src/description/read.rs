@@ -474,6 +474,7 @@ impl ModelDescription {
             sampling,
             model_variables,
             model_structure,
+            access: Default::default(),
         })
     }
 

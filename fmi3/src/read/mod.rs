@@ -3,18 +3,22 @@
 //! (`fmi2::xml`: linear time, depth and size limits, line and column in
 //! every error).
 //!
-//! What the data holds is read; a variable or model structure element
+//! Every variable element is read (`variable.rs`): each of FMI 3.0's
+//! types as the class of the data that holds its values exactly, each
+//! array as one scalar per element, with the table of how each scalar
+//! reaches its variable in the description's `access`
+//! (`fmi2::description::access`). A variable or model structure element
 //! FMI 3.0 does not have is refused (a misspelling must not drop a
 //! variable), as is a description without exactly one independent
-//! variable; what the data cannot hold yet is refused at the element, with
-//! the reason, never dropped: the FMI 3.0 types beyond
-//! Float64, Int32, Boolean, String and Enumeration, arrays (`<Dimension>`),
-//! clocks and clocked variables (issue 24), structural parameters. Value
+//! variable; what is not supported is refused at the element, with the
+//! reason, never dropped: clocks and clocked variables (issue 24),
+//! structural parameters and the dimensions that name them. Value
 //! references are kept as the file gives them (unique across types in FMI
-//! 3.0, so unique per type as the data asks); the model structure and
+//! 3.0, so unique per class as the data asks); the model structure and
 //! `derivative`, which FMI 3.0 writes by value reference, become the
-//! data's 1-based indices. An `<Alias>` becomes a variable of its own with
-//! its original's reference, which is what an alias is in FMI 2.0.
+//! data's 1-based indices, an array's unknown one per element. An
+//! `<Alias>` becomes a variable of its own with its original's reference,
+//! which is what an alias is in FMI 2.0.
 //! `<ScheduledExecution>` and the Co-Simulation attributes of event mode
 //! and intermediate updates are not kept: a master offered nothing else
 //! than Scheduled Execution finds neither `co_simulation` nor
@@ -22,8 +26,10 @@
 
 use std::collections::HashMap;
 
+use fmi2::description::access::{Access, Class, ValueType};
+
 use fmi2::description::read::{
-    default_experiment, log_categories, schedules, type_kind, units, variable_kind,
+    default_experiment, log_categories, schedules, type_kind, units,
 };
 use fmi2::description::{
     CoSimulation, DependencyKind, ModelDescription, ModelExchange, ModelStructure, ReadError,
@@ -31,18 +37,7 @@ use fmi2::description::{
 };
 use fmi2::xml::{parse_tree, Element};
 
-/// The FMI 3.0 variable elements this reader refuses, each with why.
-const UNSUPPORTED_TYPES: [&str; 10] = [
-    "Float32", "Int8", "UInt8", "Int16", "UInt16", "UInt32", "Int64", "UInt64", "Binary", "Clock",
-];
-
-fn unsupported(e: &Element, what: &str) -> ReadError {
-    e.err(format!(
-        "<{} name=\"{}\">: {what} is not supported yet",
-        e.name,
-        e.attr("name").unwrap_or("?")
-    ))
-}
+mod variable;
 
 /// The elements the FMI 3.0 schema allows once, refused when repeated.
 fn at_most_once(root: &Element) -> Result<(), ReadError> {
@@ -68,15 +63,19 @@ fn at_most_once(root: &Element) -> Result<(), ReadError> {
     Ok(())
 }
 
-/// The FMI 2.0 name of an FMI 3.0 type, as the shared readers take it.
+/// The FMI 2.0 name of the class that holds an FMI 3.0 type's values, as
+/// the shared readers take it; `None` for the types whose class is String
+/// and whose type definitions hold nothing a text needs.
 fn fmi2_name(fmi3: &str) -> Option<&'static str> {
-    Some(match fmi3 {
-        "Float64" => "Real",
-        "Int32" => "Integer",
-        "Boolean" => "Boolean",
-        "String" => "String",
-        "Enumeration" => "Enumeration",
-        _ => return None,
+    Some(match ValueType::from_name(fmi3)? {
+        ValueType::Enumeration => "Enumeration",
+        ValueType::Boolean => "Boolean",
+        ValueType::String => "String",
+        t => match t.class() {
+            Class::Real => "Real",
+            Class::Integer => "Integer",
+            _ => return None,
+        },
     })
 }
 
@@ -84,12 +83,15 @@ fn type_definition(t: &Element) -> Result<Option<SimpleType>, ReadError> {
     let Some(base) = t.name.strip_suffix("Type") else {
         return Ok(None);
     };
-    let Some(kind) = fmi2_name(base) else {
+    if base == "Clock" {
         return Err(t.err(format!(
-            "<{} name=\"{}\">: the type {base} is not supported yet",
+            "<{} name=\"{}\">: the type Clock is not supported yet",
             t.name,
             t.attr("name").unwrap_or("?")
         )));
+    }
+    let Some(kind) = fmi2_name(base) else {
+        return Ok(None);
     };
     let Some(kind) = type_kind(t, kind)? else {
         return Ok(None);
@@ -101,128 +103,84 @@ fn type_definition(t: &Element) -> Result<Option<SimpleType>, ReadError> {
     }))
 }
 
-/// One variable element as the data's variable, with its `derivative`
-/// still a value reference (resolved once every variable is known).
-fn variable(v: &Element) -> Result<(ScalarVariable, Option<u32>), ReadError> {
-    let name = &*v.name;
-    if UNSUPPORTED_TYPES.contains(&name) {
-        return Err(unsupported(v, &format!("the FMI 3.0 type {name}")));
-    }
-    if v.child("Dimension").is_some() {
-        return Err(unsupported(v, "an array variable (<Dimension>)"));
-    }
-    if v.attr("clocks").is_some() || v.attr("previous").is_some() {
-        return Err(unsupported(v, "a clocked variable (clocks, previous)"));
-    }
-    if v.attr("causality") == Some("structuralParameter") {
-        return Err(unsupported(v, "a structural parameter"));
-    }
-    let Some(fmi2_kind) = fmi2_name(name) else {
-        // Every element FMI 3.0 allows here is a variable: a misspelt one
-        // would otherwise drop a variable silently.
-        return Err(v.err(format!(
-            "<{name}> is not an FMI 3.0 variable element (Float32, Float64, Int8 .. UInt64, Boolean, String, Binary, Clock, Enumeration)"
-        )));
-    };
-    let mut kind = variable_kind(v, fmi2_kind)?;
-    // Two things FMI 3.0 writes its own way: a derivative names its state
-    // by value reference (resolved once every variable is known), and a
-    // String's start is a <Start> child.
-    let mut derivative = None;
-    match &mut kind {
-        VariableKind::Real { derivative: d, .. } => derivative = d.take(),
-        VariableKind::String { start, .. } => {
-            let starts: Vec<&Element> = v.children_named("Start").collect();
-            if starts.len() > 1 {
-                return Err(unsupported(v, "more than one <Start> (an array's)"));
-            }
-            *start = starts.first().map(|s| s.required("value")).transpose()?;
-        }
-        _ => {}
-    }
-    Ok((
-        ScalarVariable {
-            name: v.required("name")?,
-            value_reference: v.parse("valueReference")?.ok_or_else(|| {
-                v.err(format!(
-                    "<{name}> lacks the required attribute 'valueReference'"
-                ))
-            })?,
-            description: v.string("description"),
-            causality: v
-                .enumerated("causality")?
-                .unwrap_or(fmi2::description::Causality::Local),
-            variability: v.enumerated("variability")?.unwrap_or(match name {
-                "Float64" => fmi2::description::Variability::Continuous,
-                _ => fmi2::description::Variability::Discrete,
-            }),
-            initial: v.enumerated("initial")?,
-            can_handle_multiple_set_per_time_instant: v
-                .attr("canHandleMultipleSetPerTimeInstant")
-                .map(|_| v.boolean("canHandleMultipleSetPerTimeInstant", false))
-                .transpose()?,
-            kind,
-        },
-        derivative,
-    ))
-}
+/// Where each FMI 3.0 reference's scalars are: the 1-based index of the
+/// first and how many (an array's elements are consecutive).
+type ByVr = HashMap<u32, (u32, u32)>;
 
-/// The 1-based index of the variable with FMI 3.0 reference `vr`.
-fn index_of(
+/// The 1-based indices of the scalars of the variable with FMI 3.0
+/// reference `vr` (one per element of an array).
+fn indices_of(
     at: &Element,
-    by_vr: &HashMap<u32, u32>,
+    by_vr: &ByVr,
     vr: u32,
     what: &str,
-) -> Result<u32, ReadError> {
-    by_vr.get(&vr).copied().ok_or_else(|| {
-        at.err(format!(
-            "{what} names value reference {vr}, which no variable has"
-        ))
-    })
+) -> Result<std::ops::Range<u32>, ReadError> {
+    by_vr
+        .get(&vr)
+        .map(|&(first, n)| first..first + n)
+        .ok_or_else(|| {
+            at.err(format!(
+                "{what} names value reference {vr}, which no variable has"
+            ))
+        })
 }
 
-fn unknowns(
-    structure: &Element,
-    tag: &str,
-    by_vr: &HashMap<u32, u32>,
-) -> Result<Vec<Unknown>, ReadError> {
-    structure
-        .children_named(tag)
-        .map(|u| {
-            let vr = u.parse::<u32>("valueReference")?.ok_or_else(|| {
-                u.err(format!(
-                    "<{tag}> lacks the required attribute 'valueReference'"
-                ))
-            })?;
-            let index = index_of(u, by_vr, vr, &format!("<{tag}>"))?;
-            let dependencies = u
-                .attr("dependencies")
-                .map(|text| {
-                    text.split_whitespace()
-                        .map(|t| {
-                            let d = t.parse::<u32>().map_err(|_| {
-                                u.err(format!("'{t}' in dependencies is not a value reference"))
-                            })?;
-                            index_of(u, by_vr, d, &format!("the dependencies of <{tag}> {vr}"))
-                        })
-                        .collect::<Result<Vec<_>, _>>()
-                })
-                .transpose()?;
-            let dependencies_kind = u
-                .attr("dependenciesKind")
-                .map(|v| {
-                    v.split_whitespace()
-                        .map(|t| t.parse::<DependencyKind>().map_err(|e| u.err(e)))
-                        .collect::<Result<Vec<_>, _>>()
-                })
-                .transpose()?;
-            Ok(Unknown {
-                index,
-                dependencies,
-                dependencies_kind,
+/// The unknowns `tag` lists, one per scalar: an array's element depends
+/// on every element of the arrays its variable depends on (FMI 3.0 does
+/// not say which element depends on which).
+fn unknowns(structure: &Element, tag: &str, by_vr: &ByVr) -> Result<Vec<Unknown>, ReadError> {
+    let mut out = Vec::new();
+    for u in structure.children_named(tag) {
+        let vr = u.parse::<u32>("valueReference")?.ok_or_else(|| {
+            u.err(format!(
+                "<{tag}> lacks the required attribute 'valueReference'"
+            ))
+        })?;
+        let indices = indices_of(u, by_vr, vr, &format!("<{tag}>"))?;
+        let mut dependencies = None;
+        let mut spans = Vec::new();
+        if let Some(text) = u.attr("dependencies") {
+            let mut list = Vec::new();
+            for t in text.split_whitespace() {
+                let d = t.parse::<u32>().map_err(|_| {
+                    u.err(format!("'{t}' in dependencies is not a value reference"))
+                })?;
+                let r = indices_of(u, by_vr, d, &format!("the dependencies of <{tag}> {vr}"))?;
+                spans.push(r.len());
+                list.extend(r);
+            }
+            dependencies = Some(list);
+        }
+        let dependencies_kind = u
+            .attr("dependenciesKind")
+            .map(|v| {
+                let kinds = v
+                    .split_whitespace()
+                    .map(|t| t.parse::<DependencyKind>().map_err(|e| u.err(e)))
+                    .collect::<Result<Vec<_>, _>>()?;
+                if kinds.len() != spans.len() {
+                    return Err(u.err(format!(
+                        "<{tag}> {vr} has {} dependenciesKind for {} dependencies",
+                        kinds.len(),
+                        spans.len()
+                    )));
+                }
+                Ok(kinds
+                    .into_iter()
+                    .zip(&spans)
+                    .flat_map(|(k, &n)| std::iter::repeat_n(k, n))
+                    .collect())
             })
-        })
-        .collect()
+            .transpose()?;
+        for index in indices {
+            out.push(Unknown {
+                index,
+                dependencies: dependencies.clone(),
+                dependencies_kind: dependencies_kind.clone(),
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// Whether `v` is an FMI 3 version as the schema writes them: `3.` and a
@@ -327,40 +285,35 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         )));
     }
     let mut model_variables: Vec<ScalarVariable> = Vec::with_capacity(vars.children.len());
+    let mut access = Access::default();
+    let mut refs = variable::Refs::above(variable::largest_reference(vars));
     let mut derivatives = Vec::new();
-    // 1-based index of each value reference's variable (its first: an
-    // alias shares it).
-    let mut by_vr: HashMap<u32, u32> = HashMap::with_capacity(vars.children.len());
+    // The scalars of each value reference's variable (an alias shares
+    // them).
+    let mut by_vr: ByVr = HashMap::with_capacity(vars.children.len());
+    let mut names: HashMap<u32, String> = HashMap::new();
     for e in &vars.children {
-        let (v, derivative) = variable(e)?;
-        if let Some(&first) = by_vr.get(&v.value_reference) {
+        let v = variable::read(e, &mut refs, &mut access)?;
+        let first = model_variables.len() as u32 + 1;
+        if by_vr.contains_key(&v.vr) {
             return Err(e.err(format!(
                 "value reference {} is used by both '{}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
-                v.value_reference,
-                model_variables[first as usize - 1].name,
-                v.name
+                v.vr,
+                names.get(&v.vr).map_or("?", String::as_str),
+                e.attr("name").unwrap_or("?")
             )));
         }
-        by_vr.insert(v.value_reference, model_variables.len() as u32 + 1);
-        let aliases: Vec<ScalarVariable> = e
-            .children_named("Alias")
-            .map(|a| -> Result<_, ReadError> {
-                let mut alias = v.clone();
-                alias.name = a.required("name")?;
-                alias.description = a.string("description");
-                if let VariableKind::Real { attributes, .. } = &mut alias.kind {
-                    if let Some(d) = a.string("displayUnit") {
-                        attributes.display_unit = Some(d);
-                    }
-                }
-                Ok(alias)
-            })
-            .collect::<Result<_, _>>()?;
-        if let Some(d) = derivative {
-            derivatives.push((model_variables.len(), d, e));
+        by_vr.insert(v.vr, (first, v.len as u32));
+        names.insert(v.vr, e.attr("name").unwrap_or("?").to_string());
+        if let Some(d) = v.derivative {
+            derivatives.push((first, v.len as u32, d, e));
         }
-        model_variables.push(v);
-        model_variables.extend(aliases);
+        if model_variables.len() + v.scalars.len() > limit {
+            return Err(vars.err(format!(
+                "the variables have more scalars (array elements and aliases counted) than the limit of {limit}"
+            )));
+        }
+        model_variables.extend(v.scalars);
     }
     let independent = model_variables
         .iter()
@@ -371,10 +324,22 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             "FMI 3.0 needs exactly one variable of causality independent; this description has {independent}"
         )));
     }
-    for (i, vr, e) in derivatives {
-        let index = index_of(e, &by_vr, vr, "the derivative attribute")?;
-        if let VariableKind::Real { derivative, .. } = &mut model_variables[i].kind {
-            *derivative = Some(index);
+    for (first, n, vr, e) in derivatives {
+        let states = indices_of(e, &by_vr, vr, "the derivative attribute")?;
+        if states.len() != n as usize {
+            return Err(e.err(format!(
+                "<{} name=\"{}\">: {n} elements, but its state (value reference {vr}) has {}",
+                e.name,
+                e.attr("name").unwrap_or("?"),
+                states.len()
+            )));
+        }
+        for (k, state) in states.enumerate() {
+            if let VariableKind::Real { derivative, .. } =
+                &mut model_variables[(first as usize - 1) + k].kind
+            {
+                *derivative = Some(state);
+            }
         }
     }
     let structure = root.child("ModelStructure").ok_or_else(|| {
@@ -406,7 +371,7 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         derivatives: unknowns(structure, "ContinuousStateDerivative", &by_vr)?,
         initial_unknowns: unknowns(structure, "InitialUnknown", &by_vr)?,
     };
-    let event_indicators = structure.children_named("EventIndicator").count() as u32;
+    let event_indicators = unknowns(structure, "EventIndicator", &by_vr)?.len() as u32;
     Ok(ModelDescription {
         fmi_version: fmi_version.trim().to_string(),
         model_name: root.required("modelName")?,
@@ -429,5 +394,6 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         sampling,
         model_variables,
         model_structure,
+        access,
     })
 }
