@@ -133,7 +133,10 @@ fn every_type_reads_into_the_class_that_holds_it_and_arrays_into_elements() {
     assert_eq!(real("M[2,3]"), Some(6.0));
     assert!(matches!(
         var("flags[2]").kind,
-        VariableKind::Boolean { start: Some(false), .. }
+        VariableKind::Boolean {
+            start: Some(false),
+            ..
+        }
     ));
     // Scalars of a direct type keep their reference and need no entry;
     // elements get references above the FMU's largest (22), an alias's
@@ -142,10 +145,7 @@ fn every_type_reads_into_the_class_that_holds_it_and_arrays_into_elements() {
     assert!(d.access.get(0).is_none());
     let f = d.access.get(1).unwrap();
     assert_eq!((f.ty, f.vr, f.index, f.len), (ValueType::Float32, 1, 0, 1));
-    let refs: Vec<u32> = names[10..]
-        .iter()
-        .map(|n| var(n).value_reference)
-        .collect();
+    let refs: Vec<u32> = names[10..].iter().map(|n| var(n).value_reference).collect();
     assert_eq!(
         refs,
         [23, 24, 25, 26, 27, 28, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32]

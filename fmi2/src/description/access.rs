@@ -250,7 +250,7 @@ pub fn hex(bytes: &[u8]) -> String {
 /// The bytes of hexadecimal text (either case, two digits a byte), or why
 /// not.
 pub fn unhex(text: &str) -> Result<Vec<u8>, String> {
-    if text.len() % 2 != 0 {
+    if !text.len().is_multiple_of(2) {
         return Err(format!(
             "\"{text}\" has an odd number of hexadecimal digits (two make a byte)"
         ));

@@ -28,9 +28,7 @@ use std::collections::HashMap;
 
 use fmi2::description::access::{Access, Class, ValueType};
 
-use fmi2::description::read::{
-    default_experiment, log_categories, schedules, type_kind, units,
-};
+use fmi2::description::read::{default_experiment, log_categories, schedules, type_kind, units};
 use fmi2::description::{
     CoSimulation, DependencyKind, ModelDescription, ModelExchange, ModelStructure, ReadError,
     ScalarVariable, SimpleType, Unknown, VariableKind, ANNOTATION_TOOL,

@@ -11,7 +11,9 @@
 //! parameters and the dimensions that name them (this master does not
 //! enter Configuration Mode).
 
-use fmi2::description::access::{element_name, hex, unhex, Access, Class, Element as Slot, ValueType};
+use fmi2::description::access::{
+    element_name, hex, unhex, Access, Class, Element as Slot, ValueType,
+};
 use fmi2::description::read::variable_kind;
 use fmi2::description::{Causality, ReadError, ScalarVariable, Variability, VariableKind};
 use fmi2::xml::Element;
@@ -215,7 +217,11 @@ fn starts(v: &Element, ty: ValueType, len: usize) -> Result<Option<Vec<Start>>, 
             if len == 1 { "" } else { "s" }
         )));
     }
-    texts.iter().map(|t| parse_start(v, ty, t)).collect::<Result<_, _>>().map(Some)
+    texts
+        .iter()
+        .map(|t| parse_start(v, ty, t))
+        .collect::<Result<_, _>>()
+        .map(Some)
 }
 
 /// The class's part of a scalar of type `ty`, without a start value.
@@ -266,7 +272,11 @@ fn with_start(mut kind: VariableKind, start: Option<&Start>) -> VariableKind {
 
 /// Reads one variable element into its scalars, recording in `access`
 /// every scalar that is not its variable read directly.
-pub(super) fn read(v: &Element, refs: &mut Refs, access: &mut Access) -> Result<Variable, ReadError> {
+pub(super) fn read(
+    v: &Element,
+    refs: &mut Refs,
+    access: &mut Access,
+) -> Result<Variable, ReadError> {
     let tag = &*v.name;
     if tag == "Clock" {
         return Err(unsupported(v, "the FMI 3.0 type Clock"));
@@ -286,7 +296,9 @@ pub(super) fn read(v: &Element, refs: &mut Refs, access: &mut Access) -> Result<
     }
     let name = v.required("name")?;
     let vr: u32 = v.parse("valueReference")?.ok_or_else(|| {
-        v.err(format!("<{tag}> lacks the required attribute 'valueReference'"))
+        v.err(format!(
+            "<{tag}> lacks the required attribute 'valueReference'"
+        ))
     })?;
     let (dims, len) = dimensions(v)?;
     let mut kind = template(v, ty)?;
@@ -390,7 +402,9 @@ mod tests {
         let names: Vec<Vec<u64>> = (0..6).map(|k| multi_index(k, &dims)).collect();
         assert_eq!(
             names,
-            [[1, 1], [1, 2], [1, 3], [2, 1], [2, 2], [2, 3]].map(Vec::from).to_vec()
+            [[1, 1], [1, 2], [1, 3], [2, 1], [2, 2], [2, 3]]
+                .map(Vec::from)
+                .to_vec()
         );
     }
 }

@@ -50,7 +50,8 @@ impl Instance {
                 // An FMI 3.0 FMU is called through adapters: name the
                 // function it knows.
                 let function = if self.api.v3.is_some() {
-                    super::v3::name(function)
+                    // SAFETY: `c` is our live instance, an adapter's.
+                    unsafe { super::v3::failed_function(self.c, function) }
                 } else {
                     function
                 };

@@ -388,6 +388,10 @@ pub struct Fmu {
     /// The platform folders the archive carries (only this system's are
     /// extracted).
     platforms: Arc<Vec<String>>,
+    /// How the scalars reach an FMI 3.0 FMU's variables, and its arrays'
+    /// start values (empty for FMI 2.0), for each instance's adapter.
+    access: Arc<fmi2::description::access::Access>,
+    array_starts: Arc<std::collections::HashMap<u32, v3::Values>>,
 }
 
 /// Each variable's index by name (the first, should a name repeat: the
@@ -544,6 +548,8 @@ impl Fmu {
         })?);
         let by_name = Arc::new(name_index(&description));
         let indexed = description.model_variables.len();
+        let access = Arc::new(description.access.clone());
+        let array_starts = Arc::new(v3::array_starts(&description));
         Ok(Fmu {
             file,
             dir: Arc::new(dir),
@@ -553,6 +559,8 @@ impl Fmu {
             by_name,
             indexed,
             platforms: Arc::new(platforms),
+            access,
+            array_starts,
         })
     }
 
@@ -675,6 +683,8 @@ impl Fmu {
                     me,
                     logging,
                     &*sink as *const LogSink,
+                    &self.access,
+                    &self.array_starts,
                 )
             };
             return self.wrap(

@@ -27,13 +27,21 @@
 //! state of an instance (the FMI 3.0 instance, the kept times, the
 //! terminate request) is the `fmi2Component` the importer holds.
 
+use std::collections::HashMap;
 use std::ffi::{c_char, c_void, CStr, CString};
+use std::sync::Arc;
+
+use fmi2::description::access::{Access, Class};
 
 use fmi2::types::*;
 use fmi3::types::*;
 
 use super::log::LogSink;
 use super::{Api, ImportError, LogRecord, MeApi};
+
+mod values;
+
+pub(crate) use values::{array_starts, Values};
 
 /// The FMI 3.0 functions the importer calls, resolved from one binary.
 #[derive(Clone, Copy)]
@@ -54,6 +62,24 @@ pub(crate) struct Fns {
     set_boolean: fmi3::functions::fmi3SetBooleanTYPE,
     get_string: fmi3::functions::fmi3GetStringTYPE,
     set_string: fmi3::functions::fmi3SetStringTYPE,
+    get_float32: fmi3::functions::fmi3GetFloat32TYPE,
+    set_float32: fmi3::functions::fmi3SetFloat32TYPE,
+    get_int8: fmi3::functions::fmi3GetInt8TYPE,
+    set_int8: fmi3::functions::fmi3SetInt8TYPE,
+    get_uint8: fmi3::functions::fmi3GetUInt8TYPE,
+    set_uint8: fmi3::functions::fmi3SetUInt8TYPE,
+    get_int16: fmi3::functions::fmi3GetInt16TYPE,
+    set_int16: fmi3::functions::fmi3SetInt16TYPE,
+    get_uint16: fmi3::functions::fmi3GetUInt16TYPE,
+    set_uint16: fmi3::functions::fmi3SetUInt16TYPE,
+    get_uint32: fmi3::functions::fmi3GetUInt32TYPE,
+    set_uint32: fmi3::functions::fmi3SetUInt32TYPE,
+    get_int64: fmi3::functions::fmi3GetInt64TYPE,
+    set_int64: fmi3::functions::fmi3SetInt64TYPE,
+    get_uint64: fmi3::functions::fmi3GetUInt64TYPE,
+    set_uint64: fmi3::functions::fmi3SetUInt64TYPE,
+    get_binary: fmi3::functions::fmi3GetBinaryTYPE,
+    set_binary: fmi3::functions::fmi3SetBinaryTYPE,
     get_fmu_state: fmi3::functions::fmi3GetFMUStateTYPE,
     set_fmu_state: fmi3::functions::fmi3SetFMUStateTYPE,
     free_fmu_state: fmi3::functions::fmi3FreeFMUStateTYPE,
@@ -86,6 +112,21 @@ struct Adapter {
     terminated: bool,
     /// fmi3DoStep's last successful time.
     last_time: f64,
+    /// How the importer's scalars reach the FMU's variables.
+    access: Arc<Access>,
+    /// Each array's start values, and the arrays as set since
+    /// instantiation or reset (FMI 3.0 sets an array whole, and allows no
+    /// get before Initialization Mode).
+    starts: Arc<HashMap<u32, Values>>,
+    shadow: HashMap<u32, Values>,
+    /// fmi3EnterInitializationMode was called since instantiation or
+    /// reset: the FMU's arrays can be read back.
+    initialized: bool,
+    /// The FMI 3.0 function that failed in `values`, when it was not the
+    /// one the importer's call stands for.
+    failed: Option<&'static str>,
+    /// The texts the last String get returned, alive until the next.
+    texts: Vec<CString>,
 }
 
 /// The adapter behind a component.
@@ -156,6 +197,24 @@ impl Fns {
             set_boolean: sym!("fmi3SetBoolean"),
             get_string: sym!("fmi3GetString"),
             set_string: sym!("fmi3SetString"),
+            get_float32: sym!("fmi3GetFloat32"),
+            set_float32: sym!("fmi3SetFloat32"),
+            get_int8: sym!("fmi3GetInt8"),
+            set_int8: sym!("fmi3SetInt8"),
+            get_uint8: sym!("fmi3GetUInt8"),
+            set_uint8: sym!("fmi3SetUInt8"),
+            get_int16: sym!("fmi3GetInt16"),
+            set_int16: sym!("fmi3SetInt16"),
+            get_uint16: sym!("fmi3GetUInt16"),
+            set_uint16: sym!("fmi3SetUInt16"),
+            get_uint32: sym!("fmi3GetUInt32"),
+            set_uint32: sym!("fmi3SetUInt32"),
+            get_int64: sym!("fmi3GetInt64"),
+            set_int64: sym!("fmi3SetInt64"),
+            get_uint64: sym!("fmi3GetUInt64"),
+            set_uint64: sym!("fmi3SetUInt64"),
+            get_binary: sym!("fmi3GetBinary"),
+            set_binary: sym!("fmi3SetBinary"),
             get_fmu_state: sym!("fmi3GetFMUState"),
             set_fmu_state: sym!("fmi3SetFMUState"),
             free_fmu_state: sym!("fmi3FreeFMUState"),
@@ -244,6 +303,8 @@ pub(crate) fn load(
 ///
 /// # Safety
 /// `sink` outlives the instance.
+// The arguments are fmi3Instantiate's, with what the adapter keeps.
+#[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn instantiate(
     f: &Fns,
     name: &CStr,
@@ -252,6 +313,8 @@ pub(crate) unsafe fn instantiate(
     model_exchange: bool,
     logging: bool,
     sink: *const LogSink,
+    access: &Arc<Access>,
+    starts: &Arc<HashMap<u32, Values>>,
 ) -> fmi2Component {
     let env = sink as *mut c_void;
     let log = Some(log_message as unsafe extern "C" fn(_, _, _, _));
@@ -297,6 +360,12 @@ pub(crate) unsafe fn instantiate(
         stop: None,
         terminated: false,
         last_time: 0.0,
+        access: access.clone(),
+        starts: starts.clone(),
+        shadow: (**starts).clone(),
+        initialized: false,
+        failed: None,
+        texts: Vec::new(),
     })) as fmi2Component
 }
 
@@ -368,6 +437,7 @@ unsafe extern "C" fn setup_experiment(
 unsafe extern "C" fn enter_initialization_mode(c: fmi2Component) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
+    a.initialized = true;
     // SAFETY: a live instance.
     status(unsafe {
         (a.f.enter_initialization_mode)(
@@ -402,13 +472,45 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
     let a = unsafe { adapter(c) };
     a.terminated = false;
     // SAFETY: a live instance.
-    status(unsafe { (a.f.reset)(a.c) })
+    let s = unsafe { (a.f.reset)(a.c) };
+    if s.0 <= fmi3Status::fmi3Warning.0 {
+        a.initialized = false;
+        a.shadow = (*a.starts).clone();
+    }
+    status(s)
 }
 
-/// A getter or setter whose values cross unchanged: `nValues` is the
-/// number of references (scalars).
+/// The `n` entries at `p` (none when `n` is 0, whatever `p` is).
+///
+/// # Safety
+/// `p` points at `n` readable entries when `n` is not 0.
+unsafe fn entries<'a, T>(p: *const T, n: usize) -> &'a [T] {
+    if n == 0 || p.is_null() {
+        &[]
+    } else {
+        // SAFETY: by the contract.
+        unsafe { std::slice::from_raw_parts(p, n) }
+    }
+}
+
+/// The `n` writable entries at `p`.
+///
+/// # Safety
+/// `p` points at `n` writable entries when `n` is not 0.
+unsafe fn entries_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
+    if n == 0 || p.is_null() {
+        &mut []
+    } else {
+        // SAFETY: by the contract.
+        unsafe { std::slice::from_raw_parts_mut(p, n) }
+    }
+}
+
+/// A getter or setter: forwarded unchanged (`nValues` the number of
+/// references) while no scalar of its class is another type's or an
+/// array element; through [`values`] otherwise.
 macro_rules! values {
-    ($name:ident, $field:ident, $ptr:ty) => {
+    ($name:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
         unsafe extern "C" fn $name(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -417,18 +519,103 @@ macro_rules! values {
         ) -> fmi2Status {
             // SAFETY: see the adapters' contract.
             let a = unsafe { adapter(c) };
-            // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
-            status(unsafe { (a.f.$field)(a.c, vr, n, v, n) })
+            if !a.access.has($class) {
+                // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0
+                // contract.
+                return status(unsafe { (a.f.$field)(a.c, vr, n, v, n) });
+            }
+            // SAFETY: as above.
+            let (refs, values) = unsafe { (entries(vr, n), $slice(v, n)) };
+            status($typed(a, refs, values))
         }
     };
 }
 
-values!(get_real, get_float64, *mut fmi2Real);
-values!(set_real, set_float64, *const fmi2Real);
-values!(get_integer, get_int32, *mut fmi2Integer);
-values!(set_integer, set_int32, *const fmi2Integer);
-values!(get_string, get_string, *mut fmi2String);
-values!(set_string, set_string, *const fmi2String);
+values!(
+    get_real,
+    get_float64,
+    *mut fmi2Real,
+    Class::Real,
+    values::get_real,
+    entries_mut
+);
+values!(
+    set_real,
+    set_float64,
+    *const fmi2Real,
+    Class::Real,
+    values::set_real,
+    entries
+);
+values!(
+    get_integer,
+    get_int32,
+    *mut fmi2Integer,
+    Class::Integer,
+    values::get_integer,
+    entries_mut
+);
+values!(
+    set_integer,
+    set_int32,
+    *const fmi2Integer,
+    Class::Integer,
+    values::set_integer,
+    entries
+);
+
+unsafe extern "C" fn get_string(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: see the adapters' contract.
+    let a = unsafe { adapter(c) };
+    if !a.access.has(Class::String) {
+        // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
+        return status(unsafe { (a.f.get_string)(a.c, vr, n, v, n) });
+    }
+    // SAFETY: as above.
+    let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
+    let (s, texts) = values::get_string(a, refs);
+    // The texts stay with the adapter until its next String get, as an
+    // FMU's own strings stay until its next call.
+    a.texts = texts;
+    for (o, t) in out.iter_mut().zip(&a.texts) {
+        *o = t.as_ptr();
+    }
+    status(s)
+}
+
+unsafe extern "C" fn set_string(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    v: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: see the adapters' contract.
+    let a = unsafe { adapter(c) };
+    if !a.access.has(Class::String) {
+        // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
+        return status(unsafe { (a.f.set_string)(a.c, vr, n, v, n) });
+    }
+    // SAFETY: as above; the importer passes NUL-terminated strings (never
+    // null: it makes them from Rust strings).
+    let (refs, ptrs) = unsafe { (entries(vr, n), entries(v, n)) };
+    let texts: Vec<&CStr> = ptrs
+        .iter()
+        .map(|p| {
+            if p.is_null() {
+                c""
+            } else {
+                // SAFETY: as above.
+                unsafe { CStr::from_ptr(*p) }
+            }
+        })
+        .collect();
+    status(values::set_string(a, refs, &texts))
+}
 
 unsafe extern "C" fn get_boolean(
     c: fmi2Component,
@@ -438,12 +625,22 @@ unsafe extern "C" fn get_boolean(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    let mut bytes = vec![fmi3False; n];
-    // SAFETY: `vr` has `n` entries, `bytes` too.
-    let s = unsafe { (a.f.get_boolean)(a.c, vr, n, bytes.as_mut_ptr(), n) };
-    for (i, b) in bytes.iter().enumerate() {
-        // SAFETY: `v` has `n` writable entries.
-        unsafe { v.add(i).write(fmi2Boolean::from(*b != fmi3False)) };
+    // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
+    let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
+    let mut flags = vec![false; n];
+    let s = if a.access.has(Class::Boolean) {
+        values::get_boolean(a, refs, &mut flags)
+    } else {
+        let mut bytes = vec![fmi3False; n];
+        // SAFETY: `vr` has `n` entries, `bytes` too.
+        let s = unsafe { (a.f.get_boolean)(a.c, vr, n, bytes.as_mut_ptr(), n) };
+        for (f, b) in flags.iter_mut().zip(&bytes) {
+            *f = *b != fmi3False;
+        }
+        s
+    };
+    for (o, f) in out.iter_mut().zip(&flags) {
+        *o = fmi2Boolean::from(*f);
     }
     status(s)
 }
@@ -456,12 +653,30 @@ unsafe extern "C" fn set_boolean(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    let bytes: Vec<fmi3Boolean> = (0..n)
-        // SAFETY: `v` has `n` readable entries.
-        .map(|i| unsafe { *v.add(i) != fmi2False } as fmi3Boolean)
+    // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
+    let (refs, given) = unsafe { (entries(vr, n), entries(v, n)) };
+    if a.access.has(Class::Boolean) {
+        let flags: Vec<bool> = given.iter().map(|b| *b != fmi2False).collect();
+        return status(values::set_boolean(a, refs, &flags));
+    }
+    let bytes: Vec<fmi3Boolean> = given
+        .iter()
+        .map(|b| (*b != fmi2False) as fmi3Boolean)
         .collect();
     // SAFETY: `vr` has `n` entries, `bytes` too.
     status(unsafe { (a.f.set_boolean)(a.c, vr, n, bytes.as_ptr(), n) })
+}
+
+/// The FMI 3.0 function an importer's error names for `function` on the
+/// instance `c`: the typed one that failed in [`values`], else the one
+/// `function` stands for.
+///
+/// # Safety
+/// `c` is a component made by [`instantiate`] and not yet freed.
+pub(crate) unsafe fn failed_function(c: fmi2Component, function: &'static str) -> &'static str {
+    // SAFETY: by the contract.
+    let a = unsafe { adapter(c) };
+    a.failed.take().unwrap_or_else(|| name(function))
 }
 
 unsafe extern "C" fn get_fmu_state(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
