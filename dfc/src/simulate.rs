@@ -271,6 +271,8 @@ enum Setting {
     Input(usize, f64),
     /// Gives `comp.var` a start value.
     Start(String, Value),
+    /// Gives each element of an array a start value.
+    Starts(Vec<(String, Value)>),
 }
 
 /// Where a [`Prepared`] system's start values and constant inputs stood,
@@ -299,6 +301,15 @@ impl Prepared {
         match self.resolve_set(s)? {
             Setting::Input(i, v) => self.driver.constants.push((i, v)),
             Setting::Start(q, v) => self.system.set_start(&q, v)?,
+            Setting::Starts(elements) => {
+                // Checked whole first: a bad element sets none.
+                for (q, v) in &elements {
+                    self.system.check_start(q, v)?;
+                }
+                for (q, v) in elements {
+                    self.system.set_start(&q, v)?;
+                }
+            }
         }
         Ok(())
     }
@@ -308,6 +319,12 @@ impl Prepared {
         match self.resolve_set(s)? {
             Setting::Input(..) => Ok(()),
             Setting::Start(q, v) => Ok(self.system.check_start(&q, &v)?),
+            Setting::Starts(elements) => {
+                for (q, v) in &elements {
+                    self.system.check_start(q, v)?;
+                }
+                Ok(())
+            }
         }
     }
 
@@ -326,12 +343,53 @@ impl Prepared {
             return Ok(Setting::Input(i, v));
         }
         let q = qualify(&self.single, name);
+        if let Some((shape, names)) = self.system.array_elements(&q) {
+            return self.resolve_array(s, value, &shape, names);
+        }
         let kind = variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
         let v = parse_value(value, &kind).map_err(|e| arg(format!("--set {s}: {e}")))?;
         if let Value::Real(x) = v {
             self.finite_or_allowed(s, x)?;
         }
         Ok(Setting::Start(q, v))
+    }
+
+    /// `--set comp.A=[[...]]` for an array of `shape` whose elements are
+    /// `names` (row-major): the nested list must have the array's shape,
+    /// and each element is parsed by its type.
+    fn resolve_array(
+        &self,
+        s: &str,
+        value: &str,
+        shape: &[u64],
+        names: Vec<String>,
+    ) -> Result<Setting, SimulateError> {
+        let arg = SimulateError::Argument;
+        let dims = |d: &[u64]| {
+            d.iter()
+                .map(u64::to_string)
+                .collect::<Vec<_>>()
+                .join(" x ")
+        };
+        let (given, texts) = master::array_literal::parse(value)
+            .map_err(|e| arg(format!("--set {s}: {e} (an array takes a nested list such as [[1, 2], [3, 4]])")))?;
+        if given != shape && !(texts.is_empty() && shape.iter().product::<u64>() == 0) {
+            return Err(arg(format!(
+                "--set {s}: the array is {}, the value given {}",
+                dims(shape),
+                dims(&given)
+            )));
+        }
+        let mut elements = Vec::with_capacity(names.len());
+        for (q, text) in names.into_iter().zip(&texts) {
+            let kind = variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
+            let v = parse_value(text, &kind).map_err(|e| arg(format!("--set {s}: {q}: {e}")))?;
+            if let Value::Real(x) = v {
+                self.finite_or_allowed(s, x)?;
+            }
+            elements.push((q, v));
+        }
+        Ok(Setting::Starts(elements))
     }
 
     /// A NaN or infinite value given with `--set` reaches no FMU unless

@@ -89,6 +89,7 @@
 //! (times are counted in steps, never accumulated, so a million steps end
 //! on the stop time).
 
+pub mod array_literal;
 pub mod cosim;
 pub mod csv;
 pub mod import;

@@ -209,6 +209,59 @@ pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
     so
 }
 
+/// Compiles an FMI 3.0 C fixture (`fixtures/<name>/<name>.c` with the
+/// weak refusals of `fixtures/fmi3_common/refuse.c`; strict warnings as
+/// errors, against the fmpy wheel's FMI 3.0 headers) and zips it with
+/// its `modelDescription.xml` into `<scratch>/<Model>.fmu`, once per test
+/// binary and fixture. `model` is the model identifier.
+pub fn fmi3_fixture(name: &str, model: &str) -> PathBuf {
+    static BUILT: std::sync::Mutex<Vec<(String, PathBuf)>> = std::sync::Mutex::new(Vec::new());
+    let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = built.iter().find(|(n, _)| n == name) {
+        return p.clone();
+    }
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures");
+    let common = fixtures.join("fmi3_common");
+    let dir = scratch(&format!("fmi3-fixture-{name}"));
+    let so = dir.join(format!("{model}.so"));
+    let out = Command::new("gcc")
+        .args([
+            "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
+        ])
+        .arg("-I")
+        .arg(official_headers())
+        .arg("-I")
+        .arg(&common)
+        .arg(fixtures.join(name).join(format!("{name}.c")))
+        .arg(common.join("refuse.c"))
+        .arg("-o")
+        .arg(&so)
+        .arg("-lm")
+        .output()
+        .expect("gcc must be installed to build the C fixture FMUs");
+    assert!(
+        out.status.success(),
+        "gcc failed on {name}.c:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let fmu = dir.join(format!("{model}.fmu"));
+    write_zip(
+        &fmu,
+        &[
+            (
+                "modelDescription.xml",
+                std::fs::read(fixtures.join(name).join("modelDescription.xml")).unwrap(),
+            ),
+            (
+                &format!("binaries/x86_64-linux/{model}.so"),
+                std::fs::read(&so).unwrap(),
+            ),
+        ],
+    );
+    built.push((name.to_string(), fmu.clone()));
+    fmu
+}
+
 /// Writes an archive `path` with the given entries (name, bytes).
 pub fn write_zip(path: &Path, entries: &[(&str, Vec<u8>)]) {
     use std::io::Write;

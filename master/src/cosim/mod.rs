@@ -372,6 +372,45 @@ impl System {
         self.lookup(what).map(|(_, v)| v)
     }
 
+    /// The shape and the element names (`comp.var[i,j]`, row-major) of
+    /// the array `comp.var` of an FMI 3.0 component, whose elements are
+    /// its variables; `None` when `var` names no array there.
+    pub fn array_elements(&self, what: &str) -> Option<(Vec<u64>, Vec<String>)> {
+        let (comp, var) = what.split_once('.')?;
+        let c = self.comps.iter().find(|c| c.name == comp)?;
+        let prefix = format!("{var}[");
+        let mut shape: Vec<u64> = Vec::new();
+        let mut names = Vec::new();
+        for v in &c.fmu.description.model_variables {
+            let Some(index) = v
+                .name
+                .strip_prefix(&prefix)
+                .and_then(|rest| rest.strip_suffix(']'))
+            else {
+                continue;
+            };
+            let Ok(index) = index
+                .split(',')
+                .map(str::parse::<u64>)
+                .collect::<Result<Vec<u64>, _>>()
+            else {
+                continue;
+            };
+            if shape.is_empty() {
+                shape = vec![0; index.len()];
+            }
+            if index.len() != shape.len() {
+                return None;
+            }
+            for (s, i) in shape.iter_mut().zip(&index) {
+                *s = (*s).max(*i);
+            }
+            names.push(format!("{comp}.{}", v.name));
+        }
+        let count: u64 = shape.iter().product();
+        (!names.is_empty() && count == names.len() as u64).then_some((shape, names))
+    }
+
     /// The component and variable `comp.var` names.
     fn lookup(&self, what: &str) -> Result<(usize, &ScalarVariable), String> {
         let (comp, var) = what

@@ -185,9 +185,19 @@ fn log_suffix(log: &[LogRecord]) -> String {
     }
 }
 
+/// A status as the standard of `function` names it (`fmi3Error` for an
+/// FMI 3.0 function: the codes are the same in both).
+fn status_text(function: &str, status: fmi2Status) -> String {
+    let text = format!("{status:?}");
+    match function.strip_prefix("fmi3") {
+        Some(_) => text.replacen("fmi2", "fmi3", 1),
+        None => text,
+    }
+}
+
 /// A call that did not return fmi2OK.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{function} returned {status:?}{}", log_suffix(.log))]
+#[error("{function} returned {}{}", status_text(function, *.status), log_suffix(.log))]
 pub struct CallError {
     /// The FMI function.
     pub function: &'static str,

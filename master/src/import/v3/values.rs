@@ -122,13 +122,13 @@ impl Values {
             Values::F32(v) => {
                 let y = x as f32;
                 if x.is_finite() && !y.is_finite() {
-                    return Err(format!("{x} is beyond the range of Float32"));
+                    return Err(format!("{x:?} is beyond the range of Float32"));
                 }
                 v[i] = y;
             }
             Values::U32(v) => {
                 if x.fract() != 0.0 || !(0.0..=f64::from(u32::MAX)).contains(&x) {
-                    return Err(format!("{x} is not a value of UInt32 (0 to {})", u32::MAX));
+                    return Err(format!("{x:?} is not a value of UInt32 (0 to {})", u32::MAX));
                 }
                 v[i] = x as u32;
             }
