@@ -817,17 +817,39 @@ fn run() -> Result<ExitCode> {
                     s.period, s.offset
                 ));
             }
+            let fmi3 = d.fmi_version.starts_with("3.");
             for v in &d.model_variables {
+                // An FMI 3.0 variable is shown with the FMU's reference
+                // and type (an array element with its array's).
+                let (vr, ty) = match d.access.get(v.value_reference) {
+                    Some(e) => (e.vr, e.ty.name()),
+                    None => (v.value_reference, type_name(&v.kind, fmi3)),
+                };
                 text.push_str(&format!(
-                    "  {:>5}  {:<24} {:<10} {}\n",
-                    v.value_reference,
+                    "  {:>5}  {:<24} {:<11} {:<11} {}\n",
+                    vr,
                     v.name,
                     v.causality.as_str(),
+                    ty,
                     v.description.as_deref().unwrap_or("")
                 ));
             }
             emit(&text)?;
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+/// The type of a variable as its standard names it.
+fn type_name(kind: &fmi2::description::VariableKind, fmi3: bool) -> &'static str {
+    use fmi2::description::VariableKind;
+    match (kind, fmi3) {
+        (VariableKind::Real { .. }, false) => "Real",
+        (VariableKind::Real { .. }, true) => "Float64",
+        (VariableKind::Integer { .. }, false) => "Integer",
+        (VariableKind::Integer { .. }, true) => "Int32",
+        (VariableKind::Boolean { .. }, _) => "Boolean",
+        (VariableKind::String { .. }, _) => "String",
+        (VariableKind::Enumeration { .. }, _) => "Enumeration",
     }
 }

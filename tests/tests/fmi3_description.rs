@@ -311,18 +311,18 @@ fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_c
         err,
         format!("error: component 'Aircraft3': {path}: no binary for this platform (x86_64-linux): binaries/x86_64-linux/Aircraft.so is missing from the archive (it carries no binaries at all)\n")
     );
-    // What the data cannot hold yet is refused at its element.
+    // What is not supported yet is refused at its element: a clock.
     let xml = fmi3::description::to_xml(&d).unwrap().replace(
         "<ModelVariables>\n",
-        "<ModelVariables>\n    <Float32 name=\"f\" valueReference=\"99\"/>\n",
+        "<ModelVariables>\n    <Clock name=\"c\" valueReference=\"99\"/>\n",
     );
-    let line = xml.lines().position(|l| l.contains("<Float32")).unwrap() + 1;
-    let bad = dir.join("Float32.fmu");
+    let line = xml.lines().position(|l| l.contains("<Clock")).unwrap() + 1;
+    let bad = dir.join("Clock.fmu");
     write_zip(&bad, &[("modelDescription.xml", xml.into_bytes())]);
     let (ok, _, err) = dfc(&["info", "--check", bad.to_str().unwrap()]);
     assert!(!ok);
     assert_eq!(
         err,
-        format!("error: {}: modelDescription.xml, line {line}, column 5: <Float32 name=\"f\">: the FMI 3.0 type Float32 is not supported yet\n", bad.display())
+        format!("error: {}: modelDescription.xml, line {line}, column 5: <Clock name=\"c\">: the FMI 3.0 type Clock is not supported yet\n", bad.display())
     );
 }

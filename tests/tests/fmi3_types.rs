@@ -241,3 +241,21 @@ fn some_elements_set_alone_keep_the_others_and_a_refused_set_changes_nothing() {
         v => panic!("{v:?}"),
     }
 }
+
+#[test]
+fn dfc_info_shows_each_element_with_its_arrays_reference_and_type() {
+    let (ok, out, err) = dfc(&["info", types3().to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let rows: Vec<Vec<&str>> = out
+        .lines()
+        .map(|l| l.split_whitespace().collect())
+        .filter(|f: &Vec<&str>| f.len() >= 4 && f[0].parse::<u32>().is_ok())
+        .collect();
+    let row = |name: &str| rows.iter().find(|r| r[1] == name).unwrap()[..4].to_vec();
+    assert_eq!(row("A[2,3]"), ["27", "A[2,3]", "parameter", "Float64"]);
+    assert_eq!(row("pos[1]"), ["33", "pos[1]", "output", "Boolean"]);
+    assert_eq!(row("u64_in"), ["17", "u64_in", "input", "UInt64"]);
+    assert_eq!(row("mode_out"), ["26", "mode_out", "output", "Enumeration"]);
+    assert_eq!(row("time"), ["0", "time", "independent", "Float64"]);
+    assert_eq!(rows.len(), 1 + 26 + 6 + 3 + 2 + 2 + 2 + 3);
+}
