@@ -365,14 +365,12 @@ impl Prepared {
         names: Vec<String>,
     ) -> Result<Setting, SimulateError> {
         let arg = SimulateError::Argument;
-        let dims = |d: &[u64]| {
-            d.iter()
-                .map(u64::to_string)
-                .collect::<Vec<_>>()
-                .join(" x ")
-        };
-        let (given, texts) = master::array_literal::parse(value)
-            .map_err(|e| arg(format!("--set {s}: {e} (an array takes a nested list such as [[1, 2], [3, 4]])")))?;
+        let dims = |d: &[u64]| d.iter().map(u64::to_string).collect::<Vec<_>>().join(" x ");
+        let (given, texts) = master::array_literal::parse(value).map_err(|e| {
+            arg(format!(
+                "--set {s}: {e} (an array takes a nested list such as [[1, 2], [3, 4]])"
+            ))
+        })?;
         if given != shape && !(texts.is_empty() && shape.iter().product::<u64>() == 0) {
             return Err(arg(format!(
                 "--set {s}: the array is {}, the value given {}",
@@ -382,7 +380,8 @@ impl Prepared {
         }
         let mut elements = Vec::with_capacity(names.len());
         for (q, text) in names.into_iter().zip(&texts) {
-            let kind = variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
+            let kind =
+                variable_kind(&self.system, &q).map_err(|e| arg(format!("--set {s}: {e}")))?;
             let v = parse_value(text, &kind).map_err(|e| arg(format!("--set {s}: {q}: {e}")))?;
             if let Value::Real(x) = v {
                 self.finite_or_allowed(s, x)?;

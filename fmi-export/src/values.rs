@@ -45,6 +45,18 @@ pub(crate) struct Access<F: Fn(u32) -> Target, G: Fn(u32) -> Target> {
     pub(crate) find: F,
     pub(crate) known: G,
     pub(crate) enumeration: Option<bool>,
+    /// FMI 3.0's view: a matrix is one array variable (its first entry's
+    /// reference takes all its values; the others' name nothing).
+    pub(crate) arrays: bool,
+}
+
+/// How many values a reference takes: one, or an array's elements.
+#[inline]
+fn values_of(arrays: bool, info: Option<&VarInfo>) -> usize {
+    match info {
+        Some(i) if arrays => i.fmi3_len as usize,
+        _ => 1,
+    }
 }
 
 impl<M: Model> Instance<M> {
@@ -63,6 +75,9 @@ impl<M: Model> Instance<M> {
                 .vars
                 .get(base, r)
                 .filter(|i| access.enumeration.is_none_or(|e| e == i.enumeration))
+                // An entry of an array other than its first has no
+                // reference of its own in FMI 3.0.
+                .filter(|i| !access.arrays || i.fmi3_len > 0)
                 .map(|i| (target, Some(i))),
             Target::Time => Some((target, None)),
             Target::None => None,
@@ -84,11 +99,44 @@ impl<M: Model> Instance<M> {
         ))
     }
 
-    /// The shared body of the getters.
+    /// The error of a value count that is not what the references take.
+    #[cold]
+    fn count_error(&self, function: &str, n: usize, nv: usize, total: usize) -> Status {
+        if total == n {
+            self.error(&format!(
+                "{function}: nValues is {nv}, but the {n} value references name scalars, which take {n} values"
+            ))
+        } else {
+            self.error(&format!(
+                "{function}: nValues is {nv}, but the {n} value references take {total} values (an array one per element)"
+            ))
+        }
+    }
+
+    /// The number of values the references `vrs` take, each checked, or
+    /// the error naming the first that names nothing.
+    #[inline]
+    fn count<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+        &self,
+        function: &str,
+        access: &Access<F, G>,
+        vrs: &[u32],
+    ) -> Result<usize, Status> {
+        let mut total = 0;
+        for &r in vrs {
+            let (_, info) = self.resolve(function, access, r)?;
+            total += values_of(access.arrays, info);
+        }
+        Ok(total)
+    }
+
+    /// The shared body of the getters: `nv` values for the `n`
+    /// references (FMI 2.0: one each; FMI 3.0: an array's elements).
     ///
     /// # Safety
-    /// `vr` and `out` have `n` entries when `n > 0` (or are null).
+    /// `vr` has `n` entries and `out` `nv` when not zero (or are null).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) unsafe fn get<T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &mut self,
         function: &str,
@@ -96,37 +144,67 @@ impl<M: Model> Instance<M> {
         vr: *const u32,
         n: usize,
         out: *mut T,
+        nv: usize,
         mut read: impl FnMut(&mut Self, Target) -> T,
     ) -> Status {
         if let Err(s) = self.require(function, &GET_PHASES) {
             return s;
         }
         if n == 0 {
-            return Status::Ok;
+            return if nv == 0 {
+                Status::Ok
+            } else {
+                self.count_error(function, 0, nv, 0)
+            };
         }
         if vr.is_null() || out.is_null() {
             return self.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
         }
-        // SAFETY: both arrays have `n` entries by the contract.
+        // SAFETY: `vr` has `n` entries by the contract.
         let vrs = unsafe { std::slice::from_raw_parts(vr, n) };
-        for &r in vrs {
-            if let Err(s) = self.resolve(function, &access, r) {
-                return s;
-            }
+        let total = match self.count(function, &access, vrs) {
+            Ok(t) => t,
+            Err(s) => return s,
+        };
+        if total != nv {
+            return self.count_error(function, n, nv, total);
         }
-        for (i, &r) in vrs.iter().enumerate() {
-            let v = read(self, (access.known)(r));
-            // SAFETY: `i < n` and `out` has `n` writable entries.
-            unsafe { out.add(i).write(v) };
+        if total == n {
+            for (i, &r) in vrs.iter().enumerate() {
+                let v = read(self, (access.known)(r));
+                // SAFETY: `i < n = nv` and `out` has `nv` writable entries.
+                unsafe { out.add(i).write(v) };
+            }
+            return Status::Ok;
+        }
+        let mut at = 0;
+        for &r in vrs {
+            let target = (access.known)(r);
+            let len = match target {
+                Target::Var(base, r2) => values_of(true, self.vars.get(base, r2)),
+                _ => 1,
+            };
+            for k in 0..len as u32 {
+                let t = match target {
+                    Target::Var(base, r2) => Target::Var(base, r2 + k),
+                    t => t,
+                };
+                let v = read(self, t);
+                // SAFETY: the lengths sum to `nv`, and `out` has `nv`
+                // writable entries.
+                unsafe { out.add(at).write(v) };
+                at += 1;
+            }
         }
         Status::Ok
     }
 
     /// The shared body of the setters: every reference and value is
-    /// checked before the first is applied.
+    /// checked before the first is applied; `nv` values for the `n`
+    /// references (FMI 2.0: one each; FMI 3.0: an array's elements).
     ///
     /// # Safety
-    /// `vr` and `values` have `n` entries when `n > 0` (or are null).
+    /// `vr` has `n` entries and `values` `nv` when not zero (or are null).
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub(crate) unsafe fn set<T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
@@ -136,6 +214,7 @@ impl<M: Model> Instance<M> {
         vr: *const u32,
         n: usize,
         values: *const T,
+        nv: usize,
         check: impl Fn(T) -> Result<(), String>,
         mut write: impl FnMut(&mut M, u32, T),
     ) -> Status {
@@ -146,19 +225,28 @@ impl<M: Model> Instance<M> {
             ));
         }
         if n == 0 {
-            return Status::Ok;
+            return if nv == 0 {
+                Status::Ok
+            } else {
+                self.count_error(function, 0, nv, 0)
+            };
         }
         if vr.is_null() || values.is_null() {
             return self.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
         }
-        // SAFETY: both arrays have `n` entries by the contract.
-        let (vrs, vals) = unsafe {
-            (
-                std::slice::from_raw_parts(vr, n),
-                std::slice::from_raw_parts(values, n),
-            )
+        // SAFETY: `vr` has `n` entries by the contract.
+        let vrs = unsafe { std::slice::from_raw_parts(vr, n) };
+        let total = match self.count(function, &access, vrs) {
+            Ok(t) => t,
+            Err(s) => return s,
         };
-        for (&r, &v) in vrs.iter().zip(vals) {
+        if total != nv {
+            return self.count_error(function, n, nv, total);
+        }
+        // SAFETY: `values` has `nv` entries by the contract.
+        let vals = unsafe { std::slice::from_raw_parts(values, nv) };
+        let mut at = 0;
+        for &r in vrs {
             let info = match self.resolve(function, &access, r) {
                 Ok((_, Some(info))) => info,
                 Ok((_, None)) => {
@@ -186,22 +274,54 @@ impl<M: Model> Instance<M> {
                         info.variability.as_str()
                     ),
                 };
+                let name = self.name_of(&access, info);
                 return self.error(&format!(
-                    "{function}: cannot set '{}' in state '{}': {why}",
-                    info.name,
+                    "{function}: cannot set '{name}' in state '{}': {why}",
                     self.phase.name(self.std)
                 ));
             }
-            if let Err(e) = check(v) {
-                return self.error(&format!("{function}: '{}' {e}; nothing was set", info.name));
+            let len = values_of(access.arrays, Some(info));
+            for &v in &vals[at..at + len] {
+                if let Err(e) = check(v) {
+                    let name = self.name_of(&access, info);
+                    return self.error(&format!("{function}: '{name}' {e}; nothing was set"));
+                }
             }
+            at += len;
         }
-        for (&r, &v) in vrs.iter().zip(vals) {
-            if let Target::Var(_, r2) = (access.known)(r) {
-                write(&mut self.model, r2, v);
+        if total == n {
+            for (&r, &v) in vrs.iter().zip(vals) {
+                if let Target::Var(_, r2) = (access.known)(r) {
+                    write(&mut self.model, r2, v);
+                }
+            }
+            return Status::Ok;
+        }
+        let mut at = 0;
+        for &r in vrs {
+            if let Target::Var(base, r2) = (access.known)(r) {
+                let len = values_of(true, self.vars.get(base, r2));
+                for k in 0..len {
+                    write(&mut self.model, r2 + k as u32, vals[at + k]);
+                }
+                at += len;
             }
         }
         Status::Ok
+    }
+
+    /// A variable's name as the access's standard knows it: an array's
+    /// in FMI 3.0 (`A`, not its first entry `A[1,1]`).
+    fn name_of<'a, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+        &self,
+        access: &Access<F, G>,
+        info: &'a VarInfo,
+    ) -> &'a str {
+        if access.arrays {
+            info.fmi3_name.as_deref().unwrap_or(&info.name)
+        } else {
+            &info.name
+        }
     }
 }
 

@@ -23,6 +23,12 @@ pub(crate) struct VarInfo {
     pub(crate) initial: Option<Initial>,
     /// An Enumeration: FMI 2.0 reads it as an Integer, FMI 3.0 as Int64.
     pub(crate) enumeration: bool,
+    /// How many values its FMI 3.0 reference takes: 1 for a scalar, an
+    /// array's length for the first entry of a matrix (`fmi3::arrays`),
+    /// 0 for its other entries, which FMI 3.0 does not name.
+    pub(crate) fmi3_len: u32,
+    /// The array's name, for the first entry of one.
+    pub(crate) fmi3_name: Option<String>,
 }
 
 impl VarInfo {
@@ -70,7 +76,19 @@ impl VarTable {
     /// The table of a description's variables.
     pub(crate) fn of(description: &ModelDescription) -> Self {
         let mut vars = VarTable::default();
-        for v in &description.model_variables {
+        let mut fmi3_len = vec![1u32; description.model_variables.len()];
+        let mut fmi3_name = vec![None; description.model_variables.len()];
+        for a in fmi3::arrays::arrays(description) {
+            fmi3_len[a.first..a.first + a.len].fill(0);
+            fmi3_len[a.first] = a.len as u32;
+            fmi3_name[a.first] = Some(a.name);
+        }
+        for ((v, len), name) in description
+            .model_variables
+            .iter()
+            .zip(fmi3_len)
+            .zip(fmi3_name)
+        {
             vars.insert(
                 v.kind.base_type(),
                 v.value_reference,
@@ -80,6 +98,8 @@ impl VarTable {
                     variability: v.variability,
                     initial: v.initial,
                     enumeration: matches!(v.kind, VariableKind::Enumeration { .. }),
+                    fmi3_len: len,
+                    fmi3_name: name,
                 },
             );
         }

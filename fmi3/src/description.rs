@@ -41,6 +41,7 @@ use thiserror::Error;
 
 use crate::refs;
 
+use crate::arrays::{arrays, Array};
 pub use crate::read::from_xml;
 
 /// Why a description cannot be written as FMI 3.0.
@@ -81,6 +82,10 @@ pub enum WriteError {
     /// The name FMI 3.0's independent variable needs is taken.
     #[error("the description has no independent variable and its variable 'time' is not one: FMI 3.0 needs exactly one, and its name is taken")]
     TimeTaken,
+    /// Data read from an FMI 3.0 description whose types or arrays the
+    /// data holds in FMI 2.0's classes.
+    #[error("variable '{0}' was read from an FMI 3.0 description as a type or array element the data holds in an FMI 2.0 class; this writer cannot give it its own type back")]
+    ReadTypes(String),
     /// Event indicators that FMI 2.0 counts but does not list.
     #[error("the description declares {0} event indicators, which FMI 3.0 lists as <EventIndicator> variables and FMI 2.0 does not name")]
     EventIndicators(u32),
@@ -144,33 +149,116 @@ fn interface_attrs(
         )
 }
 
-/// The element list of one model structure section.
+/// The element list of one model structure section. `head[i]` is the
+/// 1-based index of the array whose entry the variable at 1-based index
+/// `i + 1` is (the entry itself otherwise): a dependency on entries of
+/// one array is one dependency on the array.
 fn write_unknowns(
     out: &mut String,
     d: &ModelDescription,
     tag: &str,
     list: &[Unknown],
+    head: &[u32],
 ) -> Result<(), WriteError> {
+    let head_of = |i: u32| head.get((i as usize).wrapping_sub(1)).copied().unwrap_or(i);
+    let mut written = std::collections::HashSet::new();
     for u in list {
-        let vr = reference_at(d, u.index, || format!("<{tag}>"))?;
+        let index = head_of(u.index);
+        if !written.insert(index) {
+            continue;
+        }
+        let vr = reference_at(d, index, || format!("<{tag}>"))?;
         let mut a = Attrs::new().i("valueReference", Some(vr));
+        let mut kept = Vec::new();
         if let Some(deps) = &u.dependencies {
             let mut text = String::new();
+            let mut seen = std::collections::HashSet::new();
             for (k, &i) in deps.iter().enumerate() {
-                if k > 0 {
+                if !seen.insert(head_of(i)) {
+                    continue;
+                }
+                kept.push(k);
+                if !text.is_empty() {
                     text.push(' ');
                 }
-                let dep = reference_at(d, i, || format!("the dependencies of <{tag}> {vr}"))?;
+                let dep = reference_at(d, head_of(i), || {
+                    format!("the dependencies of <{tag}> {vr}")
+                })?;
                 let _ = write!(text, "{dep}");
             }
             a = a.s("dependencies", &text);
         }
         if let Some(kinds) = &u.dependencies_kind {
-            let text: Vec<&str> = kinds.iter().map(|k| k.as_str()).collect();
+            let text: Vec<&str> = kinds
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| u.dependencies.is_none() || kept.contains(k))
+                .map(|(_, k)| k.as_str())
+                .collect();
             a = a.s("dependenciesKind", &text.join(" "));
         }
         let _ = writeln!(out, "    <{tag}{}/>", a.0);
     }
+    Ok(())
+}
+
+/// One array's variable element: the first entry's attributes with the
+/// array's name and description, every entry's start in row-major order,
+/// and a `<Dimension>` per index.
+fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<(), WriteError> {
+    let entries = &d.model_variables[array.first..array.first + array.len];
+    let v = &entries[0];
+    let common = Attrs::new()
+        .s("name", &array.name)
+        .i("valueReference", Some(reference_of(d, v)?))
+        .opt("description", &array.description)
+        .s("causality", v.causality.as_str())
+        .s("variability", v.variability.as_str())
+        .i("initial", v.initial.map(|i| i.as_str()))
+        .i(
+            "canHandleMultipleSetPerTimeInstant",
+            v.can_handle_multiple_set_per_time_instant,
+        );
+    let mut kind = v.kind.clone();
+    let mut starts = String::new();
+    let mut all = true;
+    for e in entries {
+        if !starts.is_empty() {
+            starts.push(' ');
+        }
+        match &e.kind {
+            VariableKind::Real { start: Some(x), .. } => {
+                fmi2::xml_write::real_into(&mut starts, *x)
+            }
+            VariableKind::Integer { start: Some(n), .. } => {
+                let _ = write!(starts, "{n}");
+            }
+            VariableKind::Boolean { start: Some(b), .. } => {
+                let _ = write!(starts, "{b}");
+            }
+            _ => all = false,
+        }
+    }
+    match &mut kind {
+        VariableKind::Real { start, .. } => *start = None,
+        VariableKind::Integer { start, .. } => *start = None,
+        VariableKind::Boolean { start, .. } => *start = None,
+        _ => {}
+    }
+    let mut a = variable_attrs(common, &kind, None, false);
+    if all {
+        a = a.s("start", &starts);
+    }
+    let tag = match &kind {
+        VariableKind::Integer { .. } => "Int32",
+        VariableKind::Boolean { .. } => "Boolean",
+        _ => "Float64",
+    };
+    let _ = writeln!(out, "    <{tag}{}>", a.0);
+    for n in &array.dims {
+        let _ = writeln!(out, "      <Dimension start=\"{n}\"/>");
+    }
+    let _ = writeln!(out, "    </{tag}>");
     Ok(())
 }
 
@@ -179,6 +267,24 @@ fn write_unknowns(
 pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     if let Some(n) = d.number_of_event_indicators.filter(|&n| n > 0) {
         return Err(WriteError::EventIndicators(n));
+    }
+    if let Some(v) = d
+        .model_variables
+        .iter()
+        .find(|v| d.access.get(v.value_reference).is_some())
+    {
+        return Err(WriteError::ReadTypes(v.name.clone()));
+    }
+    // Our matrices become arrays; data read from FMI 3.0 keeps its
+    // variables as they were.
+    let groups = if d.fmi_version.starts_with("3.") {
+        Vec::new()
+    } else {
+        arrays(d)
+    };
+    let mut head: Vec<u32> = (1..=d.model_variables.len() as u32).collect();
+    for g in &groups {
+        head[g.first..g.first + g.len].fill(g.first as u32 + 1);
     }
     let mut seen = std::collections::HashMap::with_capacity(d.model_variables.len());
     for v in &d.model_variables {
@@ -288,7 +394,15 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             .s("variability", "continuous");
         let _ = writeln!(out, "    <Float64{}/>", a.0);
     }
-    for v in &d.model_variables {
+    let mut groups_left = groups.iter().peekable();
+    for (i, v) in d.model_variables.iter().enumerate() {
+        if let Some(g) = groups_left.next_if(|g| g.first == i) {
+            write_array(&mut out, d, g)?;
+            continue;
+        }
+        if head[i] != i as u32 + 1 {
+            continue;
+        }
         let vr = reference_of(d, v)?;
         let common = Attrs::new()
             .s("name", &v.name)
@@ -333,9 +447,15 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");
     let s = &d.model_structure;
-    write_unknowns(&mut out, d, "Output", &s.outputs)?;
-    write_unknowns(&mut out, d, "ContinuousStateDerivative", &s.derivatives)?;
-    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns)?;
+    write_unknowns(&mut out, d, "Output", &s.outputs, &head)?;
+    write_unknowns(
+        &mut out,
+        d,
+        "ContinuousStateDerivative",
+        &s.derivatives,
+        &head,
+    )?;
+    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns, &head)?;
     out.push_str("  </ModelStructure>\n");
     if !d.sampling.is_empty() {
         out.push_str("  <Annotations>\n");

@@ -60,6 +60,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod arrays;
 pub mod description;
 pub mod functions;
 mod read;

@@ -21,7 +21,10 @@ pub fn parse(text: &str) -> Result<(Vec<u64>, Vec<String>), String> {
     let node = p.list()?;
     p.skip_spaces();
     if let Some((at, c)) = p.chars.next() {
-        return Err(format!("'{c}' at character {} after the closing ']'", at + 1));
+        return Err(format!(
+            "'{c}' at character {} after the closing ']'",
+            at + 1
+        ));
     }
     let shape = node.first_shape();
     node.check(&shape, 0)?;
@@ -116,7 +119,10 @@ impl Parser<'_> {
                 Some((_, ',')) => continue,
                 Some((_, ']')) => return Ok(Node::List(items)),
                 Some((at, c)) => {
-                    return Err(format!("'{c}' at character {}: expected ',' or ']'", at + 1))
+                    return Err(format!(
+                        "'{c}' at character {}: expected ',' or ']'",
+                        at + 1
+                    ))
                 }
                 None => return Err(format!("'{}' ends before its ']'", self.text)),
             }
@@ -173,7 +179,10 @@ mod tests {
         let (shape, items) = parse(" [[1, 2, 3], [4,5 ,6]] ").unwrap();
         assert_eq!(shape, [2, 3]);
         assert_eq!(items, ["1", "2", "3", "4", "5", "6"]);
-        assert_eq!(parse("[true]").unwrap(), (vec![1], vec!["true".to_string()]));
+        assert_eq!(
+            parse("[true]").unwrap(),
+            (vec![1], vec!["true".to_string()])
+        );
         assert_eq!(
             parse(r#"["a, b", "[c]", "q\"\\"]"#).unwrap().1,
             ["a, b", "[c]", "q\"\\"]
@@ -184,14 +193,26 @@ mod tests {
     #[test]
     fn what_is_not_a_rectangular_list_is_refused_with_the_place() {
         let cases = [
-            ("[[1, 2], [3]]", "the list is not rectangular: lists of 2 and 1 elements at depth 2"),
-            ("[[1, 2], 3]", "the list is not rectangular: an element stands where a list should"),
-            ("[1, [2]]", "the list is not rectangular: a list stands where an element should"),
+            (
+                "[[1, 2], [3]]",
+                "the list is not rectangular: lists of 2 and 1 elements at depth 2",
+            ),
+            (
+                "[[1, 2], 3]",
+                "the list is not rectangular: an element stands where a list should",
+            ),
+            (
+                "[1, [2]]",
+                "the list is not rectangular: a list stands where an element should",
+            ),
             ("[1, , 2]", "an empty element at character 5"),
             ("[1, 2", "'[1, 2' ends before its ']'"),
             ("1, 2", "'1' at character 1: expected '['"),
             ("[1] x", "'x' at character 5 after the closing ']'"),
-            ("[\"a]", "the text opened with '\"' at character 2 is not closed"),
+            (
+                "[\"a]",
+                "the text opened with '\"' at character 2 is not closed",
+            ),
             ("", "an empty value: expected '['"),
         ];
         for (text, message) in cases {

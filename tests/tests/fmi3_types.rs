@@ -105,7 +105,10 @@ fn every_type_and_array_matches_fmpy_and_the_fixtures_equations() {
     }
     // The equations, independently of both.
     let col = |name: &str| {
-        let c = a[0].iter().position(|h| h == &format!("Types3.{name}")).unwrap();
+        let c = a[0]
+            .iter()
+            .position(|h| h == &format!("Types3.{name}"))
+            .unwrap();
         a[2][c].clone()
     };
     let (u, m) = ([0.5, -2.0, 3.25], [[1.0, 0.1, 0.0], [-1e-3, 2.0, 7.0]]);

@@ -22,6 +22,7 @@ fn access(
         find: move |r| Target::Var(base, r),
         known: move |r| Target::Var(base, r),
         enumeration: None,
+        arrays: false,
     }
 }
 
@@ -48,7 +49,7 @@ pub unsafe fn get_real<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get(F, access("Real", BaseType::Real), vrs, n, out, |i, t| {
+            inst.get(F, access("Real", BaseType::Real), vrs, n, out, n, |i, t| {
                 i.model.get_real(vr(t))
             })
         })
@@ -75,6 +76,7 @@ pub unsafe fn get_integer<M: Model>(
                 vrs,
                 n,
                 out,
+                n,
                 |i, t| i.model.get_integer(vr(t)),
             )
         })
@@ -101,6 +103,7 @@ pub unsafe fn get_boolean<M: Model>(
                 vrs,
                 n,
                 out,
+                n,
                 |i, t| {
                     if i.model.get_boolean(vr(t)) {
                         fmi2True
@@ -135,6 +138,7 @@ pub unsafe fn get_string<M: Model>(
                 vrs,
                 n,
                 out,
+                n,
                 |i, t| {
                     let s = i.model.get_string(vr(t));
                     i.keep_string(s)
@@ -164,6 +168,7 @@ pub unsafe fn set_real<M: Model>(
                 vrs,
                 n,
                 v,
+                n,
                 not_nan,
                 |m, r, x| m.set_real(r, x),
             )
@@ -191,6 +196,7 @@ pub unsafe fn set_integer<M: Model>(
                 vrs,
                 n,
                 v,
+                n,
                 |_| Ok(()),
                 |m, r, x| m.set_integer(r, x),
             )
@@ -218,6 +224,7 @@ pub unsafe fn set_boolean<M: Model>(
                 vrs,
                 n,
                 v,
+                n,
                 |_| Ok(()),
                 |m, r, x| m.set_boolean(r, x != fmi2False),
             )
@@ -245,6 +252,7 @@ pub unsafe fn set_string<M: Model>(
                 vrs,
                 n,
                 v,
+                n,
                 string_given,
                 |m, r, s| m.set_string(r, c_str(s).unwrap_or("")),
             )

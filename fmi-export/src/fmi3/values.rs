@@ -4,8 +4,10 @@
 //! FMI 3.0 has one value reference space; `fmi3::refs` maps it onto the
 //! table's reference per base type (Float64 are Reals, Int32 Integers,
 //! Int64 Enumerations), and [`fmi3::refs::TIME`] is the independent
-//! variable, readable as a Float64 and never settable. Our variables are
-//! all scalars, so `nValues` must equal `nValueReferences`. A type our
+//! variable, readable as a Float64 and never settable. A matrix of ours
+//! is one array (`fmi3::arrays`): its reference takes all its values,
+//! row-major, and `nValues` must be the number of values the references
+//! take (a scalar's one, an array's its elements). A type our
 //! models do not use (Float32, the other integer widths, Binary, Clock)
 //! has no references: any reference is refused by name.
 
@@ -14,7 +16,7 @@ use ::fmi3::types::*;
 use fmi2::description::BaseType;
 
 use super::with;
-use crate::instance::{Instance, Status};
+use crate::instance::Instance;
 use crate::model::Model;
 use crate::values::{not_nan, string_given, Access, Target};
 
@@ -51,6 +53,7 @@ fn typed(
             }
         },
         enumeration,
+        arrays: true,
     }
 }
 
@@ -62,6 +65,7 @@ fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Target, impl Fn(u32) 
         find: |_| Target::None,
         known: |_| Target::None,
         enumeration: None,
+        arrays: true,
     }
 }
 
@@ -71,22 +75,6 @@ fn vr(t: Target) -> u32 {
     match t {
         Target::Var(_, r) => r,
         _ => 0,
-    }
-}
-
-/// Refuses an `nValues` that is not one value per (scalar) reference.
-fn check_count<M: Model>(
-    inst: &Instance<M>,
-    function: &str,
-    nvr: usize,
-    nv: usize,
-) -> Result<(), Status> {
-    if nv == nvr {
-        Ok(())
-    } else {
-        Err(inst.error(&format!(
-            "{function}: nValues is {nv}, but the {nvr} value references name scalars, which take {nvr} values"
-        )))
     }
 }
 
@@ -110,10 +98,7 @@ unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, function, |inst| {
-            if let Err(s) = check_count(inst, function, nvr, nv) {
-                return s;
-            }
-            inst.get(function, access, vrs, nvr, out, read)
+            inst.get(function, access, vrs, nvr, out, nv, read)
         })
     }
 }
@@ -139,10 +124,7 @@ unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, function, |inst| {
-            if let Err(s) = check_count(inst, function, nvr, nv) {
-                return s;
-            }
-            inst.set(function, access, vrs, nvr, values, check, write)
+            inst.set(function, access, vrs, nvr, values, nv, check, write)
         })
     }
 }
@@ -388,10 +370,7 @@ pub unsafe fn get_string<M: Model>(
     unsafe {
         with::<M>(c, F, |inst| {
             inst.strings.clear();
-            if let Err(s) = check_count(inst, F, nvr, nv) {
-                return s;
-            }
-            inst.get(F, access, vrs, nvr, out, |i, t| {
+            inst.get(F, access, vrs, nvr, out, nv, |i, t| {
                 let s = i.model.get_string(vr(t));
                 i.keep_string(s)
             })

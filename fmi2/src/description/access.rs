@@ -178,9 +178,11 @@ pub struct Element {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Access {
     by_ref: HashMap<u32, Element>,
-    /// Whether any entry is of each class, in [`Class`] order: a class
-    /// without one is read and set directly, with nothing looked up.
-    classes: [bool; 4],
+    /// The lowest reference with an entry, per class in [`Class`] order:
+    /// a call whose references are all below it is read and set
+    /// directly, with nothing looked up (array elements are numbered
+    /// above the FMU's references, so a model's scalars stay direct).
+    lowest: [Option<u32>; 4],
 }
 
 fn slot(c: Class) -> usize {
@@ -195,7 +197,8 @@ fn slot(c: Class) -> usize {
 impl Access {
     /// Records that the scalar with reference `reference` is `element`.
     pub fn insert(&mut self, reference: u32, element: Element) {
-        self.classes[slot(element.ty.class())] = true;
+        let low = &mut self.lowest[slot(element.ty.class())];
+        *low = Some(low.map_or(reference, |l| l.min(reference)));
         self.by_ref.insert(reference, element);
     }
 
@@ -207,7 +210,17 @@ impl Access {
 
     /// Whether some scalar of class `c` needs its [`Element`].
     pub fn has(&self, c: Class) -> bool {
-        self.classes[slot(c)]
+        self.lowest[slot(c)].is_some()
+    }
+
+    /// Whether every scalar of `refs`, of class `c`, is its variable read
+    /// directly (a comparison per reference, no lookup).
+    #[inline]
+    pub fn direct(&self, c: Class, refs: &[u32]) -> bool {
+        match self.lowest[slot(c)] {
+            None => true,
+            Some(low) => refs.iter().all(|&r| r < low),
+        }
     }
 
     /// Whether every scalar is its variable read directly.

@@ -507,8 +507,8 @@ unsafe fn entries_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
 }
 
 /// A getter or setter: forwarded unchanged (`nValues` the number of
-/// references) while no scalar of its class is another type's or an
-/// array element; through [`values`] otherwise.
+/// references) when no scalar of the call is another type's or an array
+/// element; through [`values`] otherwise.
 macro_rules! values {
     ($name:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
         unsafe extern "C" fn $name(
@@ -519,13 +519,15 @@ macro_rules! values {
         ) -> fmi2Status {
             // SAFETY: see the adapters' contract.
             let a = unsafe { adapter(c) };
-            if !a.access.has($class) {
+            // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
+            let refs = unsafe { entries(vr, n) };
+            if a.access.direct($class, refs) {
                 // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0
                 // contract.
                 return status(unsafe { (a.f.$field)(a.c, vr, n, v, n) });
             }
             // SAFETY: as above.
-            let (refs, values) = unsafe { (entries(vr, n), $slice(v, n)) };
+            let values = unsafe { $slice(v, n) };
             status($typed(a, refs, values))
         }
     };
@@ -572,12 +574,14 @@ unsafe extern "C" fn get_string(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    if !a.access.has(Class::String) {
+    // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
+    let refs = unsafe { entries(vr, n) };
+    if a.access.direct(Class::String, refs) {
         // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
         return status(unsafe { (a.f.get_string)(a.c, vr, n, v, n) });
     }
     // SAFETY: as above.
-    let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
+    let out = unsafe { entries_mut(v, n) };
     let (s, texts) = values::get_string(a, refs);
     // The texts stay with the adapter until its next String get, as an
     // FMU's own strings stay until its next call.
@@ -596,13 +600,15 @@ unsafe extern "C" fn set_string(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    if !a.access.has(Class::String) {
+    // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
+    let refs = unsafe { entries(vr, n) };
+    if a.access.direct(Class::String, refs) {
         // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
         return status(unsafe { (a.f.set_string)(a.c, vr, n, v, n) });
     }
     // SAFETY: as above; the importer passes NUL-terminated strings (never
     // null: it makes them from Rust strings).
-    let (refs, ptrs) = unsafe { (entries(vr, n), entries(v, n)) };
+    let ptrs = unsafe { entries(v, n) };
     let texts: Vec<&CStr> = ptrs
         .iter()
         .map(|p| {
@@ -628,7 +634,7 @@ unsafe extern "C" fn get_boolean(
     // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
     let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
     let mut flags = vec![false; n];
-    let s = if a.access.has(Class::Boolean) {
+    let s = if !a.access.direct(Class::Boolean, refs) {
         values::get_boolean(a, refs, &mut flags)
     } else {
         let mut bytes = vec![fmi3False; n];
@@ -655,7 +661,7 @@ unsafe extern "C" fn set_boolean(
     let a = unsafe { adapter(c) };
     // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
     let (refs, given) = unsafe { (entries(vr, n), entries(v, n)) };
-    if a.access.has(Class::Boolean) {
+    if !a.access.direct(Class::Boolean, refs) {
         let flags: Vec<bool> = given.iter().map(|b| *b != fmi2False).collect();
         return status(values::set_boolean(a, refs, &flags));
     }

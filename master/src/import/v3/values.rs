@@ -17,8 +17,10 @@
 //! before that (when FMI 3.0 allows no get) the start values with every
 //! set since instantiation, which is what the FMU holds then.
 //!
-//! A class with no such scalar never comes here: the adapters forward its
-//! calls directly, so our own FMUs' step costs nothing more.
+//! A call with no such scalar never comes here: the adapters forward it
+//! directly (array elements are numbered above the FMU's references, so
+//! one comparison per reference tells), and our own FMUs' step costs
+//! nothing more.
 
 use std::collections::hash_map::Entry;
 use std::collections::HashMap;
@@ -128,7 +130,10 @@ impl Values {
             }
             Values::U32(v) => {
                 if x.fract() != 0.0 || !(0.0..=f64::from(u32::MAX)).contains(&x) {
-                    return Err(format!("{x:?} is not a value of UInt32 (0 to {})", u32::MAX));
+                    return Err(format!(
+                        "{x:?} is not a value of UInt32 (0 to {})",
+                        u32::MAX
+                    ));
                 }
                 v[i] = x as u32;
             }
