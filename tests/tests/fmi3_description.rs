@@ -110,20 +110,57 @@ fn every_shipped_fmu_described_as_fmi3_passes_fmpy_and_reads_back_the_same() {
             ],
             "{what}"
         );
-        assert_eq!(r.variables.len(), d.model_variables.len() + 1, "{what}");
+        // A matrix is one array variable (fmi3::arrays): its first entry
+        // stands for it, with every entry's start; the others are gone.
+        let arrays = fmi3::arrays::arrays(d);
+        let skipped: usize = arrays.iter().map(|a| a.len - 1).sum();
+        assert_eq!(
+            r.variables.len(),
+            d.model_variables.len() + 1 - skipped,
+            "{what}"
+        );
         let vr3 = |index: u32| {
             let v = &d.model_variables[index as usize - 1];
             fmi3::refs::to_fmi3(v.kind.base_type(), v.value_reference).unwrap()
         };
-        for (v, got) in d.model_variables.iter().zip(&r.variables[1..]) {
+        let mut rows = r.variables[1..].iter();
+        for (i, v) in d.model_variables.iter().enumerate() {
+            let array = arrays
+                .iter()
+                .find(|a| (a.first..a.first + a.len).contains(&i));
+            if array.is_some_and(|a| a.first != i) {
+                continue;
+            }
+            let got = rows.next().unwrap();
             let base = v.kind.base_type();
             let vr = fmi3::refs::to_fmi3(base, v.value_reference).unwrap();
             assert_eq!(fmi3::refs::from_fmi3(vr), Some((base, v.value_reference)));
-            assert_eq!(got[0], v.name, "{what}");
+            assert_eq!(
+                got[0],
+                array.map_or(v.name.as_str(), |a| a.name.as_str()),
+                "{what}"
+            );
             assert_eq!(got[1], type_name(&v.kind), "{what}: {}", v.name);
             assert_eq!(got[2], vr.to_string(), "{what}: {}", v.name);
             assert_eq!(got[3], v.causality.as_str(), "{what}: {}", v.name);
             assert_eq!(got[4], v.variability.as_str(), "{what}: {}", v.name);
+            if let Some(a) = array {
+                // fmpy keeps an array's start as its text, one value per
+                // entry in row-major order: read back bit for bit.
+                let back: Vec<u64> = got[5]
+                    .split_whitespace()
+                    .map(|t| t.parse::<f64>().unwrap().to_bits())
+                    .collect();
+                let want: Vec<u64> = d.model_variables[a.first..a.first + a.len]
+                    .iter()
+                    .map(|e| match e.kind {
+                        VariableKind::Real { start, .. } => start.unwrap().to_bits(),
+                        _ => unreachable!("our matrices are Real"),
+                    })
+                    .collect();
+                assert_eq!(back, want, "{what}: {}", a.name);
+                continue;
+            }
             match &v.kind {
                 VariableKind::Real {
                     start,
@@ -255,10 +292,52 @@ fn every_shipped_fmu_written_as_fmi3_reads_back_to_the_same_data() {
     for (what, bytes) in shipped_fmus() {
         let d = description_of(&bytes);
         let xml = fmi3::description::to_xml(&d).unwrap();
-        let back = fmi3::description::from_xml(&xml).unwrap_or_else(|e| panic!("{what}: {e}"));
-        assert_eq!(back, as_read_back(&d), "{what}");
-        // And once more: the reader's data writes the same text.
-        assert_eq!(fmi3::description::to_xml(&back).unwrap(), xml, "{what}");
+        let mut back = fmi3::description::from_xml(&xml).unwrap_or_else(|e| panic!("{what}: {e}"));
+        // The reader gives a matrix's entries back as the array's
+        // elements: each the element of its row-major place, with a
+        // reference of its own (above every FMI 3.0 reference) and the
+        // array's description. Put back as the data had them, the rest
+        // must be equal.
+        let want = as_read_back(&d);
+        let arrays = fmi3::arrays::arrays(&d);
+        for a in &arrays {
+            for k in 0..a.len {
+                // One later: `time` comes first.
+                let w = &want.model_variables[a.first + k + 1];
+                let b = &mut back.model_variables[a.first + k + 1];
+                let e = back.access.get(b.value_reference).unwrap().clone();
+                assert_eq!(
+                    (e.variable.as_str(), e.index, e.len),
+                    (a.name.as_str(), k, a.len),
+                    "{what}"
+                );
+                assert_eq!(e.vr + k as u32, w.value_reference, "{what}: {}", w.name);
+                assert!(b.value_reference > fmi3::refs::TIME, "{what}");
+                assert_eq!(b.description, a.description, "{what}");
+                b.value_reference = w.value_reference;
+                b.description = w.description.clone();
+            }
+        }
+        let access = std::mem::take(&mut back.access);
+        assert_eq!(
+            access.len(),
+            arrays.iter().map(|a| a.len).sum::<usize>(),
+            "{what}"
+        );
+        assert_eq!(back, want, "{what}");
+        // And once more: the reader's data writes the same text, unless it
+        // holds arrays, whose shape this writer cannot give back.
+        let reread = fmi3::description::from_xml(&xml).unwrap();
+        match arrays.first() {
+            None => assert_eq!(fmi3::description::to_xml(&reread).unwrap(), xml, "{what}"),
+            Some(a) => assert_eq!(
+                fmi3::description::to_xml(&reread),
+                Err(fmi3::description::WriteError::ReadTypes(
+                    reread.model_variables[a.first + 1].name.clone()
+                )),
+                "{what}"
+            ),
+        }
     }
 }
 

@@ -135,7 +135,14 @@ fn an_fmi3_archive_carries_its_twins_binary_under_platform_tuples_and_the_same_d
                 .iter()
                 .find(|w| w.name == v.name)
                 .unwrap_or_else(|| panic!("{name}: {} is missing", v.name));
-            assert_eq!(w.value_reference, r3, "{name}: {}", v.name);
+            // A matrix entry is an element of its FMI 3.0 array, whose
+            // reference is its first entry's: the entries' references
+            // follow it.
+            let r = match d3.access.get(w.value_reference) {
+                Some(e) if e.len > 1 || e.variable != w.name => e.vr + e.index as u32,
+                _ => w.value_reference,
+            };
+            assert_eq!(r, r3, "{name}: {}", v.name);
             assert_eq!(
                 (w.causality, w.variability, w.initial),
                 (v.causality, v.variability, v.initial),
@@ -671,4 +678,222 @@ fn our_importer_names_the_fmi3_function_that_refused() {
             .contains("past the stop time 1 given to fmi3EnterInitializationMode"),
         "{e}"
     );
+}
+
+/// The FMI 2.0 twin's description of an FMU.
+fn twin_description(name: &str) -> fmi2::ModelDescription {
+    let v2 = fmu_dir().join(format!("{name}.fmu"));
+    fmi2::ModelDescription::from_xml(
+        std::str::from_utf8(&zip_entry(&v2, "modelDescription.xml")).unwrap(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_matrices_are_fmi3_arrays_read_and_set_whole_by_one_reference() {
+    // Declared as arrays: A, B, C, D of the Aircraft, the gains of each
+    // rate group of the controller.
+    for (fmu, arrays) in [
+        (
+            "Aircraft",
+            &[("A", 4, 4), ("B", 4, 2), ("C", 4, 4), ("D", 4, 2)][..],
+        ),
+        (
+            "MultirateController",
+            &[
+                ("stability_augmentation.H", 2, 4),
+                ("stability_augmentation.G", 2, 2),
+                ("decoupling.H", 2, 4),
+                ("decoupling.G", 2, 2),
+            ][..],
+        ),
+    ] {
+        let xml = String::from_utf8(zip_entry(
+            &fmi3_dir().join(format!("{fmu}.fmu")),
+            "modelDescription.xml",
+        ))
+        .unwrap();
+        let d2 = twin_description(fmu);
+        for (name, rows, cols) in arrays {
+            let first = d2
+                .model_variables
+                .iter()
+                .find(|v| v.name == format!("{name}[1,1]"))
+                .unwrap();
+            let at = xml
+                .find(&format!(
+                    "<Float64 name=\"{name}\" valueReference=\"{}\"",
+                    first.value_reference
+                ))
+                .unwrap_or_else(|| panic!("{fmu}: no array {name}"));
+            let element = &xml[at..at + xml[at..].find("</Float64>").unwrap()];
+            assert!(
+                element.contains(&format!(
+                    "<Dimension start=\"{rows}\"/>\n      <Dimension start=\"{cols}\"/>"
+                )),
+                "{fmu}: {element}"
+            );
+            // No entry is a variable of its own any more.
+            assert!(!xml.contains(&format!("name=\"{name}[")), "{fmu}: {name}");
+        }
+    }
+
+    // Through the C functions: A is one reference taking 16 values.
+    let dir = scratch("fmi3-arrays");
+    let u = unpack(&dir);
+    let d2 = twin_description("Aircraft");
+    let starts: Vec<f64> = (1..=4)
+        .flat_map(|i| (1..=4).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            match d2
+                .model_variables
+                .iter()
+                .find(|v| v.name == format!("A[{i},{j}]"))
+                .unwrap()
+                .kind
+            {
+                fmi2::description::VariableKind::Real { start, .. } => start.unwrap(),
+                _ => unreachable!(),
+            }
+        })
+        .collect();
+    let a = d2
+        .model_variables
+        .iter()
+        .find(|v| v.name == "A[1,1]")
+        .unwrap()
+        .value_reference;
+    let env = 21;
+    let c = u.instantiate_cs(env, &u.token, false);
+    assert!(!c.is_null(), "{}", last(env));
+    let enter: fmi3EnterInitializationModeTYPE = u.sym("fmi3EnterInitializationMode");
+    let get: fmi3GetFloat64TYPE = u.sym("fmi3GetFloat64");
+    let set: fmi3SetFloat64TYPE = u.sym("fmi3SetFloat64");
+    let free: fmi3FreeInstanceTYPE = u.sym("fmi3FreeInstance");
+    let q = u.vr("q");
+    // SAFETY (every call below): a live instance of this binary and
+    // arrays of the lengths passed.
+    unsafe {
+        // A set with a NaN among the values is refused whole.
+        let mut doubled: Vec<f64> = starts.iter().map(|x| 2.0 * x).collect();
+        doubled[5] = f64::NAN;
+        assert_eq!(
+            set(c, [a].as_ptr(), 1, doubled.as_ptr(), 16),
+            fmi3Status::fmi3Error
+        );
+        assert_eq!(
+            last(env),
+            "fmi3SetFloat64: 'A' would be set to NaN, which is not a number; nothing was set"
+        );
+        assert_eq!(
+            enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+            fmi3Status::fmi3OK
+        );
+        let mut got = [f64::NAN; 17];
+        assert_eq!(
+            get(c, [a, q].as_ptr(), 2, got.as_mut_ptr(), 17),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(&got[..16], &starts[..], "row-major, the starts");
+        // nValues counts each element; an entry's own reference names
+        // nothing in FMI 3.0.
+        assert_eq!(
+            get(c, [a].as_ptr(), 1, got.as_mut_ptr(), 1),
+            fmi3Status::fmi3Error
+        );
+        assert_eq!(
+            last(env),
+            "fmi3GetFloat64: nValues is 1, but the 1 value references take 16 values (an array one per element)"
+        );
+        assert_eq!(
+            get(c, [a + 1].as_ptr(), 1, got.as_mut_ptr(), 1),
+            fmi3Status::fmi3Error
+        );
+        assert_eq!(
+            last(env),
+            format!(
+                "fmi3GetFloat64: unknown value reference {} for a Float64 variable",
+                a + 1
+            )
+        );
+        free(c);
+        // Set whole before initialisation, read back whole.
+        let c = u.instantiate_cs(env, &u.token, false);
+        doubled[5] = 2.0 * starts[5];
+        assert_eq!(
+            set(c, [a].as_ptr(), 1, doubled.as_ptr(), 16),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(
+            enter(c, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(
+            get(c, [a].as_ptr(), 1, got.as_mut_ptr(), 16),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(&got[..16], &doubled[..]);
+        free(c);
+    }
+}
+
+#[test]
+fn an_array_set_as_a_nested_list_runs_the_fmi3_aircraft_as_its_twin() {
+    // The plant with a faster short-period mode: A[3,3] and A[4,4]
+    // doubled, the rest as packaged.
+    let d2 = twin_description("Aircraft");
+    let entry = |i: usize, j: usize| match d2
+        .model_variables
+        .iter()
+        .find(|v| v.name == format!("A[{i},{j}]"))
+        .unwrap()
+        .kind
+    {
+        fmi2::description::VariableKind::Real { start, .. } => start.unwrap(),
+        _ => unreachable!(),
+    };
+    let rows: Vec<String> = (1..=4)
+        .map(|i| {
+            let row: Vec<String> = (1..=4)
+                .map(|j| {
+                    let x = entry(i, j) * if i == j && i >= 3 { 2.0 } else { 1.0 };
+                    format!("{x:?}")
+                })
+                .collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let set = format!("A=[{}]", rows.join(", "));
+    let dir = scratch("fmi3-array-set");
+    let mut results = Vec::new();
+    for (label, fmu, set) in [
+        ("fmi2", fmu_dir().join("Aircraft.fmu"), Some(set.as_str())),
+        ("fmi3", fmi3_dir().join("Aircraft.fmu"), Some(set.as_str())),
+        ("default", fmi3_dir().join("Aircraft.fmu"), None),
+    ] {
+        let out = dir.join(format!("{label}.csv"));
+        let mut args = vec![
+            "simulate".to_string(),
+            fmu.display().to_string(),
+            "--stop".into(),
+            "2".into(),
+            "--set".into(),
+            "eta=0.01".into(),
+            "--output".into(),
+            out.display().to_string(),
+        ];
+        if let Some(s) = set {
+            args.push("--set".into());
+            args.push(s.to_string());
+        }
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, _, err) = integration_tests::dfc(&refs);
+        assert!(ok, "{label}: {err}");
+        results.push(std::fs::read_to_string(&out).unwrap());
+    }
+    assert_eq!(
+        results[0], results[1],
+        "the FMI 3.0 array set is the FMI 2.0 entries' set"
+    );
+    assert_ne!(results[1], results[2], "the set changed the run");
 }
