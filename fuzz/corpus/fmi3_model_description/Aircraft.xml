@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Aircraft" instantiationToken="{49bc5f85-1e63-7c7c-673a-29427c9ad571}" description="F-4E longitudinal dynamics at Mach 1.1, sea level (rigid body, stability axes)" generationTool="dfc packaging 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="Aircraft" instantiationToken="{2703745d-d15d-afb6-ec40-9d5a921e9f77}" description="F-4E longitudinal dynamics at Mach 1.1, sea level (rigid body, stability axes)" generationTool="dfc packaging 0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="Aircraft" canGetAndSetFMUState="true" canSerializeFMUState="true" needsCompletedIntegratorStep="true"/>
   <CoSimulation modelIdentifier="Aircraft" canGetAndSetFMUState="true" canSerializeFMUState="true" canHandleVariableCommunicationStepSize="true"/>
   <UnitDefinitions>
@@ -22,7 +22,7 @@
     <Category name="logStatusError" description="Calls that failed: the reason, naming the variable or state at fault"/>
     <Category name="logStatusWarning" description="Calls that succeeded with a warning"/>
     <Category name="logStatusFatal" description="Internal failures (a panic) that make the instance unusable"/>
-    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard (a status that is not available)"/>
+    <Category name="logStatusDiscard" description="Calls that returned Discard (a status that is not available)"/>
     <Category name="logCalls" description="Every call with its arguments (debug logging)"/>
     <Category name="logAll" description="Every category above"/>
   </LogCategories>
@@ -35,54 +35,22 @@
     <Float64 name="w" valueReference="3" description="normal speed perturbation" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
     <Float64 name="q" valueReference="4" description="pitch rate" causality="output" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="theta" valueReference="5" description="pitch attitude" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
-    <Float64 name="A[1,1]" valueReference="6" description="state matrix entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="-0.068"/>
-    <Float64 name="A[1,2]" valueReference="7" description="state matrix entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="-0.011"/>
-    <Float64 name="A[1,3]" valueReference="8" description="state matrix entry (1, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="A[1,4]" valueReference="9" description="state matrix entry (1, 4)" causality="parameter" variability="fixed" initial="exact" start="-9.81"/>
-    <Float64 name="A[2,1]" valueReference="10" description="state matrix entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.023"/>
-    <Float64 name="A[2,2]" valueReference="11" description="state matrix entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="-2.1"/>
-    <Float64 name="A[2,3]" valueReference="12" description="state matrix entry (2, 3)" causality="parameter" variability="fixed" initial="exact" start="375.0"/>
-    <Float64 name="A[2,4]" valueReference="13" description="state matrix entry (2, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="A[3,1]" valueReference="14" description="state matrix entry (3, 1)" causality="parameter" variability="fixed" initial="exact" start="0.011"/>
-    <Float64 name="A[3,2]" valueReference="15" description="state matrix entry (3, 2)" causality="parameter" variability="fixed" initial="exact" start="-0.16"/>
-    <Float64 name="A[3,3]" valueReference="16" description="state matrix entry (3, 3)" causality="parameter" variability="fixed" initial="exact" start="-2.2"/>
-    <Float64 name="A[3,4]" valueReference="17" description="state matrix entry (3, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="A[4,1]" valueReference="18" description="state matrix entry (4, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="A[4,2]" valueReference="19" description="state matrix entry (4, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="A[4,3]" valueReference="20" description="state matrix entry (4, 3)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="A[4,4]" valueReference="21" description="state matrix entry (4, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="B[1,1]" valueReference="22" description="input matrix entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="-0.41"/>
-    <Float64 name="B[1,2]" valueReference="23" description="input matrix entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="B[2,1]" valueReference="24" description="input matrix entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="-77.0"/>
-    <Float64 name="B[2,2]" valueReference="25" description="input matrix entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="-0.09"/>
-    <Float64 name="B[3,1]" valueReference="26" description="input matrix entry (3, 1)" causality="parameter" variability="fixed" initial="exact" start="-61.0"/>
-    <Float64 name="B[3,2]" valueReference="27" description="input matrix entry (3, 2)" causality="parameter" variability="fixed" initial="exact" start="-0.11"/>
-    <Float64 name="B[4,1]" valueReference="28" description="input matrix entry (4, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="B[4,2]" valueReference="29" description="input matrix entry (4, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[1,1]" valueReference="30" description="output matrix entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="C[1,2]" valueReference="31" description="output matrix entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[1,3]" valueReference="32" description="output matrix entry (1, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[1,4]" valueReference="33" description="output matrix entry (1, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[2,1]" valueReference="34" description="output matrix entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[2,2]" valueReference="35" description="output matrix entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="C[2,3]" valueReference="36" description="output matrix entry (2, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[2,4]" valueReference="37" description="output matrix entry (2, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[3,1]" valueReference="38" description="output matrix entry (3, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[3,2]" valueReference="39" description="output matrix entry (3, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[3,3]" valueReference="40" description="output matrix entry (3, 3)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="C[3,4]" valueReference="41" description="output matrix entry (3, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[4,1]" valueReference="42" description="output matrix entry (4, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[4,2]" valueReference="43" description="output matrix entry (4, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[4,3]" valueReference="44" description="output matrix entry (4, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="C[4,4]" valueReference="45" description="output matrix entry (4, 4)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="D[1,1]" valueReference="46" description="feedthrough matrix entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[1,2]" valueReference="47" description="feedthrough matrix entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[2,1]" valueReference="48" description="feedthrough matrix entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[2,2]" valueReference="49" description="feedthrough matrix entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[3,1]" valueReference="50" description="feedthrough matrix entry (3, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[3,2]" valueReference="51" description="feedthrough matrix entry (3, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[4,1]" valueReference="52" description="feedthrough matrix entry (4, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="D[4,2]" valueReference="53" description="feedthrough matrix entry (4, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
+    <Float64 name="A" valueReference="6" description="state matrix" causality="parameter" variability="fixed" initial="exact" start="-0.068 -0.011 0.0 -9.81 0.023 -2.1 375.0 0.0 0.011 -0.16 -2.2 0.0 0.0 0.0 1.0 0.0">
+      <Dimension start="4"/>
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="B" valueReference="22" description="input matrix" causality="parameter" variability="fixed" initial="exact" start="-0.41 1.0 -77.0 -0.09 -61.0 -0.11 0.0 0.0">
+      <Dimension start="4"/>
+      <Dimension start="2"/>
+    </Float64>
+    <Float64 name="C" valueReference="30" description="output matrix" causality="parameter" variability="fixed" initial="exact" start="1.0 0.0 0.0 0.0 0.0 1.0 0.0 0.0 0.0 0.0 1.0 0.0 0.0 0.0 0.0 1.0">
+      <Dimension start="4"/>
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="D" valueReference="46" description="feedthrough matrix" causality="parameter" variability="fixed" initial="exact" start="0.0 0.0 0.0 0.0 0.0 0.0 0.0 0.0">
+      <Dimension start="4"/>
+      <Dimension start="2"/>
+    </Float64>
     <Float64 name="x0[1]" valueReference="54" description="initial value of state 1 (u)" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
     <Float64 name="x0[2]" valueReference="55" description="initial value of state 2 (w)" causality="parameter" variability="fixed" initial="exact" unit="m/s" start="0.0"/>
     <Float64 name="x0[3]" valueReference="56" description="initial value of state 3 (q)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.0"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="MultirateController" instantiationToken="{6d3d6008-8fd2-0315-c99f-2f1eb00b1c18}" description="F-4E dual-rate flight control law (stability augmentation at 80 Hz, decoupling at 20 Hz)" generationTool="dfc packaging 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="MultirateController" instantiationToken="{8b3443c5-39f5-a9cb-4d29-862fd4767269}" description="F-4E dual-rate flight control law (stability augmentation at 80 Hz, decoupling at 20 Hz)" generationTool="dfc packaging 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="MultirateController" canGetAndSetFMUState="true" canSerializeFMUState="true" canHandleVariableCommunicationStepSize="true"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -21,7 +21,7 @@
     <Category name="logStatusError" description="Calls that failed: the reason, naming the variable or state at fault"/>
     <Category name="logStatusWarning" description="Calls that succeeded with a warning"/>
     <Category name="logStatusFatal" description="Internal failures (a panic) that make the instance unusable"/>
-    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard (a status that is not available)"/>
+    <Category name="logStatusDiscard" description="Calls that returned Discard (a status that is not available)"/>
     <Category name="logCalls" description="Every call with its arguments (debug logging)"/>
     <Category name="logAll" description="Every category above"/>
   </LogCategories>
@@ -36,30 +36,22 @@
     <Float64 name="thrust_cmd" valueReference="5" description="thrust command" causality="input" variability="continuous" unit="N" start="0.0"/>
     <Float64 name="eta" valueReference="6" description="elevator demand" causality="output" variability="discrete" initial="calculated" unit="rad" displayUnit="deg"/>
     <Float64 name="thrust" valueReference="7" description="thrust demand" causality="output" variability="discrete" initial="calculated" unit="N"/>
-    <Float64 name="stability_augmentation.H[1,1]" valueReference="8" description="stability_augmentation state feedback gain entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[1,2]" valueReference="9" description="stability_augmentation state feedback gain entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[1,3]" valueReference="10" description="stability_augmentation state feedback gain entry (1, 3)" causality="parameter" variability="fixed" initial="exact" start="-0.12"/>
-    <Float64 name="stability_augmentation.H[1,4]" valueReference="11" description="stability_augmentation state feedback gain entry (1, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[2,1]" valueReference="12" description="stability_augmentation state feedback gain entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[2,2]" valueReference="13" description="stability_augmentation state feedback gain entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[2,3]" valueReference="14" description="stability_augmentation state feedback gain entry (2, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.H[2,4]" valueReference="15" description="stability_augmentation state feedback gain entry (2, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.G[1,1]" valueReference="16" description="stability_augmentation command mixing entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.G[1,2]" valueReference="17" description="stability_augmentation command mixing entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.G[2,1]" valueReference="18" description="stability_augmentation command mixing entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="stability_augmentation.G[2,2]" valueReference="19" description="stability_augmentation command mixing entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.H[1,1]" valueReference="20" description="decoupling state feedback gain entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.H[1,2]" valueReference="21" description="decoupling state feedback gain entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.H[1,3]" valueReference="22" description="decoupling state feedback gain entry (1, 3)" causality="parameter" variability="fixed" initial="exact" start="-0.034"/>
-    <Float64 name="decoupling.H[1,4]" valueReference="23" description="decoupling state feedback gain entry (1, 4)" causality="parameter" variability="fixed" initial="exact" start="-1.27"/>
-    <Float64 name="decoupling.H[2,1]" valueReference="24" description="decoupling state feedback gain entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.23"/>
-    <Float64 name="decoupling.H[2,2]" valueReference="25" description="decoupling state feedback gain entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.H[2,3]" valueReference="26" description="decoupling state feedback gain entry (2, 3)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.H[2,4]" valueReference="27" description="decoupling state feedback gain entry (2, 4)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.G[1,1]" valueReference="28" description="decoupling command mixing entry (1, 1)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
-    <Float64 name="decoupling.G[1,2]" valueReference="29" description="decoupling command mixing entry (1, 2)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.G[2,1]" valueReference="30" description="decoupling command mixing entry (2, 1)" causality="parameter" variability="fixed" initial="exact" start="0.0"/>
-    <Float64 name="decoupling.G[2,2]" valueReference="31" description="decoupling command mixing entry (2, 2)" causality="parameter" variability="fixed" initial="exact" start="1.0"/>
+    <Float64 name="stability_augmentation.H" valueReference="8" description="stability_augmentation state feedback gain" causality="parameter" variability="fixed" initial="exact" start="0.0 0.0 -0.12 0.0 0.0 0.0 0.0 0.0">
+      <Dimension start="2"/>
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="stability_augmentation.G" valueReference="16" description="stability_augmentation command mixing" causality="parameter" variability="fixed" initial="exact" start="0.0 0.0 0.0 0.0">
+      <Dimension start="2"/>
+      <Dimension start="2"/>
+    </Float64>
+    <Float64 name="decoupling.H" valueReference="20" description="decoupling state feedback gain" causality="parameter" variability="fixed" initial="exact" start="0.0 0.0 -0.034 -1.27 0.23 0.0 0.0 0.0">
+      <Dimension start="2"/>
+      <Dimension start="4"/>
+    </Float64>
+    <Float64 name="decoupling.G" valueReference="28" description="decoupling command mixing" causality="parameter" variability="fixed" initial="exact" start="1.0 0.0 0.0 1.0">
+      <Dimension start="2"/>
+      <Dimension start="2"/>
+    </Float64>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="6" dependencies="2 3 4"/>
