@@ -164,7 +164,13 @@ fn write_unknowns(
     let mut written = std::collections::HashSet::new();
     for u in list {
         let index = head_of(u.index);
-        if !written.insert(index) {
+        // An array's elements are one unknown; anything else is written
+        // as the data has it (repeated, should it be: the checks judge).
+        let element = head.len() >= u.index as usize
+            && u.index >= 1
+            && (head[u.index as usize - 1] != u.index
+                || head.get(u.index as usize).is_some_and(|&h| h == u.index));
+        if element && !written.insert(index) {
             continue;
         }
         let vr = reference_at(d, index, || format!("<{tag}>"))?;
@@ -174,7 +180,9 @@ fn write_unknowns(
             let mut text = String::new();
             let mut seen = std::collections::HashSet::new();
             for (k, &i) in deps.iter().enumerate() {
-                if !seen.insert(head_of(i)) {
+                let in_array = head_of(i) != i
+                    || head.get(i as usize).is_some_and(|&h| h == i);
+                if in_array && !seen.insert(head_of(i)) {
                     continue;
                 }
                 kept.push(k);
