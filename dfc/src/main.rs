@@ -613,7 +613,16 @@ fn run() -> Result<ExitCode> {
             match prepared.run(&mut sink) {
                 Ok(report) => {
                     if let Some((component, t)) = &report.terminated_by {
-                        say!("note: component '{component}' asked to terminate at t = {t} (fmi2DoStep returned fmi2Discard and fmi2Terminated is true): the run ends there");
+                        let fmi3 = prepared
+                            .system()
+                            .description(component)
+                            .is_some_and(|d| d.fmi_version.starts_with("3."));
+                        let how = if fmi3 {
+                            "fmi3DoStep, or an event it reported, set terminateSimulation"
+                        } else {
+                            "fmi2DoStep returned fmi2Discard and fmi2Terminated is true"
+                        };
+                        say!("note: component '{component}' asked to terminate at t = {t} ({how}): the run ends there");
                     }
                     say!(
                         "{} steps of {} s, {} rows written to {}{}",

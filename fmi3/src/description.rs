@@ -180,8 +180,7 @@ fn write_unknowns(
             let mut text = String::new();
             let mut seen = std::collections::HashSet::new();
             for (k, &i) in deps.iter().enumerate() {
-                let in_array = head_of(i) != i
-                    || head.get(i as usize).is_some_and(|&h| h == i);
+                let in_array = head_of(i) != i || head.get(i as usize).is_some_and(|&h| h == i);
                 if in_array && !seen.insert(head_of(i)) {
                     continue;
                 }
@@ -369,6 +368,12 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         .i(
             "maxOutputDerivativeOrder",
             (cs.max_output_derivative_order != 0).then_some(cs.max_output_derivative_order),
+        )
+        .b("hasEventMode", cs.has_event_mode, false)
+        .b(
+            "mightReturnEarlyFromDoStep",
+            cs.might_return_early_from_do_step,
+            false,
         );
         let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
     }

@@ -169,6 +169,12 @@ pub struct CoSimulation {
     pub can_serialize_fmu_state: bool,
     /// `fmi2GetDirectionalDerivative` works.
     pub provides_directional_derivative: bool,
+    /// FMI 3.0 only (`hasEventMode`): the FMU can hand its events to the
+    /// importer in Event Mode.
+    pub has_event_mode: bool,
+    /// FMI 3.0 only (`mightReturnEarlyFromDoStep`): fmi3DoStep may stop
+    /// before the end of the step when the importer allows it.
+    pub might_return_early_from_do_step: bool,
 }
 
 /// The `<ModelExchange>` element (read from other vendors' FMUs).

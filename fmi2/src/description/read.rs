@@ -346,6 +346,7 @@ impl ModelDescription {
                     can_serialize_fmu_state: e.boolean("canSerializeFMUstate", false)?,
                     provides_directional_derivative: e
                         .boolean("providesDirectionalDerivative", false)?,
+                    ..CoSimulation::default()
                 })
             })
             .transpose()?;

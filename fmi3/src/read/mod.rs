@@ -19,8 +19,8 @@
 //! data's 1-based indices, an array's unknown one per element. An
 //! `<Alias>` becomes a variable of its own with its original's reference,
 //! which is what an alias is in FMI 2.0.
-//! `<ScheduledExecution>` and the Co-Simulation attributes of event mode
-//! and intermediate updates are not kept: a master offered nothing else
+//! `<ScheduledExecution>` and the Co-Simulation attributes of
+//! intermediate updates are not kept (event mode and early return are): a master offered nothing else
 //! than Scheduled Execution finds neither `co_simulation` nor
 //! `model_exchange` and refuses the FMU, as it does any FMU without them.
 
@@ -254,6 +254,8 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
                 can_serialize_fmu_state: e.boolean("canSerializeFMUState", false)?,
                 provides_directional_derivative: e
                     .boolean("providesDirectionalDerivatives", false)?,
+                has_event_mode: e.boolean("hasEventMode", false)?,
+                might_return_early_from_do_step: e.boolean("mightReturnEarlyFromDoStep", false)?,
                 ..CoSimulation::default()
             })
         })

@@ -398,10 +398,10 @@ pub struct Fmu {
     /// The platform folders the archive carries (only this system's are
     /// extracted).
     platforms: Arc<Vec<String>>,
-    /// How the scalars reach an FMI 3.0 FMU's variables, and its arrays'
-    /// start values (empty for FMI 2.0), for each instance's adapter.
-    access: Arc<fmi2::description::access::Access>,
-    array_starts: Arc<std::collections::HashMap<u32, v3::Values>>,
+    /// What an FMI 3.0 FMU's adapters keep of its description (how the
+    /// scalars reach its variables, its arrays' starts, event mode), for
+    /// each instance.
+    v3_setup: Arc<v3::Setup>,
 }
 
 /// Each variable's index by name (the first, should a name repeat: the
@@ -558,8 +558,7 @@ impl Fmu {
         })?);
         let by_name = Arc::new(name_index(&description));
         let indexed = description.model_variables.len();
-        let access = Arc::new(description.access.clone());
-        let array_starts = Arc::new(v3::array_starts(&description));
+        let v3_setup = Arc::new(v3::Setup::of(&description));
         Ok(Fmu {
             file,
             dir: Arc::new(dir),
@@ -569,8 +568,7 @@ impl Fmu {
             by_name,
             indexed,
             platforms: Arc::new(platforms),
-            access,
-            array_starts,
+            v3_setup,
         })
     }
 
@@ -693,8 +691,7 @@ impl Fmu {
                     me,
                     logging,
                     &*sink as *const LogSink,
-                    &self.access,
-                    &self.array_starts,
+                    &self.v3_setup,
                 )
             };
             return self.wrap(

@@ -7,19 +7,20 @@
 //! the co-simulation loop, the SSP runner, `dfc` and the Python package
 //! run an FMI 3.0 FMU through the code they run an FMI 2.0 one with, and
 //! every difference between the standards on the importing side is here:
-//! - instantiation: fmi3InstantiateCoSimulation (without event mode or
-//!   early return: this master steps synchronously) and
-//!   fmi3InstantiateModelExchange, with a native resource path and FMI
-//!   3.0's log callback;
+//! - instantiation: fmi3InstantiateCoSimulation (with event mode when
+//!   the FMU has it, and early return when it may return early with
+//!   variable steps: `events.rs` handles both inside the importer's
+//!   step) and fmi3InstantiateModelExchange, with a native resource path
+//!   and FMI 3.0's log callback;
 //! - fmi2SetupExperiment keeps the times, which fmi3EnterInitializationMode
 //!   takes;
 //! - fmi3DoStep's out-arguments: a request to terminate is FMI 2.0's
 //!   fmi2Discard with fmi2Terminated true, the last successful time is
-//!   fmi2LastSuccessfulTime; an early return, which this master did not
-//!   allow, is an error;
-//! - value access with `nValues` (one per reference: the scalars our
-//!   descriptions of FMI 3.0 hold), Float64 for Real, Int32 for Integer,
-//!   C's `bool` for Boolean;
+//!   fmi2LastSuccessfulTime; an early return this master did not allow is
+//!   an error;
+//! - value access with `nValues`: Float64, Int32, `bool` and String
+//!   scalars forwarded as they are, FMI 3.0's other types and arrays
+//!   through `values.rs` (the description's access table);
 //! - Model Exchange's renamed functions, and fmi3UpdateDiscreteStates for
 //!   fmi2NewDiscreteStates.
 //!
@@ -32,6 +33,7 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::Arc;
 
 use fmi2::description::access::{Access, Class};
+use fmi2::ModelDescription;
 
 use fmi2::types::*;
 use fmi3::types::*;
@@ -39,9 +41,42 @@ use fmi3::types::*;
 use super::log::LogSink;
 use super::{Api, ImportError, LogRecord, MeApi};
 
+mod events;
 mod values;
 
-pub(crate) use values::{array_starts, Values};
+use values::Values;
+
+/// What the adapters of one FMU keep of its description.
+pub(crate) struct Setup {
+    /// How the importer's scalars reach the FMU's variables.
+    access: Access,
+    /// Each array's start values.
+    starts: HashMap<u32, Values>,
+    /// Co-Simulation with Event Mode (`hasEventMode`): the adapters let
+    /// the FMU hand its events to them.
+    event_mode: bool,
+    /// And with early return (`mightReturnEarlyFromDoStep`, variable
+    /// steps): fmi3DoStep may stop at an event inside the step.
+    early_return: bool,
+}
+
+impl Setup {
+    /// The setup of an FMU of description `d`.
+    pub(crate) fn of(d: &ModelDescription) -> Setup {
+        let cs = d.co_simulation.as_ref();
+        let event_mode = cs.is_some_and(|c| c.has_event_mode);
+        Setup {
+            access: d.access.clone(),
+            starts: values::array_starts(d),
+            event_mode,
+            early_return: event_mode
+                && cs.is_some_and(|c| {
+                    c.might_return_early_from_do_step
+                        && c.can_handle_variable_communication_step_size
+                }),
+        }
+    }
+}
 
 /// The FMI 3.0 functions the importer calls, resolved from one binary.
 #[derive(Clone, Copy)]
@@ -88,6 +123,7 @@ pub(crate) struct Fns {
     deserialize: fmi3::functions::fmi3DeserializeFMUStateTYPE,
     do_step: fmi3::functions::fmi3DoStepTYPE,
     enter_event_mode: fmi3::functions::fmi3EnterEventModeTYPE,
+    enter_step_mode: fmi3::functions::fmi3EnterStepModeTYPE,
     update_discrete_states: fmi3::functions::fmi3UpdateDiscreteStatesTYPE,
     enter_continuous_time_mode: fmi3::functions::fmi3EnterContinuousTimeModeTYPE,
     completed_integrator_step: fmi3::functions::fmi3CompletedIntegratorStepTYPE,
@@ -112,12 +148,14 @@ struct Adapter {
     terminated: bool,
     /// fmi3DoStep's last successful time.
     last_time: f64,
-    /// How the importer's scalars reach the FMU's variables.
-    access: Arc<Access>,
-    /// Each array's start values, and the arrays as set since
-    /// instantiation or reset (FMI 3.0 sets an array whole, and allows no
-    /// get before Initialization Mode).
-    starts: Arc<HashMap<u32, Values>>,
+    /// What the adapters keep of the FMU's description.
+    setup: Arc<Setup>,
+    /// Co-Simulation instantiated with event mode (and early return when
+    /// `setup.early_return`).
+    event_mode: bool,
+    /// The arrays as set since instantiation or reset, from their starts
+    /// (FMI 3.0 sets an array whole, and allows no get before
+    /// Initialization Mode).
     shadow: HashMap<u32, Values>,
     /// fmi3EnterInitializationMode was called since instantiation or
     /// reset: the FMU's arrays can be read back.
@@ -223,6 +261,7 @@ impl Fns {
             deserialize: sym!("fmi3DeserializeFMUState"),
             do_step: sym!("fmi3DoStep"),
             enter_event_mode: sym!("fmi3EnterEventMode"),
+            enter_step_mode: sym!("fmi3EnterStepMode"),
             update_discrete_states: sym!("fmi3UpdateDiscreteStates"),
             enter_continuous_time_mode: sym!("fmi3EnterContinuousTimeMode"),
             completed_integrator_step: sym!("fmi3CompletedIntegratorStep"),
@@ -313,8 +352,7 @@ pub(crate) unsafe fn instantiate(
     model_exchange: bool,
     logging: bool,
     sink: *const LogSink,
-    access: &Arc<Access>,
-    starts: &Arc<HashMap<u32, Values>>,
+    setup: &Arc<Setup>,
 ) -> fmi2Component {
     let env = sink as *mut c_void;
     let log = Some(log_message as unsafe extern "C" fn(_, _, _, _));
@@ -338,8 +376,8 @@ pub(crate) unsafe fn instantiate(
                 resources.as_ptr(),
                 fmi3False,
                 logging as fmi3Boolean,
-                fmi3False,
-                fmi3False,
+                setup.event_mode as fmi3Boolean,
+                setup.early_return as fmi3Boolean,
                 std::ptr::null(),
                 0,
                 env,
@@ -360,9 +398,9 @@ pub(crate) unsafe fn instantiate(
         stop: None,
         terminated: false,
         last_time: 0.0,
-        access: access.clone(),
-        starts: starts.clone(),
-        shadow: (**starts).clone(),
+        setup: setup.clone(),
+        event_mode: !model_exchange && setup.event_mode,
+        shadow: setup.starts.clone(),
         initialized: false,
         failed: None,
         texts: Vec::new(),
@@ -462,7 +500,18 @@ macro_rules! forward {
     };
 }
 
-forward!(exit_initialization_mode, exit_initialization_mode);
+unsafe extern "C" fn exit_initialization_mode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: see the adapters' contract.
+    let a = unsafe { adapter(c) };
+    // SAFETY: a live instance.
+    let s = unsafe { (a.f.exit_initialization_mode)(a.c) };
+    if s.0 > fmi3Status::fmi3Warning.0 || !a.event_mode {
+        return status(s);
+    }
+    // With event mode, initialisation ends in Event Mode.
+    let e = a.handle_events(a.start, false);
+    status(fmi3Status(s.0.max(e.0)))
+}
 forward!(terminate, terminate);
 forward!(enter_event_mode, enter_event_mode);
 forward!(enter_continuous_time_mode, enter_continuous_time_mode);
@@ -475,7 +524,7 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
     let s = unsafe { (a.f.reset)(a.c) };
     if s.0 <= fmi3Status::fmi3Warning.0 {
         a.initialized = false;
-        a.shadow = (*a.starts).clone();
+        a.shadow = a.setup.starts.clone();
     }
     status(s)
 }
@@ -521,7 +570,7 @@ macro_rules! values {
             let a = unsafe { adapter(c) };
             // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
             let refs = unsafe { entries(vr, n) };
-            if a.access.direct($class, refs) {
+            if a.setup.access.direct($class, refs) {
                 // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0
                 // contract.
                 return status(unsafe { (a.f.$field)(a.c, vr, n, v, n) });
@@ -576,7 +625,7 @@ unsafe extern "C" fn get_string(
     let a = unsafe { adapter(c) };
     // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
     let refs = unsafe { entries(vr, n) };
-    if a.access.direct(Class::String, refs) {
+    if a.setup.access.direct(Class::String, refs) {
         // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
         return status(unsafe { (a.f.get_string)(a.c, vr, n, v, n) });
     }
@@ -602,7 +651,7 @@ unsafe extern "C" fn set_string(
     let a = unsafe { adapter(c) };
     // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
     let refs = unsafe { entries(vr, n) };
-    if a.access.direct(Class::String, refs) {
+    if a.setup.access.direct(Class::String, refs) {
         // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
         return status(unsafe { (a.f.set_string)(a.c, vr, n, v, n) });
     }
@@ -634,7 +683,7 @@ unsafe extern "C" fn get_boolean(
     // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
     let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
     let mut flags = vec![false; n];
-    let s = if !a.access.direct(Class::Boolean, refs) {
+    let s = if !a.setup.access.direct(Class::Boolean, refs) {
         values::get_boolean(a, refs, &mut flags)
     } else {
         let mut bytes = vec![fmi3False; n];
@@ -661,7 +710,7 @@ unsafe extern "C" fn set_boolean(
     let a = unsafe { adapter(c) };
     // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
     let (refs, given) = unsafe { (entries(vr, n), entries(v, n)) };
-    if !a.access.direct(Class::Boolean, refs) {
+    if !a.setup.access.direct(Class::Boolean, refs) {
         let flags: Vec<bool> = given.iter().map(|b| *b != fmi2False).collect();
         return status(values::set_boolean(a, refs, &flags));
     }
@@ -748,37 +797,11 @@ unsafe extern "C" fn do_step(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    let (mut event, mut terminate, mut early, mut last) = (fmi3False, fmi3False, fmi3False, t);
-    // SAFETY: a live instance; the four out-arguments are valid.
-    let s = unsafe {
-        (a.f.do_step)(
-            a.c,
-            t,
-            h,
-            (no_prior != 0) as fmi3Boolean,
-            &mut event,
-            &mut terminate,
-            &mut early,
-            &mut last,
-        )
-    };
-    if s == fmi3Status::fmi3OK || s == fmi3Status::fmi3Warning {
-        a.last_time = last;
-        if early != fmi3False {
-            // SAFETY: the sink outlives the instance.
-            unsafe { &*a.sink }.record(LogRecord {
-                status: fmi2Status::fmi2Error,
-                category: "importer".to_string(),
-                message: format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
-            });
-            return fmi2Status::fmi2Error;
-        }
-        if terminate != fmi3False {
-            a.terminated = true;
-            return fmi2Status::fmi2Discard;
-        }
+    if a.terminated {
+        // The FMU asked to stop while initialising (Event Mode).
+        return fmi2Status::fmi2Discard;
     }
-    status(s)
+    a.step(t, h, no_prior != 0)
 }
 
 unsafe extern "C" fn get_real_status(

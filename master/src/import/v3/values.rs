@@ -326,7 +326,7 @@ fn set(f: &Fns, c: fmi3Instance, vr: u32, values: &Values) -> fmi3Status {
 /// Where a scalar of the call lives: its element, or the variable of its
 /// reference read with the class's direct type.
 fn place(a: &Adapter, r: u32, direct: ValueType) -> Element {
-    a.access.get(r).cloned().unwrap_or(Element {
+    a.setup.access.get(r).cloned().unwrap_or(Element {
         ty: direct,
         vr: r,
         index: 0,
@@ -336,15 +336,16 @@ fn place(a: &Adapter, r: u32, direct: ValueType) -> Element {
 }
 
 impl Adapter {
-    /// Reports an error of this module: the FMU is not called, or its
-    /// call failed; `function` is named in the importer's error.
-    fn refuse(&mut self, function: &'static str, message: String) -> fmi3Status {
+    /// Reports an error of the adapter itself (a value that does not fit,
+    /// an FMU that breaks the protocol): logged, and `function` named in
+    /// the importer's error.
+    pub(super) fn refuse(&mut self, function: &'static str, message: String) -> fmi3Status {
         self.failed = Some(function);
         if !self.sink.is_null() {
             // SAFETY: the sink outlives the instance (see `instantiate`).
             unsafe { &*self.sink }.record(LogRecord {
                 status: fmi2::types::fmi2Status::fmi2Error,
-                category: "logStatusError".to_string(),
+                category: "importer".to_string(),
                 message,
             });
         }

@@ -1,0 +1,176 @@
+//! Event Mode and early return in FMI 3.0 Co-Simulation, behind the
+//! importer's one step.
+//!
+//! The importer steps on a fixed grid and knows nothing of events. An FMU
+//! that declares `hasEventMode` is instantiated with event mode, and with
+//! early return when it also declares `mightReturnEarlyFromDoStep` and
+//! variable steps; its events are then handled here, inside the step the
+//! importer asked for, with the inputs the importer set (held over the
+//! step, as a sampled input is):
+//!
+//! - when fmi3DoStep returns early, at `lastSuccessfulTime` inside the
+//!   step, the event it reports is handled there and the step goes on
+//!   from that time to the end of the step the importer asked for (the
+//!   remaining length computed as fmpy computes it, the step's end less
+//!   the time reached, so both make the same calls);
+//! - an event (`eventHandlingNeeded`) is handled in Event Mode:
+//!   fmi3EnterEventMode, fmi3UpdateDiscreteStates until no further update
+//!   is needed (at most [`MAX_EVENT_ITERATIONS`]), fmi3EnterStepMode;
+//! - with event mode, initialisation ends in Event Mode (FMI 3.0), so the
+//!   same iteration follows fmi3ExitInitializationMode;
+//! - a request to terminate, from fmi3DoStep or an update, ends the run
+//!   normally at the time reached, as FMI 2.0's fmi2Discard with
+//!   fmi2Terminated does.
+//!
+//! Only the communication points are seen above: the instants of events
+//! inside a step are not recorded. `nextEventTime` is not used: in
+//! Co-Simulation an FMU announces its events through fmi3DoStep.
+
+use fmi3::types::*;
+
+use fmi2::types::fmi2Status;
+
+use super::{status, Adapter};
+
+/// The most updates one event may ask for: an iteration that goes on is
+/// an error naming the time.
+pub(super) const MAX_EVENT_ITERATIONS: usize = 1000;
+
+/// The most early returns within one of the importer's steps.
+pub(super) const MAX_EARLY_RETURNS: usize = 100_000;
+
+impl Adapter {
+    /// The calls of one event at time `t`, entered from Step Mode
+    /// (`enter`) or already in Event Mode (after initialisation): the
+    /// worst status; `terminated` set when the FMU asks to stop.
+    pub(super) fn handle_events(&mut self, t: f64, enter: bool) -> fmi3Status {
+        let mut worst = fmi3Status::fmi3OK;
+        let mut take = |a: &mut Adapter, s: fmi3Status, function: &'static str| {
+            if s.0 > fmi3Status::fmi3Warning.0 {
+                a.failed = Some(function);
+                Err(s)
+            } else {
+                worst = fmi3Status(worst.0.max(s.0));
+                Ok(())
+            }
+        };
+        if enter {
+            // SAFETY: a live instance in Step Mode.
+            let s = unsafe { (self.f.enter_event_mode)(self.c) };
+            if let Err(s) = take(self, s, "fmi3EnterEventMode") {
+                return s;
+            }
+        }
+        let mut converged = false;
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            let mut flags = [fmi3False; 5];
+            let mut next = 0.0;
+            let [need, term, nominals, values, defined] = &mut flags;
+            // SAFETY: a live instance in Event Mode; valid out-arguments.
+            let s = unsafe {
+                (self.f.update_discrete_states)(
+                    self.c, need, term, nominals, values, defined, &mut next,
+                )
+            };
+            if let Err(s) = take(self, s, "fmi3UpdateDiscreteStates") {
+                return s;
+            }
+            if flags[1] != fmi3False {
+                self.terminated = true;
+                self.last_time = t;
+                return worst;
+            }
+            if flags[0] == fmi3False {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return self.refuse(
+                "fmi3UpdateDiscreteStates",
+                format!(
+                    "fmi3UpdateDiscreteStates asked for another update {MAX_EVENT_ITERATIONS} times at t = {}: the event iteration does not converge",
+                    crate::cosim::time_text(t)
+                ),
+            );
+        }
+        // SAFETY: a live instance in Event Mode.
+        let s = unsafe { (self.f.enter_step_mode)(self.c) };
+        if let Err(s) = take(self, s, "fmi3EnterStepMode") {
+            return s;
+        }
+        worst
+    }
+
+    /// The importer's step from `t` over `h`: fmi3DoStep, with the events
+    /// and early returns inside it handled.
+    pub(super) fn step(&mut self, t: f64, h: f64, no_prior: bool) -> fmi2Status {
+        let end = t + h;
+        let (mut now, mut length) = (t, h);
+        let mut worst = fmi3Status::fmi3OK;
+        for _ in 0..MAX_EARLY_RETURNS {
+            let (mut event, mut terminate, mut early, mut last) =
+                (fmi3False, fmi3False, fmi3False, now);
+            // SAFETY: a live instance; the four out-arguments are valid.
+            let s = unsafe {
+                (self.f.do_step)(
+                    self.c,
+                    now,
+                    length,
+                    no_prior as fmi3Boolean,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                )
+            };
+            if s.0 > fmi3Status::fmi3Warning.0 {
+                self.failed = Some("fmi3DoStep");
+                return status(s);
+            }
+            worst = fmi3Status(worst.0.max(s.0));
+            self.last_time = last;
+            let early = early != fmi3False;
+            if early && !self.setup.early_return {
+                return status(self.refuse(
+                    "fmi3DoStep",
+                    format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
+                ));
+            }
+            if terminate != fmi3False {
+                self.terminated = true;
+                return fmi2Status::fmi2Discard;
+            }
+            let reached = if early { last } else { end };
+            if early && !(last > now && last <= end) {
+                return status(self.refuse(
+                    "fmi3DoStep",
+                    format!(
+                        "fmi3DoStep returned early at t = {last}, outside the step it was asked for ({now} to {end})"
+                    ),
+                ));
+            }
+            if self.event_mode && event != fmi3False {
+                let s = self.handle_events(reached, true);
+                if s.0 > fmi3Status::fmi3Warning.0 {
+                    return status(s);
+                }
+                worst = fmi3Status(worst.0.max(s.0));
+                if self.terminated {
+                    return fmi2Status::fmi2Discard;
+                }
+            }
+            if !early || last >= end {
+                return status(worst);
+            }
+            now = last;
+            length = end - last;
+        }
+        status(self.refuse(
+            "fmi3DoStep",
+            format!(
+                "fmi3DoStep returned early {MAX_EARLY_RETURNS} times in the step from t = {t} over {h}"
+            ),
+        ))
+    }
+}
