@@ -35,7 +35,7 @@ use fmi2::description::write::{
     write_units, Attrs,
 };
 use fmi2::description::{
-    Causality, ModelDescription, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
+    Causality, ModelDescription, ScalarVariable, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
 };
 use thiserror::Error;
 
@@ -209,23 +209,30 @@ fn write_unknowns(
     Ok(())
 }
 
-/// One array's variable element: the first entry's attributes with the
-/// array's name and description, every entry's start in row-major order,
-/// and a `<Dimension>` per index.
-fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<(), WriteError> {
-    let entries = &d.model_variables[array.first..array.first + array.len];
-    let v = &entries[0];
-    let common = Attrs::new()
-        .s("name", &array.name)
-        .i("valueReference", Some(reference_of(d, v)?))
-        .opt("description", &array.description)
+/// The attributes every variable element starts with: its name,
+/// reference and description (an array's own), then `v`'s causality,
+/// variability, initial and set rule.
+fn common_attrs(name: &str, vr: u32, description: &Option<String>, v: &ScalarVariable) -> Attrs {
+    Attrs::new()
+        .s("name", name)
+        .i("valueReference", Some(vr))
+        .opt("description", description)
         .s("causality", v.causality.as_str())
         .s("variability", v.variability.as_str())
         .i("initial", v.initial.map(|i| i.as_str()))
         .i(
             "canHandleMultipleSetPerTimeInstant",
             v.can_handle_multiple_set_per_time_instant,
-        );
+        )
+}
+
+/// One array's variable element: the first entry's attributes with the
+/// array's name and description, every entry's start in row-major order,
+/// and a `<Dimension>` per index.
+fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<(), WriteError> {
+    let entries = &d.model_variables[array.first..array.first + array.len];
+    let v = &entries[0];
+    let common = common_attrs(&array.name, reference_of(d, v)?, &array.description, v);
     let mut kind = v.kind.clone();
     let mut starts = String::new();
     let mut all = true;
@@ -417,17 +424,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             continue;
         }
         let vr = reference_of(d, v)?;
-        let common = Attrs::new()
-            .s("name", &v.name)
-            .i("valueReference", Some(vr))
-            .opt("description", &v.description)
-            .s("causality", v.causality.as_str())
-            .s("variability", v.variability.as_str())
-            .i("initial", v.initial.map(|i| i.as_str()))
-            .i(
-                "canHandleMultipleSetPerTimeInstant",
-                v.can_handle_multiple_set_per_time_instant,
-            );
+        let common = common_attrs(&v.name, vr, &v.description, v);
         let derivative = match &v.kind {
             VariableKind::Real {
                 derivative: Some(i),

@@ -46,9 +46,15 @@
 //!   dropped silently.
 //!
 //! - `description::from_xml`: the FMI 3.0 reader into the same data, on
-//!   the bounded element tree the FMI 2.0 reader uses; what the data
-//!   cannot hold yet (other numeric types, arrays, clocks) is refused at
-//!   its element.
+//!   the bounded element tree the FMI 2.0 reader uses. Each FMI 3.0 type
+//!   is read into the FMI 2.0 class that holds its values exactly and
+//!   each array into one scalar per element, with the table of how each
+//!   reaches its variable (`fmi2::description::access`); what is not
+//!   supported (clocks, structural parameters) is refused at its element.
+//!
+//! - [`arrays`]: the rule that makes our matrices FMI 3.0 arrays, shared
+//!   by the writer and the export layer so that both agree on every
+//!   reference.
 //!
 //! - [`types`] and [`functions`]: the C types and function-pointer types
 //!   of FMI 3.0 under their official names, and the function names by

@@ -680,6 +680,20 @@ fn our_importer_names_the_fmi3_function_that_refused() {
     );
 }
 
+/// The start value of the Real `name` of a description.
+fn start_of(d: &fmi2::ModelDescription, name: &str) -> f64 {
+    match d
+        .model_variables
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .kind
+    {
+        fmi2::description::VariableKind::Real { start, .. } => start.unwrap(),
+        ref k => panic!("{name} is not a Real: {k:?}"),
+    }
+}
+
 /// The FMI 2.0 twin's description of an FMU.
 fn twin_description(name: &str) -> fmi2::ModelDescription {
     let v2 = fmu_dir().join(format!("{name}.fmu"));
@@ -744,18 +758,7 @@ fn the_matrices_are_fmi3_arrays_read_and_set_whole_by_one_reference() {
     let d2 = twin_description("Aircraft");
     let starts: Vec<f64> = (1..=4)
         .flat_map(|i| (1..=4).map(move |j| (i, j)))
-        .map(|(i, j)| {
-            match d2
-                .model_variables
-                .iter()
-                .find(|v| v.name == format!("A[{i},{j}]"))
-                .unwrap()
-                .kind
-            {
-                fmi2::description::VariableKind::Real { start, .. } => start.unwrap(),
-                _ => unreachable!(),
-            }
-        })
+        .map(|(i, j)| start_of(&d2, &format!("A[{i},{j}]")))
         .collect();
     let a = d2
         .model_variables
@@ -842,16 +845,7 @@ fn an_array_set_as_a_nested_list_runs_the_fmi3_aircraft_as_its_twin() {
     // The plant with a faster short-period mode: A[3,3] and A[4,4]
     // doubled, the rest as packaged.
     let d2 = twin_description("Aircraft");
-    let entry = |i: usize, j: usize| match d2
-        .model_variables
-        .iter()
-        .find(|v| v.name == format!("A[{i},{j}]"))
-        .unwrap()
-        .kind
-    {
-        fmi2::description::VariableKind::Real { start, .. } => start.unwrap(),
-        _ => unreachable!(),
-    };
+    let entry = |i: usize, j: usize| start_of(&d2, &format!("A[{i},{j}]"));
     let rows: Vec<String> = (1..=4)
         .map(|i| {
             let row: Vec<String> = (1..=4)

@@ -148,7 +148,7 @@ fn values_that_do_not_fit_their_type_are_refused_naming_the_variable() {
         // The fixture's own refusal, with its log line.
         ("mode_in=4", "fmi3SetInt64 returned fmi3Error: mode_in: not an item of Mode"),
     ];
-    for (set, message) in cases {
+    let refused = |set: &str| {
         let (ok, _, err) = dfc(&[
             "simulate",
             types3().to_str().unwrap(),
@@ -158,8 +158,11 @@ fn values_that_do_not_fit_their_type_are_refused_naming_the_variable() {
             set,
         ]);
         assert!(!ok, "{set}");
+        err.trim().to_string()
+    };
+    for (set, message) in cases {
         assert_eq!(
-            err.trim(),
+            refused(set),
             format!("error: component 'Types3' at t = 0: {message}"),
             "{set}"
         );
@@ -171,16 +174,7 @@ fn values_that_do_not_fit_their_type_are_refused_naming_the_variable() {
         ("u=[1, x, 3]", "--set u=[1, x, 3]: Types3.u[2]: 'x' is not a number"),
     ];
     for (set, message) in shapes {
-        let (ok, _, err) = dfc(&[
-            "simulate",
-            types3().to_str().unwrap(),
-            "--output",
-            out.to_str().unwrap(),
-            "--set",
-            set,
-        ]);
-        assert!(!ok, "{set}");
-        assert_eq!(err.trim(), format!("error: {message}"), "{set}");
+        assert_eq!(refused(set), format!("error: {message}"), "{set}");
     }
 }
 
