@@ -27,8 +27,19 @@ def _value_text(name: str, value: Any) -> str:
         return repr(float(value))
     if isinstance(value, str):
         return value
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        # An FMI 3.0 array: nested lists, as `--set comp.A=[[1, 2], [3, 4]]`
+        # takes them (a str element in double quotes).
+        def item(v: Any) -> str:
+            if isinstance(v, str):
+                return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+            return _value_text(name, v)
+        return "[" + ", ".join(item(v) for v in value) + "]"
     raise ArgumentError(
-        f"set {name}: a value must be a number, a bool or a str, got {type(value).__name__}"
+        f"set {name}: a value must be a number, a bool, a str or (for an array) a nested "
+        f"list or numpy array, got {type(value).__name__}"
     )
 
 

@@ -261,6 +261,76 @@ fn value_for(
     })
 }
 
+/// The elements of a nested sequence (or numpy array) of `shape`,
+/// row-major, or the error naming the array and its shape.
+fn flatten<'py>(
+    v: &Bound<'py, PyAny>,
+    shape: &[u64],
+    name: &str,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let dims = shape
+        .iter()
+        .map(u64::to_string)
+        .collect::<Vec<_>>()
+        .join(" x ");
+    let bad = || {
+        error(
+            Kind::Argument,
+            format!(
+                "{name}: expected a nested sequence of shape {dims}, got {}",
+                v.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+            ),
+        )
+    };
+    // A numpy array is taken as its nested lists.
+    let v = if v.hasattr("tolist")? && !v.is_instance_of::<pyo3::types::PyString>() {
+        v.call_method0("tolist")?
+    } else {
+        v.clone()
+    };
+    fn walk<'py>(
+        v: &Bound<'py, PyAny>,
+        shape: &[u64],
+        out: &mut Vec<Bound<'py, PyAny>>,
+    ) -> Result<(), ()> {
+        let Some((&n, rest)) = shape.split_first() else {
+            out.push(v.clone());
+            return Ok(());
+        };
+        if v.is_instance_of::<pyo3::types::PyString>() {
+            return Err(());
+        }
+        let items: Vec<Bound<'py, PyAny>> = v
+            .try_iter()
+            .map_err(|_| ())?
+            .collect::<PyResult<_>>()
+            .map_err(|_| ())?;
+        if items.len() as u64 != n {
+            return Err(());
+        }
+        items.iter().try_for_each(|i| walk(i, rest, out))
+    }
+    let mut out = Vec::new();
+    walk(&v, shape, &mut out).map_err(|_| bad())?;
+    Ok(out)
+}
+
+/// Nested lists of `shape` from row-major values.
+fn nest(
+    py: Python<'_>,
+    shape: &[u64],
+    values: &mut impl Iterator<Item = Py<PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let Some((&n, rest)) = shape.split_first() else {
+        return Ok(values.next().unwrap_or_else(|| py.None()));
+    };
+    let mut items = Vec::with_capacity(n as usize);
+    for _ in 0..n {
+        items.push(nest(py, rest, values)?);
+    }
+    Ok(pyo3::types::PyList::new(py, items)?.into_any().unbind())
+}
+
 fn value_to_py(py: Python<'_>, v: Value) -> PyResult<Py<PyAny>> {
     Ok(match v {
         Value::Real(x) => x.into_pyobject(py)?.into_any().unbind(),
@@ -382,7 +452,8 @@ impl System {
 
     /// Sets a system input (any time), or a variable: before
     /// `initialize` a start value of any type, after it a Real input or
-    /// tunable parameter.
+    /// tunable parameter. An FMI 3.0 array takes a nested sequence (or a
+    /// numpy array) of its shape, every element checked before any is set.
     fn set(&self, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let mut guard = self.lock();
         let this = &mut *guard;
@@ -398,6 +469,51 @@ impl System {
             this.inputs[i] = v;
             if this.phase == Phase::Running {
                 this.prepared.system_mut().set_input(i, v);
+            }
+            return Ok(());
+        }
+        if let Some((shape, names)) = this.prepared.system().array_elements(&q) {
+            // An FMI 3.0 array: a nested sequence (or a numpy array) of
+            // its shape, each element checked before any is set.
+            let flat = flatten(value, &shape, &q)?;
+            let mut values = Vec::with_capacity(names.len());
+            for (n, v) in names.iter().zip(&flat) {
+                let kind = this
+                    .prepared
+                    .system()
+                    .variable(n)
+                    .map_err(|e| error(Kind::Argument, format!("{n}: {e}")))?
+                    .kind
+                    .clone();
+                values.push((n.clone(), value_for(&kind, v, n)?));
+            }
+            let (phase, t) = (this.phase, this.time);
+            let system = this.prepared.system_mut();
+            if phase == Phase::Built {
+                for (n, v) in &values {
+                    system
+                        .check_start(n, v)
+                        .map_err(|e| error(Kind::Argument, e.to_string()))?;
+                }
+                for (n, v) in values {
+                    system
+                        .set_start(&n, v)
+                        .map_err(|e| error(Kind::Argument, e.to_string()))?;
+                }
+                return Ok(());
+            }
+            if values.iter().any(|(_, v)| !matches!(v, Value::Real(_))) {
+                return Err(error(
+                    Kind::Argument,
+                    format!("{q}: after initialize only Real values can be set"),
+                ));
+            }
+            for (n, v) in values {
+                if let Value::Real(x) = v {
+                    system
+                        .set(&n, x, t)
+                        .map_err(|e| error(Kind::Simulation, e.to_string()))?;
+                }
             }
             return Ok(());
         }
@@ -424,8 +540,8 @@ impl System {
         }
     }
 
-    /// The value of `comp.var` (a float, int, bool or str), after
-    /// `initialize`.
+    /// The value of `comp.var` (a float, int, bool or str; an FMI 3.0
+    /// array as nested lists), after `initialize`.
     fn get(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
         let mut guard = self.lock();
         let this = &mut *guard;
@@ -437,6 +553,19 @@ impl System {
         }
         let q = this.prepared.qualified(name);
         let t = this.time;
+        if let Some((shape, names)) = this.prepared.system().array_elements(&q) {
+            // An FMI 3.0 array: nested lists of its shape, row-major.
+            let mut flat = Vec::with_capacity(names.len());
+            for n in &names {
+                let v = this
+                    .prepared
+                    .system_mut()
+                    .get_value(n, t)
+                    .map_err(|e| error(Kind::Argument, e.to_string()))?;
+                flat.push(value_to_py(py, v)?);
+            }
+            return nest(py, &shape, &mut flat.into_iter());
+        }
         let v = this
             .prepared
             .system_mut()

@@ -140,8 +140,12 @@ def test_bad_arguments_raise_with_the_command_lines_messages(fmus, step_ssp):
     assert isinstance(e.value, ValueError) and isinstance(e.value, dfc.DfcError)
     cases = [
         (dict(mode="sideways"), "mode: 'sideways' is not a mode (gauss-seidel, jacobi)"),
-        (dict(set={"pilot.eta_cmd.amplitude": [1]}),
-         "set pilot.eta_cmd.amplitude: a value must be a number, a bool or a str, got list"),
+        (dict(set={"pilot.eta_cmd.amplitude": {1: 2}}),
+         "set pilot.eta_cmd.amplitude: a value must be a number, a bool, a str or (for an array) "
+         "a nested list or numpy array, got dict"),
+        # A list is an array's value; a scalar refuses it as the CLI does.
+        (dict(set={"plant.A[3,3]": [1]}),
+         "--set plant.A[3,3]=[1]: '[1]' is not a number"),
         (dict(set="a=1"), "set: give a dict {name: value} or a list of 'name=value' texts, not one str"),
         (dict(inputs={"eta_cmd": [1.0]}), "inputs: no 'time' column (columns: eta_cmd)"),
         (dict(inputs={"time": [0.0, 1.0], "eta_cmd": [1.0]}),
@@ -222,3 +226,33 @@ def test_an_fmi3_fmu_and_system_give_the_fmi2_numbers_bit_for_bit(fmus, name):
     for c in two.columns:
         assert np.asarray(two[c]).tobytes() == np.asarray(three[c]).tobytes(), c
     assert any(np.abs(np.asarray(two[c])).max() > 0.01 for c in two.columns)
+
+
+def test_an_fmi3_array_is_set_and_read_as_nested_lists(fmus):
+    """The Aircraft's A is one FMI 3.0 array: read as a 4 x 4 nested list
+    equal to the FMI 2.0 twin's entries, set from a numpy array (through
+    simulate's set and by hand) to the twin's numbers bit for bit."""
+    three = dfc.System(fmus / "fmi3" / "Aircraft.fmu")
+    three.initialize()
+    a = three.get("A")
+    two = dfc.System(fmus / "Aircraft.fmu")
+    two.initialize()
+    assert a == [[two.get(f"A[{i},{j}]") for j in range(1, 5)] for i in range(1, 5)]
+    assert len(a) == 4 and all(len(row) == 4 for row in a)
+    faster = np.array(a)
+    faster[2, 2] *= 1.5
+    kwargs = dict(stop=2.0, record=["q", "theta"])
+    runs = [dfc.simulate(fmus / path, set={"A": faster, "eta": 0.01}, **kwargs)
+            for path in ("Aircraft.fmu", "fmi3/Aircraft.fmu")]
+    for c in runs[0].columns:
+        assert np.asarray(runs[0][c]).tobytes() == np.asarray(runs[1][c]).tobytes(), c
+    plain = dfc.simulate(fmus / "fmi3" / "Aircraft.fmu", set={"eta": 0.01}, **kwargs)
+    q = "Aircraft.q"
+    assert np.asarray(plain[q]).tobytes() != np.asarray(runs[1][q]).tobytes()
+    by_hand = dfc.System(fmus / "fmi3" / "Aircraft.fmu")
+    by_hand.set("A", faster)
+    by_hand.initialize()
+    assert by_hand.get("A") == faster.tolist()
+    with pytest.raises(dfc.ArgumentError) as e:
+        dfc.System(fmus / "fmi3" / "Aircraft.fmu").set("A", [[1.0, 2.0]])
+    assert str(e.value) == "Aircraft.A: expected a nested sequence of shape 4 x 4, got [[1.0, 2.0]]"
