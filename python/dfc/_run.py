@@ -282,11 +282,14 @@ class System:
     def set(self, name: str, value: Any) -> None:
         """Sets a system input (at any time) or a variable (before
         :meth:`initialize` a start value of any type, after it a Real input
-        or tunable parameter)."""
+        or tunable parameter). An FMI 3.0 array takes a nested sequence or
+        a numpy array of its shape; every element is checked before any is
+        set."""
         self._native.set(name, value)
 
     def get(self, name: str) -> Any:
-        """The value of ``comp.var`` now (after :meth:`initialize`)."""
+        """The value of ``comp.var`` now (after :meth:`initialize`); an FMI
+        3.0 array as nested lists of its shape."""
         return self._native.get(name)
 
     def initialize(self, start: float = 0.0) -> None:
