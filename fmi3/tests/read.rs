@@ -224,6 +224,10 @@ fn what_is_not_supported_or_not_a_value_of_the_type_is_refused_at_its_element() 
             "6:1: <Float64 name=\"A\">: a dimension given by a structural parameter (<Dimension valueReference>) is not supported yet",
         ),
         (
+            r#"<UInt32 name="k" valueReference="1" variability="continuous"/>"#,
+            "6:1: <UInt32 name=\"k\">: variability continuous is for Float32 and Float64 variables only",
+        ),
+        (
             r#"<Int8 name="k" valueReference="1" start="300"/>"#,
             "6:1: <Int8 name=\"k\">: start value '300' is not a value of Int8 (-128 to 127)",
         ),

@@ -309,6 +309,14 @@ pub(super) fn read(
         _ => None,
     };
     let starts = starts(v, ty, len)?;
+    // A rule of FMI 3.0 the data cannot show once UInt32 is a Real.
+    if v.attr("variability") == Some("continuous")
+        && !matches!(ty, ValueType::Float32 | ValueType::Float64)
+    {
+        return Err(v.err(format!(
+            "<{tag} name=\"{name}\">: variability continuous is for Float32 and Float64 variables only"
+        )));
+    }
     let base = ScalarVariable {
         name: String::new(),
         value_reference: vr,
