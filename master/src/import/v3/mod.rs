@@ -797,11 +797,45 @@ unsafe extern "C" fn do_step(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
-    if a.terminated {
-        // The FMU asked to stop while initialising (Event Mode).
+    if a.event_mode {
+        if a.terminated {
+            // The FMU asked to stop while initialising (Event Mode).
+            return fmi2Status::fmi2Discard;
+        }
+        return a.step(t, h, no_prior != 0);
+    }
+    // Without event mode, one fmi3DoStep is the step: nothing to loop
+    // over or handle, and the common case stays as short as FMI 2.0's.
+    let (mut event, mut terminate, mut early, mut last) = (fmi3False, fmi3False, fmi3False, t);
+    // SAFETY: a live instance; the four out-arguments are valid.
+    let s = unsafe {
+        (a.f.do_step)(
+            a.c,
+            t,
+            h,
+            (no_prior != 0) as fmi3Boolean,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut last,
+        )
+    };
+    if s.0 > fmi3Status::fmi3Warning.0 {
+        a.failed = Some("fmi3DoStep");
+        return status(s);
+    }
+    a.last_time = last;
+    if early != fmi3False {
+        return status(a.refuse(
+            "fmi3DoStep",
+            format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
+        ));
+    }
+    if terminate != fmi3False {
+        a.terminated = true;
         return fmi2Status::fmi2Discard;
     }
-    a.step(t, h, no_prior != 0)
+    status(s)
 }
 
 unsafe extern "C" fn get_real_status(
