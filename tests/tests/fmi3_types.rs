@@ -112,8 +112,8 @@ fn every_type_and_array_matches_fmpy_and_the_fixtures_equations() {
         a[2][c].clone()
     };
     let (u, m) = ([0.5, -2.0, 3.25], [[1.0, 0.1, 0.0], [-1e-3, 2.0, 7.0]]);
-    for r in 0..2 {
-        let y: f64 = (0..3).fold(0.0, |s, c| s + m[r][c] * u[c]);
+    for (r, row) in m.iter().enumerate() {
+        let y: f64 = row.iter().zip(&u).fold(0.0, |s, (a, x)| s + a * x);
         assert_eq!(col(&format!("y[{}]", r + 1)), format!("{y:?}"));
     }
     assert_eq!(col("f32_out"), format!("{:?}", f64::from(2.0f32 * 0.1f32)));
