@@ -130,6 +130,35 @@ impl<M: Model> Instance<M> {
         Ok(total)
     }
 
+    /// The `n` references of a call, or the status to answer it with at
+    /// once: OK for no reference and no value, the count's error for
+    /// values without references, the error of a NULL array.
+    ///
+    /// # Safety
+    /// `vr` has `n` entries when `n > 0` and it is not null.
+    #[inline]
+    unsafe fn references<'a>(
+        &self,
+        function: &str,
+        vr: *const u32,
+        n: usize,
+        values_null: bool,
+        nv: usize,
+    ) -> Result<&'a [u32], Status> {
+        if n == 0 {
+            return Err(if nv == 0 {
+                Status::Ok
+            } else {
+                self.count_error(function, 0, nv, 0)
+            });
+        }
+        if vr.is_null() || values_null {
+            return Err(self.error(&format!("{function}: vr or value is NULL with nvr = {n}")));
+        }
+        // SAFETY: `vr` has `n` entries by the contract.
+        Ok(unsafe { std::slice::from_raw_parts(vr, n) })
+    }
+
     /// The shared body of the getters: `nv` values for the `n`
     /// references (FMI 2.0: one each; FMI 3.0: an array's elements).
     ///
@@ -150,18 +179,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.require(function, &GET_PHASES) {
             return s;
         }
-        if n == 0 {
-            return if nv == 0 {
-                Status::Ok
-            } else {
-                self.count_error(function, 0, nv, 0)
-            };
-        }
-        if vr.is_null() || out.is_null() {
-            return self.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
-        }
-        // SAFETY: `vr` has `n` entries by the contract.
-        let vrs = unsafe { std::slice::from_raw_parts(vr, n) };
+        // SAFETY: forwarded contract.
+        let vrs = match unsafe { self.references(function, vr, n, out.is_null(), nv) } {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
         let total = match self.count(function, &access, vrs) {
             Ok(t) => t,
             Err(s) => return s,
@@ -224,37 +246,35 @@ impl<M: Model> Instance<M> {
                 self.phase.name(self.std)
             ));
         }
-        if n == 0 {
-            return if nv == 0 {
-                Status::Ok
-            } else {
-                self.count_error(function, 0, nv, 0)
-            };
-        }
-        if vr.is_null() || values.is_null() {
-            return self.error(&format!("{function}: vr or value is NULL with nvr = {n}"));
-        }
-        // SAFETY: `vr` has `n` entries by the contract.
-        let vrs = unsafe { std::slice::from_raw_parts(vr, n) };
-        let total = match self.count(function, &access, vrs) {
-            Ok(t) => t,
+        // SAFETY: forwarded contract.
+        let vrs = match unsafe { self.references(function, vr, n, values.is_null(), nv) } {
+            Ok(v) => v,
             Err(s) => return s,
         };
-        if total != nv {
-            return self.count_error(function, n, nv, total);
-        }
-        // SAFETY: `values` has `nv` entries by the contract.
+        // SAFETY: `values` has `nv` entries by the contract (not null, as
+        // `references` checked, when there is a reference).
         let vals = unsafe { std::slice::from_raw_parts(values, nv) };
-        let mut at = 0;
+        // One lookup per reference: each is resolved (an unknown one is
+        // refused at once), counted, and checked; a reference that cannot
+        // be set, or a value that does not fit, is refused after the count,
+        // which comes first.
+        let mut total = 0;
+        let mut refused: Option<String> = None;
         for &r in vrs {
             let info = match self.resolve(function, &access, r) {
-                Ok((_, Some(info))) => info,
-                Ok((_, None)) => {
-                    return self.error(&format!(
-                        "{function}: cannot set 'time': it is the independent variable, which only the master's steps advance"
-                    ))
-                }
+                Ok((_, info)) => info,
                 Err(s) => return s,
+            };
+            let at = total;
+            total += values_of(access.arrays, info);
+            if refused.is_some() {
+                continue;
+            }
+            let Some(info) = info else {
+                refused = Some(format!(
+                    "{function}: cannot set 'time': it is the independent variable, which only the master's steps advance"
+                ));
+                continue;
             };
             if !info.settable(self.phase) {
                 let why = match (info.causality, info.variability) {
@@ -274,20 +294,29 @@ impl<M: Model> Instance<M> {
                         info.variability.as_str()
                     ),
                 };
-                let name = self.name_of(&access, info);
-                return self.error(&format!(
-                    "{function}: cannot set '{name}' in state '{}': {why}",
+                refused = Some(format!(
+                    "{function}: cannot set '{}' in state '{}': {why}",
+                    self.name_of(&access, info),
                     self.phase.name(self.std)
                 ));
+                continue;
             }
-            let len = values_of(access.arrays, Some(info));
-            for &v in &vals[at..at + len] {
+            // Values past `nv` are the count's error, reported below.
+            for &v in vals.get(at..total).unwrap_or(&[]) {
                 if let Err(e) = check(v) {
-                    let name = self.name_of(&access, info);
-                    return self.error(&format!("{function}: '{name}' {e}; nothing was set"));
+                    refused = Some(format!(
+                        "{function}: '{}' {e}; nothing was set",
+                        self.name_of(&access, info)
+                    ));
+                    break;
                 }
             }
-            at += len;
+        }
+        if total != nv {
+            return self.count_error(function, n, nv, total);
+        }
+        if let Some(message) = refused {
+            return self.error(&message);
         }
         if total == n {
             for (&r, &v) in vrs.iter().zip(vals) {
