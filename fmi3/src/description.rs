@@ -31,11 +31,11 @@
 use std::fmt::Write as _;
 
 use fmi2::description::write::{
-    variable_attrs, write_default_experiment, write_log_categories, write_schedules, write_type,
-    write_units, Attrs,
+    common_attrs, variable_attrs, write_default_experiment, write_log_categories, write_schedules,
+    write_type, write_units, Attrs,
 };
 use fmi2::description::{
-    Causality, ModelDescription, ScalarVariable, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
+    Causality, ModelDescription, TypeKind, Unknown, VariableKind, ANNOTATION_TOOL,
 };
 use thiserror::Error;
 
@@ -149,30 +149,31 @@ fn interface_attrs(
         )
 }
 
-/// The element list of one model structure section. `head[i]` is the
-/// 1-based index of the array whose entry the variable at 1-based index
-/// `i + 1` is (the entry itself otherwise): a dependency on entries of
-/// one array is one dependency on the array.
+/// The element list of one model structure section. `merged[i]` is the
+/// 1-based index of the array (of more than one entry) whose entry the
+/// variable at 1-based index `i + 1` is, and `None` for any other
+/// variable: the entries of one array are one unknown, and a dependency on
+/// several of them one dependency; anything else is written as the data
+/// has it (repeated, should it be: the checks judge).
 fn write_unknowns(
     out: &mut String,
     d: &ModelDescription,
     tag: &str,
     list: &[Unknown],
-    head: &[u32],
+    merged: &[Option<u32>],
 ) -> Result<(), WriteError> {
-    let head_of = |i: u32| head.get((i as usize).wrapping_sub(1)).copied().unwrap_or(i);
+    let merged_into = |i: u32| {
+        (i as usize)
+            .checked_sub(1)
+            .and_then(|k| merged.get(k).copied().flatten())
+    };
     let mut written = std::collections::HashSet::new();
     for u in list {
-        let index = head_of(u.index);
-        // An array's elements are one unknown; anything else is written
-        // as the data has it (repeated, should it be: the checks judge).
-        let element = head.len() >= u.index as usize
-            && u.index >= 1
-            && (head[u.index as usize - 1] != u.index
-                || head.get(u.index as usize).is_some_and(|&h| h == u.index));
-        if element && !written.insert(index) {
+        let array = merged_into(u.index);
+        if array.is_some_and(|a| !written.insert(a)) {
             continue;
         }
+        let index = array.unwrap_or(u.index);
         let vr = reference_at(d, index, || format!("<{tag}>"))?;
         let mut a = Attrs::new().i("valueReference", Some(vr));
         let mut kept = Vec::new();
@@ -180,15 +181,15 @@ fn write_unknowns(
             let mut text = String::new();
             let mut seen = std::collections::HashSet::new();
             for (k, &i) in deps.iter().enumerate() {
-                let in_array = head_of(i) != i || head.get(i as usize).is_some_and(|&h| h == i);
-                if in_array && !seen.insert(head_of(i)) {
+                let array = merged_into(i);
+                if array.is_some_and(|a| !seen.insert(a)) {
                     continue;
                 }
                 kept.push(k);
                 if !text.is_empty() {
                     text.push(' ');
                 }
-                let dep = reference_at(d, head_of(i), || {
+                let dep = reference_at(d, array.unwrap_or(i), || {
                     format!("the dependencies of <{tag}> {vr}")
                 })?;
                 let _ = write!(text, "{dep}");
@@ -207,23 +208,6 @@ fn write_unknowns(
         let _ = writeln!(out, "    <{tag}{}/>", a.0);
     }
     Ok(())
-}
-
-/// The attributes every variable element starts with: its name,
-/// reference and description (an array's own), then `v`'s causality,
-/// variability, initial and set rule.
-fn common_attrs(name: &str, vr: u32, description: &Option<String>, v: &ScalarVariable) -> Attrs {
-    Attrs::new()
-        .s("name", name)
-        .i("valueReference", Some(vr))
-        .opt("description", description)
-        .s("causality", v.causality.as_str())
-        .s("variability", v.variability.as_str())
-        .i("initial", v.initial.map(|i| i.as_str()))
-        .i(
-            "canHandleMultipleSetPerTimeInstant",
-            v.can_handle_multiple_set_per_time_instant,
-        )
 }
 
 /// One array's variable element: the first entry's attributes with the
@@ -296,9 +280,10 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     } else {
         arrays(d)
     };
-    let mut head: Vec<u32> = (1..=d.model_variables.len() as u32).collect();
-    for g in &groups {
-        head[g.first..g.first + g.len].fill(g.first as u32 + 1);
+    // A one-entry array maps onto itself: nothing to merge.
+    let mut merged: Vec<Option<u32>> = vec![None; d.model_variables.len()];
+    for g in groups.iter().filter(|g| g.len > 1) {
+        merged[g.first..g.first + g.len].fill(Some(g.first as u32 + 1));
     }
     let mut seen = std::collections::HashMap::with_capacity(d.model_variables.len());
     for v in &d.model_variables {
@@ -420,7 +405,8 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             write_array(&mut out, d, g)?;
             continue;
         }
-        if head[i] != i as u32 + 1 {
+        // The other entries of an array are in its element.
+        if merged[i].is_some() {
             continue;
         }
         let vr = reference_of(d, v)?;
@@ -457,15 +443,15 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");
     let s = &d.model_structure;
-    write_unknowns(&mut out, d, "Output", &s.outputs, &head)?;
+    write_unknowns(&mut out, d, "Output", &s.outputs, &merged)?;
     write_unknowns(
         &mut out,
         d,
         "ContinuousStateDerivative",
         &s.derivatives,
-        &head,
+        &merged,
     )?;
-    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns, &head)?;
+    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns, &merged)?;
     out.push_str("  </ModelStructure>\n");
     if !d.sampling.is_empty() {
         out.push_str("  <Annotations>\n");

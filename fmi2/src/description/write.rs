@@ -130,6 +130,28 @@ pub fn write_type(out: &mut String, indent: &str, tag: &str, a: Attrs, kind: &Ty
     }
 }
 
+/// The attributes a variable starts with in both standards' writers: its
+/// name, reference and description (an FMI 3.0 array's own), then `v`'s
+/// causality, variability, initial and set rule.
+pub fn common_attrs(
+    name: &str,
+    vr: u32,
+    description: &Option<String>,
+    v: &ScalarVariable,
+) -> Attrs {
+    Attrs::new()
+        .s("name", name)
+        .i("valueReference", Some(vr))
+        .opt("description", description)
+        .s("causality", v.causality.as_str())
+        .s("variability", v.variability.as_str())
+        .i("initial", v.initial.map(|i| i.as_str()))
+        .i(
+            "canHandleMultipleSetPerTimeInstant",
+            v.can_handle_multiple_set_per_time_instant,
+        )
+}
+
 /// A variable's type-specific attributes appended to `a`, in both
 /// standards' order: `derivative` as the caller's standard names the
 /// state (an index in FMI 2.0, a value reference in FMI 3.0), and a
@@ -341,17 +363,7 @@ impl ModelDescription {
         }
         out.push_str("  <ModelVariables>\n");
         for (i, v) in self.model_variables.iter().enumerate() {
-            let a = Attrs::new()
-                .s("name", &v.name)
-                .i("valueReference", Some(v.value_reference))
-                .opt("description", &v.description)
-                .s("causality", v.causality.as_str())
-                .s("variability", v.variability.as_str())
-                .i("initial", v.initial.map(|i| i.as_str()))
-                .i(
-                    "canHandleMultipleSetPerTimeInstant",
-                    v.can_handle_multiple_set_per_time_instant,
-                );
+            let a = common_attrs(&v.name, v.value_reference, &v.description, v);
             let _ = writeln!(out, "    <!-- index {} -->", i + 1);
             let _ = writeln!(out, "    <ScalarVariable{}>", a.0);
             let derivative = match &v.kind {
