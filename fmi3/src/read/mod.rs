@@ -291,7 +291,6 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     // The scalars of each value reference's variable (an alias shares
     // them).
     let mut by_vr: ByVr = HashMap::with_capacity(vars.children.len());
-    let mut names: HashMap<u32, String> = HashMap::new();
     for e in &vars.children {
         let v = variable::read(e, &mut refs, &mut access)?;
         let first = model_variables.len() as u32 + 1;
@@ -299,12 +298,17 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             return Err(e.err(format!(
                 "value reference {} is used by both '{}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
                 v.vr,
-                names.get(&v.vr).map_or("?", String::as_str),
+                // The first variable of that reference, looked for only
+                // now: reading keeps no names for an error it rarely has.
+                vars.children
+                    .iter()
+                    .find(|c| c.parse::<u32>("valueReference").ok().flatten() == Some(v.vr))
+                    .and_then(|c| c.attr("name"))
+                    .unwrap_or("?"),
                 e.attr("name").unwrap_or("?")
             )));
         }
         by_vr.insert(v.vr, (first, v.len as u32));
-        names.insert(v.vr, e.attr("name").unwrap_or("?").to_string());
         if let Some(d) = v.derivative {
             derivatives.push((first, v.len as u32, d, e));
         }

@@ -395,7 +395,7 @@ pub(super) fn read(
 pub(super) fn largest_reference(vars: &Element) -> u32 {
     vars.children
         .iter()
-        .filter_map(|v| v.attr("valueReference")?.parse::<u32>().ok())
+        .filter_map(|v| v.parse::<u32>("valueReference").ok().flatten())
         .max()
         .unwrap_or(0)
 }
