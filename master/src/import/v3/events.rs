@@ -39,6 +39,18 @@ pub(super) const MAX_EVENT_ITERATIONS: usize = 1000;
 /// The most early returns within one of the importer's steps.
 pub(super) const MAX_EARLY_RETURNS: usize = 100_000;
 
+/// What one fmi3DoStep answered, when the step goes on.
+pub(super) struct Stepped {
+    /// `eventHandlingNeeded`.
+    event: bool,
+    /// `earlyReturn`.
+    early: bool,
+    /// `lastSuccessfulTime`.
+    last: f64,
+    /// OK or Warning.
+    pub(super) status: fmi3Status,
+}
+
 impl Adapter {
     /// The calls of one event at time `t`, entered from Step Mode
     /// (`enter`) or already in Event Mode (after initialisation): the
@@ -102,6 +114,56 @@ impl Adapter {
         worst
     }
 
+    /// One fmi3DoStep from `now` over `length`, or the answer to give the
+    /// importer at once: the failure, an early return this master did not
+    /// allow, or a request to terminate (fmi2Discard, `terminated` set).
+    /// The last successful time is kept for fmi2GetRealStatus.
+    #[inline]
+    pub(super) fn do_step_once(
+        &mut self,
+        now: f64,
+        length: f64,
+        no_prior: bool,
+    ) -> Result<Stepped, fmi2Status> {
+        let (mut event, mut terminate, mut early, mut last) =
+            (fmi3False, fmi3False, fmi3False, now);
+        // SAFETY: a live instance; the four out-arguments are valid.
+        let s = unsafe {
+            (self.f.do_step)(
+                self.c,
+                now,
+                length,
+                no_prior as fmi3Boolean,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        };
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some("fmi3DoStep");
+            return Err(status(s));
+        }
+        self.last_time = last;
+        let early = early != fmi3False;
+        if early && !self.setup.early_return {
+            return Err(status(self.refuse(
+                "fmi3DoStep",
+                format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
+            )));
+        }
+        if terminate != fmi3False {
+            self.terminated = true;
+            return Err(fmi2Status::fmi2Discard);
+        }
+        Ok(Stepped {
+            event: event != fmi3False,
+            early,
+            last,
+            status: s,
+        })
+    }
+
     /// The importer's step from `t` over `h`: fmi3DoStep, with the events
     /// and early returns inside it handled.
     pub(super) fn step(&mut self, t: f64, h: f64, no_prior: bool) -> fmi2Status {
@@ -109,38 +171,16 @@ impl Adapter {
         let (mut now, mut length) = (t, h);
         let mut worst = fmi3Status::fmi3OK;
         for _ in 0..MAX_EARLY_RETURNS {
-            let (mut event, mut terminate, mut early, mut last) =
-                (fmi3False, fmi3False, fmi3False, now);
-            // SAFETY: a live instance; the four out-arguments are valid.
-            let s = unsafe {
-                (self.f.do_step)(
-                    self.c,
-                    now,
-                    length,
-                    no_prior as fmi3Boolean,
-                    &mut event,
-                    &mut terminate,
-                    &mut early,
-                    &mut last,
-                )
+            let Stepped {
+                event,
+                early,
+                last,
+                status: s,
+            } = match self.do_step_once(now, length, no_prior) {
+                Ok(stepped) => stepped,
+                Err(answer) => return answer,
             };
-            if s.0 > fmi3Status::fmi3Warning.0 {
-                self.failed = Some("fmi3DoStep");
-                return status(s);
-            }
             worst = fmi3Status(worst.0.max(s.0));
-            self.last_time = last;
-            let early = early != fmi3False;
-            if early && !self.setup.early_return {
-                return status(self.refuse(
-                    "fmi3DoStep",
-                    format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
-                ));
-            }
-            if terminate != fmi3False {
-                self.terminated = true;
-                return fmi2Status::fmi2Discard;
-            }
             let reached = if early { last } else { end };
             if early && !(last > now && last <= end) {
                 return status(self.refuse(
@@ -150,7 +190,7 @@ impl Adapter {
                     ),
                 ));
             }
-            if self.event_mode && event != fmi3False {
+            if self.event_mode && event {
                 let s = self.handle_events(reached, true);
                 if s.0 > fmi3Status::fmi3Warning.0 {
                     return status(s);

@@ -806,36 +806,10 @@ unsafe extern "C" fn do_step(
     }
     // Without event mode, one fmi3DoStep is the step: nothing to loop
     // over or handle, and the common case stays as short as FMI 2.0's.
-    let (mut event, mut terminate, mut early, mut last) = (fmi3False, fmi3False, fmi3False, t);
-    // SAFETY: a live instance; the four out-arguments are valid.
-    let s = unsafe {
-        (a.f.do_step)(
-            a.c,
-            t,
-            h,
-            (no_prior != 0) as fmi3Boolean,
-            &mut event,
-            &mut terminate,
-            &mut early,
-            &mut last,
-        )
-    };
-    if s.0 > fmi3Status::fmi3Warning.0 {
-        a.failed = Some("fmi3DoStep");
-        return status(s);
+    match a.do_step_once(t, h, no_prior != 0) {
+        Ok(stepped) => status(stepped.status),
+        Err(answer) => answer,
     }
-    a.last_time = last;
-    if early != fmi3False {
-        return status(a.refuse(
-            "fmi3DoStep",
-            format!("fmi3DoStep returned early at t = {last}, though this master instantiated it with earlyReturnAllowed false"),
-        ));
-    }
-    if terminate != fmi3False {
-        a.terminated = true;
-        return fmi2Status::fmi2Discard;
-    }
-    status(s)
 }
 
 unsafe extern "C" fn get_real_status(

@@ -26,7 +26,7 @@ use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString};
 
-use fmi2::description::access::{hex, unhex, Element, ValueType};
+use fmi2::description::access::{hex, unhex, ValueType};
 use fmi3::types::*;
 
 use super::{Adapter, Fns};
@@ -323,16 +323,31 @@ fn set(f: &Fns, c: fmi3Instance, vr: u32, values: &Values) -> fmi3Status {
     }
 }
 
-/// Where a scalar of the call lives: its element, or the variable of its
-/// reference read with the class's direct type.
-fn place(a: &Adapter, r: u32, direct: ValueType) -> Element {
-    a.setup.access.get(r).cloned().unwrap_or(Element {
-        ty: direct,
-        vr: r,
-        index: 0,
-        len: 1,
-        variable: String::new(),
-    })
+/// Where a scalar of the call lives: its element's place, or the
+/// variable of its reference read with the class's direct type.
+#[derive(Debug, Clone, Copy)]
+struct Place {
+    ty: ValueType,
+    vr: u32,
+    index: usize,
+    len: usize,
+}
+
+fn place(a: &Adapter, r: u32, direct: ValueType) -> Place {
+    match a.setup.access.get(r) {
+        Some(e) => Place {
+            ty: e.ty,
+            vr: e.vr,
+            index: e.index,
+            len: e.len,
+        },
+        None => Place {
+            ty: direct,
+            vr: r,
+            index: 0,
+            len: 1,
+        },
+    }
 }
 
 impl Adapter {
@@ -378,7 +393,7 @@ impl Adapter {
                 }
             };
             if let Err(why) = put(k, values, e.index) {
-                let name = self.named(&e);
+                let name = self.named(r, e);
                 return self.refuse(function_names(e.ty).0, format!("{name}: {why}"));
             }
         }
@@ -394,14 +409,15 @@ impl Adapter {
         direct: ValueType,
         mut take: impl FnMut(usize, &mut Values, usize, ValueType) -> Result<(), String>,
     ) -> fmi3Status {
-        // The variables in the order the call first names them.
-        let mut order: Vec<u32> = Vec::new();
-        let mut updated: HashMap<u32, (Element, Values)> = HashMap::new();
+        // The variables in the order the call first names them, each
+        // with its values.
+        let mut updated: Vec<(Place, Values)> = Vec::new();
+        let mut slot_of: HashMap<u32, usize> = HashMap::new();
         for (k, &r) in refs.iter().enumerate() {
             let e = place(self, r, direct);
-            let (_, values) = match updated.entry(e.vr) {
-                Entry::Occupied(o) => o.into_mut(),
-                Entry::Vacant(slot) => {
+            let slot = match slot_of.entry(e.vr) {
+                Entry::Occupied(o) => *o.get(),
+                Entry::Vacant(v) => {
                     let current = if e.len == 1 {
                         Values::zeros(e.ty, 1)
                     } else if self.initialized {
@@ -417,39 +433,37 @@ impl Adapter {
                             .cloned()
                             .unwrap_or_else(|| Values::zeros(e.ty, e.len))
                     };
-                    order.push(e.vr);
-                    slot.insert((e.clone(), current))
+                    updated.push((e, current));
+                    *v.insert(updated.len() - 1)
                 }
             };
-            if let Err(why) = take(k, values, e.index, e.ty) {
-                let name = self.named(&e);
+            if let Err(why) = take(k, &mut updated[slot].1, e.index, e.ty) {
+                let name = self.named(r, e);
                 return self.refuse(function_names(e.ty).1, format!("{name}: {why}"));
             }
         }
         let mut worst = fmi3Status::fmi3OK;
-        for vr in order {
-            let Some((e, values)) = updated.remove(&vr) else {
-                continue;
-            };
-            let s = set(&self.f, self.c, vr, &values);
+        for (e, values) in updated {
+            let s = set(&self.f, self.c, e.vr, &values);
             if s.0 > fmi3Status::fmi3Warning.0 {
                 self.failed = Some(function_names(e.ty).1);
                 return s;
             }
             worst = fmi3Status(worst.0.max(s.0));
             if e.len > 1 && !self.initialized {
-                self.shadow.insert(vr, values);
+                self.shadow.insert(e.vr, values);
             }
         }
         worst
     }
 
-    /// How a message names the variable of `e`.
-    fn named(&self, e: &Element) -> String {
-        if e.variable.is_empty() {
-            format!("{} value reference {}", e.ty.name(), e.vr)
-        } else {
-            format!("{} '{}'", e.ty.name(), e.variable)
+    /// How a message names the variable of the scalar `r` at `e`: by its
+    /// name when the description's access table has it, by reference
+    /// otherwise.
+    fn named(&self, r: u32, e: Place) -> String {
+        match self.setup.access.get(r) {
+            Some(element) => format!("{} '{}'", element.ty.name(), element.variable),
+            None => format!("{} value reference {}", e.ty.name(), e.vr),
         }
     }
 }
