@@ -184,10 +184,10 @@ pub fn lag_sources() -> PathBuf {
         .join("lag")
 }
 
-/// Compiles `fixtures/lag/lag.c` with gcc (strict warnings as errors) into
-/// `dir/<name>.so`, with extra `-D` definitions.
-pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
-    let so = dir.join(format!("{name}.so"));
+/// Compiles C sources with gcc into the shared library `so`: C11, strict
+/// warnings as errors, the fmpy wheel's official headers and `includes`
+/// on the include path, `-D` definitions and libm.
+pub fn compile_c(so: &Path, sources: &[PathBuf], includes: &[PathBuf], defines: &[&str]) {
     let out = Command::new("gcc")
         .args([
             "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
@@ -195,17 +195,30 @@ pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
         .args(defines.iter().map(|d| format!("-D{d}")))
         .arg("-I")
         .arg(official_headers())
-        .arg(lag_sources().join("lag.c"))
+        .args(includes.iter().flat_map(|i| [Path::new("-I"), i.as_path()]))
+        .args(sources)
         .arg("-o")
-        .arg(&so)
+        .arg(so)
         .arg("-lm")
         .output()
-        .expect("gcc must be installed to build the C fixture FMU");
+        .expect("gcc must be installed to build the C fixture FMUs");
     assert!(
         out.status.success(),
-        "gcc failed on lag.c:\n{}",
+        "gcc failed on {}:\n{}",
+        sources
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// Compiles `fixtures/lag/lag.c` ([`compile_c`]) into `dir/<name>.so`,
+/// with extra `-D` definitions.
+pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
+    let so = dir.join(format!("{name}.so"));
+    compile_c(&so, &[lag_sources().join("lag.c")], &[], defines);
     so
 }
 
@@ -224,25 +237,14 @@ pub fn fmi3_fixture(name: &str, model: &str) -> PathBuf {
     let common = fixtures.join("fmi3_common");
     let dir = scratch(&format!("fmi3-fixture-{name}"));
     let so = dir.join(format!("{model}.so"));
-    let out = Command::new("gcc")
-        .args([
-            "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared",
-        ])
-        .arg("-I")
-        .arg(official_headers())
-        .arg("-I")
-        .arg(&common)
-        .arg(fixtures.join(name).join(format!("{name}.c")))
-        .arg(common.join("refuse.c"))
-        .arg("-o")
-        .arg(&so)
-        .arg("-lm")
-        .output()
-        .expect("gcc must be installed to build the C fixture FMUs");
-    assert!(
-        out.status.success(),
-        "gcc failed on {name}.c:\n{}",
-        String::from_utf8_lossy(&out.stderr)
+    compile_c(
+        &so,
+        &[
+            fixtures.join(name).join(format!("{name}.c")),
+            common.join("refuse.c"),
+        ],
+        std::slice::from_ref(&common),
+        &[],
     );
     let fmu = dir.join(format!("{model}.fmu"));
     write_zip(
@@ -361,6 +363,16 @@ pub fn lag_variant(name: &str, defines: &[&str], description: Option<&str>) -> P
     let text = description.map_or_else(lag_description, str::to_string);
     lag_archive(&fmu, &text, Some(std::fs::read(so).unwrap()));
     fmu
+}
+
+/// The records of a CSV file (RFC 4180, as results are written), each
+/// its fields unquoted; the header is the first.
+pub fn csv_records(path: &Path) -> Vec<Vec<String>> {
+    master::csv::records(&std::fs::read_to_string(path).unwrap())
+        .unwrap()
+        .into_iter()
+        .map(|r| r.fields)
+        .collect()
 }
 
 /// A CSV with a header row, by column name.

@@ -18,18 +18,10 @@
 
 use std::path::{Path, PathBuf};
 
-use integration_tests::{dfc, fmi3_fixture, run_python, scratch};
+use integration_tests::{csv_records, dfc, fmi3_fixture, run_python, scratch};
 
 fn events3() -> PathBuf {
     fmi3_fixture("events3", "Events3")
-}
-
-fn records(path: &Path) -> Vec<Vec<String>> {
-    master::csv::records(&std::fs::read_to_string(path).unwrap())
-        .unwrap()
-        .into_iter()
-        .map(|r| r.fields)
-        .collect()
 }
 
 fn run_dfc(out: &Path, extra: &[&str]) -> (bool, String) {
@@ -78,7 +70,7 @@ fn events_inside_steps_are_handled_in_event_mode_as_fmpy_handles_them() {
     // points, before and after each: t = 1 / 0.3 and 2 / 0.3 (the third
     // falls at the last point).
     assert_eq!(run_fmpy(&theirs, true, true), 4);
-    let (a, b) = (records(&ours), records(&theirs));
+    let (a, b) = (csv_records(&ours), csv_records(&theirs));
     assert_eq!(a[0], b[0]);
     assert_eq!(a.len(), 42, "the header and 41 points");
     assert_eq!(a.len(), b.len());
@@ -122,7 +114,7 @@ fn events_inside_steps_are_handled_in_event_mode_as_fmpy_handles_them() {
     // points to rounding, none handled by the importer.
     let internal = dir.join("internal.csv");
     assert_eq!(run_fmpy(&internal, false, false), 0);
-    let c = records(&internal);
+    let c = csv_records(&internal);
     for (x, y) in a.iter().zip(&c).skip(1) {
         for name in ["x", "count", "last"] {
             let (p, q): (f64, f64) = (x[col(name)].parse().unwrap(), y[col(name)].parse().unwrap());
@@ -142,7 +134,7 @@ fn a_request_to_terminate_ends_the_run_at_the_event_and_an_endless_iteration_is_
     let out = dir.join("stop.csv");
     let (ok, err) = run_dfc(&out, &["--set", "max_count=2"]);
     assert!(ok, "{err}");
-    let rows = records(&out);
+    let rows = csv_records(&out);
     let last = rows.last().unwrap();
     // The second event, at t = 2 / 0.3 = 6.67, asks to stop: the run ends
     // with the point before it, normally.

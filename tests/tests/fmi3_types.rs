@@ -15,9 +15,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use integration_tests::{dfc, fmi3_fixture, run_python, scratch};
+use integration_tests::{csv_records, dfc, fmi3_fixture, run_python, scratch};
 use master::cosim::{System, Value};
 
 fn types3() -> PathBuf {
@@ -43,14 +43,6 @@ const SETS: [(&str, &str, &str); 16] = [
     ("A", "[[1, 0.1, 0], [-1e-3, 2, 7]]", "1 0.1 0 -1e-3 2 7"),
     ("k", "[30000, 2767]", "30000 2767"),
 ];
-
-fn records(path: &Path) -> Vec<Vec<String>> {
-    master::csv::records(&std::fs::read_to_string(path).unwrap())
-        .unwrap()
-        .into_iter()
-        .map(|r| r.fields)
-        .collect()
-}
 
 /// Equal cells: numbers bit for bit, texts as they are.
 fn same(a: &str, b: &str) -> bool {
@@ -94,7 +86,7 @@ fn every_type_and_array_matches_fmpy_and_the_fixtures_equations() {
         &py.iter().map(String::as_str).collect::<Vec<_>>(),
     );
     assert_eq!(out, "", "fmpy's validation found problems");
-    let (a, b) = (records(&ours), records(&theirs));
+    let (a, b) = (csv_records(&ours), csv_records(&theirs));
     assert_eq!(a[0], b[0], "the same columns");
     assert_eq!(a.len(), 6, "the start and four steps");
     assert_eq!(a.len(), b.len());
