@@ -153,9 +153,9 @@ struct Adapter {
     /// Co-Simulation instantiated with event mode (and early return when
     /// `setup.early_return`).
     event_mode: bool,
-    /// The arrays as set since instantiation or reset, from their starts
-    /// (FMI 3.0 sets an array whole, and allows no get before
-    /// Initialization Mode).
+    /// The arrays set since instantiation or reset, whole (FMI 3.0 sets an
+    /// array whole, and allows no get before Initialization Mode); an
+    /// array not set holds `setup.starts`.
     shadow: HashMap<u32, Values>,
     /// fmi3EnterInitializationMode was called since instantiation or
     /// reset: the FMU's arrays can be read back.
@@ -400,7 +400,7 @@ pub(crate) unsafe fn instantiate(
         last_time: 0.0,
         setup: setup.clone(),
         event_mode: !model_exchange && setup.event_mode,
-        shadow: setup.starts.clone(),
+        shadow: HashMap::new(),
         initialized: false,
         failed: None,
         texts: Vec::new(),
@@ -524,7 +524,7 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
     let s = unsafe { (a.f.reset)(a.c) };
     if s.0 <= fmi3Status::fmi3Warning.0 {
         a.initialized = false;
-        a.shadow = a.setup.starts.clone();
+        a.shadow.clear();
     }
     status(s)
 }

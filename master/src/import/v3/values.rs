@@ -428,8 +428,10 @@ impl Adapter {
                         }
                         values
                     } else {
+                        // What was set since instantiation, else the starts.
                         self.shadow
                             .get(&e.vr)
+                            .or_else(|| self.setup.starts.get(&e.vr))
                             .cloned()
                             .unwrap_or_else(|| Values::zeros(e.ty, e.len))
                     };
