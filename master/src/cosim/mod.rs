@@ -374,10 +374,15 @@ impl System {
 
     /// The shape and the element names (`comp.var[i,j]`, row-major) of
     /// the array `comp.var` of an FMI 3.0 component, whose elements are
-    /// its variables; `None` when `var` names no array there.
+    /// its variables; `None` when `var` names no array there, or names a
+    /// variable (which is taken first: that costs one lookup, where the
+    /// elements take a scan of the component's variables).
     pub fn array_elements(&self, what: &str) -> Option<(Vec<u64>, Vec<String>)> {
         let (comp, var) = what.split_once('.')?;
         let c = self.comps.iter().find(|c| c.name == comp)?;
+        if c.fmu.variable_index(var).is_some() {
+            return None;
+        }
         let prefix = format!("{var}[");
         let mut shape: Vec<u64> = Vec::new();
         let mut names = Vec::new();
