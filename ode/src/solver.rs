@@ -188,7 +188,7 @@ impl Solver {
     /// sliver is left). Rejected attempts are retried with a smaller step.
     pub fn step<R: Rhs>(&mut self, rhs: &mut R, limit: f64) -> Result<Step, Error<R::Error>> {
         let remaining = limit - self.t;
-        if !(remaining > 0.0) {
+        if remaining.is_nan() || remaining <= 0.0 {
             return Err(Error::Input(format!(
                 "the step limit {limit} s is not after the solver's time {} s",
                 self.t

@@ -3,6 +3,8 @@
 //! against the matrix exponential, a stiff system, the step limit, and
 //! the errors.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use nalgebra::{DMatrix, DVector};
 use ode::{Error, Method, Solver, ToleranceError, Tolerances};
 use proptest::prelude::*;
