@@ -284,9 +284,9 @@ impl Solver {
     pub(crate) fn norm(&self, e: &[f64]) -> f64 {
         let n = e.len().max(1) as f64;
         let mut sum = 0.0;
-        for i in 0..e.len() {
+        for (i, e) in e.iter().enumerate() {
             let scale = self.tol.atol[i] + self.tol.rtol * self.x[i].abs().max(self.x_new[i].abs());
-            let r = e[i] / scale;
+            let r = e / scale;
             sum += r * r;
         }
         let v = (sum / n).sqrt();
