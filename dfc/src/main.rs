@@ -101,6 +101,22 @@ enum Cmd {
         /// a name in double quotes is taken as it is (`"pl,ant.q"`).
         #[arg(long)]
         record: Vec<String>,
+        /// `me` or `cs`: the interface an FMU that provides both runs
+        /// through (in a system: every component that provides it); or
+        /// `component=me|cs`; repeatable. Default: Co-Simulation where
+        /// provided, Model Exchange for an FMU that provides only that.
+        #[arg(long = "interface", value_name = "[COMPONENT=]me|cs")]
+        interfaces: Vec<String>,
+        /// The integrator of Model Exchange components: `dopri5`
+        /// (Dormand-Prince 5(4), explicit) or `rosenbrock23` (L-stable, for
+        /// stiff models).
+        #[arg(long, default_value = "dopri5")]
+        solver: String,
+        /// Relative tolerance of Model Exchange components (absolute: this
+        /// times each state's nominal). Default: the FMU's DefaultExperiment
+        /// tolerance, else 1e-6.
+        #[arg(long)]
+        tolerance: Option<f64>,
     },
     /// Plot columns of one or more results CSVs into an SVG, one panel per
     /// variable, the files compared on each panel.
@@ -570,7 +586,16 @@ fn run() -> Result<ExitCode> {
             max_steps,
             allow_non_finite,
             record,
+            interfaces,
+            solver,
+            tolerance,
         } => {
+            let method = master::me::Method::from_name(&solver).ok_or_else(|| {
+                anyhow::anyhow!("--solver {solver}: not a solver (dopri5 or rosenbrock23)")
+            })?;
+            if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0 && *t < 1.0)) {
+                anyhow::bail!("--tolerance {t}: a relative tolerance must be in (0, 1)");
+            }
             let args = dfc::simulate::SimulateArgs {
                 file,
                 start,
@@ -588,6 +613,8 @@ fn run() -> Result<ExitCode> {
                 record: names(&record)?,
                 max_steps,
                 allow_non_finite,
+                interfaces,
+                solver: master::me::SolverOptions { method, tolerance },
                 initial: match initial_inputs {
                     InitialInputs::Propagated => master::cosim::Initial::Propagated,
                     InitialInputs::Start => master::cosim::Initial::StartValues,
@@ -617,12 +644,29 @@ fn run() -> Result<ExitCode> {
                             .system()
                             .description(component)
                             .is_some_and(|d| d.fmi_version.starts_with("3."));
-                        let how = if fmi3 {
+                        let me = prepared
+                            .system()
+                            .interfaces()
+                            .iter()
+                            .any(|(c, me)| c == component && *me);
+                        let how = if me {
+                            "an event or an integrator step set terminateSimulation; the last row is the communication point before"
+                        } else if fmi3 {
                             "fmi3DoStep, or an event it reported, set terminateSimulation"
                         } else {
                             "fmi2DoStep returned fmi2Discard and fmi2Terminated is true"
                         };
-                        say!("note: component '{component}' asked to terminate at t = {t} ({how}): the run ends there");
+                        say!("note: component '{component}' asked to terminate at t = {} ({how}): the run ends there", master::cosim::time_text(*t));
+                    }
+                    if !report.events.is_empty() {
+                        let file = events_file(&output);
+                        dfc::simulate::write_events(&file, &report)
+                            .with_context(|| format!("writing {}", file.display()))?;
+                        say!(
+                            "{} events in Model Exchange components, listed in {}",
+                            report.events.len() as u64 + report.events_not_listed,
+                            file.display()
+                        );
                     }
                     say!(
                         "{} steps of {} s, {} rows written to {}{}",
@@ -861,4 +905,14 @@ fn type_name(kind: &fmi2::description::VariableKind, fmi3: bool) -> &'static str
         (VariableKind::String { .. }, _) => "String",
         (VariableKind::Enumeration { .. }, _) => "Enumeration",
     }
+}
+
+/// Where the events of a run whose results go to `output` are listed:
+/// `results.events.csv` beside `results.csv`.
+fn events_file(output: &std::path::Path) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("results");
+    output.with_file_name(format!("{stem}.events.csv"))
 }

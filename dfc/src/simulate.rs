@@ -62,6 +62,11 @@ pub struct SimulateArgs {
     pub max_steps: u64,
     /// Record NaN and infinite outputs and go on, instead of stopping.
     pub allow_non_finite: bool,
+    /// Interface choices: `me` or `cs` for the FMU (for a system: every
+    /// component that provides it), `component=me|cs` for one component.
+    pub interfaces: Vec<String>,
+    /// How Model Exchange components are integrated.
+    pub solver: master::me::SolverOptions,
 }
 
 /// A system built and configured, with its input driver.
@@ -182,6 +187,10 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
         },
         notes: Vec::new(),
     };
+    prepared.system.set_solver(args.solver);
+    for choice in &args.interfaces {
+        choose_interface(&mut prepared.system, &prepared.single, choice)?;
+    }
     // Before the sets: a non-finite value is refused unless allowed.
     prepared.system.set_allow_non_finite(args.allow_non_finite);
     for s in &args.sets {
@@ -238,6 +247,85 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
     prepared.options = options;
     prepared.notes = notes;
     Ok(prepared)
+}
+
+/// Writes the events a run's Model Exchange components handled, one row
+/// each (`time,component,kind`, time in shortest round-trip form), and a
+/// last comment line if more happened than were listed.
+pub fn write_events(file: &Path, report: &RunReport) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(file)?);
+    writeln!(w, "time,component,kind")?;
+    for (component, e) in &report.events {
+        writeln!(
+            w,
+            "{},{},{}",
+            e.time,
+            master::csv::field(component),
+            e.kind.name()
+        )?;
+    }
+    if report.events_not_listed > 0 {
+        writeln!(w, "# {} more events not listed", report.events_not_listed)?;
+    }
+    w.flush()
+}
+
+/// Applies one `--interface` choice: `me`/`cs` (every component that
+/// provides the interface; for one FMU, that FMU, which must provide it),
+/// or `component=me|cs`.
+fn choose_interface(
+    system: &mut System,
+    single: &Option<String>,
+    choice: &str,
+) -> Result<(), SimulateError> {
+    let arg = SimulateError::Argument;
+    let (component, name) = match choice.rsplit_once('=') {
+        Some((c, i)) => (Some(c.trim()), i.trim()),
+        None => (None, choice.trim()),
+    };
+    let interface = match master::cosim::Interface::from_name(name) {
+        Some(i) if i != master::cosim::Interface::Auto => i,
+        _ => {
+            return Err(arg(format!(
+                "--interface {choice}: '{name}' is not an interface (me or cs, or component=me|cs)"
+            )))
+        }
+    };
+    let me = interface == master::cosim::Interface::ModelExchange;
+    let provides = |system: &System, c: &str| {
+        system.description(c).is_some_and(|d| {
+            if me {
+                d.model_exchange.is_some()
+            } else {
+                d.co_simulation.is_some()
+            }
+        })
+    };
+    let targets: Vec<String> = match (component, single) {
+        (Some(c), _) => vec![c.to_string()],
+        (None, Some(model)) => vec![model.clone()],
+        (None, None) => system
+            .components()
+            .into_iter()
+            .filter(|c| provides(system, c))
+            .map(str::to_string)
+            .collect(),
+    };
+    for c in targets {
+        if system.description(&c).is_some() && !provides(system, &c) {
+            return Err(arg(format!(
+                "--interface {choice}: component '{c}' does not provide {}",
+                if me {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                }
+            )));
+        }
+        system.set_interface(&c, interface)?;
+    }
+    Ok(())
 }
 
 /// `name` with the component in front when the file is one FMU and the

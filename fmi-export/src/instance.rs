@@ -170,8 +170,8 @@ pub struct Instance<M: Model> {
     pub(crate) strings: Vec<CString>,
     /// Instantiated as Model Exchange (else Co-Simulation).
     pub(crate) model_exchange: bool,
-    /// Model Exchange: the time of the last event or completed integrator
-    /// step; setting the time may not go before it.
+    /// Model Exchange: the time of the last event (or of initialisation);
+    /// setting the time may not go before it.
     pub(crate) accepted_time: f64,
     pub(crate) std: Standard,
 }

@@ -8,8 +8,9 @@
 //! event indicators, so the event iteration ends at once. Every length and
 //! value is checked before anything is applied: `nx` must be the number of
 //! states, states must be finite, and time may not go back before the
-//! last event or completed integrator step (an integrator may revisit
-//! times inside its current step, never before it).
+//! last event (an integrator may revisit times inside the steps it
+//! completed, to locate an event or interpolate) nor pass a stop time
+//! the setup defined.
 
 use crate::instance::{Instance, Phase, Status};
 use crate::model::Model;
@@ -105,7 +106,6 @@ impl<M: Model> Instance<M> {
             enter_event_mode.write(no);
             terminate_simulation.write(no);
         }
-        self.accepted_time = self.time;
         Status::Ok
     }
 
@@ -117,10 +117,18 @@ impl<M: Model> Instance<M> {
         if !t.is_finite() {
             return self.error(&format!("{function}: time {t} is not finite"));
         }
+        // An integrator may go back inside a completed step (to locate an
+        // event, or to give values between its steps), never before the
+        // last event: the discrete state is that event's.
         if t < self.accepted_time {
             return self.error(&format!(
-                "{function}: time {t} goes back before {}, the last event or completed integrator step",
+                "{function}: time {t} goes back before {}, the last event",
                 self.accepted_time
+            ));
+        }
+        if let Some(stop) = self.stop_time.filter(|stop| t > *stop) {
+            return self.error(&format!(
+                "{function}: time {t} is past the stop time {stop} given to the setup"
             ));
         }
         self.time = t;

@@ -93,6 +93,7 @@ pub mod array_literal;
 pub mod cosim;
 pub mod csv;
 pub mod import;
+pub mod me;
 pub mod nearest;
 pub mod ssp;
 pub mod table;

@@ -132,6 +132,20 @@ impl Solver {
         Ok(())
     }
 
+    /// Evaluates the derivative at the solver's point again, keeping the
+    /// step size: for a right-hand side that changed there (inputs held
+    /// piecewise constant jump at communication points). The last step's
+    /// interpolant is gone.
+    pub fn refresh<R: Rhs>(&mut self, rhs: &mut R) -> Result<(), Error<R::Error>> {
+        self.last = None;
+        let t = self.t;
+        self.eval(rhs, t, Which::Start)?;
+        if let Work::Rosenbrock23(w) = &mut self.work {
+            w.jacobian_current = false;
+        }
+        Ok(())
+    }
+
     /// The solver's time: the end of the last accepted step.
     pub fn t(&self) -> f64 {
         self.t
@@ -333,7 +347,11 @@ impl Solver {
         };
         // Never evaluated past the limit.
         let room = limit - self.t;
-        let h0 = if room > 0.0 { h0.min(room) } else { h0 };
+        if room.is_nan() || room <= 0.0 {
+            // Nowhere to try: the first step's own control takes over.
+            return Ok(h0);
+        }
+        let h0 = h0.min(room);
         for i in 0..n {
             self.x_new[i] = self.x[i] + h0 * self.f[i];
         }

@@ -171,6 +171,8 @@ fn simulate<'py>(
         initial: initial_of(initial_inputs)?,
         max_steps,
         allow_non_finite,
+        interfaces: Vec::new(),
+        solver: master::me::SolverOptions::default(),
     };
     let mut prepared = py.detach(|| prepare(&args)).map_err(prepare_error)?;
     let mut sink = Interruptible {
@@ -393,6 +395,8 @@ impl System {
             initial: Initial::Propagated,
             max_steps: u64::MAX,
             allow_non_finite: true,
+            interfaces: Vec::new(),
+            solver: master::me::SolverOptions::default(),
         };
         let mut prepared = py.detach(|| prepare(&args)).map_err(prepare_error)?;
         let inputs = prepared.input_values(0.0);

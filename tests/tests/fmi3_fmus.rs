@@ -631,9 +631,17 @@ fn our_importer_runs_the_fmi3_aircraft_as_model_exchange_with_its_twins_derivati
         let mut dx = [0.0; 4];
         me.get_derivatives(&mut dx).unwrap();
         assert_eq!(me.completed_integrator_step().unwrap(), (false, false));
-        // Time may not go back before the completed step, in either.
+        // An integrator may go back inside the steps it completed, not
+        // before the last event, in either.
+        me.set_time(0.1).unwrap();
+        me.set_time(0.25).unwrap();
+        me.enter_event_mode().unwrap();
         let e = me.set_time(0.1).unwrap_err();
-        assert!(e.to_string().contains("goes back before 0.25"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("goes back before 0.25, the last event"),
+            "{e}"
+        );
         derivatives.push(dx.map(f64::to_bits));
     }
     assert_eq!(derivatives[0], derivatives[1]);

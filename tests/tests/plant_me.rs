@@ -167,10 +167,6 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
         "fmi2GetEventIndicators: ni is 1, but the model has 0 event indicators"
     );
     assert_eq!(
-        refused(i.set_time(0.2)),
-        "fmi2SetTime: time 0.2 goes back before 0.25, the last event or completed integrator step"
-    );
-    assert_eq!(
         refused(i.set_time(f64::NAN)),
         "fmi2SetTime: time NaN is not finite"
     );
@@ -180,12 +176,19 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
         refused(i.new_discrete_states()),
         "fmi2NewDiscreteStates is not allowed in state 'continuous-time mode' (allowed in: event mode)"
     );
-    // Within the current step an integrator may revisit earlier times.
+    // Inside the steps it completed an integrator may revisit earlier
+    // times (to locate an event, to interpolate); not before the last
+    // event.
     i.set_time(0.3).unwrap();
+    i.set_time(0.2).unwrap();
     i.set_time(0.26).unwrap();
     i.enter_event_mode().unwrap();
     i.new_discrete_states().unwrap();
     i.enter_continuous_time_mode().unwrap();
+    assert_eq!(
+        refused(i.set_time(0.25)),
+        "fmi2SetTime: time 0.25 goes back before 0.26, the last event"
+    );
     i.terminate().unwrap();
     // A Co-Simulation instance refuses the ME calls.
     let mut cs = fmu.instantiate("cs", false).unwrap();

@@ -283,6 +283,8 @@ impl Runner {
                         .metrics
                         .iter()
                         .any(|m| matches!(m.kind, study::MetricKind::Diverged(_))),
+                    interfaces: Vec::new(),
+                    solver: master::me::SolverOptions::default(),
                 };
                 let p = prepare(&args).map_err(|e| format!("{name}: {e}"))?;
                 t.insert(cache_key.clone(), p);

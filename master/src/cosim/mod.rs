@@ -39,6 +39,7 @@ use fmi2::types::fmi2Status;
 use thiserror::Error;
 
 use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
+use crate::me::{Integrator, MeError, SolverOptions};
 
 mod grid;
 mod plan;
@@ -106,6 +107,26 @@ pub enum SystemError {
         time: f64,
         /// The failed call with its status and log lines.
         source: CallError,
+    },
+    /// A Model Exchange component could not be integrated (an event
+    /// iteration that does not converge, chattering, a non-finite
+    /// derivative, a step below what time resolves).
+    #[error("component '{component}': {reason}")]
+    ModelExchange {
+        /// The component.
+        component: String,
+        /// What happened, with the time.
+        reason: String,
+    },
+    /// A Model Exchange component stepped by hand ([`System::step`])
+    /// asked to terminate the simulation (a run ends normally there, with
+    /// [`RunReport::terminated_by`]).
+    #[error("component '{component}' asked to terminate the simulation at t = {}", time_text(*.time))]
+    Terminated {
+        /// The component.
+        component: String,
+        /// When.
+        time: f64,
     },
     /// An FMU gave an output that is not a finite number: the run stops
     /// there (the rows so far are kept) unless the system allows it
@@ -212,6 +233,34 @@ struct Component {
     name: String,
     fmu: Fmu,
     inst: Instance,
+    /// Present when the component runs as Model Exchange: the runner that
+    /// integrates it between communication points.
+    me: Option<Box<Integrator>>,
+}
+
+/// Which of an FMU's interfaces a component uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interface {
+    /// Co-Simulation when the FMU provides it, else Model Exchange.
+    #[default]
+    Auto,
+    /// Co-Simulation: the FMU steps itself.
+    CoSimulation,
+    /// Model Exchange: this master's solver integrates it
+    /// ([`crate::me`]).
+    ModelExchange,
+}
+
+impl Interface {
+    /// The interface called `name`: `auto`, `cs` or `me`.
+    pub fn from_name(name: &str) -> Option<Interface> {
+        match name {
+            "auto" => Some(Interface::Auto),
+            "cs" => Some(Interface::CoSimulation),
+            "me" => Some(Interface::ModelExchange),
+            _ => None,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -299,6 +348,11 @@ pub struct System {
     allow_non_finite: bool,
     /// Watched at every communication point of a run.
     stop: Option<StopRequest>,
+    /// How Model Exchange components are integrated.
+    solver: SolverOptions,
+    /// The stop time of the run under way, past which no Model Exchange
+    /// component is integrated.
+    horizon: Option<f64>,
 }
 
 pub use crate::nearest::nearest;
@@ -319,11 +373,24 @@ impl System {
             max_steps: fmi2::limits::DEFAULT_MAX_STEPS,
             allow_non_finite: false,
             stop: None,
+            solver: SolverOptions::default(),
+            horizon: None,
         }
     }
 
-    /// Adds a component from an `.fmu` file.
+    /// Adds a component from an `.fmu` file, as Co-Simulation when the FMU
+    /// provides it and as Model Exchange otherwise.
     pub fn add(&mut self, name: &str, path: &Path) -> Result<(), SystemError> {
+        self.add_with(name, path, Interface::Auto)
+    }
+
+    /// Adds a component from an `.fmu` file through the interface given.
+    pub fn add_with(
+        &mut self,
+        name: &str,
+        path: &Path,
+        interface: Interface,
+    ) -> Result<(), SystemError> {
         if self.comps.iter().any(|c| c.name == name) {
             return Err(SystemError::Usage(format!(
                 "component '{name}' is already in the system"
@@ -334,7 +401,17 @@ impl System {
             source,
         };
         let fmu = Fmu::open(path).map_err(err)?;
-        let inst = fmu.instantiate(name, false).map_err(err)?;
+        let me = match interface {
+            Interface::Auto => fmu.description.co_simulation.is_none(),
+            Interface::CoSimulation => false,
+            Interface::ModelExchange => true,
+        };
+        let inst = if me {
+            fmu.instantiate_model_exchange(name, false)
+        } else {
+            fmu.instantiate(name, false)
+        }
+        .map_err(err)?;
         // Said once, when the run's first warnings are passed on.
         for w in &fmu.warnings {
             self.warnings.push(format!(
@@ -342,13 +419,74 @@ impl System {
                 path.display()
             ));
         }
+        let me = me.then(|| Box::new(Integrator::new(&fmu.description, self.solver, false)));
         self.comps.push(Component {
             name: name.to_string(),
             fmu,
             inst,
+            me,
         });
         self.plan = None;
         Ok(())
+    }
+
+    /// Runs component `name` through another interface (before the system
+    /// is initialised): its instance is made again, as Model Exchange or
+    /// Co-Simulation; the start values given stay.
+    pub fn set_interface(&mut self, name: &str, interface: Interface) -> Result<(), SystemError> {
+        let Some(c) = self.comps.iter().position(|c| c.name == name) else {
+            return Err(SystemError::Usage(format!(
+                "unknown component '{name}' (nearest: {})",
+                nearest(name, self.comps.iter().map(|c| c.name.as_str()))
+            )));
+        };
+        let comp = &self.comps[c];
+        let d = &comp.fmu.description;
+        let me = match interface {
+            Interface::Auto => d.co_simulation.is_none(),
+            Interface::CoSimulation => false,
+            Interface::ModelExchange => true,
+        };
+        if me == comp.me.is_some() {
+            return Ok(());
+        }
+        let err = |source| SystemError::Import {
+            component: name.to_string(),
+            source,
+        };
+        let inst = if me {
+            comp.fmu.instantiate_model_exchange(name, false)
+        } else {
+            comp.fmu.instantiate(name, false)
+        }
+        .map_err(err)?;
+        let runner = me.then(|| Box::new(Integrator::new(d, self.solver, false)));
+        let comp = &mut self.comps[c];
+        comp.inst = inst;
+        comp.me = runner;
+        self.plan = None;
+        Ok(())
+    }
+
+    /// How Model Exchange components are integrated (the method, the
+    /// tolerance); for the components added after this call and those
+    /// there now.
+    pub fn set_solver(&mut self, options: SolverOptions) {
+        self.solver = options;
+        for c in &mut self.comps {
+            if let Some(me) = &mut c.me {
+                **me = Integrator::new(&c.fmu.description, options, false);
+            }
+        }
+    }
+
+    /// The interface each component runs through: `(name, true)` for
+    /// Model Exchange.
+    pub fn interfaces(&self) -> Vec<(&str, bool)> {
+        self.comps
+            .iter()
+            .map(|c| (c.name.as_str(), c.me.is_some()))
+            .collect()
     }
 
     /// The start value `comp.var` will be given: the last one set, else
@@ -752,6 +890,21 @@ impl System {
         })
     }
 
+    /// A Model Exchange runner's result as the system reports it.
+    fn me_call<T>(&self, c: usize, time: f64, r: Result<T, MeError>) -> Result<T, SystemError> {
+        r.map_err(|e| match e {
+            MeError::Call(source) => SystemError::Call {
+                component: self.comps[c].name.clone(),
+                time,
+                source,
+            },
+            MeError::Failed(reason) => SystemError::ModelExchange {
+                component: self.comps[c].name.clone(),
+                reason,
+            },
+        })
+    }
+
     /// Checks the system, applies the values given with
     /// [`System::set_start`], initialises every component with connected
     /// inputs propagated in Initialization Mode ([`Initial::Propagated`],
@@ -820,6 +973,21 @@ impl System {
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.exit_initialization_mode();
             self.call(c, start, r)?;
+        }
+        // Model Exchange components: the event iteration, Continuous-Time
+        // Mode, and a runner that knows whether anything sets their inputs
+        // at communication points.
+        for c in 0..self.comps.len() {
+            if self.comps[c].me.is_none() {
+                continue;
+            }
+            let held = self.fed.keys().any(|e| e.comp == c);
+            let comp = &mut self.comps[c];
+            let mut me = Integrator::new(&comp.fmu.description, self.solver, held);
+            me.set_horizon(self.horizon);
+            let r = me.initialize(&mut comp.inst, start);
+            comp.me = Some(Box::new(me));
+            self.me_call(c, start, r)?;
         }
         self.collect_warnings(start);
         Ok(order)

@@ -5,6 +5,7 @@
 //! apart), and Jacobi.
 
 use super::*;
+use crate::me::Outcome;
 
 /// Inputs of one component set in one batch from slots.
 #[derive(Default)]
@@ -362,21 +363,45 @@ impl System {
 
     /// One communication step from `t` to `t + h`: inputs resolved at `t`,
     /// then every component stepped.
+    /// A Model Exchange component that asks to terminate is
+    /// [`SystemError::Terminated`].
     pub fn step(&mut self, t: f64, h: f64, mode: Mode) -> Result<(), SystemError> {
         self.resolve_inputs(t, mode)?;
-        self.step_components(t, h)
+        match self.step_components(t, h)? {
+            None => Ok(()),
+            Some((c, time)) => Err(SystemError::Terminated {
+                component: self.comps[c].name.clone(),
+                time,
+            }),
+        }
     }
 
-    pub(super) fn step_components(&mut self, t: f64, h: f64) -> Result<(), SystemError> {
+    /// Steps every component from `t` to `t + h`; a Model Exchange
+    /// component that asked to terminate, and when, if one did (the
+    /// others are stepped all the same).
+    pub(super) fn step_components(
+        &mut self,
+        t: f64,
+        h: f64,
+    ) -> Result<Option<(usize, f64)>, SystemError> {
         let mut warned = false;
+        let mut ended = None;
         for c in 0..self.comps.len() {
-            let r = self.comps[c].inst.do_step(t, h);
-            self.call(c, t, r)?;
+            let comp = &mut self.comps[c];
+            if let Some(me) = comp.me.as_deref_mut() {
+                let r = me.advance(&mut comp.inst, t, h);
+                if let Outcome::Terminated(te) = self.me_call(c, t, r)? {
+                    ended = ended.or(Some((c, te)));
+                }
+            } else {
+                let r = comp.inst.do_step(t, h);
+                self.call(c, t, r)?;
+            }
             warned |= self.comps[c].inst.has_warnings();
         }
         if warned {
             self.collect_warnings(t);
         }
-        Ok(())
+        Ok(ended)
     }
 }

@@ -12,17 +12,23 @@ impl System {
     pub fn duplicate(&self) -> Result<System, SystemError> {
         let mut comps = Vec::with_capacity(self.comps.len());
         for c in &self.comps {
-            let inst = c
-                .fmu
-                .instantiate(&c.name, false)
-                .map_err(|source| SystemError::Import {
-                    component: c.name.clone(),
-                    source,
-                })?;
+            let inst = if c.me.is_some() {
+                c.fmu.instantiate_model_exchange(&c.name, false)
+            } else {
+                c.fmu.instantiate(&c.name, false)
+            }
+            .map_err(|source| SystemError::Import {
+                component: c.name.clone(),
+                source,
+            })?;
             comps.push(Component {
                 name: c.name.clone(),
                 fmu: c.fmu.clone(),
                 inst,
+                me: c
+                    .me
+                    .as_ref()
+                    .map(|_| Box::new(Integrator::new(&c.fmu.description, self.solver, false))),
             });
         }
         Ok(System {
@@ -38,6 +44,8 @@ impl System {
             max_steps: self.max_steps,
             allow_non_finite: self.allow_non_finite,
             stop: self.stop.clone(),
+            solver: self.solver,
+            horizon: None,
         })
     }
 
@@ -56,6 +64,9 @@ impl System {
         for c in 0..self.comps.len() {
             let r = self.comps[c].inst.reset();
             self.call(c, 0.0, r)?;
+            if let Some(me) = &mut self.comps[c].me {
+                me.reset();
+            }
             // What the FMU logged before is another run's: an error of the
             // next run must carry its own lines only, whatever ran before.
             drop(self.comps[c].inst.take_warnings());

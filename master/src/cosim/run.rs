@@ -53,8 +53,16 @@ pub struct RunReport {
     /// The step came from fmpy's rule ([`fmpy_step`]): nothing else gave one.
     pub default_step_rule: bool,
     /// The component that asked to terminate (fmi2Discard from
-    /// fmi2DoStep, then fmi2Terminated true) and the time the run ended.
+    /// fmi2DoStep, then fmi2Terminated true; or terminateSimulation from
+    /// a Model Exchange component) and the time it asked: the run ended
+    /// at the last communication point before or at that time.
     pub terminated_by: Option<(String, f64)>,
+    /// The events the Model Exchange components handled, in time order,
+    /// each with its component (the first [`crate::me::EVENTS_LISTED`] of
+    /// each).
+    pub events: Vec<(String, crate::me::Event)>,
+    /// Events handled beyond those listed.
+    pub events_not_listed: u64,
 }
 
 impl System {
@@ -117,6 +125,7 @@ impl System {
         }
         let mut first = vec![0.0; self.inputs.len()];
         drive(opts.start, &mut first);
+        self.horizon = Some(opts.stop);
         self.initialize_with(opts.start, opts.initial, Some(&first))?;
         // In Gauss-Seidel the slots hold every connected output's value at
         // this instant (an output never depends on an input set after it
@@ -275,7 +284,17 @@ impl System {
                             taken = k;
                             return Ok(());
                         }
-                        r => r?,
+                        // A Model Exchange component set terminateSimulation
+                        // at `te`, in this step: the run ends normally at
+                        // the last communication point, `t`.
+                        Ok(Some((c, te))) => {
+                            ended = Some((self.comps[c].name.clone(), te));
+                            taken = k;
+                            return Ok(());
+                        }
+                        r => {
+                            r?;
+                        }
                     }
                     if k % 1024 == 0 {
                         sink.progress(k as f64 / total as f64);
@@ -309,12 +328,24 @@ impl System {
         }
         let end = ended.as_ref().map_or(opts.stop, |e| e.1);
         self.terminate(end)?;
+        let mut events = Vec::new();
+        let mut events_not_listed = 0;
+        for c in &self.comps {
+            if let Some(me) = &c.me {
+                let (list, more) = me.events();
+                events.extend(list.iter().map(|e| (c.name.clone(), *e)));
+                events_not_listed += more;
+            }
+        }
+        events.sort_by(|a, b| a.1.time.total_cmp(&b.1.time));
         Ok(RunReport {
             step: h,
             steps: taken,
             rows,
             default_step_rule: default_rule,
             terminated_by: ended,
+            events,
+            events_not_listed,
         })
     }
 }

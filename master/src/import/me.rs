@@ -1,8 +1,8 @@
 //! Model Exchange through the importer: the ten ME functions, resolved
 //! when a binary exports them all, and safe calls on an [`Instance`]
-//! created with [`Fmu::instantiate_model_exchange`]. The master steps
-//! Co-Simulation FMUs; this is for users and tests that drive an
-//! integrator themselves.
+//! created with [`Fmu::instantiate_model_exchange`]. The master's own
+//! runner ([`crate::me`]) drives them; users and tests may drive an
+//! integrator of their own.
 
 use super::*;
 
@@ -68,9 +68,9 @@ pub struct EventInfo {
 
 impl Fmu {
     /// Instantiates as Model Exchange. The description must declare
-    /// ModelExchange with the same model identifier as Co-Simulation (the
-    /// binary loaded is the Co-Simulation one), and the binary must export
-    /// the ten ME functions.
+    /// ModelExchange; when it declares Co-Simulation too, with the same
+    /// model identifier (the binary loaded is the Co-Simulation one); and
+    /// the binary must export the ten ME functions.
     pub fn instantiate_model_exchange(
         &self,
         name: &str,

@@ -71,9 +71,16 @@ pub enum ImportError {
         /// Where and what.
         source: ReadError,
     },
-    /// The FMU does not support Co-Simulation.
-    #[error("{file}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")]
+    /// A Co-Simulation instance of an FMU that provides only Model
+    /// Exchange.
+    #[error("{file}: the FMU provides only Model Exchange, not Co-Simulation")]
     ModelExchangeOnly {
+        /// The FMU file.
+        file: String,
+    },
+    /// The description declares neither interface.
+    #[error("{file}: the description declares neither CoSimulation nor ModelExchange")]
+    NoInterface {
         /// The FMU file.
         file: String,
     },
@@ -287,6 +294,13 @@ impl Api {
     /// Loads a binary and resolves every function; `file` names the FMU in
     /// errors.
     pub fn load(file: &str, binary: &Path) -> Result<Api, ImportError> {
+        Self::load_for(file, binary, true)
+    }
+
+    /// [`Api::load`]; `co_simulation`: the FMU provides Co-Simulation, so
+    /// `fmi2DoStep` is required (a Model Exchange binary need not export
+    /// it: an instance that calls it is refused).
+    pub fn load_for(file: &str, binary: &Path, co_simulation: bool) -> Result<Api, ImportError> {
         let lib = open_library(file, binary, HOST_PLATFORM.0)?;
         macro_rules! sym {
             ($name:literal) => {
@@ -330,7 +344,11 @@ impl Api {
             get_directional_derivative: opt!("fmi2GetDirectionalDerivative"),
             set_real_input_derivatives: opt!("fmi2SetRealInputDerivatives"),
             get_real_output_derivatives: opt!("fmi2GetRealOutputDerivatives"),
-            do_step: sym!("fmi2DoStep"),
+            do_step: if co_simulation {
+                sym!("fmi2DoStep")
+            } else {
+                opt!("fmi2DoStep").unwrap_or(no_do_step)
+            },
             cancel_step: opt!("fmi2CancelStep"),
             get_status: opt!("fmi2GetStatus"),
             get_real_status: opt!("fmi2GetRealStatus"),
@@ -354,6 +372,17 @@ impl Api {
     pub fn is_fmi3(&self) -> bool {
         self.v3.is_some()
     }
+}
+
+/// `fmi2DoStep` of a Model Exchange binary that does not export it:
+/// refused (a Co-Simulation instance of such an FMU is never made).
+unsafe extern "C" fn no_do_step(
+    _c: fmi2Component,
+    _t: fmi2Real,
+    _h: fmi2Real,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
+    fmi2Status::fmi2Error
 }
 
 /// Loads a binary; `file` names the FMU and `platform` its folder in
@@ -518,15 +547,19 @@ impl Fmu {
             });
         }
         let warnings = problems.into_iter().map(|p| p.message).collect();
-        let Some(cs) = &description.co_simulation else {
-            return Err(ImportError::ModelExchangeOnly { file });
+        // The Co-Simulation binary, or the Model Exchange one of an FMU that
+        // provides only that.
+        let identifier = match (&description.co_simulation, &description.model_exchange) {
+            (Some(cs), _) => &cs.model_identifier,
+            (None, Some(me)) => &me.model_identifier,
+            (None, None) => return Err(ImportError::NoInterface { file }),
         };
         let (platform, extension) = if fmi3 {
             (HOST_TUPLE, HOST_PLATFORM.1)
         } else {
             HOST_PLATFORM
         };
-        let rel = format!("binaries/{platform}/{}.{extension}", cs.model_identifier);
+        let rel = format!("binaries/{platform}/{identifier}.{extension}");
         let binary = dir.path().join(&rel);
         if !binary.exists() {
             return Err(ImportError::NoBinary {
@@ -539,7 +572,7 @@ impl Fmu {
         let loaded = if fmi3 {
             Api::load_fmi3(&file, &binary, description.model_exchange.is_some())
         } else {
-            Api::load(&file, &binary)
+            Api::load_for(&file, &binary, description.co_simulation.is_some())
         };
         let api = Arc::new(loaded.map_err(|e| match e {
             // Named as the user knows it: its place in the archive.
@@ -656,6 +689,11 @@ impl Fmu {
         guid: &str,
         logging: bool,
     ) -> Result<Instance, ImportError> {
+        if self.description.co_simulation.is_none() {
+            return Err(ImportError::ModelExchangeOnly {
+                file: self.file.clone(),
+            });
+        }
         self.instantiate_as(name, guid, fmi2Type::fmi2CoSimulation, logging)
     }
 
