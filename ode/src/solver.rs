@@ -208,6 +208,24 @@ impl Solver {
                 self.t
             )));
         }
+        let sliver = 16.0 * f64::EPSILON * self.t.abs().max(f64::MIN_POSITIVE);
+        if remaining <= sliver {
+            // A limit a few units in the last place away (two sums of the
+            // same times rounded differently): one explicit Euler step,
+            // exact to rounding, and no interpolant for it.
+            let t0 = self.t;
+            for (x, f) in self.x.iter_mut().zip(&self.f) {
+                *x += remaining * f;
+            }
+            self.t = limit;
+            self.last = None;
+            self.stats.steps += 1;
+            return Ok(Step {
+                t0,
+                t1: limit,
+                at_limit: true,
+            });
+        }
         let mut h = self.h;
         let mut rejected = false;
         loop {

@@ -174,7 +174,9 @@ fn no_evaluation_past_the_limit() {
         };
         let tol = Tolerances::new(1e-6, vec![1e-8]).unwrap();
         let mut s = Solver::new(method, tol, 0.0, &[1.0], 0.37, &mut rhs).unwrap();
-        for limit in [0.37, 0.5, 2.0, 2.000001] {
+        // The last limit is one unit in the last place on: a sliver, taken
+        // without evaluating past it.
+        for limit in [0.37, 0.5, 2.0, 2.000001, 2.000001f64.next_up()] {
             while s.t() < limit {
                 let step = s.step(&mut rhs, limit).unwrap();
                 assert!(step.t1 <= limit);

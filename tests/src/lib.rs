@@ -228,24 +228,34 @@ pub fn compile_lag(dir: &Path, name: &str, defines: &[&str]) -> PathBuf {
 /// its `modelDescription.xml` into `<scratch>/<Model>.fmu`, once per test
 /// binary and fixture. `model` is the model identifier.
 pub fn fmi3_fixture(name: &str, model: &str) -> PathBuf {
+    c_fixture(name, model, "fmi3_common", &["refuse.c"], "x86_64-linux")
+}
+
+/// Compiles an FMI 2.0 Model Exchange C fixture (`fixtures/<name>/<name>.c`
+/// over `fixtures/me2_common/me2.h`) and zips it with its
+/// `modelDescription.xml` into `<scratch>/<Model>.fmu` under
+/// `binaries/linux64`, once per test binary and fixture.
+pub fn me2_fixture(name: &str, model: &str) -> PathBuf {
+    c_fixture(name, model, "me2_common", &[], "linux64")
+}
+
+/// A C fixture FMU: `fixtures/<name>/<name>.c` and the sources `extra` of
+/// the shared folder `common` (also on the include path), compiled by
+/// [`compile_c`] and zipped with the fixture's description, the binary
+/// under `binaries/<platform>/<model>.so`; built once per test binary.
+fn c_fixture(name: &str, model: &str, common: &str, extra: &[&str], platform: &str) -> PathBuf {
     static BUILT: std::sync::Mutex<Vec<(String, PathBuf)>> = std::sync::Mutex::new(Vec::new());
     let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, p)) = built.iter().find(|(n, _)| n == name) {
         return p.clone();
     }
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures");
-    let common = fixtures.join("fmi3_common");
-    let dir = scratch(&format!("fmi3-fixture-{name}"));
+    let common = fixtures.join(common);
+    let dir = scratch(&format!("c-fixture-{name}"));
     let so = dir.join(format!("{model}.so"));
-    compile_c(
-        &so,
-        &[
-            fixtures.join(name).join(format!("{name}.c")),
-            common.join("refuse.c"),
-        ],
-        std::slice::from_ref(&common),
-        &[],
-    );
+    let mut sources = vec![fixtures.join(name).join(format!("{name}.c"))];
+    sources.extend(extra.iter().map(|e| common.join(e)));
+    compile_c(&so, &sources, std::slice::from_ref(&common), &[]);
     let fmu = dir.join(format!("{model}.fmu"));
     write_zip(
         &fmu,
@@ -255,7 +265,7 @@ pub fn fmi3_fixture(name: &str, model: &str) -> PathBuf {
                 std::fs::read(fixtures.join(name).join("modelDescription.xml")).unwrap(),
             ),
             (
-                &format!("binaries/x86_64-linux/{model}.so"),
+                &format!("binaries/{platform}/{model}.so"),
                 std::fs::read(&so).unwrap(),
             ),
         ],

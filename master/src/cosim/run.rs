@@ -185,6 +185,9 @@ impl System {
         let mut taken = total;
         // Steps until the next row: a count down, not a division per step.
         let mut until_row = 0u64;
+        // A Model Exchange component asked to terminate at the end of the
+        // last step: its row is the run's last.
+        let mut finishing = false;
         // A system whose inputs are all unconnected has nothing to resolve.
         let resolves = self
             .plan
@@ -213,7 +216,7 @@ impl System {
                 if resolve && !jacobi {
                     self.resolve_inputs(t, opts.mode)?;
                 }
-                let row_due = until_row == 0 || k == total;
+                let row_due = until_row == 0 || k == total || finishing;
                 until_row = if until_row == 0 {
                     every - 1
                 } else {
@@ -266,6 +269,9 @@ impl System {
                 if resolve && jacobi {
                     self.resolve_inputs(t, opts.mode)?;
                 }
+                if finishing {
+                    return Ok(());
+                }
                 if k < total {
                     if let Some(code) = self.stop.as_ref().and_then(StopRequest::requested) {
                         stopped = Some((t, code));
@@ -290,7 +296,15 @@ impl System {
                         Ok(Some((c, te))) => {
                             ended = Some((self.comps[c].name.clone(), te));
                             taken = k;
-                            return Ok(());
+                            // Asked at the communication point itself: the
+                            // step is complete, and its row is written.
+                            let next = opts.start + (k as i64 + 1) as f64 * h;
+                            if te >= next {
+                                finishing = true;
+                                taken = k + 1;
+                            } else {
+                                return Ok(());
+                            }
                         }
                         r => {
                             r?;

@@ -4,8 +4,8 @@
 
 use ode::{Rhs, Solver};
 
-use super::MAX_EVENTS_AT_ONE_INSTANT;
 use super::{Event, EventKind, Integrator, MeError, Outcome, Pending, EVENTS_LISTED};
+use super::{MAX_EVENTS_AT_ONE_INSTANT, MAX_STEPS_PER_COMMUNICATION_STEP};
 use crate::cosim::time_text;
 use crate::import::Instance;
 
@@ -59,7 +59,13 @@ impl Integrator {
         if let Some(te) = self.terminated {
             return Ok(Outcome::Terminated(te));
         }
-        let target = t + h;
+        let mut target = t + h;
+        // The run's stop time, when `t + h` rounds to a neighbour of it.
+        if let Some(stop) = self.horizon {
+            if (target - stop).abs() <= 4.0 * f64::EPSILON * stop.abs() {
+                target = stop;
+            }
+        }
         let solver = match self.solver.take() {
             Some(mut s) => {
                 if self.held_inputs {
@@ -145,6 +151,7 @@ impl Integrator {
                 return Ok(Outcome::Terminated(te));
             }
         }
+        let mut steps = 0u64;
         loop {
             if let Some(p) = self.pending.take() {
                 if p.time <= target {
@@ -161,6 +168,18 @@ impl Integrator {
             if solver.t() >= target {
                 self.output_at(inst, solver, target)?;
                 return Ok(Outcome::Reached);
+            }
+            steps += 1;
+            if steps > MAX_STEPS_PER_COMMUNICATION_STEP {
+                return Err(MeError::Failed(format!(
+                    "more than {MAX_STEPS_PER_COMMUNICATION_STEP} solver steps from t = {} to {} ({} reached, last step {:e} s): the model is too stiff for {} (try rosenbrock23) or the tolerance {:e} too tight",
+                    time_text(t),
+                    time_text(target),
+                    time_text(solver.t()),
+                    solver.last_step().map_or(0.0, |(a, b)| b - a),
+                    self.options.method.name(),
+                    self.rtol
+                )));
             }
             let limit = self.step_limit(solver.t(), target);
             let step = solver
@@ -272,16 +291,20 @@ impl Integrator {
     }
 
     /// Lists the event and refuses chattering: more than
-    /// [`MAX_EVENTS_AT_ONE_INSTANT`] events in a row at one instant.
+    /// [`MAX_EVENTS_AT_ONE_INSTANT`] events in a row, each within
+    /// [`Integrator::same_instant`] of the one before (a model that
+    /// switches back and forth at one instant, or whose events accumulate
+    /// at a Zeno point, as a bouncing ball's do).
     fn record(&mut self, te: f64, kind: EventKind) -> Result<(), MeError> {
-        let same = self
-            .last_event
-            .filter(|(tl, _)| te - tl <= Self::event_resolution(te));
-        let count = same.map_or(1, |(_, n)| n + 1);
-        self.last_event = Some((same.map_or(te, |(tl, _)| tl), count));
+        let count = match self.last_event {
+            Some((tl, n)) if te - tl <= Self::same_instant(te) => n + 1,
+            _ => 1,
+        };
+        self.last_event = Some((te, count));
         if count > MAX_EVENTS_AT_ONE_INSTANT {
             return Err(MeError::Failed(format!(
-                "{count} events in a row at t = {} (the last a {} event): the event chatters; the model switches back and forth at one instant",
+                "{count} events in a row, each less than {:e} s after the one before, up to t = {} (the last a {} event): the events chatter or accumulate at one instant",
+                Self::same_instant(te),
                 time_text(te),
                 kind.name()
             )));

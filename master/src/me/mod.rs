@@ -62,8 +62,12 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 pub const MAX_EVENT_ITERATIONS: u32 = 1000;
 
 /// The most events in a row at one instant (a state event that fires
-/// again at once, for ever: chattering).
+/// again at once, for ever: chattering; or events accumulating at a Zeno
+/// point).
 pub const MAX_EVENTS_AT_ONE_INSTANT: u32 = 100;
+
+/// The most solver steps one communication step may take.
+pub const MAX_STEPS_PER_COMMUNICATION_STEP: u64 = 1_000_000;
 
 /// The most events kept for the listing; later ones are counted.
 pub const EVENTS_LISTED: usize = 100_000;
@@ -155,7 +159,8 @@ pub struct Integrator {
     pending: Option<Pending>,
     events: Vec<Event>,
     events_not_listed: u64,
-    /// The last event's time and how many came in a row at it.
+    /// The last event's time and how many came in a row, each close to
+    /// the one before.
     last_event: Option<(f64, u32)>,
     completed_step_needed: bool,
     terminated: Option<f64>,
@@ -238,6 +243,12 @@ impl Integrator {
     /// a few units in the last place of the time, at least 1e-12 s.
     pub fn event_resolution(t: f64) -> f64 {
         (64.0 * f64::EPSILON * t.abs()).max(1e-12)
+    }
+
+    /// How close two events must be to count as one instant for the
+    /// chattering rule: 1e-9 s, relative beyond 1 s.
+    pub fn same_instant(t: f64) -> f64 {
+        1e-9 * t.abs().max(1.0)
     }
 
     /// The events handled so far (the first [`EVENTS_LISTED`]) and how
