@@ -9,8 +9,7 @@
 //! value is checked before anything is applied: `nx` must be the number of
 //! states, states must be finite, and time may not go back before the
 //! last event (an integrator may revisit times inside the steps it
-//! completed, to locate an event or interpolate) nor pass a stop time
-//! the setup defined.
+//! completed, to locate an event or interpolate).
 
 use crate::instance::{Instance, Phase, Status};
 use crate::model::Model;
@@ -126,11 +125,11 @@ impl<M: Model> Instance<M> {
                 self.accepted_time
             ));
         }
-        if let Some(stop) = self.stop_time.filter(|stop| t > *stop) {
-            return self.error(&format!(
-                "{function}: time {t} is past the stop time {stop} given to the setup"
-            ));
-        }
+        // A time past the stop time is accepted: fmpy's CVode evaluates the
+        // derivatives up to one internal step past it before it
+        // interpolates back, and a refusal would end such runs. Results
+        // past the stop time are what nobody asks for, not what the FMU
+        // computes wrongly.
         self.time = t;
         self.model.set_time(t);
         Status::Ok

@@ -11,6 +11,7 @@
 use integration_tests::{compile_lag, lag_archive, lag_description, lag_fmu, run_python, scratch};
 use master::cosim::{CsvSink, Mode, Recording, RunOptions, System, SystemError, Value};
 use master::import::Fmu;
+use std::path::Path;
 
 const T: f64 = 0.5;
 const D: f64 = 0.25;
@@ -287,10 +288,26 @@ fn every_importer_error_names_the_file_and_the_cause() {
         .filter(|l| !l.contains("<CoSimulation"))
         .collect::<Vec<_>>()
         .join("\n");
+    // An FMU that declares only Model Exchange opens (the master's ME
+    // runner integrates it), and a Co-Simulation instance of it is
+    // refused by name, before the FMU is called.
     let (p, e) = open("meonly.fmu", Some(&me_only), Some(so.clone()));
+    assert_eq!(e, None);
+    let fmu = Fmu::open(Path::new(&p)).unwrap();
+    assert_eq!(
+        fmu.instantiate("cs", false).err().unwrap().to_string(),
+        format!("{p}: the FMU provides only Model Exchange, not Co-Simulation")
+    );
+    assert!(fmu.instantiate_model_exchange("me", false).is_ok());
+    let neither = me_only
+        .lines()
+        .filter(|l| !l.contains("<ModelExchange"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let (p, e) = open("neither.fmu", Some(&neither), Some(so.clone()));
     assert_eq!(
         e.unwrap(),
-        format!("{p}: the FMU supports only Model Exchange; this master runs Co-Simulation FMUs")
+        format!("{p}: modelDescription.xml breaks FMI 2.0: the description has neither <CoSimulation> nor <ModelExchange>")
     );
 
     // A description whose GUID is not the binary's: the FMU refuses to

@@ -516,3 +516,90 @@ fn dfc_runs_a_model_exchange_fmu_and_lists_its_events() {
         assert!(worst <= 1e-8 * range.max(1e-12), "{name}: {worst:e}");
     }
 }
+
+/// fmpy's CVode run of a fixture: its rows on the 0.01 s grid (time
+/// first) and its event times.
+fn fmpy_run(fmu: &std::path::Path, stop: f64, sets: &[&str]) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let dir = scratch(&format!(
+        "me-fmpy-{}",
+        fmu.file_stem().unwrap().to_str().unwrap()
+    ));
+    let (csv, events) = (dir.join("rows.csv"), dir.join("events.txt"));
+    let mut args = vec![
+        fmu.to_str().unwrap().to_string(),
+        stop.to_string(),
+        "1e-8".to_string(),
+        csv.to_str().unwrap().to_string(),
+        events.to_str().unwrap().to_string(),
+    ];
+    args.extend(sets.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    integration_tests::run_python("fmpy_hybrid.py", &refs);
+    let rows = integration_tests::csv_records(&csv)[1..]
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let times = std::fs::read_to_string(&events)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    (rows, times)
+}
+
+#[test]
+fn fmpy_cvode_and_the_runner_agree_on_every_fixture() {
+    // Both at relative tolerance 1e-8; the runner never sets a time past
+    // the stop time (the fixtures warn when one does; fmpy's CVode gets
+    // that warning, the runner none).
+    for (name, model, stop, sets, outputs) in [
+        (
+            "ball",
+            "BouncingBall",
+            2.0,
+            vec![],
+            vec!["h", "v", "bounces"],
+        ),
+        ("timer", "Timer", 2.0, vec![], vec!["x", "u", "ticks"]),
+        ("stiff", "Stiff", 5.0, vec![], vec!["x1", "x2"]),
+    ] {
+        let fmu = me2_fixture(name, model);
+        let (theirs, their_events) = fmpy_run(&fmu, stop, &sets);
+        let record: Vec<String> = outputs.iter().map(|o| format!("m.{o}")).collect();
+        let record: Vec<&str> = record.iter().map(String::as_str).collect();
+        let solver = SolverOptions {
+            method: Method::Dopri5,
+            tolerance: Some(1e-8),
+        };
+        let (report, ours) = run_alone(&fmu, &[], solver, &options(stop, 0.01, &record)).unwrap();
+        assert!(ours.warnings.is_empty(), "{model}: {:?}", ours.warnings);
+        assert_eq!(theirs.len(), ours.rows.len(), "{model}: rows");
+        for (a, b) in theirs.iter().zip(&ours.rows) {
+            assert!(
+                (a[0] - b[0]).abs() < 1e-12,
+                "{model}: times {} and {}",
+                a[0],
+                b[0]
+            );
+            for j in 1..a.len() {
+                assert!(
+                    (a[j] - b[j]).abs() < 1e-6,
+                    "{model} {} at t = {}: fmpy {} dfc {}",
+                    outputs[j - 1],
+                    a[0],
+                    a[j],
+                    b[j]
+                );
+            }
+        }
+        let ours: Vec<f64> = report.events.iter().map(|(_, e)| e.time).collect();
+        assert_eq!(
+            their_events.len(),
+            ours.len(),
+            "{model}: {their_events:?} {ours:?}"
+        );
+        for (a, b) in their_events.iter().zip(&ours) {
+            assert!((a - b).abs() < 1e-6, "{model}: events at {a} and {b}");
+        }
+    }
+}

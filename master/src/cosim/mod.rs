@@ -936,9 +936,12 @@ impl System {
                 .as_ref()
                 .and_then(|e| e.tolerance)
                 .filter(|t| t.is_finite() && *t > 0.0);
+            // A Model Exchange component is told the stop time, which its
+            // runner never passes (a Co-Simulation one steps only to it).
+            let stop = self.comps[c].me.as_ref().and(self.horizon);
             let r = self.comps[c]
                 .inst
-                .setup_experiment_with(tolerance, start, None);
+                .setup_experiment_with(tolerance, start, stop);
             self.call(c, start, r)?;
             for k in 0..self.starts.len() {
                 let (end, value) = &self.starts[k];

@@ -78,12 +78,7 @@ pub enum ImportError {
         /// The FMU file.
         file: String,
     },
-    /// The description declares neither interface.
-    #[error("{file}: the description declares neither CoSimulation nor ModelExchange")]
-    NoInterface {
-        /// The FMU file.
-        file: String,
-    },
+
     /// No binary for this platform.
     #[error("{file}: no binary for this platform ({platform}): {expected} is missing from the archive (it carries {})", carried_text(.carried))]
     NoBinary {
@@ -552,7 +547,15 @@ impl Fmu {
         let identifier = match (&description.co_simulation, &description.model_exchange) {
             (Some(cs), _) => &cs.model_identifier,
             (None, Some(me)) => &me.model_identifier,
-            (None, None) => return Err(ImportError::NoInterface { file }),
+            // The rule checks above refuse a description with neither.
+            (None, None) => {
+                return Err(ImportError::Invalid {
+                    file,
+                    first: "the description has neither <CoSimulation> nor <ModelExchange>"
+                        .to_string(),
+                    more: 0,
+                })
+            }
         };
         let (platform, extension) = if fmi3 {
             (HOST_TUPLE, HOST_PLATFORM.1)
