@@ -29,6 +29,9 @@ def simulate(
     initial_inputs: str = "propagated",
     max_steps: int = ...,
     allow_non_finite: bool = False,
+    interfaces: Sequence[str] = ...,
+    solver: str = "dopri5",
+    tolerance: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 
 class System:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -139,6 +139,9 @@ class Result:
         self.step: Optional[float] = raw["step"]
         #: The component that asked to stop and when, if one did.
         self.terminated_by = raw["terminated_by"]
+        #: The events the Model Exchange components handled, in time
+        #: order: (component, time, kind), kind "time", "state" or "step".
+        self.events: List[Tuple[str, float, str]] = [tuple(e) for e in raw.get("events", [])]
         #: Warnings the FMUs gave.
         self.warnings: List[str] = list(raw["warnings"])
         #: Notes for the user (SSP parameters that matched nothing, the
@@ -179,6 +182,17 @@ class Result:
         return f"<dfc.Result: {len(self)} rows x {len(self.columns)} variables{state}>"
 
 
+def _interfaces(interface: Union[str, Dict[str, str], None]) -> List[str]:
+    """``interface`` as the command line's ``--interface`` choices."""
+    if interface is None:
+        return []
+    if isinstance(interface, str):
+        return [interface]
+    if isinstance(interface, dict):
+        return [f"{component}={choice}" for component, choice in interface.items()]
+    raise ArgumentError(f"interface: expected 'me', 'cs' or a dict of component to 'me'/'cs', got {interface!r}")
+
+
 def simulate(
     path: PathLike,
     stop: Optional[float] = None,
@@ -193,6 +207,9 @@ def simulate(
     initial_inputs: str = "propagated",
     max_steps: Optional[int] = None,
     allow_non_finite: bool = False,
+    interface: Union[str, Dict[str, str], None] = None,
+    solver: str = "dopri5",
+    tolerance: Optional[float] = None,
 ) -> Result:
     """Runs a system (``.ssp``, ``.ssd``) or one ``.fmu`` as ``dfc simulate``
     does and returns the recorded variables.
@@ -204,6 +221,15 @@ def simulate(
     interpolated linearly, a repeated time a jump, the first and last rows
     held outside the table. ``record`` names the variables to keep (default:
     every output). ``mode`` is ``"gauss-seidel"`` or ``"jacobi"``.
+
+    ``interface`` chooses Model Exchange (``"me"``) or Co-Simulation
+    (``"cs"``) for an FMU that provides both (in a system: every component
+    that provides it), or per component: ``{"plant": "me"}``; an FMU that
+    provides only Model Exchange takes it. Model Exchange components are
+    integrated by ``solver`` (``"dopri5"``, or ``"rosenbrock23"`` for stiff
+    models) at relative ``tolerance`` (default: the FMU's, else 1e-6);
+    ``result.events`` lists the events they handled as (component, time,
+    kind) tuples.
 
     The run steps with the GIL released. Ctrl-C stops it: the result then
     holds the rows so far and ``result.interrupted`` is true.
@@ -225,6 +251,9 @@ def simulate(
         mode=mode,
         initial_inputs=initial_inputs,
         allow_non_finite=allow_non_finite,
+        interfaces=_interfaces(interface),
+        solver=solver,
+        tolerance=tolerance,
     )
     if max_steps is not None:
         kwargs["max_steps"] = max_steps

@@ -139,7 +139,7 @@ fn table(
 /// column), `texts` (String columns by name), `interrupted`, `steps`,
 /// `step`, `notes`, `warnings`, `terminated_by`.
 #[pyfunction]
-#[pyo3(signature = (path, stop=None, step=None, start=None, interval=None, sets=Vec::new(), input_names=None, input_rows=None, record=Vec::new(), mode="gauss-seidel", initial_inputs="propagated", max_steps=fmi2::limits::DEFAULT_MAX_STEPS, allow_non_finite=false))]
+#[pyo3(signature = (path, stop=None, step=None, start=None, interval=None, sets=Vec::new(), input_names=None, input_rows=None, record=Vec::new(), mode="gauss-seidel", initial_inputs="propagated", max_steps=fmi2::limits::DEFAULT_MAX_STEPS, allow_non_finite=false, interfaces=Vec::new(), solver="dopri5", tolerance=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -156,7 +156,22 @@ fn simulate<'py>(
     initial_inputs: &str,
     max_steps: u64,
     allow_non_finite: bool,
+    interfaces: Vec<String>,
+    solver: &str,
+    tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let method = master::me::Method::from_name(solver).ok_or_else(|| {
+        error(
+            Kind::Argument,
+            format!("solver: '{solver}' is not a solver (dopri5 or rosenbrock23)"),
+        )
+    })?;
+    if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0 && *t < 1.0)) {
+        return Err(error(
+            Kind::Argument,
+            format!("tolerance: {t}: a relative tolerance must be in (0, 1)"),
+        ));
+    }
     let args = SimulateArgs {
         file: path,
         start,
@@ -171,8 +186,8 @@ fn simulate<'py>(
         initial: initial_of(initial_inputs)?,
         max_steps,
         allow_non_finite,
-        interfaces: Vec::new(),
-        solver: master::me::SolverOptions::default(),
+        interfaces,
+        solver: master::me::SolverOptions { method, tolerance },
     };
     let mut prepared = py.detach(|| prepare(&args)).map_err(prepare_error)?;
     let mut sink = Interruptible {
@@ -221,11 +236,18 @@ fn result_dict<'py>(
             d.set_item("steps", r.steps)?;
             d.set_item("step", r.step)?;
             d.set_item("terminated_by", r.terminated_by)?;
+            let events: Vec<(String, f64, &str)> = r
+                .events
+                .iter()
+                .map(|(c, e)| (c.clone(), e.time, e.kind.name()))
+                .collect();
+            d.set_item("events", events)?;
         }
         None => {
             d.set_item("steps", py.None())?;
             d.set_item("step", py.None())?;
             d.set_item("terminated_by", py.None())?;
+            d.set_item("events", PyList::empty(py))?;
         }
     }
     Ok(d)

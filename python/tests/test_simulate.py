@@ -256,3 +256,43 @@ def test_an_fmi3_array_is_set_and_read_as_nested_lists(fmus):
     with pytest.raises(dfc.ArgumentError) as e:
         dfc.System(fmus / "fmi3" / "Aircraft.fmu").set("A", [[1.0, 2.0]])
     assert str(e.value) == "Aircraft.A: expected a nested sequence of shape 4 x 4, got [[1.0, 2.0]]"
+
+
+def test_model_exchange_reaches_the_same_runner_as_the_command_line(tmp_path, fmus):
+    # The plant, which provides both interfaces, as Model Exchange: by
+    # name, by component, and on the command line, all the same run; and
+    # within 1e-8 of its Co-Simulation (exact) run at rtol 1e-10.
+    fmu = fmus / "Aircraft.fmu"
+    record = ["u", "w", "q", "theta"]
+    cs = dfc.simulate(fmu, stop=3.0, step=0.01, inputs=DOUBLET, record=record)
+    me = dfc.simulate(fmu, stop=3.0, step=0.01, inputs=DOUBLET, record=record, interface="me", tolerance=1e-10)
+    by_component = dfc.simulate(fmu, stop=3.0, step=0.01, inputs=DOUBLET, record=record,
+                                interface={"Aircraft": "me"}, tolerance=1e-10)
+    assert me.events == [] and me.terminated_by is None
+    scale = max(np.abs(cs[f"Aircraft.{v}"]).max() for v in record)
+    for v in record:
+        name = f"Aircraft.{v}"
+        assert np.array_equal(me[name], by_component[name]), v
+        assert np.abs(me[name] - cs[name]).max() <= 1e-8 * scale, v
+    table = tmp_path / "doublet.csv"
+    table.write_text("time,eta,thrust\n" + "".join(
+        f"{t!r},{e!r},{f!r}\n" for t, e, f in zip(*DOUBLET.values())))
+    out = tmp_path / "me.csv"
+    code, _, err = dfc_cli("simulate", fmu, "--stop", "3", "--step", "0.01", "--input", table,
+                           "--record", ",".join(record), "--interface", "me", "--tolerance", "1e-10",
+                           "--output", out)
+    assert code == 0, err
+    cli = np.genfromtxt(out, delimiter=",", names=True)
+    for v in record:
+        assert np.array_equal(cli[f"Aircraft{v}"] if f"Aircraft{v}" in cli.dtype.names
+                              else cli[f"Aircraft.{v}"], me[f"Aircraft.{v}"]), v
+    for kwargs, want in [
+        (dict(solver="euler"), "solver: 'euler' is not a solver (dopri5 or rosenbrock23)"),
+        (dict(tolerance=0.0), "tolerance: 0: a relative tolerance must be in (0, 1)"),
+        (dict(interface="sideways"),
+         "--interface sideways: 'sideways' is not an interface (me or cs, or component=me|cs)"),
+        (dict(interface=3), "interface: expected 'me', 'cs' or a dict of component to 'me'/'cs', got 3"),
+    ]:
+        with pytest.raises(dfc.ArgumentError) as e:
+            dfc.simulate(fmu, stop=0.1, **kwargs)
+        assert str(e.value) == want, kwargs
