@@ -173,6 +173,10 @@ pub struct Instance<M: Model> {
     /// Model Exchange: the time of the last event (or of initialisation);
     /// setting the time may not go before it.
     pub(crate) accepted_time: f64,
+    /// Model Exchange: Event Mode was entered and the event iteration
+    /// (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`) has not yet
+    /// said that no more is needed; Continuous-Time Mode waits for it.
+    pub(crate) iteration_pending: bool,
     pub(crate) std: Standard,
 }
 
@@ -207,6 +211,7 @@ impl<M: Model> Instance<M> {
             strings: Vec::new(),
             model_exchange,
             accepted_time: 0.0,
+            iteration_pending: false,
             std,
         }
     }
@@ -351,6 +356,7 @@ impl<M: Model> Instance<M> {
             return self.error(&format!("{function}: {e}"));
         }
         self.phase = if self.model_exchange {
+            self.iteration_pending = true;
             Phase::EventMode
         } else {
             Phase::StepComplete
@@ -362,11 +368,12 @@ impl<M: Model> Instance<M> {
     pub(crate) fn terminate(&mut self, function: &str) -> Status {
         if let Err(s) = self.require(
             function,
+            // Not in the error state: after fmi2Error the standard allows
+            // only fmi2Reset and fmi2FreeInstance.
             &[
                 Phase::StepComplete,
                 Phase::EventMode,
                 Phase::ContinuousTimeMode,
-                Phase::Error,
             ],
         ) {
             return s;
@@ -382,6 +389,7 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.accepted_time = 0.0;
+        self.iteration_pending = false;
         self.stop_time = None;
         self.step_limit = f64::INFINITY;
         Status::Ok

@@ -17,7 +17,25 @@ use crate::model::Model;
 pub(crate) const CT: [Phase; 1] = [Phase::ContinuousTimeMode];
 pub(crate) const EVENT: [Phase; 1] = [Phase::EventMode];
 pub(crate) const EVENT_OR_CT: [Phase; 2] = [Phase::EventMode, Phase::ContinuousTimeMode];
-/// Where states, derivatives and nominals may be read.
+/// Where FMI 2.0 lets the derivatives be read: not in Initialization
+/// Mode.
+pub(crate) const DERIVATIVES_FMI2: [Phase; 4] = [
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];
+/// Where FMI 2.0 lets the nominals be read: from instantiation on, but
+/// not in Initialization Mode.
+pub(crate) const NOMINALS_FMI2: [Phase; 5] = [
+    Phase::Instantiated,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];
+/// Where states and event indicators may be read (and, in FMI 3.0,
+/// derivatives and nominals).
 pub(crate) const READ: [Phase; 5] = [
     Phase::InitializationMode,
     Phase::EventMode,
@@ -67,6 +85,7 @@ impl<M: Model> Instance<M> {
         }
         self.phase = Phase::EventMode;
         self.accepted_time = self.time;
+        self.iteration_pending = true;
         Status::Ok
     }
 
@@ -74,6 +93,15 @@ impl<M: Model> Instance<M> {
     pub(crate) fn enter_continuous_time_mode(&mut self, function: &str) -> Status {
         if let Err(s) = self.require_me(function, &EVENT) {
             return s;
+        }
+        if self.iteration_pending {
+            let iterate = match self.std {
+                crate::instance::Standard::Fmi2 => "fmi2NewDiscreteStates",
+                crate::instance::Standard::Fmi3 => "fmi3UpdateDiscreteStates",
+            };
+            return self.error(&format!(
+                "{function}: the event iteration is not complete: call {iterate} until it needs no more"
+            ));
         }
         self.phase = Phase::ContinuousTimeMode;
         Status::Ok
@@ -174,16 +202,18 @@ impl<M: Model> Instance<M> {
     ///
     /// # Safety
     /// `out` has `n` writable entries, or is null.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) unsafe fn get_reals(
         &self,
         function: &str,
+        allowed: &[Phase],
         what: &str,
         out: *mut f64,
         n: usize,
         count: impl Fn(&M) -> usize,
         fill: impl Fn(&M, &mut [f64]),
     ) -> Status {
-        if let Err(s) = self.require_me(function, &READ) {
+        if let Err(s) = self.require_me(function, allowed) {
             return s;
         }
         if let Err(s) = self.check_nx(function, what, n, count(&self.model)) {

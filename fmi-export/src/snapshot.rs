@@ -93,6 +93,11 @@ impl<M: Model> Instance<M> {
                 "{function}: the state belongs to an FMU with another GUID"
             ));
         }
+        // A Co-Simulation state must not put a Model Exchange instance in
+        // a Co-Simulation phase, nor the other way round.
+        if !self.restorable(snap.phase) {
+            return self.unrestorable(function, snap.phase);
+        }
         self.model = snap.model.clone();
         self.phase = snap.phase;
         self.time = snap.time;
@@ -130,21 +135,13 @@ impl<M: Model> Instance<M> {
         data: &[u8],
         state: *mut *mut c_void,
     ) -> Status {
-        let interface = if self.model_exchange {
-            "Model Exchange"
-        } else {
-            "Co-Simulation"
-        };
         match parse_snapshot::<M>(&self.model, data) {
             // Bytes are not a snapshot we took: the phase they name must
             // be one this instance's interface can be in and a state can be
             // taken in (the fuzzer restored "fatal" into a Co-Simulation
             // instance, leaving it dead without a Fatal).
             Ok(snap) if snap.guid == self.guid && !self.restorable(snap.phase) => {
-                self.error(&format!(
-                    "{function}: the state is in the {} phase, which a {interface} instance cannot be restored to",
-                    snap.phase.name(self.std),
-                ))
+                self.unrestorable(function, snap.phase)
             }
             Ok(snap)
                 if snap.guid == self.guid
@@ -164,6 +161,20 @@ impl<M: Model> Instance<M> {
             )),
             Err(e) => self.error(&format!("{function}: {e}")),
         }
+    }
+
+    /// The refusal of a state in `phase`, which this instance's interface
+    /// cannot be in.
+    fn unrestorable(&self, function: &str, phase: Phase) -> Status {
+        let interface = if self.model_exchange {
+            "Model Exchange"
+        } else {
+            "Co-Simulation"
+        };
+        self.error(&format!(
+            "{function}: the state is in the {} phase, which a {interface} instance cannot be restored to",
+            phase.name(self.std),
+        ))
     }
 
     /// Whether a deserialised state's phase is one this instance's

@@ -96,7 +96,13 @@ impl VarTable {
                     name: v.name.clone(),
                     causality: v.causality,
                     variability: v.variability,
-                    initial: v.initial,
+                    // As declared, else the standard's default for the
+                    // causality and variability (a parameter without
+                    // `initial` is exact, so settable before
+                    // initialisation).
+                    initial: v
+                        .initial
+                        .or_else(|| fmi2::check::default_initial(v.causality, v.variability)),
                     enumeration: matches!(v.kind, VariableKind::Enumeration { .. }),
                     fmi3_len: len,
                     fmi3_name: name,
@@ -137,5 +143,57 @@ impl VarTable {
         } else {
             self.sparse.get(&(base, vr))
         }
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use fmi2::description::ScalarVariable;
+
+    fn variable(
+        name: &str,
+        vr: u32,
+        causality: Causality,
+        initial: Option<Initial>,
+    ) -> ScalarVariable {
+        ScalarVariable {
+            name: name.to_string(),
+            value_reference: vr,
+            description: None,
+            causality,
+            variability: Variability::Fixed,
+            initial,
+            can_handle_multiple_set_per_time_instant: None,
+            kind: VariableKind::Real {
+                declared_type: None,
+                attributes: Default::default(),
+                start: Some(1.0),
+                derivative: None,
+                reinit: false,
+            },
+        }
+    }
+
+    #[test]
+    fn an_omitted_initial_takes_the_standards_default() {
+        // A parameter without `initial` is exact (FMI 2.0, 2.2.7), so it
+        // may be set before and during initialisation; a calculated
+        // parameter without one is calculated, so it may not.
+        let d = ModelDescription {
+            model_variables: vec![
+                variable("p", 0, Causality::Parameter, None),
+                variable("c", 1, Causality::CalculatedParameter, None),
+            ],
+            ..ModelDescription::default()
+        };
+        let t = VarTable::of(&d);
+        let p = t.get(BaseType::Real, 0).unwrap();
+        assert_eq!(p.initial, Some(Initial::Exact));
+        assert!(p.settable(Phase::Instantiated) && p.settable(Phase::InitializationMode));
+        let c = t.get(BaseType::Real, 1).unwrap();
+        assert_eq!(c.initial, Some(Initial::Calculated));
+        assert!(!c.settable(Phase::Instantiated));
     }
 }

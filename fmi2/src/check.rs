@@ -124,7 +124,7 @@ fn independent_aliases(r: &mut Report, d: &ModelDescription) {
 
 /// The `initial` a variable has when it gives none (FMI 2.0, table of
 /// section 2.2.7), or `None` where no `initial` is allowed.
-fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
+pub fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
     use Causality as C;
     use Variability as V;
     match (c, v) {

@@ -330,7 +330,12 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
         step: Some(cfg.step),
         // A continuous model: any grid holds it exactly.
         sampling: Vec::new(),
-        model_exchange: Some(fmi_export::MeParts {
+        // A noisy plant is Co-Simulation only: its process noise is a
+        // realisation drawn per communication step, exact in covariance
+        // for that step (Van Loan), which an integrator of the master's
+        // choosing cannot reproduce (white noise has no derivative to give
+        // it); declaring Model Exchange would promise what it cannot do.
+        model_exchange: plant.noise.is_none().then_some(fmi_export::MeParts {
             derivatives,
             initial_unknowns: states,
         }),

@@ -843,9 +843,10 @@ fn string_variables_connect_set_record_and_survive_csv_quoting() {
 }
 
 #[test]
-fn a_failed_run_still_terminates_every_instance() {
-    // b fails at 0.5 s; a (and b, in its error state) are terminated
-    // before the error returns.
+fn a_failed_run_terminates_every_instance_but_the_failed_one() {
+    // b fails at 0.5 s; a is terminated before the error returns, b, which
+    // returned fmi2Error, is not (FMI 2.0 then allows only fmi2Reset and
+    // fmi2FreeInstance); a reset clears that.
     let mut s = System::new();
     s.add("a", &lag_fmu()).unwrap();
     s.add("b", &lag_fmu()).unwrap();
@@ -860,10 +861,27 @@ fn a_failed_run_still_terminates_every_instance() {
         )
         .unwrap_err();
     assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
-    for c in ["a", "b"] {
+    for (c, terminated) in [("a", true), ("b", false)] {
         let log: Vec<String> = s.log_of(c).into_iter().map(|l| l.message).collect();
-        assert!(log.contains(&"fmi2Terminate".to_string()), "{c}: {log:?}");
+        assert_eq!(
+            log.contains(&"fmi2Terminate".to_string()),
+            terminated,
+            "{c}: {log:?}"
+        );
     }
+    // The system runs again after a reset (b's error is cleared), to the
+    // same failure, and again terminates only a.
+    let mark = s.start_mark();
+    s.reset(mark).unwrap();
+    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap_err();
+    assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
 }
 
 #[test]

@@ -357,8 +357,7 @@ fn the_plant_as_model_exchange_in_the_closed_loop() {
 fn failure(fmu: &std::path::Path, sets: &[(&str, Value)], stop: f64) -> String {
     let opts = options(stop, 0.01, &[]);
     run_alone(fmu, sets, SolverOptions::default(), &opts)
-        .err()
-        .expect("the run must fail")
+        .unwrap_err()
         .to_string()
 }
 

@@ -223,7 +223,7 @@ fn every_wrong_state_call_is_refused_with_the_state_named() {
     let e = i.terminate().unwrap_err();
     assert_eq!(
         e.log.last().unwrap().message,
-        "fmi2Terminate is not allowed in state 'instantiated' (allowed in: step complete, error)"
+        "fmi2Terminate is not allowed in state 'instantiated' (allowed in: step complete)"
     );
     i.enter_initialization_mode().unwrap();
     let e = i.setup_experiment(0.0, None).unwrap_err();
@@ -315,17 +315,26 @@ fn null_and_model_exchange_instantiation_return_null_without_crashing() {
     let adc = Fmu::open(&fmu_dir().join("ADC.fmu")).unwrap();
     let err = master_model_exchange(&adc);
     assert_eq!(err, "fmi2Instantiate: fmuType fmi2ModelExchange is not supported: this FMU implements Co-Simulation only");
-    // A noisy plant cannot be Model Exchange (its noise is exact per
-    // Co-Simulation step).
+    // A noisy plant does not declare Model Exchange (its noise is exact
+    // per Co-Simulation step), so it is never asked for it; a raw call
+    // still gets NULL and the reason.
     let noisy = Fmu::open(&noisy_fmu()).unwrap();
+    assert!(noisy.description.model_exchange.is_none());
+    assert!(noisy.description.co_simulation.is_some());
     let e = noisy
         .instantiate_model_exchange("me", false)
         .err()
         .unwrap()
         .to_string();
     assert!(
-        e.ends_with("fmi2Instantiate failed: fmi2Instantiate: fmuType fmi2ModelExchange is not supported: the plant has process noise, whose exact discrete covariance needs Co-Simulation steps; instantiate it as Co-Simulation"),
+        e.ends_with(
+            "cannot instantiate as Model Exchange: the description declares no ModelExchange"
+        ),
         "{e}"
+    );
+    assert_eq!(
+        master_model_exchange(&noisy),
+        "fmi2Instantiate: fmuType fmi2ModelExchange is not supported: the plant has process noise, whose exact discrete covariance needs Co-Simulation steps; instantiate it as Co-Simulation"
     );
     let e = adc
         .instantiate_model_exchange("me", false)

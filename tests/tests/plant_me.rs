@@ -201,6 +201,7 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
     );
     // A saved ME state restores the states.
     let mut j = me_instance(&fmu);
+    j.new_discrete_states().unwrap();
     j.enter_continuous_time_mode().unwrap();
     j.set_continuous_states(&x).unwrap();
     let saved = j.save_state().unwrap();
@@ -208,4 +209,64 @@ fn model_exchange_calls_follow_the_state_machine_and_check_every_argument() {
     j.restore_state(&saved).unwrap();
     j.get_continuous_states(&mut back).unwrap();
     assert_eq!(back, x);
+}
+
+#[test]
+fn the_me_slave_follows_the_state_tables() {
+    let fmu = Fmu::open(&fmu_dir().join("Aircraft.fmu")).unwrap();
+    let mut i = fmu.instantiate_model_exchange("me", false).unwrap();
+    // The nominals may be read from instantiation on.
+    let mut n = [0.0; 4];
+    i.get_nominals_of_continuous_states(&mut n).unwrap();
+    assert_eq!(n, [1.0; 4]);
+    i.setup_experiment(0.0, None).unwrap();
+    i.enter_initialization_mode().unwrap();
+    // Not the derivatives nor the nominals in Initialization Mode; the
+    // states may be read there.
+    let mut dx = [0.0; 4];
+    assert_eq!(
+        refused(i.get_derivatives(&mut dx)),
+        "fmi2GetDerivatives is not allowed in state 'initialization mode' (allowed in: event mode, continuous-time mode, terminated, error)"
+    );
+    assert_eq!(
+        refused(i.get_nominals_of_continuous_states(&mut n)),
+        "fmi2GetNominalsOfContinuousStates is not allowed in state 'initialization mode' (allowed in: instantiated, event mode, continuous-time mode, terminated, error)"
+    );
+    i.get_continuous_states(&mut dx).unwrap();
+    i.exit_initialization_mode().unwrap();
+    // Continuous-Time Mode only after the event iteration, after
+    // initialisation and after every event.
+    let incomplete = "fmi2EnterContinuousTimeMode: the event iteration is not complete: call fmi2NewDiscreteStates until it needs no more";
+    assert_eq!(refused(i.enter_continuous_time_mode()), incomplete);
+    i.new_discrete_states().unwrap();
+    i.enter_continuous_time_mode().unwrap();
+    i.enter_event_mode().unwrap();
+    assert_eq!(refused(i.enter_continuous_time_mode()), incomplete);
+    i.new_discrete_states().unwrap();
+    i.enter_continuous_time_mode().unwrap();
+    // A Co-Simulation instance's state does not restore into a Model
+    // Exchange one (it would leave it in a Co-Simulation phase).
+    let cs = integration_tests::started(&fmu, "cs");
+    let api = fmu.api();
+    let mut state: fmi2::types::fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: live instances of this binary; `state` is written by the
+    // FMU and freed below by the instance that made it.
+    unsafe {
+        assert_eq!(
+            (api.get_fmu_state.unwrap())(cs.raw(), &mut state),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            (api.set_fmu_state.unwrap())(i.raw(), state),
+            fmi2Status::fmi2Error
+        );
+    }
+    assert_eq!(
+        i.take_log().last().unwrap().message,
+        "fmi2SetFMUstate: the state is in the step complete phase, which a Model Exchange instance cannot be restored to"
+    );
+    // SAFETY: the state was made by `cs`.
+    unsafe {
+        (api.free_fmu_state.unwrap())(cs.raw(), &mut state);
+    }
 }

@@ -38,6 +38,9 @@ pub unsafe fn new_discrete_states<M: Model>(
             }
             // SAFETY: non-null and valid for one write by contract.
             info.write(fmi2EventInfo::default());
+            // Our models have no discrete states: none is needed after
+            // this call, so Continuous-Time Mode may follow.
+            inst.iteration_pending = false;
             Status::Ok
         })
     }
@@ -109,7 +112,15 @@ pub unsafe fn get_derivatives<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "nx", dx, nx, M::continuous_states, M::get_derivatives)
+            inst.get_reals(
+                F,
+                &crate::me::DERIVATIVES_FMI2,
+                "nx",
+                dx,
+                nx,
+                M::continuous_states,
+                M::get_derivatives,
+            )
         })
     }
 }
@@ -129,6 +140,7 @@ pub unsafe fn get_continuous_states<M: Model>(
         with::<M>(c, F, |inst| {
             inst.get_reals(
                 F,
+                &crate::me::READ,
                 "nx",
                 x,
                 nx,
@@ -153,7 +165,15 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "nx", x, nx, M::continuous_states, |_, out| out.fill(1.0))
+            inst.get_reals(
+                F,
+                &crate::me::NOMINALS_FMI2,
+                "nx",
+                x,
+                nx,
+                M::continuous_states,
+                |_, out| out.fill(1.0),
+            )
         })
     }
 }
@@ -171,7 +191,7 @@ pub unsafe fn get_event_indicators<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "ni", z, ni, |_| 0, |_, _| {})
+            inst.get_reals(F, &crate::me::READ, "ni", z, ni, |_| 0, |_, _| {})
         })
     }
 }

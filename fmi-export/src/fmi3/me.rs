@@ -73,7 +73,15 @@ pub unsafe fn get_continuous_state_derivatives<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "nx", dx, nx, M::continuous_states, M::get_derivatives)
+            inst.get_reals(
+                F,
+                &crate::me::READ,
+                "nx",
+                dx,
+                nx,
+                M::continuous_states,
+                M::get_derivatives,
+            )
         })
     }
 }
@@ -93,6 +101,7 @@ pub unsafe fn get_continuous_states<M: Model>(
         with::<M>(c, F, |inst| {
             inst.get_reals(
                 F,
+                &crate::me::READ,
                 "nx",
                 x,
                 nx,
@@ -116,7 +125,15 @@ pub unsafe fn get_nominals_of_continuous_states<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "nx", x, nx, M::continuous_states, |_, out| out.fill(1.0))
+            inst.get_reals(
+                F,
+                &crate::me::READ,
+                "nx",
+                x,
+                nx,
+                M::continuous_states,
+                |_, out| out.fill(1.0),
+            )
         })
     }
 }
@@ -134,7 +151,7 @@ pub unsafe fn get_event_indicators<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            inst.get_reals(F, "ni", z, ni, |_| 0, |_, _| {})
+            inst.get_reals(F, &crate::me::READ, "ni", z, ni, |_| 0, |_, _| {})
         })
     }
 }

@@ -360,6 +360,8 @@ pub unsafe fn update_discrete_states<M: Model>(
             }
             // SAFETY: as above.
             next_event_time.write(0.0);
+            // No discrete states: the iteration is complete.
+            inst.iteration_pending = false;
             Status::Ok
         })
     }

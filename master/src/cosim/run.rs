@@ -327,11 +327,14 @@ impl System {
         }
         let finished = sink.finish().map_err(output);
         if result.is_err() {
-            // A failed run still ends every instance it can (an FMU in the
-            // error state accepts fmi2Terminate; a fatal one is never called
-            // again, and is left to be abandoned on drop).
+            // A failed run still ends every instance it may: not one that
+            // returned fmi2Error (FMI 2.0 then allows only fmi2Reset and
+            // fmi2FreeInstance), nor any of an FMU that returned fmi2Fatal
+            // (never called again, abandoned on drop).
             for c in &mut self.comps {
-                let _ = c.inst.terminate();
+                if !c.inst.is_errored() {
+                    let _ = c.inst.terminate();
+                }
             }
         }
         result?;

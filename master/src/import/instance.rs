@@ -3,6 +3,7 @@
 //! lines.
 
 use std::ffi::{CStr, CString};
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use fmi2::types::*;
@@ -19,9 +20,11 @@ pub struct Instance {
     pub(super) sink: Box<LogSink>,
     /// Calls that returned fmi2Warning since [`Instance::take_warnings`].
     pub(super) warnings: std::cell::Cell<u32>,
-    /// Set after fmi2Fatal: FMI 2.0 allows no further call, not even
-    /// fmi2FreeInstance, so the instance is abandoned on drop.
-    pub(super) fatal: std::cell::Cell<bool>,
+    /// Set after this instance returned fmi2Error, cleared by a reset:
+    /// FMI 2.0 then allows only fmi2Reset and fmi2FreeInstance (and
+    /// getters), so a failed run does not terminate it. (After fmi2Fatal,
+    /// which concerns every instance of the FMU, `Api::fatal` says so.)
+    pub(super) errored: std::cell::Cell<bool>,
 }
 
 // SAFETY: an FMI 2.0 instance may be used from any thread as long as calls
@@ -44,8 +47,10 @@ impl Instance {
                 Ok(())
             }
             _ => {
-                if status == fmi2Status::fmi2Fatal {
-                    self.fatal.set(true);
+                match status {
+                    fmi2Status::fmi2Fatal => self.api.fatal.store(true, Ordering::Relaxed),
+                    fmi2Status::fmi2Error => self.errored.set(true),
+                    _ => {}
                 }
                 // An FMI 3.0 FMU is called through adapters: name the
                 // function it knows.
@@ -148,24 +153,63 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), CallError> {
-        if self.fatal.get() {
-            // FMI 2.0 allows no call after fmi2Fatal.
-            return Err(CallError {
-                function: "fmi2Terminate",
-                status: fmi2Status::fmi2Fatal,
-                log: Vec::new(),
-            });
+        if let Some(refused) = self.refused("fmi2Terminate", false) {
+            return Err(refused);
         }
         // SAFETY: `c` is our live instance.
         let s = unsafe { (self.api.terminate)(self.c) };
         self.check("fmi2Terminate", s)
     }
 
-    /// `fmi2Reset`.
+    /// `fmi2Reset` (allowed after fmi2Error, which it clears; refused
+    /// without a call after fmi2Fatal from any instance of the FMU).
     pub fn reset(&mut self) -> Result<(), CallError> {
+        if let Some(refused) = self.refused("fmi2Reset", false) {
+            return Err(refused);
+        }
         // SAFETY: `c` is our live instance.
         let s = unsafe { (self.api.reset)(self.c) };
-        self.check("fmi2Reset", s)
+        self.check("fmi2Reset", s)?;
+        self.errored.set(false);
+        Ok(())
+    }
+
+    /// Whether the FMU (any instance) returned fmi2Fatal.
+    pub fn is_fatal(&self) -> bool {
+        self.api.fatal.load(Ordering::Relaxed)
+    }
+
+    /// Whether this instance returned fmi2Error since it was made or
+    /// reset.
+    pub fn is_errored(&self) -> bool {
+        self.errored.get()
+    }
+
+    /// The refusal of `function` without calling it: after fmi2Fatal (any
+    /// instance), or, when `after_error`, after this instance's fmi2Error
+    /// (the master's own calls ask that; a user driving an instance by
+    /// hand may go on after an error our FMUs recover from).
+    fn refused(&self, function: &'static str, after_error: bool) -> Option<CallError> {
+        let why = if self.is_fatal() {
+            "an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances"
+        } else if after_error && self.errored.get() {
+            "the instance returned fmi2Error: FMI 2.0 then allows only fmi2Reset and fmi2FreeInstance"
+        } else {
+            return None;
+        };
+        Some(CallError {
+            function,
+            status: if self.is_fatal() {
+                fmi2Status::fmi2Fatal
+            } else {
+                fmi2Status::fmi2Error
+            },
+            log: vec![LogRecord {
+                status: fmi2Status::fmi2Error,
+                category: "importer".to_string(),
+                message: format!("{function} not called: {why}"),
+            }],
+        })
     }
 
     /// `fmi2SetReal`.
@@ -410,7 +454,7 @@ pub(super) fn optional<T>(f: Option<T>, name: &'static str) -> Result<T, CallErr
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        if self.fatal.get() {
+        if self.is_fatal() {
             // After fmi2Fatal the FMU may be in any state; FMI 2.0 forbids
             // every further call, so the instance is leaked on purpose.
             return;

@@ -259,6 +259,11 @@ pub struct Api {
     /// An FMI 3.0 binary's own functions: the fields above are then the
     /// adapters of [`v3`], which call these.
     pub(crate) v3: Option<v3::Fns>,
+    /// Set when any instance of this binary returned fmi2Fatal: FMI 2.0
+    /// says the computations of every instance of the FMU are then
+    /// corrupted, so none is called again (no reset, no terminate, no free,
+    /// no new instance).
+    pub(crate) fatal: AtomicBool,
 }
 
 /// Whether a binary is unloaded when the last user of its [`Api`] goes.
@@ -353,6 +358,7 @@ impl Api {
             me: MeApi::load(&lib),
             lib: Some(lib),
             v3: None,
+            fatal: AtomicBool::new(false),
         })
     }
 
@@ -708,6 +714,17 @@ impl Fmu {
         kind: fmi2Type,
         logging: bool,
     ) -> Result<Instance, ImportError> {
+        if self.api.fatal.load(Ordering::Relaxed) {
+            return Err(ImportError::Instantiate {
+                file: self.file.clone(),
+                function: "fmi2Instantiate",
+                log: vec![LogRecord {
+                    status: fmi2Status::fmi2Fatal,
+                    category: "importer".to_string(),
+                    message: "an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances".to_string(),
+                }],
+            });
+        }
         let sink = Box::new(LogSink::renaming(self.dir.path(), &self.file));
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(logger_entry()),
@@ -787,7 +804,7 @@ impl Fmu {
             _callbacks: callbacks,
             sink,
             warnings: std::cell::Cell::new(0),
-            fatal: std::cell::Cell::new(false),
+            errored: std::cell::Cell::new(false),
         })
     }
 }

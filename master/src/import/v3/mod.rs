@@ -333,6 +333,7 @@ pub(crate) fn load(
             get_nominals_of_continuous_states,
         }),
         v3: Some(fns),
+        fatal: std::sync::atomic::AtomicBool::new(false),
     })
 }
 
