@@ -885,6 +885,46 @@ fn a_failed_run_terminates_every_instance_but_the_failed_one() {
 }
 
 #[test]
+fn after_fmi2fatal_no_instance_of_the_fmu_is_called_again() {
+    // b returns fmi2Fatal at 0.5 s: FMI 2.0 says every instance of the FMU
+    // is then corrupted, so a (the same FMU) is not terminated either,
+    // a reset is refused without a call, and so is a new instance.
+    let fatal = integration_tests::lag_variant("lag-fatal", &["LAG_FATAL"], None);
+    let mut s = System::new();
+    s.add("a", &fatal).unwrap();
+    s.add("b", &fatal).unwrap();
+    s.connect("a.signalOut", "b.signalIn").unwrap();
+    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
+    let mut rec = Recording::default();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut rec,
+        )
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("fmi2DoStep returned fmi2Fatal"),
+        "{e}"
+    );
+    for c in ["a", "b"] {
+        let log: Vec<String> = s.log_of(c).into_iter().map(|l| l.message).collect();
+        assert!(!log.contains(&"fmi2Terminate".to_string()), "{c}: {log:?}");
+    }
+    let mark = s.start_mark();
+    let e = s.reset(mark).unwrap_err().to_string();
+    assert!(
+        e.ends_with("fmi2Reset not called: an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances"),
+        "{e}"
+    );
+    let e = s.duplicate().err().unwrap().to_string();
+    assert!(
+        e.contains("returned fmi2Fatal: FMI 2.0 allows no further call"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     let record = ["a.signalOut"];
     // Recorded: the row that holds it is written, then the run stops.

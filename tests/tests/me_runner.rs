@@ -380,6 +380,35 @@ fn bad_model_exchange_behaviour_is_a_clear_error() {
         e.contains("events in a row") && e.contains("up to t = 0.451523"),
         "{e}"
     );
+    // An event iteration that never ends: the limit, then the time.
+    assert_eq!(
+        failure(&ball, &[("neverSettles", Value::Integer(1))], 1.0),
+        "component 'm': the event iteration at t = 0 did not converge: fmi2NewDiscreteStates still asked for new discrete states after 1000 calls"
+    );
+    // A description that declares two event indicators for a binary with
+    // one: the FMU's refusal, with the call, the component and the time.
+    let dir = scratch("me-ni-mismatch");
+    let two = dir.join("BouncingBall.fmu");
+    let xml = String::from_utf8(integration_tests::zip_entry(&ball, "modelDescription.xml"))
+        .unwrap()
+        .replace(
+            "numberOfEventIndicators=\"1\"",
+            "numberOfEventIndicators=\"2\"",
+        );
+    integration_tests::write_zip(
+        &two,
+        &[
+            ("modelDescription.xml", xml.into_bytes()),
+            (
+                "binaries/linux64/BouncingBall.so",
+                integration_tests::zip_entry(&ball, "binaries/linux64/BouncingBall.so"),
+            ),
+        ],
+    );
+    assert_eq!(
+        failure(&two, &[], 1.0),
+        "component 'm' at t = 0: fmi2GetEventIndicators returned fmi2Error: fmi2GetEventIndicators: 2 values for the model's 1"
+    );
     // T = 0: the lag's derivative is 0/0.
     let timer = me2_fixture("timer", "Timer");
     assert_eq!(

@@ -145,7 +145,7 @@ const FMU_SOURCES: [&str; 12] = [
 ];
 
 /// The crates whose sources make `dfc.exe`, beyond the FMUs'.
-const DFC_SOURCES: [&str; 3] = ["master", "packaging", "dfc"];
+const DFC_SOURCES: [&str; 4] = ["ode", "master", "packaging", "dfc"];
 
 /// FNV-1a over bytes, continuing from `h`.
 fn fnv(mut h: u64, bytes: &[u8]) -> u64 {

@@ -262,8 +262,9 @@ pub struct Api {
     /// Set when any instance of this binary returned fmi2Fatal: FMI 2.0
     /// says the computations of every instance of the FMU are then
     /// corrupted, so none is called again (no reset, no terminate, no free,
-    /// no new instance).
-    pub(crate) fatal: AtomicBool,
+    /// no new instance). Shared by every `Api` over the same loaded file
+    /// ([`fatal_flag`]): two opens of one cached FMU are one library.
+    pub(crate) fatal: Arc<AtomicBool>,
 }
 
 /// Whether a binary is unloaded when the last user of its [`Api`] goes.
@@ -358,7 +359,7 @@ impl Api {
             me: MeApi::load(&lib),
             lib: Some(lib),
             v3: None,
-            fatal: AtomicBool::new(false),
+            fatal: fatal_flag(binary),
         })
     }
 
@@ -366,13 +367,34 @@ impl Api {
     /// `model_exchange`: its description declares Model Exchange.
     pub fn load_fmi3(file: &str, binary: &Path, model_exchange: bool) -> Result<Api, ImportError> {
         let lib = open_library(file, binary, HOST_TUPLE)?;
-        v3::load(lib, file, model_exchange)
+        v3::load(lib, file, model_exchange, fatal_flag(binary))
     }
 
     /// Whether the binary is an FMI 3.0 one.
     pub fn is_fmi3(&self) -> bool {
         self.v3.is_some()
     }
+}
+
+/// The fmi2Fatal flag of the library loaded from `binary`: one per file
+/// while any `Api` over it lives (the operating system loads a file once
+/// per process, so its instances share whatever a fatal error corrupted).
+fn fatal_flag(binary: &Path) -> Arc<AtomicBool> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, Weak};
+    static FLAGS: Mutex<Option<HashMap<PathBuf, Weak<AtomicBool>>>> = Mutex::new(None);
+    let key = binary
+        .canonicalize()
+        .unwrap_or_else(|_| binary.to_path_buf());
+    let mut flags = FLAGS.lock().unwrap_or_else(|p| p.into_inner());
+    let flags = flags.get_or_insert_with(HashMap::new);
+    flags.retain(|_, w| w.strong_count() > 0);
+    if let Some(f) = flags.get(&key).and_then(Weak::upgrade) {
+        return f;
+    }
+    let f = Arc::new(AtomicBool::new(false));
+    flags.insert(key, Arc::downgrade(&f));
+    f
 }
 
 /// `fmi2DoStep` of a Model Exchange binary that does not export it:

@@ -282,6 +282,7 @@ pub(crate) fn load(
     lib: libloading::Library,
     file: &str,
     model_exchange: bool,
+    fatal: std::sync::Arc<std::sync::atomic::AtomicBool>,
 ) -> Result<Api, ImportError> {
     let fns = Fns::load(&lib, file)?;
     Ok(Api {
@@ -333,7 +334,7 @@ pub(crate) fn load(
             get_nominals_of_continuous_states,
         }),
         v3: Some(fns),
-        fatal: std::sync::atomic::AtomicBool::new(false),
+        fatal,
     })
 }
 
