@@ -658,16 +658,7 @@ fn run() -> Result<ExitCode> {
                         };
                         say!("note: component '{component}' asked to terminate at t = {} ({how}): the run ends there", master::cosim::time_text(*t));
                     }
-                    if !report.events.is_empty() {
-                        let file = events_file(&output);
-                        dfc::simulate::write_events(&file, &report)
-                            .with_context(|| format!("writing {}", file.display()))?;
-                        say!(
-                            "{} events in Model Exchange components, listed in {}",
-                            report.events.len() as u64 + report.events_not_listed,
-                            file.display()
-                        );
-                    }
+                    list_events(&output, &report.events, report.events_not_listed)?;
                     say!(
                         "{} steps of {} s, {} rows written to {}{}",
                         report.steps,
@@ -701,6 +692,9 @@ fn run() -> Result<ExitCode> {
                             output.display()
                         );
                     }
+                    // The events up to the failure, as the rows.
+                    let (events, more) = prepared.system().events();
+                    list_events(&output, &events, more)?;
                     Ok(ExitCode::FAILURE)
                 }
             }
@@ -915,4 +909,25 @@ fn events_file(output: &std::path::Path) -> PathBuf {
         .and_then(|s| s.to_str())
         .unwrap_or("results");
     output.with_file_name(format!("{stem}.events.csv"))
+}
+
+/// Writes the events of Model Exchange components, if there were any, to
+/// `results.events.csv` beside `output`, and says so.
+fn list_events(
+    output: &std::path::Path,
+    events: &[(String, master::me::Event)],
+    not_listed: u64,
+) -> Result<()> {
+    if events.is_empty() {
+        return Ok(());
+    }
+    let file = events_file(output);
+    dfc::simulate::write_events(&file, events, not_listed)
+        .with_context(|| format!("writing {}", file.display()))?;
+    say!(
+        "{} events in Model Exchange components, listed in {}",
+        events.len() as u64 + not_listed,
+        file.display()
+    );
+    Ok(())
 }

@@ -252,11 +252,15 @@ pub fn prepare(args: &SimulateArgs) -> Result<Prepared, SimulateError> {
 /// Writes the events a run's Model Exchange components handled, one row
 /// each (`time,component,kind`, time in shortest round-trip form), and a
 /// last comment line if more happened than were listed.
-pub fn write_events(file: &Path, report: &RunReport) -> std::io::Result<()> {
+pub fn write_events(
+    file: &Path,
+    events: &[(String, master::me::Event)],
+    not_listed: u64,
+) -> std::io::Result<()> {
     use std::io::Write;
     let mut w = std::io::BufWriter::new(std::fs::File::create(file)?);
     writeln!(w, "time,component,kind")?;
-    for (component, e) in &report.events {
+    for (component, e) in events {
         writeln!(
             w,
             "{},{},{}",
@@ -265,8 +269,8 @@ pub fn write_events(file: &Path, report: &RunReport) -> std::io::Result<()> {
             e.kind.name()
         )?;
     }
-    if report.events_not_listed > 0 {
-        writeln!(w, "# {} more events not listed", report.events_not_listed)?;
+    if not_listed > 0 {
+        writeln!(w, "# {not_listed} more events not listed")?;
     }
     w.flush()
 }

@@ -847,19 +847,7 @@ fn a_failed_run_terminates_every_instance_but_the_failed_one() {
     // b fails at 0.5 s; a is terminated before the error returns, b, which
     // returned fmi2Error, is not (FMI 2.0 then allows only fmi2Reset and
     // fmi2FreeInstance); a reset clears that.
-    let mut s = System::new();
-    s.add("a", &lag_fmu()).unwrap();
-    s.add("b", &lag_fmu()).unwrap();
-    s.connect("a.signalOut", "b.signalIn").unwrap();
-    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
-    let mut rec = Recording::default();
-    let e = s
-        .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
-            &mut |_, _| {},
-            &mut rec,
-        )
-        .unwrap_err();
+    let (mut s, e) = failing_pair(&lag_fmu());
     assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
     for (c, terminated) in [("a", true), ("b", false)] {
         let log: Vec<String> = s.log_of(c).into_iter().map(|l| l.message).collect();
@@ -878,10 +866,28 @@ fn a_failed_run_terminates_every_instance_but_the_failed_one() {
         .run(
             &options(1.0, 0.01, Mode::GaussSeidel, &[]),
             &mut |_, _| {},
-            &mut rec,
+            &mut Recording::default(),
         )
         .unwrap_err();
     assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
+}
+
+/// Two instances of `fmu` (a Lag), a feeding b, b told to fail at 0.505
+/// s, run to 1 s: the system and the run's error.
+fn failing_pair(fmu: &Path) -> (System, SystemError) {
+    let mut s = System::new();
+    s.add("a", fmu).unwrap();
+    s.add("b", fmu).unwrap();
+    s.connect("a.signalOut", "b.signalIn").unwrap();
+    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
+    let e = s
+        .run(
+            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &mut |_, _| {},
+            &mut Recording::default(),
+        )
+        .unwrap_err();
+    (s, e)
 }
 
 #[test]
@@ -890,19 +896,7 @@ fn after_fmi2fatal_no_instance_of_the_fmu_is_called_again() {
     // is then corrupted, so a (the same FMU) is not terminated either,
     // a reset is refused without a call, and so is a new instance.
     let fatal = integration_tests::lag_variant("lag-fatal", &["LAG_FATAL"], None);
-    let mut s = System::new();
-    s.add("a", &fatal).unwrap();
-    s.add("b", &fatal).unwrap();
-    s.connect("a.signalOut", "b.signalIn").unwrap();
-    s.set_start("b.failAt", Value::Real(0.505)).unwrap();
-    let mut rec = Recording::default();
-    let e = s
-        .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
-            &mut |_, _| {},
-            &mut rec,
-        )
-        .unwrap_err();
+    let (mut s, e) = failing_pair(&fatal);
     assert!(
         e.to_string().contains("fmi2DoStep returned fmi2Fatal"),
         "{e}"

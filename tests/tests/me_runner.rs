@@ -444,6 +444,15 @@ fn bad_model_exchange_behaviour_is_a_clear_error() {
     let rows = integration_tests::csv_records(&out);
     let last: f64 = rows.last().unwrap()[0].parse().unwrap();
     assert!((last - 2.55).abs() < 1e-12, "{:?}", rows.last());
+    // So are the events: the bounces, then the accumulation.
+    let events = integration_tests::csv_records(&dir.join("r.events.csv"));
+    assert!(events.len() > 101, "{} events", events.len() - 1);
+    assert!(
+        err.contains(&format!("listed in {}", dir.join("r.events.csv").display())),
+        "{err}"
+    );
+    let first: f64 = events[1][0].parse().unwrap();
+    assert!((first - bounce_times(1, 9.81, 0.7)[0]).abs() < 1e-9);
 }
 
 #[test]

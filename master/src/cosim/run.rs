@@ -66,6 +66,23 @@ pub struct RunReport {
 }
 
 impl System {
+    /// The events the Model Exchange components handled in the run under
+    /// way or the last one (also after it failed), in time order, each
+    /// with its component, and how many more were not listed.
+    pub fn events(&self) -> (Vec<(String, crate::me::Event)>, u64) {
+        let mut events = Vec::new();
+        let mut not_listed = 0;
+        for c in &self.comps {
+            if let Some(me) = &c.me {
+                let (list, more) = me.events();
+                events.extend(list.iter().map(|e| (c.name.clone(), *e)));
+                not_listed += more;
+            }
+        }
+        events.sort_by(|a, b| a.1.time.total_cmp(&b.1.time));
+        (events, not_listed)
+    }
+
     /// Whether component `name` asks to stop (fmi2GetBooleanStatus with
     /// fmi2Terminated is true); an FMU that cannot say does not.
     pub(super) fn asks_to_terminate(&mut self, name: &str) -> bool {
@@ -345,16 +362,7 @@ impl System {
         }
         let end = ended.as_ref().map_or(opts.stop, |e| e.1);
         self.terminate(end)?;
-        let mut events = Vec::new();
-        let mut events_not_listed = 0;
-        for c in &self.comps {
-            if let Some(me) = &c.me {
-                let (list, more) = me.events();
-                events.extend(list.iter().map(|e| (c.name.clone(), *e)));
-                events_not_listed += more;
-            }
-        }
-        events.sort_by(|a, b| a.1.time.total_cmp(&b.1.time));
+        let (events, events_not_listed) = self.events();
         Ok(RunReport {
             step: h,
             steps: taken,
