@@ -593,7 +593,7 @@ fn run() -> Result<ExitCode> {
             let method = master::me::Method::from_name(&solver).ok_or_else(|| {
                 anyhow::anyhow!("--solver {solver}: not a solver (dopri5 or rosenbrock23)")
             })?;
-            if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0 && *t < 1.0)) {
+            if let Some(t) = tolerance.filter(|t| !master::me::is_valid_tolerance(*t)) {
                 anyhow::bail!("--tolerance {t}: a relative tolerance must be in (0, 1)");
             }
             let args = dfc::simulate::SimulateArgs {

@@ -4,7 +4,7 @@
 //! Ordinary Differential Equations I, II.6). Seven stages, the last one
 //! the next step's first (first same as last): six evaluations a step.
 
-use crate::solver::{Solver, Which};
+use crate::solver::{evaluate, Solver, Which};
 use crate::{Error, Rhs};
 
 // The Butcher tableau.
@@ -75,18 +75,6 @@ impl Work {
         }
     }
 
-    /// Evaluates at `t` and the stage state `y` into `k`.
-    fn stage<R: Rhs>(
-        s: &mut Solver,
-        rhs: &mut R,
-        t: f64,
-        y: &[f64],
-        k: &mut [f64],
-    ) -> Result<(), Error<R::Error>> {
-        s.stats.evaluations += 1;
-        rhs.eval(t, y, k).map_err(Error::Rhs)
-    }
-
     /// One attempt of length `h` from the solver's state.
     pub(crate) fn attempt<R: Rhs>(
         &mut self,
@@ -100,23 +88,23 @@ impl Work {
         for i in 0..n {
             self.y[i] = x[i] + h * A21 * k1[i];
         }
-        Self::stage(s, rhs, t + C2 * h, &self.y, &mut self.k2)?;
+        evaluate(&mut s.stats, rhs, t + C2 * h, &self.y, &mut self.k2)?;
         let (x, k1) = (&s.x, &s.f);
         for i in 0..n {
             self.y[i] = x[i] + h * (A31 * k1[i] + A32 * self.k2[i]);
         }
-        Self::stage(s, rhs, t + C3 * h, &self.y, &mut self.k3)?;
+        evaluate(&mut s.stats, rhs, t + C3 * h, &self.y, &mut self.k3)?;
         let (x, k1) = (&s.x, &s.f);
         for i in 0..n {
             self.y[i] = x[i] + h * (A41 * k1[i] + A42 * self.k2[i] + A43 * self.k3[i]);
         }
-        Self::stage(s, rhs, t + C4 * h, &self.y, &mut self.k4)?;
+        evaluate(&mut s.stats, rhs, t + C4 * h, &self.y, &mut self.k4)?;
         let (x, k1) = (&s.x, &s.f);
         for i in 0..n {
             self.y[i] =
                 x[i] + h * (A51 * k1[i] + A52 * self.k2[i] + A53 * self.k3[i] + A54 * self.k4[i]);
         }
-        Self::stage(s, rhs, t + C5 * h, &self.y, &mut self.k5)?;
+        evaluate(&mut s.stats, rhs, t + C5 * h, &self.y, &mut self.k5)?;
         let (x, k1) = (&s.x, &s.f);
         for i in 0..n {
             self.y[i] = x[i]
@@ -126,7 +114,7 @@ impl Work {
                     + A64 * self.k4[i]
                     + A65 * self.k5[i]);
         }
-        Self::stage(s, rhs, t + h, &self.y, &mut self.k6)?;
+        evaluate(&mut s.stats, rhs, t + h, &self.y, &mut self.k6)?;
         for i in 0..n {
             s.x_new[i] = s.x[i]
                 + h * (B1 * s.f[i]

@@ -8,7 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::solver::{Solver, Which};
+use crate::solver::{evaluate, Solver, Which};
 use crate::{Error, Rhs};
 
 /// `d = 1 / (2 + sqrt 2)`.
@@ -25,6 +25,7 @@ pub(crate) struct Work {
     pub(crate) jacobian_current: bool,
     k1: DVector<f64>,
     k2: DVector<f64>,
+    k3: DVector<f64>,
     f1: Vec<f64>,
     y: Vec<f64>,
     e: Vec<f64>,
@@ -42,6 +43,7 @@ impl Work {
             jacobian_current: false,
             k1: DVector::zeros(n),
             k2: DVector::zeros(n),
+            k3: DVector::zeros(n),
             f1: vec![0.0; n],
             y: vec![0.0; n],
             e: vec![0.0; n],
@@ -72,8 +74,7 @@ impl Work {
             let moved = s.x[j] + delta;
             delta = moved - s.x[j];
             self.y[j] = moved;
-            s.stats.evaluations += 1;
-            rhs.eval(s.t, &self.y, &mut self.f1).map_err(Error::Rhs)?;
+            evaluate(&mut s.stats, rhs, s.t, &self.y, &mut self.f1)?;
             self.y[j] = s.x[j];
             for i in 0..n {
                 self.jac[(i, j)] = (self.f1[i] - s.f[i]) / delta;
@@ -81,8 +82,7 @@ impl Work {
         }
         let dt = (sqrt_eps * s.t.abs().max(h)).min(h);
         let dt = (s.t + dt) - s.t;
-        s.stats.evaluations += 1;
-        rhs.eval(s.t + dt, &s.x, &mut self.f1).map_err(Error::Rhs)?;
+        evaluate(&mut s.stats, rhs, s.t + dt, &s.x, &mut self.f1)?;
         for i in 0..n {
             self.dfdt[i] = (self.f1[i] - s.f[i]) / dt;
         }
@@ -117,9 +117,7 @@ impl Work {
         for i in 0..n {
             self.y[i] = s.x[i] + 0.5 * h * self.k1[i];
         }
-        s.stats.evaluations += 1;
-        rhs.eval(s.t + 0.5 * h, &self.y, &mut self.f1)
-            .map_err(Error::Rhs)?;
+        evaluate(&mut s.stats, rhs, s.t + 0.5 * h, &self.y, &mut self.f1)?;
         // k2 = W \ (F1 - k1) + k1
         for i in 0..n {
             self.k2[i] = self.f1[i] - self.k1[i];
@@ -132,14 +130,13 @@ impl Work {
         }
         s.eval(rhs, s.t + h, Which::New)?;
         // k3 = W \ (F2 - e32 (k2 - F1) - 2 (k1 - F0) + h d T)
-        let mut k3 = DVector::<f64>::zeros(n);
         for i in 0..n {
-            k3[i] = s.f_new[i] - E32 * (self.k2[i] - self.f1[i]) - 2.0 * (self.k1[i] - s.f[i])
+            self.k3[i] = s.f_new[i] - E32 * (self.k2[i] - self.f1[i]) - 2.0 * (self.k1[i] - s.f[i])
                 + hd * self.dfdt[i];
         }
-        lu.solve_mut(&mut k3);
+        lu.solve_mut(&mut self.k3);
         for i in 0..n {
-            self.e[i] = h / 6.0 * (self.k1[i] - 2.0 * self.k2[i] + k3[i]);
+            self.e[i] = h / 6.0 * (self.k1[i] - 2.0 * self.k2[i] + self.k3[i]);
         }
         Ok(s.norm(&self.e))
     }

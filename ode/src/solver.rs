@@ -336,12 +336,10 @@ impl Solver {
         t: f64,
         which: Which,
     ) -> Result<(), Error<R::Error>> {
-        self.stats.evaluations += 1;
         match which {
-            Which::Start => rhs.eval(t, &self.x, &mut self.f),
-            Which::New => rhs.eval(t, &self.x_new, &mut self.f_new),
+            Which::Start => evaluate(&mut self.stats, rhs, t, &self.x, &mut self.f),
+            Which::New => evaluate(&mut self.stats, rhs, t, &self.x_new, &mut self.f_new),
         }
-        .map_err(Error::Rhs)
     }
 
     /// Hairer, Norsett and Wanner's starting step: a first guess from the
@@ -385,6 +383,19 @@ impl Solver {
         let h = (100.0 * h0).min(h1);
         Ok(if h.is_finite() && h > 0.0 { h } else { 1e-6 })
     }
+}
+
+/// Evaluates `rhs` at `t` and `y` into `k`, counted in `stats`: every
+/// evaluation either method makes goes through here.
+pub(crate) fn evaluate<R: Rhs>(
+    stats: &mut Stats,
+    rhs: &mut R,
+    t: f64,
+    y: &[f64],
+    k: &mut [f64],
+) -> Result<(), Error<R::Error>> {
+    stats.evaluations += 1;
+    rhs.eval(t, y, k).map_err(Error::Rhs)
 }
 
 /// Which state an evaluation reads.

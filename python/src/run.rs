@@ -166,7 +166,7 @@ fn simulate<'py>(
             format!("solver: '{solver}' is not a solver (dopri5 or rosenbrock23)"),
         )
     })?;
-    if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0 && *t < 1.0)) {
+    if let Some(t) = tolerance.filter(|t| !master::me::is_valid_tolerance(*t)) {
         return Err(error(
             Kind::Argument,
             format!("tolerance: {t}: a relative tolerance must be in (0, 1)"),

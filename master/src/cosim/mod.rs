@@ -27,7 +27,9 @@
 //! normally).
 //!
 //! Files: this one holds the system and its checks (components,
-//! connections, inputs, start values, the order, initialisation); `plan`
+//! connections, inputs, start values, the order, initialisation);
+//! `interface` which interface each component runs through (Model
+//! Exchange components with their runners); `plan`
 //! the per-step plan and the step itself; `grid` the communication step;
 //! `run` a whole experiment; `sink` where its rows go.
 
@@ -42,6 +44,7 @@ use crate::import::{CallError, Fmu, ImportError, Instance, LogRecord};
 use crate::me::{Integrator, MeError, SolverOptions};
 
 mod grid;
+mod interface;
 mod plan;
 mod reuse;
 mod run;
@@ -49,6 +52,8 @@ mod sink;
 mod stop;
 
 pub use grid::fmpy_step;
+use interface::instantiate;
+pub use interface::Interface;
 use plan::Plan;
 pub use run::{Initial, RunOptions, RunReport};
 pub use sink::{CsvSink, NullSink, Recording, Sink};
@@ -238,31 +243,6 @@ struct Component {
     me: Option<Box<Integrator>>,
 }
 
-/// Which of an FMU's interfaces a component uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Interface {
-    /// Co-Simulation when the FMU provides it, else Model Exchange.
-    #[default]
-    Auto,
-    /// Co-Simulation: the FMU steps itself.
-    CoSimulation,
-    /// Model Exchange: this master's solver integrates it
-    /// ([`crate::me`]).
-    ModelExchange,
-}
-
-impl Interface {
-    /// The interface called `name`: `auto`, `cs` or `me`.
-    pub fn from_name(name: &str) -> Option<Interface> {
-        match name {
-            "auto" => Some(Interface::Auto),
-            "cs" => Some(Interface::CoSimulation),
-            "me" => Some(Interface::ModelExchange),
-            _ => None,
-        }
-    }
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct Endpoint {
     comp: usize,
@@ -401,17 +381,8 @@ impl System {
             source,
         };
         let fmu = Fmu::open(path).map_err(err)?;
-        let me = match interface {
-            Interface::Auto => fmu.description.co_simulation.is_none(),
-            Interface::CoSimulation => false,
-            Interface::ModelExchange => true,
-        };
-        let inst = if me {
-            fmu.instantiate_model_exchange(name, false)
-        } else {
-            fmu.instantiate(name, false)
-        }
-        .map_err(err)?;
+        let me = interface.is_model_exchange(&fmu.description);
+        let (inst, me) = instantiate(&fmu, name, me, self.solver)?;
         // Said once, when the run's first warnings are passed on.
         for w in &fmu.warnings {
             self.warnings.push(format!(
@@ -419,7 +390,6 @@ impl System {
                 path.display()
             ));
         }
-        let me = me.then(|| Box::new(Integrator::new(&fmu.description, self.solver, false)));
         self.comps.push(Component {
             name: name.to_string(),
             fmu,
@@ -428,65 +398,6 @@ impl System {
         });
         self.plan = None;
         Ok(())
-    }
-
-    /// Runs component `name` through another interface (before the system
-    /// is initialised): its instance is made again, as Model Exchange or
-    /// Co-Simulation; the start values given stay.
-    pub fn set_interface(&mut self, name: &str, interface: Interface) -> Result<(), SystemError> {
-        let Some(c) = self.comps.iter().position(|c| c.name == name) else {
-            return Err(SystemError::Usage(format!(
-                "unknown component '{name}' (nearest: {})",
-                nearest(name, self.comps.iter().map(|c| c.name.as_str()))
-            )));
-        };
-        let comp = &self.comps[c];
-        let d = &comp.fmu.description;
-        let me = match interface {
-            Interface::Auto => d.co_simulation.is_none(),
-            Interface::CoSimulation => false,
-            Interface::ModelExchange => true,
-        };
-        if me == comp.me.is_some() {
-            return Ok(());
-        }
-        let err = |source| SystemError::Import {
-            component: name.to_string(),
-            source,
-        };
-        let inst = if me {
-            comp.fmu.instantiate_model_exchange(name, false)
-        } else {
-            comp.fmu.instantiate(name, false)
-        }
-        .map_err(err)?;
-        let runner = me.then(|| Box::new(Integrator::new(d, self.solver, false)));
-        let comp = &mut self.comps[c];
-        comp.inst = inst;
-        comp.me = runner;
-        self.plan = None;
-        Ok(())
-    }
-
-    /// How Model Exchange components are integrated (the method, the
-    /// tolerance); for the components added after this call and those
-    /// there now.
-    pub fn set_solver(&mut self, options: SolverOptions) {
-        self.solver = options;
-        for c in &mut self.comps {
-            if let Some(me) = &mut c.me {
-                **me = Integrator::new(&c.fmu.description, options, false);
-            }
-        }
-    }
-
-    /// The interface each component runs through: `(name, true)` for
-    /// Model Exchange.
-    pub fn interfaces(&self) -> Vec<(&str, bool)> {
-        self.comps
-            .iter()
-            .map(|c| (c.name.as_str(), c.me.is_some()))
-            .collect()
     }
 
     /// The start value `comp.var` will be given: the last one set, else
@@ -887,21 +798,6 @@ impl System {
             component: self.comps[c].name.clone(),
             time,
             source,
-        })
-    }
-
-    /// A Model Exchange runner's result as the system reports it.
-    fn me_call<T>(&self, c: usize, time: f64, r: Result<T, MeError>) -> Result<T, SystemError> {
-        r.map_err(|e| match e {
-            MeError::Call(source) => SystemError::Call {
-                component: self.comps[c].name.clone(),
-                time,
-                source,
-            },
-            MeError::Failed(reason) => SystemError::ModelExchange {
-                component: self.comps[c].name.clone(),
-                reason,
-            },
         })
     }
 

@@ -12,23 +12,12 @@ impl System {
     pub fn duplicate(&self) -> Result<System, SystemError> {
         let mut comps = Vec::with_capacity(self.comps.len());
         for c in &self.comps {
-            let inst = if c.me.is_some() {
-                c.fmu.instantiate_model_exchange(&c.name, false)
-            } else {
-                c.fmu.instantiate(&c.name, false)
-            }
-            .map_err(|source| SystemError::Import {
-                component: c.name.clone(),
-                source,
-            })?;
+            let (inst, me) = instantiate(&c.fmu, &c.name, c.me.is_some(), self.solver)?;
             comps.push(Component {
                 name: c.name.clone(),
                 fmu: c.fmu.clone(),
                 inst,
-                me: c
-                    .me
-                    .as_ref()
-                    .map(|_| Box::new(Integrator::new(&c.fmu.description, self.solver, false))),
+                me,
             });
         }
         Ok(System {

@@ -153,7 +153,7 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), CallError> {
-        if let Some(refused) = self.refused("fmi2Terminate", false) {
+        if let Some(refused) = self.refused_after_fatal("fmi2Terminate") {
             return Err(refused);
         }
         // SAFETY: `c` is our live instance.
@@ -164,7 +164,7 @@ impl Instance {
     /// `fmi2Reset` (allowed after fmi2Error, which it clears; refused
     /// without a call after fmi2Fatal from any instance of the FMU).
     pub fn reset(&mut self) -> Result<(), CallError> {
-        if let Some(refused) = self.refused("fmi2Reset", false) {
+        if let Some(refused) = self.refused_after_fatal("fmi2Reset") {
             return Err(refused);
         }
         // SAFETY: `c` is our live instance.
@@ -185,29 +185,16 @@ impl Instance {
         self.errored.get()
     }
 
-    /// The refusal of `function` without calling it: after fmi2Fatal (any
-    /// instance), or, when `after_error`, after this instance's fmi2Error
-    /// (the master's own calls ask that; a user driving an instance by
-    /// hand may go on after an error our FMUs recover from).
-    fn refused(&self, function: &'static str, after_error: bool) -> Option<CallError> {
-        let why = if self.is_fatal() {
-            "an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances"
-        } else if after_error && self.errored.get() {
-            "the instance returned fmi2Error: FMI 2.0 then allows only fmi2Reset and fmi2FreeInstance"
-        } else {
-            return None;
-        };
-        Some(CallError {
+    /// The refusal of `function` without calling it, after fmi2Fatal from
+    /// any instance of the FMU.
+    fn refused_after_fatal(&self, function: &'static str) -> Option<CallError> {
+        self.is_fatal().then(|| CallError {
             function,
-            status: if self.is_fatal() {
-                fmi2Status::fmi2Fatal
-            } else {
-                fmi2Status::fmi2Error
-            },
+            status: fmi2Status::fmi2Fatal,
             log: vec![LogRecord {
                 status: fmi2Status::fmi2Error,
                 category: "importer".to_string(),
-                message: format!("{function} not called: {why}"),
+                message: format!("{function} not called: {AFTER_FATAL}"),
             }],
         })
     }

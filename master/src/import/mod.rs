@@ -78,7 +78,6 @@ pub enum ImportError {
         /// The FMU file.
         file: String,
     },
-
     /// No binary for this platform.
     #[error("{file}: no binary for this platform ({platform}): {expected} is missing from the archive (it carries {})", carried_text(.carried))]
     NoBinary {
@@ -375,6 +374,11 @@ impl Api {
         self.v3.is_some()
     }
 }
+
+/// Why nothing more is called on an FMU one of whose instances returned
+/// fmi2Fatal.
+const AFTER_FATAL: &str =
+    "an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances";
 
 /// The fmi2Fatal flag of the library loaded from `binary`: one per file
 /// while any `Api` over it lives (the operating system loads a file once
@@ -743,7 +747,7 @@ impl Fmu {
                 log: vec![LogRecord {
                     status: fmi2Status::fmi2Fatal,
                     category: "importer".to_string(),
-                    message: "an instance of this FMU returned fmi2Fatal: FMI 2.0 allows no further call to any of its instances".to_string(),
+                    message: AFTER_FATAL.to_string(),
                 }],
             });
         }

@@ -7,7 +7,7 @@ use ode::{Rhs, Solver};
 use super::{Event, EventKind, Integrator, MeError, Outcome, Pending, EVENTS_LISTED};
 use super::{MAX_EVENTS_AT_ONE_INSTANT, MAX_STEPS_PER_COMMUNICATION_STEP};
 use crate::cosim::time_text;
-use crate::import::Instance;
+use crate::import::{CallError, Instance};
 
 /// The FMU as the solver's right-hand side: time and states set, the
 /// derivatives read and checked.
@@ -20,9 +20,8 @@ impl Rhs for Derivatives<'_> {
     type Error = MeError;
 
     fn eval(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), MeError> {
-        self.inst.set_time(t)?;
+        place(self.inst, t, x)?;
         if !x.is_empty() {
-            self.inst.set_continuous_states(x)?;
             self.inst.get_derivatives(dx)?;
         }
         if let Some((i, v)) = dx.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -34,6 +33,16 @@ impl Rhs for Derivatives<'_> {
         }
         Ok(())
     }
+}
+
+/// The FMU at time `t` with the continuous states `x` (an FMU without
+/// states is given only the time).
+pub(super) fn place(inst: &mut Instance, t: f64, x: &[f64]) -> Result<(), CallError> {
+    inst.set_time(t)?;
+    if !x.is_empty() {
+        inst.set_continuous_states(x)?;
+    }
+    Ok(())
 }
 
 /// A solver failure as the runner reports it.
@@ -66,26 +75,32 @@ impl Integrator {
                 target = stop;
             }
         }
-        let solver = match self.solver.take() {
+        let mut solver = match self.solver.take() {
             Some(mut s) => {
                 if self.held_inputs {
                     s.refresh(&mut self.rhs(inst)).map_err(solver_error)?;
                 }
                 s
             }
-            None => {
-                let tol = self.tolerances()?;
-                let x = std::mem::take(&mut self.x_work);
-                let limit = self.step_limit(t, target);
-                let r = Solver::new(self.options.method, tol, t, &x, limit, &mut self.rhs(inst));
-                self.x_work = x;
-                r.map_err(solver_error)?
-            }
+            None => self.start_solver(inst, t, &self.x_work, self.step_limit(t, target))?,
         };
-        let mut solver = solver;
         let r = self.advance_with(inst, &mut solver, t, target);
         self.solver = Some(solver);
         r
+    }
+
+    /// A solver from states `x` at `t`, at the runner's method and
+    /// tolerances, evaluating no later than `limit`.
+    fn start_solver(
+        &self,
+        inst: &mut Instance,
+        t: f64,
+        x: &[f64],
+        limit: f64,
+    ) -> Result<Solver, MeError> {
+        let tol = self.tolerances()?;
+        Solver::new(self.options.method, tol, t, x, limit, &mut self.rhs(inst))
+            .map_err(solver_error)
     }
 
     /// The right-hand side over `inst`.
@@ -119,17 +134,11 @@ impl Integrator {
         target: f64,
     ) -> Result<Outcome, MeError> {
         let n = self.states();
-        if self.x_work.len() != n {
-            self.x_work = vec![0.0; n];
-        }
         // At a point where the inputs were set (or the solver began), an
         // indicator may already have changed its domain: an event here.
         if solver.t() == t && solver.last_step().is_none() {
             self.x_work.copy_from_slice(solver.x());
-            inst.set_time(t)?;
-            if n > 0 {
-                inst.set_continuous_states(&self.x_work)?;
-            }
+            place(inst, t, &self.x_work)?;
             if !self.z.is_empty() {
                 inst.get_event_indicators(&mut self.z_work)?;
                 let now = self
@@ -186,10 +195,7 @@ impl Integrator {
                 .step(&mut self.rhs(inst), limit)
                 .map_err(solver_error)?;
             // The FMU at the step's end, told the step is complete.
-            inst.set_time(step.t1)?;
-            if n > 0 {
-                inst.set_continuous_states(solver.x())?;
-            }
+            place(inst, step.t1, solver.x())?;
             let mut kind = None;
             if self.completed_step_needed {
                 let (event, stop) = inst.completed_integrator_step()?;
@@ -244,12 +250,8 @@ impl Integrator {
         solver: &Solver,
         target: f64,
     ) -> Result<(), MeError> {
-        inst.set_time(target)?;
-        if self.states() > 0 {
-            solver.interpolate(target, &mut self.x_work);
-            inst.set_continuous_states(&self.x_work)?;
-        }
-        Ok(())
+        solver.interpolate(target, &mut self.x_work);
+        Ok(place(inst, target, &self.x_work)?)
     }
 
     /// An event at `te` with states `x`: Event Mode, the event iteration,
@@ -264,10 +266,7 @@ impl Integrator {
         kind: EventKind,
         target: f64,
     ) -> Result<(), MeError> {
-        inst.set_time(te)?;
-        if !x.is_empty() {
-            inst.set_continuous_states(x)?;
-        }
+        place(inst, te, x)?;
         inst.enter_event_mode()?;
         self.record(te, kind)?;
         let changed = self.event_iteration(inst, te)?;
@@ -283,10 +282,7 @@ impl Integrator {
         if !self.z.is_empty() {
             inst.get_event_indicators(&mut self.z)?;
         }
-        let tol = self.tolerances()?;
-        let limit = self.step_limit(te, target.max(te));
-        *solver = Solver::new(self.options.method, tol, te, &x, limit, &mut self.rhs(inst))
-            .map_err(solver_error)?;
+        *solver = self.start_solver(inst, te, &x, self.step_limit(te, target.max(te)))?;
         Ok(())
     }
 

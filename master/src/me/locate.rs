@@ -5,7 +5,7 @@
 
 use ode::{Solver, Step};
 
-use super::advance::crossed;
+use super::advance::{crossed, place};
 use super::{Integrator, MeError};
 use crate::import::Instance;
 
@@ -56,10 +56,7 @@ impl Integrator {
             let fraction = fraction.clamp(0.01, 0.99);
             let tm = ta + fraction * width;
             solver.interpolate(tm, &mut x);
-            inst.set_time(tm)?;
-            if !x.is_empty() {
-                inst.set_continuous_states(&x)?;
-            }
+            place(inst, tm, &x)?;
             inst.get_event_indicators(&mut zm)?;
             if any(&za, &zm) {
                 tb = tm;

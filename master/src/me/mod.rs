@@ -58,6 +58,13 @@ impl Default for SolverOptions {
 /// The relative tolerance when neither the user nor the FMU gives one.
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
+/// Whether `t` can be a relative tolerance: finite, in (0, 1). A user's
+/// other value is refused (`dfc`, Python); an FMU's is ignored for
+/// [`DEFAULT_TOLERANCE`].
+pub fn is_valid_tolerance(t: f64) -> bool {
+    t.is_finite() && t > 0.0 && t < 1.0
+}
+
 /// The most `fmi2NewDiscreteStates` calls one event may take.
 pub const MAX_EVENT_ITERATIONS: u32 = 1000;
 
@@ -187,7 +194,7 @@ impl Integrator {
         let tolerance = options
             .tolerance
             .or_else(|| d.default_experiment.as_ref().and_then(|e| e.tolerance))
-            .filter(|t| t.is_finite() && *t > 0.0 && *t < 1.0)
+            .filter(|t| is_valid_tolerance(*t))
             .unwrap_or(DEFAULT_TOLERANCE);
         Integrator {
             options,
