@@ -862,13 +862,7 @@ fn a_failed_run_terminates_every_instance_but_the_failed_one() {
     let mark = s.start_mark();
     s.reset(mark).unwrap();
     s.set_start("b.failAt", Value::Real(0.505)).unwrap();
-    let e = s
-        .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
-            &mut |_, _| {},
-            &mut Recording::default(),
-        )
-        .unwrap_err();
+    let e = run_to_failure(&mut s);
     assert!(e.to_string().starts_with("component 'b' at t = 0.5"), "{e}");
 }
 
@@ -880,14 +874,18 @@ fn failing_pair(fmu: &Path) -> (System, SystemError) {
     s.add("b", fmu).unwrap();
     s.connect("a.signalOut", "b.signalIn").unwrap();
     s.set_start("b.failAt", Value::Real(0.505)).unwrap();
-    let e = s
-        .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
-            &mut |_, _| {},
-            &mut Recording::default(),
-        )
-        .unwrap_err();
+    let e = run_to_failure(&mut s);
     (s, e)
+}
+
+/// Runs `s` to 1 s at 10 ms, which must fail: the error.
+fn run_to_failure(s: &mut System) -> SystemError {
+    s.run(
+        &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+        &mut |_, _| {},
+        &mut Recording::default(),
+    )
+    .unwrap_err()
 }
 
 #[test]
