@@ -62,8 +62,8 @@ fn values_of(arrays: bool, info: Option<&VarInfo>) -> usize {
 impl<M: Model> Instance<M> {
     /// The variable `vr` names for `access` (with its table entry; none
     /// for `time`), or the error naming it.
-    #[inline]
-    fn resolve<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    #[inline(always)]
+    fn resolve<const A: bool, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &self,
         function: &str,
         access: &Access<F, G>,
@@ -77,7 +77,7 @@ impl<M: Model> Instance<M> {
                 .filter(|i| access.enumeration.is_none_or(|e| e == i.enumeration))
                 // An entry of an array other than its first has no
                 // reference of its own in FMI 3.0.
-                .filter(|i| !access.arrays || i.fmi3_len > 0)
+                .filter(|i| !A || i.fmi3_len > 0)
                 .map(|i| (target, Some(i))),
             Target::Time => Some((target, None)),
             Target::None => None,
@@ -115,8 +115,8 @@ impl<M: Model> Instance<M> {
 
     /// The number of values the references `vrs` take, each checked, or
     /// the error naming the first that names nothing.
-    #[inline]
-    fn count<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    #[inline(always)]
+    fn count<const A: bool, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
         &self,
         function: &str,
         access: &Access<F, G>,
@@ -124,8 +124,8 @@ impl<M: Model> Instance<M> {
     ) -> Result<usize, Status> {
         let mut total = 0;
         for &r in vrs {
-            let (_, info) = self.resolve(function, access, r)?;
-            total += values_of(access.arrays, info);
+            let (_, info) = self.resolve::<A, F, G>(function, access, r)?;
+            total += values_of(A, info);
         }
         Ok(total)
     }
@@ -174,6 +174,32 @@ impl<M: Model> Instance<M> {
         n: usize,
         out: *mut T,
         nv: usize,
+        read: impl FnMut(&mut Self, Target) -> T,
+    ) -> Status {
+        // An FMU without arrays takes the scalar path under either
+        // standard: its references all take one value.
+        // SAFETY (both): forwarded contract.
+        if access.arrays && self.vars.has_arrays() {
+            unsafe { self.get_with::<true, T, F, G>(function, access, vr, n, out, nv, read) }
+        } else {
+            unsafe { self.get_with::<false, T, F, G>(function, access, vr, n, out, nv, read) }
+        }
+    }
+
+    /// [`Instance::get`], with `A` whether references may name arrays.
+    ///
+    /// # Safety
+    /// As for [`Instance::get`].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn get_with<const A: bool, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+        &mut self,
+        function: &str,
+        access: Access<F, G>,
+        vr: *const u32,
+        n: usize,
+        out: *mut T,
+        nv: usize,
         mut read: impl FnMut(&mut Self, Target) -> T,
     ) -> Status {
         if let Err(s) = self.require(function, &GET_PHASES) {
@@ -184,7 +210,7 @@ impl<M: Model> Instance<M> {
             Ok(v) => v,
             Err(s) => return s,
         };
-        let total = match self.count(function, &access, vrs) {
+        let total = match self.count::<A, F, G>(function, &access, vrs) {
             Ok(t) => t,
             Err(s) => return s,
         };
@@ -238,6 +264,36 @@ impl<M: Model> Instance<M> {
         values: *const T,
         nv: usize,
         check: impl Fn(T) -> Result<(), String>,
+        write: impl FnMut(&mut M, u32, T),
+    ) -> Status {
+        // As in `get`: without arrays, the scalar path.
+        // SAFETY (both): forwarded contract.
+        if access.arrays && self.vars.has_arrays() {
+            unsafe {
+                self.set_with::<true, T, F, G>(function, access, vr, n, values, nv, check, write)
+            }
+        } else {
+            unsafe {
+                self.set_with::<false, T, F, G>(function, access, vr, n, values, nv, check, write)
+            }
+        }
+    }
+
+    /// [`Instance::set`], with `A` whether references may name arrays.
+    ///
+    /// # Safety
+    /// As for [`Instance::set`].
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn set_with<const A: bool, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+        &mut self,
+        function: &str,
+        access: Access<F, G>,
+        vr: *const u32,
+        n: usize,
+        values: *const T,
+        nv: usize,
+        check: impl Fn(T) -> Result<(), String>,
         mut write: impl FnMut(&mut M, u32, T),
     ) -> Status {
         if matches!(self.phase, Phase::Terminated | Phase::Error) {
@@ -261,12 +317,12 @@ impl<M: Model> Instance<M> {
         let mut total = 0;
         let mut refused: Option<String> = None;
         for &r in vrs {
-            let info = match self.resolve(function, &access, r) {
+            let info = match self.resolve::<A, F, G>(function, &access, r) {
                 Ok((_, info)) => info,
                 Err(s) => return s,
             };
             let at = total;
-            total += values_of(access.arrays, info);
+            total += values_of(A, info);
             if refused.is_some() {
                 continue;
             }

@@ -68,6 +68,9 @@ impl VarInfo {
 pub(crate) struct VarTable {
     dense: [Vec<Option<VarInfo>>; 4],
     sparse: HashMap<(BaseType, u32), VarInfo>,
+    /// Some variable is an FMI 3.0 array: without one, FMI 3.0's value
+    /// access takes the scalar path FMI 2.0's does.
+    arrays: bool,
 }
 
 impl VarTable {
@@ -79,6 +82,7 @@ impl VarTable {
         let mut fmi3_len = vec![1u32; description.model_variables.len()];
         let mut fmi3_name = vec![None; description.model_variables.len()];
         for a in fmi3::arrays::arrays(description) {
+            vars.arrays = true;
             fmi3_len[a.first..a.first + a.len].fill(0);
             fmi3_len[a.first] = a.len as u32;
             fmi3_name[a.first] = Some(a.name);
@@ -112,6 +116,12 @@ impl VarTable {
         vars
     }
 
+    /// Whether some variable is an FMI 3.0 array.
+    #[inline]
+    pub(crate) fn has_arrays(&self) -> bool {
+        self.arrays
+    }
+
     #[inline]
     fn slot(base: BaseType) -> usize {
         match base {
@@ -134,15 +144,24 @@ impl VarTable {
         }
     }
 
-    #[inline]
+    /// The entry of `vr`: the dense path inline in every getter's and
+    /// setter's loop, the hash map out of line. (With the hash lookup in
+    /// it the compiler kept this function out of line, and the loops
+    /// saved and restored their registers around a call per reference.)
+    #[inline(always)]
     pub(crate) fn get(&self, base: BaseType, vr: u32) -> Option<&VarInfo> {
         if vr < Self::DENSE {
             self.dense[Self::slot(base)]
                 .get(vr as usize)
                 .and_then(Option::as_ref)
         } else {
-            self.sparse.get(&(base, vr))
+            self.sparse_get(base, vr)
         }
+    }
+
+    #[inline(never)]
+    fn sparse_get(&self, base: BaseType, vr: u32) -> Option<&VarInfo> {
+        self.sparse.get(&(base, vr))
     }
 }
 

@@ -377,6 +377,69 @@ fn references_are_typed_time_reads_and_nvalues_counts_scalars() {
 }
 
 /// One call of a random sequence.
+/// Each of fmi3DoStep's four out-arguments is required: a null one is
+/// refused with its name, and the step is not taken (the instance's time
+/// stays, and a correct call afterwards steps from it).
+#[test]
+fn a_null_do_step_out_argument_is_refused_by_name_and_no_step_is_taken() {
+    let c = new_instance();
+    let names = [
+        "eventHandlingNeeded",
+        "terminateSimulation",
+        "earlyReturn",
+        "lastSuccessfulTime",
+    ];
+    // SAFETY (every call below): a live instance; the out-arguments are
+    // valid or null, as each case says.
+    unsafe {
+        assert_eq!(
+            s::enter_initialization_mode::<Gain>(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi3Status::fmi3OK
+        );
+        assert_eq!(s::exit_initialization_mode::<Gain>(c), fmi3Status::fmi3OK);
+        for (i, name) in names.iter().enumerate() {
+            let (mut a, mut b, mut e, mut l) = (0u8, 0u8, 0u8, 0.0);
+            let (pa, pb, pe, pl) = (
+                &mut a as *mut u8,
+                &mut b as *mut u8,
+                &mut e as *mut u8,
+                &mut l as *mut f64,
+            );
+            let st = s::do_step::<Gain>(
+                c,
+                0.0,
+                0.25,
+                0,
+                if i == 0 { std::ptr::null_mut() } else { pa },
+                if i == 1 { std::ptr::null_mut() } else { pb },
+                if i == 2 { std::ptr::null_mut() } else { pe },
+                if i == 3 { std::ptr::null_mut() } else { pl },
+            );
+            assert_eq!(st, fmi3Status::fmi3Error);
+            let expected = format!("fmi3DoStep: the out-argument {name} is NULL (fmi3DoStep writes all four of eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime)");
+            assert!(
+                LOG.lock().unwrap().contains(&expected),
+                "no log line {expected:?}"
+            );
+            let mut now = [f64::NAN];
+            assert_eq!(
+                s::get_float64::<Gain>(c, [refs::TIME].as_ptr(), 1, now.as_mut_ptr(), 1),
+                fmi3Status::fmi3OK
+            );
+            assert_eq!(now, [0.0], "a refused step moved the time");
+        }
+        let (mut a, mut b, mut e, mut l) = (1u8, 1u8, 1u8, 0.0);
+        assert_eq!(
+            s::do_step::<Gain>(c, 0.0, 0.25, 0, &mut a, &mut b, &mut e, &mut l),
+            fmi3Status::fmi3OK,
+            "{}",
+            last()
+        );
+        assert_eq!((a, b, e, l), (0, 0, 0, 0.25));
+        s::free_instance::<Gain>(c);
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Op {
     Enter(f64, Option<f64>),

@@ -31,14 +31,21 @@ pub unsafe fn do_step<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if event_handling_needed.is_null()
-                || terminate_simulation.is_null()
-                || early_return.is_null()
-                || last_successful_time.is_null()
-            {
-                return inst.error(&format!(
-                    "{F}: eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL"
-                ));
+            // Four tests and branches, each refusal out of line and naming
+            // its argument: with one shared refusal the compiler packed the
+            // pointers into vector registers, 20 instructions a step for a
+            // test that a correct master never fails.
+            if event_handling_needed.is_null() {
+                return null_out_argument(inst, "eventHandlingNeeded");
+            }
+            if terminate_simulation.is_null() {
+                return null_out_argument(inst, "terminateSimulation");
+            }
+            if early_return.is_null() {
+                return null_out_argument(inst, "earlyReturn");
+            }
+            if last_successful_time.is_null() {
+                return null_out_argument(inst, "lastSuccessfulTime");
             }
             let status = inst.do_step(F, t, h);
             if status == Status::Ok {
@@ -51,6 +58,15 @@ pub unsafe fn do_step<M: Model>(
             status
         })
     }
+}
+
+/// The refusal of fmi3DoStep with a null out-argument, out of the hot path.
+#[cold]
+#[inline(never)]
+fn null_out_argument<M: Model>(inst: &mut crate::instance::Instance<M>, name: &str) -> Status {
+    inst.error(&format!(
+        "fmi3DoStep: the out-argument {name} is NULL (fmi3DoStep writes all four of eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime)"
+    ))
 }
 
 /// `fmi3EnterStepMode`: only an instance in event mode enters step mode,

@@ -337,13 +337,27 @@ impl Instance {
     /// pauses, until it reports the step's final status; after
     /// [`ASYNC_STEP_TIMEOUT`] the step is cancelled (fmi2CancelStep) and is
     /// an error.
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
-        // SAFETY: `c` is our live instance.
-        let s = unsafe { (self.api.do_step)(self.c, t, h, fmi2False) };
+        let s = if self.api.v3.is_some() {
+            self.fmi3_step(t, h)
+        } else {
+            // SAFETY: `c` is our live instance.
+            unsafe { (self.api.do_step)(self.c, t, h, fmi2False) }
+        };
         if s == fmi2Status::fmi2Pending {
             return self.wait_for_step();
         }
         self.check("fmi2DoStep", s)
+    }
+
+    /// An FMI 3.0 FMU's step, called directly rather than through the
+    /// table's adapter (the step is the call a run makes most), and out of
+    /// line so that the FMI 2.0 step stays as short as it was.
+    #[inline(never)]
+    fn fmi3_step(&mut self, t: f64, h: f64) -> fmi2Status {
+        // SAFETY: `c` is our live instance, an adapter's.
+        unsafe { super::v3::step(self.c, t, h, false) }
     }
 
     #[cold]

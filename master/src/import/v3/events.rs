@@ -119,7 +119,7 @@ impl Adapter {
     /// importer at once: the failure, an early return this master did not
     /// allow, or a request to terminate (fmi2Discard, `terminated` set).
     /// The last successful time is kept for fmi2GetRealStatus.
-    #[inline]
+    #[inline(always)]
     pub(super) fn do_step_once(
         &mut self,
         now: f64,
@@ -165,9 +165,14 @@ impl Adapter {
         })
     }
 
-    /// The importer's step from `t` over `h`: fmi3DoStep, with the events
-    /// and early returns inside it handled.
-    pub(super) fn step(&mut self, t: f64, h: f64, no_prior: bool) -> fmi2Status {
+    /// The importer's step from `t` over `h` with event mode: fmi3DoStep,
+    /// with the events and early returns inside it handled.
+    #[inline(never)]
+    pub(super) fn step_with_events(&mut self, t: f64, h: f64, no_prior: bool) -> fmi2Status {
+        if self.terminated {
+            // The FMU asked to stop while initialising (Event Mode).
+            return fmi2Status::fmi2Discard;
+        }
         let end = t + h;
         let (mut now, mut length) = (t, h);
         let mut worst = fmi3Status::fmi3OK;

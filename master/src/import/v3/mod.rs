@@ -797,18 +797,25 @@ unsafe extern "C" fn do_step(
     h: fmi2Real,
     no_prior: fmi2Boolean,
 ) -> fmi2Status {
+    // SAFETY: forwarded contract.
+    unsafe { step(c, t, h, no_prior != 0) }
+}
+
+/// The step behind [`do_step`], which the importer's `Instance::do_step`
+/// calls directly (one indirect call fewer than through the table).
+///
+/// # Safety
+/// As for the adapters: `c` is a live component made by [`instantiate`].
+#[inline(always)]
+pub(super) unsafe fn step(c: fmi2Component, t: f64, h: f64, no_prior: bool) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
     if a.event_mode {
-        if a.terminated {
-            // The FMU asked to stop while initialising (Event Mode).
-            return fmi2Status::fmi2Discard;
-        }
-        return a.step(t, h, no_prior != 0);
+        return a.step_with_events(t, h, no_prior);
     }
     // Without event mode, one fmi3DoStep is the step: nothing to loop
     // over or handle, and the common case stays as short as FMI 2.0's.
-    match a.do_step_once(t, h, no_prior != 0) {
+    match a.do_step_once(t, h, no_prior) {
         Ok(stepped) => status(stepped.status),
         Err(answer) => answer,
     }
