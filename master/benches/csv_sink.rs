@@ -1,6 +1,9 @@
 //! Writing result rows: the CSV sink's cost per value, for a row of 24
 //! values like the case study's (time and 23 outputs of every size and
-//! sign), into a file in the temporary directory.
+//! sign), into a file in the temporary directory, and (Unix) into
+//! `/dev/null`: the file's time includes the disk's write-back of a file
+//! that grows by gigabytes over the bench, the other is the writer's own
+//! cost (formatting, the line, the 64 KiB buffer and its write calls).
 
 #![allow(missing_docs, clippy::unwrap_used)]
 
@@ -23,9 +26,20 @@ fn bench(c: &mut Criterion) {
             sink.row(&row, &[]).unwrap();
         })
     });
-    g.finish();
     sink.finish().unwrap();
     let _ = std::fs::remove_file(&path);
+    if cfg!(unix) {
+        let mut sink = CsvSink::create(std::path::Path::new("/dev/null")).unwrap();
+        sink.header(&columns, &[]).unwrap();
+        g.bench_function("row_of_24_values_to_dev_null", |b| {
+            b.iter(|| {
+                row[0] += 0.0005;
+                sink.row(&row, &[]).unwrap();
+            })
+        });
+        sink.finish().unwrap();
+    }
+    g.finish();
 }
 
 criterion_group!(benches, bench);
