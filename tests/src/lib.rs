@@ -546,18 +546,30 @@ pub fn defined_functions(so: &Path) -> std::collections::BTreeSet<String> {
         .collect()
 }
 
-/// Run options for one Model Exchange fixture: from 0 to `stop` at the
-/// communication step `step`, Gauss-Seidel, recording `record`.
-pub fn me_options(stop: f64, step: f64, record: &[&str]) -> master::cosim::RunOptions {
+/// Run options from 0 to `stop` at the communication step `step`, in
+/// `mode`, recording `record` every step, inputs propagated at
+/// initialisation.
+pub fn run_options(
+    stop: f64,
+    step: f64,
+    mode: master::cosim::Mode,
+    record: &[&str],
+) -> master::cosim::RunOptions {
     master::cosim::RunOptions {
         start: 0.0,
         stop,
         step: Some(step),
         interval: None,
-        mode: master::cosim::Mode::GaussSeidel,
+        mode,
         record: record.iter().map(|s| s.to_string()).collect(),
         initial: master::cosim::Initial::Propagated,
     }
+}
+
+/// Run options for one Model Exchange fixture: [`run_options`] in
+/// Gauss-Seidel order.
+pub fn me_options(stop: f64, step: f64, record: &[&str]) -> master::cosim::RunOptions {
+    run_options(stop, step, master::cosim::Mode::GaussSeidel, record)
 }
 
 /// Runs one fixture FMU by itself, as component `m`, with start values;
