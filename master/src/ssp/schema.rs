@@ -254,10 +254,35 @@ const TABLE: &[(&str, &[&str], &[&str])] = &[
     ("ssv:Annotations", &[], &["ssc:Annotation"]),
 ];
 
-/// `short:Local` of an element in an SSP namespace.
-fn key(e: &Element) -> Option<String> {
+/// An element's `short:Local` name in an SSP namespace, as its two parts:
+/// compared with the table's names in place, so that checking a document
+/// builds no string per element.
+#[derive(Debug, Clone, Copy)]
+struct Key<'a> {
+    ns: &'static str,
+    local: &'a str,
+}
+
+impl Key<'_> {
+    /// Whether this is `name` (`short:Local`).
+    fn is(&self, name: &str) -> bool {
+        // The length first, as a string comparison does: most of the
+        // table's names differ in it.
+        let n = self.ns.len();
+        name.len() == n + 1 + self.local.len()
+            && name.as_bytes()[n] == b':'
+            && name.starts_with(self.ns)
+            && name.ends_with(self.local)
+    }
+}
+
+/// The key of an element in an SSP namespace.
+fn key<'a>(e: &'a Element) -> Option<Key<'a>> {
     let ns = short(e.namespace.as_deref()?)?;
-    Some(format!("{ns}:{}", e.local_name()))
+    Some(Key {
+        ns,
+        local: e.local_name(),
+    })
 }
 
 /// Checks `root` and everything under it (the document's root must be
@@ -280,7 +305,7 @@ pub(super) fn check<'e, 't>(root: &'e Element<'t>) -> Result<(), (&'e Element<'t
                 ),
             ));
         };
-        let Some((_, attrs, children)) = TABLE.iter().find(|(n, _, _)| *n == k) else {
+        let Some((_, attrs, children)) = TABLE.iter().find(|(n, _, _)| k.is(n)) else {
             return Err((e, format!("<{}> is not an element of SSP 1.0", e.name)));
         };
         for (a, _) in &e.attrs {
@@ -306,8 +331,7 @@ pub(super) fn check<'e, 't>(root: &'e Element<'t>) -> Result<(), (&'e Element<'t
             continue;
         }
         for c in &e.children {
-            let ck = key(c);
-            if ck.as_deref().is_some_and(|ck| children.contains(&ck)) {
+            if key(c).is_some_and(|ck| children.iter().any(|n| ck.is(n))) {
                 todo.push(c);
                 continue;
             }
@@ -335,5 +359,5 @@ pub(super) fn check<'e, 't>(root: &'e Element<'t>) -> Result<(), (&'e Element<'t
 
 /// The connector type element names SSP defines (`ssc:Real`, ...).
 pub(super) fn is_type(e: &Element) -> bool {
-    key(e).is_some_and(|k| TYPES.contains(&k.as_str()))
+    key(e).is_some_and(|k| TYPES.iter().any(|t| k.is(t)))
 }
