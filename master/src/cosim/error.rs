@@ -70,9 +70,9 @@ pub enum SystemError {
         /// What happened, with the time.
         reason: String,
     },
-    /// A Model Exchange component stepped by hand ([`System::step`])
+    /// A Model Exchange component stepped by hand ([`System::step`](super::System::step))
     /// asked to terminate the simulation (a run ends normally there, with
-    /// [`RunReport::terminated_by`]).
+    /// [`RunReport::terminated_by`](super::RunReport::terminated_by)).
     #[error("component '{component}' asked to terminate the simulation at t = {}", time_text(*.time))]
     Terminated {
         /// The component.
@@ -82,7 +82,7 @@ pub enum SystemError {
     },
     /// An FMU gave an output that is not a finite number: the run stops
     /// there (the rows so far are kept) unless the system allows it
-    /// ([`System::set_allow_non_finite`]).
+    /// ([`System::set_allow_non_finite`](super::System::set_allow_non_finite)).
     #[error("component '{component}' at t = {}: the output '{variable}' is {value}; the run stops here (--allow-non-finite records it and goes on)", time_text(*.time))]
     NonFinite {
         /// The component.
@@ -97,7 +97,7 @@ pub enum SystemError {
     /// The results could not be written.
     #[error("writing results: {0}")]
     Output(String),
-    /// The run was asked to stop ([`StopRequest`], a signal in `dfc`) and
+    /// The run was asked to stop ([`StopRequest`](super::StopRequest), a signal in `dfc`) and
     /// stopped at `time`, the sink finished and every instance terminated.
     #[error("stopped at t = {} ({rows} rows written)", time_text(*.time))]
     Stopped {
