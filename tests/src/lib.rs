@@ -318,6 +318,18 @@ pub fn write_zip(path: &Path, entries: &[(&str, Vec<u8>)]) {
     zip.finish().unwrap();
 }
 
+/// The C lag's time constant `T` and feedthrough gain `D`, as its
+/// fmi2Instantiate sets them (`T dx/dt = u - x`, `y = x + D u`).
+pub const LAG_T: f64 = 0.5;
+/// See [`LAG_T`].
+pub const LAG_D: f64 = 0.25;
+
+/// The lag's exact output `t` seconds into a unit step from rest:
+/// `1 - exp(-t/T) + D`.
+pub fn lag_step_response(t: f64) -> f64 {
+    1.0 - (-t / LAG_T).exp() + LAG_D
+}
+
 /// The Lag FMU (the C fixture), compiled and zipped once per test binary:
 /// modelDescription.xml and binaries/linux64/Lag.so.
 pub fn lag_fmu() -> PathBuf {

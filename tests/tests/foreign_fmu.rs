@@ -8,16 +8,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use integration_tests::{lag_description, lag_fmu, run_python, scratch};
-use master::cosim::{CsvSink, Mode, Recording, RunOptions, System, Value};
+use integration_tests::{
+    lag_description, lag_fmu, lag_step_response, run_options, run_python, scratch, LAG_D,
+};
+use master::cosim::{CsvSink, Mode, Recording, System, Value};
 use master::import::Fmu;
-
-const T: f64 = 0.5;
-const D: f64 = 0.25;
-
-fn options(stop: f64, step: f64, mode: Mode, record: &[&str]) -> RunOptions {
-    integration_tests::run_options(stop, step, mode, record)
-}
 
 #[test]
 fn the_c_fixture_reads_with_its_own_conventions() {
@@ -49,7 +44,7 @@ fn alone_it_follows_the_analytic_step_response_and_fmpy() {
     let mut rec = Recording::default();
     let report = s
         .run(
-            &options(2.0, 0.01, Mode::GaussSeidel, &[]),
+            &run_options(2.0, 0.01, Mode::GaussSeidel, &[]),
             &mut |_, _| {},
             &mut rec,
         )
@@ -68,7 +63,7 @@ fn alone_it_follows_the_analytic_step_response_and_fmpy() {
     );
     for (k, row) in rec.rows.iter().enumerate() {
         let t = row[0];
-        let exact = 1.0 - (-t / T).exp() + D;
+        let exact = lag_step_response(t);
         assert!(
             (row[1] - exact).abs() < 1e-13,
             "t = {t}: {} vs {exact}",
@@ -112,7 +107,7 @@ fn gauss_seidel_passes_foreign_feedthrough_at_the_same_instant_jacobi_one_step_l
         let cmd = s.add_input("cmd", &["a.signalIn"]).unwrap();
         let mut rec = Recording::default();
         s.run(
-            &options(
+            &run_options(
                 0.5,
                 0.01,
                 mode,
@@ -143,9 +138,9 @@ fn gauss_seidel_passes_foreign_feedthrough_at_the_same_instant_jacobi_one_step_l
                 "{mode:?}, t = {t}: a.signalOut {a_out}, b.signalIn {b_in}"
             );
             assert!(
-                (a_out - x - D * (t - lag)).abs() < 1e-12,
+                (a_out - x - LAG_D * (t - lag)).abs() < 1e-12,
                 "{mode:?}, t = {t}: a.signalOut {a_out} vs {}",
-                x + D * (t - lag)
+                x + LAG_D * (t - lag)
             );
         }
     }
@@ -167,7 +162,7 @@ fn the_grid_holds_every_declared_sample_instant_or_the_run_is_refused() {
         "communication grid: the step 0.003 s does not divide the sampling period 0.05 s of component 'adc'; use 0.05 s divided by a whole number"
     );
     let mut rec = Recording::default();
-    let mut opts = options(0.1, 0.02, Mode::GaussSeidel, &[]);
+    let mut opts = run_options(0.1, 0.02, Mode::GaussSeidel, &[]);
     let e = s.run(&opts, &mut |_, _| {}, &mut rec).unwrap_err();
     assert!(
         e.to_string()
@@ -199,7 +194,7 @@ fn an_fmu_that_asks_to_terminate_ends_the_run_normally_as_in_fmpy() {
     let mut rec = master::cosim::Recording::default();
     let report = s
         .run(
-            &options(2.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &run_options(2.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
             &mut |_, _| {},
             &mut rec,
         )
@@ -208,8 +203,8 @@ fn an_fmu_that_asks_to_terminate_ends_the_run_normally_as_in_fmpy() {
     assert_eq!(report.steps, 50);
     assert_eq!(rec.rows.len(), 51);
     assert!((rec.rows[50][0] - 0.5).abs() < 1e-12);
-    // The analytic lag at 0.5 s: y = 1 - exp(-t/T) + D.
-    assert!((rec.rows[50][1] - (1.0 - (-0.5f64 / 0.5).exp() + 0.25)).abs() < 1e-12);
+    // The analytic lag at 0.5 s.
+    assert!((rec.rows[50][1] - lag_step_response(0.5)).abs() < 1e-12);
     // dfc: rows kept, a note, exit status 0.
     let dir = scratch("terminate");
     let out = dir.join("run.csv");
@@ -340,7 +335,7 @@ fn an_fmu_without_the_optional_functions_runs_and_says_what_it_lacks() {
     s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
     let mut rec = Recording::default();
     s.run(
-        &options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+        &run_options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
         &mut |_, _| {},
         &mut rec,
     )
@@ -365,7 +360,7 @@ fn an_asynchronous_step_is_waited_for_and_gives_the_synchronous_result() {
         s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
         let mut rec = Recording::default();
         s.run(
-            &options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &run_options(0.5, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
             &mut |_, _| {},
             &mut rec,
         )
@@ -393,7 +388,7 @@ fn integer_and_boolean_variables_connect_record_and_order_like_reals() {
     s.set_start("b.signalIn", Value::Real(1.0)).unwrap();
     let mut rec = Recording::default();
     s.run(
-        &options(
+        &run_options(
             1.0,
             0.01,
             Mode::GaussSeidel,
@@ -453,7 +448,7 @@ fn string_variables_connect_set_record_and_survive_csv_quoting() {
     let mut sink = CsvSink::create(&csv).unwrap();
     let record = ["b.labelOut", "a.labelOut", "b.countIn"];
     s.run(
-        &options(0.02, 0.01, Mode::GaussSeidel, &record),
+        &run_options(0.02, 0.01, Mode::GaussSeidel, &record),
         &mut |_, _| {},
         &mut sink,
     )
@@ -485,7 +480,7 @@ fn string_variables_connect_set_record_and_survive_csv_quoting() {
     s.set_start("a.labelIn", Value::String("x".into())).unwrap();
     let mut rec = Recording::default();
     s.run(
-        &options(0.01, 0.01, Mode::Jacobi, &[]),
+        &run_options(0.01, 0.01, Mode::Jacobi, &[]),
         &mut |_, _| {},
         &mut rec,
     )
@@ -562,7 +557,7 @@ fn a_component_name_with_a_comma_keeps_the_csv_columns_aligned() {
     let csv = dir.join("comma.csv");
     let mut sink = CsvSink::create(&csv).unwrap();
     s.run(
-        &options(
+        &run_options(
             0.02,
             0.01,
             Mode::GaussSeidel,

@@ -7,17 +7,13 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use integration_tests::{compile_lag, lag_archive, lag_description, lag_fmu, scratch};
-use master::cosim::{CsvSink, Mode, Recording, RunOptions, System, SystemError, Value};
+use integration_tests::{
+    compile_lag, lag_archive, lag_description, lag_fmu, lag_step_response, run_options, scratch,
+};
+use master::cosim::{CsvSink, Mode, Recording, System, SystemError, Value};
 use master::import::Fmu;
 use std::path::Path;
 
-const T: f64 = 0.5;
-const D: f64 = 0.25;
-
-fn options(stop: f64, step: f64, mode: Mode, record: &[&str]) -> RunOptions {
-    integration_tests::run_options(stop, step, mode, record)
-}
 #[test]
 fn a_warning_is_collected_and_an_error_stops_the_run_with_the_rows_flushed() {
     let mut s = System::new();
@@ -26,7 +22,7 @@ fn a_warning_is_collected_and_an_error_stops_the_run_with_the_rows_flushed() {
     s.set_start("lag.warnAt", Value::Real(0.305)).unwrap();
     let mut rec = Recording::default();
     s.run(
-        &options(0.4, 0.01, Mode::GaussSeidel, &[]),
+        &run_options(0.4, 0.01, Mode::GaussSeidel, &[]),
         &mut |_, _| {},
         &mut rec,
     )
@@ -49,7 +45,7 @@ fn a_warning_is_collected_and_an_error_stops_the_run_with_the_rows_flushed() {
     let mut sink = CsvSink::create(&csv).unwrap();
     let e = s
         .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+            &run_options(1.0, 0.01, Mode::GaussSeidel, &[]),
             &mut |_, _| {},
             &mut sink,
         )
@@ -72,7 +68,7 @@ fn a_warning_is_collected_and_an_error_stops_the_run_with_the_rows_flushed() {
     let rows = master::table::read_csv(&csv).unwrap().rows;
     assert_eq!(rows.len(), 51);
     assert_eq!(rows.last().unwrap()[0], t);
-    assert!((rows[50][1] - (1.0 - (-t / T).exp() + D)).abs() < 1e-13);
+    assert!((rows[50][1] - lag_step_response(t)).abs() < 1e-13);
 }
 
 #[test]
@@ -242,7 +238,7 @@ fn connection_and_input_errors_come_before_any_step() {
     let mut rec = Recording::default();
     let e = s
         .run(
-            &options(0.1, 0.01, Mode::GaussSeidel, &[]),
+            &run_options(0.1, 0.01, Mode::GaussSeidel, &[]),
             &mut |_, _| {},
             &mut rec,
         )
@@ -255,7 +251,7 @@ fn connection_and_input_errors_come_before_any_step() {
     // Given a value, the same system runs.
     s.set_start("lag.signalIn", Value::Real(1.0)).unwrap();
     s.run(
-        &options(0.1, 0.01, Mode::GaussSeidel, &[]),
+        &run_options(0.1, 0.01, Mode::GaussSeidel, &[]),
         &mut |_, _| {},
         &mut rec,
     )
@@ -271,7 +267,7 @@ fn a_status_outside_the_enum_is_an_error_not_undefined_behaviour() {
     let mut rec = Recording::default();
     let e = s
         .run(
-            &options(1.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
+            &run_options(1.0, 0.01, Mode::GaussSeidel, &["lag.signalOut"]),
             &mut |_, _| {},
             &mut rec,
         )
@@ -339,7 +335,7 @@ fn failing_pair(fmu: &Path) -> (System, SystemError) {
 /// Runs `s` to 1 s at 10 ms, which must fail: the error.
 fn run_to_failure(s: &mut System) -> SystemError {
     s.run(
-        &options(1.0, 0.01, Mode::GaussSeidel, &[]),
+        &run_options(1.0, 0.01, Mode::GaussSeidel, &[]),
         &mut |_, _| {},
         &mut Recording::default(),
     )
@@ -385,7 +381,7 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     let mut rec = Recording::default();
     let e = s
         .run(
-            &options(0.05, 0.01, Mode::GaussSeidel, &record),
+            &run_options(0.05, 0.01, Mode::GaussSeidel, &record),
             &mut |_, _| {},
             &mut rec,
         )
@@ -405,7 +401,7 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     s.set_start("a.signalIn", Value::Real(f64::NAN)).unwrap();
     let e = s
         .run(
-            &options(0.05, 0.01, Mode::GaussSeidel, &["b.stepCount"]),
+            &run_options(0.05, 0.01, Mode::GaussSeidel, &["b.stepCount"]),
             &mut |_, _| {},
             &mut Recording::default(),
         )
@@ -423,7 +419,7 @@ fn a_non_finite_output_stops_the_run_where_it_appears_unless_allowed() {
     s.set_allow_non_finite(true);
     let mut rec = Recording::default();
     s.run(
-        &options(0.05, 0.01, Mode::GaussSeidel, &record),
+        &run_options(0.05, 0.01, Mode::GaussSeidel, &record),
         &mut |_, _| {},
         &mut rec,
     )
