@@ -130,6 +130,17 @@ impl<M: Model> Instance<M> {
         Ok(total)
     }
 
+    /// Whether a call through `access` may name arrays: only under FMI
+    /// 3.0, and only for an FMU that has one. Every other call takes the
+    /// scalar path, where each reference takes one value.
+    #[inline(always)]
+    fn takes_arrays<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+        &self,
+        access: &Access<F, G>,
+    ) -> bool {
+        access.arrays && self.vars.has_arrays()
+    }
+
     /// The `n` references of a call, or the status to answer it with at
     /// once: OK for no reference and no value, the count's error for
     /// values without references, the error of a NULL array.
@@ -176,10 +187,8 @@ impl<M: Model> Instance<M> {
         nv: usize,
         read: impl FnMut(&mut Self, Target) -> T,
     ) -> Status {
-        // An FMU without arrays takes the scalar path under either
-        // standard: its references all take one value.
         // SAFETY (both): forwarded contract.
-        if access.arrays && self.vars.has_arrays() {
+        if self.takes_arrays(&access) {
             unsafe { self.get_with::<true, T, F, G>(function, access, vr, n, out, nv, read) }
         } else {
             unsafe { self.get_with::<false, T, F, G>(function, access, vr, n, out, nv, read) }
@@ -266,9 +275,8 @@ impl<M: Model> Instance<M> {
         check: impl Fn(T) -> Result<(), String>,
         write: impl FnMut(&mut M, u32, T),
     ) -> Status {
-        // As in `get`: without arrays, the scalar path.
         // SAFETY (both): forwarded contract.
-        if access.arrays && self.vars.has_arrays() {
+        if self.takes_arrays(&access) {
             unsafe {
                 self.set_with::<true, T, F, G>(function, access, vr, n, values, nv, check, write)
             }
