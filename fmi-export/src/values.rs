@@ -23,31 +23,50 @@ pub(crate) const GET_PHASES: [Phase; 6] = [
     Phase::Error,
 ];
 
-/// What a value reference names.
+/// What a value reference the access accepted names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Target {
     /// The variable of this base type and FMI 2.0 reference.
     Var(BaseType, u32),
     /// FMI 3.0's independent variable (time).
     Time,
-    /// Nothing of the type asked for.
-    None,
 }
 
-/// The type a getter or setter serves: its name in messages, how its
-/// references map (`find`, checking; `known`, the same map for a
-/// reference `find` accepted, without the checks: the second pass over
-/// the references costs what FMI 2.0's does), and whether it takes
-/// Enumerations (FMI 3.0 reads them through fmi3GetInt64, FMI 2.0
-/// through fmi2GetInteger beside Integers).
-pub(crate) struct Access<F: Fn(u32) -> Target, G: Fn(u32) -> Target> {
+/// The type a getter or setter serves: its name in messages, its base
+/// type, how its references map to the table's (`find`, checking:
+/// the FMI 2.0 reference of a reference of this type, or none; `known`,
+/// the same map for a reference `find` accepted, without the check, so
+/// that the second pass over the references costs what FMI 2.0's does),
+/// the reference of the independent variable when this type reads it
+/// (FMI 3.0's `time`, a Float64), and whether it takes Enumerations
+/// (FMI 3.0 reads them through fmi3GetInt64, FMI 2.0 through
+/// fmi2GetInteger beside Integers).
+///
+/// `find` answers a plain reference, not a [`Target`]: the common case,
+/// a variable of this type, is then a shift and a comparison before the
+/// table's lookup, and `time` one comparison on the rare path.
+pub(crate) struct Access<F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32> {
     pub(crate) type_name: &'static str,
+    pub(crate) base: BaseType,
     pub(crate) find: F,
     pub(crate) known: G,
+    pub(crate) time: Option<u32>,
     pub(crate) enumeration: Option<bool>,
     /// FMI 3.0's view: a matrix is one array variable (its first entry's
     /// reference takes all its values; the others' name nothing).
     pub(crate) arrays: bool,
+}
+
+impl<F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32> Access<F, G> {
+    /// What a reference `find` accepted names.
+    #[inline(always)]
+    fn target(&self, vr: u32) -> Target {
+        if self.time == Some(vr) {
+            Target::Time
+        } else {
+            Target::Var(self.base, (self.known)(vr))
+        }
+    }
 }
 
 /// How many values a reference takes: one, or an array's elements.
@@ -63,24 +82,24 @@ impl<M: Model> Instance<M> {
     /// The variable `vr` names for `access` (with its table entry; none
     /// for `time`), or the error naming it.
     #[inline(always)]
-    fn resolve<const A: bool, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    fn resolve<const A: bool, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &self,
         function: &str,
         access: &Access<F, G>,
         vr: u32,
     ) -> Result<(Target, Option<&VarInfo>), Status> {
-        let target = (access.find)(vr);
-        let found = match target {
-            Target::Var(base, r) => self
-                .vars
-                .get(base, r)
+        let found = if let Some(r) = (access.find)(vr) {
+            self.vars
+                .get(access.base, r)
                 .filter(|i| access.enumeration.is_none_or(|e| e == i.enumeration))
                 // An entry of an array other than its first has no
                 // reference of its own in FMI 3.0.
                 .filter(|i| !A || i.fmi3_len > 0)
-                .map(|i| (target, Some(i))),
-            Target::Time => Some((target, None)),
-            Target::None => None,
+                .map(|i| (Target::Var(access.base, r), Some(i)))
+        } else if access.time == Some(vr) {
+            Some((Target::Time, None))
+        } else {
+            None
         };
         found.ok_or_else(|| self.unknown(function, access.type_name, vr))
     }
@@ -116,7 +135,7 @@ impl<M: Model> Instance<M> {
     /// The number of values the references `vrs` take, each checked, or
     /// the error naming the first that names nothing.
     #[inline(always)]
-    fn count<const A: bool, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    fn count<const A: bool, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &self,
         function: &str,
         access: &Access<F, G>,
@@ -134,7 +153,7 @@ impl<M: Model> Instance<M> {
     /// 3.0, and only for an FMU that has one. Every other call takes the
     /// scalar path, where each reference takes one value.
     #[inline(always)]
-    fn takes_arrays<F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    fn takes_arrays<F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &self,
         access: &Access<F, G>,
     ) -> bool {
@@ -177,7 +196,7 @@ impl<M: Model> Instance<M> {
     /// `vr` has `n` entries and `out` `nv` when not zero (or are null).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) unsafe fn get<T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    pub(crate) unsafe fn get<T, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &mut self,
         function: &str,
         access: Access<F, G>,
@@ -201,7 +220,7 @@ impl<M: Model> Instance<M> {
     /// As for [`Instance::get`].
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn get_with<const A: bool, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    unsafe fn get_with<const A: bool, T, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &mut self,
         function: &str,
         access: Access<F, G>,
@@ -228,7 +247,7 @@ impl<M: Model> Instance<M> {
         }
         if total == n {
             for (i, &r) in vrs.iter().enumerate() {
-                let v = read(self, (access.known)(r));
+                let v = read(self, access.target(r));
                 // SAFETY: `i < n = nv` and `out` has `nv` writable entries.
                 unsafe { out.add(i).write(v) };
             }
@@ -236,7 +255,7 @@ impl<M: Model> Instance<M> {
         }
         let mut at = 0;
         for &r in vrs {
-            let target = (access.known)(r);
+            let target = access.target(r);
             let len = match target {
                 Target::Var(base, r2) => values_of(true, self.vars.get(base, r2)),
                 _ => 1,
@@ -264,7 +283,7 @@ impl<M: Model> Instance<M> {
     /// `vr` has `n` entries and `values` `nv` when not zero (or are null).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) unsafe fn set<T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    pub(crate) unsafe fn set<T: Copy, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &mut self,
         function: &str,
         access: Access<F, G>,
@@ -293,7 +312,7 @@ impl<M: Model> Instance<M> {
     /// As for [`Instance::set`].
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    unsafe fn set_with<const A: bool, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    unsafe fn set_with<const A: bool, T: Copy, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &mut self,
         function: &str,
         access: Access<F, G>,
@@ -365,15 +384,26 @@ impl<M: Model> Instance<M> {
                 ));
                 continue;
             }
-            // Values past `nv` are the count's error, reported below.
-            for &v in vals.get(at..total).unwrap_or(&[]) {
-                if let Err(e) = check(v) {
-                    refused = Some(format!(
-                        "{function}: '{}' {e}; nothing was set",
-                        self.name_of(&access, info)
-                    ));
-                    break;
+            // Values past `nv` are the count's error, reported below. A
+            // scalar, the common case even where there are arrays, checks
+            // its one value without a slice.
+            let bad = if total == at + 1 {
+                vals.get(at).and_then(|&v| check(v).err())
+            } else {
+                let mut bad = None;
+                for &v in vals.get(at..total).unwrap_or(&[]) {
+                    if let Err(e) = check(v) {
+                        bad = Some(e);
+                        break;
+                    }
                 }
+                bad
+            };
+            if let Some(e) = bad {
+                refused = Some(format!(
+                    "{function}: '{}' {e}; nothing was set",
+                    self.name_of(&access, info)
+                ));
             }
         }
         if total != nv {
@@ -382,30 +412,28 @@ impl<M: Model> Instance<M> {
         if let Some(message) = refused {
             return self.error(&message);
         }
+        // Every reference here names a variable: `time` was refused above.
         if total == n {
             for (&r, &v) in vrs.iter().zip(vals) {
-                if let Target::Var(_, r2) = (access.known)(r) {
-                    write(&mut self.model, r2, v);
-                }
+                write(&mut self.model, (access.known)(r), v);
             }
             return Status::Ok;
         }
         let mut at = 0;
         for &r in vrs {
-            if let Target::Var(base, r2) = (access.known)(r) {
-                let len = values_of(true, self.vars.get(base, r2));
-                for k in 0..len {
-                    write(&mut self.model, r2 + k as u32, vals[at + k]);
-                }
-                at += len;
+            let r2 = (access.known)(r);
+            let len = values_of(true, self.vars.get(access.base, r2));
+            for k in 0..len {
+                write(&mut self.model, r2 + k as u32, vals[at + k]);
             }
+            at += len;
         }
         Status::Ok
     }
 
     /// A variable's name as the access's standard knows it: an array's
     /// in FMI 3.0 (`A`, not its first entry `A[1,1]`).
-    fn name_of<'a, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+    fn name_of<'a, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
         &self,
         access: &Access<F, G>,
         info: &'a VarInfo,

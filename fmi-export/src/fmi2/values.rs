@@ -16,11 +16,13 @@ use crate::values::{not_nan, string_given, Access, Target};
 fn access(
     type_name: &'static str,
     base: BaseType,
-) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
+) -> Access<impl Fn(u32) -> Option<u32>, impl Fn(u32) -> u32> {
     Access {
         type_name,
-        find: move |r| Target::Var(base, r),
-        known: move |r| Target::Var(base, r),
+        base,
+        find: Some,
+        known: |r| r,
+        time: None,
         enumeration: None,
         arrays: false,
     }

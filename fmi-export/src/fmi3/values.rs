@@ -28,30 +28,16 @@ fn typed(
     base: BaseType,
     time: bool,
     enumeration: Option<bool>,
-) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
-    // The common case first: a reference of this type is one shift and
-    // one comparison away from its FMI 2.0 reference (`refs::from_fmi3`
-    // spelled out for one type).
+) -> Access<impl Fn(u32) -> Option<u32>, impl Fn(u32) -> u32> {
+    // A reference of this type is one shift and one comparison away from
+    // its FMI 2.0 reference (`refs::from_fmi3` spelled out for one type).
     let tag = refs::tag(base);
     Access {
         type_name,
-        find: move |r| {
-            if r >> refs::SHIFT == tag {
-                Target::Var(base, r & refs::MAX_FMI2)
-            } else if time && r == refs::TIME {
-                Target::Time
-            } else {
-                Target::None
-            }
-        },
-        // Accepted references are of this type or `time`.
-        known: move |r| {
-            if time && r == refs::TIME {
-                Target::Time
-            } else {
-                Target::Var(base, r & refs::MAX_FMI2)
-            }
-        },
+        base,
+        find: move |r| (r >> refs::SHIFT == tag).then_some(r & refs::MAX_FMI2),
+        known: |r| r & refs::MAX_FMI2,
+        time: time.then_some(refs::TIME),
         enumeration,
         arrays: true,
     }
@@ -59,11 +45,14 @@ fn typed(
 
 /// The access of a type no variable of ours has.
 #[inline]
-fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Target, impl Fn(u32) -> Target> {
+fn none(type_name: &'static str) -> Access<impl Fn(u32) -> Option<u32>, impl Fn(u32) -> u32> {
     Access {
         type_name,
-        find: |_| Target::None,
-        known: |_| Target::None,
+        // Never consulted: `find` accepts nothing.
+        base: BaseType::Real,
+        find: |_| None,
+        known: |r| r,
+        time: None,
         enumeration: None,
         arrays: true,
     }
@@ -85,7 +74,7 @@ fn vr(t: Target) -> u32 {
 /// of this layer's.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+unsafe fn get<M: Model, T, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
     c: fmi3Instance,
     function: &'static str,
     access: Access<F, G>,
@@ -110,7 +99,7 @@ unsafe fn get<M: Model, T, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
 /// of this layer's.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Target, G: Fn(u32) -> Target>(
+unsafe fn set<M: Model, T: Copy, F: Fn(u32) -> Option<u32>, G: Fn(u32) -> u32>(
     c: fmi3Instance,
     function: &'static str,
     access: Access<F, G>,

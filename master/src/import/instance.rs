@@ -211,34 +211,54 @@ impl Instance {
     }
 
     /// `fmi2SetReal`.
+    #[inline]
     pub fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), CallError> {
         let n = vr.len().min(values.len());
-        // SAFETY: both slices have at least `n` entries.
-        let s = unsafe { (self.api.set_real)(self.c, vr.as_ptr(), n, values.as_ptr()) };
+        let s = if self.api.v3.is_some() {
+            self.fmi3_set_real(vr.as_ptr(), n, values.as_ptr())
+        } else {
+            // SAFETY: both slices have at least `n` entries.
+            unsafe { (self.api.set_real)(self.c, vr.as_ptr(), n, values.as_ptr()) }
+        };
         self.check("fmi2SetReal", s)
     }
 
     /// `fmi2GetReal` into `out` (as many values as `vr`).
+    #[inline]
     pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), CallError> {
         let n = vr.len().min(out.len());
-        // SAFETY: both slices have at least `n` entries.
-        let s = unsafe { (self.api.get_real)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) };
+        let s = if self.api.v3.is_some() {
+            self.fmi3_get_real(vr.as_ptr(), n, out.as_mut_ptr())
+        } else {
+            // SAFETY: both slices have at least `n` entries.
+            unsafe { (self.api.get_real)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) }
+        };
         self.check("fmi2GetReal", s)
     }
 
     /// `fmi2SetInteger`.
+    #[inline]
     pub fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), CallError> {
         let n = vr.len().min(values.len());
-        // SAFETY: both slices have at least `n` entries.
-        let s = unsafe { (self.api.set_integer)(self.c, vr.as_ptr(), n, values.as_ptr()) };
+        let s = if self.api.v3.is_some() {
+            self.fmi3_set_integer(vr.as_ptr(), n, values.as_ptr())
+        } else {
+            // SAFETY: both slices have at least `n` entries.
+            unsafe { (self.api.set_integer)(self.c, vr.as_ptr(), n, values.as_ptr()) }
+        };
         self.check("fmi2SetInteger", s)
     }
 
     /// `fmi2GetInteger`.
+    #[inline]
     pub fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), CallError> {
         let n = vr.len().min(out.len());
-        // SAFETY: both slices have at least `n` entries.
-        let s = unsafe { (self.api.get_integer)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) };
+        let s = if self.api.v3.is_some() {
+            self.fmi3_get_integer(vr.as_ptr(), n, out.as_mut_ptr())
+        } else {
+            // SAFETY: both slices have at least `n` entries.
+            unsafe { (self.api.get_integer)(self.c, vr.as_ptr(), n, out.as_mut_ptr()) }
+        };
         self.check("fmi2GetInteger", s)
     }
 
@@ -359,7 +379,35 @@ impl Instance {
         // SAFETY: `c` is our live instance, an adapter's.
         unsafe { super::v3::step(self.c, t, h, false) }
     }
+}
 
+/// An FMI 3.0 FMU's Real and Integer access, called directly rather than
+/// through the table's adapters (with the step, the calls a run makes
+/// most), each out of line so that the FMI 2.0 calls stay as short as
+/// they were.
+macro_rules! fmi3_values {
+    ($($name:ident($ptr:ty) => $direct:ident;)*) => {
+        impl Instance {
+            $(
+                #[inline(never)]
+                fn $name(&mut self, vr: *const u32, n: usize, v: $ptr) -> fmi2Status {
+                    // SAFETY: `c` is our live instance, an adapter's; the
+                    // caller's slices have `n` entries at `vr` and `v`.
+                    unsafe { super::v3::$direct(self.c, vr, n, v) }
+                }
+            )*
+        }
+    };
+}
+
+fmi3_values! {
+    fmi3_set_real(*const f64) => set_real_direct;
+    fmi3_get_real(*mut f64) => get_real_direct;
+    fmi3_set_integer(*const i32) => set_integer_direct;
+    fmi3_get_integer(*mut i32) => get_integer_direct;
+}
+
+impl Instance {
     #[cold]
     fn wait_for_step(&mut self) -> Result<(), CallError> {
         let status = optional(self.api.get_status, "fmi2GetStatus")?;

@@ -559,10 +559,32 @@ unsafe fn entries_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
 
 /// A getter or setter: forwarded unchanged (`nValues` the number of
 /// references) when no scalar of the call is another type's or an array
-/// element; through [`values`] otherwise.
+/// element; through [`values`] otherwise, out of line, so that the direct
+/// call saves no registers and sets up no frame.
+///
+/// `$name` is the adapter in the FMI 2.0 table; `$direct` the same body,
+/// always inlined, which the importer's [`Instance`](crate::import::Instance)
+/// calls for the Reals (the calls a run makes most) without the table's
+/// indirect call.
 macro_rules! values {
-    ($name:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
+    ($name:ident, $direct:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
         unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            n: usize,
+            v: $ptr,
+        ) -> fmi2Status {
+            // SAFETY: forwarded contract.
+            unsafe { $direct(c, vr, n, v) }
+        }
+
+        /// The adapter's body.
+        ///
+        /// # Safety
+        /// As for the adapters: `c` is a live component made by
+        /// [`instantiate`]; `vr` and `v` have `n` entries.
+        #[inline(always)]
+        pub(super) unsafe fn $direct(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             n: usize,
@@ -577,15 +599,25 @@ macro_rules! values {
                 // contract.
                 return status(unsafe { (a.f.$field)(a.c, vr, n, v, n) });
             }
+            /// The typed path, out of line.
+            ///
+            /// # Safety
+            /// `v` has `n` entries.
+            #[inline(never)]
+            unsafe fn typed(a: &mut Adapter, refs: &[u32], v: $ptr, n: usize) -> fmi2Status {
+                // SAFETY: as above.
+                let values = unsafe { $slice(v, n) };
+                status($typed(a, refs, values))
+            }
             // SAFETY: as above.
-            let values = unsafe { $slice(v, n) };
-            status($typed(a, refs, values))
+            unsafe { typed(a, refs, v, n) }
         }
     };
 }
 
 values!(
     get_real,
+    get_real_direct,
     get_float64,
     *mut fmi2Real,
     Class::Real,
@@ -594,6 +626,7 @@ values!(
 );
 values!(
     set_real,
+    set_real_direct,
     set_float64,
     *const fmi2Real,
     Class::Real,
@@ -602,6 +635,7 @@ values!(
 );
 values!(
     get_integer,
+    get_integer_direct,
     get_int32,
     *mut fmi2Integer,
     Class::Integer,
@@ -610,6 +644,7 @@ values!(
 );
 values!(
     set_integer,
+    set_integer_direct,
     set_int32,
     *const fmi2Integer,
     Class::Integer,
