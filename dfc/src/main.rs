@@ -819,9 +819,10 @@ fn run() -> Result<ExitCode> {
             // An FMU without a binary for this platform is still described.
             let (d, platforms) = match master::import::Fmu::open(&fmu) {
                 Ok(f) => (f.description.clone(), f.platforms()),
-                Err(master::import::ImportError::NoBinary { .. }) => {
-                    master::import::describe(&fmu)?
-                }
+                Err(
+                    master::import::ImportError::NoBinary { .. }
+                    | master::import::ImportError::Unsupported { .. },
+                ) => master::import::describe(&fmu)?,
                 Err(e) => return Err(e.into()),
             };
             let d = &d;
@@ -870,6 +871,9 @@ fn run() -> Result<ExitCode> {
                     s.period, s.offset
                 ));
             }
+            for c in &d.clocks.clocks {
+                text.push_str(&format!("{}\n", clock_line(c)));
+            }
             let fmi3 = d.fmi_version.starts_with("3.");
             for v in &d.model_variables {
                 // An FMI 3.0 variable is shown with the FMU's reference
@@ -891,6 +895,26 @@ fn run() -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// What `dfc info` says of a clock: its name, causality and reference,
+/// when it ticks, and its priority.
+fn clock_line(c: &fmi2::description::clocks::Clock) -> String {
+    let when = match (c.interval_variability.is_periodic(), c.timing.interval()) {
+        (true, Some(t)) => format!("ticks every {t} s from {} s", c.timing.shift()),
+        (true, None) => "periodic, its interval set before the run".to_string(),
+        (false, _) => "aperiodic".to_string(),
+    };
+    format!(
+        "clock '{}' ({} {}, value reference {}): {when}{}",
+        c.name,
+        c.causality.as_str(),
+        c.interval_variability,
+        c.value_reference,
+        c.priority
+            .map(|p| format!(", priority {p}"))
+            .unwrap_or_default()
+    )
 }
 
 /// The type of a variable as its standard names it.

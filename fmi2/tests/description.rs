@@ -287,6 +287,7 @@ fn full() -> ModelDescription {
             ],
         },
         access: Default::default(),
+        clocks: Default::default(),
     }
 }
 

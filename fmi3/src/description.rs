@@ -47,6 +47,9 @@ pub use crate::read::from_xml;
 /// Why a description cannot be written as FMI 3.0.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum WriteError {
+    /// The description has clocks, which this writer does not write yet.
+    #[error("the clock '{0}': this writer does not write clocks yet")]
+    Clocks(String),
     /// A value reference beyond what the mapping carries.
     #[error(
         "variable '{name}': value reference {vr} is above {max}, the largest with an FMI 3.0 twin"
@@ -265,6 +268,9 @@ fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<
 pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     if let Some(n) = d.number_of_event_indicators.filter(|&n| n > 0) {
         return Err(WriteError::EventIndicators(n));
+    }
+    if let Some(c) = d.clocks.clocks.first() {
+        return Err(WriteError::Clocks(c.name.clone()));
     }
     if let Some(v) = d
         .model_variables

@@ -49,8 +49,10 @@
 //!   the bounded element tree the FMI 2.0 reader uses. Each FMI 3.0 type
 //!   is read into the FMI 2.0 class that holds its values exactly and
 //!   each array into one scalar per element, with the table of how each
-//!   reaches its variable (`fmi2::description::access`); what is not
-//!   supported (clocks, structural parameters) is refused at its element.
+//!   reaches its variable (`fmi2::description::access`), and each clock
+//!   into the description's clocks (`fmi2::description::clocks`); what is
+//!   not supported (clocked states, structural parameters) is refused at
+//!   its element.
 //!
 //! - [`arrays`]: the rule that makes our matrices FMI 3.0 arrays, shared
 //!   by the writer and the export layer so that both agree on every

@@ -208,12 +208,8 @@ fn an_array_state_has_its_derivative_element_by_element() {
 fn what_is_not_supported_or_not_a_value_of_the_type_is_refused_at_its_element() {
     let cases = [
         (
-            r#"<Clock name="c" valueReference="1"/>"#,
-            "6:1: <Clock name=\"c\">: the FMI 3.0 type Clock is not supported yet",
-        ),
-        (
-            r#"<Float64 name="s" valueReference="1" clocks="5"/>"#,
-            "6:1: <Float64 name=\"s\">: a clocked variable (clocks, previous) is not supported yet",
+            r#"<Float64 name="s" valueReference="1" variability="discrete" previous="1"/>"#,
+            "6:1: <Float64 name=\"s\">: a clocked state (previous) is not supported yet",
         ),
         (
             r#"<UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>"#,

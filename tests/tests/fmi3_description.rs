@@ -390,18 +390,44 @@ fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_c
         err,
         format!("error: component 'Aircraft3': {path}: no binary for this platform (x86_64-linux): binaries/x86_64-linux/Aircraft.so is missing from the archive (it carries no binaries at all)\n")
     );
-    // What is not supported yet is refused at its element: a clock.
+    // A clock is read, checked and described; running it is refused
+    // before anything is loaded, with the clock named. (A clocked FMU run
+    // as if it had no clocks would sample at the wrong instants.)
+    let xml = fmi3::description::to_xml(&d).unwrap().replace(
+        "<ModelVariables>\n",
+        "<ModelVariables>\n    <Clock name=\"frame\" valueReference=\"99\" causality=\"input\" intervalVariability=\"constant\" intervalDecimal=\"0.0125\" priority=\"0\"/>\n",
+    );
+    let clocked = dir.join("Clock.fmu");
+    write_zip(&clocked, &[("modelDescription.xml", xml.into_bytes())]);
+    let clocked = clocked.to_str().unwrap();
+    let (ok, out, err) = dfc(&["info", "--check", clocked]);
+    assert!(ok, "{err}");
+    assert_eq!(out, format!("{clocked}: 0 errors, 0 warnings\n"));
+    let (ok, out, err) = dfc(&["info", clocked]);
+    assert!(ok, "{err}");
+    assert!(
+        out.lines().any(|l| l
+            == "clock 'frame' (input constant, value reference 99): ticks every 0.0125 s from 0 s, priority 0"),
+        "{out}"
+    );
+    let (ok, _, err) = dfc(&["simulate", clocked, "--stop", "0.1"]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        format!("error: component 'Clock': {clocked}: running an FMU with clocks (it declares the input clock 'frame', constant) is not supported yet\n")
+    );
+    // What breaks a rule is refused at its element, with its place.
     let xml = fmi3::description::to_xml(&d).unwrap().replace(
         "<ModelVariables>\n",
         "<ModelVariables>\n    <Clock name=\"c\" valueReference=\"99\"/>\n",
     );
     let line = xml.lines().position(|l| l.contains("<Clock")).unwrap() + 1;
-    let bad = dir.join("Clock.fmu");
+    let bad = dir.join("BadClock.fmu");
     write_zip(&bad, &[("modelDescription.xml", xml.into_bytes())]);
     let (ok, _, err) = dfc(&["info", "--check", bad.to_str().unwrap()]);
     assert!(!ok);
     assert_eq!(
         err,
-        format!("error: {}: modelDescription.xml, line {line}, column 5: <Clock name=\"c\">: the FMI 3.0 type Clock is not supported yet\n", bad.display())
+        format!("error: {}: modelDescription.xml, line {line}, column 5: <Clock name=\"c\">: the required attribute 'intervalVariability' is missing\n", bad.display())
     );
 }

@@ -14,6 +14,7 @@ use std::str::FromStr;
 use thiserror::Error;
 
 pub mod access;
+pub mod clocks;
 pub mod read;
 pub mod write;
 
@@ -521,6 +522,8 @@ pub struct ModelDescription {
     /// shapes FMI 2.0 lacks (empty for FMI 2.0, and for an FMI 3.0
     /// description of Float64, Int32, Boolean and String scalars only).
     pub access: access::Access,
+    /// FMI 3.0's clocks and the variables they clock (empty for FMI 2.0).
+    pub clocks: clocks::Clocks,
 }
 
 /// A sampled signal of a discrete-time FMU: an input (continuous

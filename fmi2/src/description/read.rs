@@ -476,6 +476,7 @@ impl ModelDescription {
             model_variables,
             model_structure,
             access: Default::default(),
+            clocks: Default::default(),
         })
     }
 

@@ -11,8 +11,11 @@
 //! FMI 3.0 does not have is refused (a misspelling must not drop a
 //! variable), as is a description without exactly one independent
 //! variable; what is not supported is refused at the element, with the
-//! reason, never dropped: clocks and clocked variables (issue 24),
-//! structural parameters and the dimensions that name them. Value
+//! reason, never dropped: clocked states (`previous`, `<ClockedState>`),
+//! clock types, structural parameters and the dimensions that name them.
+//! A `<Clock>` is read by `clock.rs` into the description's clocks: it is
+//! no scalar, so it takes a value reference and no index, and a model
+//! structure element or dependency that names it names no scalar. Value
 //! references are kept as the file gives them (unique across types in FMI
 //! 3.0, so unique per class as the data asks); the model structure and
 //! `derivative`, which FMI 3.0 writes by value reference, become the
@@ -28,6 +31,7 @@ use std::collections::HashMap;
 
 use fmi2::description::access::{Access, Class, ValueType};
 
+use fmi2::description::clocks::{Clocked, Clocks};
 use fmi2::description::read::{default_experiment, log_categories, schedules, type_kind, units};
 use fmi2::description::{
     CoSimulation, DependencyKind, ModelDescription, ModelExchange, ModelStructure, ReadError,
@@ -35,6 +39,7 @@ use fmi2::description::{
 };
 use fmi2::xml::{parse_tree, Element};
 
+mod clock;
 mod variable;
 
 /// The elements the FMI 3.0 schema allows once, refused when repeated.
@@ -291,22 +296,40 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
     // The scalars of each value reference's variable (an alias shares
     // them).
     let mut by_vr: ByVr = HashMap::with_capacity(vars.children.len());
+    // The clocks, and the clocked variables with the references of their
+    // clocks, checked once every clock is known.
+    let mut clocks = Vec::new();
+    let mut clocked = Vec::new();
+    let duplicate = |vr: u32, e: &Element| {
+        e.err(format!(
+            "value reference {} is used by both '{}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
+            vr,
+            // The first variable of that reference, looked for only
+            // now: reading keeps no names for an error it rarely has.
+            vars.children
+                .iter()
+                .find(|c| c.parse::<u32>("valueReference").ok().flatten() == Some(vr))
+                .and_then(|c| c.attr("name"))
+                .unwrap_or("?"),
+            e.attr("name").unwrap_or("?")
+        ))
+    };
     for e in &vars.children {
-        let v = variable::read(e, &mut refs, &mut access)?;
         let first = model_variables.len() as u32 + 1;
+        if e.name == "Clock" {
+            let c = clock::read(e)?;
+            if by_vr.contains_key(&c.value_reference) {
+                return Err(duplicate(c.value_reference, e));
+            }
+            // A clock has no scalars: a model structure element or a
+            // dependency that names it names none.
+            by_vr.insert(c.value_reference, (first, 0));
+            clocks.push(c);
+            continue;
+        }
+        let v = variable::read(e, &mut refs, &mut access)?;
         if by_vr.contains_key(&v.vr) {
-            return Err(e.err(format!(
-                "value reference {} is used by both '{}' and '{}' (FMI 3.0 gives every variable its own; an alias is an <Alias> element)",
-                v.vr,
-                // The first variable of that reference, looked for only
-                // now: reading keeps no names for an error it rarely has.
-                vars.children
-                    .iter()
-                    .find(|c| c.parse::<u32>("valueReference").ok().flatten() == Some(v.vr))
-                    .and_then(|c| c.attr("name"))
-                    .unwrap_or("?"),
-                e.attr("name").unwrap_or("?")
-            )));
+            return Err(duplicate(v.vr, e));
         }
         if v.scalars
             .first()
@@ -320,6 +343,9 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             )));
         }
         by_vr.insert(v.vr, (first, v.len as u32));
+        if let Some(refs) = v.clocks {
+            clocked.push((first, v.scalars.len() as u32, refs, e));
+        }
         if let Some(d) = v.derivative {
             derivatives.push((first, v.len as u32, d, e));
         }
@@ -357,6 +383,7 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             }
         }
     }
+    let clocks = clocked_by(clocks, clocked)?;
     let structure = root.child("ModelStructure").ok_or_else(|| {
         root.err("<fmiModelDescription> lacks the required element <ModelStructure>")
     })?;
@@ -431,5 +458,35 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         model_variables,
         model_structure,
         access,
+        clocks,
+    })
+}
+
+/// The clocks with the variables each one clocks (`(first index,
+/// scalars, clock references, element)` of each clocked variable): every
+/// reference must be a clock of the description.
+fn clocked_by(
+    clocks: Vec<fmi2::description::clocks::Clock>,
+    clocked: Vec<(u32, u32, Vec<u32>, &Element)>,
+) -> Result<Clocks, ReadError> {
+    let known: std::collections::HashSet<u32> = clocks.iter().map(|c| c.value_reference).collect();
+    let mut out = Vec::with_capacity(clocked.len());
+    for (first, count, refs, e) in clocked {
+        if let Some(r) = refs.iter().find(|r| !known.contains(r)) {
+            return Err(e.err(format!(
+                "<{} name=\"{}\">: clocks lists value reference {r}, which is not a <Clock> of this description",
+                e.name,
+                e.attr("name").unwrap_or("?")
+            )));
+        }
+        out.push(Clocked {
+            first,
+            count,
+            clocks: refs,
+        });
+    }
+    Ok(Clocks {
+        clocks,
+        clocked: out,
     })
 }

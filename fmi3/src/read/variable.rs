@@ -6,10 +6,10 @@
 //! a value reference of its own above every reference of the FMU. Start
 //! values are read by the variable's own type, so an Int8 start of 300 or
 //! a UInt32 start of 1.5 is refused at its element, as is a start list
-//! whose length is not the array's. What is not supported is refused with
-//! the reason: clocks and clocked variables (issue 24), structural
-//! parameters and the dimensions that name them (this master does not
-//! enter Configuration Mode).
+//! whose length is not the array's. A `<Clock>` is read by `clock.rs`,
+//! not here. What is not supported is refused with the reason: clocked
+//! states (`previous`), structural parameters and the dimensions that
+//! name them (this master does not enter Configuration Mode).
 
 use fmi2::description::access::{
     element_name, hex, unhex, Access, Class, Element as Slot, ValueType,
@@ -28,6 +28,8 @@ pub(super) struct Variable {
     pub(super) len: usize,
     /// The value reference `derivative` names, if any.
     pub(super) derivative: Option<u32>,
+    /// The value references of its clocks (`clocks`), if it is clocked.
+    pub(super) clocks: Option<Vec<u32>>,
 }
 
 /// Hands out the references of array elements: consecutive, above every
@@ -278,9 +280,6 @@ pub(super) fn read(
     access: &mut Access,
 ) -> Result<Variable, ReadError> {
     let tag = &*v.name;
-    if tag == "Clock" {
-        return Err(unsupported(v, "the FMI 3.0 type Clock"));
-    }
     let Some(ty) = ValueType::from_name(tag) else {
         // Every element FMI 3.0 allows here is a variable: a misspelt one
         // would otherwise drop a variable silently.
@@ -288,9 +287,10 @@ pub(super) fn read(
             "<{tag}> is not an FMI 3.0 variable element (Float32, Float64, Int8 .. UInt64, Boolean, String, Binary, Clock, Enumeration)"
         )));
     };
-    if v.attr("clocks").is_some() || v.attr("previous").is_some() {
-        return Err(unsupported(v, "a clocked variable (clocks, previous)"));
+    if v.attr("previous").is_some() {
+        return Err(unsupported(v, "a clocked state (previous)"));
     }
+    let clocks = super::clock::clocks_of(v, matches!(ty, ValueType::Float32 | ValueType::Float64))?;
     if v.attr("causality") == Some("structuralParameter") {
         return Err(unsupported(v, "a structural parameter"));
     }
@@ -387,6 +387,7 @@ pub(super) fn read(
         scalars,
         len,
         derivative,
+        clocks,
     })
 }
 

@@ -139,6 +139,14 @@ pub enum ImportError {
         /// How many other errors.
         more: usize,
     },
+    /// The FMU uses a part of FMI 3.0 this master does not run.
+    #[error("{file}: {what} is not supported yet")]
+    Unsupported {
+        /// The FMU file.
+        file: String,
+        /// What it uses.
+        what: String,
+    },
     /// An entry of the archive could not be extracted or is refused.
     #[error("{file}: entry '{entry}': {reason}")]
     Entry {
@@ -571,6 +579,23 @@ impl Fmu {
                 file,
                 first: first.message.clone(),
                 more: errors.len() - 1,
+            });
+        }
+        // Clocks are read (`dfc info` shows them) but not run: a clocked
+        // FMU run as if it had none would sample at the wrong instants.
+        if let Some(c) = description.clocks.clocks.first() {
+            return Err(ImportError::Unsupported {
+                file,
+                what: format!(
+                    "running an FMU with clocks (it declares {}the {} clock '{}', {})",
+                    match description.clocks.clocks.len() {
+                        1 => String::new(),
+                        n => format!("{n} clocks, the first "),
+                    },
+                    c.causality.as_str(),
+                    c.name,
+                    c.interval_variability
+                ),
             });
         }
         let warnings = problems.into_iter().map(|p| p.message).collect();
