@@ -20,6 +20,10 @@
 //!   (`canGetAndSetFMUState`, `providesDirectionalDerivatives`,
 //!   `needsCompletedIntegratorStep`, the inverse of FMI 2.0's
 //!   `completedIntegratorStepNotNeeded`);
+//! - a clock is a `<Clock>`, written after the independent variable with
+//!   its own reference (clocks are FMI 3.0's alone), a clocked variable
+//!   carries `clocks`, and an output clock is an `<Output>` and an
+//!   `<InitialUnknown>` of the model structure, after the scalars';
 //! - our sample schedules go into `<Annotations><Annotation type="dfc">`,
 //!   the element FMI 3.0 has in place of `<VendorAnnotations>`, last in
 //!   the document as its schema orders.
@@ -39,6 +43,8 @@ use fmi2::description::{
 };
 use thiserror::Error;
 
+use fmi2::description::clocks::Timing;
+
 use crate::refs;
 
 use crate::arrays::{arrays, Array};
@@ -47,9 +53,6 @@ pub use crate::read::from_xml;
 /// Why a description cannot be written as FMI 3.0.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum WriteError {
-    /// The description has clocks, which this writer does not write yet.
-    #[error("the clock '{0}': this writer does not write clocks yet")]
-    Clocks(String),
     /// A value reference beyond what the mapping carries.
     #[error(
         "variable '{name}': value reference {vr} is above {max}, the largest with an FMI 3.0 twin"
@@ -213,13 +216,93 @@ fn write_unknowns(
     Ok(())
 }
 
+/// For each scalar (0-based), the references of its clocks, if it is
+/// clocked.
+fn clocked_scalars(d: &ModelDescription) -> Vec<Option<&[u32]>> {
+    let mut out = vec![None; d.model_variables.len()];
+    for c in &d.clocks.clocked {
+        let from = (c.first as usize).saturating_sub(1);
+        let to = (from + c.count as usize).min(out.len());
+        for slot in &mut out[from..to] {
+            *slot = Some(c.clocks.as_slice());
+        }
+    }
+    out
+}
+
+/// `a` with the `clocks` of a clocked variable.
+fn with_clocks(a: Attrs, clocks: Option<&[u32]>) -> Attrs {
+    match clocks {
+        Some(refs) => {
+            let text: Vec<String> = refs.iter().map(u32::to_string).collect();
+            a.s("clocks", &text.join(" "))
+        }
+        None => a,
+    }
+}
+
+/// An element `tag` of the model structure for each output clock.
+fn write_output_clocks(out: &mut String, d: &ModelDescription, tag: &str) {
+    for c in d
+        .clocks
+        .clocks
+        .iter()
+        .filter(|c| c.causality == Causality::Output)
+    {
+        let a = Attrs::new().i("valueReference", Some(c.value_reference));
+        let _ = writeln!(out, "    <{tag}{}/>", a.0);
+    }
+}
+
+/// Every `<Clock>` of the description, with its own reference.
+fn write_clocks(out: &mut String, d: &ModelDescription) {
+    for c in &d.clocks.clocks {
+        let mut a = Attrs::new()
+            .s("name", &c.name)
+            .i("valueReference", Some(c.value_reference))
+            .opt("description", &c.description)
+            .s("causality", c.causality.as_str())
+            .s("intervalVariability", c.interval_variability.as_str())
+            .b("canBeDeactivated", c.can_be_deactivated, false)
+            .i("priority", c.priority);
+        match c.timing {
+            Timing::Decimal { interval, shift } => {
+                a = a.f("intervalDecimal", interval);
+                if shift != 0.0 {
+                    a = a.f("shiftDecimal", Some(shift));
+                }
+            }
+            Timing::Fraction {
+                interval,
+                shift,
+                resolution,
+            } => {
+                a = a
+                    .s("supportsFraction", "true")
+                    .i("resolution", Some(resolution))
+                    .i("intervalCounter", interval)
+                    .i("shiftCounter", (shift != 0).then_some(shift));
+            }
+        }
+        let _ = writeln!(out, "    <Clock{}/>", a.0);
+    }
+}
+
 /// One array's variable element: the first entry's attributes with the
 /// array's name and description, every entry's start in row-major order,
 /// and a `<Dimension>` per index.
-fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<(), WriteError> {
+fn write_array(
+    out: &mut String,
+    d: &ModelDescription,
+    array: &Array,
+    clocks: Option<&[u32]>,
+) -> Result<(), WriteError> {
     let entries = &d.model_variables[array.first..array.first + array.len];
     let v = &entries[0];
-    let common = common_attrs(&array.name, reference_of(d, v)?, &array.description, v);
+    let common = with_clocks(
+        common_attrs(&array.name, reference_of(d, v)?, &array.description, v),
+        clocks,
+    );
     let mut kind = v.kind.clone();
     let mut starts = String::new();
     let mut all = true;
@@ -268,9 +351,6 @@ fn write_array(out: &mut String, d: &ModelDescription, array: &Array) -> Result<
 pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     if let Some(n) = d.number_of_event_indicators.filter(|&n| n > 0) {
         return Err(WriteError::EventIndicators(n));
-    }
-    if let Some(c) = d.clocks.clocks.first() {
-        return Err(WriteError::Clocks(c.name.clone()));
     }
     if let Some(v) = d
         .model_variables
@@ -405,10 +485,24 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             .s("variability", "continuous");
         let _ = writeln!(out, "    <Float64{}/>", a.0);
     }
+    // The clocks follow the independent variable, wherever the data has
+    // it: a clock takes no index, so the written order of the others is
+    // unchanged.
+    let mut clocks_written = false;
+    if !has_independent {
+        write_clocks(&mut out, d);
+        clocks_written = true;
+    }
+    let clocked = clocked_scalars(d);
     let mut groups_left = groups.iter().peekable();
     for (i, v) in d.model_variables.iter().enumerate() {
+        if !clocks_written && i > 0 && d.model_variables[i - 1].causality == Causality::Independent
+        {
+            write_clocks(&mut out, d);
+            clocks_written = true;
+        }
         if let Some(g) = groups_left.next_if(|g| g.first == i) {
-            write_array(&mut out, d, g)?;
+            write_array(&mut out, d, g, clocked[i])?;
             continue;
         }
         // The other entries of an array are in its element.
@@ -416,7 +510,7 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             continue;
         }
         let vr = reference_of(d, v)?;
-        let common = common_attrs(&v.name, vr, &v.description, v);
+        let common = with_clocks(common_attrs(&v.name, vr, &v.description, v), clocked[i]);
         let derivative = match &v.kind {
             VariableKind::Real {
                 derivative: Some(i),
@@ -446,10 +540,14 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
             }
         }
     }
+    if !clocks_written {
+        write_clocks(&mut out, d);
+    }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");
     let s = &d.model_structure;
     write_unknowns(&mut out, d, "Output", &s.outputs, &merged)?;
+    write_output_clocks(&mut out, d, "Output");
     write_unknowns(
         &mut out,
         d,
@@ -458,6 +556,9 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         &merged,
     )?;
     write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns, &merged)?;
+    // An output clock is also an initial unknown, as fmpy's check of the
+    // model structure wants of every output that has no initial value.
+    write_output_clocks(&mut out, d, "InitialUnknown");
     out.push_str("  </ModelStructure>\n");
     if !d.sampling.is_empty() {
         out.push_str("  <Annotations>\n");

@@ -188,3 +188,37 @@ fn a_clock_or_clocked_variable_that_breaks_a_rule_is_refused_at_its_element() {
         assert_eq!(refused(variable), message, "{variable}");
     }
 }
+
+#[test]
+fn clocks_are_written_as_they_were_read() {
+    let d = from_xml(&doc(
+        r#"<Clock name="fast" valueReference="1" causality="input" intervalVariability="constant" intervalDecimal="0.0125" priority="0"/>
+<Clock name="slow" valueReference="2" causality="input" intervalVariability="constant" intervalDecimal="0.05" shiftDecimal="0.0125" priority="1" description="decoupling"/>
+<Clock name="done" valueReference="3" causality="output" intervalVariability="triggered" canBeDeactivated="true"/>
+<Clock name="exact" valueReference="4" causality="input" intervalVariability="fixed" supportsFraction="true" resolution="800" intervalCounter="10" shiftCounter="3"/>
+<Float64 name="q" valueReference="5" causality="input" variability="discrete" clocks="1" start="0"/>
+<Float64 name="eta" valueReference="6" causality="output" variability="discrete" clocks="1 2"/>
+<Int32 name="n" valueReference="7" causality="output" clocks="2"/>"#,
+        r#"<Output valueReference="3"/><Output valueReference="6" dependencies="5"/><Output valueReference="7"/>"#,
+    ))
+    .unwrap();
+    let text = fmi3::description::to_xml(&d).unwrap();
+    let again = from_xml(&text).unwrap();
+    assert_eq!(again.clocks, d.clocks, "{text}");
+    assert_eq!(again.model_variables, d.model_variables, "{text}");
+    assert_eq!(again.model_structure, d.model_structure, "{text}");
+    // The output clock is an <Output> after the scalars' outputs.
+    let outputs: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("<Output"))
+        .map(str::trim)
+        .collect();
+    assert_eq!(
+        outputs,
+        [
+            r#"<Output valueReference="6" dependencies="5"/>"#,
+            r#"<Output valueReference="7"/>"#,
+            r#"<Output valueReference="3"/>"#
+        ]
+    );
+}

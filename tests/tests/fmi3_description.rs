@@ -431,3 +431,52 @@ fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_c
         format!("error: {}: modelDescription.xml, line {line}, column 5: <Clock name=\"c\">: the required attribute 'intervalVariability' is missing\n", bad.display())
     );
 }
+
+#[test]
+fn a_description_with_clocks_written_here_passes_fmpy_with_its_clocks() {
+    // The study's two rate groups as input clocks, an output clock, and
+    // the variables they clock, read by our reader and written by our
+    // writer; fmpy reads the written file with every check it has.
+    let source = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="Clocked" instantiationToken="{tok}">
+<CoSimulation modelIdentifier="Clocked" hasEventMode="true"/>
+<ModelVariables>
+<Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+<Clock name="fast" valueReference="1" causality="input" intervalVariability="constant" intervalDecimal="0.0125" priority="0"/>
+<Clock name="slow" valueReference="2" causality="input" intervalVariability="constant" intervalDecimal="0.05" shiftDecimal="0.0125" priority="1"/>
+<Clock name="done" valueReference="3" causality="output" intervalVariability="triggered"/>
+<Float64 name="q" valueReference="5" causality="input" variability="discrete" clocks="1" start="0"/>
+<Float64 name="eta" valueReference="6" causality="output" variability="discrete" clocks="1 2"/>
+</ModelVariables>
+<ModelStructure><Output valueReference="3"/><Output valueReference="6" dependencies="5"/></ModelStructure>
+</fmiModelDescription>
+"#;
+    let d = fmi3::description::from_xml(source).unwrap();
+    let dir = scratch("fmi3-clocks");
+    let path = dir.join("modelDescription.xml");
+    std::fs::write(&path, fmi3::description::to_xml(&d).unwrap()).unwrap();
+    let read = fmpy_reads(std::slice::from_ref(&path));
+    let r = &read[0];
+    assert_eq!(r.problems, Vec::<String>::new());
+    let clocks: Vec<(&str, &str, &str, &str)> = r
+        .variables
+        .iter()
+        .filter(|v| v[1] == "Clock")
+        .map(|v| (v[0].as_str(), v[2].as_str(), v[3].as_str(), v[4].as_str()))
+        .collect();
+    assert_eq!(
+        clocks,
+        [
+            ("fast", "1", "input", "discrete"),
+            ("slow", "2", "input", "discrete"),
+            ("done", "3", "output", "discrete")
+        ]
+    );
+    let outputs: Vec<&str> = r
+        .structure
+        .iter()
+        .filter(|(tag, _, _)| tag == "output")
+        .map(|(_, vr, _)| vr.as_str())
+        .collect();
+    assert_eq!(outputs, ["6", "3"]);
+}
