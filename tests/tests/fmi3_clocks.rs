@@ -11,15 +11,19 @@
 //! - the fixture refuses what an importer must not do, with its reason:
 //!   setting a clocked input between ticks, stepping past a tick,
 //!   activating the clock off its tick, running without event mode;
-//! - our reader reads both clocks (`dfc info`), and `dfc simulate`
-//!   refuses to run it, naming the first clock, until the master's run
-//!   handles clocks.
+//! - `dfc simulate` runs it (the importer's adapter activates the input
+//!   clock at each tick, sets the tick's inputs, updates, reads the
+//!   output clock) and every communication point equals fmpy's run bit
+//!   for bit; a step off the ticks, and clocks this master cannot run
+//!   (aperiodic input clocks, countdown output clocks, a periodic clock
+//!   without an interval, no event mode), are refused before the run
+//!   with the reason; `dfc info` lists both clocks.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
 
-use integration_tests::{dfc, fmi3_fixture, run_python};
+use integration_tests::{csv_records, dfc, fmi3_fixture, run_python, scratch, write_zip};
 
 fn clocks3() -> PathBuf {
     fmi3_fixture("clocks3", "Clocks3")
@@ -101,8 +105,142 @@ fn the_clocked_fixture_refuses_what_an_importer_must_not_do() {
     );
 }
 
+/// The input table that holds u at `inputs[j % 3]` around the j-th tick
+/// (it jumps halfway between ticks), as the fmpy run sets it at the ticks.
+fn input_table(dir: &std::path::Path) -> PathBuf {
+    let inputs = [0.25, 0.5, 0.125];
+    let mut text = format!("time,u\n0,{:?}\n", inputs[0]);
+    for j in 1..12 {
+        let m = j as f64 * 0.1 - 0.05;
+        text.push_str(&format!(
+            "{m:?},{:?}\n{m:?},{:?}\n",
+            inputs[(j - 1) % 3],
+            inputs[j % 3]
+        ));
+    }
+    text.push_str(&format!("1.2,{:?}\n", inputs[11 % 3]));
+    let path = dir.join("u.csv");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 #[test]
-fn dfc_describes_the_clocked_fixture_and_refuses_to_run_it_naming_the_clock() {
+fn dfc_runs_the_clocked_fixture_as_fmpy_does_bit_for_bit() {
+    let dir = scratch("fmi3-clocks-run");
+    let fmu = clocks3();
+    let out = dir.join("dfc.csv");
+    let table = input_table(&dir);
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop",
+        "1",
+        "--step",
+        "0.05",
+        "--input",
+        table.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let records = csv_records(&out);
+    assert_eq!(
+        records[0],
+        ["time", "Clocks3.sum", "Clocks3.ticks", "Clocks3.full_at"]
+    );
+    let ours: Vec<Vec<f64>> = records[1..]
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let (problems, theirs, _) = fmpy_run("1", "0.05", &["0.25", "0.5", "0.125"]);
+    assert_eq!(problems, Vec::<String>::new());
+    assert_eq!(ours.len(), theirs.len());
+    for (row, &(t, sum, ticks, _, full_at)) in ours.iter().zip(&theirs) {
+        assert_eq!(row[..], [t, sum, ticks as f64, full_at], "at t = {t}");
+    }
+    // Without --step, the step is the largest that holds every tick and
+    // the FMU's default step (0.05 s): the same run.
+    let again = dir.join("default.csv");
+    let (ok, _, err) = dfc(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop",
+        "1",
+        "--input",
+        table.to_str().unwrap(),
+        "--output",
+        again.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(csv_records(&again), records);
+}
+
+#[test]
+fn a_step_off_the_ticks_or_a_clock_the_master_cannot_run_is_refused_before_the_run() {
+    let fmu = clocks3();
+    let path = fmu.to_str().unwrap();
+    let (ok, _, err) = dfc(&["simulate", path, "--stop", "1", "--step", "0.03"]);
+    assert!(!ok);
+    assert_eq!(
+        err,
+        "error: communication grid: the step 0.03 s does not divide the interval 0.1 s of the clock 'tick' of component 'Clocks3'; use 0.1 s divided by a whole number\n"
+    );
+    // Descriptions this master refuses, each in an archive of its own
+    // (refused before any binary is looked for).
+    let dir = scratch("fmi3-clocks-refused");
+    let xml = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("fixtures/clocks3/modelDescription.xml"),
+    )
+    .unwrap();
+    let cases = [
+        (
+            "NoEventMode",
+            xml.replace("hasEventMode=\"true\"", ""),
+            "the clock 'tick' needs Co-Simulation with Event Mode (hasEventMode), which the FMU does not declare: a clock is activated in Event Mode",
+        ),
+        (
+            "TriggeredInput",
+            xml.replace(
+                "intervalVariability=\"constant\"\n      intervalDecimal=\"0.1\"",
+                "intervalVariability=\"triggered\"",
+            ),
+            "the triggered input clock 'tick' is not supported: its ticks are the importer's to choose, and this master has no rule for them",
+        ),
+        (
+            "FixedNoInterval",
+            xml.replace(
+                "intervalVariability=\"constant\"\n      intervalDecimal=\"0.1\"",
+                "intervalVariability=\"fixed\"",
+            ),
+            "the fixed input clock 'tick' gives no interval in the description, and this master does not set clock intervals",
+        ),
+        (
+            "Countdown",
+            xml.replace(
+                "causality=\"output\" intervalVariability=\"triggered\"",
+                "causality=\"output\" intervalVariability=\"countdown\"",
+            ),
+            "the countdown output clock 'full' is not supported: this master reads triggered output clocks only",
+        ),
+    ];
+    for (name, text, what) in cases {
+        assert_ne!(text, xml, "{name}: the case changes the description");
+        let bad = dir.join(format!("{name}.fmu"));
+        write_zip(&bad, &[("modelDescription.xml", text.into_bytes())]);
+        let bad = bad.to_str().unwrap();
+        let (ok, _, err) = dfc(&["simulate", bad, "--stop", "1"]);
+        assert!(!ok, "{name}");
+        assert_eq!(
+            err,
+            format!("error: component '{name}': {bad}: {what}\n"),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn dfc_describes_the_clocked_fixture_with_its_clocks() {
     let fmu = clocks3();
     let path = fmu.to_str().unwrap();
     let (ok, out, err) = dfc(&["info", path]);
@@ -118,10 +256,4 @@ fn dfc_describes_the_clocked_fixture_and_refuses_to_run_it_naming_the_clock() {
     let (ok, out, err) = dfc(&["info", "--check", path]);
     assert!(ok, "{err}");
     assert_eq!(out, format!("{path}: 0 errors, 0 warnings\n"));
-    let (ok, _, err) = dfc(&["simulate", path, "--stop", "1", "--step", "0.05"]);
-    assert!(!ok);
-    assert_eq!(
-        err,
-        format!("error: component 'Clocks3': {path}: running an FMU with clocks (it declares 2 clocks, the first the input clock 'tick', constant) is not supported yet\n")
-    );
 }

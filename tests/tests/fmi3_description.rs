@@ -390,9 +390,10 @@ fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_c
         err,
         format!("error: component 'Aircraft3': {path}: no binary for this platform (x86_64-linux): binaries/x86_64-linux/Aircraft.so is missing from the archive (it carries no binaries at all)\n")
     );
-    // A clock is read, checked and described; running it is refused
-    // before anything is loaded, with the clock named. (A clocked FMU run
-    // as if it had no clocks would sample at the wrong instants.)
+    // A clock is read, checked and described; a clock without event mode
+    // is refused before anything is loaded, with the clock named. (A
+    // clocked FMU run as if it had no clocks would sample at the wrong
+    // instants.)
     let xml = fmi3::description::to_xml(&d).unwrap().replace(
         "<ModelVariables>\n",
         "<ModelVariables>\n    <Clock name=\"frame\" valueReference=\"99\" causality=\"input\" intervalVariability=\"constant\" intervalDecimal=\"0.0125\" priority=\"0\"/>\n",
@@ -414,7 +415,7 @@ fn dfc_reads_checks_and_describes_an_fmi3_fmu_without_binaries_and_says_why_it_c
     assert!(!ok);
     assert_eq!(
         err,
-        format!("error: component 'Clock': {clocked}: running an FMU with clocks (it declares the input clock 'frame', constant) is not supported yet\n")
+        format!("error: component 'Clock': {clocked}: the clock 'frame' needs Co-Simulation with Event Mode (hasEventMode), which the FMU does not declare: a clock is activated in Event Mode\n")
     );
     // What breaks a rule is refused at its element, with its place.
     let xml = fmi3::description::to_xml(&d).unwrap().replace(

@@ -77,7 +77,14 @@ impl System {
                 }
             }
             for s in &d.sampling {
-                schedules.push((c.name.as_str(), s.period, s.offset));
+                schedules.push((c.name.as_str(), s.period, s.offset, None));
+            }
+            // A clocked FMU's periodic input clocks tick on the grid: the
+            // adapter activates them at communication points.
+            if let Some(clocks) = crate::import::clock_schedules(&c.fmu) {
+                for (clock, interval, shift) in clocks {
+                    schedules.push((c.name.as_str(), interval, shift, Some(clock)));
+                }
             }
         }
         if let Some(h) = requested {
@@ -86,22 +93,32 @@ impl System {
                     "the step must be positive and finite (got {h})"
                 )));
             }
-            for (name, period, offset) in &schedules {
+            for (name, period, offset, clock) in &schedules {
+                let (of_period, of_offset) = match clock {
+                    None => (
+                        format!("the sampling period {period} s"),
+                        format!("the sampling offset {offset} s"),
+                    ),
+                    Some(k) => (
+                        format!("the interval {period} s of the clock '{k}'"),
+                        format!("the shift {offset} s of the clock '{k}'"),
+                    ),
+                };
                 if !is_multiple(*period, h) {
                     return Err(SystemError::Grid(format!(
-                        "the step {h} s does not divide the sampling period {period} s of component '{name}'; use {period} s divided by a whole number"
+                        "the step {h} s does not divide {of_period} of component '{name}'; use {period} s divided by a whole number"
                     )));
                 }
                 if !is_multiple(*offset, h) {
                     return Err(SystemError::Grid(format!(
-                        "the step {h} s does not divide the sampling offset {offset} s of component '{name}'"
+                        "the step {h} s does not divide {of_offset} of component '{name}'"
                     )));
                 }
             }
             return Ok(Some(h));
         }
         let mut g = 0u64;
-        for (name, period, offset) in &schedules {
+        for (name, period, offset, _) in &schedules {
             for v in [*period, *offset] {
                 let ns = to_ns(v).ok_or_else(|| {
                     SystemError::Grid(format!(

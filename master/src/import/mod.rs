@@ -140,7 +140,7 @@ pub enum ImportError {
         more: usize,
     },
     /// The FMU uses a part of FMI 3.0 this master does not run.
-    #[error("{file}: {what} is not supported yet")]
+    #[error("{file}: {what}")]
     Unsupported {
         /// The FMU file.
         file: String,
@@ -504,6 +504,13 @@ fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription, Vec<String>), Impo
     Ok((dir, description, platforms))
 }
 
+/// The periodic input clocks of `fmu` (name, interval and shift, s),
+/// which the communication grid must hold; `None` for an FMU without.
+pub(crate) fn clock_schedules(fmu: &Fmu) -> Option<Vec<(String, f64, f64)>> {
+    let s = fmu.v3_setup.clock_schedules();
+    (!s.is_empty()).then_some(s)
+}
+
 /// The `fmiVersion` of the root start tag, looked up without parsing the
 /// document: it only chooses the reader, which then checks everything.
 fn version_of(text: &str) -> Option<&str> {
@@ -581,22 +588,11 @@ impl Fmu {
                 more: errors.len() - 1,
             });
         }
-        // Clocks are read (`dfc info` shows them) but not run: a clocked
-        // FMU run as if it had none would sample at the wrong instants.
-        if let Some(c) = description.clocks.clocks.first() {
-            return Err(ImportError::Unsupported {
-                file,
-                what: format!(
-                    "running an FMU with clocks (it declares {}the {} clock '{}', {})",
-                    match description.clocks.clocks.len() {
-                        1 => String::new(),
-                        n => format!("{n} clocks, the first "),
-                    },
-                    c.causality.as_str(),
-                    c.name,
-                    c.interval_variability
-                ),
-            });
+        // Clocks this master cannot run are refused before anything is
+        // loaded: run as if they were not there, the FMU would sample at
+        // the wrong instants.
+        if let Some(what) = v3::clocks::unsupported(&description) {
+            return Err(ImportError::Unsupported { file, what });
         }
         let warnings = problems.into_iter().map(|p| p.message).collect();
         // The Co-Simulation binary, or the Model Exchange one of an FMU that
@@ -787,6 +783,18 @@ impl Fmu {
         let cname = CString::new(name).unwrap_or_default();
         let cguid = CString::new(guid).unwrap_or_default();
         let me = kind == fmi2Type::fmi2ModelExchange;
+        if me {
+            if let Some(c) = self.description.clocks.clocks.first() {
+                return Err(ImportError::Unsupported {
+                    file: self.file.clone(),
+                    what: format!(
+                        "the {} clock '{}' runs in Co-Simulation only: this master has no clocks in Model Exchange",
+                        c.causality.as_str(),
+                        c.name
+                    ),
+                });
+            }
+        }
         if let Some(f) = &self.api.v3 {
             let path = v3::resource_path(&self.resources());
             // SAFETY: the sink is boxed and moves into the instance, so it

@@ -58,23 +58,37 @@ impl Adapter {
     /// worst status; `terminated` set when the FMU asks to stop.
     pub(super) fn handle_events(&mut self, t: f64, enter: bool) -> fmi3Status {
         let mut worst = fmi3Status::fmi3OK;
-        let mut take = |a: &mut Adapter, s: fmi3Status, function: &'static str| {
-            if s.0 > fmi3Status::fmi3Warning.0 {
-                a.failed = Some(function);
-                Err(s)
-            } else {
-                worst = fmi3Status(worst.0.max(s.0));
-                Ok(())
-            }
-        };
         if enter {
             // SAFETY: a live instance in Step Mode.
             let s = unsafe { (self.f.enter_event_mode)(self.c) };
-            if let Err(s) = take(self, s, "fmi3EnterEventMode") {
+            if s.0 > fmi3Status::fmi3Warning.0 {
+                self.failed = Some("fmi3EnterEventMode");
                 return s;
             }
+            worst = s;
         }
-        let mut converged = false;
+        let s = self.iterate(t);
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            return s;
+        }
+        worst = fmi3Status(worst.0.max(s.0));
+        if self.terminated {
+            return worst;
+        }
+        // SAFETY: a live instance in Event Mode.
+        let s = unsafe { (self.f.enter_step_mode)(self.c) };
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some("fmi3EnterStepMode");
+            return s;
+        }
+        fmi3Status(worst.0.max(s.0))
+    }
+
+    /// fmi3UpdateDiscreteStates until no further update is needed (at most
+    /// [`MAX_EVENT_ITERATIONS`]), in Event Mode at time `t`: the worst
+    /// status; `terminated` set when the FMU asks to stop.
+    pub(super) fn iterate(&mut self, t: f64) -> fmi3Status {
+        let mut worst = fmi3Status::fmi3OK;
         for _ in 0..MAX_EVENT_ITERATIONS {
             let mut flags = [fmi3False; 5];
             let mut next = 0.0;
@@ -85,34 +99,27 @@ impl Adapter {
                     self.c, need, term, nominals, values, defined, &mut next,
                 )
             };
-            if let Err(s) = take(self, s, "fmi3UpdateDiscreteStates") {
+            if s.0 > fmi3Status::fmi3Warning.0 {
+                self.failed = Some("fmi3UpdateDiscreteStates");
                 return s;
             }
+            worst = fmi3Status(worst.0.max(s.0));
             if flags[1] != fmi3False {
                 self.terminated = true;
                 self.last_time = t;
                 return worst;
             }
             if flags[0] == fmi3False {
-                converged = true;
-                break;
+                return worst;
             }
         }
-        if !converged {
-            return self.refuse(
-                "fmi3UpdateDiscreteStates",
-                format!(
-                    "fmi3UpdateDiscreteStates asked for another update {MAX_EVENT_ITERATIONS} times at t = {}: the event iteration does not converge",
-                    crate::cosim::time_text(t)
-                ),
-            );
-        }
-        // SAFETY: a live instance in Event Mode.
-        let s = unsafe { (self.f.enter_step_mode)(self.c) };
-        if let Err(s) = take(self, s, "fmi3EnterStepMode") {
-            return s;
-        }
-        worst
+        self.refuse(
+            "fmi3UpdateDiscreteStates",
+            format!(
+                "fmi3UpdateDiscreteStates asked for another update {MAX_EVENT_ITERATIONS} times at t = {}: the event iteration does not converge",
+                crate::cosim::time_text(t)
+            ),
+        )
     }
 
     /// One fmi3DoStep from `now` over `length`, or the answer to give the
@@ -173,9 +180,23 @@ impl Adapter {
             // The FMU asked to stop while initialising (Event Mode).
             return fmi2Status::fmi2Discard;
         }
+        let mut worst = fmi3Status::fmi3OK;
+        // A clocked FMU leaves the tick's Event Mode first.
+        let on_tick = if self.clocked {
+            match self.clocks_before_step(h) {
+                Ok(s) => worst = s,
+                Err(s) if self.terminated => {
+                    let _ = s;
+                    return fmi2Status::fmi2Discard;
+                }
+                Err(s) => return status(s),
+            }
+            self.step_ends_on_tick()
+        } else {
+            false
+        };
         let end = t + h;
         let (mut now, mut length) = (t, h);
-        let mut worst = fmi3Status::fmi3OK;
         for _ in 0..MAX_EARLY_RETURNS {
             let Stepped {
                 event,
@@ -199,7 +220,10 @@ impl Adapter {
                     ),
                 ));
             }
-            if self.event_mode && event {
+            // An event at the end of a step that ends on a tick is the
+            // tick's: handled with it, once the importer set its inputs.
+            let tick = on_tick && (!early || last >= end);
+            if self.event_mode && event && !tick {
                 let s = self.handle_events(reached, true);
                 if s.0 > fmi3Status::fmi3Warning.0 {
                     return status(s);
@@ -210,6 +234,11 @@ impl Adapter {
                 }
             }
             if !early || last >= end {
+                if self.clocked {
+                    if let Err(s) = self.clocks_after_step() {
+                        return status(s);
+                    }
+                }
                 return status(worst);
             }
             now = last;

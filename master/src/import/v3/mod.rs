@@ -41,6 +41,7 @@ use fmi3::types::*;
 use super::log::LogSink;
 use super::{Api, ImportError, LogRecord, MeApi};
 
+pub(crate) mod clocks;
 mod events;
 mod values;
 
@@ -58,6 +59,8 @@ pub(crate) struct Setup {
     /// And with early return (`mightReturnEarlyFromDoStep`, variable
     /// steps): fmi3DoStep may stop at an event inside the step.
     early_return: bool,
+    /// The clocks, for an FMU that has them (`clocks.rs`).
+    clocks: Option<clocks::ClockSetup>,
 }
 
 impl Setup {
@@ -74,7 +77,19 @@ impl Setup {
                     c.might_return_early_from_do_step
                         && c.can_handle_variable_communication_step_size
                 }),
+            clocks: clocks::ClockSetup::of(d),
         }
+    }
+}
+
+impl Setup {
+    /// Each periodic input clock's name, interval and shift, s.
+    pub(crate) fn clock_schedules(&self) -> Vec<(String, f64, f64)> {
+        self.clocks
+            .iter()
+            .flat_map(|c| c.schedules())
+            .map(|(name, interval, shift)| (name.to_string(), interval, shift))
+            .collect()
     }
 }
 
@@ -122,6 +137,8 @@ pub(crate) struct Fns {
     serialize: fmi3::functions::fmi3SerializeFMUStateTYPE,
     deserialize: fmi3::functions::fmi3DeserializeFMUStateTYPE,
     do_step: fmi3::functions::fmi3DoStepTYPE,
+    set_clock: fmi3::functions::fmi3SetClockTYPE,
+    get_clock: fmi3::functions::fmi3GetClockTYPE,
     enter_event_mode: fmi3::functions::fmi3EnterEventModeTYPE,
     enter_step_mode: fmi3::functions::fmi3EnterStepModeTYPE,
     update_discrete_states: fmi3::functions::fmi3UpdateDiscreteStatesTYPE,
@@ -165,6 +182,11 @@ struct Adapter {
     failed: Option<&'static str>,
     /// The texts the last String get returned, alive until the next.
     texts: Vec<CString>,
+    /// The FMU has clocks, run through Co-Simulation with event mode: the
+    /// value calls and steps pass through `clocks.rs`.
+    clocked: bool,
+    /// The clocks' state (empty for an FMU without clocks).
+    clocks: Box<clocks::ClockState>,
 }
 
 /// The adapter behind a component.
@@ -260,6 +282,8 @@ impl Fns {
             serialize: sym!("fmi3SerializeFMUState"),
             deserialize: sym!("fmi3DeserializeFMUState"),
             do_step: sym!("fmi3DoStep"),
+            set_clock: sym!("fmi3SetClock"),
+            get_clock: sym!("fmi3GetClock"),
             enter_event_mode: sym!("fmi3EnterEventMode"),
             enter_step_mode: sym!("fmi3EnterStepMode"),
             update_discrete_states: sym!("fmi3UpdateDiscreteStates"),
@@ -406,6 +430,10 @@ pub(crate) unsafe fn instantiate(
         initialized: false,
         failed: None,
         texts: Vec::new(),
+        clocked: !model_exchange && setup.event_mode && setup.clocks.is_some(),
+        clocks: Box::new(clocks::ClockState::new(
+            setup.clocks.clone().unwrap_or_default(),
+        )),
     })) as fmi2Component
 }
 
@@ -510,6 +538,12 @@ unsafe extern "C" fn exit_initialization_mode(c: fmi2Component) -> fmi2Status {
     if s.0 > fmi3Status::fmi3Warning.0 || !a.event_mode {
         return status(s);
     }
+    // A clocked FMU stays in Event Mode for the start's ticks, with the
+    // inputs the importer sets there.
+    if a.clocked {
+        a.clocks_after_initialisation();
+        return status(s);
+    }
     // With event mode, initialisation ends in Event Mode.
     let e = a.handle_events(a.start, false);
     status(fmi3Status(s.0.max(e.0)))
@@ -527,6 +561,8 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
     if s.0 <= fmi3Status::fmi3Warning.0 {
         a.initialized = false;
         a.shadow.clear();
+        let setup = a.setup.clocks.clone().unwrap_or_default();
+        *a.clocks = clocks::ClockState::new(setup);
     }
     status(s)
 }
@@ -567,7 +603,7 @@ unsafe fn entries_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
 /// calls for the Reals (the calls a run makes most) without the table's
 /// indirect call.
 macro_rules! values {
-    ($name:ident, $direct:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
+    ($name:ident, $direct:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident, $clocked:ident) => {
         unsafe extern "C" fn $name(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -594,17 +630,33 @@ macro_rules! values {
             let a = unsafe { adapter(c) };
             // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
             let refs = unsafe { entries(vr, n) };
-            if a.setup.access.direct($class, refs) {
+            if !a.clocked && a.setup.access.direct($class, refs) {
                 // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0
                 // contract.
                 return status(unsafe { (a.f.$field)(a.c, vr, n, v, n) });
             }
-            /// The typed path, out of line.
+            /// The typed path, and a clocked FMU's, out of line.
             ///
             /// # Safety
             /// `v` has `n` entries.
             #[inline(never)]
             unsafe fn typed(a: &mut Adapter, refs: &[u32], v: $ptr, n: usize) -> fmi2Status {
+                if a.clocked {
+                    // SAFETY: as above.
+                    let forward = |a: &mut Adapter, vr: *const u32, v: $ptr, n: usize| {
+                        // SAFETY: `vr` and `v` have `n` entries (the
+                        // caller's, or a part of them it copied).
+                        unsafe { (a.f.$field)(a.c, vr, n, v, n) }
+                    };
+                    // SAFETY: as above.
+                    if let Some(answer) = unsafe { $clocked(a, refs, v, n, forward) } {
+                        return status(answer);
+                    }
+                    if a.setup.access.direct($class, refs) {
+                        // SAFETY: as above.
+                        return status(unsafe { (a.f.$field)(a.c, refs.as_ptr(), n, v, n) });
+                    }
+                }
                 // SAFETY: as above.
                 let values = unsafe { $slice(v, n) };
                 status($typed(a, refs, values))
@@ -622,7 +674,8 @@ values!(
     *mut fmi2Real,
     Class::Real,
     values::get_real,
-    entries_mut
+    entries_mut,
+    clocked_get
 );
 values!(
     set_real,
@@ -631,7 +684,8 @@ values!(
     *const fmi2Real,
     Class::Real,
     values::set_real,
-    entries
+    entries,
+    clocked_set_real
 );
 values!(
     get_integer,
@@ -640,7 +694,8 @@ values!(
     *mut fmi2Integer,
     Class::Integer,
     values::get_integer,
-    entries_mut
+    entries_mut,
+    clocked_get
 );
 values!(
     set_integer,
@@ -649,8 +704,77 @@ values!(
     *const fmi2Integer,
     Class::Integer,
     values::set_integer,
-    entries
+    entries,
+    clocked_set_integer
 );
+
+/// A clocked FMU's read: at a tick, the update first ([`Adapter::settle`]);
+/// `Some` with the answer when that failed.
+///
+/// # Safety
+/// As for the adapters.
+unsafe fn clocked_get<P>(
+    a: &mut Adapter,
+    _refs: &[u32],
+    _v: P,
+    _n: usize,
+    _forward: impl FnOnce(&mut Adapter, *const u32, P, usize) -> fmi3Status,
+) -> Option<fmi3Status> {
+    let s = a.settle();
+    (s.0 > fmi3Status::fmi3Warning.0).then_some(s)
+}
+
+/// A clocked FMU's set of `n` values of type `T` at `v`: through
+/// [`Adapter::clocked_set`], the part it forwards by `forward`.
+///
+/// # Safety
+/// As for the adapters: `v` has `n` entries.
+unsafe fn clocked_set<T: Copy>(
+    a: &mut Adapter,
+    refs: &[u32],
+    v: *const T,
+    n: usize,
+    hold: impl Fn(T) -> clocks::Held,
+    forward: impl FnOnce(&mut Adapter, *const u32, *const T, usize) -> fmi3Status,
+) -> Option<fmi3Status> {
+    // SAFETY: `v` has `n` entries by the contract.
+    let values = unsafe { entries(v, n) };
+    a.clocked_set(refs, values, hold, |a, rest| {
+        let vr: Vec<u32> = rest.iter().map(|&k| refs[k]).collect();
+        let part: Vec<T> = rest.iter().map(|&k| values[k]).collect();
+        forward(a, vr.as_ptr(), part.as_ptr(), vr.len())
+    })
+}
+
+/// [`clocked_set`] of Reals.
+///
+/// # Safety
+/// As for [`clocked_set`].
+unsafe fn clocked_set_real(
+    a: &mut Adapter,
+    refs: &[u32],
+    v: *const f64,
+    n: usize,
+    forward: impl FnOnce(&mut Adapter, *const u32, *const f64, usize) -> fmi3Status,
+) -> Option<fmi3Status> {
+    // SAFETY: forwarded contract.
+    unsafe { clocked_set(a, refs, v, n, clocks::Held::Real, forward) }
+}
+
+/// [`clocked_set`] of Integers.
+///
+/// # Safety
+/// As for [`clocked_set`].
+unsafe fn clocked_set_integer(
+    a: &mut Adapter,
+    refs: &[u32],
+    v: *const i32,
+    n: usize,
+    forward: impl FnOnce(&mut Adapter, *const u32, *const i32, usize) -> fmi3Status,
+) -> Option<fmi3Status> {
+    // SAFETY: forwarded contract.
+    unsafe { clocked_set(a, refs, v, n, clocks::Held::Integer, forward) }
+}
 
 unsafe extern "C" fn get_string(
     c: fmi2Component,
@@ -660,6 +784,12 @@ unsafe extern "C" fn get_string(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
+    if a.clocked {
+        let s = a.settle();
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            return status(s);
+        }
+    }
     // SAFETY: `vr` has `n` entries by the FMI 2.0 contract.
     let refs = unsafe { entries(vr, n) };
     if a.setup.access.direct(Class::String, refs) {
@@ -717,6 +847,12 @@ unsafe extern "C" fn get_boolean(
 ) -> fmi2Status {
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
+    if a.clocked {
+        let s = a.settle();
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            return status(s);
+        }
+    }
     // SAFETY: `vr` and `v` have `n` entries by the FMI 2.0 contract.
     let (refs, out) = unsafe { (entries(vr, n), entries_mut(v, n)) };
     let mut flags = vec![false; n];
@@ -755,6 +891,18 @@ unsafe extern "C" fn set_boolean(
         .iter()
         .map(|b| (*b != fmi2False) as fmi3Boolean)
         .collect();
+    if a.clocked {
+        let forward = |a: &mut Adapter, vr: *const u32, v: *const fmi3Boolean, n: usize| {
+            // SAFETY: `vr` and `v` have `n` entries (a part of the
+            // caller's, copied).
+            unsafe { (a.f.set_boolean)(a.c, vr, n, v, n) }
+        };
+        let hold = |b: fmi3Boolean| clocks::Held::Boolean(b != fmi3False);
+        // SAFETY: `bytes` has `n` entries.
+        if let Some(answer) = unsafe { clocked_set(a, refs, bytes.as_ptr(), n, hold, forward) } {
+            return status(answer);
+        }
+    }
     // SAFETY: `vr` has `n` entries, `bytes` too.
     status(unsafe { (a.f.set_boolean)(a.c, vr, n, bytes.as_ptr(), n) })
 }

@@ -1,0 +1,447 @@
+//! FMI 3.0 clocks in Co-Simulation, behind the importer's calls.
+//!
+//! The importer steps on a fixed grid, sets every input and reads every
+//! output at each communication point, and knows nothing of clocks. A
+//! clocked FMU's periodic input clocks tick on that grid (the system's
+//! step is chosen, or checked, to hold every tick: `cosim::grid`), and
+//! this module turns the importer's calls at a tick into FMI 3.0's:
+//!
+//! - a step that ends on a tick (counted in steps: the clock's interval
+//!   and shift are whole numbers of the step, so no tick is found by
+//!   comparing times) leaves the FMU in Event Mode with the clocks that
+//!   tick there due (fmi3EnterEventMode; after initialisation the FMU is
+//!   in Event Mode already, and the clocks with no shift tick there);
+//! - the first set of a clocked input, or read, or the next step
+//!   activates the due clocks (fmi3SetClock), with the clocked inputs set
+//!   since the last tick applied then;
+//! - a read, or the next step, after anything was set runs the update
+//!   (fmi3UpdateDiscreteStates until it needs no more) and reads the
+//!   output clocks (fmi3GetClock, which deactivates them), so the
+//!   importer reads the outputs of the tick: a clocked output is a
+//!   sample taken at the tick, as the FMI 2.0 converters' direct
+//!   feedthrough shows it;
+//! - the next step first leaves Event Mode (fmi3EnterStepMode).
+//!
+//! Between ticks a clocked input cannot be set (FMI 3.0 allows it only
+//! while its clock is active): the value is held here and set at the next
+//! tick, which is what a sampled input means. Clocks this master cannot
+//! run (aperiodic input clocks, which only the importer could trigger,
+//! countdown and changing output clocks, a periodic clock whose interval
+//! the description does not give) are refused when the FMU is opened
+//! ([`unsupported`]).
+
+use std::collections::HashMap;
+
+use fmi2::description::clocks::IntervalVariability;
+use fmi2::description::{Causality, ModelDescription, VariableKind};
+use fmi3::types::*;
+
+use super::Adapter;
+use crate::cosim::time_text;
+
+/// A periodic input clock as the adapter ticks it.
+#[derive(Debug, Clone)]
+pub(crate) struct InputClock {
+    vr: u32,
+    name: String,
+    interval: f64,
+    shift: f64,
+}
+
+/// What the adapters keep of a clocked FMU's clocks.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ClockSetup {
+    inputs: Vec<InputClock>,
+    /// The output clocks' references (triggered clocks).
+    outputs: Vec<u32>,
+    /// The references of the clocked inputs (Float64, Int32, Boolean
+    /// scalars).
+    clocked_inputs: Vec<u32>,
+}
+
+impl ClockSetup {
+    /// The clocks of `d`, or `None` when it has none.
+    pub(crate) fn of(d: &ModelDescription) -> Option<ClockSetup> {
+        if d.clocks.is_empty() {
+            return None;
+        }
+        let mut s = ClockSetup::default();
+        for c in &d.clocks.clocks {
+            match c.causality {
+                Causality::Input => s.inputs.push(InputClock {
+                    vr: c.value_reference,
+                    name: c.name.clone(),
+                    interval: c.timing.interval().unwrap_or(f64::NAN),
+                    shift: c.timing.shift(),
+                }),
+                Causality::Output => s.outputs.push(c.value_reference),
+                _ => {}
+            }
+        }
+        for c in &d.clocks.clocked {
+            let from = (c.first as usize).saturating_sub(1);
+            let to = (from + c.count as usize).min(d.model_variables.len());
+            for v in &d.model_variables[from..to] {
+                if v.causality == Causality::Input {
+                    s.clocked_inputs.push(v.value_reference);
+                }
+            }
+        }
+        s.clocked_inputs.sort_unstable();
+        s.clocked_inputs.dedup();
+        Some(s)
+    }
+
+    /// Each periodic input clock's interval and shift, s, with its name:
+    /// the instants the communication grid must hold.
+    pub(crate) fn schedules(&self) -> impl Iterator<Item = (&str, f64, f64)> {
+        self.inputs
+            .iter()
+            .map(|c| (c.name.as_str(), c.interval, c.shift))
+    }
+
+    fn is_clocked_input(&self, vr: u32) -> bool {
+        self.clocked_inputs.binary_search(&vr).is_ok()
+    }
+}
+
+/// Why this master cannot run the clocks of `d`, if it cannot.
+pub(crate) fn unsupported(d: &ModelDescription) -> Option<String> {
+    let clocks = &d.clocks.clocks;
+    if clocks.is_empty() {
+        return None;
+    }
+    if !d.co_simulation.as_ref().is_some_and(|c| c.has_event_mode) {
+        return Some(format!(
+            "the clock '{}' needs Co-Simulation with Event Mode (hasEventMode), which the FMU does not declare: a clock is activated in Event Mode",
+            clocks[0].name
+        ));
+    }
+    for c in clocks {
+        let what = match c.causality {
+            Causality::Input if !c.interval_variability.is_periodic() => format!(
+                "the {} input clock '{}' is not supported: its ticks are the importer's to choose, and this master has no rule for them",
+                c.interval_variability, c.name
+            ),
+            Causality::Input if c.timing.interval().is_none() => format!(
+                "the {} input clock '{}' gives no interval in the description, and this master does not set clock intervals",
+                c.interval_variability, c.name
+            ),
+            Causality::Output if c.interval_variability != IntervalVariability::Triggered => {
+                format!(
+                    "the {} output clock '{}' is not supported: this master reads triggered output clocks only",
+                    c.interval_variability, c.name
+                )
+            }
+            _ => continue,
+        };
+        return Some(what);
+    }
+    if !d.access.is_empty() {
+        return Some(
+            "a clocked FMU with arrays, or with variables of types beyond Float64, Int32, Boolean and String, is not supported: this master runs clocks on those only"
+                .to_string(),
+        );
+    }
+    let clocked_string = d.clocks.clocked.iter().find_map(|c| {
+        let from = (c.first as usize)
+            .saturating_sub(1)
+            .min(d.model_variables.len());
+        let to = (from + c.count as usize).min(d.model_variables.len());
+        d.model_variables[from..to].iter().find(|v| {
+            v.causality == Causality::Input && matches!(v.kind, VariableKind::String { .. })
+        })
+    });
+    if let Some(v) = clocked_string {
+        return Some(format!(
+            "the clocked String input '{}' is not supported: this master holds clocked Float64, Int32 and Boolean inputs only",
+            v.name
+        ));
+    }
+    None
+}
+
+/// A clocked input's value set between ticks, held for the next.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Held {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// The clock state of one instance.
+#[derive(Debug, Default)]
+pub(crate) struct ClockState {
+    setup: ClockSetup,
+    /// Per input clock, its interval and first tick in steps, fixed by
+    /// the first step (its length `step`).
+    every: Vec<(u64, u64)>,
+    step: f64,
+    /// The communication point reached, in steps from the start.
+    at: u64,
+    /// The FMU is in Event Mode, at a tick or after initialisation.
+    in_event: bool,
+    /// The input clocks that tick now, not yet activated.
+    due: Vec<u32>,
+    /// Something was set (or clocks activated) since the last update.
+    dirty: bool,
+    /// The clocked inputs set since the last tick.
+    held: HashMap<u32, Held>,
+}
+
+impl ClockState {
+    /// The state of an instance of an FMU with these clocks.
+    pub(crate) fn new(setup: ClockSetup) -> ClockState {
+        ClockState {
+            setup,
+            ..ClockState::default()
+        }
+    }
+}
+
+impl Adapter {
+    fn clocks(&mut self) -> &mut ClockState {
+        &mut self.clocks
+    }
+
+    /// After fmi3ExitInitializationMode: the FMU is in Event Mode, and
+    /// the clocks without a shift tick at the start.
+    pub(super) fn clocks_after_initialisation(&mut self) {
+        let c = self.clocks();
+        c.in_event = true;
+        c.dirty = true;
+        c.at = 0;
+        c.due = c
+            .setup
+            .inputs
+            .iter()
+            .filter(|k| k.shift == 0.0)
+            .map(|k| k.vr)
+            .collect();
+    }
+
+    /// Fixes the clocks' ticks in steps at the first step, of length `h`;
+    /// refuses a clock off the grid, or a later step of another length.
+    fn schedule(&mut self, h: f64) -> Result<(), fmi3Status> {
+        let c = &mut *self.clocks;
+        if !c.every.is_empty() || c.setup.inputs.is_empty() {
+            if c.step != 0.0 && (h - c.step).abs() > 1e-12 * c.step {
+                let message = format!(
+                    "a clocked FMU runs on a fixed communication step: this step is {} s, the first was {} s",
+                    time_text(h),
+                    time_text(c.step)
+                );
+                return Err(self.refuse("fmi3DoStep", message));
+            }
+            c.step = h;
+            return Ok(());
+        }
+        let whole = |v: f64| {
+            let r = v / h;
+            ((r - r.round()).abs() <= 1e-9 * r.abs().max(1.0)).then_some(r.round() as u64)
+        };
+        let mut every = Vec::with_capacity(c.setup.inputs.len());
+        for k in &c.setup.inputs {
+            match (whole(k.interval), whole(k.shift)) {
+                (Some(n), Some(first)) if n > 0 => every.push((n, first)),
+                _ => {
+                    let message = format!(
+                        "the clock '{}' ticks every {} s from {} s, not on the communication grid of {} s",
+                        k.name,
+                        time_text(k.interval),
+                        time_text(k.shift),
+                        time_text(h)
+                    );
+                    return Err(self.refuse("fmi3DoStep", message));
+                }
+            }
+        }
+        let c = &mut *self.clocks;
+        c.every = every;
+        c.step = h;
+        Ok(())
+    }
+
+    /// Activates the due clocks, once, with the clocked inputs held since
+    /// the last tick.
+    fn activate(&mut self) -> fmi3Status {
+        let c = self.clocks();
+        if !c.in_event || c.due.is_empty() {
+            return fmi3Status::fmi3OK;
+        }
+        let due = std::mem::take(&mut c.due);
+        let held: Vec<(u32, Held)> = c.held.drain().collect();
+        c.dirty = true;
+        let on = vec![fmi3ClockActive; due.len()];
+        // SAFETY: a live instance in Event Mode; `due` and `on` have the
+        // same length.
+        let s = unsafe { (self.f.set_clock)(self.c, due.as_ptr(), due.len(), on.as_ptr()) };
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some("fmi3SetClock");
+            return s;
+        }
+        let mut worst = s;
+        for (vr, v) in held {
+            // SAFETY: a live instance; one reference and one value each.
+            let (s, function) = unsafe {
+                match v {
+                    Held::Real(x) => (
+                        (self.f.set_float64)(self.c, &vr, 1, &x, 1),
+                        "fmi3SetFloat64",
+                    ),
+                    Held::Integer(n) => ((self.f.set_int32)(self.c, &vr, 1, &n, 1), "fmi3SetInt32"),
+                    Held::Boolean(b) => {
+                        let b = b as fmi3Boolean;
+                        (
+                            (self.f.set_boolean)(self.c, &vr, 1, &b, 1),
+                            "fmi3SetBoolean",
+                        )
+                    }
+                }
+            };
+            if s.0 > fmi3Status::fmi3Warning.0 {
+                self.failed = Some(function);
+                return s;
+            }
+            worst = fmi3Status(worst.0.max(s.0));
+        }
+        worst
+    }
+
+    /// Before a read in Event Mode: the clocks activated and the update
+    /// run, so that what is read is the tick's.
+    pub(super) fn settle(&mut self) -> fmi3Status {
+        if !self.clocks().in_event {
+            return fmi3Status::fmi3OK;
+        }
+        let s = self.activate();
+        if s.0 > fmi3Status::fmi3Warning.0 || !self.clocks().dirty {
+            return s;
+        }
+        let t = self.last_time;
+        let u = self.iterate(t);
+        if u.0 > fmi3Status::fmi3Warning.0 || self.terminated {
+            return u;
+        }
+        self.clocks().dirty = false;
+        let outputs = self.clocks().setup.outputs.clone();
+        if !outputs.is_empty() {
+            let mut ticked = vec![fmi3ClockInactive; outputs.len()];
+            // SAFETY: a live instance in Event Mode; both arrays have the
+            // same length.
+            let g = unsafe {
+                (self.f.get_clock)(self.c, outputs.as_ptr(), outputs.len(), ticked.as_mut_ptr())
+            };
+            if g.0 > fmi3Status::fmi3Warning.0 {
+                self.failed = Some("fmi3GetClock");
+                return g;
+            }
+        }
+        fmi3Status(s.0.max(u.0))
+    }
+
+    /// A set of `refs` (with `values`) by the importer: `None` to forward
+    /// it as it is (in Event Mode, with the due clocks activated first
+    /// when it sets a clocked input); between ticks, its clocked inputs
+    /// are held for the next tick and the rest forwarded by `forward`
+    /// (given the positions to set), and its answer is `Some`.
+    pub(super) fn clocked_set<T: Copy>(
+        &mut self,
+        refs: &[u32],
+        values: &[T],
+        hold: impl Fn(T) -> Held,
+        forward: impl FnOnce(&mut Adapter, &[usize]) -> fmi3Status,
+    ) -> Option<fmi3Status> {
+        let c = self.clocks();
+        if c.in_event {
+            if refs.iter().any(|&r| c.setup.is_clocked_input(r)) {
+                let s = self.activate();
+                if s.0 > fmi3Status::fmi3Warning.0 {
+                    return Some(s);
+                }
+            }
+            self.clocks().dirty = true;
+            return None;
+        }
+        if !refs.iter().any(|&r| c.setup.is_clocked_input(r)) {
+            return None;
+        }
+        let mut rest = Vec::with_capacity(refs.len());
+        for (k, (&r, &v)) in refs.iter().zip(values).enumerate() {
+            if c.setup.is_clocked_input(r) {
+                c.held.insert(r, hold(v));
+            } else {
+                rest.push(k);
+            }
+        }
+        Some(if rest.is_empty() {
+            fmi3Status::fmi3OK
+        } else {
+            forward(self, &rest)
+        })
+    }
+
+    /// Before a step from `t` over `h`: the clocks' ticks fixed (at the
+    /// first step) and Event Mode left.
+    pub(super) fn clocks_before_step(&mut self, h: f64) -> Result<fmi3Status, fmi3Status> {
+        self.schedule(h)?;
+        if !self.clocks().in_event {
+            return Ok(fmi3Status::fmi3OK);
+        }
+        let s = self.settle();
+        if s.0 > fmi3Status::fmi3Warning.0 || self.terminated {
+            return Err(s);
+        }
+        // SAFETY: a live instance in Event Mode.
+        let e = unsafe { (self.f.enter_step_mode)(self.c) };
+        if e.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some("fmi3EnterStepMode");
+            return Err(e);
+        }
+        self.clocks().in_event = false;
+        Ok(fmi3Status(s.0.max(e.0)))
+    }
+
+    /// Whether the step being taken ends on a tick: an event the FMU asks
+    /// for there is handled with the tick, once the importer has set the
+    /// tick's inputs.
+    pub(super) fn step_ends_on_tick(&self) -> bool {
+        !self.due_at(self.clocks.at + 1).is_empty()
+    }
+
+    /// The input clocks that tick at communication point `at`.
+    // `u64::is_multiple_of` is newer than the compiler of the Windows
+    // cross build (Debian's rustc-web).
+    #[allow(clippy::manual_is_multiple_of)]
+    fn due_at(&self, at: u64) -> Vec<u32> {
+        let c = &self.clocks;
+        c.setup
+            .inputs
+            .iter()
+            .zip(&c.every)
+            .filter(|(_, &(n, first))| at >= first && (at - first) % n == 0)
+            .map(|(k, _)| k.vr)
+            .collect()
+    }
+
+    /// After a step: the point reached counted, and at a tick, Event Mode
+    /// entered with the clocks that tick there due. `Ok(true)` at a tick.
+    pub(super) fn clocks_after_step(&mut self) -> Result<bool, fmi3Status> {
+        self.clocks.at += 1;
+        let due = self.due_at(self.clocks.at);
+        if due.is_empty() {
+            return Ok(false);
+        }
+        // SAFETY: a live instance in Step Mode.
+        let s = unsafe { (self.f.enter_event_mode)(self.c) };
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some("fmi3EnterEventMode");
+            return Err(s);
+        }
+        let c = self.clocks();
+        c.in_event = true;
+        c.dirty = true;
+        c.due = due;
+        Ok(true)
+    }
+}
