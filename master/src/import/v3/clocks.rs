@@ -410,16 +410,13 @@ impl Adapter {
     }
 
     /// The input clocks that tick at communication point `at`.
-    // `u64::is_multiple_of` is newer than the compiler of the Windows
-    // cross build (Debian's rustc-web).
-    #[allow(clippy::manual_is_multiple_of)]
     fn due_at(&self, at: u64) -> Vec<u32> {
         let c = &self.clocks;
         c.setup
             .inputs
             .iter()
             .zip(&c.every)
-            .filter(|(_, &(n, first))| at >= first && (at - first) % n == 0)
+            .filter(|(_, &(n, first))| at >= first && (at - first).is_multiple_of(n))
             .map(|(k, _)| k.vr)
             .collect()
     }
