@@ -221,9 +221,7 @@ fn write_unknowns(
 fn clocked_scalars(d: &ModelDescription) -> Vec<Option<&[u32]>> {
     let mut out = vec![None; d.model_variables.len()];
     for c in &d.clocks.clocked {
-        let from = (c.first as usize).saturating_sub(1);
-        let to = (from + c.count as usize).min(out.len());
-        for slot in &mut out[from..to] {
+        for slot in &mut out[c.range(d.model_variables.len())] {
             *slot = Some(c.clocks.as_slice());
         }
     }
@@ -488,19 +486,13 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
     // The clocks follow the independent variable, wherever the data has
     // it: a clock takes no index, so the written order of the others is
     // unchanged.
-    let mut clocks_written = false;
+    let mut clocks_due = has_independent;
     if !has_independent {
         write_clocks(&mut out, d);
-        clocks_written = true;
     }
     let clocked = clocked_scalars(d);
     let mut groups_left = groups.iter().peekable();
     for (i, v) in d.model_variables.iter().enumerate() {
-        if !clocks_written && i > 0 && d.model_variables[i - 1].causality == Causality::Independent
-        {
-            write_clocks(&mut out, d);
-            clocks_written = true;
-        }
         if let Some(g) = groups_left.next_if(|g| g.first == i) {
             write_array(&mut out, d, g, clocked[i])?;
             continue;
@@ -539,9 +531,11 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
                 let _ = writeln!(out, "    <{tag}{}/>", a.0);
             }
         }
-    }
-    if !clocks_written {
-        write_clocks(&mut out, d);
+        // An independent variable is a scalar, so it is written here.
+        if clocks_due && v.causality == Causality::Independent {
+            write_clocks(&mut out, d);
+            clocks_due = false;
+        }
     }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");

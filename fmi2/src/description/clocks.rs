@@ -160,6 +160,15 @@ pub struct Clocked {
     pub clocks: Vec<u32>,
 }
 
+impl Clocked {
+    /// The 0-based positions of its scalars among `len` model variables
+    /// (cut to them, should the data name more).
+    pub fn range(&self, len: usize) -> std::ops::Range<usize> {
+        let from = (self.first as usize).saturating_sub(1).min(len);
+        from..(from + self.count as usize).min(len)
+    }
+}
+
 /// The clocks of a description and the variables they clock.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Clocks {

@@ -66,18 +66,16 @@ pub(super) fn read(v: &Element) -> Result<Clock, ReadError> {
             here("the required attribute 'intervalVariability' is missing".to_string())
         })?;
     let timing = timing(v, &here)?;
-    let periodic = interval_variability.is_periodic();
-    let given: Vec<&str> = [
-        "intervalDecimal",
-        "shiftDecimal",
-        "intervalCounter",
-        "shiftCounter",
-    ]
-    .into_iter()
-    .filter(|a| v.attr(a).is_some())
-    .collect();
-    if !periodic {
-        if let Some(first) = given.first() {
+    if !interval_variability.is_periodic() {
+        let given = [
+            "intervalDecimal",
+            "shiftDecimal",
+            "intervalCounter",
+            "shiftCounter",
+        ]
+        .into_iter()
+        .find(|a| v.attr(a).is_some());
+        if let Some(first) = given {
             return Err(here(format!(
                 "{first} is for periodic clocks (constant, fixed, tunable); a {interval_variability} clock's ticks are not in the description"
             )));

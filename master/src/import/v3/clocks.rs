@@ -31,6 +31,7 @@
 //! ([`unsupported`]).
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use fmi2::description::clocks::IntervalVariability;
 use fmi2::description::{Causality, ModelDescription, VariableKind};
@@ -40,7 +41,7 @@ use super::Adapter;
 use crate::cosim::time_text;
 
 /// A periodic input clock as the adapter ticks it.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct InputClock {
     vr: u32,
     name: String,
@@ -49,7 +50,7 @@ pub(crate) struct InputClock {
 }
 
 /// What the adapters keep of a clocked FMU's clocks.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub(crate) struct ClockSetup {
     inputs: Vec<InputClock>,
     /// The output clocks' references (triggered clocks).
@@ -79,9 +80,7 @@ impl ClockSetup {
             }
         }
         for c in &d.clocks.clocked {
-            let from = (c.first as usize).saturating_sub(1);
-            let to = (from + c.count as usize).min(d.model_variables.len());
-            for v in &d.model_variables[from..to] {
+            for v in &d.model_variables[c.range(d.model_variables.len())] {
                 if v.causality == Causality::Input {
                     s.clocked_inputs.push(v.value_reference);
                 }
@@ -144,13 +143,11 @@ pub(crate) fn unsupported(d: &ModelDescription) -> Option<String> {
         );
     }
     let clocked_string = d.clocks.clocked.iter().find_map(|c| {
-        let from = (c.first as usize)
-            .saturating_sub(1)
-            .min(d.model_variables.len());
-        let to = (from + c.count as usize).min(d.model_variables.len());
-        d.model_variables[from..to].iter().find(|v| {
-            v.causality == Causality::Input && matches!(v.kind, VariableKind::String { .. })
-        })
+        d.model_variables[c.range(d.model_variables.len())]
+            .iter()
+            .find(|v| {
+                v.causality == Causality::Input && matches!(v.kind, VariableKind::String { .. })
+            })
     });
     if let Some(v) = clocked_string {
         return Some(format!(
@@ -169,10 +166,27 @@ pub(crate) enum Held {
     Boolean(bool),
 }
 
-/// The clock state of one instance.
+impl From<f64> for Held {
+    fn from(x: f64) -> Held {
+        Held::Real(x)
+    }
+}
+
+impl From<i32> for Held {
+    fn from(n: i32) -> Held {
+        Held::Integer(n)
+    }
+}
+
+impl From<fmi3Boolean> for Held {
+    fn from(b: fmi3Boolean) -> Held {
+        Held::Boolean(b != fmi3False)
+    }
+}
+
+/// The clock state of one instance (its clocks are the setup's).
 #[derive(Debug, Default)]
 pub(crate) struct ClockState {
-    setup: ClockSetup,
     /// Per input clock, its interval and first tick in steps, fixed by
     /// the first step (its length `step`).
     every: Vec<(u64, u64)>,
@@ -189,43 +203,110 @@ pub(crate) struct ClockState {
     held: HashMap<u32, Held>,
 }
 
-impl ClockState {
-    /// The state of an instance of an FMU with these clocks.
-    pub(crate) fn new(setup: ClockSetup) -> ClockState {
-        ClockState {
-            setup,
-            ..ClockState::default()
-        }
+/// The clocks of an FMU with none.
+static NO_CLOCKS: ClockSetup = ClockSetup {
+    inputs: Vec::new(),
+    outputs: Vec::new(),
+    clocked_inputs: Vec::new(),
+};
+
+/// The clocks `setup` keeps (none for an FMU without).
+fn clocks_of(setup: &super::Setup) -> &ClockSetup {
+    setup.clocks.as_ref().unwrap_or(&NO_CLOCKS)
+}
+
+/// A value call's pointer, by what a clocked FMU's call does before it
+/// is forwarded: a read ([`*mut`](pointer)) settles the tick, a set
+/// ([`*const`](pointer)) holds its clocked inputs between ticks.
+pub(super) trait ClockedCall: Copy {
+    /// What to answer at once (`Some`), or `None` to go on with the call.
+    /// `forward` makes the call for part of it (references and values,
+    /// copied).
+    ///
+    /// # Safety
+    /// `self` has `n` entries.
+    unsafe fn before(
+        self,
+        a: &mut Adapter,
+        refs: &[u32],
+        n: usize,
+        forward: impl FnOnce(&mut Adapter, *const u32, Self, usize) -> fmi3Status,
+    ) -> Option<fmi3Status>;
+}
+
+impl<T> ClockedCall for *mut T {
+    unsafe fn before(
+        self,
+        a: &mut Adapter,
+        _refs: &[u32],
+        _n: usize,
+        _forward: impl FnOnce(&mut Adapter, *const u32, Self, usize) -> fmi3Status,
+    ) -> Option<fmi3Status> {
+        let s = a.settle();
+        (s.0 > fmi3Status::fmi3Warning.0).then_some(s)
+    }
+}
+
+impl<T: Copy + Into<Held>> ClockedCall for *const T {
+    unsafe fn before(
+        self,
+        a: &mut Adapter,
+        refs: &[u32],
+        n: usize,
+        forward: impl FnOnce(&mut Adapter, *const u32, Self, usize) -> fmi3Status,
+    ) -> Option<fmi3Status> {
+        let values = if n == 0 || self.is_null() {
+            &[][..]
+        } else {
+            // SAFETY: `self` has `n` entries by the contract.
+            unsafe { std::slice::from_raw_parts(self, n) }
+        };
+        a.clocked_set(refs, values, |a, rest| {
+            let vr: Vec<u32> = rest.iter().map(|&k| refs[k]).collect();
+            let part: Vec<T> = rest.iter().map(|&k| values[k]).collect();
+            forward(a, vr.as_ptr(), part.as_ptr(), vr.len())
+        })
     }
 }
 
 impl Adapter {
-    fn clocks(&mut self) -> &mut ClockState {
-        &mut self.clocks
+    /// `s` when it is OK or a warning; else `function` is recorded as the
+    /// one that failed, and `s` is the error.
+    pub(super) fn checked(
+        &mut self,
+        s: fmi3Status,
+        function: &'static str,
+    ) -> Result<fmi3Status, fmi3Status> {
+        if s.0 > fmi3Status::fmi3Warning.0 {
+            self.failed = Some(function);
+            Err(s)
+        } else {
+            Ok(s)
+        }
     }
 
     /// After fmi3ExitInitializationMode: the FMU is in Event Mode, and
     /// the clocks without a shift tick at the start.
     pub(super) fn clocks_after_initialisation(&mut self) {
-        let c = self.clocks();
-        c.in_event = true;
-        c.dirty = true;
-        c.at = 0;
-        c.due = c
-            .setup
+        let due = clocks_of(&self.setup)
             .inputs
             .iter()
             .filter(|k| k.shift == 0.0)
             .map(|k| k.vr)
             .collect();
+        let c = &mut *self.clocks;
+        c.in_event = true;
+        c.dirty = true;
+        c.at = 0;
+        c.due = due;
     }
 
     /// Fixes the clocks' ticks in steps at the first step, of length `h`;
     /// refuses a clock off the grid, or a later step of another length.
     fn schedule(&mut self, h: f64) -> Result<(), fmi3Status> {
         let c = &mut *self.clocks;
-        if !c.every.is_empty() || c.setup.inputs.is_empty() {
-            if c.step != 0.0 && (h - c.step).abs() > 1e-12 * c.step {
+        if c.step != 0.0 {
+            if (h - c.step).abs() > 1e-12 * c.step {
                 let message = format!(
                     "a clocked FMU runs on a fixed communication step: this step is {} s, the first was {} s",
                     time_text(h),
@@ -233,15 +314,15 @@ impl Adapter {
                 );
                 return Err(self.refuse("fmi3DoStep", message));
             }
-            c.step = h;
             return Ok(());
         }
         let whole = |v: f64| {
             let r = v / h;
             ((r - r.round()).abs() <= 1e-9 * r.abs().max(1.0)).then_some(r.round() as u64)
         };
-        let mut every = Vec::with_capacity(c.setup.inputs.len());
-        for k in &c.setup.inputs {
+        let mut every = Vec::new();
+        let setup = Arc::clone(&self.setup);
+        for k in &clocks_of(&setup).inputs {
             match (whole(k.interval), whole(k.shift)) {
                 (Some(n), Some(first)) if n > 0 => every.push((n, first)),
                 _ => {
@@ -256,18 +337,17 @@ impl Adapter {
                 }
             }
         }
-        let c = &mut *self.clocks;
-        c.every = every;
-        c.step = h;
+        self.clocks.every = every;
+        self.clocks.step = h;
         Ok(())
     }
 
     /// Activates the due clocks, once, with the clocked inputs held since
     /// the last tick.
-    fn activate(&mut self) -> fmi3Status {
-        let c = self.clocks();
+    fn activate(&mut self) -> Result<fmi3Status, fmi3Status> {
+        let c = &mut *self.clocks;
         if !c.in_event || c.due.is_empty() {
-            return fmi3Status::fmi3OK;
+            return Ok(fmi3Status::fmi3OK);
         }
         let due = std::mem::take(&mut c.due);
         let held: Vec<(u32, Held)> = c.held.drain().collect();
@@ -276,11 +356,7 @@ impl Adapter {
         // SAFETY: a live instance in Event Mode; `due` and `on` have the
         // same length.
         let s = unsafe { (self.f.set_clock)(self.c, due.as_ptr(), due.len(), on.as_ptr()) };
-        if s.0 > fmi3Status::fmi3Warning.0 {
-            self.failed = Some("fmi3SetClock");
-            return s;
-        }
-        let mut worst = s;
+        let mut worst = self.checked(s, "fmi3SetClock")?;
         for (vr, v) in held {
             // SAFETY: a live instance; one reference and one value each.
             let (s, function) = unsafe {
@@ -299,32 +375,36 @@ impl Adapter {
                     }
                 }
             };
-            if s.0 > fmi3Status::fmi3Warning.0 {
-                self.failed = Some(function);
-                return s;
-            }
-            worst = fmi3Status(worst.0.max(s.0));
+            worst = fmi3Status(worst.0.max(self.checked(s, function)?.0));
         }
-        worst
+        Ok(worst)
     }
 
     /// Before a read in Event Mode: the clocks activated and the update
     /// run, so that what is read is the tick's.
     pub(super) fn settle(&mut self) -> fmi3Status {
-        if !self.clocks().in_event {
-            return fmi3Status::fmi3OK;
+        self.try_settle().unwrap_or_else(|s| s)
+    }
+
+    /// [`Adapter::settle`], with an error as `Err`.
+    fn try_settle(&mut self) -> Result<fmi3Status, fmi3Status> {
+        if !self.clocks.in_event {
+            return Ok(fmi3Status::fmi3OK);
         }
-        let s = self.activate();
-        if s.0 > fmi3Status::fmi3Warning.0 || !self.clocks().dirty {
-            return s;
+        let s = self.activate()?;
+        if !self.clocks.dirty {
+            return Ok(s);
         }
         let t = self.last_time;
         let u = self.iterate(t);
-        if u.0 > fmi3Status::fmi3Warning.0 || self.terminated {
-            return u;
+        if u.0 > fmi3Status::fmi3Warning.0 {
+            return Err(u);
         }
-        self.clocks().dirty = false;
-        let outputs = self.clocks().setup.outputs.clone();
+        if self.terminated {
+            return Ok(u);
+        }
+        self.clocks.dirty = false;
+        let outputs = &clocks_of(&self.setup).outputs;
         if !outputs.is_empty() {
             let mut ticked = vec![fmi3ClockInactive; outputs.len()];
             // SAFETY: a live instance in Event Mode; both arrays have the
@@ -332,12 +412,9 @@ impl Adapter {
             let g = unsafe {
                 (self.f.get_clock)(self.c, outputs.as_ptr(), outputs.len(), ticked.as_mut_ptr())
             };
-            if g.0 > fmi3Status::fmi3Warning.0 {
-                self.failed = Some("fmi3GetClock");
-                return g;
-            }
+            self.checked(g, "fmi3GetClock")?;
         }
-        fmi3Status(s.0.max(u.0))
+        Ok(fmi3Status(s.0.max(u.0)))
     }
 
     /// A set of `refs` (with `values`) by the importer: `None` to forward
@@ -345,31 +422,31 @@ impl Adapter {
     /// when it sets a clocked input); between ticks, its clocked inputs
     /// are held for the next tick and the rest forwarded by `forward`
     /// (given the positions to set), and its answer is `Some`.
-    pub(super) fn clocked_set<T: Copy>(
+    fn clocked_set<T: Copy + Into<Held>>(
         &mut self,
         refs: &[u32],
         values: &[T],
-        hold: impl Fn(T) -> Held,
         forward: impl FnOnce(&mut Adapter, &[usize]) -> fmi3Status,
     ) -> Option<fmi3Status> {
-        let c = self.clocks();
-        if c.in_event {
-            if refs.iter().any(|&r| c.setup.is_clocked_input(r)) {
-                let s = self.activate();
-                if s.0 > fmi3Status::fmi3Warning.0 {
+        let setup = Arc::clone(&self.setup);
+        let setup = clocks_of(&setup);
+        let clocked = refs.iter().any(|&r| setup.is_clocked_input(r));
+        if self.clocks.in_event {
+            if clocked {
+                if let Err(s) = self.activate() {
                     return Some(s);
                 }
             }
-            self.clocks().dirty = true;
+            self.clocks.dirty = true;
             return None;
         }
-        if !refs.iter().any(|&r| c.setup.is_clocked_input(r)) {
+        if !clocked {
             return None;
         }
         let mut rest = Vec::with_capacity(refs.len());
         for (k, (&r, &v)) in refs.iter().zip(values).enumerate() {
-            if c.setup.is_clocked_input(r) {
-                c.held.insert(r, hold(v));
+            if setup.is_clocked_input(r) {
+                self.clocks.held.insert(r, v.into());
             } else {
                 rest.push(k);
             }
@@ -385,60 +462,52 @@ impl Adapter {
     /// first step) and Event Mode left.
     pub(super) fn clocks_before_step(&mut self, h: f64) -> Result<fmi3Status, fmi3Status> {
         self.schedule(h)?;
-        if !self.clocks().in_event {
+        if !self.clocks.in_event {
             return Ok(fmi3Status::fmi3OK);
         }
-        let s = self.settle();
-        if s.0 > fmi3Status::fmi3Warning.0 || self.terminated {
+        let s = self.try_settle()?;
+        if self.terminated {
             return Err(s);
         }
         // SAFETY: a live instance in Event Mode.
         let e = unsafe { (self.f.enter_step_mode)(self.c) };
-        if e.0 > fmi3Status::fmi3Warning.0 {
-            self.failed = Some("fmi3EnterStepMode");
-            return Err(e);
-        }
-        self.clocks().in_event = false;
+        let e = self.checked(e, "fmi3EnterStepMode")?;
+        self.clocks.in_event = false;
         Ok(fmi3Status(s.0.max(e.0)))
+    }
+
+    /// The input clocks that tick at communication point `at`.
+    fn due_at(&self, at: u64) -> impl Iterator<Item = u32> + '_ {
+        clocks_of(&self.setup)
+            .inputs
+            .iter()
+            .zip(&self.clocks.every)
+            .filter(move |(_, &(n, first))| at >= first && (at - first).is_multiple_of(n))
+            .map(|(k, _)| k.vr)
     }
 
     /// Whether the step being taken ends on a tick: an event the FMU asks
     /// for there is handled with the tick, once the importer has set the
     /// tick's inputs.
     pub(super) fn step_ends_on_tick(&self) -> bool {
-        !self.due_at(self.clocks.at + 1).is_empty()
-    }
-
-    /// The input clocks that tick at communication point `at`.
-    fn due_at(&self, at: u64) -> Vec<u32> {
-        let c = &self.clocks;
-        c.setup
-            .inputs
-            .iter()
-            .zip(&c.every)
-            .filter(|(_, &(n, first))| at >= first && (at - first).is_multiple_of(n))
-            .map(|(k, _)| k.vr)
-            .collect()
+        self.due_at(self.clocks.at + 1).next().is_some()
     }
 
     /// After a step: the point reached counted, and at a tick, Event Mode
-    /// entered with the clocks that tick there due. `Ok(true)` at a tick.
-    pub(super) fn clocks_after_step(&mut self) -> Result<bool, fmi3Status> {
+    /// entered with the clocks that tick there due.
+    pub(super) fn clocks_after_step(&mut self) -> Result<(), fmi3Status> {
         self.clocks.at += 1;
-        let due = self.due_at(self.clocks.at);
+        let due: Vec<u32> = self.due_at(self.clocks.at).collect();
         if due.is_empty() {
-            return Ok(false);
+            return Ok(());
         }
         // SAFETY: a live instance in Step Mode.
         let s = unsafe { (self.f.enter_event_mode)(self.c) };
-        if s.0 > fmi3Status::fmi3Warning.0 {
-            self.failed = Some("fmi3EnterEventMode");
-            return Err(s);
-        }
-        let c = self.clocks();
+        self.checked(s, "fmi3EnterEventMode")?;
+        let c = &mut *self.clocks;
         c.in_event = true;
         c.dirty = true;
         c.due = due;
-        Ok(true)
+        Ok(())
     }
 }

@@ -57,31 +57,30 @@ impl Adapter {
     /// (`enter`) or already in Event Mode (after initialisation): the
     /// worst status; `terminated` set when the FMU asks to stop.
     pub(super) fn handle_events(&mut self, t: f64, enter: bool) -> fmi3Status {
+        self.try_handle_events(t, enter).unwrap_or_else(|s| s)
+    }
+
+    /// [`Adapter::handle_events`], with an error as `Err`.
+    fn try_handle_events(&mut self, t: f64, enter: bool) -> Result<fmi3Status, fmi3Status> {
         let mut worst = fmi3Status::fmi3OK;
         if enter {
             // SAFETY: a live instance in Step Mode.
             let s = unsafe { (self.f.enter_event_mode)(self.c) };
-            if s.0 > fmi3Status::fmi3Warning.0 {
-                self.failed = Some("fmi3EnterEventMode");
-                return s;
-            }
-            worst = s;
+            worst = self.checked(s, "fmi3EnterEventMode")?;
         }
         let s = self.iterate(t);
         if s.0 > fmi3Status::fmi3Warning.0 {
-            return s;
+            return Err(s);
         }
         worst = fmi3Status(worst.0.max(s.0));
         if self.terminated {
-            return worst;
+            return Ok(worst);
         }
         // SAFETY: a live instance in Event Mode.
         let s = unsafe { (self.f.enter_step_mode)(self.c) };
-        if s.0 > fmi3Status::fmi3Warning.0 {
-            self.failed = Some("fmi3EnterStepMode");
-            return s;
-        }
-        fmi3Status(worst.0.max(s.0))
+        Ok(fmi3Status(
+            worst.0.max(self.checked(s, "fmi3EnterStepMode")?.0),
+        ))
     }
 
     /// fmi3UpdateDiscreteStates until no further update is needed (at most
@@ -99,11 +98,10 @@ impl Adapter {
                     self.c, need, term, nominals, values, defined, &mut next,
                 )
             };
-            if s.0 > fmi3Status::fmi3Warning.0 {
-                self.failed = Some("fmi3UpdateDiscreteStates");
-                return s;
+            match self.checked(s, "fmi3UpdateDiscreteStates") {
+                Ok(s) => worst = fmi3Status(worst.0.max(s.0)),
+                Err(s) => return s,
             }
-            worst = fmi3Status(worst.0.max(s.0));
             if flags[1] != fmi3False {
                 self.terminated = true;
                 self.last_time = t;
@@ -185,10 +183,7 @@ impl Adapter {
         let on_tick = if self.clocked {
             match self.clocks_before_step(h) {
                 Ok(s) => worst = s,
-                Err(s) if self.terminated => {
-                    let _ = s;
-                    return fmi2Status::fmi2Discard;
-                }
+                Err(_) if self.terminated => return fmi2Status::fmi2Discard,
                 Err(s) => return status(s),
             }
             self.step_ends_on_tick()

@@ -45,6 +45,7 @@ pub(crate) mod clocks;
 mod events;
 mod values;
 
+use clocks::ClockedCall;
 use values::Values;
 
 /// What the adapters of one FMU keep of its description.
@@ -431,9 +432,7 @@ pub(crate) unsafe fn instantiate(
         failed: None,
         texts: Vec::new(),
         clocked: !model_exchange && setup.event_mode && setup.clocks.is_some(),
-        clocks: Box::new(clocks::ClockState::new(
-            setup.clocks.clone().unwrap_or_default(),
-        )),
+        clocks: Box::default(),
     })) as fmi2Component
 }
 
@@ -561,8 +560,7 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
     if s.0 <= fmi3Status::fmi3Warning.0 {
         a.initialized = false;
         a.shadow.clear();
-        let setup = a.setup.clocks.clone().unwrap_or_default();
-        *a.clocks = clocks::ClockState::new(setup);
+        *a.clocks = clocks::ClockState::default();
     }
     status(s)
 }
@@ -603,7 +601,7 @@ unsafe fn entries_mut<'a, T>(p: *mut T, n: usize) -> &'a mut [T] {
 /// calls for the Reals (the calls a run makes most) without the table's
 /// indirect call.
 macro_rules! values {
-    ($name:ident, $direct:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident, $clocked:ident) => {
+    ($name:ident, $direct:ident, $field:ident, $ptr:ty, $class:expr, $typed:path, $slice:ident) => {
         unsafe extern "C" fn $name(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -649,7 +647,7 @@ macro_rules! values {
                         unsafe { (a.f.$field)(a.c, vr, n, v, n) }
                     };
                     // SAFETY: as above.
-                    if let Some(answer) = unsafe { $clocked(a, refs, v, n, forward) } {
+                    if let Some(answer) = unsafe { v.before(a, refs, n, forward) } {
                         return status(answer);
                     }
                     if a.setup.access.direct($class, refs) {
@@ -674,8 +672,7 @@ values!(
     *mut fmi2Real,
     Class::Real,
     values::get_real,
-    entries_mut,
-    clocked_get
+    entries_mut
 );
 values!(
     set_real,
@@ -684,8 +681,7 @@ values!(
     *const fmi2Real,
     Class::Real,
     values::set_real,
-    entries,
-    clocked_set_real
+    entries
 );
 values!(
     get_integer,
@@ -694,8 +690,7 @@ values!(
     *mut fmi2Integer,
     Class::Integer,
     values::get_integer,
-    entries_mut,
-    clocked_get
+    entries_mut
 );
 values!(
     set_integer,
@@ -704,77 +699,8 @@ values!(
     *const fmi2Integer,
     Class::Integer,
     values::set_integer,
-    entries,
-    clocked_set_integer
+    entries
 );
-
-/// A clocked FMU's read: at a tick, the update first ([`Adapter::settle`]);
-/// `Some` with the answer when that failed.
-///
-/// # Safety
-/// As for the adapters.
-unsafe fn clocked_get<P>(
-    a: &mut Adapter,
-    _refs: &[u32],
-    _v: P,
-    _n: usize,
-    _forward: impl FnOnce(&mut Adapter, *const u32, P, usize) -> fmi3Status,
-) -> Option<fmi3Status> {
-    let s = a.settle();
-    (s.0 > fmi3Status::fmi3Warning.0).then_some(s)
-}
-
-/// A clocked FMU's set of `n` values of type `T` at `v`: through
-/// [`Adapter::clocked_set`], the part it forwards by `forward`.
-///
-/// # Safety
-/// As for the adapters: `v` has `n` entries.
-unsafe fn clocked_set<T: Copy>(
-    a: &mut Adapter,
-    refs: &[u32],
-    v: *const T,
-    n: usize,
-    hold: impl Fn(T) -> clocks::Held,
-    forward: impl FnOnce(&mut Adapter, *const u32, *const T, usize) -> fmi3Status,
-) -> Option<fmi3Status> {
-    // SAFETY: `v` has `n` entries by the contract.
-    let values = unsafe { entries(v, n) };
-    a.clocked_set(refs, values, hold, |a, rest| {
-        let vr: Vec<u32> = rest.iter().map(|&k| refs[k]).collect();
-        let part: Vec<T> = rest.iter().map(|&k| values[k]).collect();
-        forward(a, vr.as_ptr(), part.as_ptr(), vr.len())
-    })
-}
-
-/// [`clocked_set`] of Reals.
-///
-/// # Safety
-/// As for [`clocked_set`].
-unsafe fn clocked_set_real(
-    a: &mut Adapter,
-    refs: &[u32],
-    v: *const f64,
-    n: usize,
-    forward: impl FnOnce(&mut Adapter, *const u32, *const f64, usize) -> fmi3Status,
-) -> Option<fmi3Status> {
-    // SAFETY: forwarded contract.
-    unsafe { clocked_set(a, refs, v, n, clocks::Held::Real, forward) }
-}
-
-/// [`clocked_set`] of Integers.
-///
-/// # Safety
-/// As for [`clocked_set`].
-unsafe fn clocked_set_integer(
-    a: &mut Adapter,
-    refs: &[u32],
-    v: *const i32,
-    n: usize,
-    forward: impl FnOnce(&mut Adapter, *const u32, *const i32, usize) -> fmi3Status,
-) -> Option<fmi3Status> {
-    // SAFETY: forwarded contract.
-    unsafe { clocked_set(a, refs, v, n, clocks::Held::Integer, forward) }
-}
 
 unsafe extern "C" fn get_string(
     c: fmi2Component,
@@ -897,9 +823,8 @@ unsafe extern "C" fn set_boolean(
             // caller's, copied).
             unsafe { (a.f.set_boolean)(a.c, vr, n, v, n) }
         };
-        let hold = |b: fmi3Boolean| clocks::Held::Boolean(b != fmi3False);
         // SAFETY: `bytes` has `n` entries.
-        if let Some(answer) = unsafe { clocked_set(a, refs, bytes.as_ptr(), n, hold, forward) } {
+        if let Some(answer) = unsafe { bytes.as_ptr().before(a, refs, n, forward) } {
             return status(answer);
         }
     }
