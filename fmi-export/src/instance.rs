@@ -177,6 +177,9 @@ pub struct Instance<M: Model> {
     /// (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`) has not yet
     /// said that no more is needed; Continuous-Time Mode waits for it.
     pub(crate) iteration_pending: bool,
+    /// FMI 3.0 clocks: which are active, and whether the importer runs
+    /// them (`crate::clocks`).
+    pub(crate) clocks: crate::clocks::InstanceClocks,
     pub(crate) std: Standard,
 }
 
@@ -212,6 +215,7 @@ impl<M: Model> Instance<M> {
             model_exchange,
             accepted_time: 0.0,
             iteration_pending: false,
+            clocks: crate::clocks::InstanceClocks::of(description),
             std,
         }
     }
@@ -273,7 +277,8 @@ impl<M: Model> Instance<M> {
     pub(crate) fn in_interface(&self, phase: Phase) -> bool {
         match phase {
             Phase::StepComplete => !self.model_exchange,
-            Phase::EventMode | Phase::ContinuousTimeMode => self.model_exchange,
+            Phase::EventMode => self.model_exchange || self.clocks.used,
+            Phase::ContinuousTimeMode => self.model_exchange,
             _ => true,
         }
     }
@@ -347,7 +352,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// Leaves initialisation mode: Model Exchange starts with an event
-    /// iteration.
+    /// iteration, and so does Co-Simulation whose importer runs the
+    /// clocks (FMI 3.0, 4.2.2: the instants at the start are run there).
     pub(crate) fn exit_initialization(&mut self, function: &str) -> Status {
         if let Err(s) = self.require(function, &[Phase::InitializationMode]) {
             return s;
@@ -357,6 +363,8 @@ impl<M: Model> Instance<M> {
         }
         self.phase = if self.model_exchange {
             self.iteration_pending = true;
+            Phase::EventMode
+        } else if self.clocks.used {
             Phase::EventMode
         } else {
             Phase::StepComplete
@@ -390,6 +398,7 @@ impl<M: Model> Instance<M> {
         self.start_time = 0.0;
         self.accepted_time = 0.0;
         self.iteration_pending = false;
+        self.clocks.active = 0;
         self.stop_time = None;
         self.step_limit = f64::INFINITY;
         Status::Ok

@@ -14,9 +14,10 @@
 //! - [`model`]: the [`Model`] trait and what it is given at instantiation;
 //! - [`parts`]: the parts of a description our FMUs differ in, and the
 //!   rest they share ([`Parts::build`]);
-//! - `instance`, `vars`, `values`, `snapshot`, `me`: one instance with the
-//!   state machine, the variable table, value access, FMU states and Model
-//!   Exchange, in neutral terms: an operation takes the calling function's
+//! - `instance`, `vars`, `values`, `snapshot`, `me`, `clocks`: one
+//!   instance with the state machine, the variable table, value access,
+//!   FMU states, Model Exchange and FMI 3.0's clocks in Event Mode, in
+//!   neutral terms: an operation takes the calling function's
 //!   name for its messages and returns a neutral [`Status`];
 //! - [`fmi2`] and [`fmi3`]: the C functions of each standard as calls into
 //!   the neutral operations, each with its export macro
@@ -24,7 +25,7 @@
 //!   differently is in its layer: FMI 2.0's `file:` URI, variadic logger,
 //!   fmi2SetupExperiment and status functions; FMI 3.0's single value
 //!   reference space with its independent variable, `nValues`, event
-//!   mode in Co-Simulation, the early-return arguments of fmi3DoStep, the
+//!   mode and clocks in Co-Simulation, the early-return arguments of fmi3DoStep, the
 //!   instantiation functions and the types FMI 2.0 does not have.
 //!
 //! Invariants: a rejected call (bad argument, wrong state) returns an
@@ -33,6 +34,7 @@
 //! `// SAFETY:` comment. This crate and the master's importer are the
 //! only ones with `unsafe`.
 
+mod clocks;
 pub mod fmi2;
 pub mod fmi3;
 mod instance;
@@ -43,6 +45,7 @@ mod snapshot;
 mod values;
 mod vars;
 
+pub use clocks::{missed_tick, MAX_CLOCKS};
 pub use instance::{Instance, Phase, Standard, Status};
 pub use model::{config_path, InstantiateContext, Model};
 pub use parts::{MeParts, Parts};

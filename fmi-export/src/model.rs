@@ -68,6 +68,28 @@ pub trait Model: Clone + Send + 'static {
     /// `self` for whatever the bytes do not carry (configuration).
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String>;
 
+    // FMI 3.0 clocks: a model whose description has clocks implements
+    // these (`crate::clocks` says when each is called).
+
+    /// Called once at instantiation when the importer runs the clocks in
+    /// Event Mode (FMI 3.0's `eventModeUsed`): from then on only
+    /// [`Model::update_clocks`] runs a clock's instants, and a step that
+    /// would pass one not run fails, naming the clock (see
+    /// [`crate::missed_tick`]). Without this call the model's steps run
+    /// every instant they pass, as under FMI 2.0.
+    fn use_clocks(&mut self) {}
+    /// Whether input clock `k` (its position among the description's
+    /// clocks) ticks at the current time with its instant not yet run.
+    fn clock_due(&self, _k: usize) -> bool {
+        false
+    }
+    /// Runs the current instant of the clocks with `active[k]`, with the
+    /// inputs as set (fmi3UpdateDiscreteStates). Each active clock is
+    /// due. An error changes nothing.
+    fn update_clocks(&mut self, _active: &[bool]) -> Result<(), String> {
+        Ok(())
+    }
+
     // Model Exchange: a model whose description declares ModelExchange
     // implements these; the framework checks every length and value first.
 

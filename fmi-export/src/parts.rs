@@ -71,6 +71,12 @@ pub struct Parts {
     pub sampling: Vec<fmi2::description::Sampling>,
     /// Model Exchange beside Co-Simulation, for continuous models.
     pub model_exchange: Option<MeParts>,
+    /// FMI 3.0 clocks and the variables they clock (none for most
+    /// models): with any, the description declares event mode in
+    /// Co-Simulation, and every clocked variable is discrete, as FMI 3.0
+    /// requires (so in the FMI 2.0 description too: a sampled input is
+    /// read at instants only).
+    pub clocks: fmi2::description::clocks::Clocks,
 }
 
 /// What a Model Exchange description adds.
@@ -85,7 +91,7 @@ pub struct MeParts {
 
 impl Parts {
     /// The complete description, GUID included.
-    pub fn build(self) -> fmi2::ModelDescription {
+    pub fn build(mut self) -> fmi2::ModelDescription {
         use fmi2::description::{
             CoSimulation, DefaultExperiment, ModelExchange, ModelStructure, Unknown,
         };
@@ -117,6 +123,13 @@ impl Parts {
             .model_exchange
             .map(|me| me.derivatives)
             .unwrap_or_default();
+        let len = self.variables.len();
+        for c in &self.clocks.clocked {
+            for v in &mut self.variables[c.range(len)] {
+                v.variability = fmi2::description::Variability::Discrete;
+            }
+        }
+        let has_event_mode = !self.clocks.is_empty();
         let mut d = fmi2::ModelDescription {
             fmi_version: "2.0".to_string(),
             model_name: self.name.clone(),
@@ -131,6 +144,7 @@ impl Parts {
                 can_not_use_memory_management_functions: true,
                 can_get_and_set_fmu_state: true,
                 can_serialize_fmu_state: true,
+                has_event_mode,
                 ..CoSimulation::default()
             }),
             unit_definitions: self.units,
@@ -148,9 +162,61 @@ impl Parts {
                 derivatives,
                 initial_unknowns,
             },
+            clocks: self.clocks,
             ..fmi2::ModelDescription::default()
         };
         d.guid = fmi2::description::guid_of(&d);
         d
+    }
+}
+
+/// Clock number `k` of an FMU (from 0): a periodic input clock that
+/// ticks every `interval` s from `shift` s (`intervalVariability`
+/// constant, the times as `intervalDecimal` and `shiftDecimal`), with
+/// its FMI 3.0 reference.
+pub fn periodic_clock(
+    k: usize,
+    name: String,
+    description: String,
+    interval: f64,
+    shift: f64,
+) -> fmi2::description::clocks::Clock {
+    use fmi2::description::clocks::{Clock, IntervalVariability, Timing};
+    Clock {
+        name,
+        value_reference: fmi3::refs::clock(k as u32),
+        description: Some(description),
+        causality: fmi2::description::Causality::Input,
+        interval_variability: IntervalVariability::Constant,
+        timing: Timing::Decimal {
+            interval: Some(interval),
+            shift,
+        },
+        can_be_deactivated: false,
+        priority: None,
+    }
+}
+
+/// The variable at 0-based `position` clocked by the clocks numbered
+/// `clocks` (see [`periodic_clock`]).
+pub fn clocked(position: usize, clocks: &[usize]) -> fmi2::description::clocks::Clocked {
+    fmi2::description::clocks::Clocked {
+        first: position as u32 + 1,
+        count: 1,
+        clocks: clocks
+            .iter()
+            .map(|&k| fmi3::refs::clock(k as u32))
+            .collect(),
+    }
+}
+
+/// A clock's name from a time: `12500us` for 0.0125 s (whole
+/// microseconds), else the time's digits with `p` for the point.
+pub fn time_name(seconds: f64) -> String {
+    let us = seconds * 1e6;
+    if (us - us.round()).abs() <= 1e-6 * us.abs().max(1.0) {
+        format!("{}us", us.round() as u64)
+    } else {
+        format!("{seconds}s").replace('.', "p").replace('-', "m")
     }
 }

@@ -384,6 +384,17 @@ impl<M: Model> Instance<M> {
                 ));
                 continue;
             }
+            // A clocked input is set at its clock's tick when the importer
+            // runs the clocks (FMI 3.0, 2.2.8): one test for the others.
+            if info.clocks != 0
+                && self.clocks.used
+                && matches!(self.phase, Phase::StepComplete | Phase::EventMode)
+                && info.clocks & self.clocks.active == 0
+            {
+                refused =
+                    Some(self.clocked_refusal(function, self.name_of(&access, info), info.clocks));
+                continue;
+            }
             // Values past `nv` are the count's error, reported below. A
             // scalar, the common case even where there are arrays, checks
             // its one value without a slice.

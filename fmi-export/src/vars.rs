@@ -29,6 +29,8 @@ pub(crate) struct VarInfo {
     pub(crate) fmi3_len: u32,
     /// The array's name, for the first entry of one.
     pub(crate) fmi3_name: Option<String>,
+    /// The bits of its FMI 3.0 clocks (`crate::clocks`), 0 if unclocked.
+    pub(crate) clocks: u64,
 }
 
 impl VarInfo {
@@ -87,11 +89,13 @@ impl VarTable {
             fmi3_len[a.first] = a.len as u32;
             fmi3_name[a.first] = Some(a.name);
         }
-        for ((v, len), name) in description
+        let masks = crate::clocks::InstanceClocks::of(description).masks(description);
+        for (((v, len), name), clocks) in description
             .model_variables
             .iter()
             .zip(fmi3_len)
             .zip(fmi3_name)
+            .zip(masks)
         {
             vars.insert(
                 v.kind.base_type(),
@@ -110,6 +114,7 @@ impl VarTable {
                     enumeration: matches!(v.kind, VariableKind::Enumeration { .. }),
                     fmi3_len: len,
                     fmi3_name: name,
+                    clocks,
                 },
             );
         }

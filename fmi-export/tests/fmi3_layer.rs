@@ -124,6 +124,7 @@ fn description() -> ModelDescription {
         step: Some(0.1),
         sampling: Vec::new(),
         model_exchange: None,
+        clocks: Default::default(),
     }
     .build()
 }

@@ -6,7 +6,8 @@
 //! 3.0 reference of a variable is its FMI 2.0 reference with the base type
 //! in the top bits: Real 0, Integer (and Enumeration, which FMI 2.0 reads
 //! through fmi2GetInteger) 1, Boolean 2, String 3, and 4 for the
-//! independent variable FMI 3.0 requires and FMI 2.0 leaves implicit. A
+//! independent variable FMI 3.0 requires and FMI 2.0 leaves implicit, 5
+//! for clocks (FMI 3.0's alone, numbered from 0 in each FMU). A
 //! Real keeps its number; the mapping is its own inverse without a table.
 
 use fmi2::description::BaseType;
@@ -20,6 +21,13 @@ pub const MAX_FMI2: u32 = (1 << SHIFT) - 1;
 /// The FMI 3.0 reference of the independent variable (time), when the
 /// description has none of its own.
 pub const TIME: u32 = 4 << SHIFT;
+
+/// The FMI 3.0 reference of an FMU's clock number `k` (from 0): clocks
+/// have no FMI 2.0 twin, so they take the tag 5, beside the types' and
+/// the independent variable's.
+pub fn clock(k: u32) -> u32 {
+    (5 << SHIFT) | (k & MAX_FMI2)
+}
 
 /// The type tag of `base` (the top bits of its FMI 3.0 references).
 pub fn tag(base: BaseType) -> u32 {
@@ -71,6 +79,7 @@ mod tests {
                 assert_eq!(from_fmi3(v3), Some((base, vr)));
                 assert!(seen.insert(v3), "{base:?} {vr} collides");
                 assert_ne!(v3, TIME);
+                assert_ne!(v3, clock(vr));
             }
             assert_eq!(to_fmi3(base, MAX_FMI2 + 1), None);
         }

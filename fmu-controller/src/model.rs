@@ -52,6 +52,13 @@ pub struct MultirateController {
     v: DVector<f64>,
     groups: Vec<GroupState>,
     scratch: DVector<f64>,
+    /// FMI 3.0: each clock's multiple of the base frame
+    /// (`variables::clock_plan`) and name.
+    clock_multiples: Arc<Vec<u64>>,
+    clock_names: Arc<Vec<String>>,
+    /// The importer runs the frames the clocks tick at in Event Mode
+    /// (`Model::use_clocks`): steps run only the frames no clock ticks at.
+    clocked: bool,
 }
 
 impl MultirateController {
@@ -83,6 +90,9 @@ impl MultirateController {
             v: DVector::zeros(cfg.commands.len()),
             groups,
             scratch: DVector::zeros(m),
+            clock_multiples: Arc::new(crate::variables::clock_plan(&law).0),
+            clock_names: Arc::new(crate::variables::clock_names(&law)),
+            clocked: false,
             law: Arc::new(law),
         };
         (model, description)
@@ -201,6 +211,28 @@ impl MultirateController {
         self.now = end;
     }
 
+    /// Whether clock `k` ticks at frame `n`.
+    fn ticks_at(&self, k: usize, n: u64) -> bool {
+        n.is_multiple_of(self.clock_multiples[k])
+    }
+
+    /// With the clocks run in Event Mode: the first frame in `[now, now +
+    /// ticks)` some clock ticks at, which a step may not run, as that
+    /// clock and the frame's tick.
+    fn clocked_frame_before(&self, ticks: u64) -> Option<(usize, u64)> {
+        let end = self.now + ticks;
+        let ft = self.law.frame_ticks;
+        let mut at = self.next_frame;
+        while at < end {
+            let n = at / ft;
+            if let Some(k) = (0..self.clock_multiples.len()).find(|&k| self.ticks_at(k, n)) {
+                return Some((k, at));
+            }
+            at += ft;
+        }
+        None
+    }
+
     /// Sets measurement `i` (in-process use).
     pub fn set_measurement(&mut self, i: usize, v: f64) {
         self.y[i] = v;
@@ -270,13 +302,53 @@ impl fmi_export::Model for MultirateController {
             .step
             .ticks(h, t, self.start, self.now, self.tick)
             .map_err(|e| e.to_string())?;
+        if self.clocked {
+            if let Some((k, at)) = self.clocked_frame_before(ticks) {
+                let at = self.start + at as f64 * self.tick;
+                return Err(fmi_export::missed_tick(&self.clock_names[k], at, t, h));
+            }
+        }
         self.advance(ticks);
+        Ok(())
+    }
+
+    fn use_clocks(&mut self) {
+        self.clocked = true;
+    }
+
+    fn clock_due(&self, k: usize) -> bool {
+        self.frame_now().is_some_and(|n| self.ticks_at(k, n))
+    }
+
+    fn update_clocks(&mut self, active: &[bool]) -> Result<(), String> {
+        let Some(n) = self.frame_now() else {
+            return Ok(());
+        };
+        // A frame runs every group due at it with the same inputs: all of
+        // its clocks at once, or none.
+        let due = |k: usize| self.ticks_at(k, n);
+        if let Some(k) = (0..self.clock_multiples.len()).find(|&k| due(k) && !active[k]) {
+            let with: Vec<String> = (0..self.clock_multiples.len())
+                .filter(|&j| active[j])
+                .map(|j| format!("'{}'", self.clock_names[j]))
+                .collect();
+            return Err(format!(
+                "the clock '{}' ticks at this frame with {} and was not activated: a frame runs all of its rate groups at once, so every clock that ticks there is activated",
+                self.clock_names[k],
+                with.join(", ")
+            ));
+        }
+        self.commit(n);
+        self.next_frame += self.law.frame_ticks;
         Ok(())
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {
         let mut put = |v: f64| out.extend_from_slice(&v.to_le_bytes());
         put(f64::from_bits(self.now));
+        // The next frame: in Event Mode the one at `now` may have run,
+        // which `now` alone does not say.
+        put(f64::from_bits(self.next_frame));
         put(self.start);
         self.y.iter().chain(self.v.iter()).for_each(|v| put(*v));
         for st in &self.groups {
@@ -293,7 +365,7 @@ impl fmi_export::Model for MultirateController {
 
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
         let mut m = self.clone();
-        let mut count = 2 + m.y.len() + m.v.len();
+        let mut count = 3 + m.y.len() + m.v.len();
         for st in &m.groups {
             count += st.h.len()
                 + st.g.len()
@@ -313,8 +385,15 @@ impl fmi_export::Model for MultirateController {
             .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
         let mut next = || words.next().unwrap_or(0.0);
         m.now = next().to_bits();
+        m.next_frame = next().to_bits();
         m.start = next();
-        m.next_frame = m.now.div_ceil(m.law.frame_ticks) * m.law.frame_ticks;
+        let ft = m.law.frame_ticks;
+        if m.next_frame < m.now || m.next_frame % ft != 0 || m.next_frame - m.now > ft {
+            return Err(format!(
+                "the serialized state is not this controller's: its next frame (tick {}) is not a frame at or just after its time (tick {})",
+                m.next_frame, m.now
+            ));
+        }
         m.y.iter_mut()
             .chain(m.v.iter_mut())
             .for_each(|v| *v = next());

@@ -115,6 +115,100 @@ pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
     out
 }
 
+/// The FMI 3.0 clocks: one periodic input clock per distinct update
+/// period of the rate groups, fastest first (its `priority` is its
+/// place: 0 runs first, rate-monotonic), each as the multiple of the base
+/// frame, and each group's clock.
+pub fn clock_plan(law: &Law) -> (Vec<u64>, Vec<usize>) {
+    let mut multiples: Vec<u64> = law.groups.iter().map(|g| g.multiple).collect();
+    multiples.sort_unstable();
+    multiples.dedup();
+    let of = law
+        .groups
+        .iter()
+        .map(|g| multiples.iter().position(|&m| m == g.multiple).unwrap_or(0))
+        .collect();
+    (multiples, of)
+}
+
+/// The clocks' names: the rate groups each runs, joined by `_`, then
+/// `.clock` (`stability_augmentation.clock`).
+pub fn clock_names(law: &Law) -> Vec<String> {
+    let (multiples, of) = clock_plan(law);
+    (0..multiples.len())
+        .map(|k| {
+            let names: Vec<&str> = law
+                .groups
+                .iter()
+                .zip(&of)
+                .filter(|(_, c)| **c == k)
+                .map(|(g, _)| g.name.as_str())
+                .collect();
+            format!("{}.clock", names.join("_"))
+        })
+        .collect()
+}
+
+/// The clocks and what they clock: a measurement by the clocks of the
+/// groups that read it, a command and an output by every clock (each
+/// group mixes every command and adds to every output).
+fn clocks(cfg: &ControllerConfig, law: &Law) -> fmi2::description::clocks::Clocks {
+    use fmi_export::parts::{clocked, periodic_clock};
+    let (multiples, of) = clock_plan(law);
+    let names = clock_names(law);
+    let clocks = multiples
+        .iter()
+        .zip(names)
+        .enumerate()
+        .map(|(k, (&m, name))| {
+            // The period as the decimal a user writes: m base periods,
+            // printed to 12 places (whole microseconds and finer).
+            let period = m as f64 * cfg.base_period;
+            let period = format!("{period:.12}").parse().unwrap_or(period);
+            let mut c = periodic_clock(
+                k,
+                name,
+                format!(
+                    "the rate group(s) updated every {m} base frame(s) of {} s",
+                    cfg.base_period
+                ),
+                period,
+                0.0,
+            );
+            c.priority = Some(k as u32);
+            c
+        })
+        .collect();
+    let every: Vec<usize> = (0..multiples.len()).collect();
+    let (k, c, m) = (
+        cfg.measurements.len(),
+        cfg.commands.len(),
+        cfg.outputs.len(),
+    );
+    let mut clocked_vars = Vec::new();
+    for j in 0..k {
+        let mut by: Vec<usize> = law
+            .groups
+            .iter()
+            .zip(&of)
+            .filter(|(g, _)| g.inputs.contains(&j))
+            .map(|(_, &c)| c)
+            .collect();
+        by.sort_unstable();
+        by.dedup();
+        if !by.is_empty() {
+            clocked_vars.push(clocked(j, &by));
+        }
+    }
+    for position in (k..k + c).chain(k + c..k + c + m) {
+        clocked_vars.push(clocked(position, &every));
+    }
+    fmi2::description::clocks::Clocks {
+        clocks,
+        clocked: clocked_vars,
+    }
+}
+
 /// The description, GUID included.
 pub fn description(
     cfg: &ControllerConfig,
@@ -174,6 +268,7 @@ pub fn description(
             offset: 0.0,
         }],
         model_exchange: None,
+        clocks: clocks(cfg, law),
     }
     .build()
 }

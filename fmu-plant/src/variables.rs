@@ -339,6 +339,7 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
             derivatives,
             initial_unknowns: states,
         }),
+        clocks: Default::default(),
     }
     .build()
 }

@@ -125,6 +125,7 @@ pub fn description(cfg: &StimulusConfig, table: &[(ScalarVariable, Slot)]) -> Mo
         // to be on the grid.
         sampling: Vec::new(),
         model_exchange: None,
+        clocks: Default::default(),
     }
     .build()
 }

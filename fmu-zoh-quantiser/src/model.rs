@@ -33,6 +33,13 @@ pub struct ZohQuantiser {
     inputs: Vec<f64>,
     held: Vec<Sample>,
     saturations: u64,
+    /// FMI 3.0: each channel's clock (`variables::clock_plan`), and the
+    /// clocks' names.
+    clock_of: Arc<Vec<Option<usize>>>,
+    clock_names: Arc<Vec<String>>,
+    /// The importer runs the clocked channels' instants in Event Mode
+    /// (`Model::use_clocks`): steps do not.
+    clocked: bool,
 }
 
 impl ZohQuantiser {
@@ -41,6 +48,7 @@ impl ZohQuantiser {
         let table = crate::variables::table(cfg);
         let description = crate::variables::description(cfg, &table);
         let n = channels.len();
+        let (plan, clock_of) = crate::variables::clock_plan(cfg);
         let model = ZohQuantiser {
             slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
             n_real: 2 * n,
@@ -63,6 +71,9 @@ impl ZohQuantiser {
                 n
             ],
             saturations: 0,
+            clock_of: Arc::new(clock_of),
+            clock_names: Arc::new(plan.into_iter().map(crate::variables::clock_name).collect()),
+            clocked: false,
         };
         (model, description)
     }
@@ -107,18 +118,39 @@ impl ZohQuantiser {
             // one sample per step.
             let p = self.channels[i].period;
             let count = (end - 1 - self.next[i]).checked_div(p).map_or(1, |k| k + 1);
-            let s = self.sample(i);
-            if s.overflowed {
-                self.saturations += count;
-            }
-            self.held[i] = s;
-            self.next[i] = if p == 0 {
-                end
-            } else {
-                self.next[i] + count * p
-            };
+            self.commit(i, count, end);
         }
         self.now = end;
+    }
+
+    /// Commits `count` instants of channel `i` from its next one, with
+    /// its current input (`end`: the step's end, for a channel that
+    /// samples every step).
+    fn commit(&mut self, i: usize, count: u64, end: u64) {
+        let p = self.channels[i].period;
+        let s = self.sample(i);
+        if s.overflowed {
+            self.saturations += count;
+        }
+        self.held[i] = s;
+        self.next[i] = if p == 0 {
+            end
+        } else {
+            self.next[i] + count * p
+        };
+    }
+
+    /// With the clocks run in Event Mode: the first clocked instant in
+    /// `[now, now + ticks)`, which a step may not run, as its clock and
+    /// tick.
+    fn clocked_instant_before(&self, ticks: u64) -> Option<(usize, u64)> {
+        let end = self.now + ticks;
+        self.clock_of
+            .iter()
+            .zip(&self.next)
+            .filter_map(|(k, &next)| k.map(|k| (k, next)))
+            .filter(|&(_, next)| next < end)
+            .min_by_key(|&(_, next)| next)
     }
 
     /// Recomputes each channel's next instant from `now`.
@@ -191,7 +223,34 @@ impl fmi_export::Model for ZohQuantiser {
             .step
             .ticks(h, t, self.start, self.now, self.tick)
             .map_err(|e| e.to_string())?;
+        if self.clocked {
+            if let Some((k, at)) = self.clocked_instant_before(ticks) {
+                let at = self.start + at as f64 * self.tick;
+                return Err(fmi_export::missed_tick(&self.clock_names[k], at, t, h));
+            }
+        }
         self.advance(ticks);
+        Ok(())
+    }
+
+    fn use_clocks(&mut self) {
+        self.clocked = true;
+    }
+
+    fn clock_due(&self, k: usize) -> bool {
+        self.clock_of
+            .iter()
+            .zip(&self.next)
+            .any(|(c, &next)| *c == Some(k) && next == self.now)
+    }
+
+    fn update_clocks(&mut self, active: &[bool]) -> Result<(), String> {
+        for i in 0..self.channels.len() {
+            let due = self.clock_of[i].is_some_and(|k| active.get(k) == Some(&true));
+            if due && self.next[i] == self.now {
+                self.commit(i, 1, self.now);
+            }
+        }
         Ok(())
     }
 
@@ -199,17 +258,20 @@ impl fmi_export::Model for ZohQuantiser {
         out.extend_from_slice(&self.now.to_le_bytes());
         out.extend_from_slice(&self.start.to_le_bytes());
         out.extend_from_slice(&self.saturations.to_le_bytes());
-        for (x, s) in self.inputs.iter().zip(&self.held) {
+        for ((x, s), next) in self.inputs.iter().zip(&self.held).zip(&self.next) {
             out.extend_from_slice(&x.to_le_bytes());
             out.extend_from_slice(&s.value.to_le_bytes());
             out.extend_from_slice(&s.code.to_le_bytes());
             out.push(s.overflowed as u8);
+            // The next instant: in Event Mode the one at `now` may have
+            // run, which `now` alone does not say.
+            out.extend_from_slice(&next.to_le_bytes());
         }
     }
 
     fn deserialize(&self, bytes: &[u8]) -> Result<Self, String> {
         let n = self.inputs.len();
-        let want = 24 + n * 25;
+        let want = 24 + n * 33;
         if bytes.len() != want {
             return Err(format!(
                 "the serialized state has {} bytes, but this quantiser's state takes {want}",
@@ -219,17 +281,23 @@ impl fmi_export::Model for ZohQuantiser {
         let word = |p: usize| u64::from_le_bytes(bytes[p..p + 8].try_into().unwrap_or([0; 8]));
         let mut m = self.clone();
         m.now = word(0);
-        m.resync();
         m.start = f64::from_bits(word(8));
         m.saturations = word(16);
         for i in 0..n {
-            let p = 24 + i * 25;
+            let p = 24 + i * 33;
             m.inputs[i] = f64::from_bits(word(p));
             m.held[i] = Sample {
                 value: f64::from_bits(word(p + 8)),
                 code: word(p + 16),
                 overflowed: bytes[p + 24] != 0,
             };
+            m.next[i] = word(p + 25);
+            if m.next[i] < m.now {
+                return Err(format!(
+                    "the serialized state is not this quantiser's: channel {i}'s next instant ({}) is before its time ({})",
+                    m.next[i], m.now
+                ));
+            }
         }
         Ok(m)
     }

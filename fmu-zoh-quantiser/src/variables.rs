@@ -101,6 +101,82 @@ pub fn table(cfg: &ZohConfig) -> Vec<(ScalarVariable, Slot)> {
     out
 }
 
+/// The FMI 3.0 clocks: one periodic input clock per distinct (period,
+/// offset) of the channels that have a period, in the order the channels
+/// first name them, and each channel's clock (none for a channel that
+/// samples every step).
+pub fn clock_plan(cfg: &ZohConfig) -> (Vec<(f64, f64)>, Vec<Option<usize>>) {
+    let mut clocks: Vec<(f64, f64)> = Vec::new();
+    let of = cfg
+        .channels
+        .iter()
+        .map(|c| {
+            (c.period > 0.0).then(|| {
+                let key = (c.period, c.offset);
+                clocks.iter().position(|&k| k == key).unwrap_or_else(|| {
+                    clocks.push(key);
+                    clocks.len() - 1
+                })
+            })
+        })
+        .collect();
+    (clocks, of)
+}
+
+/// A clock's name: `sample_<period>` and, with an offset,
+/// `_from_<offset>` (times as [`fmi_export::parts::time_name`]).
+pub fn clock_name((period, offset): (f64, f64)) -> String {
+    use fmi_export::parts::time_name;
+    if offset > 0.0 {
+        format!("sample_{}_from_{}", time_name(period), time_name(offset))
+    } else {
+        format!("sample_{}", time_name(period))
+    }
+}
+
+/// The clocks and what they clock: channel `i`'s input, held output and
+/// code, by its clock.
+fn clocks(cfg: &ZohConfig) -> fmi2::description::clocks::Clocks {
+    use fmi_export::parts::{clocked, periodic_clock};
+    let (plan, of) = clock_plan(cfg);
+    let n = cfg.channels.len();
+    let clocks = plan
+        .iter()
+        .enumerate()
+        .map(|(k, &(period, offset))| {
+            let names: Vec<&str> = cfg
+                .channels
+                .iter()
+                .zip(&of)
+                .filter(|(_, c)| **c == Some(k))
+                .map(|(ch, _)| ch.name.as_str())
+                .collect();
+            periodic_clock(
+                k,
+                clock_name((period, offset)),
+                format!(
+                    "the sample instants of {}: every {period} s from {offset} s",
+                    names.join(", ")
+                ),
+                period,
+                offset,
+            )
+        })
+        .collect();
+    let mut clocked_vars = Vec::new();
+    for base in [0, n, 2 * n] {
+        for (i, k) in of.iter().enumerate() {
+            if let Some(k) = k {
+                clocked_vars.push(clocked(base + i, &[*k]));
+            }
+        }
+    }
+    fmi2::description::clocks::Clocks {
+        clocks,
+        clocked: clocked_vars,
+    }
+}
+
 /// The description, GUID included.
 pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDescription {
     // Checked by `validate`, which every path to a description passes.
@@ -162,6 +238,7 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         step: (gcd_ticks > 0).then_some(step),
         sampling,
         model_exchange: None,
+        clocks: clocks(cfg),
     }
     .build()
 }

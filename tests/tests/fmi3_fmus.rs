@@ -279,7 +279,7 @@ fn the_fmi3_functions_of_the_aircraft_answer_as_the_standard_says() {
         )
     );
     assert!(u.instantiate_cs(12, &u.token, true).is_null());
-    assert_eq!(last(12), "fmi3InstantiateCoSimulation: eventModeUsed is true, but this FMU declares no event mode (hasEventMode is false): it has no events to handle in Co-Simulation");
+    assert_eq!(last(12), "fmi3InstantiateCoSimulation: eventModeUsed is true, but this FMU declares no event mode (hasEventMode is false): it has no clocks and no events to handle in Co-Simulation");
 
     let env = 13;
     let c = u.instantiate_cs(env, &u.token, false);

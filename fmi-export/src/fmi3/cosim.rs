@@ -69,8 +69,8 @@ fn null_out_argument<M: Model>(inst: &mut crate::instance::Instance<M>, name: &s
     ))
 }
 
-/// `fmi3EnterStepMode`: only an instance in event mode enters step mode,
-/// and our Co-Simulation has none.
+/// `fmi3EnterStepMode`: an instance that runs its clocks in Event Mode
+/// leaves it; any other has no event mode to leave.
 ///
 /// # Safety
 /// `c` is null or a live instance of this layer's.
@@ -84,7 +84,10 @@ pub unsafe fn enter_step_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
                     "{F} is a Co-Simulation function, but the instance was created for Model Exchange"
                 ));
             }
-            inst.error(&format!("{F}: this instance has no event mode to leave (the FMU declares hasEventMode false, so fmi3ExitInitializationMode enters step mode)"))
+            if inst.clocked_cs() {
+                return inst.enter_step_mode(F);
+            }
+            inst.error(&format!("{F}: this instance has no event mode to leave (the FMU declares hasEventMode false, or it was instantiated without eventModeUsed, so fmi3ExitInitializationMode enters step mode)"))
         })
     }
 }

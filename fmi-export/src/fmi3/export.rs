@@ -193,11 +193,11 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetClock(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Clock) -> fmi3Status {
-                unsafe { s::get_none::<M, fmi3Clock>(instance, "fmi3GetClock", "Clock", valueReferences, nValueReferences, values, nValueReferences) }
+                unsafe { s::get_clock::<M>(instance, valueReferences, nValueReferences, values) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetClock(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Clock) -> fmi3Status {
-                unsafe { s::set_none::<M, fmi3Clock>(instance, "fmi3SetClock", "Clock", valueReferences, nValueReferences, values, nValueReferences) }
+                unsafe { s::set_clock::<M>(instance, valueReferences, nValueReferences, values) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(instance: fmi3Instance, valueReference: fmi3ValueReference, nDependencies: *mut usize) -> fmi3Status {
@@ -249,35 +249,35 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalDecimal(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, intervals: *mut fmi3Float64, qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3GetIntervalDecimal", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3GetIntervalDecimal", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalFraction(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64, qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3GetIntervalFraction", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3GetIntervalFraction", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftDecimal(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, shifts: *mut fmi3Float64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3GetShiftDecimal", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3GetShiftDecimal", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftFraction(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3GetShiftFraction", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3GetShiftFraction", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalDecimal(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, intervals: *const fmi3Float64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3SetIntervalDecimal", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3SetIntervalDecimal", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalFraction(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3SetIntervalFraction", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3SetIntervalFraction", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftDecimal(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, shifts: *const fmi3Float64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3SetShiftDecimal", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3SetShiftDecimal", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftFraction(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3SetShiftFraction", "the FMU has no clocks") }
+                unsafe { s::unsupported::<M>(instance, "fmi3SetShiftFraction", s::CONSTANT_CLOCKS) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(instance: fmi3Instance, discreteStatesNeedUpdate: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, nominalsOfContinuousStatesChanged: *mut fmi3Boolean, valuesOfContinuousStatesChanged: *mut fmi3Boolean, nextEventTimeDefined: *mut fmi3Boolean, nextEventTime: *mut fmi3Float64) -> fmi3Status {

@@ -15,11 +15,14 @@
 //!   last successful time) in place of the status functions: `cosim`;
 //! - Model Exchange's counts of states and event indicators: `me`.
 //!
-//! Our FMUs declare no event mode in Co-Simulation, no clocks, no
-//! structural parameters, no directional derivatives, no output
-//! derivatives and no intermediate updates; each function of those
-//! capabilities refuses with the capability it lacks, as the standard
-//! requires of an FMU that does not declare it.
+//! - clocks (Co-Simulation in Event Mode, for an FMU whose description
+//!   has them): `clocks` here, over `crate::clocks`.
+//!
+//! Our FMUs declare no structural parameters, no directional
+//! derivatives, no output derivatives and no intermediate updates, and
+//! event mode in Co-Simulation only where they have clocks; each function
+//! of a capability an FMU lacks refuses with the capability, as the
+//! standard requires of an FMU that does not declare it.
 
 use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -37,12 +40,14 @@ pub use ::fmi3::functions;
 /// FMI 3.0's C types, for the export macro.
 pub use ::fmi3::types;
 
+mod clocks;
 mod cosim;
 mod export;
 mod me;
 mod state;
 mod values;
 
+pub use clocks::*;
 pub use cosim::*;
 pub use me::*;
 pub use state::*;
@@ -161,31 +166,32 @@ pub unsafe fn instantiate<M: Model>(
             fail(format!("{function}: instantiationToken is NULL"));
             return std::ptr::null_mut();
         };
-        if let Some(cs) = cs {
-            // FMI 3.0 (4.2.1): eventModeUsed may only be true when the FMU
-            // declares hasEventMode, which ours do not.
-            if cs.event_mode_used != fmi3False {
-                fail(format!(
-                    "{function}: eventModeUsed is true, but this FMU declares no event mode (hasEventMode is false): it has no events to handle in Co-Simulation"
-                ));
-                return std::ptr::null_mut();
-            }
-            // Early return is allowed or not: our steps never return early,
-            // so either answer is met.
-            let _ = cs.early_return_allowed;
-        }
+        // Early return is allowed or not: our steps never return early, so
+        // either answer is met.
+        let event_mode = cs.is_some_and(|cs| cs.event_mode_used != fmi3False);
         let ctx = InstantiateContext {
             instance_name: name,
             resource_dir: path.and_then(resource_dir),
         };
         let me = interface == Interface::ModelExchange;
-        let Some((model, description)) =
+        let Some((mut model, description)) =
             instance::create::<M>(Standard::Fmi3, function, &ctx, token, me, &fail)
         else {
             return std::ptr::null_mut();
         };
+        // FMI 3.0 (4.2.1): eventModeUsed may only be true when the FMU
+        // declares hasEventMode, which ours do where they have clocks.
+        if event_mode {
+            if description.clocks.is_empty() {
+                fail(format!(
+                    "{function}: eventModeUsed is true, but this FMU declares no event mode (hasEventMode is false): it has no clocks and no events to handle in Co-Simulation"
+                ));
+                return std::ptr::null_mut();
+            }
+            model.use_clocks();
+        }
         let logger = Logger::Fmi3 { env, callback: log };
-        let inst = Instance::new(
+        let mut inst = Instance::new(
             model,
             &description,
             logger,
@@ -193,6 +199,7 @@ pub unsafe fn instantiate<M: Model>(
             me,
             Standard::Fmi3,
         );
+        inst.clocks.used = event_mode;
         inst.log(
             Status::Ok,
             LOG_CALLS,
@@ -284,8 +291,8 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status 
     unsafe { with::<M>(c, F, |inst| inst.exit_initialization(F)) }
 }
 
-/// `fmi3EnterEventMode`: Model Exchange only, as our Co-Simulation
-/// declares no event mode.
+/// `fmi3EnterEventMode`: Model Exchange, or Co-Simulation with clocks
+/// run in Event Mode (`eventModeUsed`).
 ///
 /// # Safety
 /// `c` is null or a live instance of this layer's.
@@ -294,8 +301,11 @@ pub unsafe fn enter_event_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
+            if inst.clocked_cs() {
+                return inst.enter_cs_event_mode(F);
+            }
             if !inst.model_exchange {
-                return inst.error(&format!("{F}: this Co-Simulation instance has no event mode (the FMU declares hasEventMode false)"));
+                return inst.error(&format!("{F}: this Co-Simulation instance has no event mode (the FMU declares hasEventMode false, or it was instantiated without eventModeUsed)"));
             }
             inst.enter_event_mode(F)
         })
@@ -321,8 +331,10 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
     unsafe { with::<M>(c, "fmi3Reset", |inst| inst.reset()) }
 }
 
-/// `fmi3UpdateDiscreteStates`: our models have no discrete states and no
-/// time events, so the event iteration ends at once.
+/// `fmi3UpdateDiscreteStates`: in Co-Simulation's Event Mode, the
+/// instant of the active clocks runs (`crate::clocks`); our models have
+/// no other discrete states and no time events, so the event iteration
+/// ends at once.
 ///
 /// # Safety
 /// The six out-pointers are valid for one write each; `c` is null or a live instance
@@ -341,8 +353,10 @@ pub unsafe fn update_discrete_states<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if let Err(s) = inst.require_me(F, &crate::me::EVENT) {
-                return s;
+            if !inst.clocked_cs() {
+                if let Err(s) = inst.require_me(F, &crate::me::EVENT) {
+                    return s;
+                }
             }
             let flags = [
                 discrete_states_need_update,
@@ -354,13 +368,19 @@ pub unsafe fn update_discrete_states<M: Model>(
             if flags.iter().any(|p| p.is_null()) || next_event_time.is_null() {
                 return inst.error(&format!("{F}: an out-argument is NULL"));
             }
+            if inst.clocked_cs() {
+                let s = inst.update_clocks(F);
+                if s != Status::Ok {
+                    return s;
+                }
+            }
             for p in flags {
                 // SAFETY: non-null and valid for one write by contract.
                 p.write(fmi3False);
             }
             // SAFETY: as above.
             next_event_time.write(0.0);
-            // No discrete states: the iteration is complete.
+            // No other discrete states: the iteration is complete.
             inst.iteration_pending = false;
             Status::Ok
         })

@@ -22,9 +22,10 @@
 //!   feedthrough shows it;
 //! - the next step first leaves Event Mode (fmi3EnterStepMode).
 //!
-//! Between ticks a clocked input cannot be set (FMI 3.0 allows it only
-//! while its clock is active): the value is held here and set at the next
-//! tick, which is what a sampled input means. Clocks this master cannot
+//! A clocked input cannot be set while none of its clocks is active (FMI
+//! 3.0): between ticks, or at a tick of other clocks only, the value is
+//! held here and set at the next tick of one of its clocks, which is what
+//! a sampled input means. Clocks this master cannot
 //! run (aperiodic input clocks, which only the importer could trigger,
 //! countdown and changing output clocks, a periodic clock whose interval
 //! the description does not give) are refused when the FMU is opened
@@ -55,9 +56,9 @@ pub(crate) struct ClockSetup {
     inputs: Vec<InputClock>,
     /// The output clocks' references (triggered clocks).
     outputs: Vec<u32>,
-    /// The references of the clocked inputs (Float64, Int32, Boolean
-    /// scalars).
-    clocked_inputs: Vec<u32>,
+    /// The clocked inputs (Float64, Int32, Boolean scalars) by
+    /// reference, each with its clocks' references.
+    clocked_inputs: Vec<(u32, Vec<u32>)>,
 }
 
 impl ClockSetup {
@@ -82,12 +83,12 @@ impl ClockSetup {
         for c in &d.clocks.clocked {
             for v in &d.model_variables[c.range(d.model_variables.len())] {
                 if v.causality == Causality::Input {
-                    s.clocked_inputs.push(v.value_reference);
+                    s.clocked_inputs.push((v.value_reference, c.clocks.clone()));
                 }
             }
         }
-        s.clocked_inputs.sort_unstable();
-        s.clocked_inputs.dedup();
+        s.clocked_inputs.sort_unstable_by_key(|(vr, _)| *vr);
+        s.clocked_inputs.dedup_by_key(|(vr, _)| *vr);
         Some(s)
     }
 
@@ -99,8 +100,12 @@ impl ClockSetup {
             .map(|c| (c.name.as_str(), c.interval, c.shift))
     }
 
-    fn is_clocked_input(&self, vr: u32) -> bool {
-        self.clocked_inputs.binary_search(&vr).is_ok()
+    /// The clocks of the clocked input `vr`; `None` if it is not one.
+    fn input_clocks(&self, vr: u32) -> Option<&[u32]> {
+        self.clocked_inputs
+            .binary_search_by_key(&vr, |(r, _)| *r)
+            .ok()
+            .map(|k| self.clocked_inputs[k].1.as_slice())
     }
 }
 
@@ -136,24 +141,29 @@ pub(crate) fn unsupported(d: &ModelDescription) -> Option<String> {
         };
         return Some(what);
     }
-    if !d.access.is_empty() {
-        return Some(
-            "a clocked FMU with arrays, or with variables of types beyond Float64, Int32, Boolean and String, is not supported: this master runs clocks on those only"
-                .to_string(),
-        );
-    }
-    let clocked_string = d.clocks.clocked.iter().find_map(|c| {
-        d.model_variables[c.range(d.model_variables.len())]
-            .iter()
-            .find(|v| {
-                v.causality == Causality::Input && matches!(v.kind, VariableKind::String { .. })
-            })
-    });
-    if let Some(v) = clocked_string {
-        return Some(format!(
-            "the clocked String input '{}' is not supported: this master holds clocked Float64, Int32 and Boolean inputs only",
-            v.name
-        ));
+    // Unclocked arrays and other types take the importer's typed path as
+    // in any FMU; a clocked one would need holding and setting by type
+    // and element, which this master does not do.
+    let clocked = d
+        .clocks
+        .clocked
+        .iter()
+        .flat_map(|c| &d.model_variables[c.range(d.model_variables.len())]);
+    for v in clocked {
+        if let Some(e) = d.access.get(v.value_reference) {
+            return Some(format!(
+                "the clocked variable '{}' ({}{}) is not supported: this master runs clocks on Float64, Int32, Boolean and String scalars only",
+                e.variable,
+                e.ty.name(),
+                if e.len > 1 { ", an array" } else { "" }
+            ));
+        }
+        if v.causality == Causality::Input && matches!(v.kind, VariableKind::String { .. }) {
+            return Some(format!(
+                "the clocked String input '{}' is not supported: this master holds clocked Float64, Int32 and Boolean inputs only",
+                v.name
+            ));
+        }
     }
     None
 }
@@ -197,6 +207,9 @@ pub(crate) struct ClockState {
     in_event: bool,
     /// The input clocks that tick now, not yet activated.
     due: Vec<u32>,
+    /// The input clocks activated at this tick: the clocked inputs of
+    /// any of them are set now, the others held.
+    active: Vec<u32>,
     /// Something was set (or clocks activated) since the last update.
     dirty: bool,
     /// The clocked inputs set since the last tick.
@@ -350,8 +363,27 @@ impl Adapter {
             return Ok(fmi3Status::fmi3OK);
         }
         let due = std::mem::take(&mut c.due);
-        let held: Vec<(u32, Held)> = c.held.drain().collect();
+        // The inputs held for a clock that ticks now are set; those of
+        // clocks that do not stay held (FMI 3.0 sets a clocked input only
+        // while one of its clocks is active).
+        let setup = Arc::clone(&self.setup);
+        let setup = clocks_of(&setup);
+        let ticking = |vr: u32| {
+            setup
+                .input_clocks(vr)
+                .is_some_and(|cs| cs.iter().any(|k| due.contains(k)))
+        };
+        let mut held: Vec<(u32, Held)> = Vec::new();
+        c.held.retain(|&vr, &mut v| {
+            if ticking(vr) {
+                held.push((vr, v));
+                false
+            } else {
+                true
+            }
+        });
         c.dirty = true;
+        c.active.clone_from(&due);
         let on = vec![fmi3ClockActive; due.len()];
         // SAFETY: a live instance in Event Mode; `due` and `on` have the
         // same length.
@@ -430,27 +462,39 @@ impl Adapter {
     ) -> Option<fmi3Status> {
         let setup = Arc::clone(&self.setup);
         let setup = clocks_of(&setup);
-        let clocked = refs.iter().any(|&r| setup.is_clocked_input(r));
-        if self.clocks.in_event {
-            if clocked {
-                if let Err(s) = self.activate() {
-                    return Some(s);
-                }
-            }
+        let in_event = self.clocks.in_event;
+        if in_event {
             self.clocks.dirty = true;
-            return None;
         }
+        let clocked = refs.iter().any(|&r| setup.input_clocks(r).is_some());
         if !clocked {
             return None;
         }
-        let mut rest = Vec::with_capacity(refs.len());
-        for (k, (&r, &v)) in refs.iter().zip(values).enumerate() {
-            if setup.is_clocked_input(r) {
-                self.clocks.held.insert(r, v.into());
-            } else {
-                rest.push(k);
+        if in_event {
+            if let Err(s) = self.activate() {
+                return Some(s);
             }
         }
+        // A clocked input is set now if one of its clocks is active, and
+        // held for its next tick otherwise.
+        let active = &self.clocks.active;
+        let now = |r: u32| match setup.input_clocks(r) {
+            None => true,
+            Some(cs) => in_event && cs.iter().any(|k| active.contains(k)),
+        };
+        if refs.iter().all(|&r| now(r)) {
+            return None;
+        }
+        let mut rest = Vec::with_capacity(refs.len());
+        let mut hold = Vec::new();
+        for (k, (&r, &v)) in refs.iter().zip(values).enumerate() {
+            if now(r) {
+                rest.push(k);
+            } else {
+                hold.push((r, v.into()));
+            }
+        }
+        self.clocks.held.extend(hold);
         Some(if rest.is_empty() {
             fmi3Status::fmi3OK
         } else {
@@ -473,6 +517,7 @@ impl Adapter {
         let e = unsafe { (self.f.enter_step_mode)(self.c) };
         let e = self.checked(e, "fmi3EnterStepMode")?;
         self.clocks.in_event = false;
+        self.clocks.active.clear();
         Ok(fmi3Status(s.0.max(e.0)))
     }
 
