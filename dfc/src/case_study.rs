@@ -78,12 +78,30 @@ pub fn package(
     binaries: &packaging::Binaries,
     out_dir: &Path,
 ) -> Result<Vec<PathBuf>, PackageError> {
+    package_as(packaging::Standard::Fmi2, binaries, out_dir)
+}
+
+/// [`package`] as archives of `std`: under FMI 3.0 the converters and
+/// the laws carry their clocks.
+pub fn package_as(
+    std: packaging::Standard,
+    binaries: &packaging::Binaries,
+    out_dir: &Path,
+) -> Result<Vec<PathBuf>, PackageError> {
+    use packaging::Export;
     let io = |what: String, source: std::io::Error| PackageError::Io { what, source };
     use fmu_controller::config::ControllerConfig;
     use fmu_zoh_quantiser::config::{Bits, IdealTag, ZohConfig};
     let tmp = out_dir.join("configs");
     std::fs::create_dir_all(&tmp).map_err(|e| io(format!("creating {}", tmp.display()), e))?;
-    let mut out = vec![packaging::package_plant(None, None, binaries, out_dir)?];
+    let mut out = vec![packaging::package_as(
+        std,
+        None,
+        fmu_plant::config::PlantConfig::default(),
+        None,
+        &binaries.of(Export::Plant),
+        out_dir,
+    )?];
     for Law {
         name: law,
         base,
@@ -103,10 +121,12 @@ pub fn package(
         let path = tmp.join(format!("{}.toml", c.name));
         std::fs::write(&path, c.to_toml())
             .map_err(|e| io(format!("writing {}", path.display()), e))?;
-        out.push(packaging::package_controller(
+        out.push(packaging::package_as(
+            std,
             Some(&path),
+            ControllerConfig::default(),
             None,
-            binaries,
+            &binaries.of(Export::Controller),
             out_dir,
         )?);
         for bits in BITS {
@@ -123,11 +143,12 @@ pub fn package(
                 let path = tmp.join(format!("{}.toml", cfg.name));
                 std::fs::write(&path, cfg.to_toml())
                     .map_err(|e| io(format!("writing {}", path.display()), e))?;
-                out.push(packaging::package_quantiser(
+                out.push(packaging::package_as(
+                    std,
                     Some(&path),
                     ZohConfig::adc(),
                     None,
-                    binaries,
+                    &binaries.of(Export::Quantiser),
                     out_dir,
                 )?);
             }

@@ -11,8 +11,8 @@
 //! not tick now), sets the clocked inputs (refused for an input none of
 //! whose clocks is active), and calls `fmi3UpdateDiscreteStates`, which
 //! runs the instant through [`Model::update_clocks`] and deactivates the
-//! clocks. A step that would pass an instant not run so fails, naming the
-//! clock ([`Model::use_clocks`]).
+//! clocks. A step that would pass an instant not run so is refused,
+//! naming the clock ([`Model::refuse_step`]), and changes nothing.
 //!
 //! No clock is found by comparing float times: the model answers whether
 //! a clock ticks now from its integer tick counters
@@ -272,7 +272,7 @@ impl<M: Model> Instance<M> {
 
 /// The error text of a step that would pass an instant of `clock` at
 /// `at` (s) which the importer did not run in Event Mode, for models'
-/// [`Model::do_step`] under [`Model::use_clocks`].
+/// [`Model::refuse_step`].
 pub fn missed_tick(clock: &str, at: f64, t: f64, h: f64) -> String {
     if at <= t {
         format!(

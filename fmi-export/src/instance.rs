@@ -436,6 +436,11 @@ impl<M: Model> Instance<M> {
         if t + h > self.step_limit {
             return self.past_stop(function, t, h);
         }
+        if self.clocks.used {
+            if let Some(e) = self.model.refuse_step(t, h) {
+                return self.error(&format!("{function} at t = {} s: {e}", fmi2::time_text(t)));
+            }
+        }
         if self.debug_logging {
             self.log(
                 Status::Ok,

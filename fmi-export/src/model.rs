@@ -74,10 +74,16 @@ pub trait Model: Clone + Send + 'static {
     /// Called once at instantiation when the importer runs the clocks in
     /// Event Mode (FMI 3.0's `eventModeUsed`): from then on only
     /// [`Model::update_clocks`] runs a clock's instants, and a step that
-    /// would pass one not run fails, naming the clock (see
-    /// [`crate::missed_tick`]). Without this call the model's steps run
+    /// would pass one not run is refused ([`Model::refuse_step`]). Without this call the model's steps run
     /// every instant they pass, as under FMI 2.0.
     fn use_clocks(&mut self) {}
+    /// With [`Model::use_clocks`]: why a step from `t` by `h` may not be
+    /// taken (it would pass an instant not run, see
+    /// [`crate::missed_tick`]), checked before [`Model::do_step`]; a
+    /// refused step changes nothing.
+    fn refuse_step(&mut self, _t: f64, _h: f64) -> Option<String> {
+        None
+    }
     /// Whether input clock `k` (its position among the description's
     /// clocks) ticks at the current time with its instant not yet run.
     fn clock_due(&self, _k: usize) -> bool {

@@ -549,7 +549,22 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         &s.derivatives,
         &merged,
     )?;
-    write_unknowns(&mut out, d, "InitialUnknown", &s.initial_unknowns, &merged)?;
+    // A clocked variable is no initial unknown in FMI 3.0 (its value is
+    // the first tick's, not the initialisation's), though FMI 2.0 lists
+    // every output: fmpy's check of the model structure asks the same.
+    let clocked = clocked_scalars(d);
+    let initial: Vec<Unknown> = s
+        .initial_unknowns
+        .iter()
+        .filter(|u| {
+            (u.index as usize)
+                .checked_sub(1)
+                .and_then(|k| clocked.get(k))
+                .is_none_or(|c| c.is_none())
+        })
+        .cloned()
+        .collect();
+    write_unknowns(&mut out, d, "InitialUnknown", &initial, &merged)?;
     // An output clock is also an initial unknown, as fmpy's check of the
     // model structure wants of every output that has no initial value.
     write_output_clocks(&mut out, d, "InitialUnknown");

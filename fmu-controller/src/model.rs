@@ -302,18 +302,26 @@ impl fmi_export::Model for MultirateController {
             .step
             .ticks(h, t, self.start, self.now, self.tick)
             .map_err(|e| e.to_string())?;
-        if self.clocked {
-            if let Some((k, at)) = self.clocked_frame_before(ticks) {
-                let at = self.start + at as f64 * self.tick;
-                return Err(fmi_export::missed_tick(&self.clock_names[k], at, t, h));
-            }
-        }
         self.advance(ticks);
         Ok(())
     }
 
     fn use_clocks(&mut self) {
         self.clocked = true;
+    }
+
+    fn refuse_step(&mut self, t: f64, h: f64) -> Option<String> {
+        if !self.clocked {
+            return None;
+        }
+        // A step the tick count refuses is do_step's to report.
+        let ticks = self
+            .step
+            .ticks(h, t, self.start, self.now, self.tick)
+            .ok()?;
+        let (k, at) = self.clocked_frame_before(ticks)?;
+        let at = self.start + at as f64 * self.tick;
+        Some(fmi_export::missed_tick(&self.clock_names[k], at, t, h))
     }
 
     fn clock_due(&self, k: usize) -> bool {

@@ -11,13 +11,17 @@ first input, 0.2 for the second and so on (+a on [0.5, 1), -a on [1, 1.5),
 default experiment's stop time, at most 3 s. Every output and local
 variable is recorded at every communication point (ME: every 0.01 s).
 
-Prints a line per validation problem (`problem TEXT`), then `rows N
+Prints a line per validation problem (`problem TEXT`) and per line
+fmpy printed while simulating (but its warning that an input clock has
+no signal), then `rows N
 columns M nonzero K` (M the recorded variables but time, K of them not
 zero throughout), then `differ NAME ROW V2
 V3` for each recorded value whose bits differ between the twins (at most
 20 such lines).
 """
 
+import contextlib
+import io
 import sys
 
 import numpy as np
@@ -47,7 +51,19 @@ def run(path, me):
         kwargs.update(fmi_type="ModelExchange", solver="CVode", output_interval=0.01)
     else:
         kwargs.update(fmi_type="CoSimulation", step_size=step, output_interval=step)
-    return simulate_fmu(path, **kwargs), output
+    # fmpy's simulate_fmu warns that an input clock has no signal (it
+    # takes clocks for inputs, and without event mode ignores them): those
+    # warnings are dropped, any other is printed as a problem.
+    clocks = {v.name for v in md.modelVariables if v.type == "Clock"}
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        result = simulate_fmu(path, **kwargs)
+    for line in printed.getvalue().splitlines():
+        words = line.split('"')
+        if len(words) == 3 and words[0] == "Warning: missing input for variable " and words[1] in clocks:
+            continue
+        print("problem fmpy printed:", line)
+    return result, output
 
 
 def main(fmu2, fmu3, me):
