@@ -108,7 +108,10 @@ impl InstanceClocks {
             .filter(|(k, _)| mask & (1 << k) != 0)
             .map(|(_, c)| format!("'{}'", c.name))
             .collect();
-        names.join(", ")
+        match names.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+            _ => names.join(""),
+        }
     }
 }
 
