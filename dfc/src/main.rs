@@ -101,12 +101,18 @@ enum Cmd {
         /// a name in double quotes is taken as it is (`"pl,ant.q"`).
         #[arg(long)]
         record: Vec<String>,
-        /// `me` or `cs`: the interface an FMU that provides both runs
-        /// through (in a system: every component that provides it); or
-        /// `component=me|cs`; repeatable. Default: Co-Simulation where
-        /// provided, Model Exchange for an FMU that provides only that.
-        #[arg(long = "interface", value_name = "[COMPONENT=]me|cs")]
+        /// `me`, `cs` or `se`: the interface an FMU that provides several
+        /// runs through (in a system: every component that provides it);
+        /// or `component=me|cs|se`; repeatable. Default: Co-Simulation
+        /// where provided, Model Exchange for an FMU that provides only
+        /// that. `se` is FMI 3.0's Scheduled Execution.
+        #[arg(long = "interface", value_name = "[COMPONENT=]me|cs|se")]
         interfaces: Vec<String>,
+        /// Run every component that provides FMI 3.0 Scheduled Execution
+        /// through it (`--interface se`): its rate groups' partitions are
+        /// activated at their ticks, in priority order.
+        #[arg(long)]
+        scheduled: bool,
         /// The integrator of Model Exchange components: `dopri5`
         /// (Dormand-Prince 5(4), explicit) or `rosenbrock23` (L-stable, for
         /// stiff models).
@@ -588,10 +594,14 @@ fn run() -> Result<ExitCode> {
             max_steps,
             allow_non_finite,
             record,
-            interfaces,
+            mut interfaces,
+            scheduled,
             solver,
             tolerance,
         } => {
+            if scheduled {
+                interfaces.push("se".to_string());
+            }
             let method = master::me::Method::from_name(&solver).ok_or_else(|| {
                 anyhow::anyhow!("--solver {solver}: not a solver (dopri5 or rosenbrock23)")
             })?;

@@ -275,9 +275,10 @@ pub fn write_events(
     w.flush()
 }
 
-/// Applies one `--interface` choice: `me`/`cs` (every component that
+/// Applies one `--interface` choice: `me`/`cs`/`se` (every component that
 /// provides the interface; for one FMU, that FMU, which must provide it),
-/// or `component=me|cs`.
+/// or `component=me|cs|se`. `se` (FMI 3.0 Scheduled Execution) with no
+/// component that provides it is an error: `--scheduled` asks for it.
 fn choose_interface(
     system: &mut System,
     single: &Option<String>,
@@ -288,23 +289,26 @@ fn choose_interface(
         Some((c, i)) => (Some(c.trim()), i.trim()),
         None => (None, choice.trim()),
     };
-    let interface = match master::cosim::Interface::from_name(name) {
-        Some(i) if i != master::cosim::Interface::Auto => i,
+    use master::cosim::Interface;
+    let interface = match Interface::from_name(name) {
+        Some(i) if i != Interface::Auto => i,
         _ => {
             return Err(arg(format!(
-                "--interface {choice}: '{name}' is not an interface (me or cs, or component=me|cs)"
+                "--interface {choice}: '{name}' is not an interface (me, cs or se, or component=me|cs|se)"
             )))
         }
     };
-    let me = interface == master::cosim::Interface::ModelExchange;
     let provides = |system: &System, c: &str| {
-        system.description(c).is_some_and(|d| {
-            if me {
-                d.model_exchange.is_some()
-            } else {
-                d.co_simulation.is_some()
-            }
+        system.description(c).is_some_and(|d| match interface {
+            Interface::ModelExchange => d.model_exchange.is_some(),
+            Interface::ScheduledExecution => d.scheduled_execution.is_some(),
+            _ => d.co_simulation.is_some(),
         })
+    };
+    let what = match interface {
+        Interface::ModelExchange => "Model Exchange",
+        Interface::ScheduledExecution => "Scheduled Execution",
+        _ => "Co-Simulation",
     };
     let targets: Vec<String> = match (component, single) {
         (Some(c), _) => vec![c.to_string()],
@@ -316,15 +320,15 @@ fn choose_interface(
             .map(str::to_string)
             .collect(),
     };
+    if targets.is_empty() && interface == Interface::ScheduledExecution {
+        return Err(arg(format!(
+            "--interface {choice}: no component provides {what} (an FMI 3.0 interface: its description's <ScheduledExecution>)"
+        )));
+    }
     for c in targets {
         if system.description(&c).is_some() && !provides(system, &c) {
             return Err(arg(format!(
-                "--interface {choice}: component '{c}' does not provide {}",
-                if me {
-                    "Model Exchange"
-                } else {
-                    "Co-Simulation"
-                }
+                "--interface {choice}: component '{c}' does not provide {what}"
             )));
         }
         system.set_interface(&c, interface)?;

@@ -125,6 +125,11 @@ impl<M: Model> Instance<M> {
 
     /// The refusal of a clock call outside Co-Simulation's Event Mode.
     fn require_clock_event(&self, function: &str) -> Result<(), Status> {
+        if self.scheduled {
+            return Err(self.error(&format!(
+                "{function}: in Scheduled Execution a clock is not set: its partition is run by fmi3ActivateModelPartition"
+            )));
+        }
         if !self.clocked_cs() {
             return Err(self.error(&format!(
                 "{function}: this instance runs no clocks (it was instantiated without eventModeUsed, so its steps run every tick themselves)"

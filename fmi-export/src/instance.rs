@@ -83,6 +83,9 @@ pub enum Phase {
     EventMode,
     /// Model Exchange: continuous-time mode (integration).
     ContinuousTimeMode,
+    /// Scheduled Execution: partitions are activated (after
+    /// initialisation).
+    ClockActivationMode,
 }
 
 impl Phase {
@@ -98,6 +101,7 @@ impl Phase {
             Phase::Fatal => "fatal",
             Phase::EventMode => "event mode",
             Phase::ContinuousTimeMode => "continuous-time mode",
+            Phase::ClockActivationMode => "clock activation mode",
         }
     }
     pub(crate) fn code(self) -> u8 {
@@ -113,6 +117,7 @@ impl Phase {
             Phase::Fatal,
             Phase::EventMode,
             Phase::ContinuousTimeMode,
+            Phase::ClockActivationMode,
         ]
         .get(c as usize)
         .copied()
@@ -180,6 +185,10 @@ pub struct Instance<M: Model> {
     /// FMI 3.0 clocks: which are active, and whether the importer runs
     /// them (`crate::clocks`).
     pub(crate) clocks: crate::clocks::InstanceClocks,
+    /// Instantiated for Scheduled Execution (`crate::scheduled`), with the
+    /// importer's preemption callbacks if it gave them.
+    pub(crate) scheduled: bool,
+    pub(crate) preemption: Option<crate::scheduled::Preemption>,
     pub(crate) std: Standard,
 }
 
@@ -216,6 +225,8 @@ impl<M: Model> Instance<M> {
             accepted_time: 0.0,
             iteration_pending: false,
             clocks: crate::clocks::InstanceClocks::of(description),
+            scheduled: false,
+            preemption: None,
             std,
         }
     }
@@ -276,7 +287,8 @@ impl<M: Model> Instance<M> {
     /// Whether this instance's interface has `phase` at all.
     pub(crate) fn in_interface(&self, phase: Phase) -> bool {
         match phase {
-            Phase::StepComplete => !self.model_exchange,
+            Phase::StepComplete => !self.model_exchange && !self.scheduled,
+            Phase::ClockActivationMode => self.scheduled,
             Phase::EventMode => self.model_exchange || self.clocks.used,
             Phase::ContinuousTimeMode => self.model_exchange,
             _ => true,
@@ -366,6 +378,8 @@ impl<M: Model> Instance<M> {
             Phase::EventMode
         } else if self.clocks.used {
             Phase::EventMode
+        } else if self.scheduled {
+            Phase::ClockActivationMode
         } else {
             Phase::StepComplete
         };
@@ -382,6 +396,7 @@ impl<M: Model> Instance<M> {
                 Phase::StepComplete,
                 Phase::EventMode,
                 Phase::ContinuousTimeMode,
+                Phase::ClockActivationMode,
             ],
         ) {
             return s;
@@ -410,9 +425,10 @@ impl<M: Model> Instance<M> {
         // An ME instance never reaches StepComplete, so the common path
         // pays for one phase check; the refusal says which interface.
         if self.phase != Phase::StepComplete {
-            if self.model_exchange {
+            if self.model_exchange || self.scheduled {
                 return self.error(&format!(
-                    "{function} is a Co-Simulation function, but the instance was created for Model Exchange"
+                    "{function} is a Co-Simulation function, but the instance was created for {}",
+                    self.interface_name()
                 ));
             }
             return self.refuse(function, &[Phase::StepComplete]);

@@ -14,10 +14,10 @@
 //! - [`model`]: the [`Model`] trait and what it is given at instantiation;
 //! - [`parts`]: the parts of a description our FMUs differ in, and the
 //!   rest they share ([`Parts::build`]);
-//! - `instance`, `vars`, `values`, `snapshot`, `me`, `clocks`: one
-//!   instance with the state machine, the variable table, value access,
-//!   FMU states, Model Exchange and FMI 3.0's clocks in Event Mode, in
-//!   neutral terms: an operation takes the calling function's
+//! - `instance`, `vars`, `values`, `snapshot`, `me`, `clocks`,
+//!   `scheduled`: one instance with the state machine, the variable
+//!   table, value access, FMU states, Model Exchange, and FMI 3.0's
+//!   clocks in Event Mode and Scheduled Execution, in neutral terms: an operation takes the calling function's
 //!   name for its messages and returns a neutral [`Status`];
 //! - [`fmi2`] and [`fmi3`]: the C functions of each standard as calls into
 //!   the neutral operations, each with its export macro
@@ -41,6 +41,7 @@ mod instance;
 mod me;
 pub mod model;
 pub mod parts;
+mod scheduled;
 mod snapshot;
 mod values;
 mod vars;

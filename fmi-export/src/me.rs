@@ -49,7 +49,8 @@ impl<M: Model> Instance<M> {
     pub(crate) fn require_me(&self, function: &str, allowed: &[Phase]) -> Result<(), Status> {
         if !self.model_exchange {
             return Err(self.error(&format!(
-                "{function} is a Model Exchange function, but the instance was created for Co-Simulation"
+                "{function} is a Model Exchange function, but the instance was created for {}",
+                self.interface_name()
             )));
         }
         self.require(function, allowed)

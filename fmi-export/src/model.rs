@@ -96,6 +96,23 @@ pub trait Model: Clone + Send + 'static {
         Ok(())
     }
 
+    // FMI 3.0 Scheduled Execution: a model whose description declares it
+    // implements these (`crate::scheduled`).
+
+    /// Called once at instantiation for Scheduled Execution: from then on
+    /// the model runs its input clocks' partitions only when
+    /// [`Model::activate_partition`] is called. The error says why this
+    /// model cannot run so.
+    fn use_partitions(&mut self) -> Result<(), String> {
+        Err("this FMU declares no Scheduled Execution".to_string())
+    }
+    /// Runs the partition of input clock `k` at `time`, s, with the
+    /// inputs as set; an error (a time that is not the clock's tick, or
+    /// before the last activation) changes nothing.
+    fn activate_partition(&mut self, _k: usize, _time: f64) -> Result<(), String> {
+        Err("this FMU has no model partitions".to_string())
+    }
+
     // Model Exchange: a model whose description declares ModelExchange
     // implements these; the framework checks every length and value first.
 

@@ -77,6 +77,9 @@ pub struct Parts {
     /// requires (so in the FMI 2.0 description too: a sampled input is
     /// read at instants only).
     pub clocks: fmi2::description::clocks::Clocks,
+    /// FMI 3.0 Scheduled Execution beside Co-Simulation: each input clock
+    /// is a model partition (see [`crate::Model::activate_partition`]).
+    pub scheduled_execution: bool,
 }
 
 /// What a Model Exchange description adds.
@@ -130,6 +133,14 @@ impl Parts {
             }
         }
         let has_event_mode = !self.clocks.is_empty();
+        let scheduled_execution =
+            self.scheduled_execution
+                .then(|| fmi2::description::ScheduledExecution {
+                    model_identifier: self.name.clone(),
+                    can_get_and_set_fmu_state: true,
+                    can_serialize_fmu_state: true,
+                    ..Default::default()
+                });
         let mut d = fmi2::ModelDescription {
             fmi_version: "2.0".to_string(),
             model_name: self.name.clone(),
@@ -147,6 +158,7 @@ impl Parts {
                 has_event_mode,
                 ..CoSimulation::default()
             }),
+            scheduled_execution,
             unit_definitions: self.units,
             log_categories: standard_log_categories(),
             default_experiment: Some(DefaultExperiment {

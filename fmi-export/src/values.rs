@@ -14,9 +14,10 @@ use crate::model::Model;
 use crate::vars::VarInfo;
 
 /// Where value access is allowed.
-pub(crate) const GET_PHASES: [Phase; 6] = [
+pub(crate) const GET_PHASES: [Phase; 7] = [
     Phase::InitializationMode,
     Phase::StepComplete,
+    Phase::ClockActivationMode,
     Phase::EventMode,
     Phase::ContinuousTimeMode,
     Phase::Terminated,

@@ -48,7 +48,7 @@ impl VarInfo {
                 not_constant
                     && (self.initial == Some(Initial::Exact) || self.causality == Causality::Input)
             }
-            Phase::StepComplete | Phase::EventMode => {
+            Phase::StepComplete | Phase::EventMode | Phase::ClockActivationMode => {
                 self.causality == Causality::Input
                     || (self.causality == Causality::Parameter
                         && self.variability == Variability::Tunable)

@@ -125,6 +125,7 @@ fn description() -> ModelDescription {
         sampling: Vec::new(),
         model_exchange: None,
         clocks: Default::default(),
+        scheduled_execution: false,
     }
     .build()
 }

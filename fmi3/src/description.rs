@@ -453,6 +453,17 @@ pub fn to_xml(d: &ModelDescription) -> Result<String, WriteError> {
         );
         let _ = writeln!(out, "  <CoSimulation{}/>", a.0);
     }
+    if let Some(se) = &d.scheduled_execution {
+        let a = interface_attrs(
+            &se.model_identifier,
+            se.needs_execution_tool,
+            se.can_be_instantiated_only_once_per_process,
+            se.can_get_and_set_fmu_state,
+            se.can_serialize_fmu_state,
+            false,
+        );
+        let _ = writeln!(out, "  <ScheduledExecution{}/>", a.0);
+    }
     write_units(&mut out, &d.unit_definitions);
     if !d.type_definitions.is_empty() {
         out.push_str("  <TypeDefinitions>\n");

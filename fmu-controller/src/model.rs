@@ -59,6 +59,14 @@ pub struct MultirateController {
     /// The importer runs the frames the clocks tick at in Event Mode
     /// (`Model::use_clocks`): steps run only the frames no clock ticks at.
     clocked: bool,
+    /// Scheduled Execution (`Model::use_partitions`): each group runs
+    /// when its clock's partition is activated, and the frame `now` is
+    /// open until an activation at a later frame closes it.
+    scheduled: bool,
+    /// Each group's clock.
+    group_clock: Arc<Vec<usize>>,
+    /// Per clock, the frame it was last activated at.
+    activated: Vec<Option<u64>>,
 }
 
 impl MultirateController {
@@ -93,6 +101,9 @@ impl MultirateController {
             clock_multiples: Arc::new(crate::variables::clock_plan(&law).0),
             clock_names: Arc::new(crate::variables::clock_names(&law)),
             clocked: false,
+            scheduled: false,
+            group_clock: Arc::new(crate::variables::clock_plan(&law).1),
+            activated: vec![None; crate::variables::clock_plan(&law).0.len()],
             law: Arc::new(law),
         };
         (model, description)
@@ -157,6 +168,12 @@ impl MultirateController {
         for (g, st) in self.groups.iter().enumerate() {
             let spec = &self.law.groups[g];
             let value = match frame {
+                // Scheduled: the frame's groups ran at their activations;
+                // a delayed group applies what it computed d frames ago.
+                Some(_) if self.scheduled => match st.pipeline.front() {
+                    Some(v) => v[i],
+                    None => st.held[i],
+                },
                 Some(n) if spec.delay == 0 => {
                     if n % spec.multiple == 0 {
                         // Live: the law of this frame on the current inputs.
@@ -181,23 +198,71 @@ impl MultirateController {
     fn commit(&mut self, n: u64) {
         for g in 0..self.groups.len() {
             if n.is_multiple_of(self.law.groups[g].multiple) {
-                let mut out = std::mem::take(&mut self.scratch);
-                let mut measured = std::mem::take(&mut self.groups[g].measured);
-                self.contribution(g, &mut out, &mut measured);
-                self.groups[g].measured = measured;
-                self.groups[g].held.copy_from(&out);
-                self.scratch = out;
+                self.recompute(g);
             }
-            let st = &mut self.groups[g];
-            match st.pipeline.pop_front() {
-                None => st.applied.copy_from(&st.held),
-                Some(mut oldest) => {
-                    st.applied.copy_from(&oldest);
-                    oldest.copy_from(&st.held);
-                    st.pipeline.push_back(oldest);
-                }
+            self.shift(g);
+        }
+    }
+
+    /// Group `g`'s contribution from the current inputs, held.
+    fn recompute(&mut self, g: usize) {
+        let mut out = std::mem::take(&mut self.scratch);
+        let mut measured = std::mem::take(&mut self.groups[g].measured);
+        self.contribution(g, &mut out, &mut measured);
+        self.groups[g].measured = measured;
+        self.groups[g].held.copy_from(&out);
+        self.scratch = out;
+    }
+
+    /// The end of a frame for group `g`: what it applies next, through
+    /// its delay pipeline.
+    fn shift(&mut self, g: usize) {
+        let st = &mut self.groups[g];
+        match st.pipeline.pop_front() {
+            None => st.applied.copy_from(&st.held),
+            Some(mut oldest) => {
+                st.applied.copy_from(&oldest);
+                oldest.copy_from(&st.held);
+                st.pipeline.push_back(oldest);
             }
         }
+    }
+
+    /// The tick of an activation at `time`, s, if it is one of clock
+    /// `k`'s; else the refusal naming the clock and the times.
+    fn partition_tick(&self, k: usize, time: f64) -> Result<u64, String> {
+        let ft = self.law.frame_ticks;
+        let every = self.clock_multiples[k] * ft;
+        let period = every as f64 * self.tick;
+        let name = &self.clock_names[k];
+        let not_a_tick = || {
+            format!(
+                "the activation time t = {} s is not a tick of the clock '{name}' (every {} s from {} s)",
+                fmi2::time_text(time),
+                fmi2::time_text(period),
+                fmi2::time_text(self.start)
+            )
+        };
+        let at = StepTicks::default()
+            .ticks(time - self.start, self.start, self.start, 0, self.tick)
+            .map_err(|_| not_a_tick())?;
+        if !at.is_multiple_of(every) {
+            return Err(not_a_tick());
+        }
+        if at < self.now {
+            return Err(format!(
+                "the clock '{name}' is activated at t = {} s, before the last activation at t = {} s: partitions are activated in time order",
+                fmi2::time_text(time),
+                fmi2::time_text(self.start + self.now as f64 * self.tick)
+            ));
+        }
+        if at == self.now && self.activated[k] == Some(at / ft) {
+            return Err(format!(
+                "the clock '{name}' was activated at t = {} s already",
+                fmi2::time_text(time)
+            ));
+        }
+        Ok(at)
     }
 
     /// Advances by `ticks`, committing every frame in `[now, now + ticks)`.
@@ -308,6 +373,42 @@ impl fmi_export::Model for MultirateController {
 
     fn use_clocks(&mut self) {
         self.clocked = true;
+    }
+
+    fn use_partitions(&mut self) -> Result<(), String> {
+        // A frame no group runs at has no activation to close it, and a
+        // delayed group's output changes at every frame: the law then
+        // needs a group every frame.
+        let delayed = self.law.groups.iter().find(|g| g.delay > 0);
+        let every_frame = self.law.groups.iter().any(|g| g.multiple == 1);
+        if let (Some(g), false) = (delayed, every_frame) {
+            return Err(format!(
+                "the rate group '{}' has a computational delay, and no group runs every base frame: Scheduled Execution activates partitions at their ticks only, so nothing would advance the delay between them",
+                g.name
+            ));
+        }
+        self.scheduled = true;
+        Ok(())
+    }
+
+    fn activate_partition(&mut self, k: usize, time: f64) -> Result<(), String> {
+        let at = self.partition_tick(k, time)?;
+        // The frames before this one close, in order.
+        let ft = self.law.frame_ticks;
+        while self.next_frame < at {
+            for g in 0..self.groups.len() {
+                self.shift(g);
+            }
+            self.next_frame += ft;
+        }
+        self.now = at;
+        for g in 0..self.groups.len() {
+            if self.group_clock[g] == k {
+                self.recompute(g);
+            }
+        }
+        self.activated[k] = Some(at / ft);
+        Ok(())
     }
 
     fn refuse_step(&mut self, t: f64, h: f64) -> Option<String> {

@@ -269,6 +269,9 @@ pub fn description(
         }],
         model_exchange: None,
         clocks: clocks(cfg, law),
+        // Each rate group is a model partition, for a scheduler that runs
+        // them as tasks.
+        scheduled_execution: true,
     }
     .build()
 }

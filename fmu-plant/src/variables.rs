@@ -340,6 +340,7 @@ pub fn description(plant: &Plant, entries: &[Entry]) -> ModelDescription {
             initial_unknowns: states,
         }),
         clocks: Default::default(),
+        scheduled_execution: false,
     }
     .build()
 }

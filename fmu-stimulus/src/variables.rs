@@ -126,6 +126,7 @@ pub fn description(cfg: &StimulusConfig, table: &[(ScalarVariable, Slot)]) -> Mo
         sampling: Vec::new(),
         model_exchange: None,
         clocks: Default::default(),
+        scheduled_execution: false,
     }
     .build()
 }

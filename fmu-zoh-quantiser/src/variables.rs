@@ -239,6 +239,7 @@ pub fn description(cfg: &ZohConfig, table: &[(ScalarVariable, Slot)]) -> ModelDe
         sampling,
         model_exchange: None,
         clocks: clocks(cfg),
+        scheduled_execution: false,
     }
     .build()
 }

@@ -49,15 +49,15 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback) -> fmi3Instance {
-                unsafe { s::instantiate::<M>(s::Interface::ModelExchange, instanceName, instantiationToken, resourcePath, loggingOn, None, instanceEnvironment, logMessage) }
+                unsafe { s::instantiate::<M>(s::Interface::ModelExchange, instanceName, instantiationToken, resourcePath, loggingOn, None, instanceEnvironment, logMessage, None) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateCoSimulation(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, eventModeUsed: fmi3Boolean, earlyReturnAllowed: fmi3Boolean, requiredIntermediateVariables: *const fmi3ValueReference, nRequiredIntermediateVariables: usize, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, intermediateUpdate: fmi3IntermediateUpdateCallback) -> fmi3Instance {
-                unsafe { s::instantiate::<M>(s::Interface::CoSimulation, instanceName, instantiationToken, resourcePath, loggingOn, Some(s::CoSimulationArgs { event_mode_used: eventModeUsed, early_return_allowed: earlyReturnAllowed }), instanceEnvironment, logMessage) }
+                unsafe { s::instantiate::<M>(s::Interface::CoSimulation, instanceName, instantiationToken, resourcePath, loggingOn, Some(s::CoSimulationArgs { event_mode_used: eventModeUsed, early_return_allowed: earlyReturnAllowed }), instanceEnvironment, logMessage, None) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, clockUpdate: fmi3ClockUpdateCallback, lockPreemption: fmi3LockPreemptionCallback, unlockPreemption: fmi3UnlockPreemptionCallback) -> fmi3Instance {
-                unsafe { s::instantiate_scheduled_execution(instanceEnvironment, logMessage) }
+                unsafe { s::instantiate::<M>(s::Interface::ScheduledExecution, instanceName, instantiationToken, resourcePath, loggingOn, None, instanceEnvironment, logMessage, Some(s::ScheduledArgs { lock: lockPreemption, unlock: unlockPreemption })) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
@@ -338,7 +338,7 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(instance: fmi3Instance, clockReference: fmi3ValueReference, activationTime: fmi3Float64) -> fmi3Status {
-                unsafe { s::unsupported::<M>(instance, "fmi3ActivateModelPartition", "the FMU declares no ScheduledExecution interface") }
+                unsafe { s::activate_model_partition::<M>(instance, clockReference, activationTime) }
             }
             // --- exports end ---
             const _: () = {

@@ -104,6 +104,19 @@ pub enum Interface {
     ModelExchange,
     /// fmi3InstantiateCoSimulation.
     CoSimulation,
+    /// fmi3InstantiateScheduledExecution.
+    ScheduledExecution,
+}
+
+/// The arguments of Scheduled Execution instantiation beyond the common
+/// ones: the importer's preemption callbacks (`clockUpdate` serves output
+/// clocks, which our FMUs do not have).
+#[derive(Debug, Clone, Copy)]
+pub struct ScheduledArgs {
+    /// `lockPreemption`.
+    pub lock: fmi3LockPreemptionCallback,
+    /// `unlockPreemption`.
+    pub unlock: fmi3UnlockPreemptionCallback,
 }
 
 /// The arguments of Co-Simulation instantiation that Model Exchange does
@@ -143,10 +156,12 @@ pub unsafe fn instantiate<M: Model>(
     cs: Option<CoSimulationArgs>,
     env: fmi3InstanceEnvironment,
     log: fmi3LogMessageCallback,
+    se: Option<ScheduledArgs>,
 ) -> fmi3Instance {
     let function = match interface {
         Interface::ModelExchange => "fmi3InstantiateModelExchange",
         Interface::CoSimulation => "fmi3InstantiateCoSimulation",
+        Interface::ScheduledExecution => "fmi3InstantiateScheduledExecution",
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
         let fail = |msg: String| emit(env, log, Status::Error, LOG_ERROR, &msg);
@@ -190,6 +205,22 @@ pub unsafe fn instantiate<M: Model>(
             }
             model.use_clocks();
         }
+        let scheduled = interface == Interface::ScheduledExecution;
+        if scheduled {
+            let declared = description.scheduled_execution.is_some();
+            if let Err(e) = model.use_partitions().and_then(|()| {
+                if declared {
+                    Ok(())
+                } else {
+                    Err("the description declares no ScheduledExecution".to_string())
+                }
+            }) {
+                fail(format!(
+                    "{function}: Scheduled Execution is not supported: {e}"
+                ));
+                return std::ptr::null_mut();
+            }
+        }
         let logger = Logger::Fmi3 { env, callback: log };
         let mut inst = Instance::new(
             model,
@@ -200,6 +231,8 @@ pub unsafe fn instantiate<M: Model>(
             Standard::Fmi3,
         );
         inst.clocks.used = event_mode;
+        inst.scheduled = scheduled;
+        inst.preemption = se.and_then(|a| a.lock.zip(a.unlock));
         inst.log(
             Status::Ok,
             LOG_CALLS,
@@ -210,20 +243,18 @@ pub unsafe fn instantiate<M: Model>(
     result.unwrap_or(std::ptr::null_mut())
 }
 
-/// `fmi3InstantiateScheduledExecution`: our FMUs declare no Scheduled
-/// Execution, so it logs why and returns NULL.
-pub fn instantiate_scheduled_execution(
-    env: fmi3InstanceEnvironment,
-    log: fmi3LogMessageCallback,
-) -> fmi3Instance {
-    emit(
-        env,
-        log,
-        Status::Error,
-        LOG_ERROR,
-        "fmi3InstantiateScheduledExecution: this FMU declares no ScheduledExecution interface",
-    );
-    std::ptr::null_mut()
+/// `fmi3ActivateModelPartition` (`crate::scheduled`).
+///
+/// # Safety
+/// `c` is null or a live instance of this layer's.
+pub unsafe fn activate_model_partition<M: Model>(
+    c: fmi3Instance,
+    clock: fmi3ValueReference,
+    time: fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3ActivateModelPartition";
+    // SAFETY: forwarded contract.
+    unsafe { with::<M>(c, F, |inst| inst.activate_partition(F, clock, time)) }
 }
 
 /// `fmi3FreeInstance`: a null instance is ignored.

@@ -178,6 +178,23 @@ pub struct CoSimulation {
     pub might_return_early_from_do_step: bool,
 }
 
+/// FMI 3.0's `<ScheduledExecution>` element: the FMU's input clocks are
+/// model partitions the importer activates (fmi3ActivateModelPartition)
+/// at their ticks, in priority order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ScheduledExecution {
+    /// Name of the binary, without extension.
+    pub model_identifier: String,
+    /// The FMU needs an external tool.
+    pub needs_execution_tool: bool,
+    /// Only one instance per process.
+    pub can_be_instantiated_only_once_per_process: bool,
+    /// `fmi3GetFMUState` and `fmi3SetFMUState` work.
+    pub can_get_and_set_fmu_state: bool,
+    /// FMU states can be serialized.
+    pub can_serialize_fmu_state: bool,
+}
+
 /// The `<ModelExchange>` element (read from other vendors' FMUs).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ModelExchange {
@@ -503,6 +520,8 @@ pub struct ModelDescription {
     pub model_exchange: Option<ModelExchange>,
     /// Co-Simulation capabilities, if provided.
     pub co_simulation: Option<CoSimulation>,
+    /// FMI 3.0's Scheduled Execution, if provided.
+    pub scheduled_execution: Option<ScheduledExecution>,
     /// Units.
     pub unit_definitions: Vec<Unit>,
     /// Types.

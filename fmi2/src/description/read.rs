@@ -468,6 +468,7 @@ impl ModelDescription {
             number_of_event_indicators: root.parse("numberOfEventIndicators")?,
             model_exchange,
             co_simulation,
+            scheduled_execution: None,
             unit_definitions,
             type_definitions,
             log_categories,

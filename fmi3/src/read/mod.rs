@@ -22,10 +22,9 @@
 //! data's 1-based indices, an array's unknown one per element. An
 //! `<Alias>` becomes a variable of its own with its original's reference,
 //! which is what an alias is in FMI 2.0.
-//! `<ScheduledExecution>` and the Co-Simulation attributes of
-//! intermediate updates are not kept (event mode and early return are): a master offered nothing else
-//! than Scheduled Execution finds neither `co_simulation` nor
-//! `model_exchange` and refuses the FMU, as it does any FMU without them.
+//! `<ScheduledExecution>` is kept with its capabilities; the
+//! Co-Simulation attributes of intermediate updates are not (event mode
+//! and early return are).
 
 use std::collections::HashMap;
 
@@ -265,6 +264,19 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
             })
         })
         .transpose()?;
+    let scheduled_execution = root
+        .child("ScheduledExecution")
+        .map(|e| -> Result<_, ReadError> {
+            Ok(fmi2::description::ScheduledExecution {
+                model_identifier: e.required("modelIdentifier")?,
+                needs_execution_tool: e.boolean("needsExecutionTool", false)?,
+                can_be_instantiated_only_once_per_process: e
+                    .boolean("canBeInstantiatedOnlyOncePerProcess", false)?,
+                can_get_and_set_fmu_state: e.boolean("canGetAndSetFMUState", false)?,
+                can_serialize_fmu_state: e.boolean("canSerializeFMUState", false)?,
+            })
+        })
+        .transpose()?;
     let mut type_definitions = Vec::new();
     if let Some(types) = root.child("TypeDefinitions") {
         for t in &types.children {
@@ -450,6 +462,7 @@ pub fn from_xml(text: &str) -> Result<ModelDescription, ReadError> {
         number_of_event_indicators: (event_indicators > 0).then_some(event_indicators),
         model_exchange,
         co_simulation,
+        scheduled_execution,
         unit_definitions: units(&root)?,
         type_definitions,
         log_categories: log_categories(&root)?,

@@ -38,8 +38,8 @@ impl System {
             source,
         };
         let fmu = Fmu::open(path).map_err(err)?;
-        let me = interface.is_model_exchange(&fmu.description);
-        let (inst, me) = instantiate(&fmu, name, me, self.solver)?;
+        let interface = interface.resolve(&fmu.description);
+        let (inst, me) = instantiate(&fmu, name, interface, self.solver)?;
         // Said once, when the run's first warnings are passed on.
         for w in &fmu.warnings {
             self.warnings.push(format!(
@@ -52,6 +52,7 @@ impl System {
             fmu,
             inst,
             me,
+            interface,
         });
         self.plan = None;
         Ok(())

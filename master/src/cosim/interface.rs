@@ -17,41 +17,48 @@ pub enum Interface {
     /// Model Exchange: this master's solver integrates it
     /// ([`crate::me`]).
     ModelExchange,
+    /// FMI 3.0 Scheduled Execution: the FMU's clocks are model partitions
+    /// this master activates at their ticks, in priority order, on the
+    /// communication grid.
+    ScheduledExecution,
 }
 
 impl Interface {
-    /// The interface called `name`: `auto`, `cs` or `me`.
+    /// The interface called `name`: `auto`, `cs`, `me` or `se`.
     pub fn from_name(name: &str) -> Option<Interface> {
         match name {
             "auto" => Some(Interface::Auto),
             "cs" => Some(Interface::CoSimulation),
             "me" => Some(Interface::ModelExchange),
+            "se" => Some(Interface::ScheduledExecution),
             _ => None,
         }
     }
 
-    /// Whether an FMU of this description runs as Model Exchange through
-    /// this choice.
-    pub(super) fn is_model_exchange(self, d: &ModelDescription) -> bool {
+    /// The interface an FMU of this description runs through by this
+    /// choice: `Auto` made Co-Simulation or Model Exchange.
+    pub(super) fn resolve(self, d: &ModelDescription) -> Interface {
         match self {
-            Interface::Auto => d.co_simulation.is_none(),
-            Interface::CoSimulation => false,
-            Interface::ModelExchange => true,
+            Interface::Auto if d.co_simulation.is_none() => Interface::ModelExchange,
+            Interface::Auto => Interface::CoSimulation,
+            other => other,
         }
     }
 }
 
-/// A component's instance and, for Model Exchange, its runner.
+/// A component's instance and, for Model Exchange, its runner;
+/// `interface` is resolved ([`Interface::resolve`]).
 pub(super) fn instantiate(
     fmu: &Fmu,
     name: &str,
-    model_exchange: bool,
+    interface: Interface,
     solver: SolverOptions,
 ) -> Result<(Instance, Option<Box<Integrator>>), SystemError> {
-    let inst = if model_exchange {
-        fmu.instantiate_model_exchange(name, false)
-    } else {
-        fmu.instantiate(name, false)
+    let model_exchange = interface == Interface::ModelExchange;
+    let inst = match interface {
+        Interface::ModelExchange => fmu.instantiate_model_exchange(name, false),
+        Interface::ScheduledExecution => fmu.instantiate_scheduled(name, false),
+        _ => fmu.instantiate(name, false),
     }
     .map_err(|source| SystemError::Import {
         component: name.to_string(),
@@ -63,8 +70,8 @@ pub(super) fn instantiate(
 
 impl System {
     /// Runs component `name` through another interface (before the system
-    /// is initialised): its instance is made again, as Model Exchange or
-    /// Co-Simulation; the start values given stay.
+    /// is initialised): its instance is made again, as Model Exchange,
+    /// Co-Simulation or Scheduled Execution; the start values given stay.
     pub fn set_interface(&mut self, name: &str, interface: Interface) -> Result<(), SystemError> {
         let Some(c) = self.comps.iter().position(|c| c.name == name) else {
             return Err(SystemError::Usage(format!(
@@ -73,14 +80,15 @@ impl System {
             )));
         };
         let comp = &self.comps[c];
-        let me = interface.is_model_exchange(&comp.fmu.description);
-        if me == comp.me.is_some() {
+        let interface = interface.resolve(&comp.fmu.description);
+        if interface == comp.interface {
             return Ok(());
         }
-        let (inst, runner) = instantiate(&comp.fmu, name, me, self.solver)?;
+        let (inst, runner) = instantiate(&comp.fmu, name, interface, self.solver)?;
         let comp = &mut self.comps[c];
         comp.inst = inst;
         comp.me = runner;
+        comp.interface = interface;
         self.plan = None;
         Ok(())
     }

@@ -141,6 +141,8 @@ struct Component {
     /// Present when the component runs as Model Exchange: the runner that
     /// integrates it between communication points.
     me: Option<Box<Integrator>>,
+    /// The interface it runs through (resolved: never `Auto`).
+    interface: Interface,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

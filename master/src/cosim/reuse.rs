@@ -12,12 +12,13 @@ impl System {
     pub fn duplicate(&self) -> Result<System, SystemError> {
         let mut comps = Vec::with_capacity(self.comps.len());
         for c in &self.comps {
-            let (inst, me) = instantiate(&c.fmu, &c.name, c.me.is_some(), self.solver)?;
+            let (inst, me) = instantiate(&c.fmu, &c.name, c.interface, self.solver)?;
             comps.push(Component {
                 name: c.name.clone(),
                 fmu: c.fmu.clone(),
                 inst,
                 me,
+                interface: c.interface,
             });
         }
         Ok(System {

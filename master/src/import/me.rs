@@ -99,7 +99,7 @@ impl Fmu {
         self.instantiate_as(
             name,
             &self.description.guid,
-            fmi2Type::fmi2ModelExchange,
+            super::v3::Kind::ModelExchange,
             logging,
         )
     }

@@ -750,17 +750,54 @@ impl Fmu {
                 file: self.file.clone(),
             });
         }
-        self.instantiate_as(name, guid, fmi2Type::fmi2CoSimulation, logging)
+        self.instantiate_as(name, guid, v3::Kind::CoSimulation, logging)
     }
 
-    /// Instantiates as Co-Simulation or Model Exchange.
+    /// Instantiates for FMI 3.0's Scheduled Execution: the description
+    /// must declare it. The instance runs through the importer's calls as
+    /// a Co-Simulation one does: each step ends at a communication point,
+    /// and at a tick the clocks' partitions are activated in priority
+    /// order (`v3/clocks.rs`).
+    pub fn instantiate_scheduled(
+        &self,
+        name: &str,
+        logging: bool,
+    ) -> Result<Instance, ImportError> {
+        if self.description.scheduled_execution.is_none() || self.api.v3.is_none() {
+            return Err(ImportError::Unsupported {
+                file: self.file.clone(),
+                what: "the description declares no ScheduledExecution (an FMI 3.0 interface)"
+                    .to_string(),
+            });
+        }
+        if let Some(why) = v3::clocks::unsupported_scheduled(&self.description) {
+            return Err(ImportError::Unsupported {
+                file: self.file.clone(),
+                what: why,
+            });
+        }
+        self.instantiate_as(
+            name,
+            &self.description.guid,
+            v3::Kind::ScheduledExecution,
+            logging,
+        )
+    }
+
+    /// Instantiates as Co-Simulation, Model Exchange or (FMI 3.0)
+    /// Scheduled Execution.
     fn instantiate_as(
         &self,
         name: &str,
         guid: &str,
-        kind: fmi2Type,
+        kind3: v3::Kind,
         logging: bool,
     ) -> Result<Instance, ImportError> {
+        let kind = if kind3 == v3::Kind::ModelExchange {
+            fmi2Type::fmi2ModelExchange
+        } else {
+            fmi2Type::fmi2CoSimulation
+        };
         if self.api.fatal.load(Ordering::Relaxed) {
             return Err(ImportError::Instantiate {
                 file: self.file.clone(),
@@ -805,22 +842,13 @@ impl Fmu {
                     &cname,
                     &cguid,
                     &path,
-                    me,
+                    kind3,
                     logging,
                     &*sink as *const LogSink,
                     &self.v3_setup,
                 )
             };
-            return self.wrap(
-                c,
-                callbacks,
-                sink,
-                if me {
-                    "fmi3InstantiateModelExchange"
-                } else {
-                    "fmi3InstantiateCoSimulation"
-                },
-            );
+            return self.wrap(c, callbacks, sink, kind3.function());
         }
         let curi = CString::new(self.resource_uri()).unwrap_or_default();
         // SAFETY: every string is NUL-terminated and lives across the call;

@@ -48,6 +48,9 @@ pub(crate) struct InputClock {
     name: String,
     interval: f64,
     shift: f64,
+    /// Scheduled Execution's order: a lower number first (none: last,
+    /// in the description's order).
+    priority: Option<u32>,
 }
 
 /// What the adapters keep of a clocked FMU's clocks.
@@ -75,6 +78,7 @@ impl ClockSetup {
                     name: c.name.clone(),
                     interval: c.timing.interval().unwrap_or(f64::NAN),
                     shift: c.timing.shift(),
+                    priority: c.priority,
                 }),
                 Causality::Output => s.outputs.push(c.value_reference),
                 _ => {}
@@ -164,6 +168,29 @@ pub(crate) fn unsupported(d: &ModelDescription) -> Option<String> {
                 v.name
             ));
         }
+    }
+    None
+}
+
+/// Why this master cannot run `d`'s clocks as Scheduled Execution's
+/// partitions, if it cannot: each input clock must be periodic with its
+/// interval given (the ticks are activated on the communication grid),
+/// and there may be no output clock (this master has no task to wake on
+/// one).
+pub(crate) fn unsupported_scheduled(d: &ModelDescription) -> Option<String> {
+    for c in &d.clocks.clocks {
+        let what = match c.causality {
+            Causality::Input if !c.interval_variability.is_periodic() || c.timing.interval().is_none() => format!(
+                "the {} input clock '{}' is not supported in Scheduled Execution: this master activates periodic partitions whose interval the description gives",
+                c.interval_variability, c.name
+            ),
+            Causality::Output => format!(
+                "the output clock '{}' is not supported in Scheduled Execution: this master activates input clocks' partitions only",
+                c.name
+            ),
+            _ => continue,
+        };
+        return Some(what);
     }
     None
 }
@@ -298,9 +325,11 @@ impl Adapter {
         }
     }
 
-    /// After fmi3ExitInitializationMode: the FMU is in Event Mode, and
-    /// the clocks without a shift tick at the start.
+    /// After fmi3ExitInitializationMode: the FMU is in Event Mode (or,
+    /// in Scheduled Execution, Clock Activation Mode), and the clocks
+    /// without a shift tick at the start.
     pub(super) fn clocks_after_initialisation(&mut self) {
+        self.last_time = self.start;
         let due = clocks_of(&self.setup)
             .inputs
             .iter()
@@ -363,6 +392,9 @@ impl Adapter {
             return Ok(fmi3Status::fmi3OK);
         }
         let due = std::mem::take(&mut c.due);
+        if self.scheduled {
+            return self.activate_partitions(due);
+        }
         // The inputs held for a clock that ticks now are set; those of
         // clocks that do not stay held (FMI 3.0 sets a clocked input only
         // while one of its clocks is active).
@@ -418,12 +450,59 @@ impl Adapter {
         self.try_settle().unwrap_or_else(|s| s)
     }
 
+    /// Scheduled Execution: the partitions of the clocks `due` at this
+    /// tick, activated in priority order (a lower number first, ties in
+    /// the description's order) at the tick's time, with the inputs as
+    /// the importer set them.
+    fn activate_partitions(&mut self, due: Vec<u32>) -> Result<fmi3Status, fmi3Status> {
+        let setup = Arc::clone(&self.setup);
+        let mut order: Vec<(u32, usize, u32)> = clocks_of(&setup)
+            .inputs
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| due.contains(&k.vr))
+            .map(|(place, k)| (k.priority.unwrap_or(u32::MAX), place, k.vr))
+            .collect();
+        order.sort_unstable();
+        let t = self.last_time;
+        let mut worst = fmi3Status::fmi3OK;
+        for (_, _, vr) in order {
+            // SAFETY: a live instance in Clock Activation Mode.
+            let s = unsafe { (self.f.activate_model_partition)(self.c, vr, t) };
+            worst = fmi3Status(
+                worst
+                    .0
+                    .max(self.checked(s, "fmi3ActivateModelPartition")?.0),
+            );
+        }
+        self.clocks.active = due;
+        Ok(worst)
+    }
+
+    /// The importer's step in Scheduled Execution: the FMU has no step, so
+    /// the tick being left has its partitions activated (if no read did
+    /// it), the time moves on, and the next tick's clocks are due.
+    pub(super) fn scheduled_step(&mut self, t: f64, h: f64) -> fmi2::types::fmi2Status {
+        let s = match self.clocks_before_step(h) {
+            Ok(s) => s,
+            Err(s) => return super::status(s),
+        };
+        self.last_time = t + h;
+        match self.clocks_after_step() {
+            Ok(()) => super::status(s),
+            Err(s) => super::status(s),
+        }
+    }
+
     /// [`Adapter::settle`], with an error as `Err`.
     fn try_settle(&mut self) -> Result<fmi3Status, fmi3Status> {
         if !self.clocks.in_event {
             return Ok(fmi3Status::fmi3OK);
         }
         let s = self.activate()?;
+        if self.scheduled {
+            return Ok(s);
+        }
         if !self.clocks.dirty {
             return Ok(s);
         }
@@ -460,6 +539,11 @@ impl Adapter {
         values: &[T],
         forward: impl FnOnce(&mut Adapter, &[usize]) -> fmi3Status,
     ) -> Option<fmi3Status> {
+        if self.scheduled {
+            // Clock Activation Mode takes inputs at any time: the next
+            // activation reads them.
+            return None;
+        }
         let setup = Arc::clone(&self.setup);
         let setup = clocks_of(&setup);
         let in_event = self.clocks.in_event;
@@ -513,6 +597,11 @@ impl Adapter {
         if self.terminated {
             return Err(s);
         }
+        if self.scheduled {
+            self.clocks.in_event = false;
+            self.clocks.active.clear();
+            return Ok(s);
+        }
         // SAFETY: a live instance in Event Mode.
         let e = unsafe { (self.f.enter_step_mode)(self.c) };
         let e = self.checked(e, "fmi3EnterStepMode")?;
@@ -546,9 +635,11 @@ impl Adapter {
         if due.is_empty() {
             return Ok(());
         }
-        // SAFETY: a live instance in Step Mode.
-        let s = unsafe { (self.f.enter_event_mode)(self.c) };
-        self.checked(s, "fmi3EnterEventMode")?;
+        if !self.scheduled {
+            // SAFETY: a live instance in Step Mode.
+            let s = unsafe { (self.f.enter_event_mode)(self.c) };
+            self.checked(s, "fmi3EnterEventMode")?;
+        }
         let c = &mut *self.clocks;
         c.in_event = true;
         c.dirty = true;

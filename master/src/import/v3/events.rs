@@ -178,6 +178,9 @@ impl Adapter {
             // The FMU asked to stop while initialising (Event Mode).
             return fmi2Status::fmi2Discard;
         }
+        if self.scheduled {
+            return self.scheduled_step(t, h);
+        }
         let mut worst = fmi3Status::fmi3OK;
         // A clocked FMU leaves the tick's Event Mode first.
         let on_tick = if self.clocked {

@@ -106,6 +106,8 @@ impl Setup {
 pub(crate) struct Fns {
     instantiate_cs: fmi3::functions::fmi3InstantiateCoSimulationTYPE,
     instantiate_me: fmi3::functions::fmi3InstantiateModelExchangeTYPE,
+    instantiate_se: fmi3::functions::fmi3InstantiateScheduledExecutionTYPE,
+    activate_model_partition: fmi3::functions::fmi3ActivateModelPartitionTYPE,
     free_instance: fmi3::functions::fmi3FreeInstanceTYPE,
     set_debug_logging: fmi3::functions::fmi3SetDebugLoggingTYPE,
     enter_initialization_mode: fmi3::functions::fmi3EnterInitializationModeTYPE,
@@ -190,9 +192,14 @@ struct Adapter {
     failed: Option<&'static str>,
     /// The texts the last String get returned, alive until the next.
     texts: Vec<CString>,
-    /// The FMU has clocks, run through Co-Simulation with event mode: the
-    /// value calls and steps pass through `clocks.rs`.
+    /// The FMU has clocks, run through Co-Simulation with event mode or
+    /// Scheduled Execution: the value calls and steps pass through
+    /// `clocks.rs`.
     clocked: bool,
+    /// Instantiated for Scheduled Execution: the clocks' partitions are
+    /// activated at their ticks, and the importer's steps only count
+    /// them (`clocks.rs`).
+    scheduled: bool,
     /// The clocks' state (empty for an FMU without clocks).
     clocks: Box<clocks::ClockState>,
 }
@@ -251,6 +258,8 @@ impl Fns {
         Ok(Fns {
             instantiate_cs: sym!("fmi3InstantiateCoSimulation"),
             instantiate_me: sym!("fmi3InstantiateModelExchange"),
+            instantiate_se: sym!("fmi3InstantiateScheduledExecution"),
+            activate_model_partition: sym!("fmi3ActivateModelPartition"),
             free_instance: sym!("fmi3FreeInstance"),
             set_debug_logging: sym!("fmi3SetDebugLogging"),
             enter_initialization_mode: sym!("fmi3EnterInitializationMode"),
@@ -370,6 +379,37 @@ pub(crate) fn load(
     })
 }
 
+/// The FMI 3.0 interface an instance is made for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// fmi3InstantiateCoSimulation.
+    CoSimulation,
+    /// fmi3InstantiateModelExchange.
+    ModelExchange,
+    /// fmi3InstantiateScheduledExecution.
+    ScheduledExecution,
+}
+
+impl Kind {
+    /// The instantiation function's name.
+    pub(crate) fn function(self) -> &'static str {
+        match self {
+            Kind::CoSimulation => "fmi3InstantiateCoSimulation",
+            Kind::ModelExchange => "fmi3InstantiateModelExchange",
+            Kind::ScheduledExecution => "fmi3InstantiateScheduledExecution",
+        }
+    }
+}
+
+/// The preemption callbacks this master gives a Scheduled Execution
+/// instance: it activates partitions one at a time from one thread, so
+/// there is nothing to lock.
+unsafe extern "C" fn no_preemption() {}
+
+/// The clock update callback: this master runs no output clocks in
+/// Scheduled Execution, so an update has nothing to wake.
+unsafe extern "C" fn no_clock_update(_: fmi3InstanceEnvironment) {}
+
 /// Instantiates an FMI 3.0 FMU: the component the importer holds is the
 /// adapter; null (with the FMU's log lines in `sink`) when the FMU
 /// refused.
@@ -383,13 +423,15 @@ pub(crate) unsafe fn instantiate(
     name: &CStr,
     token: &CStr,
     resources: &CStr,
-    model_exchange: bool,
+    kind: Kind,
     logging: bool,
     sink: *const LogSink,
     setup: &Arc<Setup>,
 ) -> fmi2Component {
     let env = sink as *mut c_void;
     let log = Some(log_message as unsafe extern "C" fn(_, _, _, _));
+    let model_exchange = kind == Kind::ModelExchange;
+    let scheduled = kind == Kind::ScheduledExecution;
     // SAFETY: every string is NUL-terminated and lives across the call;
     // the sink, our environment, outlives the instance.
     let c = unsafe {
@@ -402,6 +444,19 @@ pub(crate) unsafe fn instantiate(
                 logging as fmi3Boolean,
                 env,
                 log,
+            )
+        } else if scheduled {
+            (f.instantiate_se)(
+                name.as_ptr(),
+                token.as_ptr(),
+                resources.as_ptr(),
+                fmi3False,
+                logging as fmi3Boolean,
+                env,
+                log,
+                Some(no_clock_update),
+                Some(no_preemption),
+                Some(no_preemption),
             )
         } else {
             (f.instantiate_cs)(
@@ -433,12 +488,13 @@ pub(crate) unsafe fn instantiate(
         terminated: false,
         last_time: 0.0,
         setup: setup.clone(),
-        event_mode: !model_exchange && setup.event_mode,
+        event_mode: scheduled || (!model_exchange && setup.event_mode),
         shadow: HashMap::new(),
         initialized: false,
         failed: None,
         texts: Vec::new(),
-        clocked: !model_exchange && setup.event_mode && setup.clocks.is_some(),
+        clocked: setup.clocks.is_some() && (scheduled || (!model_exchange && setup.event_mode)),
+        scheduled,
         clocks: Box::default(),
     })) as fmi2Component
 }
