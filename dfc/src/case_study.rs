@@ -335,6 +335,20 @@ pub fn simulate(
     doublet: bool,
     stop: f64,
 ) -> Result<Recording, String> {
+    simulate_with(fmus, law, bits, doublet, stop, false)
+}
+
+/// [`simulate`], with the law run through FMI 3.0 Scheduled Execution
+/// when `scheduled` (its rate groups' partitions activated at their
+/// ticks).
+pub fn simulate_with(
+    fmus: &Path,
+    law: &Law,
+    bits: Option<u32>,
+    doublet: bool,
+    stop: f64,
+    scheduled: bool,
+) -> Result<Recording, String> {
     let tag = bits_tag(bits);
     let mut s = System::new();
     let e = |e: master::cosim::SystemError| e.to_string();
@@ -343,6 +357,10 @@ pub fn simulate(
         .map_err(e)?;
     s.add("controller", &fmus.join(format!("Law_{}.fmu", law.name)))
         .map_err(e)?;
+    if scheduled {
+        s.set_interface("controller", master::cosim::Interface::ScheduledExecution)
+            .map_err(e)?;
+    }
     s.add("dac", &fmus.join(format!("DAC_{}_{tag}.fmu", law.name)))
         .map_err(e)?;
     for x in ["u", "w", "q", "theta"] {

@@ -4,12 +4,14 @@
 //! fmi3SetClock and fmi3UpdateDiscreteStates), and every run of the study
 //! (three laws, ideal and 8, 10 and 12-bit converters, step and doublet)
 //! equals the FMI 2.0 tick-counting run bit for bit at every
-//! communication point; so the study's measures, which its own test
+//! communication point, and so does each run with the law through
+//! Scheduled Execution (its rate groups' partitions activated at their
+//! ticks in priority order); so the study's measures, which its own test
 //! checks against the sampled-data theory, are the same numbers.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use dfc::case_study::{package_as, run, simulate, BITS, LAWS};
+use dfc::case_study::{package_as, run, simulate, simulate_with, BITS, LAWS};
 use integration_tests::{fmu_binaries, scratch};
 use packaging::Standard;
 
@@ -81,15 +83,18 @@ fn every_case_study_run_with_clocked_fmi3_fmus_equals_the_fmi2_run_bit_for_bit()
         for bits in BITS {
             for (doublet, stop) in [(false, 1.0), (true, 2.5)] {
                 let a = simulate(&v2, law, bits, doublet, stop).unwrap();
-                let b = simulate(&v3, law, bits, doublet, stop).unwrap();
-                let what = format!("{} {bits:?} doublet={doublet}", law.name);
-                assert_eq!(a.columns, b.columns, "{what}");
-                assert!(a.rows.len() > 1000, "{what}: {} rows", a.rows.len());
-                assert_eq!(a.rows.len(), b.rows.len(), "{what}");
-                for (k, (x, y)) in a.rows.iter().zip(&b.rows).enumerate() {
-                    let bits_x: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
-                    let bits_y: Vec<u64> = y.iter().map(|v| v.to_bits()).collect();
-                    assert!(bits_x == bits_y, "{what}: row {k}: {x:?} against {y:?}");
+                let clocked = simulate(&v3, law, bits, doublet, stop).unwrap();
+                let scheduled = simulate_with(&v3, law, bits, doublet, stop, true).unwrap();
+                for (how, b) in [("clocked", clocked), ("scheduled", scheduled)] {
+                    let what = format!("{} {bits:?} doublet={doublet} {how}", law.name);
+                    assert_eq!(a.columns, b.columns, "{what}");
+                    assert!(a.rows.len() > 1000, "{what}: {} rows", a.rows.len());
+                    assert_eq!(a.rows.len(), b.rows.len(), "{what}");
+                    for (k, (x, y)) in a.rows.iter().zip(&b.rows).enumerate() {
+                        let bits_x: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+                        let bits_y: Vec<u64> = y.iter().map(|v| v.to_bits()).collect();
+                        assert!(bits_x == bits_y, "{what}: row {k}: {x:?} against {y:?}");
+                    }
                 }
             }
         }
