@@ -92,11 +92,14 @@ impl InstanceClocks {
         masks
     }
 
-    /// The active clocks, one flag per clock.
-    fn flags(&self) -> Vec<bool> {
-        (0..self.clocks.len())
-            .map(|k| self.active & (1 << k) != 0)
-            .collect()
+    /// The active clocks, one flag per clock (the first `len` of the
+    /// array).
+    fn flags(&self) -> ([bool; MAX_CLOCKS], usize) {
+        let mut flags = [false; MAX_CLOCKS];
+        for (k, f) in flags.iter_mut().enumerate().take(self.clocks.len()) {
+            *f = self.active & (1 << k) != 0;
+        }
+        (flags, self.clocks.len())
     }
 
     /// The names of the clocks in `mask`, for messages.
@@ -188,15 +191,17 @@ impl<M: Model> Instance<M> {
             }
         }
         self.clocks.active = active;
-        self.log(
-            Status::Ok,
-            LOG_CALLS,
-            &format!(
-                "{function}: active at t = {} s: {}",
-                fmi2::time_text(self.time),
-                self.clocks.names(active)
-            ),
-        );
+        if self.debug_logging {
+            self.log(
+                Status::Ok,
+                LOG_CALLS,
+                &format!(
+                    "{function}: active at t = {} s: {}",
+                    fmi2::time_text(self.time),
+                    self.clocks.names(active)
+                ),
+            );
+        }
         Status::Ok
     }
 
@@ -228,8 +233,8 @@ impl<M: Model> Instance<M> {
         if self.clocks.active == 0 {
             return Status::Ok;
         }
-        let active = self.clocks.flags();
-        if let Err(e) = self.model.update_clocks(&active) {
+        let (active, n) = self.clocks.flags();
+        if let Err(e) = self.model.update_clocks(&active[..n]) {
             return self.error(&format!(
                 "{function} at t = {} s: {e}",
                 fmi2::time_text(self.time)

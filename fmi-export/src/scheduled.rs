@@ -52,7 +52,7 @@ impl<M: Model> Instance<M> {
                 "{function}: unknown value reference {vr} for a Clock variable"
             ));
         };
-        let name = self.clocks.clocks[k].name.clone();
+        let name = &self.clocks.clocks[k].name;
         if !self.clocks.clocks[k].input {
             return self.error(&format!(
                 "{function}: the clock '{name}' is not an input clock: only an input clock's partition is activated"
@@ -76,14 +76,16 @@ impl<M: Model> Instance<M> {
         match done {
             Ok(()) => {
                 self.time = time;
-                self.log(
-                    Status::Ok,
-                    LOG_CALLS,
-                    &format!(
-                        "{function}: the partition of '{name}' at t = {} s",
-                        fmi2::time_text(time)
-                    ),
-                );
+                if self.debug_logging {
+                    self.log(
+                        Status::Ok,
+                        LOG_CALLS,
+                        &format!(
+                            "{function}: the partition of '{name}' at t = {} s",
+                            fmi2::time_text(time)
+                        ),
+                    );
+                }
                 Status::Ok
             }
             Err(e) => self.error(&format!("{function}: {e}")),

@@ -110,26 +110,49 @@ fn case_study(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("case_study_10s");
     group.sample_size(20);
-    group.bench_function("dfc_master", |b| {
-        b.iter_batched(
-            || master::ssp::open(&ssp).unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu`)")),
-            |mut opened| {
-                let eta = opened.system.input_index("eta_cmd").unwrap_or(0);
-                let mut sink = NullSink::default();
-                opened
-                    .system
-                    .run(
-                        &opts,
-                        &mut |t, v| v[eta] = if t < 1.0 { 0.1 } else { 0.0 },
-                        &mut sink,
-                    )
-                    .unwrap_or_else(|e| panic!("{e}"));
-                assert_eq!(sink.rows, 20_001);
-                opened
-            },
-            BatchSize::PerIteration,
-        )
-    });
+    // The FMI 2.0 system (tick counting, `dfc_master`), then the FMI 3.0
+    // one: its converters and law clocked (Event Mode at every tick), and
+    // with the law through Scheduled Execution.
+    let fmi3 = fmu_dir().join("fmi3/CaseStudy.ssp");
+    for (name, file, scheduled) in [
+        ("dfc_master", &ssp, false),
+        ("fmi3_clocked", &fmi3, false),
+        ("fmi3_scheduled", &fmi3, true),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || {
+                    let mut opened = master::ssp::open(file)
+                        .unwrap_or_else(|e| panic!("{e} (run `cargo xtask fmu`)"));
+                    if scheduled {
+                        opened
+                            .system
+                            .set_interface(
+                                "controller",
+                                master::cosim::Interface::ScheduledExecution,
+                            )
+                            .unwrap_or_else(|e| panic!("{e}"));
+                    }
+                    opened
+                },
+                |mut opened| {
+                    let eta = opened.system.input_index("eta_cmd").unwrap_or(0);
+                    let mut sink = NullSink::default();
+                    opened
+                        .system
+                        .run(
+                            &opts,
+                            &mut |t, v| v[eta] = if t < 1.0 { 0.1 } else { 0.0 },
+                            &mut sink,
+                        )
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    assert_eq!(sink.rows, 20_001);
+                    opened
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
     group.finish();
 }
 

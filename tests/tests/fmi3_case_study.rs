@@ -121,3 +121,85 @@ fn every_case_study_run_with_clocked_fmi3_fmus_equals_the_fmi2_run_bit_for_bit()
     };
     assert_eq!(measures(&s2), measures(&s3));
 }
+
+/// Each clocked variable's name with its clocks' intervals, s.
+fn clocked_intervals(d: &fmi2::ModelDescription) -> Vec<(String, Vec<f64>)> {
+    d.clocks
+        .clocked
+        .iter()
+        .map(|c| {
+            let name = d.model_variables[c.first as usize - 1].name.clone();
+            let intervals = c
+                .clocks
+                .iter()
+                .map(|&vr| {
+                    d.clocks
+                        .by_reference(vr)
+                        .unwrap()
+                        .timing
+                        .interval()
+                        .unwrap()
+                })
+                .collect();
+            (name, intervals)
+        })
+        .collect()
+}
+
+#[test]
+fn the_packaged_clocks_are_the_sampling_policy_dfc_design_policy_proposes() {
+    let (ok, out, err) = integration_tests::dfc(&[
+        "design",
+        "policy",
+        "--out",
+        scratch("fmi3-policy").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    // "- every 0.0125 s: w, q, eta" and so on.
+    let mut policy = std::collections::BTreeMap::new();
+    for line in out.lines().filter_map(|l| l.strip_prefix("- every ")) {
+        let (period, names) = line.split_once(" s: ").unwrap();
+        for n in names.split(", ") {
+            policy.insert(n.to_string(), period.parse::<f64>().unwrap());
+        }
+    }
+    assert_eq!(policy.len(), 6, "{out}");
+    assert!(
+        out.contains("Proposed policy, base period 0.0125 s:"),
+        "{out}"
+    );
+    let dir = integration_tests::fmu_dir().join("fmi3");
+    // The converters: each channel's input, held output and code are
+    // clocked by one clock, ticking at the channel's policy period.
+    for (fmu, channels) in [
+        ("ADC", &["u", "w", "q", "theta"][..]),
+        ("DAC", &["eta", "thrust"][..]),
+    ] {
+        let d = description(&dir.join(format!("{fmu}.fmu")));
+        let clocked = clocked_intervals(&d);
+        for ch in channels {
+            let period = policy[*ch];
+            for name in [ch.to_string(), format!("{ch}_out"), format!("{ch}_code")] {
+                let found = clocked.iter().find(|(n, _)| *n == name);
+                assert_eq!(
+                    found.map(|(_, i)| i.clone()),
+                    Some(vec![period]),
+                    "{fmu}.{name}"
+                );
+            }
+        }
+    }
+    // The law: its clocks tick at the base period and at the slow
+    // multiple, the policy's two periods.
+    let d = description(&dir.join("MultirateController.fmu"));
+    let mut periods: Vec<f64> = policy.values().copied().collect();
+    periods.sort_by(f64::total_cmp);
+    periods.dedup();
+    let clocks: Vec<f64> = d
+        .clocks
+        .clocks
+        .iter()
+        .map(|c| c.timing.interval().unwrap())
+        .collect();
+    assert_eq!(clocks, periods);
+}

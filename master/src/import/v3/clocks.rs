@@ -31,7 +31,6 @@
 //! the description does not give) are refused when the FMU is opened
 //! ([`unsupported`]).
 
-use std::collections::HashMap;
 use std::sync::Arc;
 
 use fmi2::description::clocks::IntervalVariability;
@@ -62,7 +61,14 @@ pub(crate) struct ClockSetup {
     /// The clocked inputs (Float64, Int32, Boolean scalars) by
     /// reference, each with its clocks' references.
     clocked_inputs: Vec<(u32, Vec<u32>)>,
+    /// For references below [`DENSE`], the position of each clocked one
+    /// in `clocked_inputs` (`u32::MAX`: not clocked): every set between
+    /// ticks looks its references up here, each step.
+    positions: Vec<u32>,
 }
+
+/// References below this are looked up by index, not searched.
+const DENSE: u32 = 4096;
 
 impl ClockSetup {
     /// The clocks of `d`, or `None` when it has none.
@@ -93,6 +99,14 @@ impl ClockSetup {
         }
         s.clocked_inputs.sort_unstable_by_key(|(vr, _)| *vr);
         s.clocked_inputs.dedup_by_key(|(vr, _)| *vr);
+        for (p, &(vr, _)) in s.clocked_inputs.iter().enumerate() {
+            if vr < DENSE {
+                if s.positions.len() <= vr as usize {
+                    s.positions.resize(vr as usize + 1, u32::MAX);
+                }
+                s.positions[vr as usize] = p as u32;
+            }
+        }
         Some(s)
     }
 
@@ -104,12 +118,19 @@ impl ClockSetup {
             .map(|c| (c.name.as_str(), c.interval, c.shift))
     }
 
-    /// The clocks of the clocked input `vr`; `None` if it is not one.
-    fn input_clocks(&self, vr: u32) -> Option<&[u32]> {
+    /// The position of the clocked input `vr` among them; `None` if it
+    /// is not one.
+    #[inline]
+    fn input_position(&self, vr: u32) -> Option<usize> {
+        if vr < DENSE {
+            return match self.positions.get(vr as usize) {
+                Some(&p) if p != u32::MAX => Some(p as usize),
+                _ => None,
+            };
+        }
         self.clocked_inputs
             .binary_search_by_key(&vr, |(r, _)| *r)
             .ok()
-            .map(|k| self.clocked_inputs[k].1.as_slice())
     }
 }
 
@@ -227,6 +248,9 @@ pub(crate) struct ClockState {
     /// Per input clock, its interval and first tick in steps, fixed by
     /// the first step (its length `step`).
     every: Vec<(u64, u64)>,
+    /// Per input clock, the communication point of its next tick, in
+    /// steps (counted on, so no step divides).
+    next: Vec<u64>,
     step: f64,
     /// The communication point reached, in steps from the start.
     at: u64,
@@ -239,8 +263,10 @@ pub(crate) struct ClockState {
     active: Vec<u32>,
     /// Something was set (or clocks activated) since the last update.
     dirty: bool,
-    /// The clocked inputs set since the last tick.
-    held: HashMap<u32, Held>,
+    /// The clocked inputs set since the last tick of one of their clocks,
+    /// by their position in the setup's (a slot each, so that holding a
+    /// value between ticks, every step, neither hashes nor allocates).
+    held: Vec<Option<Held>>,
 }
 
 /// The clocks of an FMU with none.
@@ -248,6 +274,7 @@ static NO_CLOCKS: ClockSetup = ClockSetup {
     inputs: Vec::new(),
     outputs: Vec::new(),
     clocked_inputs: Vec::new(),
+    positions: Vec::new(),
 };
 
 /// The clocks `setup` keeps (none for an FMU without).
@@ -379,6 +406,11 @@ impl Adapter {
                 }
             }
         }
+        // The ticks at the start were the initialisation's.
+        self.clocks.next = every
+            .iter()
+            .map(|&(n, first)| if first == 0 { n } else { first })
+            .collect();
         self.clocks.every = every;
         self.clocks.step = h;
         Ok(())
@@ -398,22 +430,15 @@ impl Adapter {
         // The inputs held for a clock that ticks now are set; those of
         // clocks that do not stay held (FMI 3.0 sets a clocked input only
         // while one of its clocks is active).
-        let setup = Arc::clone(&self.setup);
-        let setup = clocks_of(&setup);
-        let ticking = |vr: u32| {
-            setup
-                .input_clocks(vr)
-                .is_some_and(|cs| cs.iter().any(|k| due.contains(k)))
-        };
+        let setup = clocks_of(&self.setup);
         let mut held: Vec<(u32, Held)> = Vec::new();
-        c.held.retain(|&vr, &mut v| {
-            if ticking(vr) {
-                held.push((vr, v));
-                false
-            } else {
-                true
+        for (slot, (vr, clocks)) in c.held.iter_mut().zip(&setup.clocked_inputs) {
+            if slot.is_some() && clocks.iter().any(|k| due.contains(k)) {
+                if let Some(v) = slot.take() {
+                    held.push((*vr, v));
+                }
             }
-        });
+        }
         c.dirty = true;
         c.active.clone_from(&due);
         let on = vec![fmi3ClockActive; due.len()];
@@ -544,46 +569,65 @@ impl Adapter {
             // activation reads them.
             return None;
         }
-        let setup = Arc::clone(&self.setup);
-        let setup = clocks_of(&setup);
         let in_event = self.clocks.in_event;
         if in_event {
             self.clocks.dirty = true;
-        }
-        let clocked = refs.iter().any(|&r| setup.input_clocks(r).is_some());
-        if !clocked {
-            return None;
-        }
-        if in_event {
+            let setup = clocks_of(&self.setup);
+            if refs.iter().all(|&r| setup.input_position(r).is_none()) {
+                return None;
+            }
             if let Err(s) = self.activate() {
                 return Some(s);
             }
         }
         // A clocked input is set now if one of its clocks is active, and
-        // held for its next tick otherwise.
-        let active = &self.clocks.active;
-        let now = |r: u32| match setup.input_clocks(r) {
-            None => true,
-            Some(cs) => in_event && cs.iter().any(|k| active.contains(k)),
-        };
-        if refs.iter().all(|&r| now(r)) {
-            return None;
+        // held for its next tick otherwise: between ticks, every step, so
+        // this path holds each in its slot with no allocation.
+        let setup = clocks_of(&self.setup);
+        let c = &mut *self.clocks;
+        if c.held.len() != setup.clocked_inputs.len() {
+            c.held = vec![None; setup.clocked_inputs.len()];
         }
-        let mut rest = Vec::with_capacity(refs.len());
-        let mut hold = Vec::new();
-        for (k, (&r, &v)) in refs.iter().zip(values).enumerate() {
-            if now(r) {
-                rest.push(k);
-            } else {
-                hold.push((r, v.into()));
+        let mut all_held = true;
+        let mut any_held = false;
+        for (&r, &v) in refs.iter().zip(values) {
+            match setup.input_position(r) {
+                Some(p)
+                    if !(in_event
+                        && setup.clocked_inputs[p]
+                            .1
+                            .iter()
+                            .any(|k| c.active.contains(k))) =>
+                {
+                    c.held[p] = Some(v.into());
+                    any_held = true;
+                }
+                _ => all_held = false,
             }
         }
-        self.clocks.held.extend(hold);
-        Some(if rest.is_empty() {
-            fmi3Status::fmi3OK
-        } else {
-            forward(self, &rest)
-        })
+        if all_held {
+            return Some(fmi3Status::fmi3OK);
+        }
+        if !any_held {
+            return None;
+        }
+        // Some set now, some held: the former forwarded.
+        let rest: Vec<usize> = refs
+            .iter()
+            .enumerate()
+            .filter(|&(_, &r)| match setup.input_position(r) {
+                Some(p) => {
+                    in_event
+                        && setup.clocked_inputs[p]
+                            .1
+                            .iter()
+                            .any(|k| c.active.contains(k))
+                }
+                None => true,
+            })
+            .map(|(k, _)| k)
+            .collect();
+        Some(forward(self, &rest))
     }
 
     /// Before a step from `t` over `h`: the clocks' ticks fixed (at the
@@ -610,13 +654,14 @@ impl Adapter {
         Ok(fmi3Status(s.0.max(e.0)))
     }
 
-    /// The input clocks that tick at communication point `at`.
+    /// The input clocks that tick at communication point `at`, the next
+    /// at which any ticks (`at` no later than any clock's next tick).
     fn due_at(&self, at: u64) -> impl Iterator<Item = u32> + '_ {
         clocks_of(&self.setup)
             .inputs
             .iter()
-            .zip(&self.clocks.every)
-            .filter(move |(_, &(n, first))| at >= first && (at - first).is_multiple_of(n))
+            .zip(&self.clocks.next)
+            .filter(move |(_, &next)| next == at)
             .map(|(k, _)| k.vr)
     }
 
@@ -624,16 +669,23 @@ impl Adapter {
     /// for there is handled with the tick, once the importer has set the
     /// tick's inputs.
     pub(super) fn step_ends_on_tick(&self) -> bool {
-        self.due_at(self.clocks.at + 1).next().is_some()
+        self.clocks.next.contains(&(self.clocks.at + 1))
     }
 
     /// After a step: the point reached counted, and at a tick, Event Mode
     /// entered with the clocks that tick there due.
     pub(super) fn clocks_after_step(&mut self) -> Result<(), fmi3Status> {
         self.clocks.at += 1;
-        let due: Vec<u32> = self.due_at(self.clocks.at).collect();
-        if due.is_empty() {
+        let at = self.clocks.at;
+        if !self.clocks.next.contains(&at) {
             return Ok(());
+        }
+        let due: Vec<u32> = self.due_at(at).collect();
+        let c = &mut *self.clocks;
+        for (next, &(n, _)) in c.next.iter_mut().zip(&c.every) {
+            if *next == at {
+                *next += n;
+            }
         }
         if !self.scheduled {
             // SAFETY: a live instance in Step Mode.
