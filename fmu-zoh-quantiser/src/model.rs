@@ -7,6 +7,14 @@
 //! sample instant strictly inside a step samples the input held over that
 //! step, which is the input set at the start of the step: the FMU cannot
 //! know the signal between communication points.
+//!
+//! FMI 3.0 clocks: each channel with a period is clocked by the clock of
+//! its (period, offset) (`variables::clock_plan`). Without event mode the
+//! steps run its instants as above. With it (`use_clocks`), only
+//! fmi3UpdateDiscreteStates runs them, for the active clocks, with the
+//! inputs the importer set at the tick; a step that would pass an
+//! instant not run is refused (`refuse_step`). Channels are independent,
+//! so any subset of the clocks that tick at an instant may run.
 
 use std::sync::Arc;
 

@@ -190,7 +190,7 @@ def _interfaces(interface: Union[str, Dict[str, str], None]) -> List[str]:
         return [interface]
     if isinstance(interface, dict):
         return [f"{component}={choice}" for component, choice in interface.items()]
-    raise ArgumentError(f"interface: expected 'me', 'cs' or a dict of component to 'me'/'cs', got {interface!r}")
+    raise ArgumentError(f"interface: expected 'me', 'cs', 'se' or a dict of component to 'me'/'cs'/'se', got {interface!r}")
 
 
 def simulate(
@@ -222,10 +222,13 @@ def simulate(
     held outside the table. ``record`` names the variables to keep (default:
     every output). ``mode`` is ``"gauss-seidel"`` or ``"jacobi"``.
 
-    ``interface`` chooses Model Exchange (``"me"``) or Co-Simulation
-    (``"cs"``) for an FMU that provides both (in a system: every component
-    that provides it), or per component: ``{"plant": "me"}``; an FMU that
-    provides only Model Exchange takes it. Model Exchange components are
+    ``interface`` chooses Model Exchange (``"me"``), Co-Simulation
+    (``"cs"``) or FMI 3.0 Scheduled Execution (``"se"``, the command
+    line's ``--scheduled``: the law's rate groups run as partitions
+    activated at their ticks) for an FMU that provides several (in a
+    system: every component that provides it), or per component:
+    ``{"plant": "me"}``; an FMU that provides only Model Exchange takes
+    it. Model Exchange components are
     integrated by ``solver`` (``"dopri5"``, or ``"rosenbrock23"`` for stiff
     models) at relative ``tolerance`` (default: the FMU's, else 1e-6);
     ``result.events`` lists the events they handled as (component, time,

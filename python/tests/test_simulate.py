@@ -228,6 +228,21 @@ def test_an_fmi3_fmu_and_system_give_the_fmi2_numbers_bit_for_bit(fmus, name):
     assert any(np.abs(np.asarray(two[c])).max() > 0.01 for c in two.columns)
 
 
+def test_the_clocked_and_scheduled_fmi3_system_give_the_fmi2_numbers(fmus):
+    """The FMI 3.0 doublet system's converters and law are clocked (Event
+    Mode at every tick); with interface="se" the law's rate groups run as
+    Scheduled Execution partitions. Both are the FMI 2.0 run, bit for
+    bit; a system without Scheduled Execution refuses "se"."""
+    two = dfc.simulate(fmus / "CaseStudyDoublet.ssp", stop=2.0)
+    for interface in (None, "se"):
+        three = dfc.simulate(fmus / "fmi3" / "CaseStudyDoublet.ssp", stop=2.0, interface=interface)
+        assert two.columns == three.columns
+        for c in two.columns:
+            assert np.asarray(two[c]).tobytes() == np.asarray(three[c]).tobytes(), (interface, c)
+    with pytest.raises(dfc.ArgumentError, match="no component provides Scheduled Execution"):
+        dfc.simulate(fmus / "CaseStudyDoublet.ssp", stop=0.1, interface="se")
+
+
 def test_an_fmi3_array_is_set_and_read_as_nested_lists(fmus):
     """The Aircraft's A is one FMI 3.0 array: read as a 4 x 4 nested list
     equal to the FMI 2.0 twin's entries, set from a numpy array (through
@@ -290,8 +305,8 @@ def test_model_exchange_reaches_the_same_runner_as_the_command_line(tmp_path, fm
         (dict(solver="euler"), "solver: 'euler' is not a solver (dopri5 or rosenbrock23)"),
         (dict(tolerance=0.0), "tolerance: 0: a relative tolerance must be in (0, 1)"),
         (dict(interface="sideways"),
-         "--interface sideways: 'sideways' is not an interface (me or cs, or component=me|cs)"),
-        (dict(interface=3), "interface: expected 'me', 'cs' or a dict of component to 'me'/'cs', got 3"),
+         "--interface sideways: 'sideways' is not an interface (me, cs or se, or component=me|cs|se)"),
+        (dict(interface=3), "interface: expected 'me', 'cs', 'se' or a dict of component to 'me'/'cs'/'se', got 3"),
     ]:
         with pytest.raises(dfc.ArgumentError) as e:
             dfc.simulate(fmu, stop=0.1, **kwargs)

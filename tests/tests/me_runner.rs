@@ -461,7 +461,7 @@ fn dfc_runs_a_model_exchange_fmu_and_lists_its_events() {
         ),
         (
             vec!["--interface", "xy"],
-            "error: --interface xy: 'xy' is not an interface (me or cs, or component=me|cs)",
+            "error: --interface xy: 'xy' is not an interface (me, cs or se, or component=me|cs|se)",
         ),
         (
             vec!["--solver", "euler"],
