@@ -283,10 +283,25 @@ impl<M: Model> Instance<M> {
     }
 }
 
+/// For a model's [`Model::refuse_step`]: the refusal of the step from
+/// `t` by `h`, when `found` is the first instant in it that the importer
+/// did not run, as its clock's number (among `names`) and its tick
+/// (ticks of `tick` s from `start`).
+pub fn missed_instant(
+    names: &[String],
+    found: Option<(usize, u64)>,
+    (start, tick): (f64, f64),
+    t: f64,
+    h: f64,
+) -> Option<String> {
+    let (k, at) = found?;
+    let name = names.get(k).map_or("?", String::as_str);
+    Some(missed_tick(name, start + at as f64 * tick, t, h))
+}
+
 /// The error text of a step that would pass an instant of `clock` at
-/// `at` (s) which the importer did not run in Event Mode, for models'
-/// [`Model::refuse_step`].
-pub fn missed_tick(clock: &str, at: f64, t: f64, h: f64) -> String {
+/// `at` (s) which the importer did not run in Event Mode.
+fn missed_tick(clock: &str, at: f64, t: f64, h: f64) -> String {
     if at <= t {
         format!(
             "the clock '{clock}' ticks at t = {} s and its instant has not run: with eventModeUsed the importer activates it in Event Mode (fmi3SetClock, then fmi3UpdateDiscreteStates) before the step",

@@ -46,7 +46,7 @@ mod snapshot;
 mod values;
 mod vars;
 
-pub use clocks::{missed_tick, MAX_CLOCKS};
+pub use clocks::{missed_instant, MAX_CLOCKS};
 pub use instance::{Instance, Phase, Standard, Status};
 pub use model::{config_path, InstantiateContext, Model};
 pub use parts::{MeParts, Parts};

@@ -79,7 +79,7 @@ pub trait Model: Clone + Send + 'static {
     fn use_clocks(&mut self) {}
     /// With [`Model::use_clocks`]: why a step from `t` by `h` may not be
     /// taken (it would pass an instant not run, see
-    /// [`crate::missed_tick`]), checked before [`Model::do_step`]; a
+    /// [`crate::missed_instant`]), checked before [`Model::do_step`]; a
     /// refused step changes nothing.
     fn refuse_step(&mut self, _t: f64, _h: f64) -> Option<String> {
         None

@@ -220,6 +220,7 @@ fn new_instance() -> fmi3Instance {
             }),
             std::ptr::null_mut::<c_void>(),
             Some(log),
+            None,
         )
     };
     assert!(!c.is_null(), "{}", last());

@@ -27,6 +27,7 @@ fn full() -> ModelDescription {
             provides_directional_derivative: true,
             ..Default::default()
         }),
+        scheduled_execution: None,
         co_simulation: Some(CoSimulation {
             model_identifier: "full".into(),
             can_handle_variable_communication_step_size: true,

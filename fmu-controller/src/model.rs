@@ -412,17 +412,10 @@ impl fmi_export::Model for MultirateController {
     }
 
     fn refuse_step(&mut self, t: f64, h: f64) -> Option<String> {
-        if !self.clocked {
-            return None;
-        }
         // A step the tick count refuses is do_step's to report.
-        let ticks = self
-            .step
-            .ticks(h, t, self.start, self.now, self.tick)
-            .ok()?;
-        let (k, at) = self.clocked_frame_before(ticks)?;
-        let at = self.start + at as f64 * self.tick;
-        Some(fmi_export::missed_tick(&self.clock_names[k], at, t, h))
+        let ticks = self.step.ticks(h, t, self.start, self.now, self.tick);
+        let found = self.clocked_frame_before(ticks.ok().filter(|_| self.clocked)?);
+        fmi_export::missed_instant(&self.clock_names, found, (self.start, self.tick), t, h)
     }
 
     fn clock_due(&self, k: usize) -> bool {
@@ -497,7 +490,7 @@ impl fmi_export::Model for MultirateController {
         m.next_frame = next().to_bits();
         m.start = next();
         let ft = m.law.frame_ticks;
-        if m.next_frame < m.now || m.next_frame % ft != 0 || m.next_frame - m.now > ft {
+        if m.next_frame < m.now || !m.next_frame.is_multiple_of(ft) || m.next_frame - m.now > ft {
             return Err(format!(
                 "the serialized state is not this controller's: its next frame (tick {}) is not a frame at or just after its time (tick {})",
                 m.next_frame, m.now

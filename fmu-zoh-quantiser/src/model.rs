@@ -240,17 +240,10 @@ impl fmi_export::Model for ZohQuantiser {
     }
 
     fn refuse_step(&mut self, t: f64, h: f64) -> Option<String> {
-        if !self.clocked {
-            return None;
-        }
         // A step the tick count refuses is do_step's to report.
-        let ticks = self
-            .step
-            .ticks(h, t, self.start, self.now, self.tick)
-            .ok()?;
-        let (k, at) = self.clocked_instant_before(ticks)?;
-        let at = self.start + at as f64 * self.tick;
-        Some(fmi_export::missed_tick(&self.clock_names[k], at, t, h))
+        let ticks = self.step.ticks(h, t, self.start, self.now, self.tick);
+        let found = self.clocked_instant_before(ticks.ok().filter(|_| self.clocked)?);
+        fmi_export::missed_instant(&self.clock_names, found, (self.start, self.tick), t, h)
     }
 
     fn clock_due(&self, k: usize) -> bool {

@@ -36,6 +36,7 @@ import random
 import sys
 import xml.etree.ElementTree as ET
 
+import attempts
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
@@ -160,19 +161,7 @@ for k, (a, b) in enumerate(zip(rows2, rows3)):
 
 
 def attempt(case, calls, then=None):
-    messages.clear()
-    fmu = None
-    try:
-        fmu = calls()
-    except Exception:
-        print("\t".join(["refused", case, messages[-1] if messages else "-"]))
-        if then is not None and fmu is None:
-            try:
-                then()
-            except Exception as e:
-                print("\t".join(["unusable", case, messages[-1] if messages else str(e)]))
-        return
-    print("\t".join(["accepted", case]))
+    attempts.attempt(messages, case, calls, then)
 
 
 zero = {name: 0.0 for name in inputs}

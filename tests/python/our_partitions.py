@@ -29,6 +29,7 @@ import random
 import sys
 import xml.etree.ElementTree as ET
 
+import attempts
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3ScheduledExecution
 from fmpy.validation import validate_fmu
@@ -97,18 +98,8 @@ fast, slow = clocks[0], clocks[-1]
 state = {}
 
 
-def attempt(case, calls, then):
-    messages.clear()
-    try:
-        calls()
-    except Exception:
-        print("\t".join(["refused", case, messages[-1] if messages else "-"]))
-        try:
-            then()
-        except Exception as e:
-            print("\t".join(["unusable", case, messages[-1] if messages else str(e)]))
-        return
-    print("\t".join(["accepted", case]))
+def attempt(case, calls, then=None):
+    attempts.attempt(messages, case, calls, then)
 
 
 def fresh():

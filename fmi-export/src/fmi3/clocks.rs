@@ -13,6 +13,30 @@ use crate::model::Model;
 /// an importer neither set nor need to read them), or there are none.
 pub const CONSTANT_CLOCKS: &str = "the FMU's clocks, if it has any, are constant: their intervals and shifts are the description's intervalDecimal and shiftDecimal";
 
+/// The `n` references of a clock call, or the status to answer it with
+/// at once (OK for none, the error of a NULL array).
+///
+/// # Safety
+/// `vrs` has `n` entries when `n > 0` and it is not null.
+unsafe fn references<'a, M: Model>(
+    inst: &crate::Instance<M>,
+    function: &str,
+    vrs: *const fmi3ValueReference,
+    n: usize,
+    values_null: bool,
+) -> Result<&'a [u32], Status> {
+    if n == 0 {
+        return Err(Status::Ok);
+    }
+    if vrs.is_null() || values_null {
+        return Err(inst.error(&format!(
+            "{function}: valueReferences or values is NULL with nValueReferences = {n}"
+        )));
+    }
+    // SAFETY: `n` entries by the contract.
+    Ok(unsafe { std::slice::from_raw_parts(vrs, n) })
+}
+
 /// `fmi3SetClock`.
 ///
 /// # Safety
@@ -28,19 +52,12 @@ pub unsafe fn set_clock<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if n == 0 {
-                return Status::Ok;
-            }
-            if vrs.is_null() || values.is_null() {
-                return inst.error(&format!(
-                    "{F}: valueReferences or values is NULL with nValueReferences = {n}"
-                ));
-            }
-            // SAFETY: `n` entries each by the contract.
-            let (vrs, values) = (
-                std::slice::from_raw_parts(vrs, n),
-                std::slice::from_raw_parts(values, n),
-            );
+            let vrs = match references(inst, F, vrs, n, values.is_null()) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            // SAFETY: `n` entries by the contract.
+            let values = std::slice::from_raw_parts(values, n);
             let on: Vec<bool> = values.iter().map(|&v| v != fmi3ClockInactive).collect();
             inst.set_clocks(F, vrs, &on)
         })
@@ -62,16 +79,10 @@ pub unsafe fn get_clock<M: Model>(
     // SAFETY: forwarded contract.
     unsafe {
         with::<M>(c, F, |inst| {
-            if n == 0 {
-                return Status::Ok;
-            }
-            if vrs.is_null() || values.is_null() {
-                return inst.error(&format!(
-                    "{F}: valueReferences or values is NULL with nValueReferences = {n}"
-                ));
-            }
-            // SAFETY: `n` entries each by the contract.
-            let vrs = std::slice::from_raw_parts(vrs, n);
+            let vrs = match references(inst, F, vrs, n, values.is_null()) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
             let mut on = vec![false; n];
             let s = inst.get_clocks(F, vrs, &mut on);
             if s == Status::Ok {
