@@ -1,7 +1,7 @@
 """Our FMI 3.0 multirate law as fmpy's FMU3ScheduledExecution runs it,
 for the tests.
 
-    our_partitions.py FMU3 STEP STOP FRAME SEED TABLE
+    our_partitions.py FMU3 STEP STOP FRAME SEED TABLE [OTHER]
 
 Validates the archive (`problem TEXT` per problem). Draws a value per
 base frame (FRAME s) for every Float64 input (seeded, uniform in
@@ -21,7 +21,8 @@ Then tries what the FMU must refuse, each on a fresh instance, printing
 `refused CASE MESSAGE` (the FMU's last log message) or `accepted CASE`,
 and `unusable CASE MESSAGE` when the right call after the refusal fails:
 `off_tick`, `slow_off_tick`, `unknown_clock`, `out_of_order`, `twice`,
-`set_clock`.
+`set_clock`; with OTHER (an FMI 3.0 FMU without Scheduled Execution),
+`not_scheduled`: instantiating it for Scheduled Execution.
 """
 
 import os
@@ -138,3 +139,16 @@ def twice():
 
 attempt("twice", twice, right_call)
 attempt("set_clock", lambda: fresh().setClock([fast.valueReference], [True]), right_call)
+
+if len(sys.argv) > 7:
+    other = sys.argv[7]
+    md_other = read_model_description(other)
+    dir_other = extract(other)
+
+    def not_scheduled():
+        fmu = FMU3ScheduledExecution(guid=md_other.instantiationToken, unzipDirectory=dir_other,
+                                     modelIdentifier=md_other.coSimulation.modelIdentifier,
+                                     instanceName="other")
+        fmu.instantiate(logMessage=log)
+
+    attempt("not_scheduled", not_scheduled)

@@ -65,6 +65,7 @@ fn fmpy_scheduling_the_partitions_equals_our_scheduled_clocked_and_fmi2_runs() {
             "0.0125",
             "5",
             table.to_str().unwrap(),
+            fmu_dir().join("fmi3/ADC.fmu").to_str().unwrap(),
         ],
     );
     let mut theirs: Vec<Vec<f64>> = Vec::new();
@@ -95,6 +96,8 @@ fn fmpy_scheduling_the_partitions_equals_our_scheduled_clocked_and_fmi2_runs() {
             format!("refused\tout_of_order\tfmi3ActivateModelPartition: the clock '{fast}' is activated at t = 0.0125 s, before the last activation at t = 0.025 s: partitions are activated in time order"),
             format!("refused\ttwice\tfmi3ActivateModelPartition: the clock '{fast}' was activated at t = 0 s already"),
             "refused\tset_clock\tfmi3SetClock: in Scheduled Execution a clock is not set: its partition is run by fmi3ActivateModelPartition".to_string(),
+            // A converter's clocks are no partitions.
+            "refused\tnot_scheduled\tfmi3InstantiateScheduledExecution: Scheduled Execution is not supported: this FMU declares no Scheduled Execution".to_string(),
         ]
     );
     let scheduled = dfc_rows("scheduled", &v3, &table, &["--scheduled"]);
