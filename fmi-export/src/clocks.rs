@@ -49,8 +49,8 @@ pub(crate) struct InstanceClocks {
 }
 
 impl InstanceClocks {
-    /// The clocks of `d` (the first [`MAX_CLOCKS`]; [`crate::Parts`]
-    /// refuses more).
+    /// The clocks of `d` (the first [`MAX_CLOCKS`]: our FMUs'
+    /// configurations refuse more).
     pub(crate) fn of(d: &ModelDescription) -> Self {
         InstanceClocks {
             clocks: d

@@ -483,6 +483,21 @@ impl ControllerConfig {
                 ))
             }
         };
+        // Under FMI 3.0 each distinct update period is a clock.
+        let mut multiples: Vec<u64> = groups.iter().map(|g: &Group| g.multiple).collect();
+        multiples.sort_unstable();
+        multiples.dedup();
+        if multiples.len() > fmi_export::MAX_CLOCKS {
+            return Err(ConfigError::new(
+                file,
+                "groups",
+                format!(
+                    "{} distinct update periods: each is an FMI 3.0 clock, and an FMU has at most {}",
+                    multiples.len(),
+                    fmi_export::MAX_CLOCKS
+                ),
+            ));
+        }
         Ok(Law {
             arithmetic,
             frame_ticks,

@@ -344,6 +344,25 @@ impl ZohConfig {
                 quantiser,
             });
         }
+        // Under FMI 3.0 each distinct schedule is a clock.
+        let mut schedules: Vec<(u64, u64)> = out
+            .iter()
+            .filter(|c| c.period > 0)
+            .map(|c| (c.period, c.offset))
+            .collect();
+        schedules.sort_unstable();
+        schedules.dedup();
+        if schedules.len() > fmi_export::MAX_CLOCKS {
+            return Err(ConfigError::new(
+                file,
+                "channels",
+                format!(
+                    "{} distinct sample schedules (period, offset): each is an FMI 3.0 clock, and an FMU has at most {}",
+                    schedules.len(),
+                    fmi_export::MAX_CLOCKS
+                ),
+            ));
+        }
         Ok(out)
     }
 }

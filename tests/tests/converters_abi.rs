@@ -314,6 +314,35 @@ fn rejected(kind: &str, text: &str) -> String {
 }
 
 #[test]
+fn a_config_with_more_schedules_than_an_fmu_has_clocks_is_refused() {
+    let mut text = String::from("name = \"Many\"\n");
+    for i in 1..=65 {
+        text.push_str(&format!(
+            "[[channels]]\nname = \"c{i}\"\nperiod = {}\noffset = 0.0\nbits = \"none\"\nmin = -1.0\nmax = 1.0\n",
+            i as f64 / 1000.0
+        ));
+    }
+    assert_eq!(
+        rejected("q", &text),
+        "channels: 65 distinct sample schedules (period, offset): each is an FMI 3.0 clock, and an FMU has at most 64"
+    );
+    let mut law = fmu_controller::config::ControllerConfig::default();
+    let group = law.groups[0].clone();
+    law.groups = (1..=65)
+        .map(|m| {
+            let mut g = group.clone();
+            g.name = format!("g{m}");
+            g.multiple = Some(m);
+            g
+        })
+        .collect();
+    assert_eq!(
+        rejected("c", &law.to_toml()),
+        "groups: 65 distinct update periods: each is an FMI 3.0 clock, and an FMU has at most 64"
+    );
+}
+
+#[test]
 fn bad_converter_and_controller_configs_name_the_key_and_reason() {
     assert_eq!(
         rejected("q", &OFFSET.replace("bits = \"none\"", "bits = 40")),
