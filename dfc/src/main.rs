@@ -856,6 +856,11 @@ fn run() -> Result<ExitCode> {
             if d.model_exchange.is_some() {
                 text.push_str("Model Exchange: also provided\n");
             }
+            if d.scheduled_execution.is_some() {
+                text.push_str(
+                    "Scheduled Execution: also provided (each input clock a model partition: dfc simulate --scheduled)\n",
+                );
+            }
             text.push_str(&format!(
                 "platforms: {} (this dfc loads {})\n",
                 if platforms.is_empty() {

@@ -263,8 +263,11 @@ pub fn description(
         step: Some(cfg.base_period),
         // Every group updates on a frame, so the frame schedule holds all
         // of the law's instants.
+        // The configured base period, which `validate` checked is whole
+        // ticks: 12 500 ticks of 1 us is written 0.0125, not as their
+        // product 0.012499999999999999.
         sampling: vec![fmi2::description::Sampling {
-            period: law.frame_ticks as f64 * cfg.tick,
+            period: cfg.base_period,
             offset: 0.0,
         }],
         model_exchange: None,

@@ -172,3 +172,26 @@ fn a_law_scheduled_execution_cannot_advance_is_refused_at_instantiation() {
     ]);
     assert!(ok, "{err}");
 }
+
+#[test]
+fn dfc_info_says_the_law_provides_scheduled_execution_and_its_periods_as_written() {
+    let info = |p: &std::path::Path| {
+        let (ok, out, err) = dfc(&["info", p.to_str().unwrap()]);
+        assert!(ok, "{err}");
+        out
+    };
+    let v3 = info(&fmu_dir().join("fmi3/MultirateController.fmu"));
+    assert!(
+        v3.contains("Scheduled Execution: also provided (each input clock a model partition: dfc simulate --scheduled)\n"),
+        "{v3}"
+    );
+    // The configured base period, not 12 500 ticks times 1 us.
+    assert!(v3.contains("samples every 0.0125 s from 0 s\n"), "{v3}");
+    assert!(
+        v3.contains("clock 'decoupling.clock' (input constant, value reference 1342177281): ticks every 0.05 s from 0 s, priority 1\n"),
+        "{v3}"
+    );
+    let v2 = info(&fmu_dir().join("MultirateController.fmu"));
+    assert!(!v2.contains("Scheduled Execution"), "{v2}");
+    assert!(!v3.contains("0.012499999999999999"), "{v3}");
+}
