@@ -69,7 +69,7 @@ macro_rules! values {
         ///
         /// # Safety
         /// As for the adapters: `c` is a live component made by
-        /// [`instantiate`](super::instantiate); `vr` and `v` have `n` entries.
+        /// [`instantiate`](fn@super::instantiate); `vr` and `v` have `n` entries.
         #[inline(always)]
         pub(in crate::import) unsafe fn $direct(
             c: fmi2Component,
