@@ -212,7 +212,7 @@ struct Adapter {
 /// The adapter behind a component.
 ///
 /// # Safety
-/// `c` is a component made by [`instantiate`] and not yet freed, used by
+/// `c` is a component made by [`instantiate`](fn@instantiate) and not yet freed, used by
 /// one thread at a time (the importer's `&mut self`).
 unsafe fn adapter<'a>(c: fmi2Component) -> &'a mut Adapter {
     // SAFETY: by the contract, `c` is a live boxed Adapter.
@@ -396,7 +396,7 @@ unsafe extern "C" fn get_version() -> fmi2String {
 }
 
 /// Never called: [`super::Fmu`] instantiates FMI 3.0 FMUs through
-/// [`instantiate`], which knows the binary's functions.
+/// [`instantiate`](fn@instantiate), which knows the binary's functions.
 unsafe extern "C" fn instantiate_refused(
     _: fmi2String,
     _: fmi2Type,
@@ -518,7 +518,7 @@ unsafe extern "C" fn reset(c: fmi2Component) -> fmi2Status {
 /// `function` stands for.
 ///
 /// # Safety
-/// `c` is a component made by [`instantiate`] and not yet freed.
+/// `c` is a component made by [`instantiate`](fn@instantiate) and not yet freed.
 pub(crate) unsafe fn failed_function(c: fmi2Component, function: &'static str) -> &'static str {
     // SAFETY: by the contract.
     let a = unsafe { adapter(c) };
@@ -594,7 +594,7 @@ unsafe extern "C" fn do_step(
 /// calls directly (one indirect call fewer than through the table).
 ///
 /// # Safety
-/// As for the adapters: `c` is a live component made by [`instantiate`].
+/// As for the adapters: `c` is a live component made by [`instantiate`](fn@instantiate).
 #[inline(always)]
 pub(super) unsafe fn step(c: fmi2Component, t: f64, h: f64, no_prior: bool) -> fmi2Status {
     // SAFETY: see the adapters' contract.
