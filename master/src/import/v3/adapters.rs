@@ -164,8 +164,7 @@ pub(super) unsafe extern "C" fn get_string(
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
     if a.clocked {
-        let s = a.settle();
-        if s.0 > fmi3Status::fmi3Warning.0 {
+        if let Some(s) = a.settle_for_read() {
             return status(s);
         }
     }
@@ -227,8 +226,7 @@ pub(super) unsafe extern "C" fn get_boolean(
     // SAFETY: see the adapters' contract.
     let a = unsafe { adapter(c) };
     if a.clocked {
-        let s = a.settle();
-        if s.0 > fmi3Status::fmi3Warning.0 {
+        if let Some(s) = a.settle_for_read() {
             return status(s);
         }
     }

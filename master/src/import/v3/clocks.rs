@@ -309,8 +309,7 @@ impl<T> ClockedCall for *mut T {
         _n: usize,
         _forward: impl FnOnce(&mut Adapter, *const u32, Self, usize) -> fmi3Status,
     ) -> Option<fmi3Status> {
-        let s = a.settle();
-        (s.0 > fmi3Status::fmi3Warning.0).then_some(s)
+        a.settle_for_read()
     }
 }
 
@@ -517,6 +516,13 @@ impl Adapter {
             Ok(()) => super::status(s),
             Err(s) => super::status(s),
         }
+    }
+
+    /// Before a read of a clocked FMU: [`Adapter::settle`], with its
+    /// error (the answer to give the read) as `Some`.
+    pub(super) fn settle_for_read(&mut self) -> Option<fmi3Status> {
+        let s = self.settle();
+        (s.0 > fmi3Status::fmi3Warning.0).then_some(s)
     }
 
     /// [`Adapter::settle`], with an error as `Err`.
