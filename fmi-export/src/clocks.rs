@@ -76,8 +76,13 @@ impl InstanceClocks {
         self.clocks.iter().position(|c| c.vr == vr)
     }
 
-    /// The clocks' bits of the clocked variables of `d`, per scalar.
+    /// The clocks' bits of the clocked variables of `d`, per scalar
+    /// (empty, and nothing allocated, for a description without clocked
+    /// variables: every scalar's bits are then 0).
     pub(crate) fn masks(&self, d: &ModelDescription) -> Vec<u64> {
+        if d.clocks.clocked.is_empty() {
+            return Vec::new();
+        }
         let mut masks = vec![0u64; d.model_variables.len()];
         for c in &d.clocks.clocked {
             let bits = c

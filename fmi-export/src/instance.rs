@@ -202,6 +202,7 @@ impl<M: Model> Instance<M> {
         model_exchange: bool,
         std: Standard,
     ) -> Self {
+        let clocks = crate::clocks::InstanceClocks::of(description);
         Instance {
             pristine: model.clone(),
             model,
@@ -219,12 +220,12 @@ impl<M: Model> Instance<M> {
                 .iter()
                 .map(|c| (c.name.clone(), logging_on))
                 .collect(),
-            vars: VarTable::of(description),
+            vars: VarTable::of(description, &clocks),
             strings: Vec::new(),
             model_exchange,
             accepted_time: 0.0,
             iteration_pending: false,
-            clocks: crate::clocks::InstanceClocks::of(description),
+            clocks,
             scheduled: false,
             preemption: None,
             std,

@@ -12,6 +12,7 @@ use fmi2::description::{
     BaseType, Causality, Initial, ModelDescription, Variability, VariableKind,
 };
 
+use crate::clocks::InstanceClocks;
 use crate::instance::Phase;
 
 /// What the framework knows of one variable.
@@ -78,8 +79,9 @@ pub(crate) struct VarTable {
 impl VarTable {
     const DENSE: u32 = 1 << 16;
 
-    /// The table of a description's variables.
-    pub(crate) fn of(description: &ModelDescription) -> Self {
+    /// The table of a description's variables, with `clocks` (the
+    /// instance's, built from the same description) for the clocked ones.
+    pub(crate) fn of(description: &ModelDescription, clocks: &InstanceClocks) -> Self {
         let mut vars = VarTable::default();
         let mut fmi3_len = vec![1u32; description.model_variables.len()];
         let mut fmi3_name = vec![None; description.model_variables.len()];
@@ -89,13 +91,13 @@ impl VarTable {
             fmi3_len[a.first] = a.len as u32;
             fmi3_name[a.first] = Some(a.name);
         }
-        let masks = crate::clocks::InstanceClocks::of(description).masks(description);
-        for (((v, len), name), clocks) in description
+        let masks = clocks.masks(description);
+        for (k, ((v, len), name)) in description
             .model_variables
             .iter()
             .zip(fmi3_len)
             .zip(fmi3_name)
-            .zip(masks)
+            .enumerate()
         {
             vars.insert(
                 v.kind.base_type(),
@@ -114,7 +116,7 @@ impl VarTable {
                     enumeration: matches!(v.kind, VariableKind::Enumeration { .. }),
                     fmi3_len: len,
                     fmi3_name: name,
-                    clocks,
+                    clocks: masks.get(k).copied().unwrap_or(0),
                 },
             );
         }
@@ -212,7 +214,7 @@ mod tests {
             ],
             ..ModelDescription::default()
         };
-        let t = VarTable::of(&d);
+        let t = VarTable::of(&d, &InstanceClocks::of(&d));
         let p = t.get(BaseType::Real, 0).unwrap();
         assert_eq!(p.initial, Some(Initial::Exact));
         assert!(p.settable(Phase::Instantiated) && p.settable(Phase::InitializationMode));
