@@ -53,7 +53,7 @@ pub struct MultirateController {
     groups: Vec<GroupState>,
     scratch: DVector<f64>,
     /// FMI 3.0: each clock's multiple of the base frame
-    /// (`variables::clock_plan`) and name.
+    /// (`variables::ClockPlan`) and name.
     clock_multiples: Arc<Vec<u64>>,
     clock_names: Arc<Vec<String>>,
     /// The importer runs the frames the clocks tick at in Event Mode
@@ -87,6 +87,7 @@ impl MultirateController {
                 measured: DVector::zeros(g.inputs.len()),
             })
             .collect();
+        let plan = crate::variables::ClockPlan::of(&law);
         let model = MultirateController {
             slots: Arc::new(table.iter().map(|(_, s)| *s).collect()),
             tick: cfg.tick,
@@ -98,12 +99,12 @@ impl MultirateController {
             v: DVector::zeros(cfg.commands.len()),
             groups,
             scratch: DVector::zeros(m),
-            clock_multiples: Arc::new(crate::variables::clock_plan(&law).0),
-            clock_names: Arc::new(crate::variables::clock_names(&law)),
+            activated: vec![None; plan.multiples.len()],
+            clock_multiples: Arc::new(plan.multiples),
+            clock_names: Arc::new(plan.names),
             clocked: false,
             scheduled: false,
-            group_clock: Arc::new(crate::variables::clock_plan(&law).1),
-            activated: vec![None; crate::variables::clock_plan(&law).0.len()],
+            group_clock: Arc::new(plan.of),
             law: Arc::new(law),
         };
         (model, description)

@@ -117,36 +117,47 @@ pub fn table(cfg: &ControllerConfig, law: &Law) -> Vec<(ScalarVariable, Slot)> {
 
 /// The FMI 3.0 clocks: one periodic input clock per distinct update
 /// period of the rate groups, fastest first (its `priority` is its
-/// place: 0 runs first, rate-monotonic), each as the multiple of the base
-/// frame, and each group's clock.
-pub fn clock_plan(law: &Law) -> (Vec<u64>, Vec<usize>) {
-    let mut multiples: Vec<u64> = law.groups.iter().map(|g| g.multiple).collect();
-    multiples.sort_unstable();
-    multiples.dedup();
-    let of = law
-        .groups
-        .iter()
-        .map(|g| multiples.iter().position(|&m| m == g.multiple).unwrap_or(0))
-        .collect();
-    (multiples, of)
+/// place: 0 runs first, rate-monotonic).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClockPlan {
+    /// Each clock's period as a multiple of the base frame.
+    pub multiples: Vec<u64>,
+    /// Each group's clock.
+    pub of: Vec<usize>,
+    /// Each clock's name: the rate groups it runs, joined by `_`, then
+    /// `.clock` (`stability_augmentation.clock`).
+    pub names: Vec<String>,
 }
 
-/// The clocks' names: the rate groups each runs, joined by `_`, then
-/// `.clock` (`stability_augmentation.clock`).
-pub fn clock_names(law: &Law) -> Vec<String> {
-    let (multiples, of) = clock_plan(law);
-    (0..multiples.len())
-        .map(|k| {
-            let names: Vec<&str> = law
-                .groups
-                .iter()
-                .zip(&of)
-                .filter(|(_, c)| **c == k)
-                .map(|(g, _)| g.name.as_str())
-                .collect();
-            format!("{}.clock", names.join("_"))
-        })
-        .collect()
+impl ClockPlan {
+    /// The clocks of `law`.
+    pub fn of(law: &Law) -> ClockPlan {
+        let mut multiples: Vec<u64> = law.groups.iter().map(|g| g.multiple).collect();
+        multiples.sort_unstable();
+        multiples.dedup();
+        let of: Vec<usize> = law
+            .groups
+            .iter()
+            .map(|g| multiples.iter().position(|&m| m == g.multiple).unwrap_or(0))
+            .collect();
+        let names = (0..multiples.len())
+            .map(|k| {
+                let names: Vec<&str> = law
+                    .groups
+                    .iter()
+                    .zip(&of)
+                    .filter(|(_, c)| **c == k)
+                    .map(|(g, _)| g.name.as_str())
+                    .collect();
+                format!("{}.clock", names.join("_"))
+            })
+            .collect();
+        ClockPlan {
+            multiples,
+            of,
+            names,
+        }
+    }
 }
 
 /// The clocks and what they clock: a measurement by the clocks of the
@@ -154,8 +165,11 @@ pub fn clock_names(law: &Law) -> Vec<String> {
 /// group mixes every command and adds to every output).
 fn clocks(cfg: &ControllerConfig, law: &Law) -> fmi2::description::clocks::Clocks {
     use fmi_export::parts::{clocked, periodic_clock};
-    let (multiples, of) = clock_plan(law);
-    let names = clock_names(law);
+    let ClockPlan {
+        multiples,
+        of,
+        names,
+    } = ClockPlan::of(law);
     let clocks = multiples
         .iter()
         .zip(names)
