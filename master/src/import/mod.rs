@@ -395,10 +395,8 @@ const AFTER_FATAL: &str =
 fn fatal_flag(binary: &Path) -> Arc<AtomicBool> {
     use std::collections::HashMap;
     use std::sync::{Mutex, Weak};
-    static FLAGS: Mutex<Option<HashMap<PathBuf, Weak<AtomicBool>>>> = Mutex::new(None);
-    let key = binary
-        .canonicalize()
-        .unwrap_or_else(|_| binary.to_path_buf());
+    static FLAGS: Mutex<Option<HashMap<LibraryId, Weak<AtomicBool>>>> = Mutex::new(None);
+    let key = LibraryId::of(binary);
     let mut flags = FLAGS.lock().unwrap_or_else(|p| p.into_inner());
     let flags = flags.get_or_insert_with(HashMap::new);
     flags.retain(|_, w| w.strong_count() > 0);
@@ -408,6 +406,32 @@ fn fatal_flag(binary: &Path) -> Arc<AtomicBool> {
     let f = Arc::new(AtomicBool::new(false));
     flags.insert(key, Arc::downgrade(&f));
     f
+}
+
+/// What names one loaded library: on Unix its file's device and inode,
+/// which is how the loader itself tells a file already loaded (one
+/// `stat`, where a canonical path costs a `readlink` per component);
+/// elsewhere the canonical path.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum LibraryId {
+    #[cfg(unix)]
+    Inode(u64, u64),
+    Path(PathBuf),
+}
+
+impl LibraryId {
+    fn of(binary: &Path) -> LibraryId {
+        #[cfg(unix)]
+        if let Ok(m) = std::fs::metadata(binary) {
+            use std::os::unix::fs::MetadataExt;
+            return LibraryId::Inode(m.dev(), m.ino());
+        }
+        LibraryId::Path(
+            binary
+                .canonicalize()
+                .unwrap_or_else(|_| binary.to_path_buf()),
+        )
+    }
 }
 
 /// `fmi2DoStep` of a Model Exchange binary that does not export it:

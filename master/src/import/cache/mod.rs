@@ -21,15 +21,18 @@
 //!   removes once its lock can be taken. Two processes unpacking the same
 //!   archive at once both extract; the first rename wins and the second
 //!   uses the winner's entry.
-//! - **Checked on every use.** The manifest lists every file of the entry
-//!   with its size, modification time and (on Unix) inode. A use compares
-//!   the tree as it stands with it: a file edited, truncated, replaced,
-//!   removed or added makes the entry corrupt, and it is then removed (when
+//! - **Checked on every use.** The manifest lists every file and folder
+//!   of the entry with its size, modification time and (on Unix) inode. A
+//!   use compares each with what stands at its path, one `stat` each and
+//!   no listing: a folder's time changes with anything added to, removed
+//!   from or renamed in it. A file edited, truncated, replaced, removed or
+//!   added makes the entry corrupt, and it is then removed (when
 //!   no other process uses it) and extracted again, or the run falls back
 //!   to a private unpack. On Unix the files and folders are also made
 //!   read-only, so that an FMU writing into its resources fails instead of
 //!   changing the entry. What the check cannot see is a byte changed with
-//!   its file's time put back: the cache trusts its own folder that far,
+//!   its file's time put back (or a file added with its folder's time put
+//!   back): the cache trusts its own folder that far,
 //!   as build caches do.
 //! - **Safe to share.** Each process using an entry holds a shared lock on
 //!   `<entry>.lock`; removing an entry (corrupt, or evicted) takes the
@@ -198,7 +201,7 @@ const TOUCH_EVERY: std::time::Duration = std::time::Duration::from_secs(60);
 const MAX_MANIFEST: u64 = fmi2::limits::MAX_ARCHIVE_ENTRIES as u64 * 1024;
 
 /// The first line of every key: a change of layout changes every key.
-const KEY_VERSION: &str = "dfc unpack cache 2";
+const KEY_VERSION: &str = "dfc unpack cache 3";
 
 /// The key of an archive unpacked for `platform`: the platform (an entry
 /// holds only that platform's binaries, so a cache folder shared by two
@@ -267,8 +270,7 @@ pub(crate) fn fetch(
         sweep_once(root);
         let staging = TempDir::new_in(root).ok()?;
         extract(staging.path()).ok()?;
-        let manifest = format!("{key}{}", tree_text(staging.path())?);
-        std::fs::write(staging.path().join(MANIFEST), manifest).ok()?;
+        write_manifest(staging.path(), &key)?;
         match std::fs::rename(staging.path(), &dir) {
             Ok(()) => {
                 drop(staging);
@@ -348,35 +350,106 @@ fn same_file(_: &File, path: &Path) -> bool {
     path.exists()
 }
 
-/// Every regular file under `dir` but the manifest, one line each (path,
-/// size, modification time, inode), sorted; `None` for a link, an
-/// unreadable folder, anything but files and folders.
+/// One line of the manifest for the file or folder at `rel` (relative to
+/// the entry) with metadata `m`: `d` or `f`, the size (0 for a folder), the
+/// modification time in nanoseconds, the inode (0 where there is none),
+/// and the path, escaped so that it is one field. `None` for anything but
+/// a file or folder (a link), or a time before 1970.
+fn line_of(rel: &str, m: &std::fs::Metadata) -> Option<String> {
+    let kind = if m.is_dir() {
+        'd'
+    } else if m.is_file() {
+        'f'
+    } else {
+        return None;
+    };
+    let time = m
+        .modified()
+        .ok()?
+        .duration_since(std::time::UNIX_EPOCH)
+        .ok()?
+        .as_nanos();
+    #[cfg(unix)]
+    let ino = std::os::unix::fs::MetadataExt::ino(m);
+    #[cfg(not(unix))]
+    let ino = 0;
+    let size = if m.is_dir() { 0 } else { m.len() };
+    Some(format!("{kind} {size} {time} {ino} {}", escape(rel)))
+}
+
+/// A relative path as one manifest field: `/`-separated, with `%`, space,
+/// controls and every byte beyond ASCII written `%XX`; the entry's own
+/// folder is `.`.
+fn escape(rel: &str) -> String {
+    if rel.is_empty() {
+        return ".".to_string();
+    }
+    let mut out = String::with_capacity(rel.len());
+    for b in rel.bytes() {
+        if b.is_ascii_graphic() && b != b'%' {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+/// The path [`escape`] wrote; `None` for a field it cannot have written.
+fn unescape(field: &str) -> Option<String> {
+    if field == "." {
+        return Some(String::new());
+    }
+    let b = field.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' {
+            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// Every file and folder under `dir` (the folder itself included, the
+/// manifest not), one [`line_of`] each, sorted, after a `files` line;
+/// `None` for a link, an unreadable folder, a name that is not UTF-8.
+///
+/// A folder's line is what lets a use check the entry without listing
+/// it: adding, removing or renaming anything in a folder changes the
+/// folder's modification time, so the lines of the folders and the files
+/// the manifest names, each checked with one `stat`, cover the whole tree.
 fn tree_text(dir: &Path) -> Option<String> {
-    fn walk(base: &Path, rel: &Path, lines: &mut Vec<String>) -> Option<()> {
-        for e in std::fs::read_dir(base.join(rel)).ok()? {
+    fn walk(base: &Path, rel: &str, lines: &mut Vec<String>) -> Option<()> {
+        let here = if rel.is_empty() {
+            base.to_path_buf()
+        } else {
+            base.join(rel)
+        };
+        lines.push(line_of(rel, &std::fs::symlink_metadata(&here).ok()?)?);
+        for e in std::fs::read_dir(&here).ok()? {
             let e = e.ok()?;
-            let r = rel.join(e.file_name());
-            // The type comes with the listing (no stat for a folder);
-            // a file is stat'ed for its size, time and inode.
+            let name = e.file_name().into_string().ok()?;
+            let r = if rel.is_empty() {
+                name
+            } else {
+                format!("{rel}/{name}")
+            };
+            // The type comes with the listing (no stat for a folder
+            // before it is walked); a file is stat'ed for its line.
             let kind = e.file_type().ok()?;
             if kind.is_dir() {
                 walk(base, &r, lines)?;
             } else if kind.is_file() {
-                if r.as_os_str() == MANIFEST {
+                if r == MANIFEST {
                     continue;
                 }
-                let m = std::fs::symlink_metadata(e.path()).ok()?;
-                let time = m
-                    .modified()
-                    .ok()?
-                    .duration_since(std::time::UNIX_EPOCH)
-                    .ok()?
-                    .as_nanos();
-                #[cfg(unix)]
-                let ino = std::os::unix::fs::MetadataExt::ino(&m);
-                #[cfg(not(unix))]
-                let ino = 0;
-                lines.push(format!("{} {time} {ino} {:?}", m.len(), r));
+                lines.push(line_of(&r, &std::fs::symlink_metadata(e.path()).ok()?)?);
             } else {
                 return None;
             }
@@ -384,7 +457,7 @@ fn tree_text(dir: &Path) -> Option<String> {
         Some(())
     }
     let mut lines = Vec::new();
-    walk(dir, Path::new(""), &mut lines)?;
+    walk(dir, "", &mut lines)?;
     lines.sort();
     let mut text = String::from("files\n");
     for l in lines {
@@ -394,17 +467,51 @@ fn tree_text(dir: &Path) -> Option<String> {
     Some(text)
 }
 
+/// Writes the manifest of the staging folder `dir`: the key, then its
+/// [`tree_text`]. The file is made (empty) first, so that the folder's
+/// time recorded is the one its own manifest gave it; its text is then
+/// written into it, which changes no folder.
+fn write_manifest(dir: &Path, key: &str) -> Option<()> {
+    use std::io::Write;
+    let path = dir.join(MANIFEST);
+    let mut f = File::create(&path).ok()?;
+    let manifest = format!("{key}{}", tree_text(dir)?);
+    f.write_all(manifest.as_bytes()).ok()
+}
+
 /// Whether the entry in `dir` is complete and unchanged: its manifest
-/// holds this key and describes the tree as it stands.
+/// holds this key, and every file and folder it lists stands as listed.
+/// One `stat` a line: the folders' times stand for their listings (see
+/// [`tree_text`]).
 fn verify(dir: &Path, key: &str) -> bool {
     // Bounded by the largest archive the limits allow (a line a file).
     let Ok(Some(manifest)) = super::read_limited(&dir.join(MANIFEST), MAX_MANIFEST) else {
         return false;
     };
-    let Some(files) = manifest.strip_prefix(key) else {
+    let Some(files) = manifest
+        .strip_prefix(key)
+        .and_then(|m| m.strip_prefix("files\n"))
+    else {
         return false;
     };
-    tree_text(dir).is_some_and(|t| t == files)
+    let mut lines = 0;
+    for line in files.lines() {
+        let Some(rel) = line.rsplit(' ').next().and_then(unescape) else {
+            return false;
+        };
+        let here = if rel.is_empty() {
+            dir.to_path_buf()
+        } else {
+            dir.join(&rel)
+        };
+        match std::fs::symlink_metadata(&here) {
+            Ok(m) if line_of(&rel, &m).is_some_and(|l| l == line) => lines += 1,
+            _ => return false,
+        }
+    }
+    // An entry lists its own folder at least: an empty list is a
+    // damaged manifest, not an empty archive.
+    lines > 0
 }
 
 /// Calls `f` with every file and folder under `dir`, `dir` included

@@ -30,7 +30,7 @@ fn the_key_names_every_entry_and_a_change_changes_it() {
     );
     assert_eq!(
         a,
-        "dfc unpack cache 2\nplatform \"linux64\"\n00000001 10 8 \"modelDescription.xml\"\n\
+        "dfc unpack cache 3\nplatform \"linux64\"\n00000001 10 8 \"modelDescription.xml\"\n\
          00000002 10 8 \"binaries/x.so\"\n"
     );
     let b = key_text(
@@ -186,7 +186,9 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
     let a = fmu(&zips, "a.fmu", b"binary one");
     let dir = cached(&unzip_in(&a, Some(&root)).unwrap()).to_path_buf();
     let so = dir.join("binaries/linux64/m.so");
-    let damages: [(&str, &dyn Fn()); 6] = [
+    // What a damage may add, none of which a fresh unpack has.
+    let extras = ["resources/extra.txt", "extra.txt", "binaries/win64", "resources/cfg.toml"];
+    let damages: [(&str, &dyn Fn()); 9] = [
         ("a file rewritten", &|| {
             std::fs::write(&so, b"binary 1ne").unwrap()
         }),
@@ -194,6 +196,20 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
         ("a file removed", &|| std::fs::remove_file(&so).unwrap()),
         ("a file added", &|| {
             std::fs::write(dir.join("resources/extra.txt"), b"x").unwrap()
+        }),
+        // The manifest names no file here: only the folder's time tells.
+        ("a file added beside the description", &|| {
+            std::fs::write(dir.join("extra.txt"), b"x").unwrap()
+        }),
+        ("a folder added", &|| {
+            std::fs::create_dir(dir.join("binaries/win64")).unwrap()
+        }),
+        ("a file renamed", &|| {
+            std::fs::rename(
+                dir.join("resources/config.toml"),
+                dir.join("resources/cfg.toml"),
+            )
+            .unwrap()
         }),
         ("the manifest removed", &|| {
             std::fs::remove_file(dir.join(MANIFEST)).unwrap()
@@ -209,7 +225,10 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
         let again = unzip_in(&a, Some(&root)).unwrap();
         assert_eq!(cached(&again), dir, "{what}");
         assert_eq!(binary_of(&again), b"binary one", "{what}");
-        assert!(!again.path().join("resources/extra.txt").exists(), "{what}");
+        for extra in extras {
+            assert!(!again.path().join(extra).exists(), "{what}: {extra}");
+        }
+        assert!(again.path().join("resources/config.toml").exists(), "{what}");
         assert!(
             verify(
                 &dir,
@@ -396,6 +415,65 @@ fn an_archive_refused_privately_is_refused_the_same_way_with_the_cache() {
             .count(),
         0
     );
+}
+
+#[test]
+fn a_manifest_path_is_one_field_and_reads_back_as_written() {
+    for rel in ["", "a", "binaries/linux64/m.so", "a b/c%d", "t\tab\nline", "Zürich/ü.txt"] {
+        let field = escape(rel);
+        assert!(!field.contains([' ', '\n', '\t']), "{field}");
+        assert_eq!(unescape(&field).as_deref(), Some(rel), "{field}");
+    }
+    assert_eq!(escape("a b/%"), "a%20b/%25");
+    // What escape never writes is refused, not guessed.
+    for bad in ["%", "%2", "%zz", "%FF"] {
+        assert_eq!(unescape(bad), None, "{bad}");
+    }
+}
+
+#[test]
+fn a_manifest_with_a_line_changed_or_none_is_corrupt() {
+    let (root, zips) = scratch("manifest-lines");
+    let a = fmu(&zips, "a.fmu", b"binary one");
+    let dir = cached(&unzip_in(&a, Some(&root)).unwrap()).to_path_buf();
+    let key = key_text(
+        crate::import::HOST_PLATFORM.0,
+        &crate::import::archive::central_directory(&a).unwrap(),
+    );
+    assert!(verify(&dir, &key));
+    let manifest = std::fs::read_to_string(dir.join(MANIFEST)).unwrap();
+    // Every folder and file is listed, the entry's own folder too.
+    let files = manifest.strip_prefix(key.as_str()).unwrap();
+    let paths: Vec<&str> = files
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(' ').next().unwrap())
+        .collect();
+    for p in [".", "binaries", "binaries/linux64", "binaries/linux64/m.so", "modelDescription.xml"] {
+        assert!(paths.contains(&p), "{p} in {files}");
+    }
+    set_writable(&dir, true);
+    let write = |text: &str| std::fs::write(dir.join(MANIFEST), text).unwrap();
+    // A size, a time, an inode changed; a path moved; no line at all.
+    let first_file = files
+        .lines()
+        .find(|l| l.ends_with(" binaries/linux64/m.so"))
+        .unwrap();
+    let fields: Vec<&str> = first_file.split(' ').collect();
+    for (i, what) in [(1, "size"), (2, "time"), (3, "inode")] {
+        let mut changed = fields.clone();
+        let bumped = format!("{}1", fields[i]);
+        changed[i] = &bumped;
+        write(&manifest.replace(first_file, &changed.join(" ")));
+        assert!(!verify(&dir, &key), "{what}");
+    }
+    let elsewhere = first_file.replacen(" binaries/", " binaries/x", 1);
+    write(&manifest.replace(first_file, &elsewhere));
+    assert!(!verify(&dir, &key), "a file where there is none: {elsewhere}");
+    write(&format!("{key}files\n"));
+    assert!(!verify(&dir, &key), "an empty listing");
+    write(&manifest);
+    assert!(verify(&dir, &key), "the manifest as written");
 }
 
 #[test]
