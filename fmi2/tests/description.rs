@@ -519,3 +519,146 @@ proptest! {
         prop_assert_eq!(back, d);
     }
 }
+
+/// [`full`] with what only FMI 3.0 and the clocks fill in, and values whose
+/// bits a text form could lose: a NaN with a payload, a negative zero.
+fn full_binary() -> ModelDescription {
+    use fmi2::description::access::{Element, ValueType};
+    use fmi2::description::clocks::{Clock, Clocked, IntervalVariability, Timing};
+    let mut d = full();
+    d.fmi_version = "3.0".into();
+    d.scheduled_execution = Some(ScheduledExecution {
+        model_identifier: "se".into(),
+        can_get_and_set_fmu_state: true,
+        ..Default::default()
+    });
+    d.model_exchange = Some(ModelExchange {
+        model_identifier: "me".into(),
+        provides_directional_derivative: true,
+        ..Default::default()
+    });
+    d.sampling = vec![Sampling { period: 0.0125, offset: -0.0 }];
+    d.model_variables.push(ScalarVariable {
+        name: "Zürich ü".into(),
+        value_reference: u32::MAX,
+        description: None,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: None,
+        can_handle_multiple_set_per_time_instant: Some(false),
+        kind: VariableKind::Real {
+            declared_type: Some("T".into()),
+            attributes: RealAttributes::default(),
+            start: Some(f64::from_bits(0x7ff8_0000_dead_beef)),
+            derivative: Some(3),
+            reinit: true,
+        },
+    });
+    for (r, ty) in [(7, ValueType::Float32), (9, ValueType::Int8), (8, ValueType::Binary)] {
+        d.access.insert(
+            r,
+            Element {
+                ty,
+                vr: 2,
+                index: r as usize,
+                len: 12,
+                variable: "a".into(),
+            },
+        );
+    }
+    d.clocks.clocks = vec![
+        Clock {
+            name: "fast".into(),
+            value_reference: 1,
+            description: Some("SAS".into()),
+            causality: Causality::Input,
+            interval_variability: IntervalVariability::Constant,
+            timing: Timing::Decimal {
+                interval: Some(0.0125),
+                shift: 0.0,
+            },
+            can_be_deactivated: false,
+            priority: Some(0),
+        },
+        Clock {
+            name: "exact".into(),
+            value_reference: 4,
+            description: None,
+            causality: Causality::Input,
+            interval_variability: IntervalVariability::Fixed,
+            timing: Timing::Fraction {
+                interval: Some(10),
+                shift: 3,
+                resolution: 800,
+            },
+            can_be_deactivated: true,
+            priority: None,
+        },
+    ];
+    d.clocks.clocked = vec![Clocked {
+        first: 10,
+        count: 2,
+        clocks: vec![1, 4],
+    }];
+    d
+}
+
+#[test]
+fn the_binary_form_gives_back_every_field_bit_for_bit() {
+    use fmi2::description::codec::{decode, encode};
+    let d = full_binary();
+    let bytes = encode(&d);
+    let back = decode(&bytes).unwrap();
+    // NaN is not equal to itself: the bytes again, then the fields.
+    assert_eq!(encode(&back), bytes, "the same bytes");
+    let bits = |m: &ModelDescription| match &m.model_variables.last().unwrap().kind {
+        VariableKind::Real { start, .. } => start.unwrap().to_bits(),
+        _ => unreachable!(),
+    };
+    assert_eq!(bits(&back), 0x7ff8_0000_dead_beef);
+    let (mut a, mut b) = (d.clone(), back);
+    a.model_variables.pop();
+    b.model_variables.pop();
+    assert_eq!(b, a);
+    assert!(b.sampling[0].offset.is_sign_negative(), "-0.0 keeps its sign");
+    assert_eq!(b.access.len(), 3);
+    assert_eq!(b.access.get(9).unwrap().ty, fmi2::description::access::ValueType::Int8);
+    assert!(!b.access.direct(fmi2::description::access::Class::Real, &[7]));
+    assert!(b.access.direct(fmi2::description::access::Class::Real, &[6]));
+    // Deterministic, whatever the order of the reference map.
+    assert_eq!(encode(&d.clone()), bytes);
+}
+
+#[test]
+fn the_binary_form_refuses_every_truncation_and_every_damaged_byte() {
+    use fmi2::description::codec::{decode, encode};
+    let bytes = encode(&full_binary());
+    for n in 0..bytes.len() {
+        assert!(decode(&bytes[..n]).is_none(), "cut at {n}");
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(decode(&longer).is_none(), "a byte too many");
+    for i in 0..bytes.len() {
+        for bit in [0x01, 0x80] {
+            let mut b = bytes.clone();
+            b[i] ^= bit;
+            assert!(decode(&b).is_none(), "byte {i} ^ {bit:#x}");
+        }
+    }
+}
+
+proptest! {
+    #[test]
+    fn random_descriptions_come_back_from_the_binary_form(
+        vars in prop::collection::vec(variable(), 0..20),
+        name in text(),
+    ) {
+        use fmi2::description::codec::{decode, encode};
+        let mut d = full();
+        d.model_name = name;
+        d.model_variables = vars;
+        let back = decode(&encode(&d)).unwrap();
+        prop_assert_eq!(back, d);
+    }
+}

@@ -232,6 +232,12 @@ impl Access {
     pub fn len(&self) -> usize {
         self.by_ref.len()
     }
+
+    /// Every scalar that needs its [`Element`], by reference, in no
+    /// particular order.
+    pub fn entries(&self) -> impl Iterator<Item = (&u32, &Element)> {
+        self.by_ref.iter()
+    }
 }
 
 /// The name of one array element: `name[i]` or `name[i,j,...]`, 1-based.

@@ -15,6 +15,7 @@ use thiserror::Error;
 
 pub mod access;
 pub mod clocks;
+pub mod codec;
 pub mod read;
 pub mod write;
 

@@ -505,12 +505,17 @@ fn name_index(d: &ModelDescription) -> std::collections::HashMap<String, usize> 
 
 /// Unpacks an archive and reads its modelDescription.xml (bounded in
 /// length), without judging it; with the platform folders it carries
-/// (from the same reading of its central directory).
+/// (from the same reading of its central directory). From the unpack
+/// cache, the description this build read before is loaded instead of
+/// the XML, and one read is kept for next time.
 fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription, Vec<String>), ImportError> {
     let file = path.display().to_string();
     let listing = archive::central_directory(path);
     let dir = archive::unzip_listed(path, cache::folder().as_deref(), listing.as_deref())?;
     let platforms = archive::platforms_of(path, listing.as_deref());
+    if let Some(d) = dir.kept_description() {
+        return Ok((dir, d, platforms));
+    }
     let limit = fmi2::limits::MAX_XML_BYTES;
     let xml = read_limited(&dir.path().join("modelDescription.xml"), limit)
         .map_err(|_| ImportError::NoDescription { file: file.clone() })?
@@ -526,6 +531,7 @@ fn unpack(path: &Path) -> Result<(Unpacked, ModelDescription, Vec<String>), Impo
         file: file.clone(),
         source,
     })?;
+    dir.keep_description(&description);
     Ok((dir, description, platforms))
 }
 

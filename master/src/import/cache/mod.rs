@@ -56,6 +56,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
+mod kept;
+
 use super::archive::CentralEntry;
 use super::{ImportError, TempDir};
 
@@ -78,6 +80,22 @@ impl Unpacked {
         }
     }
 
+    /// The description this build read from this entry before, kept
+    /// beside it (see [`kept`]); `None` for a private folder.
+    pub(crate) fn kept_description(&self) -> Option<fmi2::ModelDescription> {
+        match self {
+            Unpacked::Private(_) => None,
+            Unpacked::Cached(l) => kept::load(l),
+        }
+    }
+
+    /// Keeps `d`, just read from this entry's XML, for later runs.
+    pub(crate) fn keep_description(&self, d: &fmi2::ModelDescription) {
+        if let Unpacked::Cached(l) = self {
+            kept::store(l, d);
+        }
+    }
+
     /// Whether another opening in this process holds the same cache entry
     /// (and so would load the same binary).
     pub(crate) fn shared_in_process(&self) -> bool {
@@ -93,13 +111,19 @@ impl Unpacked {
 #[derive(Debug)]
 pub(crate) struct Lease {
     dir: PathBuf,
+    /// The entry's key, which its kept description repeats.
+    key: String,
     _lock: File,
 }
 
 impl Lease {
-    fn new(dir: PathBuf, lock: File) -> Lease {
+    fn new(dir: PathBuf, key: String, lock: File) -> Lease {
         *live().entry(dir.clone()).or_insert(0) += 1;
-        Lease { dir, _lock: lock }
+        Lease {
+            dir,
+            key,
+            _lock: lock,
+        }
     }
 }
 
@@ -259,7 +283,7 @@ pub(crate) fn fetch(
                 if stale {
                     let _ = lock.set_modified(now);
                 }
-                return Some(Lease::new(dir, lock));
+                return Some(Lease::new(dir, key, lock));
             }
             drop(lock);
             if !remove_entry(&dir, &lock_path) {
@@ -276,12 +300,12 @@ pub(crate) fn fetch(
                 drop(staging);
                 set_writable(&dir, false);
                 evict_once(root, &name);
-                return Some(Lease::new(dir, lock));
+                return Some(Lease::new(dir, key, lock));
             }
             Err(_) => {
                 // Another process renamed its copy first: use that one.
                 drop(staging);
-                return verify(&dir, &key).then(|| Lease::new(dir, lock));
+                return verify(&dir, &key).then(|| Lease::new(dir, key, lock));
             }
         }
     }
@@ -573,6 +597,9 @@ fn remove_entry(dir: &Path, lock_path: &Path) -> bool {
     set_writable(dir, true);
     let _ = std::fs::remove_dir_all(dir);
     let gone = std::fs::symlink_metadata(dir).is_err();
+    if gone {
+        kept::forget(dir);
+    }
     // Removed while locked: a process that opened it meanwhile sees, once
     // it has the lock, that the path no longer names its file, and opens
     // the new one (see `lock_shared`).
