@@ -662,3 +662,25 @@ proptest! {
         prop_assert_eq!(back, d);
     }
 }
+
+#[test]
+fn the_guid_hashes_the_binary_form_with_the_guid_left_out() {
+    use fmi2::description::codec::{body_without_guid, encode};
+    for mut d in [full(), full_binary()] {
+        d.guid = "{a guid of some length}".into();
+        let mut copy = d.clone();
+        copy.guid.clear();
+        // The body encode writes for the copy, after its 32-byte header.
+        assert_eq!(body_without_guid(&d), encode(&copy)[32..].to_vec());
+        assert_eq!(guid_of(&d), guid_of(&copy));
+    }
+    // A clock's interval is not in the FMI 2.0 text, but it is in the GUID.
+    let d = full_binary();
+    let mut e = d.clone();
+    if let fmi2::description::clocks::Timing::Decimal { interval, .. } =
+        &mut e.clocks.clocks[0].timing
+    {
+        *interval = Some(0.025);
+    }
+    assert_ne!(guid_of(&d), guid_of(&e));
+}

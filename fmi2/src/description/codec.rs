@@ -560,6 +560,33 @@ pub fn encode(d: &ModelDescription) -> Vec<u8> {
     out
 }
 
+/// The body [`encode`] writes for `d` (no header), but with an empty
+/// `guid`: what [`super::guid_of`] hashes.
+pub fn body_without_guid(d: &ModelDescription) -> Vec<u8> {
+    let mut w = Writer {
+        out: Vec::with_capacity(4096),
+    };
+    d.put(&mut w);
+    let mut body = w.out;
+    // The guid is the third field, after two strings: its bytes are
+    // replaced by an empty string's, in place of copying the description.
+    let at = 4 + d.fmi_version.len() + 4 + d.model_name.len();
+    let mut empty = Writer { out: Vec::new() };
+    d.guid.put(&mut empty);
+    if body.get(at..at + empty.out.len()) == Some(&empty.out[..]) {
+        body.splice(at..at + empty.out.len(), 0u32.to_le_bytes());
+        body
+    } else {
+        // Not the layout assumed (cannot happen while the fields keep
+        // their order): encode a copy instead.
+        let mut copy = d.clone();
+        copy.guid.clear();
+        let mut w = Writer { out: Vec::new() };
+        copy.put(&mut w);
+        w.out
+    }
+}
+
 /// The description [`encode`] wrote into `bytes`; `None` for anything
 /// else: another format, a damaged or truncated text, bytes left over.
 pub fn decode(bytes: &[u8]) -> Option<ModelDescription> {

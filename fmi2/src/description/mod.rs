@@ -623,21 +623,32 @@ pub fn matrix_parameters(
     out
 }
 
-/// A reproducible GUID for a description: a 128-bit FNV-1a hash of its XML
-/// written with an empty `guid`, formatted as `{8-4-4-4-12}` hex digits.
-/// Any change to the description (a variable, a start value, a flag)
-/// changes it.
+/// A reproducible GUID for a description: a 128-bit hash of its binary
+/// form ([`codec`]) with an empty `guid`, formatted as `{8-4-4-4-12}` hex
+/// digits. Any change to the description (a variable, a start value, a
+/// flag, a clock) changes it. (The binary form rather than the XML text:
+/// an FMU computes its GUID at every instantiation, and writing the text
+/// cost four times as much as the binary form and its hash.)
 pub fn guid_of(description: &ModelDescription) -> String {
-    let text = description.to_xml_with_guid("");
-    // Two independent 64-bit FNV-1a streams (different offset bases).
-    let mut a: u64 = 0xcbf2_9ce4_8422_2325;
+    let body = codec::body_without_guid(description);
+    // Two independent 64-bit FNV-style streams over eight-byte words
+    // (different offset bases), the tail padded and the length mixed in.
+    let mut a: u64 = 0xcbf2_9ce4_8422_2325 ^ body.len() as u64;
     let mut b: u64 = 0x6c62_272e_07bb_0142;
-    for &byte in text.as_bytes() {
-        a = (a ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        b = (b ^ byte as u64)
-            .wrapping_mul(0x0000_0100_0000_01b3)
-            .rotate_left(5);
+    let mut eat = |w: u64| {
+        a = (a ^ w).wrapping_mul(0x0000_0100_0000_01b3);
+        a ^= a >> 31;
+        b = (b ^ w).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(23);
+    };
+    let mut words = body.chunks_exact(8);
+    for c in &mut words {
+        let mut w = [0u8; 8];
+        w.copy_from_slice(c);
+        eat(u64::from_le_bytes(w));
     }
+    let mut w = [0u8; 8];
+    w[..words.remainder().len()].copy_from_slice(words.remainder());
+    eat(u64::from_le_bytes(w));
     let h = ((a as u128) << 64) | b as u128;
     let hex = format!("{h:032x}");
     format!(

@@ -38,7 +38,7 @@ const BUILD: &str = env!("DFC_READER_BUILD");
 const HEAD: &str = "dfc kept description 1";
 
 /// The file that keeps the description of the entry in `dir`.
-fn path_of(dir: &Path) -> PathBuf {
+pub(super) fn path_of(dir: &Path) -> PathBuf {
     let mut p = dir.as_os_str().to_owned();
     p.push(".desc");
     PathBuf::from(p)

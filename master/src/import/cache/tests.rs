@@ -490,3 +490,100 @@ fn a_key_line_of_the_longest_fields_fits_the_manifest_bound() {
     let line = key_text("linux64", &[e]).len() - head;
     assert!(2 * line < 1024, "{line}");
 }
+
+/// A description as a run would have read it from an entry.
+fn some_description(name: &str) -> fmi2::ModelDescription {
+    fmi2::ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: name.into(),
+        guid: "{g}".into(),
+        sampling: vec![fmi2::description::Sampling {
+            period: 0.0125,
+            offset: -0.0,
+        }],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_kept_description_serves_the_next_use_of_its_entry_only() {
+    let (root, zips) = scratch("kept");
+    let a = fmu(&zips, "a.fmu", b"binary one");
+    let b = fmu(&zips, "b.fmu", b"binary two");
+    let one = unzip_in(&a, Some(&root)).unwrap();
+    assert_eq!(one.kept_description(), None, "nothing kept yet");
+    let d = some_description("a");
+    one.keep_description(&d);
+    let desc = kept::path_of(cached(&one));
+    assert!(desc.is_file(), "beside the entry: {}", desc.display());
+    assert!(!cached(&one).join("desc").exists(), "not inside it");
+    let again = unzip_in(&a, Some(&root)).unwrap();
+    assert_eq!(again.kept_description(), Some(d.clone()));
+    // Another archive's entry has nothing kept, even with a's file copied
+    // over: the file names the key of the entry it was read from.
+    let other = unzip_in(&b, Some(&root)).unwrap();
+    assert_eq!(other.kept_description(), None);
+    std::fs::copy(&desc, kept::path_of(cached(&other))).unwrap();
+    assert_eq!(other.kept_description(), None, "a's description for b's entry");
+    // A private unpack keeps nothing and finds nothing.
+    let private = unzip_in(&a, None).unwrap();
+    private.keep_description(&d);
+    assert_eq!(private.kept_description(), None);
+    // No staging folder is left behind by keeping.
+    assert!(
+        listing(&root).iter().all(|n| !n.starts_with("dfc-fmu-")),
+        "{:?}",
+        listing(&root)
+    );
+}
+
+#[test]
+fn a_damaged_or_foreign_kept_description_is_not_used_and_is_written_again() {
+    let (root, zips) = scratch("kept-damaged");
+    let a = fmu(&zips, "a.fmu", b"binary one");
+    let u = unzip_in(&a, Some(&root)).unwrap();
+    let d = some_description("a");
+    u.keep_description(&d);
+    let desc = kept::path_of(cached(&u));
+    let good = std::fs::read(&desc).unwrap();
+    let text = String::from_utf8_lossy(&good).into_owned();
+    let build_line = text.lines().nth(1).unwrap().to_string();
+    let damages: Vec<(&str, Vec<u8>)> = vec![
+        ("empty", Vec::new()),
+        ("cut short", good[..good.len() - 3].to_vec()),
+        ("one byte changed", {
+            let mut b = good.clone();
+            let last = b.len() - 1;
+            b[last] ^= 0x10;
+            b
+        }),
+        (
+            "another build's",
+            text.replacen(&build_line, "0123456789abcdef", 1).into_bytes(),
+        ),
+        ("not ours at all", b"<fmiModelDescription/>".to_vec()),
+    ];
+    for (what, bytes) in damages {
+        std::fs::write(&desc, &bytes).unwrap();
+        assert_eq!(u.kept_description(), None, "{what}");
+        // What a run does then: read the XML, and keep what it read.
+        u.keep_description(&d);
+        assert_eq!(u.kept_description(), Some(d.clone()), "{what}: written again");
+    }
+}
+
+#[test]
+fn a_kept_description_goes_with_its_entry() {
+    let (root, zips) = scratch("kept-removed");
+    let a = fmu(&zips, "a.fmu", b"binary one");
+    let dir = {
+        let u = unzip_in(&a, Some(&root)).unwrap();
+        u.keep_description(&some_description("a"));
+        cached(&u).to_path_buf()
+    };
+    let desc = kept::path_of(&dir);
+    assert!(desc.exists());
+    let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(remove_entry(&dir, &root.join(format!("{name}.lock"))));
+    assert!(!dir.exists() && !desc.exists());
+}
