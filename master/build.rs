@@ -33,7 +33,9 @@ fn main() {
             h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
         }
     };
-    eat(std::env::var("CARGO_PKG_VERSION").unwrap_or_default().as_bytes());
+    eat(std::env::var("CARGO_PKG_VERSION")
+        .unwrap_or_default()
+        .as_bytes());
     // The versions of the libraries the reader uses (quick-xml's above all).
     let lock = here.join("../Cargo.lock");
     println!("cargo:rerun-if-changed={}", lock.display());
@@ -52,7 +54,11 @@ fn main() {
         }
         list.sort();
         for f in list {
-            eat(f.strip_prefix(dir).unwrap_or(&f).to_string_lossy().as_bytes());
+            eat(f
+                .strip_prefix(dir)
+                .unwrap_or(&f)
+                .to_string_lossy()
+                .as_bytes());
             eat(&std::fs::read(&f).unwrap_or_default());
         }
     }

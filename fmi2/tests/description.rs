@@ -537,7 +537,10 @@ fn full_binary() -> ModelDescription {
         provides_directional_derivative: true,
         ..Default::default()
     });
-    d.sampling = vec![Sampling { period: 0.0125, offset: -0.0 }];
+    d.sampling = vec![Sampling {
+        period: 0.0125,
+        offset: -0.0,
+    }];
     d.model_variables.push(ScalarVariable {
         name: "Zürich ü".into(),
         value_reference: u32::MAX,
@@ -554,7 +557,11 @@ fn full_binary() -> ModelDescription {
             reinit: true,
         },
     });
-    for (r, ty) in [(7, ValueType::Float32), (9, ValueType::Int8), (8, ValueType::Binary)] {
+    for (r, ty) in [
+        (7, ValueType::Float32),
+        (9, ValueType::Int8),
+        (8, ValueType::Binary),
+    ] {
         d.access.insert(
             r,
             Element {
@@ -620,11 +627,21 @@ fn the_binary_form_gives_back_every_field_bit_for_bit() {
     a.model_variables.pop();
     b.model_variables.pop();
     assert_eq!(b, a);
-    assert!(b.sampling[0].offset.is_sign_negative(), "-0.0 keeps its sign");
+    assert!(
+        b.sampling[0].offset.is_sign_negative(),
+        "-0.0 keeps its sign"
+    );
     assert_eq!(b.access.len(), 3);
-    assert_eq!(b.access.get(9).unwrap().ty, fmi2::description::access::ValueType::Int8);
-    assert!(!b.access.direct(fmi2::description::access::Class::Real, &[7]));
-    assert!(b.access.direct(fmi2::description::access::Class::Real, &[6]));
+    assert_eq!(
+        b.access.get(9).unwrap().ty,
+        fmi2::description::access::ValueType::Int8
+    );
+    assert!(!b
+        .access
+        .direct(fmi2::description::access::Class::Real, &[7]));
+    assert!(b
+        .access
+        .direct(fmi2::description::access::Class::Real, &[6]));
     // Deterministic, whatever the order of the reference map.
     assert_eq!(encode(&d.clone()), bytes);
 }

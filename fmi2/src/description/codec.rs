@@ -11,7 +11,7 @@
 //! back bit for bit), a string or list as a `u32` length and its items, an
 //! `Option` as a byte 0 or 1 and the value, an enumeration as its
 //! variant's index in one byte. [`encode`] adds a header: [`MAGIC`],
-//! [`FORMAT`] and a 64-bit checksum of the body.
+//! [`format()`] and a 64-bit checksum of the body.
 //!
 //! # Invariants
 //!
@@ -25,7 +25,7 @@
 //!   that destructure each struct exhaustively and name each field's type,
 //!   so a field added, removed or retyped fails to compile until the codec
 //!   says what to do with it, and [`SHAPE`] (the text of all those
-//!   declarations, part of [`FORMAT`]'s checksum) changes with it.
+//!   declarations, part of [`format()`]'s checksum) changes with it.
 
 use super::access::{Access, Class, Element, ValueType};
 use super::clocks::{Clock, Clocked, Clocks, IntervalVariability, Timing};
@@ -282,7 +282,7 @@ macro_rules! by_hand {
 macro_rules! declarations {
     ($($kind:ident $t:ident { $($body:tt)* })*) => {
         /// The text of every type's declaration as the codec sees it: a
-        /// change to any of them changes [`FORMAT`].
+        /// change to any of them changes [`format()`].
         pub const SHAPE: &str = concat!($(stringify!($kind $t { $($body)* }), "\n"),*);
         $( $kind!($t { $($body)* }); )*
     };
@@ -545,10 +545,12 @@ pub fn format() -> u64 {
     checksum(SHAPE.as_bytes())
 }
 
-/// The binary form of `d`: [`MAGIC`], [`format`], the body's length and
+/// The binary form of `d`: [`MAGIC`], [`format()`], the body's length and
 /// checksum, then the body.
 pub fn encode(d: &ModelDescription) -> Vec<u8> {
-    let mut w = Writer { out: Vec::with_capacity(4096) };
+    let mut w = Writer {
+        out: Vec::with_capacity(4096),
+    };
     d.put(&mut w);
     let body = w.out;
     let mut out = Vec::with_capacity(body.len() + 32);
@@ -600,7 +602,10 @@ pub fn decode(bytes: &[u8]) -> Option<ModelDescription> {
     if r.pos != bytes.len() || checksum(body) != sum {
         return None;
     }
-    let mut b = Reader { bytes: body, pos: 0 };
+    let mut b = Reader {
+        bytes: body,
+        pos: 0,
+    };
     let d = ModelDescription::get(&mut b)?;
     (b.pos == body.len()).then_some(d)
 }

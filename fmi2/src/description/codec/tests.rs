@@ -24,9 +24,16 @@ fn tags_and_flags_outside_their_range_are_refused() {
     assert_eq!(bool::get(&mut reader(&[2])), None);
     assert_eq!(Option::<u32>::get(&mut reader(&[2, 0, 0, 0, 0])), None);
     assert_eq!(Causality::get(&mut reader(&[6])), None);
-    assert_eq!(Causality::get(&mut reader(&[5])), Some(Causality::Independent));
+    assert_eq!(
+        Causality::get(&mut reader(&[5])),
+        Some(Causality::Independent)
+    );
     assert_eq!(TypeKind::get(&mut reader(&[5])), None);
-    assert_eq!(String::get(&mut reader(&[2, 0, 0, 0, 0xff, 0xfe])), None, "not UTF-8");
+    assert_eq!(
+        String::get(&mut reader(&[2, 0, 0, 0, 0xff, 0xfe])),
+        None,
+        "not UTF-8"
+    );
 }
 
 /// `body` under a header whose checksum and length hold.
@@ -59,7 +66,14 @@ fn a_sealed_body_is_still_read_strictly() {
 #[test]
 fn the_shape_names_every_type_the_codec_writes() {
     let shape = SHAPE.split_whitespace().collect::<Vec<_>>().join(" ");
-    for t in ["ModelDescription", "ScalarVariable", "VariableKind", "TypeKind", "Clock", "Element"] {
+    for t in [
+        "ModelDescription",
+        "ScalarVariable",
+        "VariableKind",
+        "TypeKind",
+        "Clock",
+        "Element",
+    ] {
         assert!(shape.contains(&format!(" {t} {{")), "{t}");
     }
     // A field's type is part of it: retyping one changes the format.

@@ -187,7 +187,12 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
     let dir = cached(&unzip_in(&a, Some(&root)).unwrap()).to_path_buf();
     let so = dir.join("binaries/linux64/m.so");
     // What a damage may add, none of which a fresh unpack has.
-    let extras = ["resources/extra.txt", "extra.txt", "binaries/win64", "resources/cfg.toml"];
+    let extras = [
+        "resources/extra.txt",
+        "extra.txt",
+        "binaries/win64",
+        "resources/cfg.toml",
+    ];
     let damages: [(&str, &dyn Fn()); 9] = [
         ("a file rewritten", &|| {
             std::fs::write(&so, b"binary 1ne").unwrap()
@@ -228,7 +233,10 @@ fn a_corrupt_entry_is_found_and_unpacked_again() {
         for extra in extras {
             assert!(!again.path().join(extra).exists(), "{what}: {extra}");
         }
-        assert!(again.path().join("resources/config.toml").exists(), "{what}");
+        assert!(
+            again.path().join("resources/config.toml").exists(),
+            "{what}"
+        );
         assert!(
             verify(
                 &dir,
@@ -419,7 +427,14 @@ fn an_archive_refused_privately_is_refused_the_same_way_with_the_cache() {
 
 #[test]
 fn a_manifest_path_is_one_field_and_reads_back_as_written() {
-    for rel in ["", "a", "binaries/linux64/m.so", "a b/c%d", "t\tab\nline", "Zürich/ü.txt"] {
+    for rel in [
+        "",
+        "a",
+        "binaries/linux64/m.so",
+        "a b/c%d",
+        "t\tab\nline",
+        "Zürich/ü.txt",
+    ] {
         let field = escape(rel);
         assert!(!field.contains([' ', '\n', '\t']), "{field}");
         assert_eq!(unescape(&field).as_deref(), Some(rel), "{field}");
@@ -449,7 +464,13 @@ fn a_manifest_with_a_line_changed_or_none_is_corrupt() {
         .skip(1)
         .map(|l| l.rsplit(' ').next().unwrap())
         .collect();
-    for p in [".", "binaries", "binaries/linux64", "binaries/linux64/m.so", "modelDescription.xml"] {
+    for p in [
+        ".",
+        "binaries",
+        "binaries/linux64",
+        "binaries/linux64/m.so",
+        "modelDescription.xml",
+    ] {
         assert!(paths.contains(&p), "{p} in {files}");
     }
     set_writable(&dir, true);
@@ -469,7 +490,10 @@ fn a_manifest_with_a_line_changed_or_none_is_corrupt() {
     }
     let elsewhere = first_file.replacen(" binaries/", " binaries/x", 1);
     write(&manifest.replace(first_file, &elsewhere));
-    assert!(!verify(&dir, &key), "a file where there is none: {elsewhere}");
+    assert!(
+        !verify(&dir, &key),
+        "a file where there is none: {elsewhere}"
+    );
     write(&format!("{key}files\n"));
     assert!(!verify(&dir, &key), "an empty listing");
     write(&manifest);
@@ -524,7 +548,11 @@ fn a_kept_description_serves_the_next_use_of_its_entry_only() {
     let other = unzip_in(&b, Some(&root)).unwrap();
     assert_eq!(other.kept_description(), None);
     std::fs::copy(&desc, kept::path_of(cached(&other))).unwrap();
-    assert_eq!(other.kept_description(), None, "a's description for b's entry");
+    assert_eq!(
+        other.kept_description(),
+        None,
+        "a's description for b's entry"
+    );
     // A private unpack keeps nothing and finds nothing.
     let private = unzip_in(&a, None).unwrap();
     private.keep_description(&d);
@@ -559,7 +587,8 @@ fn a_damaged_or_foreign_kept_description_is_not_used_and_is_written_again() {
         }),
         (
             "another build's",
-            text.replacen(&build_line, "0123456789abcdef", 1).into_bytes(),
+            text.replacen(&build_line, "0123456789abcdef", 1)
+                .into_bytes(),
         ),
         ("not ours at all", b"<fmiModelDescription/>".to_vec()),
     ];
@@ -568,7 +597,11 @@ fn a_damaged_or_foreign_kept_description_is_not_used_and_is_written_again() {
         assert_eq!(u.kept_description(), None, "{what}");
         // What a run does then: read the XML, and keep what it read.
         u.keep_description(&d);
-        assert_eq!(u.kept_description(), Some(d.clone()), "{what}: written again");
+        assert_eq!(
+            u.kept_description(),
+            Some(d.clone()),
+            "{what}: written again"
+        );
     }
 }
 
