@@ -42,12 +42,12 @@ mod v3;
 
 pub(crate) use archive::{read_limited, unzip};
 use cache::Unpacked;
+use fatal::{fatal_flag, AFTER_FATAL};
 pub use instance::Instance;
 pub use log::{callbacks_for, LogRecord, LogSink, LOG_LINES_KEPT};
 use log::{calloc_entry, free_entry, logger_entry};
 pub use me::{EventInfo, MeApi};
 pub(crate) use tempdir::TempDir;
-use fatal::{fatal_flag, AFTER_FATAL};
 
 /// Why an FMU could not be opened or instantiated.
 #[derive(Debug, Error)]

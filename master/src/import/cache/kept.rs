@@ -52,9 +52,28 @@ fn header(key: &str) -> String {
 /// The description kept for the entry `lease` holds, if this build kept
 /// it for this very entry and it is whole.
 pub(crate) fn load(lease: &Lease) -> Option<ModelDescription> {
-    let bytes = std::fs::read(path_of(&lease.dir)).ok()?;
+    let bytes = read_bounded(&path_of(&lease.dir), LIMIT)?;
     let body = bytes.strip_prefix(header(&lease.key).as_bytes())?;
     codec::decode(body)
+}
+
+/// The longest kept description read: an XML file's limit (a binary form
+/// is not longer than the text it was read from; a longer file is not
+/// ours, and falling back to the XML is always right).
+const LIMIT: u64 = fmi2::limits::MAX_XML_BYTES;
+
+/// The file's bytes, if it has at most `limit` of them; never more than
+/// `limit + 1` are read, whatever its size claims.
+fn read_bounded(path: &Path, limit: u64) -> Option<Vec<u8>> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).ok()?;
+    let size = f.metadata().ok()?.len();
+    if size > limit {
+        return None;
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    f.take(limit + 1).read_to_end(&mut bytes).ok()?;
+    (bytes.len() as u64 <= limit).then_some(bytes)
 }
 
 /// Keeps `d`, read from the entry `lease` holds, for later runs. Best
@@ -100,5 +119,20 @@ mod tests {
         // The key's length is given: a key that is a prefix of another
         // cannot match it.
         assert!(!header("ab").starts_with(&header("a")));
+    }
+
+    #[test]
+    fn a_file_longer_than_the_limit_is_not_read() {
+        let dir = std::env::temp_dir().join(format!("dfc-kept-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("big.desc");
+        // Sparse: claims a gigabyte beyond the limit, costs nothing.
+        let f = std::fs::File::create(&p).unwrap();
+        f.set_len(LIMIT + (1 << 30)).unwrap();
+        assert_eq!(read_bounded(&p, LIMIT), None);
+        std::fs::write(&p, b"12345").unwrap();
+        assert_eq!(read_bounded(&p, 5).as_deref(), Some(&b"12345"[..]));
+        assert_eq!(read_bounded(&p, 4), None);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
