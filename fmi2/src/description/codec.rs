@@ -526,17 +526,30 @@ impl Codec for Access {
 /// and its length mixed in): detects damage, not forgery.
 fn checksum(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ bytes.len() as u64;
-    let mut chunks = bytes.chunks_exact(8);
-    for c in &mut chunks {
-        let mut w = [0u8; 8];
-        w.copy_from_slice(c);
-        h = (h ^ u64::from_le_bytes(w)).wrapping_mul(0x0000_0100_0000_01b3);
-        h ^= h >> 29;
+    let mut w = words(bytes).peekable();
+    while let Some(x) = w.next() {
+        h = (h ^ x).wrapping_mul(0x0000_0100_0000_01b3);
+        if w.peek().is_some() {
+            h ^= h >> 29;
+        }
     }
-    let mut w = [0u8; 8];
-    w[..chunks.remainder().len()].copy_from_slice(chunks.remainder());
-    h = (h ^ u64::from_le_bytes(w)).wrapping_mul(0x0000_0100_0000_01b3);
     h ^ (h >> 32)
+}
+
+/// `bytes` as little-endian eight-byte words, the last one the tail
+/// padded with zeros (a zero word when the length is a multiple of
+/// eight): what [`checksum`] and [`super::guid_of`] hash.
+pub(crate) fn words(bytes: &[u8]) -> impl Iterator<Item = u64> + '_ {
+    let chunks = bytes.chunks_exact(8);
+    let mut tail = [0u8; 8];
+    tail[..chunks.remainder().len()].copy_from_slice(chunks.remainder());
+    chunks
+        .map(|c| {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            u64::from_le_bytes(w)
+        })
+        .chain(std::iter::once(u64::from_le_bytes(tail)))
 }
 
 /// The format's identity: a checksum of [`SHAPE`]. An encoding written by

@@ -635,20 +635,11 @@ pub fn guid_of(description: &ModelDescription) -> String {
     // (different offset bases), the tail padded and the length mixed in.
     let mut a: u64 = 0xcbf2_9ce4_8422_2325 ^ body.len() as u64;
     let mut b: u64 = 0x6c62_272e_07bb_0142;
-    let mut eat = |w: u64| {
+    for w in codec::words(&body) {
         a = (a ^ w).wrapping_mul(0x0000_0100_0000_01b3);
         a ^= a >> 31;
         b = (b ^ w).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(23);
-    };
-    let mut words = body.chunks_exact(8);
-    for c in &mut words {
-        let mut w = [0u8; 8];
-        w.copy_from_slice(c);
-        eat(u64::from_le_bytes(w));
     }
-    let mut w = [0u8; 8];
-    w[..words.remainder().len()].copy_from_slice(words.remainder());
-    eat(u64::from_le_bytes(w));
     let h = ((a as u128) << 64) | b as u128;
     let hex = format!("{h:032x}");
     format!(
