@@ -171,6 +171,15 @@ impl Default for ControllerConfig {
     }
 }
 
+/// The distinct update periods of `groups`, in frames, ascending: one
+/// FMI 3.0 clock each.
+pub fn clock_multiples(groups: &[Group]) -> Vec<u64> {
+    let mut multiples: Vec<u64> = groups.iter().map(|g| g.multiple).collect();
+    multiples.sort_unstable();
+    multiples.dedup();
+    multiples
+}
+
 /// A validated group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
@@ -484,9 +493,7 @@ impl ControllerConfig {
             }
         };
         // Under FMI 3.0 each distinct update period is a clock.
-        let mut multiples: Vec<u64> = groups.iter().map(|g: &Group| g.multiple).collect();
-        multiples.sort_unstable();
-        multiples.dedup();
+        let multiples = clock_multiples(&groups);
         if multiples.len() > fmi_export::MAX_CLOCKS {
             return Err(ConfigError::new(
                 file,

@@ -132,9 +132,7 @@ pub struct ClockPlan {
 impl ClockPlan {
     /// The clocks of `law`.
     pub fn of(law: &Law) -> ClockPlan {
-        let mut multiples: Vec<u64> = law.groups.iter().map(|g| g.multiple).collect();
-        multiples.sort_unstable();
-        multiples.dedup();
+        let multiples = crate::config::clock_multiples(&law.groups);
         let of: Vec<usize> = law
             .groups
             .iter()
