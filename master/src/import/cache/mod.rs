@@ -440,6 +440,17 @@ fn unescape(field: &str) -> Option<String> {
     String::from_utf8(out).ok()
 }
 
+/// The path of `rel` (a manifest path, "" for the entry's own folder) in
+/// the entry `dir`. The entry's own folder is `dir` itself: joined with
+/// "" it would end in a separator, and a `stat` of that follows a link.
+fn path_at(dir: &Path, rel: &str) -> PathBuf {
+    if rel.is_empty() {
+        dir.to_path_buf()
+    } else {
+        dir.join(rel)
+    }
+}
+
 /// Every file and folder under `dir` (the folder itself included, the
 /// manifest not), one [`line_of`] each, sorted, after a `files` line;
 /// `None` for a link, an unreadable folder, a name that is not UTF-8.
@@ -450,11 +461,7 @@ fn unescape(field: &str) -> Option<String> {
 /// the manifest names, each checked with one `stat`, cover the whole tree.
 fn tree_text(dir: &Path) -> Option<String> {
     fn walk(base: &Path, rel: &str, lines: &mut Vec<String>) -> Option<()> {
-        let here = if rel.is_empty() {
-            base.to_path_buf()
-        } else {
-            base.join(rel)
-        };
+        let here = path_at(base, rel);
         lines.push(line_of(rel, &std::fs::symlink_metadata(&here).ok()?)?);
         for e in std::fs::read_dir(&here).ok()? {
             let e = e.ok()?;
@@ -523,11 +530,7 @@ fn verify(dir: &Path, key: &str) -> bool {
         let Some(rel) = line.rsplit(' ').next().and_then(unescape) else {
             return false;
         };
-        let here = if rel.is_empty() {
-            dir.to_path_buf()
-        } else {
-            dir.join(&rel)
-        };
+        let here = path_at(dir, &rel);
         match std::fs::symlink_metadata(&here) {
             Ok(m) if line_of(&rel, &m).is_some_and(|l| l == line) => lines += 1,
             _ => return false,
