@@ -331,15 +331,36 @@ pub(crate) fn central_directory(path: &Path) -> Option<Vec<CentralEntry>> {
     Some(entries)
 }
 
-/// Reads a text file of at most `limit` bytes; `Ok(None)` when it is
-/// longer (refused without reading it whole).
-pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<String>> {
+/// Reads a file of at most `limit` bytes; `Ok(None)` when it is longer
+/// (refused without reading it whole: at most `limit + 1` bytes are
+/// read, whatever its size says).
+pub(crate) fn read_limited_bytes(path: &Path, limit: u64) -> std::io::Result<Option<Vec<u8>>> {
+    let bytes = read_at_most(path, limit + 1)?;
+    Ok((bytes.len() as u64 <= limit).then_some(bytes))
+}
+
+/// The first `n` bytes of a file (all of a shorter one).
+fn read_at_most(path: &Path, n: u64) -> std::io::Result<Vec<u8>> {
     let f = std::fs::File::open(path)?;
-    // Room for the whole file (as its size says, within the limit), so
+    // Room for the whole file (as its size says, within the bound), so
     // that it is read in one call rather than in doubling pieces.
-    let size = f.metadata().map_or(0, |m| m.len()).min(limit + 1);
-    let mut text = String::with_capacity(size as usize + 1);
-    std::io::Read::read_to_string(&mut std::io::Read::take(f, limit + 1), &mut text)?;
+    let size = f.metadata().map_or(0, |m| m.len()).min(n);
+    let mut bytes = Vec::with_capacity(size as usize + 1);
+    std::io::Read::read_to_end(&mut std::io::Read::take(f, n), &mut bytes)?;
+    Ok(bytes)
+}
+
+/// Reads a text file of at most `limit` bytes; `Ok(None)` when it is
+/// longer (refused without reading it whole). Bytes that are not UTF-8
+/// are an error of kind `InvalidData`, as `read_to_string` gives, among
+/// all the bytes read (the one past the limit included).
+pub(crate) fn read_limited(path: &Path, limit: u64) -> std::io::Result<Option<String>> {
+    let text = String::from_utf8(read_at_most(path, limit + 1)?).map_err(|_| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "stream did not contain valid UTF-8",
+        )
+    })?;
     Ok((text.len() as u64 <= limit).then_some(text))
 }
 
@@ -459,5 +480,16 @@ pub(super) mod tests {
         std::fs::write(&p, "x".repeat(101)).unwrap();
         assert_eq!(read_limited(&p, 100).unwrap(), None);
         assert_eq!(read_limited(&p, 101).unwrap().unwrap().len(), 101);
+        assert_eq!(read_limited_bytes(&p, 100).unwrap(), None);
+        assert_eq!(read_limited_bytes(&p, 101).unwrap().unwrap().len(), 101);
+        // Not UTF-8: an error, as reading into a string gives.
+        std::fs::write(&p, [b'x', 0xff]).unwrap();
+        let e = read_limited(&p, 100).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        assert_eq!(e.to_string(), "stream did not contain valid UTF-8");
+        assert_eq!(
+            read_limited_bytes(&p, 100).unwrap().unwrap(),
+            vec![b'x', 0xff]
+        );
     }
 }

@@ -28,6 +28,7 @@ use std::path::{Path, PathBuf};
 use fmi2::description::codec;
 use fmi2::ModelDescription;
 
+use super::super::archive::read_limited_bytes;
 use super::super::TempDir;
 use super::Lease;
 
@@ -52,7 +53,7 @@ fn header(key: &str) -> String {
 /// The description kept for the entry `lease` holds, if this build kept
 /// it for this very entry and it is whole.
 pub(crate) fn load(lease: &Lease) -> Option<ModelDescription> {
-    let bytes = read_bounded(&path_of(&lease.dir), LIMIT)?;
+    let bytes = read_limited_bytes(&path_of(&lease.dir), LIMIT).ok()??;
     let body = bytes.strip_prefix(header(&lease.key).as_bytes())?;
     codec::decode(body)
 }
@@ -61,20 +62,6 @@ pub(crate) fn load(lease: &Lease) -> Option<ModelDescription> {
 /// is not longer than the text it was read from; a longer file is not
 /// ours, and falling back to the XML is always right).
 const LIMIT: u64 = fmi2::limits::MAX_XML_BYTES;
-
-/// The file's bytes, if it has at most `limit` of them; never more than
-/// `limit + 1` are read, whatever its size claims.
-fn read_bounded(path: &Path, limit: u64) -> Option<Vec<u8>> {
-    use std::io::Read;
-    let f = std::fs::File::open(path).ok()?;
-    let size = f.metadata().ok()?.len();
-    if size > limit {
-        return None;
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    f.take(limit + 1).read_to_end(&mut bytes).ok()?;
-    (bytes.len() as u64 <= limit).then_some(bytes)
-}
 
 /// Keeps `d`, read from the entry `lease` holds, for later runs. Best
 /// effort: a cache that cannot be written is only slower.
@@ -126,13 +113,17 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("dfc-kept-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("big.desc");
-        // Sparse: claims a gigabyte beyond the limit, costs nothing.
+        // Sparse: claims a gigabyte beyond the limit, costs nothing; at
+        // most the limit and one byte are read.
         let f = std::fs::File::create(&p).unwrap();
-        f.set_len(LIMIT + (1 << 30)).unwrap();
-        assert_eq!(read_bounded(&p, LIMIT), None);
+        f.set_len(4096 + (1 << 30)).unwrap();
+        assert_eq!(read_limited_bytes(&p, 4096).unwrap(), None);
         std::fs::write(&p, b"12345").unwrap();
-        assert_eq!(read_bounded(&p, 5).as_deref(), Some(&b"12345"[..]));
-        assert_eq!(read_bounded(&p, 4), None);
+        assert_eq!(
+            read_limited_bytes(&p, 5).unwrap().as_deref(),
+            Some(&b"12345"[..])
+        );
+        assert_eq!(read_limited_bytes(&p, 4).unwrap(), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
